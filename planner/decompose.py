@@ -182,12 +182,13 @@ def decompose(region: Polygon | MultiPolygon, yaw_rad: float) -> tuple[Cell, ...
     for (k, j), i in ids.items():
         groups.setdefault(find(i), []).append(strips[k][j])
     raw = []
+    verts = _vertices(region)
     for root, ps in groups.items():
         cell = shapely.union_all(ps)
         if not isinstance(cell, Polygon):
             cell = max(_pieces(cell), key=lambda p: p.area)  # rounding slivers only
         cell = affinity.rotate(cell, yaw, origin=(0.0, 0.0), use_radians=True)
-        raw.append((root, shapely.simplify(cell, 0.0)))
+        raw.append((root, shapely.simplify(_snap_to_vertices(cell, verts), 0.0)))
     # number the cells by their place in the sweep
     order = sorted(
         range(len(raw)),
@@ -217,6 +218,39 @@ def decompose(region: Polygon | MultiPolygon, yaw_rad: float) -> tuple[Cell, ...
             )
         )
     return tuple(cells)
+
+
+def _vertices(region: Polygon | MultiPolygon) -> np.ndarray:
+    """Every vertex of every ring of the region, (N, 2)."""
+    rings = []
+    for poly in _pieces(region) if isinstance(region, MultiPolygon) else [region]:
+        rings.append(np.asarray(poly.exterior.coords, dtype=float))
+        rings.extend(np.asarray(r.coords, dtype=float) for r in poly.interiors)
+    return np.concatenate(rings)
+
+
+def _snap_to_vertices(cell: Polygon, verts: np.ndarray) -> Polygon:
+    """The cell with every vertex that the rotation there and back moved by rounding (within
+    1e-9 relative of the region's size) put back exactly on the region's own vertex. Cells
+    whose corners differ from the field's by 1e-13 m make GEOS's overlay fail on coincident
+    edges (a symmetric difference of two such triangles came out twice their area)."""
+    xy = np.asarray(cell.exterior.coords, dtype=float)
+    tol = 1e-9 * max(1.0, float(np.max(np.abs(verts))))
+    grid: dict[tuple[int, int], int] = {}
+    for i, (gx, gy) in enumerate(np.floor(verts / tol).astype(np.int64).tolist()):
+        grid.setdefault((gx, gy), i)
+    moved = False
+    for k, (gx, gy) in enumerate(np.floor(xy / tol).astype(np.int64).tolist()):
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                i = grid.get((gx + dx, gy + dy))
+                if i is not None and np.hypot(*(xy[k] - verts[i])) <= tol:
+                    moved = moved or bool(np.any(xy[k] != verts[i]))
+                    xy[k] = verts[i]
+    if not moved:
+        return cell
+    out = Polygon(xy)
+    return out if out.is_valid and out.area > 0.0 else cell
 
 
 def _normal_coords(poly: Polygon, yaw: float) -> np.ndarray:

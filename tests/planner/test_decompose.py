@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 import shapely
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
@@ -47,6 +47,10 @@ def _random_region(seed: int, n_outer: int, n_holes: int):
     n_holes=st.integers(0, 4),
     yaw=st.floats(0.0, math.pi, allow_nan=False),
 )
+# found by the random search: a triangle whose one cell came back from the rotation with its
+# corners 1e-13 m off; GEOS then gave their symmetric difference twice the area (the cells now
+# snap to the region's own vertices)
+@example(seed=0, n_outer=3, n_holes=0, yaw=1.3780889214053778)
 def test_cells_cover_the_region_exactly(seed, n_outer, n_holes, yaw):
     outer, holes = _random_region(seed, n_outer, n_holes)
     # the star generator can make a sliver or a ring through its own centre: the property is
