@@ -127,13 +127,32 @@ def maneuver_primitives(
 
 
 def air_distance(
-    s_m: np.ndarray, yaw_rad: np.ndarray, airspeed_mps: float, wind_enu_mps: tuple[float, float]
+    s_m: np.ndarray,
+    yaw_rad: np.ndarray,
+    airspeed_mps: float,
+    wind_enu_mps: tuple[float, float],
+    *,
+    conservative: bool = False,
 ) -> np.ndarray:
     """sigma (m): air-relative horizontal distance V t at ground arc lengths s_m, given the
-    ground course there (trapezoid rule on V / V_ground). sigma[0] = 0."""
+    ground course there (trapezoid rule on V / V_ground). sigma[0] = 0.
+
+    `conservative`: each interval counts as flown at the highest ground speed it can reach
+    (the larger end's, plus the bound B dchi^2 / 8 on how much higher V_ground(chi) can rise
+    between its ends, B >= |d^2 V_ground / d chi^2| = W + W^2 V^2 / (V^2 - W^2)^(3/2)). A
+    profile whose slope over this sigma is at most tan(gamma) is then at most gamma
+    relative to the air at every point of every interval, not only on average (profiles)."""
     vg = trochoid.ground_speed(yaw_rad, airspeed_mps, wind_enu_mps)
-    inv = airspeed_mps / vg
     ds = np.diff(s_m)
+    if conservative:
+        w = math.hypot(*wind_enu_mps)
+        v2 = airspeed_mps * airspeed_mps
+        bound = w + w * w * v2 / (v2 - w * w) ** 1.5
+        dchi = np.diff(np.asarray(yaw_rad, dtype=float))
+        dchi = (dchi + math.pi) % (2.0 * math.pi) - math.pi
+        vmax = np.maximum(vg[:-1], vg[1:]) + bound * dchi * dchi / 8.0
+        return np.concatenate([[0.0], np.cumsum(ds * airspeed_mps / vmax)])
+    inv = airspeed_mps / vg
     return np.concatenate([[0.0], np.cumsum(ds * 0.5 * (inv[:-1] + inv[1:]))])
 
 
@@ -232,7 +251,7 @@ def _exact_lift_cost(mission, obst, nodes, seg_len, a: int, b: int, path) -> flo
     z_req = _dilate(obst.required_alt_m(xs, ys), wrap=False)
     if float(np.max(z_req)) <= mission.coverage_alt_m:
         return v * time_s
-    sigma = air_distance(s, yaw, v, w)
+    sigma = air_distance(s, yaw, v, w, conservative=True)
     vg_a = float(trochoid.ground_speed(nodes.exit_yaw[a], v, w))
     vg_b = float(trochoid.ground_speed(nodes.entry_yaw[b], v, w))
     lr = lift_connection(
@@ -260,7 +279,7 @@ def tour_profile(
     smp = flat.sample(step_m)
     keep = np.concatenate([[True], np.diff(smp.s_m) > 1e-9])
     s = smp.s_m[keep]
-    sigma = air_distance(s, smp.yaw_rad[keep], v, (wx, wy))
+    sigma = air_distance(s, smp.yaw_rad[keep], v, (wx, wy), conservative=True)
     z_req = np.maximum(obst.required_alt_m(smp.x_m[keep], smp.y_m[keep]), mission.coverage_alt_m)
     z_req = _dilate(z_req, wrap=flat.closed)
     from planner.plan import drop_straight_knots, tour_lowest_profile

@@ -120,6 +120,25 @@ def test_wind_plan_clears_obstacles_within_air_relative_climb():
     assert np.max(np.abs(slope)) > math.tan(AF.max_climb_rad) * 1.1
 
 
+@pytest.mark.parametrize("wind", [(0.0, -4.0), (-7.0, 2.0), (5.0, 5.0)])
+def test_wind_climbs_are_within_the_limit_at_every_point_not_only_on_average(wind):
+    # The profile is solved over the air distance sigma; between two samples a turn's ground
+    # speed varies, so with the trapezoid sigma a ramp at the limit came out 30.02 deg
+    # air-relative at its fastest point (the fault scenario turbulence_moderate failed the
+    # independent plan check). sigma is now counted at each interval's highest ground speed.
+    from sim.plan_check import check_plan
+
+    p = plan(mission(wind, obstacles=TREES, penalty_k=1.0))
+    chk = check_plan(p)
+    assert chk.ok, chk.problems
+    s = p.trajectory.sample(0.25)
+    slope = np.diff(s.z_m) / np.maximum(np.diff(s.s_m), 1e-12)
+    yaw = np.angle(np.exp(1j * s.yaw_rad[:-1]) + np.exp(1j * s.yaw_rad[1:]))  # mid course
+    air = np.arctan(slope * tr.ground_speed(yaw, AF.cruise_airspeed_mps, wind) / 17.0)
+    assert float(np.max(air)) <= AF.max_climb_rad + 1e-6
+    assert float(np.min(air)) >= -AF.max_dive_rad - 1e-6
+
+
 def test_direction_choice_compares_times():
     # A long thin field along x; with a strong wind along x the passes along the wind are slow
     # upwind, yet the direction with the lower total time must be kept and reported.
