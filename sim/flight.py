@@ -8,7 +8,10 @@ held. The log is sampled every `round(guidance_rate_hz / log_rate_hz)` guidance 
 End conditions, checked each guidance step in this order:
 - "completed": the path manager has walked past the end of the last primitive (a closed tour
   is walked once, primitive by primitive, so it ends after the whole length);
-- "crashed": z <= 0, a non-finite state, or the plant's own `crashed` attribute is true;
+- "landed": in the autopilot's glide mode (a motor failure, `sim.autopilot.glide`), touchdown
+  (z <= glide.touchdown_z_m) with a sink rate and a bank within the glide parameters' landing
+  limits: a forced landing (beyond those limits the glide ends "crashed");
+- "crashed": z <= 0 otherwise, a non-finite state, or the plant's own `crashed` attribute;
 - "stalled": airspeed below `params.stall_airspeed_mps` for more than `params.stall_hold_s`;
 - "timed_out": flight time reached `timeout_s` (None: 2 x length / cruise speed + 60 s);
 - "interrupted": a KeyboardInterrupt (from the plant, the autopilot or `progress`) stops the
@@ -27,12 +30,13 @@ from typing import Literal
 
 import numpy as np
 
+from planner.obstacles import ObstacleField
 from planner.trajectory import Trajectory
 from sim.autopilot import Autopilot, AutopilotParams
 from sim.flightlog import FLOAT_COLUMNS, INT_COLUMNS, FlightLog
 from sim.plant import AircraftState, Controls, Plant
 
-FlightStatus = Literal["completed", "crashed", "stalled", "timed_out", "interrupted"]
+FlightStatus = Literal["completed", "landed", "crashed", "stalled", "timed_out", "interrupted"]
 
 
 @dataclass(frozen=True)
@@ -52,6 +56,11 @@ def _finite(st: AircraftState) -> bool:
     )
 
 
+def _landing(st: AircraftState, params: AutopilotParams) -> bool:
+    g = params.glide
+    return -st.vz_mps <= g.land_sink_max_mps and abs(st.roll_rad) <= g.land_bank_max_rad
+
+
 class _Recorder:
     def __init__(self) -> None:
         self.cols: dict[str, list] = {n: [] for n in (*INT_COLUMNS, *FLOAT_COLUMNS)}
@@ -60,7 +69,8 @@ class _Recorder:
         pt = ap.point
         row = {
             "t_ns": t_ns,
-            "primitive": pt.index,
+            # in glide mode: the mission primitive flown when the glide began
+            "primitive": pt.index if ap.mode == "mission" else ap.mission_primitive,
             "x_m": st.x_m,
             "y_m": st.y_m,
             "z_m": st.z_m,
@@ -85,7 +95,7 @@ class _Recorder:
             "roll_cmd_rad": ap.l1.bank_cmd_rad,
             "pitch_cmd_rad": ap.tecs.pitch_cmd_rad,
             "yaw_cmd_rad": pt.yaw_path_rad,
-            "airspeed_cmd_mps": ap.params.cruise_airspeed_mps,
+            "airspeed_cmd_mps": ap.airspeed_cmd_mps,
             "along_track_m": pt.s_m,
         }
         for k, v in row.items():
@@ -104,11 +114,15 @@ def fly(
     log_rate_hz: float = 20.0,
     timeout_s: float | None = None,
     progress: Callable[[float, float], None] | None = None,
+    obstacles: ObstacleField | None = None,
 ) -> FlightResult:
     """Fly `trajectory` on `plant` and return the log and how the flight ended.
 
     `progress(t_s, along_track_m)` is called at every log sample (it may raise
     KeyboardInterrupt to stop the flight). `alt_err_m` in the log is z - alt_cmd (+ above).
+    `obstacles` (with their clearances) are what a forced landing must keep clear of. The
+    autopilot's events (a sensor declared faulty, a motor failure) are in the log's
+    ``meta["events"]``.
     """
     if guidance_rate_hz <= 0.0 or log_rate_hz <= 0.0:
         raise ValueError("guidance_rate_hz and log_rate_hz must be positive")
@@ -125,7 +139,7 @@ def fly(
         timeout_s = 2.0 * trajectory.length_m / params.cruise_airspeed_mps + 60.0
     dt_g = n_sub * plant.dt_s
     log_every = max(1, round(guidance_rate_hz / log_rate_hz))
-    ap = Autopilot(params, trajectory)
+    ap = Autopilot(params, trajectory, obstacles)
     rec = _Recorder()
     meta = {
         "guidance_rate_hz": 1.0 / dt_g,
@@ -147,6 +161,7 @@ def fly(
             params.cruise_airspeed_mps,
         )
         t0_s = state.t_s
+        ap.t0_s = t0_s
         low_speed_s = 0.0
         k = 0
         while True:
@@ -158,6 +173,18 @@ def fly(
                 status, reason = "completed", f"reached the end of the trajectory at {t_s:.2f} s"
             elif not _finite(state):
                 status, reason = "crashed", f"non-finite aircraft state at {t_s:.2f} s"
+            elif ap.mode == "glide" and state.z_m <= params.glide.touchdown_z_m:
+                if _landing(state, params):
+                    status = "landed"
+                    how = "forced landing"
+                else:
+                    status = "crashed"
+                    how = "hit the ground gliding"
+                reason = (
+                    f"{how} at {t_s:.2f} s at ({state.x_m:.0f}, {state.y_m:.0f}) m, sink "
+                    f"{-state.vz_mps:.1f} m/s, bank {math.degrees(abs(state.roll_rad)):.0f} deg, "
+                    f"{state.airspeed_mps:.1f} m/s"
+                )
             elif state.z_m <= 0.0 or bool(getattr(plant, "crashed", False)):
                 status, reason = "crashed", f"hit the ground at {t_s:.2f} s, s = {pt.s_m:.1f} m"
             elif low_speed_s > params.stall_hold_s:
@@ -184,5 +211,5 @@ def fly(
             k += 1
     except KeyboardInterrupt:
         status, reason = "interrupted", "KeyboardInterrupt"
-    meta.update(status=status, reason=reason)
+    meta.update(status=status, reason=reason, events=list(ap.events))
     return FlightResult(log=rec.log(meta), status=status, reason=reason)

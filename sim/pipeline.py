@@ -176,6 +176,7 @@ def fly_trajectory(scn: Scenario, traj: Trajectory, *, progress: bool = True) ->
                 traj.length_m, scn.mission.airframe.cruise_airspeed_mps
             ),
             progress=bar,
+            obstacles=obstacle_field(scn),
         )
     finally:
         if bar is not None:
@@ -264,6 +265,22 @@ def flight_metrics(
         "airspeed_min_mps": float(np.min(log.airspeed_mps)) if len(log) else None,
         "min_clearance_m": min_clear,
     }
+
+
+def obstacle_field(scn: Scenario) -> ObstacleField | None:
+    """All obstacles (`all_obstacles`) with the clearances, tops on the terrain (z above the
+    datum); None without obstacles."""
+    obstacles = all_obstacles(scn)
+    if not obstacles:
+        return None
+    if scn.mission.terrain is not None:
+        t = scn.mission.terrain
+        obstacles = tuple(
+            dataclasses.replace(ob, height_m=ob.height_m + t.max_under_m(ob.polygon_xy))
+            for ob in obstacles
+        )
+    o = scn.mission.options
+    return ObstacleField(obstacles, o.clearance_h_m, o.clearance_v_m)
 
 
 def all_obstacles(scn: Scenario) -> tuple[Obstacle, ...]:
@@ -392,22 +409,7 @@ def run_scenario(
     if flight.status == "interrupted":
         write_flight_log(outdir / "flight.mcap", scn, flight.log, plan_doc)
         raise KeyboardInterrupt
-    obstacles = all_obstacles(scn)
-    if scn.mission.terrain is not None:
-        t = scn.mission.terrain
-        obstacles = tuple(
-            dataclasses.replace(ob, height_m=ob.height_m + t.max_under_m(ob.polygon_xy))
-            for ob in obstacles
-        )
-    obst = (
-        ObstacleField(
-            obstacles,
-            scn.mission.options.clearance_h_m,
-            scn.mission.options.clearance_v_m,
-        )
-        if obstacles
-        else None
-    )
+    obst = obstacle_field(scn)
     t0 = time.perf_counter()
     planned_cov = evaluate_planned(scn, p)
     flown_cov = evaluate_flown(scn, flight.log) if len(flight.log) > 1 else None

@@ -17,9 +17,11 @@ a point mass; the JSBSim X8's tuning is `X8_PARAMS`, fitted to a planner `Airfra
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 from planner.trajectory import Trajectory
+from sim.autopilot.glide import GlideParams, GlidePlan, plan_glide
 from sim.autopilot.inner_loops import (
     InnerLoopInput,
     InnerLoopOutput,
@@ -30,17 +32,28 @@ from sim.autopilot.inner_loops import (
     YawDamperParams,
 )
 from sim.autopilot.l1 import L1Controller, L1Input, L1Output, L1Params
+from sim.autopilot.monitors import (
+    AirspeedMonitor,
+    AirspeedMonitorParams,
+    ThrustMonitor,
+    ThrustMonitorParams,
+)
 from sim.autopilot.path_manager import PathManager, PathPoint, project_onto_primitive
 from sim.autopilot.tecs import TECS, TECSInput, TECSOutput, TECSParams
 from sim.plant import AircraftState, Controls
 
+if TYPE_CHECKING:
+    from planner.obstacles import ObstacleField
+
 __all__ = [
     "TECS",
     "X8_PARAMS",
+    "AirspeedMonitorParams",
     "AttitudeCommand",
     "Autopilot",
     "AutopilotOutput",
     "AutopilotParams",
+    "GlideParams",
     "InnerLoopInput",
     "InnerLoopOutput",
     "InnerLoopParams",
@@ -56,6 +69,7 @@ __all__ = [
     "TECSInput",
     "TECSOutput",
     "TECSParams",
+    "ThrustMonitorParams",
     "YawDamperParams",
     "params_for",
     "project_onto_primitive",
@@ -68,7 +82,9 @@ class AutopilotParams:
     stall_hold_s [s]: `sim.flight` declares a stall below that airspeed for longer than that;
     profile_lead_s [s]: TECS reads the altitude profile (z and planned gamma) this far ahead at
     the ground speed, so a climb starts as the planned ramp does, not a response lag after it;
-    l1, tecs, inner: the nested law parameters."""
+    l1, tecs, inner: the nested law parameters; airspeed_monitor, thrust_monitor: the sensor
+    cross-check and the motor-failure detector (`sim.autopilot.monitors`); glide: the forced
+    landing flown after a motor failure (`sim.autopilot.glide`)."""
 
     cruise_airspeed_mps: float = 17.0
     stall_airspeed_mps: float = 10.0
@@ -77,6 +93,9 @@ class AutopilotParams:
     l1: L1Params = field(default_factory=L1Params)
     tecs: TECSParams = field(default_factory=TECSParams)
     inner: InnerLoopParams = field(default_factory=InnerLoopParams)
+    airspeed_monitor: AirspeedMonitorParams = field(default_factory=AirspeedMonitorParams)
+    thrust_monitor: ThrustMonitorParams = field(default_factory=ThrustMonitorParams)
+    glide: GlideParams = field(default_factory=GlideParams)
 
     def __post_init__(self) -> None:
         if self.cruise_airspeed_mps <= 0.0:
@@ -109,19 +128,104 @@ class AutopilotOutput:
 
 
 class Autopilot:
-    """Flies one trajectory: owns the path manager and the controllers' state."""
+    """Flies one trajectory: owns the path manager and the controllers' state.
 
-    def __init__(self, params: AutopilotParams, trajectory: Trajectory) -> None:
+    Modes: "mission" flies the trajectory; "glide" (after the thrust monitor declares a motor
+    failure) flies the forced-landing path of `sim.autopilot.glide`, chosen clear of
+    `obstacles` (an `ObstacleField`; None: no obstacles known), with the pitch holding the
+    best-glide airspeed and a flare near the ground. Every mode change and sensor verdict is
+    appended to `events` (dicts with t_s, kind, detail)."""
+
+    def __init__(
+        self,
+        params: AutopilotParams,
+        trajectory: Trajectory,
+        obstacles: ObstacleField | None = None,
+    ) -> None:
         self.params = params
         self.path = PathManager(trajectory)
         self.l1 = L1Controller(params.l1)
         self.tecs = TECS(params.tecs)
         self.inner = InnerLoops(params.inner)
         self.point: PathPoint | None = None
+        self.obstacles = obstacles
+        self.airspeed = AirspeedMonitor(params.airspeed_monitor)
+        self.thrust = ThrustMonitor(params.thrust_monitor)
+        self.mode = "mission"
+        self.glide: GlidePlan | None = None
+        self.mission_primitive = 0
+        self.airspeed_cmd_mps = params.cruise_airspeed_mps
+        self.airspeed_used_mps = 0.0
+        self.events: list[dict] = []
+        self.t0_s = 0.0  # plant time of the flight's start: events carry flight time
+
+    def _monitor(self, dt_s: float, state: AircraftState) -> float:
+        """Run the monitors on this step's measurements; the airspeed to fly on."""
+        mon = self.airspeed
+        declared = mon.declared_at_s
+        v = mon.update(
+            state.t_s, state.airspeed_mps, state.vx_mps, state.vy_mps, state.vz_mps, state.yaw_rad
+        )
+        if declared is None and mon.declared_at_s is not None:
+            we, wn = mon.wind_en_mps
+            self.events.append(
+                {
+                    "t_s": state.t_s - self.t0_s,
+                    "kind": "airspeed_bias",
+                    "detail": (
+                        f"airspeed sensor disagrees with GPS: bias {mon.bias_mps:+.1f} m/s "
+                        f"(+-{mon.bias_std_mps:.2f}), wind ({we:.1f}, {wn:.1f}) m/s; flying on "
+                        "the corrected airspeed"
+                    ),
+                }
+            )
+        if self.mode == "mission" and self.thrust.update(
+            state.t_s,
+            dt_s,
+            self.tecs.throttle_norm,
+            state.vz_mps,
+            v,
+            self.tecs.airspeed_rate_mps2,
+        ):
+            self._start_glide(state)
+        return v
+
+    def _start_glide(self, state: AircraftState) -> None:
+        g = self.params.glide
+        plan = plan_glide(state.x_m, state.y_m, state.z_m, state.yaw_rad, self.obstacles, g)
+        self.glide = plan
+        self.mode = "glide"
+        self.mission_primitive = self.point.index if self.point is not None else 0
+        self.path = PathManager(plan.trajectory)
+        self.tecs.params = replace(
+            self.tecs.params, speed_weight=2.0, throttle_min_norm=0.0, throttle_max_norm=0.0
+        )
+        self.airspeed_cmd_mps = g.airspeed_mps
+        self.tecs.pitch_i_rad = self.tecs.throttle_i_norm = 0.0
+        tx, ty = plan.touchdown_xy
+        self.events.append(
+            {
+                "t_s": state.t_s - self.t0_s,
+                "kind": "motor_failure",
+                "detail": (
+                    f"no thrust at full throttle (energy rate {self.thrust.ste_rate_m2ps3:.0f} "
+                    f"m^2/s^3): gliding from z = {state.z_m:.1f} m, turn "
+                    f"{math.degrees(plan.turn_rad):+.0f} deg to a touchdown near "
+                    f"({tx:.0f}, {ty:.0f}), "
+                    + (
+                        f"clear of the obstacles (min {plan.min_clearance_m:.1f} m)"
+                        if plan.clear
+                        else "NO clear glide path: the least bad one"
+                    )
+                ),
+            }
+        )
 
     def _guidance(self, dt_s: float, state: AircraftState) -> PathPoint:
         """Path, L1 and TECS for this guidance step; the commands are left in the controllers
         (`l1.bank_cmd_rad`, `tecs.pitch_cmd_rad`, `tecs.throttle_norm`)."""
+        v_air = self._monitor(dt_s, state)
+        self.airspeed_used_mps = v_air
         x, y, vx, vy = state.x_m, state.y_m, state.vx_mps, state.vy_mps
         path = self.path
         pt = path.update(x, y)
@@ -144,15 +248,14 @@ class Autopilot:
         )
         alt_cmd, gamma_cmd = path.profile_at(pt.s_m + self.params.profile_lead_s * vg)
         self.tecs.command(
-            dt_s,
-            state.z_m,
-            state.vz_mps,
-            state.airspeed_mps,
-            vg,
-            alt_cmd,
-            gamma_cmd,
-            self.params.cruise_airspeed_mps,
+            dt_s, state.z_m, state.vz_mps, v_air, vg, alt_cmd, gamma_cmd, self.airspeed_cmd_mps
         )
+        if self.mode == "glide" and state.z_m < self.params.glide.flare_agl_m:
+            g = self.params.glide
+            self.tecs.pitch_cmd_rad = g.flare_pitch_rad
+            self.l1.bank_cmd_rad = max(
+                -g.flare_bank_rad, min(g.flare_bank_rad, self.l1.bank_cmd_rad)
+            )
         self.point = pt
         return pt
 
@@ -163,7 +266,7 @@ class Autopilot:
             bank_cmd_rad=self.l1.bank_cmd_rad,
             pitch_cmd_rad=self.tecs.pitch_cmd_rad,
             throttle_norm=self.tecs.throttle_norm,
-            airspeed_cmd_mps=self.params.cruise_airspeed_mps,
+            airspeed_cmd_mps=self.airspeed_cmd_mps,
             path=pt,
             l1=self.l1.output(),
             tecs=self.tecs.output(),
@@ -182,7 +285,7 @@ class Autopilot:
             state.p_radps,
             state.q_radps,
             state.r_radps,
-            state.airspeed_mps,
+            self.airspeed_used_mps,
         )
         return Controls(
             aileron_norm=ail,
@@ -204,7 +307,7 @@ class Autopilot:
                 p_radps=state.p_radps,
                 q_radps=state.q_radps,
                 r_radps=state.r_radps,
-                airspeed_mps=state.airspeed_mps,
+                airspeed_mps=self.airspeed_used_mps,
             ),
         )
         controls = Controls(

@@ -187,14 +187,69 @@ def test_the_faults_section_is_documented_and_strict() -> None:
 
 
 @pytest.mark.jsbsim
-def test_a_motor_failure_in_jsbsim_ends_the_flight_after_the_failure() -> None:
+def test_a_motor_failure_in_jsbsim_is_detected_and_glided_to_a_clear_landing() -> None:
+    from planner.obstacles import ObstacleField
     from sim.faults_report import fly_fault
 
-    row, log = fly_fault(load_scenario(FAULTS / "motor_failure.yaml"))
-    assert row.status in ("stalled", "crashed")
+    scn = load_scenario(FAULTS / "motor_failure.yaml")
+    row, log = fly_fault(scn)
+    assert row.status == "landed", row.reason
     assert "motor failed at 67 s on a covering segment" in row.reason
-    assert log.t_s[-1] > 67.0
+    (ev,) = log.meta["events"]
+    assert ev["kind"] == "motor_failure"
+    assert 67.0 < ev["t_s"] < 72.5  # declared within 5.5 s (measured 4.8 s)
+    assert "clear of the obstacles" in ev["detail"]
     before = log.t_s < 67.0
     alt_err = np.abs(log.z_m - log.alt_cmd_m)[before & (log.t_s > 5)]
     assert alt_err.max() < 8.0  # measured 6.1 m (the climbs over the trees), before the failure
-    assert log.z_m[-1] < log.z_m[np.searchsorted(log.t_s, 67.0)] - 3.0  # it came down
+    # the glide never enters an obstacle's clearance volume and touches down slowly
+    o = scn.mission.options
+    obst = ObstacleField(scn.mission.obstacles, o.clearance_h_m, o.clearance_v_m)
+    glide = log.t_s >= ev["t_s"]
+    xyz = np.column_stack([log.x_m, log.y_m, log.z_m])[glide]
+    assert not obst.clearance_violations(xyz).any()
+    assert float(np.min(obst.min_clearance_m(xyz))) > o.clearance_h_m
+    assert np.all(log.throttle_norm[glide] == 0.0)
+    assert -log.vz_mps[-1] < 3.0 and log.airspeed_mps[-1] > 10.0
+    assert log.z_m[-1] <= 0.3
+
+
+@pytest.mark.jsbsim
+def test_an_airspeed_sensor_reading_high_is_caught_and_the_flight_stays_clear() -> None:
+    from sim.faults_report import fly_fault
+
+    row, log = fly_fault(load_scenario(FAULTS / "airspeed_bias_high.yaml"))
+    assert row.status == "completed", row.reason
+    (ev,) = log.meta["events"]
+    assert ev["kind"] == "airspeed_bias"
+    assert "bias +2." in ev["detail"] or "bias +3." in ev["detail"]  # injected +3 m/s
+    assert ev["t_s"] < 60.0  # after the first turns (measured 31.2 s)
+    assert row.min_clearance_m is not None and row.min_clearance_m > 0.0
+    # once corrected the true airspeed is held near cruise (it fell to stall before)
+    after = log.t_s > ev["t_s"] + 10.0
+    assert abs(float(np.median(log.airspeed_mps[after])) - 17.0) < 1.0
+
+
+@pytest.mark.jsbsim
+@pytest.mark.parametrize("name", ["none", "wind_8_from_w", "turbulence_severe", "gps_noise"])
+def test_no_fault_is_declared_where_there_is_none(name: str) -> None:
+    from sim.faults_report import fly_fault
+
+    row, log = fly_fault(load_scenario(FAULTS / f"{name}.yaml"))
+    assert row.status == "completed"
+    assert log.meta["events"] == []
+
+
+@pytest.mark.jsbsim
+def test_a_still_air_plan_in_a_strong_wind_is_flagged_before_the_flight() -> None:
+    from sim.faults_report import fly_fault
+    from sim.pipeline import wind_warning
+
+    scn = load_scenario(FAULTS / "wind_8_from_w_still_air_plan.yaml")
+    msg = wind_warning(scn)
+    assert msg is not None and "need about 69 deg of bank" in msg and "bank_max 50 deg" in msg
+    planned_for_it = load_scenario(FAULTS / "wind_8_from_w.yaml")
+    assert wind_warning(planned_for_it) is None
+    row, _ = fly_fault(scn)
+    assert row.wind_check == "WARNING: needs 69 deg of 50"
+    assert fly_fault(planned_for_it)[0].wind_check.startswith("ok: planned for this wind")
