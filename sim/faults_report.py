@@ -45,6 +45,7 @@ class FaultRow:
     wind_check: str
     status: str
     reason: str
+    events: str
     duration_s: float
     planned_coverage: float | None
     flown_coverage: float | None
@@ -89,7 +90,13 @@ def _fault_label(scn: Scenario) -> str:
 def fly_fault(scn: Scenario) -> tuple[FaultRow, FlightLog]:
     """Plan, check, fly and measure one scenario."""
     from sim.faults import wind_turn_check
-    from sim.pipeline import evaluate_flown, evaluate_planned, fly_trajectory, make_plan
+    from sim.pipeline import (
+        evaluate_flown,
+        evaluate_planned,
+        fly_trajectory,
+        make_plan,
+        wind_warning,
+    )
 
     t0 = time.perf_counter()
     p = make_plan(scn)
@@ -100,9 +107,17 @@ def fly_fault(scn: Scenario) -> tuple[FaultRow, FlightLog]:
         f"{'ok' if chk.ok else 'WARNING'}: needs {math.degrees(chk.bank_needed_rad):.0f} deg "
         f"of {math.degrees(chk.bank_max_rad):.0f}"
     )
+    if wind > 0.0 and wind_warning(scn) is None:
+        # planned for this very wind: the turns are air-relative (planner.wind_plan), the
+        # independent plan check has verified their air-relative turn rate and climb
+        wind_txt = "ok: planned for this wind (air-relative turns)"
     flight = fly_trajectory(scn, p.trajectory, progress=False)
     log = flight.log
-    xt = true_xtrack_m(p.trajectory, log)
+    events = list(log.meta.get("events", []))
+    glide_t = next((e["t_s"] for e in events if e["kind"] == "motor_failure"), None)
+    # the mission's cross-track error: up to the glide (then the aircraft leaves the plan)
+    mission_rows = log.t_s < glide_t if glide_t is not None else slice(None)
+    xt = true_xtrack_m(p.trajectory, log)[mission_rows]
     min_clear = None
     inside_s = 0.0
     if scn.mission.obstacles and len(log):
@@ -123,6 +138,7 @@ def fly_fault(scn: Scenario) -> tuple[FaultRow, FlightLog]:
     else:
         verdict = "HIT"
     reason = flight.reason
+    declared = "; ".join(f"at {e['t_s']:.1f} s {e['detail']}" for e in events)
     m = scn.faults.motor
     if m is not None and len(log):
         j = int(np.searchsorted(log.t_s, m.fails_at_s))
@@ -140,6 +156,7 @@ def fly_fault(scn: Scenario) -> tuple[FaultRow, FlightLog]:
         wind_check=wind_txt,
         status=flight.status,
         reason=reason,
+        events=declared,
         duration_s=float(log.t_s[-1]) if len(log) else 0.0,
         planned_coverage=planned,
         flown_coverage=flown,
@@ -172,7 +189,14 @@ def faults_markdown(rows: list[FaultRow], folder: str) -> str:
         "is printed and the flight flown. `xtrack max` is the TRUE cross-track error "
         "(logged true position against the planned primitive). `min clearance` is the least "
         "distance from the aircraft to an obstacle prism; `in volume` the time spent inside a "
-        "clearance volume (5 m beside / 5 m above the trees).",
+        "clearance volume (5 m beside / 5 m above the trees). The plans are made for the "
+        "scenario's wind (air-relative turns, `planner.wind_plan`) unless the scenario says "
+        "`planner.wind: none`. The autopilot cross-checks its airspeed sensor against GPS "
+        "ground velocity (a joint wind and bias estimate, `sim.autopilot.monitors`) and flies "
+        "on the corrected airspeed once a bias is declared; it declares a motor failure from "
+        "the energy balance (full throttle, energy falling) and glides to a landing on a path "
+        "clear of the obstacles (`sim.autopilot.glide`). What it declared, and when, is in the "
+        "outcome; `xtrack` is measured up to a glide.",
         "",
         "| scenario | fault | wind check | outcome | flown (s) | coverage planned / flown "
         "| xtrack max / RMS (m) | min clearance (m) | in volume (s) | obstacles |",
@@ -180,6 +204,8 @@ def faults_markdown(rows: list[FaultRow], folder: str) -> str:
     ]
     for r in rows:
         outcome = r.status if r.status == "completed" else f"**{r.status}**: {r.reason}"
+        if r.events:
+            outcome += f"; autopilot: {r.events}"
         mc = "-" if r.min_clearance_m is None else f"{r.min_clearance_m:.1f}"
         lines.append(
             f"| {r.name} | {r.fault} | {r.wind_check} | {outcome} | {r.duration_s:.0f} | "
@@ -205,8 +231,10 @@ def faults_markdown(rows: list[FaultRow], folder: str) -> str:
             "",
             "The pre-flight check warned for: "
             + ", ".join(f"`{r.name}` ({r.wind_check.split(': ', 1)[1]} deg)" for r in warn)
-            + ". The turns are then flown wide downwind; the table shows the cross-track error "
-            "this costs and whether the clearance held.",
+            + ". These plans' turns are ground circles (made in still air, or a gust on top "
+            "of the planned wind): downwind they are flown wide; the table shows the cross-track "
+            "error this costs and whether the clearance held. A plan made for the wind does not "
+            "need the check (its turns are air-relative).",
         ]
     lines += ["", f"Wall time: {sum(r.wall_s for r in rows):.0f} s for {len(rows)} flights."]
     return "\n".join(lines) + "\n"

@@ -237,17 +237,26 @@ FINDINGS = (
     "segments: `planner.segments._clip_lines` warns 'overflow encountered in divide' on some "
     "random convex fields (a near-zero edge component); the segments are still right (the "
     "property holds), but the warning leaks to the user.",
-    "faults: an airspeed sensor reading 3 m/s high makes the X8 fly 14 m/s true; in the 50 deg "
-    "turns over the trees (stall speed 13.4 m/s there) it loses height and hits the trees: "
-    "the aircraft could have cleared them, the autopilot, trusting the sensor, does not.",
-    "faults: after a motor failure TECS keeps pitching up to hold the altitude until the "
-    "aircraft stalls (about 20 s later); a glide mode (airspeed priority) would land it "
-    "gently; clearing the 20 m trees from 20 m without thrust is physically impossible.",
+    "faults: an airspeed sensor reading 3 m/s high made the X8 fly 14 m/s true; in the 50 deg "
+    "turns over the trees (stall speed 13.4 m/s there) it lost height and hit the trees. Fixed: "
+    "the autopilot cross-checks the airspeed against GPS (joint wind and bias estimate, "
+    "`sim.autopilot.monitors`), declares the bias after the first turns (31.2 s, +2.9 m/s) "
+    "and flies on the corrected airspeed; the flight completes clear of the trees.",
+    "faults: after a motor failure TECS kept pitching up to hold the altitude until the "
+    "aircraft stalled into the trees. Fixed: the autopilot declares the failure from the energy "
+    "balance (4.8 s after it) and glides (airspeed priority) on a path it checks clear of the "
+    "obstacles (`sim.autopilot.glide`) to a forced landing, 0.7 m/s of sink; climbing over the "
+    "20 m trees from 20 m without thrust stays impossible, turning away from them is not.",
     "faults: 3 m GPS noise (2 s correlation) costs 17 points of flown coverage (91 % to 74 %) "
     "and a 24.5 m cross-track excursion in a turn; the aircraft follows the noise.",
-    "faults: every wind above about 1.7 m/s draws the pre-flight warning for the X8 plan "
-    "(40 m turns, 50 deg bank); at 8 m/s the turns are flown up to 63 m wide, yet the lifted "
-    "turns still clear the trees (least clearance 1.7 m).",
+    "faults: a plan made in still air and flown in 8 m/s draws the pre-flight warning (40 m "
+    "ground turns need 69 deg of bank, the X8 has 50) and is flown up to 63 m wide in the "
+    "turns; plans made for the scenario's wind (the default) turn air-relative and stay within "
+    "14 m, and the fault flight that found a climb of 30.02 deg air-relative in a wind-aware "
+    "plan led to a fix (the profile's air distance at each interval's highest ground speed).",
+    "fuzz (test suite, random search): the decomposition of a triangle came back with corners "
+    "1e-13 m off the field's, and GEOS's symmetric difference of the two gave twice the area; "
+    "cells now snap onto the field's own vertices.",
 )
 
 
