@@ -240,19 +240,21 @@ FINDINGS = (
     "faults: an airspeed sensor reading 3 m/s high made the X8 fly 14 m/s true; in the 50 deg "
     "turns over the trees (stall speed 13.4 m/s there) it lost height and hit the trees. Fixed: "
     "the autopilot cross-checks the airspeed against GPS (joint wind and bias estimate, "
-    "`sim.autopilot.monitors`), declares the bias after the first turns (31.2 s, +2.9 m/s) "
+    "`sim.autopilot.monitors`), declares the bias after the first turns (31.3 s, +2.9 m/s) "
     "and flies on the corrected airspeed; the flight completes clear of the trees.",
     "faults: after a motor failure TECS kept pitching up to hold the altitude until the "
     "aircraft stalled into the trees. Fixed: the autopilot declares the failure from the energy "
     "balance (4.8 s after it) and glides (airspeed priority) on a path it checks clear of the "
     "obstacles (`sim.autopilot.glide`) to a forced landing, 0.7 m/s of sink; climbing over the "
     "20 m trees from 20 m without thrust stays impossible, turning away from them is not.",
-    "faults: 3 m GPS noise (2 s correlation) costs 17 points of flown coverage (91 % to 74 %) "
-    "and a 24.5 m cross-track excursion in a turn; the aircraft follows the noise.",
+    "faults: 3 m GPS noise (2 s correlation) cost 17 points of flown coverage (91 % to 74 %) "
+    "and a 24.5 m cross-track excursion in a turn with the L1 period of 5.5 s; with 8.5 s "
+    "(chosen for the post-turn overshoot, docs/autopilot.md) it costs 5 points (96 % to 91 %) "
+    "and 10 m; the aircraft still follows the noise.",
     "faults: a plan made in still air and flown in 8 m/s draws the pre-flight warning (40 m "
-    "ground turns need 69 deg of bank, the X8 has 50) and is flown up to 63 m wide in the "
+    "ground turns need 69 deg of bank, the X8 has 50) and is flown up to 40 m wide in the "
     "turns; plans made for the scenario's wind (the default) turn air-relative and stay within "
-    "14 m, and the fault flight that found a climb of 30.02 deg air-relative in a wind-aware "
+    "10 m, and the fault flight that found a climb of 30.02 deg air-relative in a wind-aware "
     "plan led to a fix (the profile's air distance at each interval's highest ground speed).",
     "fuzz (test suite, random search): the decomposition of a triangle came back with corners "
     "1e-13 m off the field's, and GEOS's symmetric difference of the two gave twice the area; "

@@ -35,6 +35,7 @@ X8_PARAMS = AutopilotParams(
     cruise_airspeed_mps=17.0,
     profile_lead_s=0.5,
     l1=L1Params(
+        period_s=8.5,
         bank_max_rad=math.radians(48.0),
         bank_rate_max_radps=math.radians(60.0),
         ff_lead_s=0.9,
