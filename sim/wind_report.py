@@ -66,7 +66,7 @@ def scenario_text(speed_mps: float, from_deg: float, which: str) -> str:
 def fly_one(args: tuple[float, float, str, str]) -> dict:
     """Plan, fly and evaluate one configuration; returns the figures of the report."""
     from sim.autopilot import params_for
-    from sim.flightlog import FlightLog
+    from sim.mcap_log import read_flight_mcap
     from sim.pipeline import run_scenario
     from sim.scenario import parse_scenario
 
@@ -76,7 +76,7 @@ def fly_one(args: tuple[float, float, str, str]) -> dict:
     t0 = time.perf_counter()
     m = run_scenario(scn, out, report=False, progress=False)
     wall = time.perf_counter() - t0
-    log = FlightLog.load_npz(out / "flight.npz")
+    log = read_flight_mcap(out / "flight.mcap")
     limit = params_for(scn.mission.airframe).l1.bank_max_rad
     dt = float(np.median(np.diff(log.t_s))) if len(log) > 1 else 0.0
     sat_s = float(np.sum(np.abs(log.roll_rad) >= limit - math.radians(1.0)) * dt)

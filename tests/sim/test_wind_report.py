@@ -1,4 +1,4 @@
-"""sim.wind_report: the scenarios it flies and the table it writes (no flight here)."""
+"""sim.wind_report: the scenarios it flies, the table it writes, and one flight of its worker."""
 
 import pytest
 
@@ -44,3 +44,15 @@ def test_render_summarises_worst_cases():
     assert "| 5 | still | 97.0 | -5.0 | -2.0 | -0.5 | 1.5 | 100.0 | 1/2 | 2/2 | 0/2 |" in text
     assert "flown 97.0 %" in text
     assert text.startswith("# Wind-aware planning")
+
+
+@pytest.mark.jsbsim
+def test_fly_one_flies_plans_and_measures(tmp_path) -> None:
+    # the report's worker end to end (it once read a flight.npz the pipeline no longer writes)
+    from sim.wind_report import fly_one
+
+    row = fly_one((5.0, 90.0, "aware", str(tmp_path)))
+    assert row["status"] == "completed"
+    assert 0.9 < row["planned_cov"] <= 1.0 and 0.7 < row["flown_cov"] <= 1.0
+    assert row["min_clear_m"] > 0.0 and row["time_s"] > 60.0
+    assert 0.0 <= row["sat_s"] < row["time_s"]
