@@ -203,11 +203,13 @@ def _cmd_export(args: argparse.Namespace) -> int:
     origin = None
     trigger = args.trigger_distance_m
     speed = 17.0
+    terrain = None
     if args.scenario:
         scn = load_scenario(args.scenario)
         o = scn.origin
         origin = (o.lat_deg, o.lon_deg, o.alt_m)
         speed = scn.mission.airframe.cruise_airspeed_mps
+        terrain = scn.mission.terrain
         if trigger is None and scn.trigger_distance_m is not None:
             trigger = scn.trigger_distance_m
     from sim.geodesy import DEFAULT_ORIGIN
@@ -221,6 +223,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
             max_deviation_m=args.max_deviation_m,
             trigger_distance_m=trigger,
             cruise_speed_mps=speed,
+            terrain=terrain,
         )
     except ValueError as e:
         raise UserError(f"{args.plan}: {e}") from None

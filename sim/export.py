@@ -14,7 +14,8 @@ Formats (`export_plan(plan_doc, fmt, path, origin, ...)`):
 
 - "wpl": QGC WPL 110 text (see `sim.mavlink_io`): home at index 0 (MAV_FRAME_GLOBAL, AMSL),
   then MAV_CMD_NAV_WAYPOINT items in MAV_FRAME_GLOBAL_RELATIVE_ALT (3): altitudes are relative
-  to home, which on the project's flat ground is the ENU z.
+  to home, z - h(home), with h the ground height under home (0 on flat ground, the terrain's
+  height with a terrain: the plan's z is above the ENU datum at the origin's alt_m).
 - "plan": QGroundControl .plan JSON (fileType "Plan", version 1, groundStation, mission
   {version 2, items of type SimpleItem with command/frame/params/autoContinue/doJumpId,
   plannedHomePosition [lat, lon, AMSL alt], cruiseSpeed, hoverSpeed, firmwareType,
@@ -23,14 +24,15 @@ Formats (`export_plan(plan_doc, fmt, path, origin, ...)`):
 - "geojson": a FeatureCollection: the track as a LineString and the covering segments as a
   MultiLineString, coordinates [lon, lat, alt] with alt = origin alt_m + z (RFC 7946).
 - "kml": a KML 2.2 Document with the home point and the track as a LineString, altitudeMode
-  relativeToGround (z).
+  absolute, alt = origin alt_m + z (AMSL, so the track stands where it is flown over any
+  ground; relativeToGround would put a terrain-following z above the terrain twice).
 
 Camera triggering: when a trigger distance is known (`trigger_distance_m`, or
 `plan_doc["trigger_distance_m"]`), MAV_CMD_DO_SET_CAM_TRIGG_DIST(distance, 0, 1) follows the
 waypoint that starts each covering segment and MAV_CMD_DO_SET_CAM_TRIGG_DIST(0) the waypoint that
 ends it (MAV_FRAME_MISSION). Without one, the mission has no camera commands.
 
-Home: the start of the trajectory, on the ground (origin alt_m). Coordinates go through
+Home: the start of the trajectory, on the ground (origin alt_m + h(home)). Coordinates go through
 `sim.geodesy.enu_to_geodetic` around `origin` (lat_deg, lon_deg, alt_m).
 """
 
@@ -46,6 +48,7 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
+from planner.terrain import Terrain
 from planner.trajectory import Primitive, Trajectory
 from sim.atomic import write_text
 from sim.geodesy import DEFAULT_ORIGIN, Origin, check_origin, enu_to_geodetic
@@ -153,6 +156,7 @@ class MavMission:
     waypoints: Waypoints
     lat_deg: np.ndarray
     lon_deg: np.ndarray
+    datum_alt_m: float = 0.0  # AMSL altitude of the plan's z = 0 (the origin's alt_m)
 
 
 def build_mission(
@@ -161,12 +165,15 @@ def build_mission(
     *,
     max_deviation_m: float = 2.0,
     trigger_distance_m: float | None = None,
+    terrain: Terrain | None = None,
 ) -> MavMission:
+    """The mission of a plan; `terrain` (the scenario's) gives the ground height under home."""
     origin = check_origin(origin)
     wp = plan_waypoints(plan_doc, max_deviation_m)
     lat, lon, _ = enu_to_geodetic(wp.x_m, wp.y_m, wp.z_m, origin)
-    hlat, hlon, _ = enu_to_geodetic(wp.x_m[0], wp.y_m[0], 0.0, origin)
-    home = (float(hlat), float(hlon), origin[2])
+    h_home = 0.0 if terrain is None else float(terrain.height_m(wp.x_m[0], wp.y_m[0]))
+    hlat, hlon, _ = enu_to_geodetic(wp.x_m[0], wp.y_m[0], h_home, origin)
+    home = (float(hlat), float(hlon), origin[2] + h_home)
     if trigger_distance_m is None:
         trigger_distance_m = plan_doc.get("trigger_distance_m")
     if trigger_distance_m is not None:
@@ -198,11 +205,11 @@ def build_mission(
             MissionItem(
                 MAV_CMD_NAV_WAYPOINT,
                 MAV_FRAME_GLOBAL_RELATIVE_ALT,
-                (0.0, 0.0, 0.0, 0.0, float(lat[k]), float(lon[k]), float(wp.z_m[k])),
+                (0.0, 0.0, 0.0, 0.0, float(lat[k]), float(lon[k]), float(wp.z_m[k] - h_home)),
             )
         )
         items.extend(after.get(k, ()))
-    return MavMission(home, tuple(items), wp, np.asarray(lat), np.asarray(lon))
+    return MavMission(home, tuple(items), wp, np.asarray(lat), np.asarray(lon), origin[2])
 
 
 def qgc_plan_dict(mission: MavMission, *, cruise_speed_mps: float = 17.0) -> dict[str, Any]:
@@ -287,20 +294,20 @@ def geojson_dict(mission: MavMission, plan_doc: Mapping[str, Any], origin: Origi
 def kml_text(mission: MavMission, name: str = "skysweep plan") -> str:
     wp = mission.waypoints
     coords = " ".join(
-        f"{lo:.9f},{la:.9f},{z:.3f}"
+        f"{lo:.9f},{la:.9f},{mission.datum_alt_m + z:.3f}"
         for la, lo, z in zip(mission.lat_deg, mission.lon_deg, wp.z_m, strict=True)
     )
-    hl, ho, _ = mission.home
+    hl, ho, ha = mission.home
     return (
         '<?xml version="1.0" encoding="UTF-8"?>\n'
         '<kml xmlns="http://www.opengis.net/kml/2.2">\n'
         f"<Document><name>{escape(name)}</name>\n"
         '<Style id="track"><LineStyle><color>ffff8000</color><width>3</width></LineStyle>'
         "</Style>\n"
-        f"<Placemark><name>home</name><Point><coordinates>{ho:.9f},{hl:.9f},0"
-        "</coordinates></Point></Placemark>\n"
+        "<Placemark><name>home</name><Point><altitudeMode>absolute</altitudeMode>"
+        f"<coordinates>{ho:.9f},{hl:.9f},{ha:.3f}</coordinates></Point></Placemark>\n"
         "<Placemark><name>planned track</name><styleUrl>#track</styleUrl><LineString>"
-        "<altitudeMode>relativeToGround</altitudeMode>"
+        "<altitudeMode>absolute</altitudeMode>"
         f"<coordinates>{coords}</coordinates></LineString></Placemark>\n"
         "</Document>\n</kml>\n"
     )
@@ -315,6 +322,7 @@ def export_plan(
     max_deviation_m: float = 2.0,
     trigger_distance_m: float | None = None,
     cruise_speed_mps: float = 17.0,
+    terrain: Terrain | None = None,
 ) -> MavMission:
     """Write the plan as `fmt` ("wpl", "plan", "geojson", "kml") to `path` (atomically).
 
@@ -323,7 +331,11 @@ def export_plan(
     if fmt not in FORMATS:
         raise ValueError(f"export format must be one of {', '.join(FORMATS)}, got {fmt!r}")
     mission = build_mission(
-        plan_doc, origin, max_deviation_m=max_deviation_m, trigger_distance_m=trigger_distance_m
+        plan_doc,
+        origin,
+        max_deviation_m=max_deviation_m,
+        trigger_distance_m=trigger_distance_m,
+        terrain=terrain,
     )
     if fmt == "wpl":
         text = wpl_text(mission.home, mission.items)

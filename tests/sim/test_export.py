@@ -227,11 +227,42 @@ def test_geojson_and_kml(tmp_path):
     ns = {"k": "http://www.opengis.net/kml/2.2"}
     root = ET.parse(kml).getroot()
     ls = root.find(".//k:LineString", ns)
-    assert ls.find("k:altitudeMode", ns).text == "relativeToGround"
+    assert ls.find("k:altitudeMode", ns).text == "absolute"
     pts = [tuple(map(float, t.split(","))) for t in ls.find("k:coordinates", ns).text.split()]
     assert len(pts) == len(mission.waypoints.s_m)
     assert pts[0][0] == pytest.approx(mission.lon_deg[0], abs=1e-9)
-    assert pts[0][2] == pytest.approx(30.0, abs=1e-3)
+    assert pts[0][2] == pytest.approx(ORIGIN[2] + 30.0, abs=1e-3)
+
+
+def test_exports_over_a_terrain_are_relative_to_home_and_absolute_on_the_map(tmp_path):
+    from planner.terrain import Terrain
+
+    doc = make_plan_doc()
+    flat = build_mission(doc, ORIGIN)
+    # a slope rising 0.1 m per metre east: the ground under home (the first waypoint)
+    xs, ys = np.linspace(-500, 500, 11), np.linspace(-500, 500, 11)
+    gx, _ = np.meshgrid(xs, ys)
+    slope = Terrain(x0_m=-500.0, y0_m=-500.0, dx_m=100.0, dy_m=100.0, z_m=0.1 * (gx + 500.0))
+    wp = flat.waypoints
+    h_home = float(slope.height_m(wp.x_m[0], wp.y_m[0]))
+    assert h_home > 10.0
+    m = build_mission(doc, ORIGIN, terrain=slope)
+    assert m.home[2] == pytest.approx(ORIGIN[2] + h_home)
+    nav = [it for it in m.items if it.is_nav]
+    rel = np.array([it.params[6] for it in nav])
+    np.testing.assert_allclose(rel, wp.z_m - h_home, atol=1e-9)  # AMSL = home alt + relative
+    np.testing.assert_allclose(m.home[2] + rel, ORIGIN[2] + wp.z_m, atol=1e-9)
+    kml = tmp_path / "t.kml"
+    export_plan(doc, "kml", kml, ORIGIN, terrain=slope)
+    ns = {"k": "http://www.opengis.net/kml/2.2"}
+    root = ET.parse(kml).getroot()
+    pts = [
+        tuple(map(float, t.split(",")))
+        for t in root.find(".//k:LineString/k:coordinates", ns).text.split()
+    ]
+    np.testing.assert_allclose([p[2] for p in pts], ORIGIN[2] + wp.z_m, atol=1e-3)
+    home = root.find(".//k:Point/k:coordinates", ns).text.split(",")
+    assert float(home[2]) == pytest.approx(ORIGIN[2] + h_home, abs=1e-3)
 
 
 def test_bad_input(tmp_path):
