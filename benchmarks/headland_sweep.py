@@ -37,9 +37,11 @@ PLAN_HEIGHTS = (0, 5, 10, 20, 30, 50, 100, 150, 200, 300, 400)
 FLY_HEIGHTS = (0, 20, 50, 100, 200, 400)
 WIND_HEIGHTS = (20, 100, 400)
 # In a 5 m/s wind the x8 cannot hold a 40 m ground radius downwind (22 m/s ground speed needs
-# more than its 50 deg bank limit): those flights are planned with the wind-corrected radius.
+# more than its 50 deg bank limit). The planner plans for the scenario's wind: turns outside
+# are air-relative (trochoids), headland turns inside are ground circles of the wind-safe
+# radius R ((V + W) / V)^2 = 67 m (planner.headland.wind_safe_radius_m).
 WIND_MPS = 5.0
-WIND_RADIUS_M = 55.0
+WIND_RADIUS_M = None
 
 
 def scenario(
@@ -100,13 +102,14 @@ def fly_row(
     margin_m: float | None = None,
     radius_m: float | None = None,
 ) -> dict:
+    from sim.mcap_log import read_flight_mcap
     from sim.pipeline import run_scenario
 
     scn = scenario(height_m, sides, mode, wind_mps, margin_m, radius_m)
     with tempfile.TemporaryDirectory() as tmp:
         m = run_scenario(scn, Path(tmp), report=False, progress=False)
-        log = np.load(Path(tmp) / "flight.npz")
-        xyz = np.column_stack([log["x_m"], log["y_m"], log["z_m"]])
+        log = read_flight_mcap(Path(tmp) / "flight.mcap")
+        xyz = np.column_stack([log.x_m, log.y_m, log.z_m])
     viol = 0
     if scn.mission.obstacles:
         o = scn.mission.options

@@ -411,6 +411,41 @@ def inside_costs(
 _INSIDE_CANDIDATES = 24
 
 
+def wind_safe_radius_m(mission: Mission) -> float:
+    """The ground radius whose downwind half needs no more bank than the air-relative radius R:
+    R ((V + W) / V)^2 (at ground speed V + W, bank tan(phi) = V_g^2 / (g R_g), the still-air
+    bank of R at V). Ground circles of this radius are flyable in the planning wind."""
+    from planner import wind_plan
+
+    w = wind_plan.planning_wind(mission)
+    af = mission.airframe
+    if w is None:
+        return af.turn_radius_m
+    v = af.cruise_airspeed_mps
+    return af.turn_radius_m * ((v + math.hypot(*w)) / v) ** 2
+
+
+def wind_safe_mission(mission: Mission) -> Mission:
+    """The mission in still air with the wind-safe turn radius (`wind_safe_radius_m`)."""
+    af = dataclasses.replace(mission.airframe, turn_radius_m=wind_safe_radius_m(mission))
+    opts = dataclasses.replace(mission.options, wind_enu_mps=(0.0, 0.0))
+    return dataclasses.replace(mission, airframe=af, options=opts)
+
+
+def _in_the_wind(p, mission: Mission, wind: tuple[float, float]):
+    """A still-air plan put back into its windy mission: its time in the wind, and its cost in
+    air-metres V t plus its coverage penalty, so it compares with the wind plans' costs."""
+    from planner import wind_plan
+
+    v = mission.airframe.cruise_airspeed_mps
+    _, t = wind_plan.time_along(p.trajectory, v, wind)
+    time_s = float(t[-1])
+    penalty = p.cost_m - p.length_m
+    return dataclasses.replace(
+        p, mission=mission, time_s=time_s, wind_enu_mps=wind, cost_m=v * time_s + penalty
+    )
+
+
 def plan_direction_headlands(mission: Mission, yaw_rad: float, margin_m: float | None = None):
     """Plan one direction, choosing per blocked side between turning outside and inside.
 
@@ -444,21 +479,30 @@ def plan_direction_headlands(mission: Mission, yaw_rad: float, margin_m: float |
         assignments = [(), tuple(blocked)]
     k = mission.options.penalty_k
     w = mission.swath_m
-    depth = headland_depth_m(mission, margin_m)
     best = None
     options: list[HeadlandOption] = []
+    from planner import wind_plan
+
+    wind = wind_plan.planning_wind(mission)
+    # In a wind the inside turns are ground circles of the wind-safe radius, planned in still air
+    # (the headland's own Dubins words keep them in the field's airspace); the plan keeps the
+    # mission and its wind, so its time and the independent check are the wind's.
+    m_in = mission if wind is None else wind_safe_mission(mission)
+    depth = headland_depth_m(m_in, margin_m)
     for inside in assignments:
         if inside:
-            seg = headland_segments(mission, yaw_rad, inside, obst, margin_m)
+            seg = headland_segments(m_in, yaw_rad, inside, obst, margin_m)
             if seg.n == 0:
                 continue  # the field is too small for headlands on these sides
             # all sides inside: no turn is flown outside, the lift estimates are enough
             exact = len(inside) < len(blocked)
             p = plan_segments(
-                mission,
+                m_in,
                 seg,
                 refine=lambda ms, sg, c, ob, ex=exact: inside_costs(ms, sg, c, ob, margin_m, ex),
             )
+            if wind is not None:
+                p = _in_the_wind(p, mission, wind)
         else:  # the thesis's plan: every turn outside, lifted over the obstacles
             seg = make_segments(xy, yaw_rad, w)
             p = plan_segments(mission, seg)

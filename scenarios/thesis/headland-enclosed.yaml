@@ -19,7 +19,8 @@ camera:
 planner:
   direction: auto
   headlands: auto
-  penalty_k: 3                # a metre of pass left uncovered costs 3 m of flight (thesis 5.4)
+  penalty_k: 6                # a metre of pass left uncovered costs 6 m of flight (thesis 5.4;
+                              # with 3, 30 m obstacles make it lift over one side: 95.2 %)
 obstacles:
   - name: south
     polygon: [[0, -45], [475, -45], [475, -5], [0, -5]]

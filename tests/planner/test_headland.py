@@ -131,3 +131,30 @@ def test_headland_geometry_enclosed_and_open_ends():
 def test_bad_mode_is_a_value_error():
     with pytest.raises(ValueError, match="headlands"):
         plan(mission(400.0, 4, "sometimes"))
+
+
+def test_headlands_in_a_wind_turn_inside_on_wind_safe_circles():
+    # A 5 m/s wind across the passes, the field enclosed by 400 m walls. The wind plans lift their
+    # turns over obstacles they cannot clear; headland turns must stay inside, as ground
+    # circles of R ((V + W) / V)^2, and the independent check (air-relative) must pass.
+    import dataclasses
+
+    from planner.headland import wind_safe_radius_m
+    from sim.plan_check import check_plan
+
+    m = mission(400.0, 4)
+    m = dataclasses.replace(m, options=dataclasses.replace(m.options, wind_enu_mps=(5.0, 0.0)))
+    r_w = wind_safe_radius_m(m)
+    assert r_w == pytest.approx(40.0 * (22.0 / 17.0) ** 2)
+    p = plan(m)
+    assert [s.choice for s in p.headlands.sides] == ["inside", "inside"]
+    assert p.mission.options.wind_enu_mps == (5.0, 0.0) and p.wind_enu_mps == (5.0, 0.0)
+    arcs = [q for q in p.trajectory.primitives if abs(q.curvature_1pm) > 1e-12]
+    assert min(1.0 / abs(q.curvature_1pm) for q in arcs) >= r_w - 1e-6
+    assert float(np.max(p.trajectory.alt_z_m)) == pytest.approx(20.0)  # nothing lifted
+    assert not violations(p.trajectory, p.mission.obstacles).any()
+    chk = check_plan(p)
+    assert chk.ok, chk.problems
+    # its time is the wind's: longer than the still-air length at the airspeed would give
+    assert math.isfinite(p.time_s) and p.time_s > p.length_m / 17.0 * 0.99
+    assert p.covered_fraction == pytest.approx(1.0)
