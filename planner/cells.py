@@ -121,7 +121,7 @@ def blocking_holes(mission: Mission) -> tuple[int, ...]:
     return tuple(
         i
         for i, h in enumerate(mission.holes)
-        if h.keep_out or h.height_m + o.clearance_v_m > mission.coverage_alt_m
+        if h.keep_out or h.height_m + o.plan_clearance_v_m > mission.coverage_alt_m
     )
 
 
@@ -187,9 +187,9 @@ def _problem(mission: Mission) -> _Problem:
     tall = tuple(
         ob
         for ob in (*mission.obstacles, *barns)
-        if ob.height_m + o.clearance_v_m > mission.coverage_alt_m
+        if ob.height_m + o.plan_clearance_v_m > mission.coverage_alt_m
     )
-    rel = ObstacleField(tall, o.clearance_h_m, o.clearance_v_m) if tall else None
+    rel = ObstacleField(tall, o.clearance_h_m, o.plan_clearance_v_m) if tall else None
     every = (*mission.obstacles, *barns)
     if t is None:
         absf = rel
@@ -199,7 +199,7 @@ def _problem(mission: Mission) -> _Problem:
             for ob in every
         )
         lifted = tuple(ob for ob in lifted if ob.height_m > 0)
-        absf = ObstacleField(lifted, o.clearance_h_m, o.clearance_v_m) if lifted else None
+        absf = ObstacleField(lifted, o.clearance_h_m, o.plan_clearance_v_m) if lifted else None
     return _Problem(mission, keepout, tuple(h.name or "keep-out" for h in ko), rel, absf)
 
 

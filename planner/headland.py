@@ -351,7 +351,7 @@ def inside_costs(
     o = mission.options
     # a turn built to touch the margin exactly (R + margin from the edge) passes the check
     check = ObstacleField(
-        obst.obstacles, o.clearance_h_m + max(margin_m - _CHECK_TOL_M, 0.0), o.clearance_v_m
+        obst.obstacles, o.clearance_h_m + max(margin_m - _CHECK_TOL_M, 0.0), o.plan_clearance_v_m
     )
     r = mission.airframe.turn_radius_m
     run = o.run_in_m

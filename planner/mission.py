@@ -108,6 +108,9 @@ class PlannerOptions:
     planner.reference.
     wind_enu_mps: the planning wind, the air's velocity (east, north) in m/s; (0, 0) plans in
     still air (thesis), anything else plans the turns air-relative (planner.wind_plan).
+    tracking_margin_v_m: height the plan keeps above the clearance volume, for the aircraft's
+    altitude tracking error (the planner lifts to obstacle top + clearance_v_m + this; the
+    clearance volume itself, what flights are judged by, stays clearance_v_m).
     """
 
     direction: Direction = "auto"
@@ -125,6 +128,12 @@ class PlannerOptions:
     headland_margin_m: float = 5.0  # headland turns keep this far inside the field's airspace
     method: str = "thesis"
     wind_enu_mps: tuple[float, float] = (0.0, 0.0)
+    tracking_margin_v_m: float = 0.0
+
+    @property
+    def plan_clearance_v_m(self) -> float:
+        """The vertical clearance the planner lifts to: clearance_v_m + tracking_margin_v_m."""
+        return self.clearance_v_m + self.tracking_margin_v_m
 
 
 @dataclass(frozen=True)

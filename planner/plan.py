@@ -251,11 +251,13 @@ def obstacle_field(mission: Mission) -> ObstacleField | None:
     """The obstacles that can matter: those whose top plus clearance is above coverage altitude."""
     o = mission.options
     tall = tuple(
-        ob for ob in mission.obstacles if ob.height_m + o.clearance_v_m > mission.coverage_alt_m
+        ob
+        for ob in mission.obstacles
+        if ob.height_m + o.plan_clearance_v_m > mission.coverage_alt_m
     )
     if not tall:
         return None
-    return ObstacleField(tall, o.clearance_h_m, o.clearance_v_m)
+    return ObstacleField(tall, o.clearance_h_m, o.plan_clearance_v_m)
 
 
 def _lifted_costs(

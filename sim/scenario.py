@@ -727,7 +727,7 @@ _OBSTACLE_KEYS = ("name", "polygon", "polygon_lonlat", "file", "height_m")
 _AREA_KEYS = ("polygon", "polygon_lonlat", "file", "holes")
 _HOLE_KEYS = ("name", "polygon", "polygon_lonlat", "height_m", "keep_out")
 _TERRAIN_KEYS = ("file", "step_m")
-_CLEARANCE_KEYS = ("horizontal_m", "vertical_m")
+_CLEARANCE_KEYS = ("horizontal_m", "vertical_m", "tracking_margin_m")
 _WIND_KEYS = ("speed_mps", "from_deg", "turbulence")
 _SIM_KEYS = ("rate_hz", "guidance_rate_hz", "timeout_s")
 _EVAL_KEYS = ("resolution_m", "altitude_band_m", "max_tilt_deg")
@@ -1403,7 +1403,9 @@ def parse_scenario(
     clearance = top.mapping("clearance", _CLEARANCE_KEYS)
     clear_h = clearance.number("horizontal_m", 5.0, unit="m", ge=0.0)
     clear_v = clearance.number("vertical_m", 5.0, unit="m", ge=0.0)
+    margin_v = clearance.number("tracking_margin_m", 1.0, unit="m", ge=0.0)
     options = _read_planner(ctx, top, seed, clear_h, clear_v, geo)
+    options = dataclasses.replace(options, tracking_margin_v_m=margin_v)
     obstacles = _read_obstacles(ctx, top, geo)
     if obstacles:
         try:

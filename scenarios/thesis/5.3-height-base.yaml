@@ -14,5 +14,6 @@ planner:
 clearance:
   horizontal_m: 0             # the thesis: obstacles 5 m from the field, no further margin
   vertical_m: 5
+  tracking_margin_m: 0         # the thesis plans exactly to the clearance
 area:
   polygon: [[0, 0], [475, 0], [475, 500], [0, 500]]

@@ -20,6 +20,7 @@ planner:
 clearance:
   horizontal_m: 5
   vertical_m: 5
+  tracking_margin_m: 0         # the thesis plans exactly to the clearance
 wind:
   speed_mps: 0
   turbulence: none
