@@ -3,8 +3,11 @@
 The planner and the simulator work in a local ENU frame (x east, y north, z up) whose origin is
 a geodetic point (lat_deg, lon_deg, alt_m). Log formats that carry geographic positions (MCAP
 LocationFix, MAVLink missions and telemetry, GeoJSON, KML) need WGS84 latitude, longitude and
-height. This module does that conversion exactly, with no external dependency, through Earth-
-centred Earth-fixed (ECEF) coordinates:
+height. The conversion is PROJ's (through pyproj), a pipeline of two exact operations:
+`+proj=cart` (geodetic -> Earth-centred Earth-fixed) and `+proj=topocentric` (ECEF -> the local
+tangent plane at the origin), inverted for ENU -> geodetic. The same two steps are written out
+here as well (`geodetic_to_ecef`, `ecef_to_geodetic`, `_enu_basis`), as the independent check
+the tests compare PROJ with:
 
 - geodetic -> ECEF: X = (N + h) cos(phi) cos(lam), Y = (N + h) cos(phi) sin(lam),
   Z = (N (1 - e^2) + h) sin(phi), with the prime-vertical radius N = a / sqrt(1 - e^2 sin^2 phi)
@@ -30,6 +33,7 @@ Everything is vectorised over numpy arrays (broadcasting like numpy).
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -107,21 +111,41 @@ def _enu_basis(origin: Origin) -> tuple[np.ndarray, np.ndarray]:
     return rot, o
 
 
+@functools.lru_cache(maxsize=64)
+def _topocentric(origin: Origin):
+    """PROJ's geodetic (lon, lat deg, h m) -> ENU pipeline at `origin` (cached per origin)."""
+    from pyproj import Transformer
+
+    lat, lon, alt = origin
+    return Transformer.from_pipeline(
+        "+proj=pipeline +step +proj=unitconvert +xy_in=deg +xy_out=rad "
+        "+step +proj=cart +ellps=WGS84 "
+        f"+step +proj=topocentric +ellps=WGS84 +lat_0={lat!r} +lon_0={lon!r} +h_0={alt!r}"
+    )
+
+
+def _shaped(a, b, c) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    a, b, c = np.broadcast_arrays(
+        np.asarray(a, dtype=float), np.asarray(b, dtype=float), np.asarray(c, dtype=float)
+    )
+    return a, b, c
+
+
+def _out(shape, *cols) -> tuple[np.ndarray, ...]:
+    return tuple(np.asarray(v, dtype=float).reshape(shape) for v in cols)
+
+
 def geodetic_to_enu(
     lat_deg: np.ndarray | float,
     lon_deg: np.ndarray | float,
     alt_m: np.ndarray | float,
     origin: Origin = DEFAULT_ORIGIN,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """WGS84 geodetic to local ENU metres (x east, y north, z up) at `origin`."""
-    rot, o = _enu_basis(origin)
-    xe, ye, ze = geodetic_to_ecef(lat_deg, lon_deg, alt_m)
-    dx, dy, dz = xe - o[0], ye - o[1], ze - o[2]
-    return (
-        rot[0, 0] * dx + rot[0, 1] * dy + rot[0, 2] * dz,
-        rot[1, 0] * dx + rot[1, 1] * dy + rot[1, 2] * dz,
-        rot[2, 0] * dx + rot[2, 1] * dy + rot[2, 2] * dz,
-    )
+    """WGS84 geodetic to local ENU metres (x east, y north, z up) at `origin` (PROJ)."""
+    o = tuple(float(v) for v in check_origin(origin))
+    lat, lon, alt = _shaped(lat_deg, lon_deg, alt_m)
+    x, y, z = _topocentric(o).transform(lon.ravel(), lat.ravel(), alt.ravel())
+    return _out(lat.shape, x, y, z)
 
 
 def enu_to_geodetic(
@@ -131,11 +155,11 @@ def enu_to_geodetic(
     origin: Origin = DEFAULT_ORIGIN,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Local ENU metres at `origin` to WGS84 (lat_deg, lon_deg, alt_m above the ellipsoid)."""
-    rot, o = _enu_basis(origin)
-    x = np.asarray(x_m, dtype=float)
-    y = np.asarray(y_m, dtype=float)
-    z = np.asarray(z_m, dtype=float)
-    xe = o[0] + rot[0, 0] * x + rot[1, 0] * y + rot[2, 0] * z
-    ye = o[1] + rot[0, 1] * x + rot[1, 1] * y + rot[2, 1] * z
-    ze = o[2] + rot[0, 2] * x + rot[1, 2] * y + rot[2, 2] * z
-    return ecef_to_geodetic(xe, ye, ze)
+    from pyproj.enums import TransformDirection
+
+    o = tuple(float(v) for v in check_origin(origin))
+    x, y, z = _shaped(x_m, y_m, z_m)
+    lon, lat, alt = _topocentric(o).transform(
+        x.ravel(), y.ravel(), z.ravel(), direction=TransformDirection.INVERSE
+    )
+    return _out(x.shape, lat, lon, alt)

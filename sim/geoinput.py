@@ -1,16 +1,16 @@
 """Geodetic input: WGS84 lon/lat polygons, GeoJSON and KML files, to the local ENU frame.
 
 Frame. The project's ground is the plane z = 0 of the local ENU frame at the origin
-(`sim.geodesy`, exact WGS84 through ECEF, NIMA TR8350.2 eq. 4-14). A geodetic point (lon, lat)
-maps to where its ellipsoidal normal meets that plane: the height h with z(lat, lon, h) = 0 is
-found by Newton's method (z is affine in h with slope cos of the angle between the two
-normals, so two steps reach 1e-9 m within 50 km), and (x, y) are read there. The inverse is
-`sim.geodesy.enu_to_geodetic(x, y, 0)`, so lon/lat -> ENU -> lon/lat is exact to rounding (the
-round trip over a 10 km field is below 1e-6 m, see tests). Dropping the curvature drop
+(`sim.geodesy`: PROJ's exact WGS84 cart + topocentric pipeline, through pyproj). A geodetic
+point (lon, lat) maps to where its ellipsoidal normal meets that plane: the height h with z(lat,
+lon, h) = 0 is found by Newton's method (z is affine in h with slope cos of the angle between
+the two normals, so two steps reach 1e-9 m within 50 km), and (x, y) are read there. The inverse
+is `sim.geodesy.enu_to_geodetic(x, y, 0)`, so lon/lat -> ENU -> lon/lat is exact to rounding
+(the round trip over a 10 km field is below 1e-6 m, see tests). Dropping the curvature drop
 instead (z of the point at h = 0, 7.8 m at 10 km) would shift points by about 1 cm there.
 
-Why `sim.geodesy` and not pyproj: it is exact WGS84 already, the same conversion the exporters
-and the JSBSim boundary use (one frame everywhere), and needs no dependency. GeoJSON is read as
+The same conversion serves the exporters, the MCAP LocationFix and the JSBSim boundary (one
+frame everywhere). GeoJSON is read as
 RFC 7946 says it is, WGS84 lon/lat (a `crs` member naming anything else is refused); KML is
 WGS84 by its specification (OGC 07-147r2, sec. 6.2); rasters in another CRS are reprojected by
 rasterio itself (`sim.terrain`).

@@ -102,3 +102,35 @@ def test_bad_origin():
         check_origin((1.0, 2.0))
     with pytest.raises(ValueError, match="finite"):
         enu_to_geodetic(0.0, 0.0, 0.0, (math.nan, 0.0, 0.0))
+
+
+def test_proj_agrees_with_the_ecef_formulas_to_a_millimetre_over_100_km():
+    # the conversion is PROJ's (cart + topocentric); the module's own TR8350.2 / Bowring
+    # formulas are the independent check
+    from sim.geodesy import _enu_basis, ecef_to_geodetic, geodetic_to_ecef
+
+    rng = np.random.default_rng(7)
+    for origin in ((50.0771, 14.4178, 300.0), (-33.9, 151.2, 0.0), (78.2, 15.6, 40.0)):
+        x, y, z = (
+            rng.uniform(-1e5, 1e5, 500),
+            rng.uniform(-1e5, 1e5, 500),
+            rng.uniform(-50, 3e3, 500),
+        )
+        rot, o = _enu_basis(origin)
+        xe = o[0] + rot[0, 0] * x + rot[1, 0] * y + rot[2, 0] * z
+        ye = o[1] + rot[0, 1] * x + rot[1, 1] * y + rot[2, 1] * z
+        ze = o[2] + rot[0, 2] * x + rot[1, 2] * y + rot[2, 2] * z
+        lat_f, lon_f, alt_f = ecef_to_geodetic(xe, ye, ze)
+        lat, lon, alt = enu_to_geodetic(x, y, z, origin)
+        # 1e-8 deg is about a millimetre
+        np.testing.assert_allclose(lat, lat_f, atol=1e-8)
+        np.testing.assert_allclose(lon, lon_f, atol=1e-8)
+        np.testing.assert_allclose(alt, alt_f, atol=1e-3)
+        bx, by, bz = geodetic_to_enu(lat_f, lon_f, alt_f, origin)
+        np.testing.assert_allclose(
+            np.column_stack([bx, by, bz]), np.column_stack([x, y, z]), atol=1e-3
+        )
+        gx, gy, gz = geodetic_to_ecef(lat, lon, alt)
+        np.testing.assert_allclose(
+            np.column_stack([gx, gy, gz]), np.column_stack([xe, ye, ze]), atol=1e-3
+        )
