@@ -10,10 +10,9 @@ is `sim.geodesy.enu_to_geodetic(x, y, 0)`, so lon/lat -> ENU -> lon/lat is exact
 instead (z of the point at h = 0, 7.8 m at 10 km) would shift points by about 1 cm there.
 
 The same conversion serves the exporters, the MCAP LocationFix and the JSBSim boundary (one
-frame everywhere). GeoJSON is read as
-RFC 7946 says it is, WGS84 lon/lat (a `crs` member naming anything else is refused); KML is
-WGS84 by its specification (OGC 07-147r2, sec. 6.2); rasters in another CRS are reprojected by
-rasterio itself (`sim.terrain`).
+frame everywhere). GeoJSON is read as RFC 7946 says it is, WGS84 lon/lat (a `crs` member naming
+anything else is refused); KML is WGS84 by its specification (OGC 07-147r2, sec. 6.2); rasters
+in another CRS are reprojected by rasterio itself (`sim.terrain`).
 
 Files: GeoJSON (`.geojson`, `.json`): a Polygon or MultiPolygon geometry, a Feature or a
 FeatureCollection of them; KML (`.kml`): its `<Polygon>` elements with `<outerBoundaryIs>` and
