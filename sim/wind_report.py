@@ -79,6 +79,13 @@ def fly_one(args: tuple[float, float, str, str]) -> dict:
     log = read_flight_mcap(out / "flight.mcap")
     limit = params_for(scn.mission.airframe).l1.bank_max_rad
     dt = float(np.median(np.diff(log.t_s))) if len(log) > 1 else 0.0
+    from sim.pipeline import obstacle_field
+
+    obst = obstacle_field(scn)
+    in_volume_s = 0.0
+    if obst is not None and len(log):
+        xyz = np.column_stack([log.x_m, log.y_m, log.z_m])
+        in_volume_s = float(np.count_nonzero(obst.clearance_violations(xyz))) * dt
     sat_s = float(np.sum(np.abs(log.roll_rad) >= limit - math.radians(1.0)) * dt)
     fl, pl = m["flown"], m["planned"]
     return {
@@ -89,6 +96,7 @@ def fly_one(args: tuple[float, float, str, str]) -> dict:
         "planned_cov": pl.get("coverage"),
         "flown_cov": fl.get("coverage"),
         "min_clear_m": fl.get("min_clearance_m"),
+        "in_volume_s": in_volume_s,
         "sat_s": sat_s,
         "time_s": fl["duration_s"],
         "xt_max_m": fl["xtrack_max_m"],
@@ -121,7 +129,9 @@ def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = No
         "Columns: planned / flown coverage (%, camera raster; planned with ideal attitude), dcov",
         "= flown - planned (pp), min clearance to the obstacle prisms (m; < 0 is inside one),",
         "bank saturation = time with |roll| within 1 deg of the autopilot's bank limit (s),",
-        "mission time = flown duration (s).",
+        "mission time = flown duration (s). In the summary, clear of the obstacles = never inside",
+        "a prism; outside the clearance volume = no logged sample within 5 m beside / 5 m above",
+        "an obstacle (the plans keep a further 1 m, `clearance.tracking_margin_m`).",
         "",
     ]
     if calm is not None:
@@ -167,8 +177,8 @@ def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = No
     lines += [
         "| wind m/s | plan | mean flown % | worst dcov pp | worst dcalm pp | min clear m "
         "| worst bank sat s | mean time s | within 3 pp of planned | within 3 pp of calm "
-        "| no violation |",
-        "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| clear of the obstacles | outside the clearance volume (worst s inside) |",
+        "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
     for sp in speeds:
         for which in PLANS:
@@ -178,6 +188,8 @@ def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = No
             clears = [r["min_clear_m"] for r in rs if r["min_clear_m"] is not None]
             within = sum(1 for x in dcs if x >= -3.0)
             noviol = sum(1 for c in clears if c >= 0.0)
+            vol = [float(r.get("in_volume_s", math.nan)) for r in rs]
+            outside = sum(1 for v in vol if v == 0.0)
             dks = [100.0 * (r["flown_cov"] - ref) for r in ok] if ref is not None else []
             within_calm = sum(1 for x in dks if x >= -3.0)
             mean_cov = 100.0 * float(np.mean([r["flown_cov"] for r in ok])) if ok else math.nan
@@ -187,7 +199,8 @@ def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = No
                 f"| {min(clears) if clears else math.nan:.1f} "
                 f"| {max(r['sat_s'] for r in rs):.1f} "
                 f"| {np.mean([r['time_s'] for r in rs]):.1f} | {within}/{len(rs)} "
-                f"| {within_calm}/{len(rs)} | {noviol}/{len(rs)} |"
+                f"| {within_calm}/{len(rs)} | {noviol}/{len(rs)} "
+                f"| {outside}/{len(rs)} ({max(vol) if vol else math.nan:.1f} s) |"
             )
     pairs = [
         (by[(sp, d, "aware")], by[(sp, d, "still")])

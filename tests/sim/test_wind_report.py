@@ -31,6 +31,7 @@ def test_render_summarises_worst_cases():
                     planned_cov=1.0,
                     flown_cov=cov,
                     min_clear_m=clear,
+                    in_volume_s=0.0 if clear > 0 else 2.5,
                     sat_s=1.5,
                     time_s=100.0,
                     xt_max_m=2.0,
@@ -40,8 +41,14 @@ def test_render_summarises_worst_cases():
     calm = dict(planned_cov=1.0, flown_cov=0.97, min_clear_m=4.0, sat_s=0.5, time_s=90.0)
     text = render(rows, "python -m sim.wind_report", 10.0, calm)
     assert "| 5 | 0 | aware | completed | 100.0 | 95.0 | -5.0 | -2.0 | 3.0 | 1.5 | 100.0 |" in text
-    assert "| 5 | aware | 97.0 | -5.0 | -2.0 | 3.0 | 1.5 | 100.0 | 1/2 | 2/2 | 2/2 |" in text
-    assert "| 5 | still | 97.0 | -5.0 | -2.0 | -0.5 | 1.5 | 100.0 | 1/2 | 2/2 | 0/2 |" in text
+    assert (
+        "| 5 | aware | 97.0 | -5.0 | -2.0 | 3.0 | 1.5 | 100.0 | 1/2 | 2/2 | 2/2 | 2/2 (0.0 s) |"
+        in text
+    )
+    assert (
+        "| 5 | still | 97.0 | -5.0 | -2.0 | -0.5 | 1.5 | 100.0 | 1/2 | 2/2 | 0/2 | 0/2 (2.5 s) |"
+        in text
+    )
     assert "flown 97.0 %" in text
     assert text.startswith("# Wind-aware planning")
 
@@ -55,4 +62,5 @@ def test_fly_one_flies_plans_and_measures(tmp_path) -> None:
     assert row["status"] == "completed"
     assert 0.9 < row["planned_cov"] <= 1.0 and 0.7 < row["flown_cov"] <= 1.0
     assert row["min_clear_m"] > 0.0 and row["time_s"] > 60.0
+    assert 0.0 <= row["in_volume_s"] < row["time_s"]
     assert 0.0 <= row["sat_s"] < row["time_s"]
