@@ -9,9 +9,9 @@ coverage by the camera evaluation, and, for a subset of heights, flown in JSBSim
 
     PYTHONPATH=. python benchmarks/headland_sweep.py [--plan-only] [--out reports/thesis]
 
-Writes `headland.json` (every row), `headland.png` (sim.report.plot_headland_sweep) and
-`headland.md` into the output folder. Planning takes about 1 s (auto) to 20 s (never, tall
-obstacles) per case; a flight 10-20 s.
+Writes `headland.json` (every row) and `headland.png` (sim.report.plot_headland_sweep) into
+the output folder; `reports/thesis/headland.md` is written by hand from them. Planning takes
+about 1 s (auto) to 20 s (never, tall obstacles) per case; a flight 5-10 s.
 """
 
 from __future__ import annotations
