@@ -1403,7 +1403,7 @@ def parse_scenario(
     clearance = top.mapping("clearance", _CLEARANCE_KEYS)
     clear_h = clearance.number("horizontal_m", 5.0, unit="m", ge=0.0)
     clear_v = clearance.number("vertical_m", 5.0, unit="m", ge=0.0)
-    margin_v = clearance.number("tracking_margin_m", 1.0, unit="m", ge=0.0)
+    margin_v = clearance.number("tracking_margin_m", 2.0, unit="m", ge=0.0)
     options = _read_planner(ctx, top, seed, clear_h, clear_v, geo)
     options = dataclasses.replace(options, tracking_margin_v_m=margin_v)
     obstacles = _read_obstacles(ctx, top, geo)

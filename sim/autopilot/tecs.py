@@ -42,7 +42,8 @@ class TECSParams:
     underspeed_mps - underspeed_band_mps; speed_rate_max_mps2 [m/s^2]: limit on the
     demanded airspeed rate; airspeed_rate_tau_s [s]: filter on the measured airspeed rate;
     throttle_min_norm, throttle_max_norm [0..1]; throttle_i_max_norm [-]; pitch_i_max_rad [rad]
-    (integrator clamps expressed in output units)."""
+    (integrator clamps expressed in output units); pitch_rate_max_radps [rad/s]: rate limit on
+    the pitch command (a pull-up into a climb ramp otherwise overshoots the angle of attack)."""
 
     time_const_s: float = 3.0
     speed_time_const_s: float = 2.0
@@ -67,6 +68,7 @@ class TECSParams:
     throttle_max_norm: float = 1.0
     throttle_i_max_norm: float = 0.4
     pitch_i_max_rad: float = math.radians(10.0)
+    pitch_rate_max_radps: float = math.inf
 
     def __post_init__(self) -> None:
         if self.time_const_s <= 0.0 or self.speed_time_const_s <= 0.0:
@@ -120,6 +122,7 @@ class TECS:
         self._v_prev_mps: float | None = None
         self.airspeed_rate_mps2 = 0.0
         self.pitch_cmd_rad = self.throttle_norm = 0.0
+        self._pitch_started = False
         self.alt_rate_cmd_mps = self.airspeed_rate_cmd_mps2 = 0.0
         self.ste_rate_error_m2ps3 = self.seb_rate_error_m2ps3 = 0.0
 
@@ -232,6 +235,10 @@ class TECS:
             self.pitch_i_rad = min(
                 max(self.pitch_i_rad + dpi, -p.pitch_i_max_rad), p.pitch_i_max_rad
             )
+        if p.pitch_rate_max_radps < math.inf and self._pitch_started:
+            step = p.pitch_rate_max_radps * dt_s
+            pitch = max(self.pitch_cmd_rad - step, min(self.pitch_cmd_rad + step, pitch))
+        self._pitch_started = True
         self.pitch_cmd_rad, self.throttle_norm = pitch, thr
         self.alt_rate_cmd_mps, self.airspeed_rate_cmd_mps2 = hdot_dem, vdot_dem
         self.ste_rate_error_m2ps3, self.seb_rate_error_m2ps3 = ste_err, seb_err

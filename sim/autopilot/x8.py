@@ -49,6 +49,7 @@ X8_PARAMS = AutopilotParams(
         pitch_trim_rad=math.radians(2.25),
         throttle_cruise_norm=0.576,
         climb_rate_full_throttle_mps=10.6,
+        pitch_rate_max_radps=math.radians(50.0),
     ),
     inner=InnerLoopParams(
         roll=RollParams(kp_per_rad=6.0, ki_per_rad_s=2.0, kd_per_radps=0.6),
