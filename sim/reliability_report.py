@@ -240,11 +240,11 @@ FINDINGS = (
     "faults: an airspeed sensor reading 3 m/s high made the X8 fly 14 m/s true; in the 50 deg "
     "turns over the trees (stall speed 13.4 m/s there) it lost height and hit the trees. Fixed: "
     "the autopilot cross-checks the airspeed against GPS (joint wind and bias estimate, "
-    "`sim.autopilot.monitors`), declares the bias after the first turns (31.3 s, +2.9 m/s) "
+    "`sim.autopilot.monitors`), declares the bias after the first turns (31.5 s, +3.0 m/s) "
     "and flies on the corrected airspeed; the flight completes clear of the trees.",
     "faults: after a motor failure TECS kept pitching up to hold the altitude until the "
     "aircraft stalled into the trees. Fixed: the autopilot declares the failure from the energy "
-    "balance (4.8 s after it) and glides (airspeed priority) on a path it checks clear of the "
+    "balance (4.6 s after it) and glides (airspeed priority) on a path it checks clear of the "
     "obstacles (`sim.autopilot.glide`) to a forced landing, 0.7 m/s of sink; climbing over the "
     "20 m trees from 20 m without thrust stays impossible, turning away from them is not.",
     "faults: 3 m GPS noise (2 s correlation) cost 17 points of flown coverage (91 % to 74 %) "

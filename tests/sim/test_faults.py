@@ -197,7 +197,7 @@ def test_a_motor_failure_in_jsbsim_is_detected_and_glided_to_a_clear_landing() -
     assert "motor failed at 67 s on a covering segment" in row.reason
     (ev,) = log.meta["events"]
     assert ev["kind"] == "motor_failure"
-    assert 67.0 < ev["t_s"] < 72.5  # declared within 5.5 s (measured 4.8 s)
+    assert 67.0 < ev["t_s"] < 72.5  # declared within 5.5 s (measured 4.6 s)
     assert "clear of the obstacles" in ev["detail"]
     before = log.t_s < 67.0
     alt_err = np.abs(log.z_m - log.alt_cmd_m)[before & (log.t_s > 5)]
@@ -223,7 +223,7 @@ def test_an_airspeed_sensor_reading_high_is_caught_and_the_flight_stays_clear() 
     (ev,) = log.meta["events"]
     assert ev["kind"] == "airspeed_bias"
     assert "bias +2." in ev["detail"] or "bias +3." in ev["detail"]  # injected +3 m/s
-    assert ev["t_s"] < 60.0  # after the first turns (measured 31.2 s)
+    assert ev["t_s"] < 60.0  # after the first turns (measured 31.5 s)
     assert row.min_clearance_m is not None and row.min_clearance_m > 0.0
     # once corrected the true airspeed is held near cruise (it fell to stall before)
     after = log.t_s > ev["t_s"] + 10.0
