@@ -1,18 +1,17 @@
 """Forced landing after a motor failure: choose a glide path that stays clear of the obstacles.
 
 Without thrust the aircraft can only trade height for distance: at the best-glide airspeed it
-covers `glide_ratio` metres of ground per metre of height in straight flight, and
-glide_ratio cos(bank) in a coordinated turn (the lift must carry 1 / cos(bank) g; with the
-induced drag growing as the square of the load factor this is a conservative first-order
-figure; e.g. Beard and McLain 2012, "Small Unmanned Aircraft", sec. 9.2, and the glide polar of
-any flight-mechanics text). The candidate glide paths turn from the present heading at the glide
-bank (ground radius V^2 / (g tan(bank)), Beard and McLain eq. 9.14) to one of `n_headings`
+covers `glide_ratio` metres of ground per metre of height in straight flight, and glide_ratio
+cos(bank) in a coordinated turn (the lift must carry 1 / cos(bank) g; with the induced drag
+growing as the square of the load factor this is a conservative first-order figure from the
+glide polar). The candidate glide paths turn from the present heading at the glide bank (ground
+radius V^2 / (g tan(bank)), the coordinated turn of `sim.faults`) to one of `n_headings`
 headings and fly straight from there: the Dubins-like "turn, then straight" the L1 controller
 follows. Each is sampled with its height z(s) falling from the present height to the ground at
-the glide ratio, then a ground roll, out to `range_margin` times that range plus `rollout_m`
-(a glide flatter than modelled must not reach an obstacle either), and checked against the
-obstacles' clearance volumes (`planner.obstacles.ObstacleField`): the chosen path is a clear
-one that keeps farthest from the obstacles, up to `prefer_clearance_m` (more is not worth more), and
+the glide ratio, then a ground roll, out to `range_margin` times that range plus `rollout_m` (a
+glide flatter than modelled must not reach an obstacle either), and checked against the
+obstacles' clearance volumes (`planner.obstacles.ObstacleField`): the chosen path is a clear one
+that keeps farthest from the obstacles, up to `prefer_clearance_m` (more is not worth more), and
 among those the one with the least turn (the least height lost in a bank close to the ground);
 when none is clear, the one that keeps farthest (`GlidePlan.clear` is then False and the flight
 reports it).
