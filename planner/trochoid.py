@@ -431,6 +431,26 @@ def times_matrix(
     return (best * (r / v)).reshape(n, m), words.reshape(n, m)
 
 
+def _prep_pairs(
+    name, start_xy, start_air_yaw, end_xy, end_air_yaw, airspeed_mps, radius_m, wind, bank
+):
+    """`_prep` of N start/end pairs given as (N, 2) / (N,) array-likes; ValueError naming the
+    caller `name` when the two sides differ in length."""
+    out = _prep(
+        np.asarray(start_xy, dtype=float).reshape(-1, 2),
+        np.asarray(start_air_yaw, dtype=float).reshape(-1),
+        np.asarray(end_xy, dtype=float).reshape(-1, 2),
+        np.asarray(end_air_yaw, dtype=float).reshape(-1),
+        airspeed_mps,
+        radius_m,
+        wind,
+        bank,
+    )
+    if out[3].shape[0] != out[5].shape[0]:
+        raise ValueError(f"{name} needs arrays of one length N")
+    return out
+
+
 def times_pairwise(
     start_xy: np.ndarray,
     start_air_yaw: np.ndarray,
@@ -442,18 +462,17 @@ def times_pairwise(
     bank_max_rad: float | None = None,
 ) -> np.ndarray:
     """Minimum times (s) of the pairs start[i] -> end[i], (N,), vectorised (see times_matrix)."""
-    v, r, w, sxy, syaw, exy, eyaw = _prep(
-        np.asarray(start_xy, dtype=float).reshape(-1, 2),
-        np.asarray(start_air_yaw, dtype=float).reshape(-1),
-        np.asarray(end_xy, dtype=float).reshape(-1, 2),
-        np.asarray(end_air_yaw, dtype=float).reshape(-1),
+    v, r, w, sxy, syaw, exy, eyaw = _prep_pairs(
+        "times_pairwise",
+        start_xy,
+        start_air_yaw,
+        end_xy,
+        end_air_yaw,
         airspeed_mps,
         radius_m,
         wind_enu_mps,
         bank_max_rad,
     )
-    if not (sxy.shape[0] == exy.shape[0]):
-        raise ValueError("times_pairwise needs arrays of one length N")
     tau = _solve_words(
         sxy[:, 0] / r,
         sxy[:, 1] / r,
@@ -686,18 +705,17 @@ def shortest_trochoids(
 ) -> list[TrochoidPath | None]:
     """The minimum-time paths of the pairs start[i] -> end[i] (solved together, vectorised);
     None where no word converged. Shapes as in `times_pairwise`."""
-    v, r, w, sxy, syaw, exy, eyaw = _prep(
-        np.asarray(start_xy, dtype=float).reshape(-1, 2),
-        np.asarray(start_air_yaw, dtype=float).reshape(-1),
-        np.asarray(end_xy, dtype=float).reshape(-1, 2),
-        np.asarray(end_air_yaw, dtype=float).reshape(-1),
+    v, r, w, sxy, syaw, exy, eyaw = _prep_pairs(
+        "shortest_trochoids",
+        start_xy,
+        start_air_yaw,
+        end_xy,
+        end_air_yaw,
         airspeed_mps,
         radius_m,
         wind_enu_mps,
         bank_max_rad,
     )
-    if sxy.shape[0] != exy.shape[0]:
-        raise ValueError("shortest_trochoids needs arrays of one length N")
     wn = (w[0] / v, w[1] / v)
     tau = _solve_words(
         sxy[:, 0] / r, sxy[:, 1] / r, syaw, exy[:, 0] / r, exy[:, 1] / r, eyaw, wn, _RESID_M / r
