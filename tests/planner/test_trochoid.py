@@ -177,3 +177,18 @@ def test_bad_input_raises_one_line_value_errors():
         tr.times_matrix(np.zeros((1, 3)), [0.0], np.ones((1, 2)), [0.0], V, R, (0.0, 1.0))
     # the bank the air-relative turn needs is independent of the wind: 36.4 deg passes at 40 deg
     tr.check_wind(V, R, (8.0, 0.0), math.radians(40.0))
+
+
+def test_pairwise_calls_refuse_sides_of_different_length():
+    import numpy as np
+
+    from planner import trochoid
+
+    a_xy, b_xy = np.zeros((2, 2)), np.array([[100.0, 0.0], [0.0, 100.0], [50.0, 50.0]])
+    a_yaw, b_yaw = np.zeros(2), np.zeros(3)
+    for fn, name in (
+        (trochoid.times_pairwise, "times_pairwise"),
+        (trochoid.shortest_trochoids, "shortest_trochoids"),
+    ):
+        with pytest.raises(ValueError, match=f"{name} needs arrays of one length N"):
+            fn(a_xy, a_yaw, b_xy, b_yaw, 17.0, 40.0, (3.0, 0.0))
