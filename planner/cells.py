@@ -58,11 +58,11 @@ from planner.plan import (
     PlannedManeuver,
     PlannedSegment,
     PlanningError,
-    _dilate,
     _lifted_costs_nodes,
     _maneuver_groups,
     _Nodes,
     _solve,
+    connection_requirement,
     tour_lowest_profile,
 )
 from planner.segments import Segments, edge_directions_rad, make_segments_monotone
@@ -749,7 +749,7 @@ def _profile(flat: Trajectory, pb: _Problem, m: Mission) -> tuple[np.ndarray, np
     z_req = coverage_alt_at(m, x, y)
     if pb.obst_abs is not None:
         z_req = np.maximum(z_req, pb.obst_abs.required_alt_m(x, y))
-    z_req = _dilate(z_req, wrap=flat.closed)
+    z_req = connection_requirement(flat, smp.primitive[keep], z_req)
     z = tour_lowest_profile(s, z_req, flat.closed, m.airframe)
     return drop_straight_knots(s, z)
 

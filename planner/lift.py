@@ -49,6 +49,15 @@ cap(d) = -(R_v - sqrt(R_v^2 - d^2)) for -R_v sin(climb) <= d <= R_v sin(dive). B
 only raise the profile and keep the slope limits. The result is one feasible profile, the
 lowest one of this construction; with curvature bounded a pointwise-lowest profile need not
 exist (the set of feasible profiles is not closed under the maximum).
+
+Connections hold their height (`fill_valleys`, `fill_connection_valleys`): a maneuver that
+crosses a tree line, turns beyond it and crosses back needs no dip between the two crossings, and
+none is useful (nothing is covered there). The lowest profile would dive into that gap and pull
+up again, in the middle of a banked turn, at up to twice the load factor. As in the thesis's
+envelope, which is unimodal, the requirement of every maneuver is raised to its
+"water level" min(max over s' <= s, max over s' >= s) before the profile is solved; the
+covering segments and what they lose are unchanged, since only the part between the first and
+the last of a maneuver's highest requirements is raised.
 """
 
 from __future__ import annotations
@@ -61,6 +70,8 @@ import numpy as np
 __all__ = [
     "LiftResult",
     "drop_straight_knots",
+    "fill_connection_valleys",
+    "fill_valleys",
     "lift_connection",
     "lowest_profile",
     "penalty",
@@ -103,6 +114,42 @@ def lowest_profile(
     s, r = _check_profile(s_m, z_req_m)
     tc, td = _check_angles(max_climb_rad, max_dive_rad)
     return _lowest(s, r, tc, td)
+
+
+def fill_valleys(z_m: np.ndarray) -> np.ndarray:
+    """Every dip filled to the lower of the highest points on either side of it (1-D)."""
+    z = np.asarray(z_m, dtype=float)
+    if z.size == 0:
+        return z.copy()
+    return np.minimum(np.maximum.accumulate(z), np.maximum.accumulate(z[::-1])[::-1])
+
+
+def fill_connection_valleys(z_req_m: np.ndarray, is_cover: np.ndarray, closed: bool) -> np.ndarray:
+    """`fill_valleys` over every run of samples outside the covering segments (`is_cover` False):
+    each maneuver between two segments holds its height between its obstacle crossings. On a
+    closed tour (samples 0 and -1 the same point) a run may wrap around the start."""
+    z = np.array(z_req_m, dtype=float)
+    off = ~np.asarray(is_cover, dtype=bool)
+    if z.shape != off.shape or z.ndim != 1:
+        raise ValueError("z_req_m and is_cover must be 1-D arrays of the same length")
+    n = z.size
+    if n == 0 or not off.any():
+        return z
+    if off.all():
+        return fill_valleys(z) if not closed else z
+    ring = n - 1 if closed else n  # a closed tour's last sample repeats its first
+    shift = 0
+    if closed and off[0]:
+        shift = int(np.flatnonzero(~off[:ring])[0])  # start the ring at a covering sample
+    idx = (np.arange(ring) + shift) % ring
+    zz, oo = z[idx], off[idx]
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], oo.astype(np.int8), [0]])))
+    for a, b in zip(edges[::2], edges[1::2], strict=True):
+        zz[a:b] = fill_valleys(zz[a:b])
+    z[idx] = zz
+    if closed:
+        z[-1] = z[0]
+    return z
 
 
 def _lowest(s: np.ndarray, r: np.ndarray, tc: float, td: float) -> np.ndarray:
@@ -362,7 +409,7 @@ def lift_connection(
     total = s1 + entry_len
 
     s_mid = s_man - s_man[0] + exit_len
-    r_mid = np.maximum(r_man, c)
+    r_mid = fill_valleys(np.maximum(r_man, c))
     z_mid = _lowest(s_mid, r_mid, tc, td)
     # The segments' own requirement (c at every point of A and B) adds tents that are flat at c,
     # so the maneuver part is unchanged by them; A and B carry a single climb (descent) line.

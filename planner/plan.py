@@ -22,6 +22,7 @@ from planner import dubins, wind_plan
 from planner.gtsp import GtspProblem, back_and_forth, held_karp, tour_cost
 from planner.lift import (
     drop_straight_knots,
+    fill_connection_valleys,
     lift_connection,
     lowest_profile,
     round_profile,
@@ -607,7 +608,7 @@ def tour_profile(
     keep = np.concatenate([[True], np.diff(s) > 1e-9])
     s = s[keep]
     z_req = np.maximum(obst.required_alt_m(smp.x_m[keep], smp.y_m[keep]), mission.coverage_alt_m)
-    z_req = _dilate(z_req, wrap=flat.closed)
+    z_req = connection_requirement(flat, smp.primitive[keep], z_req)
     z = tour_lowest_profile(s, z_req, flat.closed, mission.airframe)
     return drop_straight_knots(s, z)
 
@@ -634,6 +635,17 @@ def tour_lowest_profile(
     if af.pull_up_radius_m > 0.0:
         z = round_profile(rx, z, af.pull_up_radius_m, af.max_climb_rad, af.max_dive_rad)
     return z
+
+
+def connection_requirement(
+    flat: Trajectory, primitive: np.ndarray, z_req: np.ndarray
+) -> np.ndarray:
+    """The tour's sampled requirement dilated to the samples' neighbours (`_dilate`), then held
+    level across every maneuver between its obstacle crossings (`fill_connection_valleys`).
+    `primitive`: each sample's primitive index in `flat`."""
+    z = _dilate(z_req, wrap=flat.closed)
+    cover = np.array([p.kind == "cover" for p in flat.primitives], dtype=bool)
+    return fill_connection_valleys(z, cover[primitive], flat.closed)
 
 
 def _dilate(z_req: np.ndarray, wrap: bool) -> np.ndarray:

@@ -276,7 +276,7 @@ def tour_profile(
     flat: Trajectory, obst: ObstacleField, mission: Mission, step_m: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Wind analogue of `planner.plan.tour_profile`: the lowest profile over sigma, knots in s."""
-    from planner.plan import _dilate
+    from planner.plan import connection_requirement
 
     v, _, wx, wy = check_mission(mission)
     smp = flat.sample(step_m)
@@ -284,7 +284,7 @@ def tour_profile(
     s = smp.s_m[keep]
     sigma = air_distance(s, smp.yaw_rad[keep], v, (wx, wy), conservative=True)
     z_req = np.maximum(obst.required_alt_m(smp.x_m[keep], smp.y_m[keep]), mission.coverage_alt_m)
-    z_req = _dilate(z_req, wrap=flat.closed)
+    z_req = connection_requirement(flat, smp.primitive[keep], z_req)
     from planner.plan import drop_straight_knots, tour_lowest_profile
 
     # Slopes over the conservative sigma (the climb limit holds at every point); the pull-up

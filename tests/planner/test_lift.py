@@ -10,7 +10,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import linprog
 
-from planner.lift import lift_connection, lowest_profile, penalty, thesis_envelope
+from planner.lift import (
+    fill_connection_valleys,
+    fill_valleys,
+    lift_connection,
+    lowest_profile,
+    penalty,
+    thesis_envelope,
+)
 
 DEG30 = math.radians(30.0)
 T30 = math.tan(DEG30)
@@ -242,8 +249,9 @@ def test_connection_properties(seed, exit_len, entry_len, climb, dive) -> None:
     assert np.all(z_at >= np.maximum(r, cov) - TOL)
     assert np.all(res.z_m >= cov - TOL)
     _assert_feasible(res.s_m, res.z_m, np.full_like(res.z_m, cov), tc, td)
-    # The maneuver part is the lowest profile of its requirement.
-    np.testing.assert_allclose(z_at, lowest_profile(s, np.maximum(r, cov), climb, dive), atol=TOL)
+    # The maneuver part is the lowest profile of its requirement, held level between its peaks.
+    req = fill_valleys(np.maximum(r, cov))
+    np.testing.assert_allclose(z_at, lowest_profile(s, req, climb, dive), atol=TOL)
     # Lost lengths agree with where the profile is above coverage altitude on A and B.
     lift_a = z_at[0] - cov
     if res.lost_exit_m > 0 and res.feasible:
@@ -281,3 +289,40 @@ def test_penalty_eq_4_7() -> None:
         penalty(1.0, -1.0)
     with pytest.raises(ValueError, match="lost_m"):
         penalty(-1.0, 1.0)
+
+
+def test_fill_valleys_holds_the_level_between_two_peaks() -> None:
+    z = np.array([20.0, 27.0, 24.0, 20.0, 26.0, 27.5, 21.0, 20.0])
+    np.testing.assert_array_equal(fill_valleys(z), [20.0, 27.0, 27.0, 27.0, 27.0, 27.5, 21.0, 20.0])
+    np.testing.assert_array_equal(fill_valleys(np.array([])), [])
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.integers(min_value=0, max_value=2**32 - 1))
+def test_fill_valleys_properties(seed) -> None:
+    z = np.random.default_rng(seed).uniform(0.0, 50.0, size=40)
+    f = fill_valleys(z)
+    assert np.all(f >= z)  # only raises
+    peak = int(np.argmax(f))  # unimodal: rises to the highest point, then falls
+    assert np.all(np.diff(f[: peak + 1]) >= 0.0) and np.all(np.diff(f[peak:]) <= 0.0)
+    assert f[0] == z[0] and f[-1] == z[-1] and f.max() == z.max()
+    np.testing.assert_array_equal(fill_valleys(f), f)  # idempotent
+    # the least unimodal profile above z: no sample higher than the lower side's highest point
+    for i in range(len(z)):
+        assert f[i] == min(z[: i + 1].max(), z[i:].max())
+
+
+def test_fill_connection_valleys_leaves_the_segments_alone() -> None:
+    # cover, maneuver (two crossings with a gap between), cover, maneuver wrapping the start
+    z = np.array([21.0, 27.0, 20.0, 27.0, 20.0, 20.0, 27.0, 20.0, 26.0, 21.0])
+    cover = np.array([1, 0, 0, 0, 1, 1, 0, 0, 0, 1], dtype=bool)
+    out = fill_connection_valleys(z, cover, closed=False)
+    np.testing.assert_array_equal(out, [21.0, 27.0, 27.0, 27.0, 20.0, 20.0, 27.0, 26.0, 26.0, 21.0])
+    # closed: samples 0 and -1 are the same point; the run over the start is filled as one
+    zc = np.array([24.0, 20.0, 20.0, 27.0, 20.0, 26.0, 24.0])
+    cc = np.array([0, 1, 1, 0, 0, 0, 0], dtype=bool)
+    outc = fill_connection_valleys(zc, cc, closed=True)
+    # run (3, 4, 5, 0): 27, 20, 26, 24 -> 27, 26, 26, 24
+    np.testing.assert_array_equal(outc, [24.0, 20.0, 20.0, 27.0, 26.0, 26.0, 24.0])
+    with pytest.raises(ValueError, match="same length"):
+        fill_connection_valleys(z, cover[:-1], closed=False)

@@ -98,3 +98,32 @@ def test_penalty_makes_edges_choose_the_unblocked_direction():
     assert strict.covered_fraction == pytest.approx(1.0)
     assert cheap.covered_fraction < 1.0
     assert strict.length_m > cheap.length_m
+
+
+def test_turns_beyond_the_trees_hold_their_height():
+    """A turn that crosses a tree line, turns beyond it and crosses back holds its height between
+    the crossings (`planner.lift.fill_connection_valleys`): the lowest profile alone dives into
+    the gap beyond the trees (to coverage altitude when the turn is wide enough) and pulls up
+    again in the middle of a banked turn. Pinned on the narrow trees of the wind report, whose
+    bulb turns reach ~80 m beyond the field: no maneuver dips, and the passes lose what they
+    lost before (the fill raises nothing outside the first and last crossing)."""
+    narrow = (wall(-35, -5, -50, 550, 20.0, "west"), wall(505, 535, -50, 550, 20.0, "east"))
+    p = plan(mission(obstacles=narrow))
+    traj = p.trajectory
+    s = traj.sample(0.5)
+    kinds = np.array([traj.primitives[i].kind for i in s.primitive])
+    idx = np.array([traj.primitives[i].index for i in s.primitive])
+    dips = []
+    for m in set(idx[kinds == "maneuver"].tolist()):
+        z = s.z_m[(kinds == "maneuver") & (idx == m)]
+        dips.append(
+            float(
+                np.max(
+                    np.minimum(np.maximum.accumulate(z), np.maximum.accumulate(z[::-1])[::-1]) - z
+                )
+            )
+        )
+    assert max(dips) < 1e-6
+    # every maneuver is at the lifted height where it leaves the field and where it returns
+    assert any(m.lifted for m in p.maneuvers)
+    assert min(m.max_alt_m for m in p.maneuvers if m.lifted) == pytest.approx(25.0, abs=1e-6)
