@@ -56,6 +56,20 @@ def _finite(st: AircraftState) -> bool:
     )
 
 
+def start_heading_rad(
+    path_yaw_rad: float, airspeed_mps: float, wind_enu_mps: tuple[float, ...]
+) -> float:
+    """The heading whose ground track runs along `path_yaw_rad` at this airspeed in this steady
+    wind (the velocity of the air, east and north): the path's direction minus the crab angle,
+    asin(crosswind / V), crosswind + from the path's right. The path's yaw when the crosswind
+    is not below the airspeed (no heading holds the line)."""
+    wx, wy = float(wind_enu_mps[0]), float(wind_enu_mps[1])
+    cross = wx * math.sin(path_yaw_rad) - wy * math.cos(path_yaw_rad)  # + pushes to the right
+    if not (airspeed_mps > 0.0 and abs(cross) < airspeed_mps):
+        return path_yaw_rad
+    return path_yaw_rad + math.asin(cross / airspeed_mps)
+
+
 def _landing(st: AircraftState, params: AutopilotParams) -> bool:
     g = params.glide
     return -st.vz_mps <= g.land_sink_max_mps and abs(st.roll_rad) <= g.land_bank_max_rad
@@ -153,11 +167,16 @@ def fly(
     p0 = trajectory.primitives[0]
     sense = getattr(plant, "sense", None)
     try:
+        # Start as the aircraft arrives in steady flight: crabbed into the wind along the path.
         state = plant.reset(
             p0.x0_m,
             p0.y0_m,
             float(trajectory.altitude_at(0.0)),
-            p0.yaw0_rad,
+            start_heading_rad(
+                p0.yaw0_rad,
+                params.cruise_airspeed_mps,
+                getattr(plant, "wind_enu_mps", (0.0, 0.0)),
+            ),
             params.cruise_airspeed_mps,
         )
         t0_s = state.t_s

@@ -372,6 +372,11 @@ class JSBSimPlant:
             raise ValueError(f"terrain height at ({x_m:.1f}, {y_m:.1f}) is not finite")
         return g
 
+    @property
+    def wind_enu_mps(self) -> tuple[float, float, float]:
+        """The steady wind set by `set_wind` (the air's velocity, east, north, up; m/s)."""
+        return self._wind_enu_mps
+
     def set_wind(self, east_mps: float, north_mps: float, up_mps: float = 0.0) -> None:
         """Steady wind: the air moves TOWARD (east, north, up), in m/s. Kept across resets."""
         for name, v in (("east_mps", east_mps), ("north_mps", north_mps), ("up_mps", up_mps)):

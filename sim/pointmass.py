@@ -292,6 +292,11 @@ class PointMassPlant:
     def crashed(self) -> bool:
         return self.model.crashed
 
+    @property
+    def wind_enu_mps(self) -> tuple[float, float, float]:
+        """The steady wind of the model's parameters (the air's velocity, east, north, up)."""
+        return self.model.params.wind_enu_mps
+
     def reset(
         self, x_m: float, y_m: float, z_m: float, yaw_rad: float, airspeed_mps: float
     ) -> AircraftState:

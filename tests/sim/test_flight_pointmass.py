@@ -260,3 +260,27 @@ def test_turn_compensation_holds_pitch_in_a_bank():
     without = _hold_bank(0.0)
     assert with_tc < math.radians(2.0)  # measured 1.5 deg (the roll-in transient)
     assert without > 3.0 * with_tc  # measured 9.6 deg
+
+
+def test_start_heading_crabs_into_the_crosswind():
+    from sim.flight import start_heading_rad
+
+    # path west, air moving south (wind from the north): crab to the north of west
+    yaw = start_heading_rad(math.pi, V, (0.0, -5.0, 0.0))
+    assert yaw == pytest.approx(math.pi - math.asin(5.0 / V), abs=1e-12)
+    # its ground velocity runs along the path
+    gx, gy = V * math.cos(yaw) + 0.0, V * math.sin(yaw) - 5.0
+    assert math.atan2(gy, gx) == pytest.approx(math.pi, abs=1e-12)
+    assert start_heading_rad(0.3, V, (4.0 * math.cos(0.3), 4.0 * math.sin(0.3))) == 0.3  # along
+    assert start_heading_rad(0.0, V, (0.0, 20.0)) == 0.0  # no heading holds the line: path yaw
+
+
+def test_flight_in_a_crosswind_starts_on_the_line():
+    """The flight starts crabbed along its first straight (as an aircraft arrives in steady
+    flight), so a 5 m/s crosswind does not push it off the line in the first seconds. With the
+    path's heading it drifted 4.0 m and banked 43 deg in the first 3 s."""
+    plant = PointMassPlant(PointMassParams(wind_enu_mps=(0.0, 5.0, 0.0)))
+    res = fly(_racetrack(), plant, AutopilotParams(), timeout_s=3.0)
+    lg = res.log
+    assert np.abs(lg.xtrack_m).max() < 0.2
+    assert np.abs(lg.roll_rad).max() < math.radians(3.0)
