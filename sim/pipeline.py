@@ -315,6 +315,7 @@ def evaluate_planned(scn: Scenario, p: CoveragePlan) -> CoverageResult:
             trigger_of(scn),
             scn.mission.coverage_alt_m,
             pitch_trim_rad=scn.mission.airframe.cruise_pitch_rad,
+            wind_enu_mps=p.wind_enu_mps,
             **_eval_kwargs(scn),
         )
     except ValueError as e:

@@ -48,6 +48,8 @@ wind: {{speed_mps: {speed}, from_deg: {from_deg}, turbulence: none}}
 """
 
 DIRECTIONS_DEG = (0, 45, 90, 135, 180, 225, 270, 315)
+# Trigger phases over which the planned and flown coverage are also averaged.
+N_PHASES = 10
 PLANS = ("aware", "still", "aware-runin")
 # "aware-runin": the wind-aware plan with a 15 m straight before and after every pass (the
 # aircraft rolls out of the turn before the field) and coverage weighed 6 times (penalty_k).
@@ -94,6 +96,7 @@ def fly_one(args: tuple[float, float, str, str]) -> dict:
     sat_s = float(np.sum(np.abs(log.roll_rad) >= limit - math.radians(1.0)) * dt)
     fl, pl = m["flown"], m["planned"]
     ideal_cov = _flown_with_ideal_attitude(scn, log) if fl.get("coverage") is not None else None
+    phased = _over_trigger_phases(scn, out, log) if fl.get("coverage") is not None else {}
     return {
         "speed": speed,
         "from_deg": from_deg,
@@ -108,6 +111,41 @@ def fly_one(args: tuple[float, float, str, str]) -> dict:
         "time_s": fl["duration_s"],
         "xt_max_m": fl["xtrack_max_m"],
         "wall_s": wall,
+        **phased,
+    }
+
+
+def _over_trigger_phases(scn, out: Path, log) -> dict:
+    """Planned and flown coverage at `N_PHASES` trigger phases (`Trigger.phases`): where the
+    frames fall against the plan is chance, and on this small field (8 pass ends) the planned
+    figure alone spans several points over the phases. Keys planned_pm, flown_pm (means),
+    planned_lo, planned_hi (the planned range)."""
+    from sim.evaluate.coverage import evaluate_log, evaluate_plan
+    from sim.pipeline import _eval_kwargs, trigger_of
+    from sim.plan_io import read_plan_json, trajectory_from_dict
+
+    doc = read_plan_json(out / "plan.json")
+    traj = trajectory_from_dict(doc)
+    wind = tuple(doc.get("wind_enu_mps", (0.0, 0.0)))
+    kw = _eval_kwargs(scn)
+    m = scn.mission
+    planned, flown = [], []
+    for trig in trigger_of(scn).phases(N_PHASES):
+        planned.append(
+            evaluate_plan(
+                traj, m.airframe.cruise_airspeed_mps, m.field_xy, scn.camera, trig,
+                m.coverage_alt_m, pitch_trim_rad=m.airframe.cruise_pitch_rad,
+                wind_enu_mps=wind, **kw,
+            ).coverage
+        )  # fmt: skip
+        flown.append(
+            evaluate_log(log, m.field_xy, scn.camera, trig, m.coverage_alt_m, **kw).coverage
+        )
+    return {
+        "planned_pm": float(np.mean(planned)),
+        "planned_lo": float(min(planned)),
+        "planned_hi": float(max(planned)),
+        "flown_pm": float(np.mean(flown)),
     }
 
 
@@ -143,6 +181,16 @@ def _pct(x: float | None) -> str:
     return "-" if x is None else f"{100.0 * x:.1f}"
 
 
+def _phase_cells(r: dict) -> tuple[str, str]:
+    """The planned phase mean with its range, and flown minus planned over the phases."""
+    if r.get("planned_pm") is None or r.get("flown_pm") is None:
+        return "-", "-"
+    return (
+        f"{_pct(r['planned_pm'])} ({_pct(r['planned_lo'])}-{_pct(r['planned_hi'])})",
+        f"{100.0 * (r['flown_pm'] - r['planned_pm']):+.1f}",
+    )
+
+
 def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = None) -> str:
     """The markdown report from the flights' figures; `calm` is the same field flown in calm
     air (the reference the winds are compared with), or None."""
@@ -168,8 +216,11 @@ def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = No
         "= flown - planned (pp), att pp = what the flown coverage gains when the flown frames",
         "take the planned attitude model (wings level, pitch = flight-path angle + cruise",
         "pitch): the part of dcov that the bank transients and the pull-ups' angle of attack",
-        "cost, the rest being the path; min clearance to the obstacle prisms (m; < 0 is inside",
-        "one),",
+        "cost, the rest being the path; over phases = the camera's trigger at 10 evenly spread",
+        "phases (`Trigger.phases`: where the frames fall against the pass ends is chance, and",
+        "on this field of 8 pass ends it moves the planned figure by several points): the planned",
+        "mean (range) and flown - planned of the means; min clearance to the obstacle prisms",
+        "(m; < 0 is inside one),",
         "bank saturation = time with |roll| within 1 deg of the autopilot's bank limit (s),",
         "mission time = flown duration (s). In the summary, clear of the obstacles = never inside",
         "a prism; outside the clearance volume = no logged sample within 5 m beside / 5 m above",
@@ -195,8 +246,9 @@ def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = No
         ]
     lines += [
         "| wind m/s | from deg | plan | status | planned % | flown % | dcov pp | att pp "
-        "| dcalm pp | min clear m | bank sat s | time s |",
-        "|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| dcalm pp | planned % over phases | dcov pp over phases "
+        "| min clear m | bank sat s | time s |",
+        "|---:|---:|---|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|",
     ]
     for sp in speeds:
         for d in dirs:
@@ -220,18 +272,20 @@ def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = No
                     if r["flown_cov"] is None or r.get("ideal_att_cov") is None
                     else f"{100.0 * (r['ideal_att_cov'] - r['flown_cov']):+.1f}"
                 )
+                pm, dpm = _phase_cells(r)
                 lines.append(
                     f"| {sp:g} | {d:g} | {which} | {r['status']} | {_pct(r['planned_cov'])} "
-                    f"| {_pct(r['flown_cov'])} | {dc} | {att} | {dk} | {mc} | {r['sat_s']:.1f} "
-                    f"| {r['time_s']:.1f} |"
+                    f"| {_pct(r['flown_cov'])} | {dc} | {att} | {dk} | {pm} | {dpm} | {mc} "
+                    f"| {r['sat_s']:.1f} | {r['time_s']:.1f} |"
                 )
     lines += ["", "## Summary per wind speed (worst over the eight directions)", ""]
     lines += [
         "| wind m/s | plan | mean flown % | worst dcov pp | mean att pp | worst dcalm pp "
         "| min clear m "
-        "| worst bank sat s | mean time s | within 3 pp of planned | within 3 pp of calm "
+        "| worst bank sat s | mean time s | within 3 pp of planned "
+        "| within 3 pp of planned, over phases | within 3 pp of calm "
         "| clear of the obstacles | outside the clearance volume (worst s inside) |",
-        "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+        "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
     for sp in speeds:
         for which in PLANS:
@@ -247,6 +301,8 @@ def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = No
             ]
             clears = [r["min_clear_m"] for r in rs if r["min_clear_m"] is not None]
             within = sum(1 for x in dcs if x >= -3.0)
+            pms = [r for r in ok if r.get("flown_pm") is not None]
+            within_pm = sum(1 for r in pms if r["flown_pm"] - r["planned_pm"] >= -0.03)
             noviol = sum(1 for c in clears if c >= 0.0)
             vol = [float(r.get("in_volume_s", math.nan)) for r in rs]
             outside = sum(1 for v in vol if v == 0.0)
@@ -260,7 +316,7 @@ def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = No
                 f"| {min(clears) if clears else math.nan:.1f} "
                 f"| {max(r['sat_s'] for r in rs):.1f} "
                 f"| {np.mean([r['time_s'] for r in rs]):.1f} | {within}/{len(rs)} "
-                f"| {within_calm}/{len(rs)} | {noviol}/{len(rs)} "
+                f"| {within_pm}/{len(rs)} | {within_calm}/{len(rs)} | {noviol}/{len(rs)} "
                 f"| {outside}/{len(rs)} ({max(vol) if vol else math.nan:.1f} s) |"
             )
     pairs = [

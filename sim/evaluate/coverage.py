@@ -22,6 +22,15 @@ has negative roll), pitch = the flight-path angle gamma plus the aircraft's leve
 (its trim angle of attack, `pitch_trim_rad`; a body-fixed camera looks that much forward even
 in level flight, and reaches the tilt limit that much earlier in a climb), yaw = the path's yaw,
 with V the cruise airspeed along the 3D path (time advances by the 3D length over V).
+
+In a steady wind W (the plan's, `wind_enu_mps`), the planned frames are those of the same ground
+track flown at airspeed V through the moving air (issue 12: covering segments are flown along
+the ground line crabbed into the wind): with t the track's direction and V_h = V cos(gamma) the
+horizontal airspeed, the ground speed is V_g = W.t + sqrt(V_h^2 - (W x t)^2) (the wind triangle),
+time advances by the horizontal length over V_g, the yaw is the air velocity's direction
+(V_g t - W; the crab angle), and the bank is that of the turn rate the air-relative path needs,
+phi = -atan(V_g^2 kappa / (g cos(crab))) (the ground track's lateral acceleration is the part
+of the air-relative one at right angles to the ground velocity).
 """
 
 from __future__ import annotations
@@ -54,11 +63,12 @@ _PLAN_STEP_M = 1.0
 @dataclass(frozen=True)
 class Trigger:
     """When the camera fires: every `interval_s` seconds or every `distance_m` metres of
-    horizontal (ground-projected) track, starting with a frame at the track's start.
-    Exactly one of the two is given."""
+    horizontal (ground-projected) track, starting with a frame at the track's start, or
+    `phase` (0 <= phase < 1) of an interval after it. Exactly one of the two is given."""
 
     interval_s: float | None = None
     distance_m: float | None = None
+    phase: float = 0.0
 
     def __post_init__(self) -> None:
         given = [v for v in (self.interval_s, self.distance_m) if v is not None]
@@ -67,6 +77,16 @@ class Trigger:
         v = float(given[0])
         if not (math.isfinite(v) and v > 0.0):
             raise ValueError(f"Trigger interval must be positive and finite, got {v}")
+        if not (math.isfinite(self.phase) and 0.0 <= self.phase < 1.0):
+            raise ValueError(f"Trigger phase must be in [0, 1), got {self.phase}")
+
+    def phases(self, n: int) -> tuple[Trigger, ...]:
+        """The same trigger at n evenly spread phases (0, 1/n, ...): where the frames fall
+        against the plan is not known before the flight, so a planned coverage is one draw
+        of n that differ by up to a frame spacing at every pass end."""
+        if n < 1:
+            raise ValueError(f"n must be at least 1, got {n}")
+        return tuple(dataclasses.replace(self, phase=k / n) for k in range(n))
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,13 +143,14 @@ class CoverageResult:
 
 def _trigger_times(t_s: np.ndarray, s_m: np.ndarray, trigger: Trigger) -> np.ndarray:
     """Trigger instants over a track with times t_s (increasing) and horizontal distance s_m."""
+    ph = float(trigger.phase)
     if trigger.interval_s is not None:
         span = t_s[-1] - t_s[0]
-        n = math.floor(span / trigger.interval_s + 1e-9) + 1
-        return t_s[0] + trigger.interval_s * np.arange(n)
+        n = max(math.floor(span / trigger.interval_s - ph + 1e-9) + 1, 1)
+        return np.minimum(t_s[0] + trigger.interval_s * (ph + np.arange(n)), t_s[-1])
     d = float(trigger.distance_m)
-    n = math.floor((s_m[-1] - s_m[0]) / d + 1e-9) + 1
-    s_trig = s_m[0] + d * np.arange(n)
+    n = max(math.floor((s_m[-1] - s_m[0]) / d - ph + 1e-9) + 1, 1)
+    s_trig = np.minimum(s_m[0] + d * (ph + np.arange(n)), s_m[-1])
     keep = np.concatenate([[True], np.diff(s_m) > 0.0])  # np.interp needs increasing xp
     return np.interp(s_trig, s_m[keep], t_s[keep])
 
@@ -185,10 +206,12 @@ def frames_from_plan(
     airspeed_mps: float,
     trigger: Trigger,
     pitch_trim_rad: float = 0.0,
+    wind_enu_mps: tuple[float, ...] = (0.0, 0.0),
 ) -> Frames:
-    """Camera poses at the trigger instants of a planned path flown ideally at `airspeed_mps`
-    (no wind): bank from the curvature, pitch = flight-path angle + `pitch_trim_rad` (the
-    level-cruise pitch), yaw = path yaw."""
+    """Camera poses at the trigger instants of a planned path flown ideally at `airspeed_mps`:
+    bank from the curvature, pitch = flight-path angle + `pitch_trim_rad` (the level-cruise
+    pitch), yaw = path yaw; in a steady wind (east, north m/s; the air's velocity) the ground
+    speed, crab and bank of the wind triangle (module docstring)."""
     if not (math.isfinite(airspeed_mps) and airspeed_mps > 0.0):
         raise ValueError(f"airspeed_mps must be positive, got {airspeed_mps}")
     if isinstance(samples_or_trajectory, Trajectory):
@@ -204,14 +227,36 @@ def frames_from_plan(
     step = np.hypot(np.hypot(np.diff(x), np.diff(y)), np.diff(z))
     keep = np.concatenate([[True], step > 1e-9])
     x, y, z = x[keep], y[keep], z[keep]
-    t = np.concatenate([[0.0], np.cumsum(step[keep[1:]])]) / airspeed_mps
     kappa = np.asarray(smp.curvature_1pm, dtype=float)[keep]
-    roll = -np.arctan(airspeed_mps**2 * kappa / G_MPS2)
     if not (math.isfinite(pitch_trim_rad) and abs(pitch_trim_rad) < math.pi / 6):
         raise ValueError(f"pitch_trim_rad must be within +-30 deg, got {pitch_trim_rad}")
-    pitch = np.asarray(smp.gamma_rad, dtype=float)[keep] + pitch_trim_rad
+    gamma = np.asarray(smp.gamma_rad, dtype=float)[keep]
+    pitch = gamma + pitch_trim_rad
     yaw = np.asarray(smp.yaw_rad, dtype=float)[keep]
-    return _frames_from_track(t, x, y, z, roll, pitch, yaw, trigger)
+    wx, wy = (float(w) for w in wind_enu_mps[:2])
+    if not (math.isfinite(wx) and math.isfinite(wy)):
+        raise ValueError(f"wind_enu_mps must be finite, got {wind_enu_mps}")
+    if wx == 0.0 and wy == 0.0:
+        t = np.concatenate([[0.0], np.cumsum(step[keep[1:]])]) / airspeed_mps
+        roll = -np.arctan(airspeed_mps**2 * kappa / G_MPS2)
+        return _frames_from_track(t, x, y, z, roll, pitch, yaw, trigger)
+    tx, ty = np.cos(yaw), np.sin(yaw)
+    v_h = airspeed_mps * np.cos(gamma)
+    w_along, w_cross = wx * tx + wy * ty, wy * tx - wx * ty
+    if np.any(np.abs(w_cross) >= v_h):
+        raise ValueError(
+            f"a wind of {math.hypot(wx, wy):.1f} m/s blows across the path at or above the "
+            f"horizontal airspeed ({float(v_h.min()):.1f} m/s): the path cannot be flown"
+        )
+    vg = w_along + np.sqrt(v_h**2 - w_cross**2)
+    if np.any(vg <= 0.0):
+        raise ValueError(f"a wind of {math.hypot(wx, wy):.1f} m/s stops the aircraft on the path")
+    dh = np.hypot(np.diff(x), np.diff(y))
+    t = np.concatenate([[0.0], np.cumsum(dh / (0.5 * (vg[1:] + vg[:-1])))])
+    head = np.arctan2(vg * ty - wy, vg * tx - wx)
+    crab = head - yaw
+    roll = -np.arctan(vg**2 * kappa / (G_MPS2 * np.cos(crab)))
+    return _frames_from_track(t, x, y, z, roll, pitch, np.unwrap(head), trigger)
 
 
 # --------------------------------------------------------------------------- raster
@@ -636,11 +681,15 @@ def evaluate_plan(
     holes_xy: Sequence = (),
     terrain: Terrain | None = None,
     pitch_trim_rad: float = 0.0,
+    wind_enu_mps: tuple[float, ...] = (0.0, 0.0),
 ) -> CoverageResult:
-    """Coverage a planned path would achieve flown ideally at `airspeed_mps` (no wind), with
-    the body pitched `pitch_trim_rad` above the flight path (the level-cruise pitch)."""
+    """Coverage a planned path would achieve flown ideally at `airspeed_mps` in the steady
+    `wind_enu_mps` (default none), with the body pitched `pitch_trim_rad` above the flight path
+    (the level-cruise pitch)."""
     return evaluate_frames(
-        frames_from_plan(samples_or_trajectory, airspeed_mps, trigger, pitch_trim_rad),
+        frames_from_plan(
+            samples_or_trajectory, airspeed_mps, trigger, pitch_trim_rad, wind_enu_mps
+        ),
         field_xy,
         camera,
         coverage_alt_m,

@@ -206,6 +206,36 @@ def test_planned_attitude_bank_sign_and_pitch():
         frames_from_plan(traj, 17.0, Trigger(interval_s=0.5), pitch_trim_rad=math.radians(40))
 
 
+def test_planned_frames_in_a_wind_crab_and_fly_at_the_ground_speed():
+    """The planned frames of a track flown through a steady wind (issue 12): the air velocity's
+    yaw (crab into the wind), the wind triangle's ground speed, the air-relative bank."""
+    line = Primitive(0.0, 0.0, 0.0, 300.0, 0.0, "cover", 0)  # east, level
+    traj = Trajectory((line,), np.array([0.0, 300.0]), np.array([H, H]))
+    trig = Trigger(interval_s=0.5)
+    calm = frames_from_plan(traj, 17.0, trig)
+    np.testing.assert_array_equal(frames_from_plan(traj, 17.0, trig, 0.0, (0.0, 0.0)).x_m, calm.x_m)
+    # air moving south at 5 m/s (wind from the north): crab 17.1 deg to the north of east
+    cross = frames_from_plan(traj, 17.0, trig, 0.0, (0.0, -5.0))
+    vg = math.sqrt(17.0**2 - 5.0**2)
+    np.testing.assert_allclose(cross.yaw_rad, math.asin(5.0 / 17.0), atol=1e-12)
+    np.testing.assert_allclose(np.diff(cross.x_m), 0.5 * vg, rtol=1e-9)
+    np.testing.assert_allclose(cross.roll_rad, 0.0, atol=1e-12)
+    # 5 m/s headwind: frames 0.5 (17 - 5) m apart, no crab
+    head = frames_from_plan(traj, 17.0, trig, 0.0, (-5.0, 0.0))
+    np.testing.assert_allclose(np.diff(head.x_m), 6.0, rtol=1e-9)
+    np.testing.assert_allclose(head.yaw_rad, 0.0, atol=1e-12)
+    # a left turn of 40 m ground radius flown downwind needs (V + W)^2 / (g R) of lateral
+    # acceleration: more bank than in still air
+    arc = Primitive(0.0, 0.0, 0.0, 5.0, 1.0 / 40.0, "maneuver", 0)
+    t_arc = Trajectory((arc,), np.array([0.0, 5.0]), np.array([H, H]))
+    down = frames_from_plan(t_arc, 17.0, Trigger(interval_s=0.05), 0.0, (5.0, 0.0))
+    assert down.roll_rad[0] == pytest.approx(-math.atan(22.0**2 / (9.80665 * 40.0)), abs=1e-9)
+    with pytest.raises(ValueError, match="cannot be flown"):
+        frames_from_plan(traj, 17.0, trig, 0.0, (0.0, 17.5))
+    with pytest.raises(ValueError, match="stops the aircraft"):
+        frames_from_plan(traj, 17.0, trig, 0.0, (-18.0, 0.0))
+
+
 def test_planned_climb_reaches_the_tilt_limit_sooner_with_the_cruise_pitch():
     # A 14 deg climb over the middle of a pass: with gamma alone the frames stay under the
     # 15 deg tilt limit; 2.25 deg of cruise pitch puts the climbing frames over it.
@@ -331,3 +361,21 @@ def test_occlusion_matches_exact_segment_polygon_test(cx, cy, cz, px, py, height
     if seg.distance(poly.exterior) < 1e-6:
         return  # grazing an edge: either answer is right to a raster cell
     assert got == seg.intersects(poly)
+
+
+def test_trigger_phase_shifts_the_frames_and_phases_spread_them():
+    line = Primitive(0.0, 0.0, 0.0, 100.0, 0.0, "cover", 0)
+    traj = Trajectory((line,), np.array([0.0, 100.0]), np.array([H, H]))
+    base = frames_from_plan(traj, 10.0, Trigger(interval_s=1.0))
+    half = frames_from_plan(traj, 10.0, Trigger(interval_s=1.0, phase=0.5))
+    np.testing.assert_allclose(base.x_m, 10.0 * np.arange(11))
+    np.testing.assert_allclose(half.x_m, 5.0 + 10.0 * np.arange(10))
+    by_d = frames_from_plan(traj, 10.0, Trigger(distance_m=10.0, phase=0.25))
+    np.testing.assert_allclose(by_d.x_m, 2.5 + 10.0 * np.arange(10))
+    ph = Trigger(interval_s=0.5).phases(4)
+    assert [t.phase for t in ph] == [0.0, 0.25, 0.5, 0.75]
+    assert all(t.interval_s == 0.5 for t in ph)
+    with pytest.raises(ValueError, match="phase"):
+        Trigger(interval_s=0.5, phase=1.0)
+    with pytest.raises(ValueError, match="at least 1"):
+        Trigger(interval_s=0.5).phases(0)

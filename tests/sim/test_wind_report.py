@@ -37,18 +37,25 @@ def test_render_summarises_worst_cases():
                     time_s=100.0,
                     xt_max_m=2.0,
                     wall_s=1.0,
+                    planned_pm=0.97,
+                    planned_lo=0.93,
+                    planned_hi=1.0,
+                    flown_pm=cov - 0.01,
                 )
             )
     calm = dict(planned_cov=1.0, flown_cov=0.97, min_clear_m=4.0, sat_s=0.5, time_s=90.0)
     text = render(rows, "python -m sim.wind_report", 10.0, calm)
-    row = "| 5 | 0 | aware | completed | 100.0 | 95.0 | -5.0 | +2.0 | -2.0 | 3.0 | 1.5 | 100.0 |"
+    row = (
+        "| 5 | 0 | aware | completed | 100.0 | 95.0 | -5.0 | +2.0 | -2.0 | 97.0 (93.0-100.0) "
+        "| -3.0 | 3.0 | 1.5 | 100.0 |"
+    )
     assert row in text
     assert (
-        "| 5 | aware | 97.0 | -5.0 | +2.0 | -2.0 | 3.0 | 1.5 | 100.0 | 1/2 | 2/2 | 2/2 "
+        "| 5 | aware | 97.0 | -5.0 | +2.0 | -2.0 | 3.0 | 1.5 | 100.0 | 1/2 | 1/2 | 2/2 | 2/2 "
         "| 2/2 (0.0 s) |" in text
     )
     assert (
-        "| 5 | still | 97.0 | -5.0 | +2.0 | -2.0 | -0.5 | 1.5 | 100.0 | 1/2 | 2/2 | 0/2 "
+        "| 5 | still | 97.0 | -5.0 | +2.0 | -2.0 | -0.5 | 1.5 | 100.0 | 1/2 | 1/2 | 2/2 | 0/2 "
         "| 0/2 (2.5 s) |" in text
     )
     assert "flown 97.0 %" in text
@@ -73,4 +80,8 @@ def test_fly_one_flies_plans_and_measures(tmp_path) -> None:
     # against 86.9 % flown: here the flown roll and pitch shift footprints onto the field's edge)
     assert 0.7 < row["ideal_att_cov"] <= 1.0
     assert row["ideal_att_cov"] != row["flown_cov"]
+    # over the trigger phases: the planned range holds the mean, and spans more than nothing
+    assert row["planned_lo"] <= row["planned_pm"] <= row["planned_hi"]
+    assert row["planned_hi"] - row["planned_lo"] > 0.005
+    assert 0.7 < row["flown_pm"] <= 1.0
     assert abs(row["ideal_att_cov"] - row["flown_cov"]) < 0.06
