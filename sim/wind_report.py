@@ -232,8 +232,17 @@ def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = No
             f"Calm-air reference (both plans are then the same plan): planned "
             f"{_pct(calm['planned_cov'])} %, flown {_pct(calm['flown_cov'])} %, min clearance "
             f"{calm['min_clear_m']:.1f} m, bank saturation {calm['sat_s']:.1f} s, mission time "
-            f"{calm['time_s']:.1f} s. The planned figure is the camera raster along the plan",
-            "with the ideal attitude of coordinated flight (bank from the curvature, pitch = the",
+            f"{calm['time_s']:.1f} s"
+            + (
+                f"; over the trigger phases planned {_pct(calm['planned_pm'])} % "
+                f"({_pct(calm['planned_lo'])}-{_pct(calm['planned_hi'])}), flown "
+                f"{_pct(calm['flown_pm'])} %"
+                if calm.get("planned_pm") is not None
+                else ""
+            )
+            + ". The planned figure is the camera raster along the plan",
+            "with the ideal attitude of coordinated flight in the plan's wind (bank from the",
+            "air-relative turn, crabbed along the passes, frames at the ground speed; pitch = the",
             "flight-path angle + the X8's 2.25 deg cruise pitch). The plans round every change of",
             "flight-path angle to the X8's 60 m pull-up radius (`aircraft.pull_up_radius_m`), so",
             "each pass gives up the part of its climb over the trees flown above the 2 m band",
