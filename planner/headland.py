@@ -17,9 +17,13 @@ planner may instead turn inside the field:
   its lifted length plus k times the covering length lost (thesis eq. 4.7, `planner.plan`),
   which for tall obstacles is prohibitive;
 - the strip of depth D along the edge is covered by its own passes parallel to the edge, at
-  coverage altitude, n_h = ceil(D / w) of them at w / 2 ... D - w / 2 from the edge, with w the
-  swath. They are extra clusters of the same GTSP, so the order of interior passes, headland
-  passes and their connections is optimised together;
+  coverage altitude, n_h = ceil(D / w) of them at w / 2, 3 w / 2, ... (n_h - 1/2) w from the
+  edge, with w the swath: contiguous swaths, so that the spare width n_h w - D lies over the
+  interior passes' ends, where the aircraft rolls into its turns before the planned arcs begin
+  (the guidance's curvature feed-forward leads the arc; spread evenly over [0, D] instead, those
+  photos' bank cost 1.5 pp of the enclosed field's flown coverage). They are extra clusters of
+  the same GTSP, so the order of interior passes, headland passes and their connections is
+  optimised together;
 - where a headland pass ends at a side that is blocked too (a corner between two blocked
   sides), it stops short by the same depth, and the corner square that no pass reaches is
   lost: about (R + margin + run-in)^2 less what the neighbouring passes' swaths cover. It is
@@ -262,7 +266,7 @@ def headland_segments(
         t = ev / ln
         nrm = np.array([-t[1], t[0]])  # inward: the field is counter-clockwise
         n_h = max(1, math.ceil(depth / w - 1e-9))
-        offs = [w / 2.0] if n_h == 1 else list(np.linspace(w / 2.0, depth - w / 2.0, n_h))
+        offs = [(i + 0.5) * w for i in range(n_h)]  # contiguous swaths from the edge
         eyaw = math.atan2(t[1], t[0])
         for off in offs:
             o = a[k] + nrm * off

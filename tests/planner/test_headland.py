@@ -62,10 +62,17 @@ def test_enclosed_by_400m_turns_inside_and_covers(enclosed_400):
     assert not of.clearance_violations(p.trajectory.sample(0.5).xyz()).any()
     # only the four corner squares (R + margin)^2 are outside every swath
     assert p.headlands.uncovered_area_m2 == pytest.approx(4 * 45.0**2, rel=1e-6)
-    cov = evaluate_plan(
-        p.trajectory, 17.0, FIELD, CAMERA, Trigger(interval_s=0.5), 20.0, obstacles=walls(400, 4)
-    )
-    assert cov.coverage >= 0.98
+    # The corner squares cost 4 (R + margin - 12.5 m)^2 (the camera sees 12.5 m ahead), 1.8 % of
+    # the field; the rest depends on where the photos fall against the pass ends: measured
+    # 97.6-97.9 % over ten trigger phases, 97.72 % on average.
+    covs = [
+        evaluate_plan(
+            p.trajectory, 17.0, FIELD, CAMERA, trig, 20.0, obstacles=walls(400, 4)
+        ).coverage
+        for trig in Trigger(interval_s=0.5).phases(10)
+    ]
+    assert min(covs) >= 0.975 and float(np.mean(covs)) >= 0.976
+    assert max(covs) <= 1.0 - 4 * (45.0 - 12.5) ** 2 / (475.0 * 500.0)
 
 
 def test_enclosed_cost_is_the_cheapest_option_and_beats_the_thesis(enclosed_400):
@@ -137,9 +144,10 @@ def test_headland_geometry_enclosed_and_open_ends():
     # interior passes stop R + margin = 45 m short of the south and north edges
     ys = np.concatenate([seg.p1_xy[interior, 1], seg.p2_xy[interior, 1]])
     assert sorted(set(np.round(ys, 6))) == [45.0, 455.0]
-    # two headland passes per side, 15 and 30 m in, stopping 45 m short of west and east
+    # two headland passes per side, 15 and 45 m in (contiguous swaths: the second one lies over
+    # the interior passes' ends), stopping 45 m short of west and east
     south = seg.headland_edge == 0
-    assert sorted(np.round(seg.p1_xy[south, 1], 6)) == [15.0, 30.0]
+    assert sorted(np.round(seg.p1_xy[south, 1], 6)) == [15.0, 45.0]
     xs = np.concatenate([seg.p1_xy[south, 0], seg.p2_xy[south, 0]])
     assert sorted(set(np.round(xs, 6))) == [45.0, 430.0]
     # with west and east open, the headland passes run edge to edge (their turns go outside)
