@@ -82,6 +82,10 @@ class AutopilotParams:
     stall_hold_s [s]: `sim.flight` declares a stall below that airspeed for longer than that;
     profile_lead_s [s]: TECS reads the altitude profile (z and planned gamma) this far ahead at
     the ground speed, so a climb starts as the planned ramp does, not a response lag after it;
+    climb_lead_s [s] (None: profile_lead_s): the lead used instead where the profile ahead is
+    not lower than here (climbs and level flight; descents keep profile_lead_s). On a profile
+    rounded to a pull-up radius the full lead starts the climb early, out of the camera's
+    altitude band before the plan leaves it (X8: 4.3 m early with 0.5 s, 4.2 m late with 0);
     l1, tecs, inner: the nested law parameters; airspeed_monitor, thrust_monitor: the sensor
     cross-check and the motor-failure detector (`sim.autopilot.monitors`); glide: the forced
     landing flown after a motor failure (`sim.autopilot.glide`)."""
@@ -90,6 +94,7 @@ class AutopilotParams:
     stall_airspeed_mps: float = 10.0
     stall_hold_s: float = 1.0
     profile_lead_s: float = 0.5
+    climb_lead_s: float | None = None
     l1: L1Params = field(default_factory=L1Params)
     tecs: TECSParams = field(default_factory=TECSParams)
     inner: InnerLoopParams = field(default_factory=InnerLoopParams)
@@ -100,6 +105,10 @@ class AutopilotParams:
     def __post_init__(self) -> None:
         if self.cruise_airspeed_mps <= 0.0:
             raise ValueError("AutopilotParams cruise_airspeed_mps must be positive")
+        for name in ("profile_lead_s", "climb_lead_s"):
+            v = getattr(self, name)
+            if v is not None and not (math.isfinite(v) and v >= 0.0):
+                raise ValueError(f"AutopilotParams {name} must be finite and >= 0, got {v}")
         if not 0.0 <= self.stall_airspeed_mps < self.cruise_airspeed_mps:
             raise ValueError("AutopilotParams stall_airspeed_mps must be in [0, cruise)")
 
@@ -247,6 +256,11 @@ class Autopilot:
             kappa_ff,
         )
         alt_cmd, gamma_cmd = path.profile_at(pt.s_m + self.params.profile_lead_s * vg)
+        climb_lead = self.params.climb_lead_s
+        if climb_lead is not None and climb_lead != self.params.profile_lead_s:
+            z_c, g_c = path.profile_at(pt.s_m + climb_lead * vg)
+            if alt_cmd >= z_c:  # not descending ahead: the climb lead
+                alt_cmd, gamma_cmd = z_c, g_c
         self.tecs.command(
             dt_s, state.z_m, state.vz_mps, v_air, vg, alt_cmd, gamma_cmd, self.airspeed_cmd_mps
         )

@@ -74,6 +74,12 @@ def params_for(
 ) -> AutopilotParams:
     """`base` with the airframe's cruise airspeed, bank limit and climb/dive limits.
 
+    With a pull-up radius (the planner rounds every change of flight-path angle to it), no lead
+    into climbs (`AutopilotParams.climb_lead_s` = 0): a rounded climb is followed a little behind
+    and stays in the camera's altitude band until the plan leaves it (with the 0.5 s lead it
+    left 4 m early at every pass's end; the climb's top is reached within 0.15 m either way).
+    Descents keep the lead, so the aircraft is back at coverage altitude when the plan is.
+
     Bank command limit: `airframe.bank_max_rad - bank_margin_rad` (the roll loop's transient
     overshoot stays under the airframe limit). TECS flight-path limits: the airframe's climb and
     dive angles; pitch limits: those plus `pitch_margin_rad` (the angle of attack), so that the
@@ -96,6 +102,7 @@ def params_for(
     return replace(
         base,
         cruise_airspeed_mps=airframe.cruise_airspeed_mps,
+        climb_lead_s=0.0 if airframe.pull_up_radius_m > 0.0 else base.climb_lead_s,
         l1=replace(base.l1, bank_max_rad=airframe.bank_max_rad - bank_margin_rad),
         tecs=replace(
             base.tecs,

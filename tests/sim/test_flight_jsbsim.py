@@ -154,3 +154,42 @@ def test_params_for_takes_the_airframe_limits():
 def test_params_for_rejects_bad_airframes(af, kw):
     with pytest.raises(ValueError):
         params_for(af, **kw)
+
+
+def _rounded_climb(climb_m: float = 7.0) -> Trajectory:
+    """A 500 m line at 20 m: a climb_m climb at up to 30 deg from s = 150 m and the descent
+    from s = 300 m, rounded to the X8's 60 m pull-up radius (a pass's end over trees)."""
+    from planner.lift import round_profile
+
+    s = np.arange(0.0, 500.01, 0.5)
+    ds = climb_m / math.tan(math.radians(30.0))
+    top = 20.0 + climb_m
+    z = np.interp(s, [0, 150, 150 + ds, 300, 300 + ds, 500], [20, 20, top, top, 20, 20])
+    z = round_profile(s, z, 60.0, math.radians(30.0), math.radians(30.0))
+    return Trajectory((Primitive(0.0, 0.0, 0.0, 500.0, 0.0, "cover", 0),), s, z)
+
+
+@pytest.mark.jsbsim
+def test_rounded_climb_leaves_the_camera_band_no_earlier_than_the_plan():
+    """With a pull-up radius there is no lead into climbs (`params_for`): the camera stays in
+    its 2 m band until the plan leaves it, and the climb's top is still reached. With the
+    0.5 s lead the aircraft left the band 4.3 m early, at every pass's end."""
+    traj = _rounded_climb()
+    af = replace(AF, pull_up_radius_m=60.0)
+    p = params_for(af)
+    assert p.climb_lead_s == 0.0 and params_for(AF).climb_lead_s is None
+
+    def figures(params):
+        lg = _fly(traj, params=params).log
+        s = np.asarray(lg.along_track_m)
+        z_plan = np.interp(s, traj.alt_s_m, traj.alt_z_m)
+        leave = float(s[np.argmax(np.asarray(lg.z_m) > 22.0)])
+        top = z_plan >= 27.0 - 1e-6
+        return leave, float((lg.z_m - z_plan)[top].min()), float((lg.z_m - z_plan).min())
+
+    plan_leave = float(traj.alt_s_m[np.argmax(traj.alt_z_m > 22.0)])
+    leave, top_dz, low = figures(p)
+    assert leave >= plan_leave  # measured 4.2 m after the plan
+    assert top_dz >= -0.3 and low >= -2.0  # measured -0.14 m on the top, -1.5 m at worst
+    lead_leave, _, _ = figures(replace(p, climb_lead_s=None))
+    assert lead_leave <= plan_leave - 3.0  # measured 4.3 m before the plan
