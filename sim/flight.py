@@ -32,6 +32,7 @@ import numpy as np
 
 from planner.obstacles import ObstacleField
 from planner.trajectory import Trajectory
+from planner.trochoid import crab_heading
 from sim.autopilot import Autopilot, AutopilotParams
 from sim.flightlog import FLOAT_COLUMNS, INT_COLUMNS, FlightLog
 from sim.plant import AircraftState, Controls, Plant
@@ -60,14 +61,14 @@ def start_heading_rad(
     path_yaw_rad: float, airspeed_mps: float, wind_enu_mps: tuple[float, ...]
 ) -> float:
     """The heading whose ground track runs along `path_yaw_rad` at this airspeed in this steady
-    wind (the velocity of the air, east and north): the path's direction minus the crab angle,
-    asin(crosswind / V), crosswind + from the path's right. The path's yaw when the crosswind
-    is not below the airspeed (no heading holds the line)."""
+    wind (the velocity of the air, east and north): `planner.trochoid.crab_heading`, the path's
+    direction minus asin(W_left / V). The path's yaw when the crosswind is not below the
+    airspeed (no heading holds the line)."""
     wx, wy = float(wind_enu_mps[0]), float(wind_enu_mps[1])
-    cross = wx * math.sin(path_yaw_rad) - wy * math.cos(path_yaw_rad)  # + pushes to the right
-    if not (airspeed_mps > 0.0 and abs(cross) < airspeed_mps):
+    w_left = wy * math.cos(path_yaw_rad) - wx * math.sin(path_yaw_rad)
+    if not (airspeed_mps > 0.0 and abs(w_left) < airspeed_mps):
         return path_yaw_rad
-    return path_yaw_rad + math.asin(cross / airspeed_mps)
+    return float(crab_heading(path_yaw_rad, airspeed_mps, (wx, wy)))
 
 
 def _landing(st: AircraftState, params: AutopilotParams) -> bool:

@@ -48,6 +48,7 @@ from shapely.geometry import LineString, Point, Polygon
 from planner.mission import CameraSpec, Obstacle
 from planner.terrain import Terrain
 from planner.trajectory import Trajectory, TrajectorySamples
+from planner.trochoid import crab_heading, ground_speed
 from sim.evaluate.camera import _rx as camera_rot_x
 from sim.evaluate.camera import _ry as camera_rot_y
 from sim.evaluate.camera import body_to_enu, ground_footprints
@@ -240,22 +241,20 @@ def frames_from_plan(
         t = np.concatenate([[0.0], np.cumsum(step[keep[1:]])]) / airspeed_mps
         roll = -np.arctan(airspeed_mps**2 * kappa / G_MPS2)
         return _frames_from_track(t, x, y, z, roll, pitch, yaw, trigger)
-    tx, ty = np.cos(yaw), np.sin(yaw)
     v_h = airspeed_mps * np.cos(gamma)
-    w_along, w_cross = wx * tx + wy * ty, wy * tx - wx * ty
-    if np.any(np.abs(w_cross) >= v_h):
+    w_left = wy * np.cos(yaw) - wx * np.sin(yaw)
+    if np.any(np.abs(w_left) >= v_h):
         raise ValueError(
             f"a wind of {math.hypot(wx, wy):.1f} m/s blows across the path at or above the "
             f"horizontal airspeed ({float(v_h.min()):.1f} m/s): the path cannot be flown"
         )
-    vg = w_along + np.sqrt(v_h**2 - w_cross**2)
+    vg = ground_speed(yaw, v_h, (wx, wy))
     if np.any(vg <= 0.0):
         raise ValueError(f"a wind of {math.hypot(wx, wy):.1f} m/s stops the aircraft on the path")
     dh = np.hypot(np.diff(x), np.diff(y))
     t = np.concatenate([[0.0], np.cumsum(dh / (0.5 * (vg[1:] + vg[:-1])))])
-    head = np.arctan2(vg * ty - wy, vg * tx - wx)
-    crab = head - yaw
-    roll = -np.arctan(vg**2 * kappa / (G_MPS2 * np.cos(crab)))
+    head = crab_heading(yaw, v_h, (wx, wy))
+    roll = -np.arctan(vg**2 * kappa / (G_MPS2 * np.cos(head - yaw)))
     return _frames_from_track(t, x, y, z, roll, pitch, np.unwrap(head), trigger)
 
 
