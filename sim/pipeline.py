@@ -305,30 +305,44 @@ def _eval_kwargs(scn: Scenario) -> dict[str, Any]:
     }
 
 
-def evaluate_planned(scn: Scenario, p: CoveragePlan) -> CoverageResult:
+def evaluate_planned(
+    scn: Scenario, p: CoveragePlan, trigger: Trigger | None = None
+) -> CoverageResult:
+    """The plan's camera coverage flown ideally in its planning wind (`evaluate_trajectory`)."""
+    return evaluate_trajectory(scn, p.trajectory, p.wind_enu_mps, trigger)
+
+
+def evaluate_trajectory(
+    scn: Scenario,
+    trajectory: Trajectory,
+    wind_enu_mps: tuple[float, ...] = (0.0, 0.0),
+    trigger: Trigger | None = None,
+) -> CoverageResult:
+    """Camera coverage of a planned trajectory flown ideally at the scenario's airspeed in the
+    given wind, with the scenario's camera, trigger (or `trigger`) and evaluation settings."""
     try:
         return evaluate_plan(
-            p.trajectory,
+            trajectory,
             scn.mission.airframe.cruise_airspeed_mps,
             scn.mission.field_xy,
             scn.camera,
-            trigger_of(scn),
+            trigger or trigger_of(scn),
             scn.mission.coverage_alt_m,
             pitch_trim_rad=scn.mission.airframe.cruise_pitch_rad,
-            wind_enu_mps=p.wind_enu_mps,
+            wind_enu_mps=wind_enu_mps,
             **_eval_kwargs(scn),
         )
     except ValueError as e:
         raise UserError(f"{scn.path or scn.name}: planned coverage: {e}") from None
 
 
-def evaluate_flown(scn: Scenario, log: FlightLog) -> CoverageResult:
+def evaluate_flown(scn: Scenario, log: FlightLog, trigger: Trigger | None = None) -> CoverageResult:
     try:
         return evaluate_log(
             log,
             scn.mission.field_xy,
             scn.camera,
-            trigger_of(scn),
+            trigger or trigger_of(scn),
             scn.mission.coverage_alt_m,
             **_eval_kwargs(scn),
         )

@@ -120,27 +120,16 @@ def _over_trigger_phases(scn, out: Path, log) -> dict:
     frames fall against the plan is chance, and on this small field (8 pass ends) the planned
     figure alone spans several points over the phases. Keys planned_pm, flown_pm (means),
     planned_lo, planned_hi (the planned range)."""
-    from sim.evaluate.coverage import evaluate_log, evaluate_plan
-    from sim.pipeline import _eval_kwargs, trigger_of
+    from sim.pipeline import evaluate_flown, evaluate_trajectory, trigger_of
     from sim.plan_io import read_plan_json, trajectory_from_dict
 
     doc = read_plan_json(out / "plan.json")
     traj = trajectory_from_dict(doc)
     wind = tuple(doc.get("wind_enu_mps", (0.0, 0.0)))
-    kw = _eval_kwargs(scn)
-    m = scn.mission
     planned, flown = [], []
     for trig in trigger_of(scn).phases(N_PHASES):
-        planned.append(
-            evaluate_plan(
-                traj, m.airframe.cruise_airspeed_mps, m.field_xy, scn.camera, trig,
-                m.coverage_alt_m, pitch_trim_rad=m.airframe.cruise_pitch_rad,
-                wind_enu_mps=wind, **kw,
-            ).coverage
-        )  # fmt: skip
-        flown.append(
-            evaluate_log(log, m.field_xy, scn.camera, trig, m.coverage_alt_m, **kw).coverage
-        )
+        planned.append(evaluate_trajectory(scn, traj, wind, trig).coverage)
+        flown.append(evaluate_flown(scn, log, trig).coverage)
     return {
         "planned_pm": float(np.mean(planned)),
         "planned_lo": float(min(planned)),
