@@ -356,16 +356,23 @@ def _sigterm_interrupts():
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    old = signal.signal(signal.SIGTERM, _raise_interrupt)
+    old = signal.getsignal(signal.SIGTERM)
     try:
+        signal.signal(signal.SIGTERM, _raise_interrupt)
         yield
     finally:
         signal.signal(signal.SIGTERM, old)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    with _sigterm_interrupts():
-        return _main(argv)
+    # the interrupt is caught outside the SIGTERM handler's set-up and restore too: a signal
+    # that lands there (as `signal.signal` returns) must not escape as a traceback
+    try:
+        with _sigterm_interrupts():
+            return _main(argv)
+    except KeyboardInterrupt:
+        print("skysweep: interrupted", file=sys.stderr)
+        return 130
 
 
 def _main(argv: Sequence[str] | None = None) -> int:
@@ -374,11 +381,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
         # the sweep command parses its own arguments (and its own --help)
         from sim.sweep import main_sweep
 
-        try:
-            return int(main_sweep(argv[1:]))
-        except KeyboardInterrupt:
-            print("skysweep: interrupted", file=sys.stderr)
-            return 130
+        return int(main_sweep(argv[1:]))
     ap = build_parser()
     args = ap.parse_args(argv)
     try:
@@ -386,9 +389,6 @@ def _main(argv: Sequence[str] | None = None) -> int:
     except UserError as e:
         print(f"skysweep: error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print("skysweep: interrupted", file=sys.stderr)
-        return 130
 
 
 if __name__ == "__main__":

@@ -95,3 +95,31 @@ def test_the_folder_checker_sees_a_torn_file(tmp_path: Path) -> None:
     (torn / ".plan.json.x.tmp").write_text("")
     problems = parse_output_folder(torn)
     assert len(problems) == 3, problems
+
+
+@pytest.mark.parametrize("call", [1, 2])
+def test_interrupt_while_the_sigterm_handler_is_set_or_restored_exits_130(
+    monkeypatch, capsys, tmp_path: Path, call: int
+) -> None:
+    """The CI once saw a SIGINT land inside `signal.signal` as main() installed its SIGTERM
+    handler: a traceback and an abort (-6) at shutdown. Call 1 is the set-up, call 2 the
+    restore after the command ran."""
+    import sim.cli as cli
+
+    real = signal.signal
+    calls = []
+
+    def flaky(signum, handler):
+        calls.append(signum)
+        out = real(signum, handler)
+        if len(calls) == call:
+            raise KeyboardInterrupt
+        return out
+
+    monkeypatch.setattr(cli.signal, "signal", flaky)
+    rc = cli.main(["plan", str(DEMO), "-o", str(tmp_path / "o")])
+    assert rc == 130
+    assert capsys.readouterr().err.strip().splitlines()[-1] == "skysweep: interrupted"
+    assert calls[0] == signal.SIGTERM
+    # the handler the command ran under is not left behind
+    assert signal.getsignal(signal.SIGTERM) is not cli._raise_interrupt
