@@ -155,6 +155,27 @@ class Trajectory:
             primitive=idx.astype(np.int64),
         )
 
+    def cover_runs(self) -> list[tuple[int, int, int]]:
+        """The covering passes: runs of consecutive "cover" primitives with the same index, as
+        (first primitive, last primitive, segment index), in flying order."""
+        prims = self.primitives
+        out = []
+        i = 0
+        while i < len(prims):
+            if prims[i].kind != "cover":
+                i += 1
+                continue
+            j = i
+            while (
+                j + 1 < len(prims)
+                and prims[j + 1].kind == "cover"
+                and (prims[j + 1].index == prims[i].index)
+            ):
+                j += 1
+            out.append((i, j, prims[i].index))
+            i = j + 1
+        return out
+
     def sample(self, step_m: float) -> TrajectorySamples:
         """Samples no more than `step_m` apart, including both ends and every primitive start."""
         if step_m <= 0:

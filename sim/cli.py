@@ -186,7 +186,13 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         log = load_flight_log(path, origin=(o.lat_deg, o.lon_deg, o.alt_m))
     except ValueError as e:
         raise UserError(f"{path}: {e}") from None
-    cov = evaluate_flown(scn, log)
+    # a camera fired on the passes fires at the plan's stations: plan again (deterministic)
+    plan = None
+    if scn.trigger_mode == "passes":
+        from sim.pipeline import make_plan
+
+        plan = make_plan(scn)
+    cov = evaluate_flown(scn, log, plan=plan)
     print(
         f"{path}: coverage {100 * cov.coverage:.2f} % of {cov.field_area_m2:.0f} m2, gaps "
         f"{cov.gap_area_m2:.0f} m2; {cov.n_usable_frames} of {cov.n_frames} frames usable"

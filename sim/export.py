@@ -125,24 +125,10 @@ def plan_waypoints(plan_doc: Mapping[str, Any], max_deviation_m: float = 2.0) ->
     keep = np.concatenate([[True], np.diff(s) > 1e-6])
     s = s[keep]
     smp = traj.sample_at(s)
-    # covering runs: consecutive "cover" primitives with the same index
     on, off = [], []
-    prims = traj.primitives
-    i = 0
-    while i < len(prims):
-        if prims[i].kind != "cover":
-            i += 1
-            continue
-        j = i
-        while (
-            j + 1 < len(prims)
-            and prims[j + 1].kind == "cover"
-            and (prims[j + 1].index == prims[i].index)
-        ):
-            j += 1
-        on.append((int(np.argmin(np.abs(s - starts[i]))), prims[i].index))
-        off.append((int(np.argmin(np.abs(s - starts[j + 1]))), prims[i].index))
-        i = j + 1
+    for i, j, index in traj.cover_runs():
+        on.append((int(np.argmin(np.abs(s - starts[i]))), index))
+        off.append((int(np.argmin(np.abs(s - starts[j + 1]))), index))
     return Waypoints(s, smp.x_m, smp.y_m, smp.z_m, tuple(on), tuple(off))
 
 

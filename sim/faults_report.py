@@ -128,7 +128,7 @@ def fly_fault(scn: Scenario) -> tuple[FaultRow, FlightLog]:
         dt = 1.0 / float(log.meta.get("log_rate_hz", 20.0))
         inside_s = float(np.count_nonzero(obst.clearance_violations(xyz))) * dt
     planned = evaluate_planned(scn, p).coverage
-    flown = evaluate_flown(scn, log).coverage if len(log) > 1 else None
+    flown = evaluate_flown(scn, log, plan=p).coverage if len(log) > 1 else None
     if min_clear is None or (inside_s == 0.0 and min_clear > 0.0):
         verdict = "clear"
     elif min_clear > 0.0:

@@ -34,7 +34,7 @@ from planner.plan import CoveragePlan, PlanningError, plan
 from planner.trajectory import Trajectory
 from sim.atomic import write_text
 from sim.errors import UserError
-from sim.evaluate import CoverageResult, Trigger, evaluate_log, evaluate_plan
+from sim.evaluate import CoverageResult, Trigger, evaluate_log, evaluate_plan, pass_stations
 from sim.flightlog import FlightLog
 from sim.scenario import Scenario
 
@@ -62,8 +62,33 @@ def make_plan(scn: Scenario) -> CoveragePlan:
     return p
 
 
-def trigger_of(scn: Scenario) -> Trigger:
-    return Trigger(interval_s=scn.trigger_interval_s, distance_m=scn.trigger_distance_m)
+def trigger_of(
+    scn: Scenario,
+    trajectory: Trajectory | None = None,
+    wind_enu_mps: tuple[float, ...] = (0.0, 0.0),
+) -> Trigger:
+    """The scenario's camera trigger; with `camera.trigger_mode: passes`, the stations on the
+    covering passes of `trajectory` (planned in `wind_enu_mps`), which it then needs."""
+    base = Trigger(interval_s=scn.trigger_interval_s, distance_m=scn.trigger_distance_m)
+    if scn.trigger_mode == "continuous":
+        return base
+    if trajectory is None:
+        raise ValueError("camera.trigger_mode passes needs the plan, to place the stations")
+    e = scn.evaluation
+    m = scn.mission
+    stations = pass_stations(
+        trajectory,
+        base,
+        m.airframe.cruise_airspeed_mps,
+        m.coverage_alt_m,
+        wind_enu_mps=wind_enu_mps,
+        alt_band_m=e.altitude_band_m,
+        max_tilt_rad=e.max_tilt_rad,
+        pitch_trim_rad=m.airframe.cruise_pitch_rad,
+        terrain=m.terrain,
+        gate_m=0.5 * m.swath_m,
+    )
+    return Trigger(stations=stations)
 
 
 def make_plant(scn: Scenario):
@@ -326,7 +351,7 @@ def evaluate_trajectory(
             scn.mission.airframe.cruise_airspeed_mps,
             scn.mission.field_xy,
             scn.camera,
-            trigger or trigger_of(scn),
+            trigger or trigger_of(scn, trajectory, wind_enu_mps),
             scn.mission.coverage_alt_m,
             pitch_trim_rad=scn.mission.airframe.cruise_pitch_rad,
             wind_enu_mps=wind_enu_mps,
@@ -336,13 +361,26 @@ def evaluate_trajectory(
         raise UserError(f"{scn.path or scn.name}: planned coverage: {e}") from None
 
 
-def evaluate_flown(scn: Scenario, log: FlightLog, trigger: Trigger | None = None) -> CoverageResult:
+def evaluate_flown(
+    scn: Scenario,
+    log: FlightLog,
+    trigger: Trigger | None = None,
+    plan: CoveragePlan | None = None,
+) -> CoverageResult:
+    """The flown log's camera coverage; `plan` (the plan flown) places the stations of a
+    `camera.trigger_mode: passes` camera, unless `trigger` is given."""
     try:
+        if trigger is None:
+            trigger = (
+                trigger_of(scn)
+                if plan is None
+                else trigger_of(scn, plan.trajectory, plan.wind_enu_mps)
+            )
         return evaluate_log(
             log,
             scn.mission.field_xy,
             scn.camera,
-            trigger or trigger_of(scn),
+            trigger,
             scn.mission.coverage_alt_m,
             **_eval_kwargs(scn),
         )
@@ -428,7 +466,7 @@ def run_scenario(
     obst = obstacle_field(scn)
     t0 = time.perf_counter()
     planned_cov = evaluate_planned(scn, p)
-    flown_cov = evaluate_flown(scn, flight.log) if len(flight.log) > 1 else None
+    flown_cov = evaluate_flown(scn, flight.log, plan=p) if len(flight.log) > 1 else None
     timings["evaluate"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     write_flight_log(

@@ -79,6 +79,8 @@ MAX_VERTICES = 5000
 MAX_FIELD_ACROSS_M = 50_000.0
 MAX_DISTANCE_FROM_ORIGIN_M = 50_000.0
 MAX_FILE_BYTES = 5_000_000
+# camera.trigger_mode: over the whole flight, or at stations on the covering passes only
+TRIGGER_MODES = ("continuous", "passes")
 _SENSOR_ASPECT = 0.75  # 4:3 sensor: tan(fov_y / 2) = 0.75 tan(fov_x / 2)
 _MIN_AREA_M2 = 1e-6
 _MIN_VERTEX_GAP_M = 1e-6
@@ -158,7 +160,10 @@ class Scenario:
     `path` is the file it came from (None for text parsed without a file name); `text` is the
     YAML exactly as read. `expect` holds only the regression thresholds the file gives (keys as
     in the YAML: min_flown_coverage, min_planned_coverage, max_xtrack_rms_m, max_xtrack_max_m,
-    min_clearance_m). Exactly one of `trigger_interval_s` / `trigger_distance_m` is set.
+    min_clearance_m). Exactly one of `trigger_interval_s` / `trigger_distance_m` is set;
+    `trigger_mode` (`TRIGGER_MODES`) says whether the camera fires on them over the whole
+    flight ("continuous", a camera on its own timer) or only on the covering passes, with a
+    photo at both ends of each ("passes", `sim.evaluate.pass_stations`).
     """
 
     path: Path | None
@@ -170,6 +175,7 @@ class Scenario:
     camera: CameraSpec
     trigger_interval_s: float | None
     trigger_distance_m: float | None
+    trigger_mode: str
     wind: WindSpec
     sim: SimSpec
     evaluation: EvalSpec
@@ -711,6 +717,7 @@ _CAMERA_KEYS = (
     "tilt_pitch_deg",
     "trigger_interval_s",
     "trigger_distance_m",
+    "trigger_mode",
 )
 _PLANNER_KEYS = (
     "direction",
@@ -1405,6 +1412,9 @@ def parse_scenario(
     field_xy, holes, width, field_line = _read_field(ctx, top, geo)
     alt_m = top.number("coverage_altitude_m", unit="m", gt=0.0)
     camera, swath_m, interval, distance = _read_camera(ctx, top, alt_m)
+    trigger_mode = top.mapping("camera", _CAMERA_KEYS).string(
+        "trigger_mode", "continuous", TRIGGER_MODES
+    )
     if swath_m > width:
         c = top.mapping("camera", _CAMERA_KEYS)
         key = "swath_m" if c.has("swath_m") else "fov_deg"
@@ -1478,6 +1488,7 @@ def parse_scenario(
         camera=camera,
         trigger_interval_s=interval,
         trigger_distance_m=distance,
+        trigger_mode=trigger_mode,
         wind=wind,
         sim=sim,
         evaluation=evaluation,

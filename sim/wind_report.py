@@ -127,7 +127,7 @@ def _over_trigger_phases(scn, out: Path, log) -> dict:
     traj = trajectory_from_dict(doc)
     wind = tuple(doc.get("wind_enu_mps", (0.0, 0.0)))
     planned, flown = [], []
-    for trig in trigger_of(scn).phases(N_PHASES):
+    for trig in trigger_of(scn, traj, wind).phases(N_PHASES):
         planned.append(evaluate_trajectory(scn, traj, wind, trig).coverage)
         flown.append(evaluate_flown(scn, log, trig).coverage)
     return {

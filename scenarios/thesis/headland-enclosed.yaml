@@ -16,6 +16,9 @@ coverage_altitude_m: 20
 camera:
   fov_deg: 79.6111
   side_overlap: 0.1
+  trigger_mode: passes        # photos at both ends of every pass (and on the timer in turns):
+                              # planned 98.2 % at every height, where the timer's phase gave
+                              # 97.8-98.0 %
 planner:
   direction: auto
   headlands: auto

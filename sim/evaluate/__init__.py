@@ -9,17 +9,21 @@ from sim.evaluate.camera import body_to_enu, corner_rays_body, ground_footprints
 from sim.evaluate.coverage import (
     CoverageResult,
     Frames,
+    PassStations,
     Trigger,
     evaluate_frames,
     evaluate_log,
     evaluate_plan,
     frames_from_log,
     frames_from_plan,
+    pass_stations,
+    station_times,
 )
 
 __all__ = [
     "CoverageResult",
     "Frames",
+    "PassStations",
     "Trigger",
     "body_to_enu",
     "corner_rays_body",
@@ -29,4 +33,6 @@ __all__ = [
     "frames_from_log",
     "frames_from_plan",
     "ground_footprints",
+    "pass_stations",
+    "station_times",
 ]

@@ -10,7 +10,7 @@ from planner.headland import headland_segments, uncovered_area_m2
 from planner.mission import Airframe, CameraSpec, Mission, Obstacle, PlannerOptions
 from planner.obstacles import ObstacleField
 from planner.plan import obstacle_field, plan
-from sim.evaluate import Trigger, evaluate_plan
+from sim.evaluate import Trigger, evaluate_plan, pass_stations
 
 AF = Airframe(turn_radius_m=40.0, max_climb_rad=math.radians(30), max_dive_rad=math.radians(30))
 FIELD = ((0.0, 0.0), (475.0, 0.0), (475.0, 500.0), (0.0, 500.0))
@@ -72,7 +72,15 @@ def test_enclosed_by_400m_turns_inside_and_covers(enclosed_400):
         for trig in Trigger(interval_s=0.5).phases(10)
     ]
     assert min(covs) >= 0.975 and float(np.mean(covs)) >= 0.976
-    assert max(covs) <= 1.0 - 4 * (45.0 - 12.5) ** 2 / (475.0 * 500.0)
+    cap = 1.0 - 4 * (45.0 - 12.5) ** 2 / (475.0 * 500.0)  # 98.22 %
+    assert max(covs) <= cap
+    # A camera fired on the passes, with a photo at both ends of each, takes the plan to the
+    # corners' cap at every trigger phase: 98.22 % (the raster adds 2e-5).
+    st = pass_stations(p.trajectory, Trigger(interval_s=0.5), 17.0, 20.0)
+    cov = evaluate_plan(
+        p.trajectory, 17.0, FIELD, CAMERA, Trigger(stations=st), 20.0, obstacles=walls(400, 4)
+    ).coverage
+    assert 0.98 <= cov <= cap + 1e-4 and cov > max(covs)
 
 
 def test_enclosed_cost_is_the_cheapest_option_and_beats_the_thesis(enclosed_400):
