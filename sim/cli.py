@@ -210,13 +210,27 @@ def _cmd_export(args: argparse.Namespace) -> int:
     trigger = args.trigger_distance_m
     speed = 17.0
     terrain = None
+    stations = None
+    turn_trigger = None
     if args.scenario:
         scn = load_scenario(args.scenario)
         o = scn.origin
         origin = (o.lat_deg, o.lon_deg, o.alt_m)
         speed = scn.mission.airframe.cruise_airspeed_mps
         terrain = scn.mission.terrain
-        if trigger is None and scn.trigger_distance_m is not None:
+        if scn.trigger_mode == "passes" and trigger is None:
+            # the camera fires at the plan's stations on the passes, and on in the turns
+            from sim.export import trajectory_from_plan_doc
+            from sim.pipeline import trigger_of
+
+            try:
+                traj = trajectory_from_plan_doc(doc)
+            except ValueError as e:
+                raise UserError(f"{args.plan}: {e}") from None
+            wind = tuple(doc.get("wind_enu_mps") or (0.0, 0.0))
+            stations = trigger_of(scn, traj, wind).stations
+            turn_trigger = scn.trigger_distance_m or scn.trigger_interval_s * speed
+        elif trigger is None and scn.trigger_distance_m is not None:
             trigger = scn.trigger_distance_m
     from sim.geodesy import DEFAULT_ORIGIN
 
@@ -230,6 +244,8 @@ def _cmd_export(args: argparse.Namespace) -> int:
             trigger_distance_m=trigger,
             cruise_speed_mps=speed,
             terrain=terrain,
+            stations=stations,
+            turn_trigger_distance_m=turn_trigger,
         )
     except ValueError as e:
         raise UserError(f"{args.plan}: {e}") from None
@@ -346,7 +362,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--trigger-distance-m",
         type=float,
         default=None,
-        help="camera trigger distance on the covering segments (default: the scenario's)",
+        help="camera trigger distance on the covering segments (default: the scenario's; a "
+        "scenario with camera.trigger_mode passes exports its stations on the passes)",
     )
     p.set_defaults(func=_cmd_export)
     return ap

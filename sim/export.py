@@ -30,7 +30,11 @@ Formats (`export_plan(plan_doc, fmt, path, origin, ...)`):
 Camera triggering: when a trigger distance is known (`trigger_distance_m`, or
 `plan_doc["trigger_distance_m"]`), MAV_CMD_DO_SET_CAM_TRIGG_DIST(distance, 0, 1) follows the
 waypoint that starts each covering segment and MAV_CMD_DO_SET_CAM_TRIGG_DIST(0) the waypoint that
-ends it (MAV_FRAME_MISSION). Without one, the mission has no camera commands.
+ends it (MAV_FRAME_MISSION). Without one, the mission has no camera commands. A scenario whose
+camera fires on the passes (`camera.trigger_mode: passes`) exports its stations instead
+(`station_commands`): waypoints at each pass's end stations and at the first and last of its
+evenly spaced ones, each followed by the DO_SET_CAM_TRIGG_DIST that fires there, and the turns'
+trigger distance (the interval times the cruise airspeed, or the distance) after the pass end.
 
 Home: the start of the trajectory, on the ground (origin alt_m + h(home)). Coordinates go through
 `sim.geodesy.enu_to_geodetic` around `origin` (lat_deg, lon_deg, alt_m).
@@ -41,7 +45,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 from xml.sax.saxutils import escape
@@ -51,6 +55,7 @@ import numpy as np
 from planner.terrain import Terrain
 from planner.trajectory import Primitive, Trajectory
 from sim.atomic import write_text
+from sim.evaluate.coverage import PassStations
 from sim.geodesy import DEFAULT_ORIGIN, Origin, check_origin, enu_to_geodetic
 from sim.mavlink_io import (
     MAV_CMD_DO_SET_CAM_TRIGG_DIST,
@@ -107,8 +112,11 @@ class Waypoints:
     trigger_off: tuple[tuple[int, int], ...]
 
 
-def plan_waypoints(plan_doc: Mapping[str, Any], max_deviation_m: float = 2.0) -> Waypoints:
-    """Waypoints of the plan, dense enough on arcs (see the module docstring)."""
+def plan_waypoints(
+    plan_doc: Mapping[str, Any], max_deviation_m: float = 2.0, extra_s_m: Sequence[float] = ()
+) -> Waypoints:
+    """Waypoints of the plan, dense enough on arcs (see the module docstring), plus one at
+    each distance along it in `extra_s_m` (the camera's stations)."""
     if not (math.isfinite(max_deviation_m) and max_deviation_m > 0.0):
         raise ValueError(f"max_deviation_m must be positive, got {max_deviation_m}")
     traj = trajectory_from_plan_doc(plan_doc)
@@ -121,6 +129,7 @@ def plan_waypoints(plan_doc: Mapping[str, Any], max_deviation_m: float = 2.0) ->
             pieces.append(starts[i] + np.linspace(0.0, p.length_m, max(n, 1) + 1))
     knots = traj.alt_s_m[(traj.alt_s_m > 0.0) & (traj.alt_s_m < traj.length_m)]
     pieces.append(knots)
+    pieces.append(np.clip(np.asarray(extra_s_m, dtype=float), 0.0, traj.length_m))
     s = np.unique(np.concatenate(pieces))
     keep = np.concatenate([[True], np.diff(s) > 1e-6])
     s = s[keep]
@@ -130,6 +139,49 @@ def plan_waypoints(plan_doc: Mapping[str, Any], max_deviation_m: float = 2.0) ->
         on.append((int(np.argmin(np.abs(s - starts[i]))), index))
         off.append((int(np.argmin(np.abs(s - starts[j + 1]))), index))
     return Waypoints(s, smp.x_m, smp.y_m, smp.z_m, tuple(on), tuple(off))
+
+
+def station_commands(
+    stations: PassStations, turn_trigger_distance_m: float | None = None
+) -> list[tuple[float, tuple[float, ...]]]:
+    """MAV_CMD_DO_SET_CAM_TRIGG_DIST commands (the distance along the plan of the waypoint
+    each follows, its seven params) that fire a camera at `stations`, or next to them.
+
+    An autopilot's camera odometer (ArduPilot's CAM_TRIGG_DIST) fires when the distance flown
+    since the last photo reaches the trigger distance, and param 3 = 1 fires once at once. So
+    per pass, with stations sa, then evenly from ia to ib d apart, then sb: at sa (0, 0, 1), one
+    photo and the odometer off; at ia (d, 0, 1), a photo and every d metres; at ib (0, 0, 1),
+    off and a photo (the odometer's own may come a moment before it: at most one duplicate, no
+    miss); at sb (d_turn, 0, 1), a photo and every `turn_trigger_distance_m` in the turn after
+    it (0: none). A pass evenly spaced from end to end: (d, 0, 1) at sa, (d_turn, 0, 1) at sb;
+    one station: (d_turn, 0, 1) there."""
+    d_turn = 0.0 if turn_trigger_distance_m is None else float(turn_trigger_distance_m)
+    if not (math.isfinite(d_turn) and d_turn >= 0.0):
+        raise ValueError(f"turn_trigger_distance_m must be >= 0, got {turn_trigger_distance_m}")
+    out: list[tuple[float, tuple[float, ...]]] = []
+
+    def cmd(s_m: float, dist_m: float) -> None:
+        out.append((float(s_m), (float(dist_m), 0.0, 1.0, 0.0, 0.0, 0.0, 0.0)))
+
+    for pid in np.unique(stations.pass_id):
+        st = np.sort(stations.s_m[stations.pass_id == pid])
+        if st.size == 1:
+            cmd(st[0], d_turn)
+            continue
+        gaps = np.diff(st)
+        if (
+            st.size >= 4
+            and abs(gaps[0] - gaps[-1]) < 1e-6
+            and np.ptp(gaps[1:-1]) < 1e-6
+            and (abs(gaps[0] - gaps[1]) > 1e-6)
+        ):
+            cmd(st[0], 0.0)
+            cmd(st[1], float(gaps[1]))
+            cmd(st[-2], 0.0)
+        else:
+            cmd(st[0], float(np.mean(gaps)))
+        cmd(st[-1], d_turn)
+    return out
 
 
 @dataclass(frozen=True)
@@ -152,10 +204,20 @@ def build_mission(
     max_deviation_m: float = 2.0,
     trigger_distance_m: float | None = None,
     terrain: Terrain | None = None,
+    stations: PassStations | None = None,
+    turn_trigger_distance_m: float | None = None,
 ) -> MavMission:
-    """The mission of a plan; `terrain` (the scenario's) gives the ground height under home."""
+    """The mission of a plan; `terrain` (the scenario's) gives the ground height under home.
+    With `stations` (a camera fired on the passes, `sim.evaluate.pass_stations`) the camera
+    commands are those of `station_commands` instead of one trigger distance."""
     origin = check_origin(origin)
-    wp = plan_waypoints(plan_doc, max_deviation_m)
+    if stations is not None:
+        if trigger_distance_m is not None:
+            raise ValueError("give either trigger_distance_m or stations, not both")
+        cams = station_commands(stations, turn_trigger_distance_m)
+        wp = plan_waypoints(plan_doc, max_deviation_m, [c[0] for c in cams])
+    else:
+        wp = plan_waypoints(plan_doc, max_deviation_m)
     lat, lon, _ = enu_to_geodetic(wp.x_m, wp.y_m, wp.z_m, origin)
     h_home = 0.0 if terrain is None else float(terrain.height_m(wp.x_m[0], wp.y_m[0]))
     hlat, hlon, _ = enu_to_geodetic(wp.x_m[0], wp.y_m[0], h_home, origin)
@@ -167,7 +229,13 @@ def build_mission(
         if not (math.isfinite(trigger_distance_m) and trigger_distance_m > 0):
             raise ValueError(f"trigger_distance_m must be positive, got {trigger_distance_m}")
     after: dict[int, list[MissionItem]] = {}
-    if trigger_distance_m is not None:
+    if stations is not None:
+        for s_cam, params in cams:
+            k = int(np.argmin(np.abs(wp.s_m - s_cam)))
+            after.setdefault(k, []).append(
+                MissionItem(MAV_CMD_DO_SET_CAM_TRIGG_DIST, MAV_FRAME_MISSION, params)
+            )
+    elif trigger_distance_m is not None:
         for k, _seg in wp.trigger_on:
             after.setdefault(k, []).append(
                 MissionItem(
@@ -309,6 +377,8 @@ def export_plan(
     trigger_distance_m: float | None = None,
     cruise_speed_mps: float = 17.0,
     terrain: Terrain | None = None,
+    stations: PassStations | None = None,
+    turn_trigger_distance_m: float | None = None,
 ) -> MavMission:
     """Write the plan as `fmt` ("wpl", "plan", "geojson", "kml") to `path` (atomically).
 
@@ -322,6 +392,8 @@ def export_plan(
         max_deviation_m=max_deviation_m,
         trigger_distance_m=trigger_distance_m,
         terrain=terrain,
+        stations=stations,
+        turn_trigger_distance_m=turn_trigger_distance_m,
     )
     if fmt == "wpl":
         text = wpl_text(mission.home, mission.items)

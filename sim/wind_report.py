@@ -95,8 +95,14 @@ def fly_one(args: tuple[float, float, str, str]) -> dict:
         in_volume_s = float(np.count_nonzero(obst.clearance_violations(xyz))) * dt
     sat_s = float(np.sum(np.abs(log.roll_rad) >= limit - math.radians(1.0)) * dt)
     fl, pl = m["flown"], m["planned"]
-    ideal_cov = _flown_with_ideal_attitude(scn, log) if fl.get("coverage") is not None else None
-    phased = _over_trigger_phases(scn, out, log) if fl.get("coverage") is not None else {}
+    ideal_cov, phased = None, {}
+    if fl.get("coverage") is not None:
+        from sim.pipeline import trigger_of
+
+        traj, wind = _plan_of_flight(out)
+        trig = trigger_of(scn, traj, wind)
+        ideal_cov = _flown_with_ideal_attitude(scn, log, trig)
+        phased = _over_trigger_phases(scn, traj, wind, log, trig)
     return {
         "speed": speed,
         "from_deg": from_deg,
@@ -115,19 +121,23 @@ def fly_one(args: tuple[float, float, str, str]) -> dict:
     }
 
 
-def _over_trigger_phases(scn, out: Path, log) -> dict:
+def _plan_of_flight(out: Path):
+    """The trajectory and planning wind of the plan the flight in `out` flew (its plan.json)."""
+    from sim.plan_io import read_plan_json, trajectory_from_dict
+
+    doc = read_plan_json(out / "plan.json")
+    return trajectory_from_dict(doc), tuple(doc.get("wind_enu_mps", (0.0, 0.0)))
+
+
+def _over_trigger_phases(scn, traj, wind, log, trigger) -> dict:
     """Planned and flown coverage at `N_PHASES` trigger phases (`Trigger.phases`): where the
     frames fall against the plan is chance, and on this small field (8 pass ends) the planned
     figure alone spans several points over the phases. Keys planned_pm, flown_pm (means),
     planned_lo, planned_hi (the planned range)."""
-    from sim.pipeline import evaluate_flown, evaluate_trajectory, trigger_of
-    from sim.plan_io import read_plan_json, trajectory_from_dict
+    from sim.pipeline import evaluate_flown, evaluate_trajectory
 
-    doc = read_plan_json(out / "plan.json")
-    traj = trajectory_from_dict(doc)
-    wind = tuple(doc.get("wind_enu_mps", (0.0, 0.0)))
     planned, flown = [], []
-    for trig in trigger_of(scn, traj, wind).phases(N_PHASES):
+    for trig in trigger.phases(N_PHASES):
         planned.append(evaluate_trajectory(scn, traj, wind, trig).coverage)
         flown.append(evaluate_flown(scn, log, trig).coverage)
     return {
@@ -138,7 +148,7 @@ def _over_trigger_phases(scn, out: Path, log) -> dict:
     }
 
 
-def _flown_with_ideal_attitude(scn, log) -> float:
+def _flown_with_ideal_attitude(scn, log, trigger) -> float:
     """Flown coverage with the flown positions but the planned frames' attitude model: wings
     level (no turn is flown over the field) and pitch = the flown flight-path angle + the
     cruise pitch. What it adds to the flown coverage is the part of the plan-flight gap that
@@ -147,9 +157,9 @@ def _flown_with_ideal_attitude(scn, log) -> float:
     import dataclasses
 
     from sim.evaluate.coverage import evaluate_frames, frames_from_log
-    from sim.pipeline import _eval_kwargs, trigger_of
+    from sim.pipeline import _eval_kwargs
 
-    fr = frames_from_log(log, trigger_of(scn))
+    fr = frames_from_log(log, trigger)
     gamma = np.interp(
         fr.t_s,
         log.t_s,

@@ -279,3 +279,91 @@ def test_bad_input(tmp_path):
     (tmp_path / "bad.waypoints").write_text("QGC WPL 110\n0\t1\t0\n")
     with pytest.raises(ValueError, match="not a readable QGC WPL"):
         read_wpl(tmp_path / "bad.waypoints")
+
+
+def _odometer_photos(m) -> np.ndarray:
+    """Where an ArduPilot-like camera fires flying the mission's waypoints in order: the items
+    after a waypoint run when it is reached; DO_SET_CAM_TRIGG_DIST(d, _, once) sets the
+    odometer to d (0: off) and fires once when once = 1; the odometer fires each time the
+    distance flown since the last photo reaches d. Returns the photos' distances along the
+    waypoint polyline."""
+    wp = m.waypoints
+    seg = np.hypot(np.diff(wp.x_m), np.diff(wp.y_m))
+    at = np.concatenate([[0.0], np.cumsum(seg)])
+    after: dict[int, list] = {}
+    k = -1
+    for it in m.items:
+        if it.command == 16:
+            k += 1
+        elif it.command == 206:
+            after.setdefault(k, []).append(it.params)
+    photos, dist, last = [], 0.0, None
+    for k in range(len(at)):
+        while k > 0 and dist > 0.0 and last is not None and last + dist < at[k] - 1e-9:
+            last += dist
+            photos.append(last)
+        for params in after.get(k, ()):
+            dist = params[0]
+            if params[2] == 1.0:
+                photos.append(at[k])
+                last = at[k]
+    return np.array(photos)
+
+
+def test_a_camera_on_the_passes_exports_commands_that_fire_at_its_stations():
+    from sim.evaluate import Trigger, pass_stations
+    from sim.export import station_commands
+
+    doc = make_plan_doc()
+    traj = trajectory_from_plan_doc(doc)
+    # the doc's profile climbs 17 deg inside segment 0: a 100 m band and a 30 deg tilt limit
+    # keep the whole passes usable
+    st = pass_stations(
+        traj, Trigger(interval_s=0.5), 17.0, 30.0, alt_band_m=100.0, max_tilt_rad=math.radians(30)
+    )
+    assert st.n_passes == 2
+    cmds = station_commands(st, turn_trigger_distance_m=8.5)
+    # two passes, each: off + photo, on every d, off + photo, photo + on in the turn
+    assert [c[1][0] == 0.0 for c in cmds] == [True, False, True, False] * 2
+    assert [c[1][0] for c in cmds][3::4] == [8.5, 8.5]
+    m = build_mission(doc, ORIGIN, stations=st, turn_trigger_distance_m=0.0)
+    photos = _odometer_photos(m)
+    # every station is photographed within 0.05 m, and (turns off) no photo is anywhere else
+    # (the polyline's distance: its chords on the arcs make it a little shorter than the plan)
+    wp = m.waypoints
+    at = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(wp.x_m), np.diff(wp.y_m)))])
+    station_at = np.interp(st.s_m, wp.s_m, at)
+    near = np.min(np.abs(photos[:, None] - station_at[None, :]), axis=0)
+    assert np.max(near) < 0.05
+    # at most one duplicate per pass (where the odometer and the stop command meet)
+    assert len(st) <= photos.size <= len(st) + st.n_passes
+    with pytest.raises(ValueError, match="not both"):
+        build_mission(doc, ORIGIN, stations=st, trigger_distance_m=10.0)
+
+
+def test_cli_export_of_a_camera_on_the_passes_writes_its_station_commands(tmp_path):
+    from pathlib import Path
+
+    from sim.cli import main
+
+    repo = Path(__file__).resolve().parents[2]
+    text = (repo / "scenarios" / "demo.yaml").read_text()
+    assert "\ncamera:\n" in text
+    scn = tmp_path / "demo-passes.yaml"
+    scn.write_text(text.replace("\ncamera:\n", "\ncamera:\n  trigger_mode: passes\n", 1))
+    out = tmp_path / "out"
+    assert main(["plan", str(scn), "-o", str(out)]) == 0
+    n_pass = len(json.loads((out / "plan.json").read_text())["segments"])
+    wpl = tmp_path / "m.waypoints"
+    args = ["export", str(out / "plan.json"), "--format", "wpl", "-o", str(wpl)]
+    assert main([*args, "--scenario", str(scn)]) == 0
+    cam = [it.params for it in read_wpl(wpl).items if it.command == 206]
+    # four per pass: off + photo, every d (8.5 m at most), off + photo, photo + the turns' 8.5 m
+    assert len(cam) == 4 * n_pass
+    assert all(p[2] == 1.0 for p in cam)
+    assert all(0.0 < p[0] <= 0.5 * 17.0 + 1e-6 for p in cam[1::4])
+    assert all(p[0] == pytest.approx(0.5 * 17.0) for p in cam[3::4])
+    # without the scenario, the plan alone knows no stations: no camera commands
+    assert main([*args[:-1], str(tmp_path / "bare.waypoints")]) == 0
+    bare = read_wpl(tmp_path / "bare.waypoints").items
+    assert not any(it.command == 206 for it in bare)
