@@ -186,18 +186,38 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         log = load_flight_log(path, origin=(o.lat_deg, o.lon_deg, o.alt_m))
     except ValueError as e:
         raise UserError(f"{path}: {e}") from None
-    # a camera fired on the passes fires at the plan's stations: plan again (deterministic)
-    plan = None
-    if scn.trigger_mode == "passes":
-        from sim.pipeline import make_plan
-
-        plan = make_plan(scn)
-    cov = evaluate_flown(scn, log, plan=plan)
+    trigger = _stations_trigger(scn, path) if scn.trigger_mode == "passes" else None
+    cov = evaluate_flown(scn, log, trigger)
     print(
         f"{path}: coverage {100 * cov.coverage:.2f} % of {cov.field_area_m2:.0f} m2, gaps "
         f"{cov.gap_area_m2:.0f} m2; {cov.n_usable_frames} of {cov.n_frames} frames usable"
     )
     return 0
+
+
+def _stations_trigger(scn, log_path: Path):
+    """The trigger of a camera fired on the passes: the stations of the plan the flight flew,
+    from its MCAP's plan.json attachment, else of the scenario planned again (deterministic)."""
+    import json
+
+    from sim.pipeline import make_plan, trigger_of
+    from sim.plan_io import trajectory_from_dict
+
+    doc = None
+    if log_path.suffix == ".mcap":
+        from sim.mcap_log import read_flight_mcap_info
+
+        with contextlib.suppress(ValueError):
+            raw = read_flight_mcap_info(log_path).attachments.get("plan.json")
+            doc = json.loads(raw) if raw else None
+    try:
+        if doc is not None:
+            wind = tuple(doc.get("wind_enu_mps") or (0.0, 0.0))
+            return trigger_of(scn, trajectory_from_dict(doc), wind)
+        p = make_plan(scn)
+        return trigger_of(scn, p.trajectory, p.wind_enu_mps)
+    except (KeyError, TypeError, ValueError) as e:
+        raise UserError(f"{log_path}: the camera's stations: {e}") from None
 
 
 def _cmd_export(args: argparse.Namespace) -> int:

@@ -98,3 +98,26 @@ def test_fly_writes_a_tlog_whose_coverage_matches_the_mcap(tmp_path, capsys):
         covs.append(float(out.split("coverage ")[1].split(" %")[0]))
     # MAVLink's integer lat/lon (1e-7 deg) and float32 attitude change little
     assert abs(covs[0] - covs[1]) < 0.2
+
+
+def test_a_camera_on_the_passes_evaluates_at_the_stations_of_the_plan_flown(tmp_path, capsys):
+    text = Path(SCN).read_text()
+    assert "\ncamera: {swath_m: 30}\n" in text
+    scn = tmp_path / "calm-passes.yaml"
+    scn.write_text(
+        text.replace("\ncamera: {swath_m: 30}\n", "\ncamera: {swath_m: 30, trigger_mode: passes}\n")
+    )
+    out = tmp_path / "run"
+    assert main(["run", str(scn), "-o", str(out), "--tlog", "-q"]) == 0
+    flown = json.loads((out / "metrics.json").read_text())["flown"]["coverage"]
+    capsys.readouterr()
+    # the MCAP carries the plan flown (its stations); the tlog does not: the scenario is
+    # planned again, deterministically, to the same stations
+    for name in ("flight.mcap", "flight.tlog"):
+        assert main(["evaluate", str(out / name), "--scenario", str(scn)]) == 0
+        got = float(capsys.readouterr().out.split("coverage ")[1].split(" %")[0])
+        assert got == pytest.approx(100 * flown, abs=0.2 if name.endswith("tlog") else 0.005)
+    # the same flight with the camera on its timer covers differently
+    assert main(["evaluate", str(out / "flight.mcap"), "--scenario", SCN]) == 0
+    timer = float(capsys.readouterr().out.split("coverage ")[1].split(" %")[0])
+    assert abs(timer - 100 * flown) > 0.01
