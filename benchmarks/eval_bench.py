@@ -16,7 +16,14 @@ import numpy as np
 
 from planner.mission import CameraSpec, Obstacle
 from planner.trajectory import Primitive, Trajectory
-from sim.evaluate.coverage import G_MPS2, Trigger, evaluate_log, evaluate_plan
+from sim.evaluate.coverage import (
+    G_MPS2,
+    Trigger,
+    evaluate_log,
+    evaluate_plan,
+    pass_stations,
+    station_times,
+)
 from sim.flightlog import FLOAT_COLUMNS, FlightLog
 
 FIELD = ((0.0, 0.0), (500.0, 0.0), (500.0, 500.0), (0.0, 500.0))
@@ -30,15 +37,15 @@ OBSTACLES = (
 )
 
 
-def lawnmower() -> Trajectory:
+def lawnmower(n_passes: int = 17, width_m: float = 500.0) -> Trajectory:
     prims = []
-    x_lo, x_hi, r = -20.0, 520.0, SPACING_M / 2.0
-    for k in range(17):
+    x_lo, x_hi, r = -20.0, width_m + 20.0, SPACING_M / 2.0
+    for k in range(n_passes):
         y = 15.0 + SPACING_M * k
         east = k % 2 == 0
         x0, yaw = (x_lo, 0.0) if east else (x_hi, math.pi)
         prims.append(Primitive(x0, y, yaw, x_hi - x_lo, 0.0, "cover", k))
-        if k < 16:
+        if k < n_passes - 1:
             xe = x_hi if east else x_lo
             kappa = 1.0 / r if east else -1.0 / r
             prims.append(Primitive(xe, y, yaw, math.pi * r, kappa, "maneuver", k))
@@ -102,6 +109,26 @@ def main() -> None:
         f"(occlusion cost x{t_obs / t_log:.2f})"
     )
     print(f"budget 2 s: evaluate_log uses {100 * t_log / 2.0:.0f} % of it")
+
+    # a camera fired on the passes (camera.trigger_mode: passes)
+    t_st, st = best_of(lambda: pass_stations(traj, trig, AIRSPEED_MPS, ALT_M))
+    t_pl, res_s = best_of(lambda: evaluate_log(log, FIELD, CAMERA, Trigger(stations=st), ALT_M))
+    print(
+        f"passes trigger : stations {t_st:6.3f} s ({len(st)} on {st.n_passes} passes), "
+        f"evaluate_log {t_pl:6.3f} s (x{t_pl / t_log:.2f} the timer's)  coverage "
+        f"{100 * res_s.coverage:.3f} %"
+    )
+    # firing the stations scales with passes x log rows: a 2 km square, 67 passes, 20 Hz
+    big = lawnmower(67, 2000.0)
+    big_log = flown_log(big, 20.0, np.random.default_rng(7))
+    big_st = pass_stations(big, trig, AIRSPEED_MPS, ALT_M)
+    t_big, fired = best_of(
+        lambda: station_times(big_log.t_s, big_log.x_m, big_log.y_m, big_st), n=1
+    )
+    print(
+        f"station_times  : {t_big:6.3f} s on a 2 km square ({big_st.n_passes} passes, "
+        f"{len(big_log)} rows): {fired.size} of {len(big_st)} stations fired"
+    )
 
 
 if __name__ == "__main__":

@@ -304,6 +304,8 @@ def pass_stations(
     )
 
 
+# Baseline (s) over which `station_times` takes the flown ground track's direction.
+_HEADING_BASELINE_S = 1.0
 # A flown step counts as flying a pass when its ground track is within this angle of the pass.
 _PASS_HEADING_TOL_RAD = math.radians(45.0)
 
@@ -320,8 +322,8 @@ def _station_fires(
 ) -> tuple[np.ndarray, np.ndarray]:
     """When a flown track fires a camera at `stations`: the instants it crosses each station's
     line at right angles to its pass (linear interpolation between samples), while flying that
-    pass: within the stations' `gate_m` of the pass's line, its ground track within 45 deg of
-    the pass.
+    pass: within the stations' `gate_m` of the pass's line, its ground track (over 1 s, so that
+    position noise does not flip it) within 45 deg of the pass.
 
     The passes are taken in flying order, each from where the previous one was left: the first
     run of samples on the pass's corridor whose along-track extent spans at least half the
@@ -331,6 +333,13 @@ def _station_fires(
     gate_m = stations.gate_m
     out: list[np.ndarray] = []
     windows: list[tuple[float, float]] = []
+    # the ground track's direction over a 1 s baseline: a log's position noise (GPS: metres)
+    # would flip the direction of single 20 Hz steps
+    half = 0.5 * _HEADING_BASELINE_S
+    lo_t = np.clip(t_s - half, t_s[0], t_s[-1])
+    hi_t = np.clip(t_s + half, t_s[0], t_s[-1])
+    vel_x = np.interp(hi_t, t_s, x_m) - np.interp(lo_t, t_s, x_m)
+    vel_y = np.interp(hi_t, t_s, y_m) - np.interp(lo_t, t_s, y_m)
     j0 = 0
     n = t_s.shape[0]
     for pid in np.unique(stations.pass_id):
@@ -344,12 +353,13 @@ def _station_fires(
         xs, ys = x_m[j0:] - ox, y_m[j0:] - oy
         along = xs * ux + ys * uy
         cross = -xs * uy + ys * ux
-        dx, dy = np.diff(x_m[j0:]), np.diff(y_m[j0:])
-        fwd = dx * ux + dy * uy
+        gx, gy = vel_x[j0:], vel_y[j0:]
+        fwd = (gx * ux + gy * uy) > math.cos(_PASS_HEADING_TOL_RAD) * np.hypot(gx, gy)
         step = (
             (np.abs(cross[:-1]) <= gate_m)
             & (np.abs(cross[1:]) <= gate_m)
-            & (fwd > math.cos(_PASS_HEADING_TOL_RAD) * np.hypot(dx, dy))
+            & fwd[:-1]
+            & fwd[1:]
             & (along[1:] >= a[0] - gate_m)
             & (along[:-1] <= a[-1] + gate_m)
         )

@@ -162,3 +162,22 @@ def test_a_pass_joined_late_fires_only_the_stations_it_crosses():
     tt = station_times(t[late], x[late], y[late], st)
     s0 = st.s_m[st.pass_id == 0]
     assert tt.size == len(st) - int(np.sum(s0 < 50.0 - 1e-9))
+
+
+def test_gps_noise_does_not_break_a_pass_into_pieces():
+    # 1.5 m of position noise at 20 Hz flips the direction of single 0.85 m steps; the ground
+    # track's direction is taken over 1 s, so every station still fires, near its time
+    traj = hairpin()
+    st = stations(traj, fire_between=False)
+    t, x, y = flown(traj, 0.0)
+    # start 20 m before pass 0, as a flight does (the noise may put the first sample past it)
+    lead = np.arange(1, 25)[::-1] * (V / 20.0)
+    t = np.concatenate([-lead / V, t])
+    x, y = np.concatenate([-lead, x]), np.concatenate([np.zeros(lead.size), y])
+    rng = np.random.default_rng(3)
+    xn, yn = x + rng.normal(0.0, 1.5, x.size), y + rng.normal(0.0, 1.5, y.size)
+    on_pass0 = (x[:-1] > 0.0) & (x[:-1] < 200.0) & (y[:-1] == 0.0)
+    assert np.mean(np.diff(xn)[on_pass0] < 0.0) > 0.2  # many steps point backwards
+    tt = station_times(t, xn, yn, st)
+    assert tt.size == len(st)
+    assert np.max(np.abs(tt - st.s_m / V)) < 0.5
