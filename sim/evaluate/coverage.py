@@ -16,6 +16,12 @@ Raster: cells of `resolution_m` over the field's bounding box; cell (j, i) has i
 Only cells whose centre is inside the field count toward the field's area, so areas are
 multiples of r^2 and exact to a raster cell.
 
+The camera fires on a timer or odometer over the whole flight (`Trigger` interval_s /
+distance_m), or, as a survey mission fires it, at stations on the covering passes
+(`pass_stations`: a photo at both ends of every pass, one a roll margin inside each end, evenly
+between; `station_times` fires them where a flown track crosses them), with the timer on in the
+turns between passes.
+
 Planned frames take the ideal attitude of a coordinated turn with no wind: bank
 phi = -atan(V^2 kappa / g) (kappa + is a left turn, roll + is right wing down, so a left turn
 has negative roll), pitch = the flight-path angle gamma plus the aircraft's level-cruise pitch
@@ -100,7 +106,8 @@ class Trigger:
 
 @dataclass(frozen=True, eq=False)
 class PassStations:
-    """Where a camera fired by position fires: stations on the covering passes, none in turns.
+    """Where a camera fired by position fires: stations on the covering passes (`between`:
+    the timer that fires in the turns, if any).
 
     For each covering pass in flying order, the stretch of it planned within the camera's
     altitude band and tilt limit gets a station at each end and stations evenly spaced between,
@@ -224,14 +231,14 @@ def pass_stations(
     A pass is a run of "cover" primitives; its usable stretches are where the planned frame
     would be usable (height above the ground within `alt_band_m` of `coverage_alt_m`, the body
     pitch gamma + `pitch_trim_rad` within `max_tilt_rad`; the passes are straight, so level),
-    found on a 0.25 m grid and kept to grid points inside them. A stretch of length L gets
+    found on a 0.25 m grid and kept to grid points inside them. A stretch of length L gets a
     station at each end, and between the two points m inside them n = ceil((L - 2 m) / d) + 1
     stations evenly spaced, d the time trigger's interval times the pass's ground speed in the
     wind (the wind triangle) or the distance trigger's distance, m the ground speed times
     `roll_margin_s`; a stretch no longer than 2 m gets ceil(L / d) + 1 stations over all of it
     (one at its middle when L is 0). So there is a photo at both ends of every stretch and none
-    more than max(d, m) apart. A mission does this with MAV_CMD_DO_SET_CAM_TRIGG_DIST at each
-    pass start and (0) at its end (`sim.export`). `gate_m`: see `PassStations`. With
+    more than max(d, m) apart. A mission does this with four MAV_CMD_DO_SET_CAM_TRIGG_DIST per
+    pass (`sim.export.station_commands`). `gate_m`: see `PassStations`. With
     `fire_between`, `trigger` keeps firing between the passes, in the turns (QGroundControl's
     "images in turnarounds"; a gentle turn, as in a wind, is level enough for photos).
 
