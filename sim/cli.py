@@ -8,10 +8,17 @@ CLI turns into the same KeyboardInterrupt so that every output is left whole or 
 
 from __future__ import annotations
 
+import signal
+
+if __name__ == "__main__":
+    # `python -m sim.cli`: a Ctrl-C before main() has its handling in place (during the
+    # imports) stops the start-up quietly, with the default action (nothing is written yet),
+    # rather than with a traceback; main() puts the KeyboardInterrupt back
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
 import argparse
 import contextlib
 import math
-import signal
 import sys
 import threading
 import time
@@ -411,6 +418,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     # the interrupt is caught outside the SIGTERM handler's set-up and restore too: a signal
     # that lands there (as `signal.signal` returns) must not escape as a traceback
     try:
+        if threading.current_thread() is threading.main_thread() and (
+            signal.getsignal(signal.SIGINT) is signal.SIG_DFL
+        ):
+            signal.signal(signal.SIGINT, signal.default_int_handler)
         with _sigterm_interrupts():
             return _main(argv)
     except KeyboardInterrupt:

@@ -18,7 +18,12 @@ DEMO = REPO / "scenarios" / "demo.yaml"
 
 def _check(rc: int, err: str, out: Path, allowed: set[int]) -> None:
     assert rc in allowed, (rc, err)
-    assert "Traceback" not in err, err
+    if rc in (1, -signal.SIGINT) and "Traceback" in err:
+        # a SIGINT during Python's own start-up (site, runpy), before any of ours ran; sim.cli
+        # stops quietly from its first line on (SIG_DFL until main() takes over)
+        assert str(REPO) not in err and "sim/" not in err, err
+    else:
+        assert "Traceback" not in err, err
     if rc == 130:
         assert err.strip().splitlines()[-1] == "skysweep: interrupted", err
     assert parse_output_folder(out) == []
@@ -123,3 +128,40 @@ def test_interrupt_while_the_sigterm_handler_is_set_or_restored_exits_130(
     assert calls[0] == signal.SIGTERM
     # the handler the command ran under is not left behind
     assert signal.getsignal(signal.SIGTERM) is not cli._raise_interrupt
+
+
+def test_sigint_during_the_cli_imports_stops_quietly() -> None:
+    """Run as a program, sim.cli gives SIGINT its default action from its first line (a Ctrl-C
+    during the imports ends the process quietly: nothing is written yet, no traceback) and
+    main() puts Python's KeyboardInterrupt back before any work; imported as a library it
+    leaves SIGINT alone."""
+    import subprocess
+    import sys
+
+    probe = (
+        "import runpy, signal, sys\n"
+        "calls = []\n"
+        "real = signal.signal\n"
+        "def rec(s, h):\n"
+        "    calls.append((s, h))\n"
+        "    return real(s, h)\n"
+        "signal.signal = rec\n"
+        "sys.argv = ['sim.cli', '--help']\n"
+        "try:\n"
+        "    runpy.run_module('sim.cli', run_name=sys.argv.pop())\n"
+        "except SystemExit:\n"
+        "    pass\n"
+        "print([(h is signal.SIG_DFL, h is signal.default_int_handler)\n"
+        "       for s, h in calls if s == signal.SIGINT])\n"
+    )
+    env = {"PYTHONPATH": str(REPO), "PATH": "/usr/bin:/bin"}
+    for run_name, expect in (
+        ("__main__", "[(True, False), (False, True)]"),
+        ("sim.cli", "[]"),
+    ):
+        r = subprocess.run(
+            [sys.executable, "-c", probe.replace("sys.argv.pop()", repr(run_name))],
+            cwd=REPO, env=env, capture_output=True, text=True, timeout=60,
+        )  # fmt: skip
+        # (the help text comes first when run as the program)
+        assert r.stdout.strip().splitlines()[-1] == expect, (run_name, r.stdout, r.stderr)
