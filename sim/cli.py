@@ -208,7 +208,7 @@ def _stations_trigger(scn, log_path: Path):
     import json
 
     from sim.pipeline import make_plan, trigger_of
-    from sim.plan_io import trajectory_from_dict
+    from sim.plan_io import trajectory_and_wind
 
     doc = None
     if log_path.suffix == ".mcap":
@@ -219,11 +219,10 @@ def _stations_trigger(scn, log_path: Path):
             doc = json.loads(raw) if raw else None
     try:
         if doc is not None:
-            wind = tuple(doc.get("wind_enu_mps") or (0.0, 0.0))
-            return trigger_of(scn, trajectory_from_dict(doc), wind)
+            return trigger_of(scn, *trajectory_and_wind(doc))
         p = make_plan(scn)
         return trigger_of(scn, p.trajectory, p.wind_enu_mps)
-    except (KeyError, TypeError, ValueError) as e:
+    except ValueError as e:
         raise UserError(f"{log_path}: the camera's stations: {e}") from None
 
 
@@ -247,15 +246,13 @@ def _cmd_export(args: argparse.Namespace) -> int:
         terrain = scn.mission.terrain
         if scn.trigger_mode == "passes" and trigger is None:
             # the camera fires at the plan's stations on the passes, and on in the turns
-            from sim.export import trajectory_from_plan_doc
             from sim.pipeline import trigger_of
+            from sim.plan_io import trajectory_and_wind
 
             try:
-                traj = trajectory_from_plan_doc(doc)
+                stations = trigger_of(scn, *trajectory_and_wind(doc)).stations
             except ValueError as e:
                 raise UserError(f"{args.plan}: {e}") from None
-            wind = tuple(doc.get("wind_enu_mps") or (0.0, 0.0))
-            stations = trigger_of(scn, traj, wind).stations
             turn_trigger = scn.trigger_distance_m or scn.trigger_interval_s * speed
         elif trigger is None and scn.trigger_distance_m is not None:
             trigger = scn.trigger_distance_m

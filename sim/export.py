@@ -53,7 +53,6 @@ from xml.sax.saxutils import escape
 import numpy as np
 
 from planner.terrain import Terrain
-from planner.trajectory import Primitive, Trajectory
 from sim.atomic import write_text
 from sim.evaluate.coverage import PassStations
 from sim.geodesy import DEFAULT_ORIGIN, Origin, check_origin, enu_to_geodetic
@@ -65,31 +64,13 @@ from sim.mavlink_io import (
     MissionItem,
     wpl_text,
 )
+from sim.plan_io import trajectory_from_dict
 
 Format = Literal["wpl", "plan", "geojson", "kml"]
 FORMATS: tuple[str, ...] = ("wpl", "plan", "geojson", "kml")
 MAX_ARC_STEP_RAD = math.pi / 2.0
 MAV_TYPE_FIXED_WING = 1
 MAV_AUTOPILOT_PX4 = 12
-
-
-def trajectory_from_plan_doc(doc: Mapping[str, Any]) -> Trajectory:
-    """The exact Trajectory of a plan.json document (its `primitives` and `altitude_profile`)."""
-    try:
-        prims = tuple(
-            Primitive(float(x), float(y), float(yaw), float(ln), float(k), str(kind), int(i))
-            for x, y, yaw, ln, k, kind, i in doc["primitives"]
-        )
-        prof = doc["altitude_profile"]
-        s_m = np.asarray(prof["s_m"], dtype=float)
-        z_m = np.asarray(prof["z_m"], dtype=float)
-    except (KeyError, TypeError, ValueError) as e:
-        raise ValueError(f"plan document lacks primitives / altitude_profile ({e!r})") from None
-    if not prims:
-        raise ValueError("plan document has no primitives")
-    if s_m.shape != z_m.shape or s_m.size < 1:
-        raise ValueError("plan altitude_profile needs equal-length s_m and z_m")
-    return Trajectory(primitives=prims, alt_s_m=s_m, alt_z_m=z_m, closed=bool(doc.get("closed")))
 
 
 def arc_step_rad(radius_m: float, max_deviation_m: float) -> float:
@@ -119,7 +100,7 @@ def plan_waypoints(
     each distance along it in `extra_s_m` (the camera's stations)."""
     if not (math.isfinite(max_deviation_m) and max_deviation_m > 0.0):
         raise ValueError(f"max_deviation_m must be positive, got {max_deviation_m}")
-    traj = trajectory_from_plan_doc(plan_doc)
+    traj = trajectory_from_dict(plan_doc)
     starts = traj.s_start_m
     pieces = [starts]
     for i, p in enumerate(traj.primitives):

@@ -28,6 +28,7 @@ from __future__ import annotations
 import json
 import math
 import os
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -181,15 +182,28 @@ def read_plan_json(path: str | os.PathLike) -> dict[str, Any]:
     return doc
 
 
-def trajectory_from_dict(doc: dict[str, Any]) -> Trajectory:
-    prims = tuple(
-        Primitive(float(x), float(y), float(yaw), float(ln), float(k), kind, int(i))
-        for x, y, yaw, ln, k, kind, i in doc["primitives"]
-    )
-    prof = doc["altitude_profile"]
-    return Trajectory(
-        primitives=prims,
-        alt_s_m=np.asarray(prof["s_m"], dtype=float),
-        alt_z_m=np.asarray(prof["z_m"], dtype=float),
-        closed=bool(doc["closed"]),
-    )
+def trajectory_from_dict(doc: Mapping[str, Any]) -> Trajectory:
+    """The exact Trajectory of a plan.json document (its `primitives` and `altitude_profile`);
+    ValueError, naming what is missing, for a document that lacks them."""
+    try:
+        prims = tuple(
+            Primitive(float(x), float(y), float(yaw), float(ln), float(k), str(kind), int(i))
+            for x, y, yaw, ln, k, kind, i in doc["primitives"]
+        )
+        prof = doc["altitude_profile"]
+        s_m = np.asarray(prof["s_m"], dtype=float)
+        z_m = np.asarray(prof["z_m"], dtype=float)
+    except (KeyError, TypeError, ValueError) as e:
+        raise ValueError(f"plan document lacks primitives / altitude_profile ({e!r})") from None
+    if not prims:
+        raise ValueError("plan document has no primitives")
+    if s_m.shape != z_m.shape or s_m.size < 1:
+        raise ValueError("plan altitude_profile needs equal-length s_m and z_m")
+    return Trajectory(primitives=prims, alt_s_m=s_m, alt_z_m=z_m, closed=bool(doc.get("closed")))
+
+
+def trajectory_and_wind(doc: Mapping[str, Any]) -> tuple[Trajectory, tuple[float, float]]:
+    """The plan document's Trajectory (`trajectory_from_dict`) and the wind it was planned in
+    (`wind_enu_mps`, east and north m/s; still air when absent)."""
+    w = doc.get("wind_enu_mps") or (0.0, 0.0)
+    return trajectory_from_dict(doc), (float(w[0]), float(w[1]))

@@ -123,10 +123,9 @@ def fly_one(args: tuple[float, float, str, str]) -> dict:
 
 def _plan_of_flight(out: Path):
     """The trajectory and planning wind of the plan the flight in `out` flew (its plan.json)."""
-    from sim.plan_io import read_plan_json, trajectory_from_dict
+    from sim.plan_io import read_plan_json, trajectory_and_wind
 
-    doc = read_plan_json(out / "plan.json")
-    return trajectory_from_dict(doc), tuple(doc.get("wind_enu_mps", (0.0, 0.0)))
+    return trajectory_and_wind(read_plan_json(out / "plan.json"))
 
 
 def _over_trigger_phases(scn, traj, wind, log, trigger) -> dict:

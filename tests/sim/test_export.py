@@ -17,10 +17,10 @@ from sim.export import (
     build_mission,
     export_plan,
     plan_waypoints,
-    trajectory_from_plan_doc,
 )
 from sim.geodesy import geodetic_to_enu
 from sim.mavlink_io import read_wpl
+from sim.plan_io import trajectory_from_dict
 
 ORIGIN = (50.0771, 14.4178, 250.0)
 R_M = 30.0
@@ -70,7 +70,7 @@ def make_plan_doc() -> dict:
 
 
 def _polyline_deviation(doc, wp) -> float:
-    traj = trajectory_from_plan_doc(doc)
+    traj = trajectory_from_dict(doc)
     smp = traj.sample(0.05)
     line = LineString(np.column_stack([wp.x_m, wp.y_m]))
     pts = shapely.points(smp.x_m, smp.y_m)
@@ -95,7 +95,7 @@ def test_arc_subdivision_count():
     assert arc_step_rad(R_M, 100.0) == pytest.approx(math.pi / 2)
     n_u = math.ceil(math.pi / step)
     n_q = math.ceil(0.5 * math.pi / step)
-    traj = trajectory_from_plan_doc(doc)
+    traj = trajectory_from_dict(doc)
     s0, s1 = traj.s_start_m[2], traj.s_start_m[3]
     inside_u = np.sum((wp.s_m > s0 + 1e-9) & (wp.s_m < s1 - 1e-9))
     assert inside_u == n_u - 1
@@ -106,7 +106,7 @@ def test_arc_subdivision_count():
 def test_altitude_profile_is_reproduced_between_waypoints():
     doc = make_plan_doc()
     wp = plan_waypoints(doc, max_deviation_m=2.0)
-    traj = trajectory_from_plan_doc(doc)
+    traj = trajectory_from_dict(doc)
     s = np.linspace(0.0, traj.length_m, 5001)
     np.testing.assert_allclose(np.interp(s, wp.s_m, wp.z_m), traj.altitude_at(s), atol=1e-9)
     for knot in doc["altitude_profile"]["s_m"]:
@@ -147,7 +147,7 @@ def test_camera_trigger_commands_bracket_each_covering_segment():
     cmds = [(it.command, it.params[0]) for it in m.items]
     cam = [(i, d) for i, (c, d) in enumerate(cmds) if c == 206]
     assert [d for _, d in cam] == [12.5, 0.0, 12.5, 0.0]
-    traj = trajectory_from_plan_doc(doc)
+    traj = trajectory_from_dict(doc)
     nav_s = {}
     k = -1
     for i, it in enumerate(m.items):
@@ -315,7 +315,7 @@ def test_a_camera_on_the_passes_exports_commands_that_fire_at_its_stations():
     from sim.export import station_commands
 
     doc = make_plan_doc()
-    traj = trajectory_from_plan_doc(doc)
+    traj = trajectory_from_dict(doc)
     # the doc's profile climbs 17 deg inside segment 0: a 100 m band and a 30 deg tilt limit
     # keep the whole passes usable
     st = pass_stations(
