@@ -284,3 +284,79 @@ def test_flight_in_a_crosswind_starts_on_the_line():
     lg = res.log
     assert np.abs(lg.xtrack_m).max() < 0.2
     assert np.abs(lg.roll_rad).max() < math.radians(3.0)
+
+
+def _interrupt_at_opcode(k: int, code):
+    """A trace function that raises KeyboardInterrupt at the k-th bytecode executed inside
+    `code` (where a signal handler's exception would surface), once."""
+    seen = [0]
+
+    def tracer(frame, event, arg):
+        if frame.f_code is not code:
+            return None
+        frame.f_trace_opcodes = True
+
+        def local(frame, event, arg):
+            if event == "opcode":
+                seen[0] += 1
+                if seen[0] == k:
+                    raise KeyboardInterrupt
+            return local
+
+        return local
+
+    return tracer, seen
+
+
+def test_an_interrupt_anywhere_in_a_log_row_leaves_the_log_whole():
+    """A SIGINT/SIGTERM lands between any two bytecodes; wherever it lands while a log row is
+    being recorded, the flight returns "interrupted" with columns of equal length (the CLI
+    then saves them). Column-by-column appends failed this at the opcodes between appends."""
+    import sys
+
+    from sim.flight import _Recorder
+
+    real_add = _Recorder.add
+    code = real_add.__code__
+
+    def fly_tracing_the_fifth_row(k: int):
+        """Fly, tracing the fifth call to add with an interrupt at its k-th opcode."""
+        calls = [0]
+        traced = {"seen": [0]}
+
+        def add(self, *a):
+            calls[0] += 1
+            if calls[0] == 5:
+                tracer, traced["seen"] = _interrupt_at_opcode(k, code)
+                sys.settrace(tracer)
+            try:
+                real_add(self, *a)
+            finally:
+                sys.settrace(None)
+
+        _Recorder.add = add
+        try:
+            res = fly(_racetrack(straight_m=60.0), PointMassPlant(), AutopilotParams())
+        finally:
+            _Recorder.add = real_add
+        return res, traced["seen"][0]
+
+    res, per_row = fly_tracing_the_fifth_row(10**9)
+    assert res.status == "completed" and 30 < per_row < 1000
+    for k in range(1, per_row + 1, 2):
+        res, _ = fly_tracing_the_fifth_row(k)
+        assert res.status == "interrupted", (k, res.reason)
+        assert len(res.log) in (4, 5), k
+        lengths = {len(c) for c in res.log.columns().values()}
+        assert lengths == {len(res.log)}, k
+
+
+def test_log_columns_are_the_named_quantities():
+    res = fly(_racetrack(straight_m=60.0), PointMassPlant(), AutopilotParams(), timeout_s=6.0)
+    lg = res.log
+    np.testing.assert_allclose(lg.groundspeed_mps, np.hypot(lg.vx_mps, lg.vy_mps))
+    np.testing.assert_allclose(lg.alt_err_m, lg.z_m - lg.alt_cmd_m)
+    assert np.all(np.diff(lg.t_ns) == 50_000_000)
+    assert np.all(np.diff(lg.along_track_m) > 0.0)
+    assert lg.airspeed_cmd_mps.min() > 10.0 and abs(lg.roll_cmd_rad).max() < 1.0
+    assert lg.primitive.dtype == np.int64 and lg.t_ns.dtype == np.int64
