@@ -7,11 +7,13 @@ coverage by the camera evaluation, and, for a subset of heights, flown in JSBSim
 (`sim.pipeline.run_scenario`) with the flown coverage and the clearance check on the flown log
 (`ObstacleField.clearance_violations`), in calm air and in a 5 m/s wind.
 
-    PYTHONPATH=. python benchmarks/headland_sweep.py [--plan-only] [--out reports/thesis]
+    PYTHONPATH=. python benchmarks/headland_sweep.py [--plan-only] [--workers N] [--out DIR]
 
 Writes `headland.json` (every row) and `headland.png` (sim.report.plot_headland_sweep) into
 the output folder; `reports/thesis/headland.md` is written by hand from them. Planning takes
-about 1 s (auto) to 20 s (never, tall obstacles) per case; a flight 5-10 s.
+about 1 s (auto) to 20 s (never, tall obstacles) per case; a flight 5-10 s. Every height is
+flown in calm air, every blocking height (20 m up) in the wind; `--workers` processes share the
+cases (the rows and their order do not depend on it).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import argparse
 import json
 import math
 import tempfile
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -34,8 +37,8 @@ from sim.scenario import parse_scenario
 ROOT = Path(__file__).resolve().parents[1]
 BASE = ROOT / "scenarios" / "thesis" / "headland-enclosed.yaml"
 PLAN_HEIGHTS = (0, 5, 10, 20, 30, 50, 100, 150, 200, 300, 400)
-FLY_HEIGHTS = (0, 20, 50, 100, 200, 400)
-WIND_HEIGHTS = (20, 100, 400)
+FLY_HEIGHTS = PLAN_HEIGHTS
+WIND_HEIGHTS = (20, 30, 50, 100, 150, 200, 300, 400)
 # In a 5 m/s wind the x8 cannot hold a 40 m ground radius downwind (22 m/s ground speed needs
 # more than its 50 deg bank limit). The planner plans for the scenario's wind: turns outside
 # are air-relative (trochoids), headland turns inside are ground circles of the wind-safe
@@ -132,34 +135,45 @@ def fly_row(
     }
 
 
+def _fly_auto(run: tuple[int, float, float, float | None]) -> dict:
+    sides, h, wind, radius = run
+    return fly_row(h, sides, "auto", wind, radius_m=radius)
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--plan-only", action="store_true")
     ap.add_argument("--out", default=str(ROOT / "reports" / "thesis"))
+    ap.add_argument("--workers", type=int, default=1, help="processes (default 1)")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    if args.workers < 1:
+        ap.error(f"--workers must be at least 1, got {args.workers}")
     rows: dict[str, list] = {"plan": [], "fly": []}
-    for sides in (2, 4):
-        for h in PLAN_HEIGHTS:
-            for mode in ("never", "auto"):
-                r = plan_row(h, sides, mode)
-                rows["plan"].append(r)
-                print(
-                    f"plan {sides}-side {h:5.0f} m {mode:6s} L={r['length_m']:8.1f} "
-                    f"cov={r['planned_coverage']:.4f} {r['choices']}",
-                    flush=True,
-                )
+    cases = [
+        (h, sides, mode) for sides in (2, 4) for h in PLAN_HEIGHTS for mode in ("never", "auto")
+    ]
+    runs = [] if args.plan_only else [(s, h, 0.0, None) for s in (2, 4) for h in FLY_HEIGHTS]
     if not args.plan_only:
-        runs = [(s, h, 0.0, None) for s in (2, 4) for h in FLY_HEIGHTS]
         runs += [(s, h, WIND_MPS, WIND_RADIUS_M) for s in (2, 4) for h in WIND_HEIGHTS]
-        for sides, h, wind, radius in runs:
-            r = fly_row(h, sides, "auto", wind, radius_m=radius)
+    with ProcessPoolExecutor(max_workers=args.workers) as ex:
+        plans = ex.map(plan_row, *zip(*cases, strict=True))
+        flights = ex.map(_fly_auto, runs)
+        for r in plans:
+            rows["plan"].append(r)
+            print(
+                f"plan {r['sides']}-side {r['height_m']:5.0f} m {r['mode']:6s} "
+                f"L={r['length_m']:8.1f} cov={r['planned_coverage']:.4f} {r['choices']}",
+                flush=True,
+            )
+        for r in flights:
             rows["fly"].append(r)
             print(
-                f"fly {sides}-side {h:5.0f} m wind {wind:g} {r['status']} "
-                f"planned={r['planned_coverage']:.4f} flown={r['flown_coverage']:.4f} "
-                f"viol={r['clearance_violations']} xmax={r['xtrack_max_m']:.1f}",
+                f"fly {r['sides']}-side {r['height_m']:5.0f} m wind {r['wind_mps']:g} "
+                f"{r['status']} planned={r['planned_coverage']:.4f} "
+                f"flown={r['flown_coverage']:.4f} viol={r['clearance_violations']} "
+                f"xmax={r['xtrack_max_m']:.1f}",
                 flush=True,
             )
     write_text(out / "headland.json", json.dumps(rows, indent=1) + "\n")
