@@ -4,15 +4,16 @@
 After the turns over the tree lines the X8 is still banked and descending into the field: the
 turns there are CCC words (RLR, LRL) whose last arc is short and of the opposite sense, a bank
 reversal just before the pass. This flies the same 24 aware configurations (3, 5, 8 m/s from
-eight directions; `sim.wind_report.fly_one`) twice: as planned, and with the CCC words taken
-out of the trochoid solver (`planner.trochoid._solve_words` answers inf for them, so every
-maneuver is a CSC word: loops instead of bulbs). It prints, per wind speed, how many flights
-are within 3 pp of planned (flown no more than 3 pp under it, as the report counts; single
-trigger phase and over ten phases) and the mean flown
+eight directions; `sim.wind_report.fly_one`) three times: as planned; without the CCC words that
+have an outer arc shorter than a bank reversal takes (1.2 s, and not empty); and with no CCC
+word at all (every maneuver a CSC word: loops instead of bulbs). The words are taken out where
+the trochoid solver finds them (`planner.trochoid._solve_words` answers inf for them). It
+prints, per wind speed, how many flights are within 3 pp of planned (flown no more than 3 pp
+under it, as the report counts; single trigger phase and over ten phases) and the mean flown
 coverage and mission time, side by side.
 
 This patches a private function for the experiment only; no plan the project makes is
-changed by it. About 1 min on 2 cores:
+changed by it. About 2 min on 2 cores:
 
     PYTHONPATH=. python benchmarks/wind_without_bulbs.py [--workers 2]
 """
@@ -20,6 +21,7 @@ changed by it. About 1 min on 2 cores:
 from __future__ import annotations
 
 import argparse
+import math
 import tempfile
 from concurrent.futures import ProcessPoolExecutor
 
@@ -28,31 +30,50 @@ import numpy as np
 from sim.wind_report import DIRECTIONS_DEG, fly_one
 
 SPEEDS_MPS = (3.0, 5.0, 8.0)  # the report's default speeds
+AIRSPEED_MPS, RADIUS_M = 17.0, 40.0  # the report's field: the X8 at 17 m/s, R = 40 m
+# a bank reversal from one full turn to the other: 2 x 36 deg at the X8's 60 deg/s bank rate
+REVERSAL_S = 1.2
 
 _CCC = ("RLR", "LRL")
 
 
-def _without_bulbs() -> None:
-    """Pool initializer: the trochoid solver's CCC words become infeasible in this process."""
+def _without_bulbs(min_outer_arc_s: float) -> None:
+    """Pool initializer: in this process the trochoid solver drops every CCC word one of whose
+    outer arcs lasts less than `min_outer_arc_s` (air-relative) and is not empty: a bank
+    reversal that short next to a pass. inf drops every CCC word."""
     import planner.trochoid as tr
     from planner.dubins import WORDS
 
     rows = [i for i, w in enumerate(WORDS) if w in _CCC]
     solve = tr._solve_words
+    # arc times in units of R / V (the solver's tau)
+    tau_min = min_outer_arc_s * AIRSPEED_MPS / RADIUS_M
 
-    def csc_only(*args, **kwargs):
-        tau = solve(*args, **kwargs)
-        tau[rows] = np.inf
+    def fewer_bulbs(x0, y0, th0, x1, y1, th1, wn, resid):
+        tau = solve(x0, y0, th0, x1, y1, th1, wn, resid)
+        for k in rows:
+            i = np.flatnonzero(np.isfinite(tau[k]))
+            if math.isinf(tau_min) or i.size == 0:
+                tau[k, i] = np.inf
+                continue
+            tk = tau[k, i]
+            # the word's arcs at its root: the goal drifted by the wind over the time
+            t, _, q, _, _ = tr._word_tpq(
+                k, x0[i], y0[i], th0[i], x1[i] - wn[0] * tk, y1[i] - wn[1] * tk, th1[i]
+            )
+            short = ((t > 1e-9) & (t < tau_min)) | ((q > 1e-9) & (q < tau_min))
+            tau[k, i[short]] = np.inf
         return tau
 
-    tr._solve_words = csc_only
+    tr._solve_words = fewer_bulbs
 
 
-def _fly_all(workers: int, bulbs: bool) -> list[dict]:
+def _fly_all(workers: int, min_outer_arc_s: float | None) -> list[dict]:
     with tempfile.TemporaryDirectory() as tmp:
         jobs = [(s, d, "aware", tmp) for s in SPEEDS_MPS for d in DIRECTIONS_DEG]
-        init = None if bulbs else _without_bulbs
-        with ProcessPoolExecutor(max_workers=workers, initializer=init) as ex:
+        init = None if min_outer_arc_s is None else _without_bulbs
+        args = () if min_outer_arc_s is None else (min_outer_arc_s,)
+        with ProcessPoolExecutor(max_workers=workers, initializer=init, initargs=args) as ex:
             return list(ex.map(fly_one, jobs))
 
 
@@ -62,8 +83,11 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     if a.workers < 1:
         ap.error(f"--workers must be at least 1, got {a.workers}")
-    runs = {"with bulbs (as planned)": _fly_all(a.workers, True)}
-    runs["CSC words only"] = _fly_all(a.workers, False)
+    runs = {
+        "with bulbs (as planned)": _fly_all(a.workers, None),
+        f"no bulb with an outer arc under {REVERSAL_S:g} s": _fly_all(a.workers, REVERSAL_S),
+        "CSC words only": _fly_all(a.workers, math.inf),
+    }
     print(
         "turns | wind m/s | within 3 pp | within 3 pp over phases | worst dcov pp | "
         "mean flown % | mean time s"
