@@ -87,49 +87,46 @@ class _Recorder:
     signal came between two appends, and the interrupted flight's log could not be saved.)"""
 
     def __init__(self) -> None:
-        self.rows: list[tuple] = []
+        self.rows: list[dict] = []
 
     def add(self, t_ns: int, st: AircraftState, ap: Autopilot, c: Controls) -> None:
         pt = ap.point
-        row = (
-            t_ns,
+        row = {
+            "t_ns": t_ns,
             # in glide mode: the mission primitive flown when the glide began
-            pt.index if ap.mode == "mission" else ap.mission_primitive,
-            st.x_m,
-            st.y_m,
-            st.z_m,
-            st.lat_deg,
-            st.lon_deg,
-            st.alt_agl_m,
-            st.roll_rad,
-            st.pitch_rad,
-            st.yaw_rad,
-            st.airspeed_mps,
-            math.hypot(st.vx_mps, st.vy_mps),
-            st.vx_mps,
-            st.vy_mps,
-            st.vz_mps,
-            c.throttle_norm,
-            c.aileron_norm,
-            c.elevator_norm,
-            c.rudder_norm,
-            pt.xtrack_m,
-            st.z_m - pt.alt_cmd_m,
-            pt.alt_cmd_m,
-            ap.l1.bank_cmd_rad,
-            ap.tecs.pitch_cmd_rad,
-            pt.yaw_path_rad,
-            ap.airspeed_cmd_mps,
-            pt.s_m,
-        )
+            "primitive": pt.index if ap.mode == "mission" else ap.mission_primitive,
+            "x_m": st.x_m,
+            "y_m": st.y_m,
+            "z_m": st.z_m,
+            "lat_deg": st.lat_deg,
+            "lon_deg": st.lon_deg,
+            "alt_agl_m": st.alt_agl_m,
+            "roll_rad": st.roll_rad,
+            "pitch_rad": st.pitch_rad,
+            "yaw_rad": st.yaw_rad,
+            "airspeed_mps": st.airspeed_mps,
+            "groundspeed_mps": math.hypot(st.vx_mps, st.vy_mps),
+            "vx_mps": st.vx_mps,
+            "vy_mps": st.vy_mps,
+            "vz_mps": st.vz_mps,
+            "throttle_norm": c.throttle_norm,
+            "aileron_norm": c.aileron_norm,
+            "elevator_norm": c.elevator_norm,
+            "rudder_norm": c.rudder_norm,
+            "xtrack_m": pt.xtrack_m,
+            "alt_err_m": st.z_m - pt.alt_cmd_m,
+            "alt_cmd_m": pt.alt_cmd_m,
+            "roll_cmd_rad": ap.l1.bank_cmd_rad,
+            "pitch_cmd_rad": ap.tecs.pitch_cmd_rad,
+            "yaw_cmd_rad": pt.yaw_path_rad,
+            "airspeed_cmd_mps": ap.airspeed_cmd_mps,
+            "along_track_m": pt.s_m,
+        }
         self.rows.append(row)
 
     def log(self, meta: dict) -> FlightLog:
-        if self.rows:
-            cols = dict(zip(_COLUMNS, zip(*self.rows, strict=True), strict=True))
-        else:
-            cols = {n: () for n in _COLUMNS}
-        return FlightLog.from_columns({k: np.asarray(v) for k, v in cols.items()}, meta)
+        cols = {n: np.asarray([r[n] for r in self.rows]) for n in _COLUMNS}
+        return FlightLog.from_columns(cols, meta)
 
 
 def fly(
