@@ -9,8 +9,9 @@ measures the code before and after a restructuring:
 
 - the sha256 of `plan.json` for every scenario under `scenarios/` (sweep files, which have a
   `base:` and `parameters:`, are skipped: their variants are scenarios built from a base);
-- the sha256 of the demo's `plan.json`, `flight.mcap` and `metrics.json` (less its wall-clock
-  `timings_s`) from `skysweep run`;
+- the sha256 of the demo's `plan.json`, of its `flight.mcap`'s whole content less the
+  `git_revision` metadata (the commit that wrote it) and of its `metrics.json` less the
+  wall-clock `timings_s`, from `skysweep run`;
 - the exit code of `skysweep check scenarios/regression`;
 - the number of tests pytest collects.
 
@@ -35,6 +36,31 @@ BIN = ROOT / ".venv" / "bin"
 
 def sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def mcap_digest(path: Path) -> str:
+    """sha256 over everything an MCAP holds (header, schemas, channels, messages, attachments,
+    metadata) but the `git_revision` metadata, which names the commit that wrote the file and so
+    differs between any two commits by design."""
+    from mcap.reader import make_reader
+
+    h = hashlib.sha256()
+    with path.open("rb") as f:
+        reader = make_reader(f)
+        header = reader.get_header()
+        h.update(f"{header.profile}|{header.library}".encode())
+        for schema, channel, message in reader.iter_messages(log_time_order=False):
+            h.update(f"{schema.name}|{schema.encoding}|{channel.topic}|".encode())
+            h.update(schema.data)
+            h.update(f"{message.log_time}|{message.publish_time}|{message.sequence}|".encode())
+            h.update(message.data)
+        for att in reader.iter_attachments():
+            h.update(f"{att.name}|{att.media_type}|{att.log_time}|".encode())
+            h.update(att.data)
+        for meta in reader.iter_metadata():
+            items = {k: v for k, v in meta.metadata.items() if k != "git_revision"}
+            h.update(f"{meta.name}|{json.dumps(items, sort_keys=True)}".encode())
+    return h.hexdigest()
 
 
 def is_sweep(path: Path) -> bool:
@@ -71,7 +97,8 @@ def record(out_path: Path, jobs: int) -> None:
             check=True,
             capture_output=True,
         )
-        result["demo"] = {n: sha256(demo / n) for n in ("plan.json", "flight.mcap")}
+        result["demo"] = {"plan.json": sha256(demo / "plan.json")}
+        result["demo"]["flight.mcap (less git_revision)"] = mcap_digest(demo / "flight.mcap")
         # metrics.json without its wall-clock timings, which differ from run to run
         metrics = json.loads((demo / "metrics.json").read_text())
         metrics.pop("timings_s", None)
