@@ -1,4 +1,4 @@
-"""The airspeed monitor (sim.autopilot.monitors) replayed on real JSBSim fault flights.
+"""The airspeed monitor (sim.flight.autopilot.monitors) replayed on real JSBSim fault flights.
 
 Each fault scenario without an airspeed fault is flown once (true state logged); its logged
 true airspeed, ground velocity and heading are then replayed through a fresh `AirspeedMonitor`
@@ -17,7 +17,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from sim.autopilot.monitors import AirspeedMonitor  # noqa: E402
+from sim.flight.autopilot.monitors import AirspeedMonitor  # noqa: E402
 from sim.pipeline import fly_trajectory, make_plan  # noqa: E402
 from sim.scenario import load_scenario  # noqa: E402
 

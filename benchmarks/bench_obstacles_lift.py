@@ -1,4 +1,4 @@
-"""Timing of planner.obstacles queries and planner.lift profiles (thesis 4.3, 4.4).
+"""Timing of planner.geometry.obstacles queries and planner.curves.lift profiles (thesis 4.3, 4.4).
 
 Run: PYTHONPATH=. /work/devenv/bin/python benchmarks/bench_obstacles_lift.py
 Prints wall-clock figures; not a test.
@@ -11,9 +11,9 @@ import time
 
 import numpy as np
 
-from planner.lift import lift_connection, lowest_profile, round_profile, thesis_envelope
+from planner.curves.lift import lift_connection, lowest_profile, round_profile, thesis_envelope
+from planner.geometry.obstacles import ObstacleField
 from planner.mission import Obstacle
-from planner.obstacles import ObstacleField
 
 
 def _best(fn, repeat: int = 5) -> float:

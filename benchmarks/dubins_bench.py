@@ -1,4 +1,4 @@
-"""Timing of planner.dubins.lengths_matrix (the planner's cost matrix) and the scalar paths.
+"""Timing of planner.curves.dubins.lengths_matrix (the planner's cost matrix) and the scalar paths.
 
 Prints figures; not a test. Run: PYTHONPATH=. /work/devenv/bin/python benchmarks/dubins_bench.py
 """
@@ -9,7 +9,7 @@ import time
 
 import numpy as np
 
-from planner import dubins, dubins_airplane
+from planner.curves import dubins, dubins_airplane
 
 
 def best_of(fn, repeats: int) -> float:

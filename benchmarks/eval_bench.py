@@ -14,8 +14,8 @@ import time
 
 import numpy as np
 
+from planner.curves.trajectory import Primitive, Trajectory
 from planner.mission import CameraSpec, Obstacle
-from planner.trajectory import Primitive, Trajectory
 from sim.evaluate.coverage import (
     G_MPS2,
     Trigger,
@@ -24,7 +24,7 @@ from sim.evaluate.coverage import (
     pass_stations,
     station_times,
 )
-from sim.flightlog import FLOAT_COLUMNS, FlightLog
+from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
 
 FIELD = ((0.0, 0.0), (500.0, 0.0), (500.0, 500.0), (0.0, 500.0))
 ALT_M = 20.0

@@ -1,4 +1,4 @@
-"""Gain of the cellular planner (planner.cells, issue 9) over the two simple answers.
+"""Gain of the cellular planner (planner.methods.cells, issue 9) over the two simple answers.
 
 For each fields scenario: the tour of `plan_cells` (one GTSP over all boustrophedon cells,
 per-cell directions), the thesis's convex planner over the field's convex hull (it covers what
@@ -20,7 +20,12 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from planner.cells import fixed_order_plan, hull_mission, plan_cells_detailed, wasted_length_m
+from planner.methods.cells import (
+    fixed_order_plan,
+    hull_mission,
+    plan_cells_detailed,
+    wasted_length_m,
+)
 from planner.plan import plan
 from sim.scenario import load_scenario
 

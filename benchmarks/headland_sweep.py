@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from planner.obstacles import ObstacleField
+from planner.geometry.obstacles import ObstacleField
 from sim.atomic import write_text
 from sim.errors import UserError
 from sim.pipeline import evaluate_planned, make_plan
@@ -42,7 +42,7 @@ WIND_HEIGHTS = (20, 30, 50, 100, 150, 200, 300, 400)
 # In a 5 m/s wind the x8 cannot hold a 40 m ground radius downwind (22 m/s ground speed needs
 # more than its 50 deg bank limit). The planner plans for the scenario's wind: turns outside
 # are air-relative (trochoids), headland turns inside are ground circles of the wind-safe
-# radius R ((V + W) / V)^2 = 67 m (planner.headland.wind_safe_radius_m).
+# radius R ((V + W) / V)^2 = 67 m (planner.methods.headland.wind_safe_radius_m).
 WIND_MPS = 5.0
 WIND_RADIUS_M = None
 
@@ -105,7 +105,7 @@ def fly_row(
     margin_m: float | None = None,
     radius_m: float | None = None,
 ) -> dict:
-    from sim.mcap_log import read_flight_mcap
+    from sim.log.mcap import read_flight_mcap
     from sim.pipeline import run_scenario
 
     scn = scenario(height_m, sides, mode, wind_mps, margin_m, radius_m)

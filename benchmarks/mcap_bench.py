@@ -1,8 +1,8 @@
-"""Benchmark of the flight MCAP writer (sim.mcap_log) and the tlog writer (sim.mavlink_io).
+"""Benchmark of the flight MCAP writer (sim.log.mcap) and the tlog writer (sim.log.mavlink_io).
 
 A synthetic 700 s flight at 20 Hz (14 000 rows, the demo flight's size): a lawnmower at 17 m/s
 over a 500 m field with coordinated-turn bank, seeded noise on attitude and airspeed, lat/lon
-through sim.geodesy. Prints the write time per 1000 rows (write_flight_mcap in one go, the
+through sim.geo.geodesy. Prints the write time per 1000 rows (write_flight_mcap in one go, the
 incremental writer fed 1 s chunks, and fed row by row with add_sample), best of 3, against the
 reference: the same four messages per row built as protobuf objects and written one by one
 through `mcap.writer.Writer` (the previous implementation), timed on the first 2000 rows in the
@@ -20,10 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.flightlog import FLOAT_COLUMNS, FlightLog
-from sim.geodesy import DEFAULT_ORIGIN, enu_to_geodetic
-from sim.mavlink_io import read_tlog, write_tlog
-from sim.mcap_log import FlightMcapWriter, read_flight_mcap, write_flight_mcap
+from sim.geo.geodesy import DEFAULT_ORIGIN, enu_to_geodetic
+from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
+from sim.log.mavlink_io import read_tlog, write_tlog
+from sim.log.mcap import FlightMcapWriter, read_flight_mcap, write_flight_mcap
 
 DURATION_S = 700.0
 RATE_HZ = 20.0
@@ -75,7 +75,7 @@ def reference_write(path: Path, log: FlightLog) -> None:
     from mcap.writer import Writer
     from mcap_protobuf.schema import register_schema
 
-    from sim.mcap_log import TELEMETRY_COLUMNS, attitude_quaternion
+    from sim.log.mcap import TELEMETRY_COLUMNS, attitude_quaternion
 
     with open(path, "wb") as f:
         w = Writer(f)

@@ -17,11 +17,11 @@ import argparse
 import math
 import time
 
-from planner.gtsp import GtspProblem, back_and_forth, tour_cost
+from planner.geometry.segments import make_segments
 from planner.mission import Airframe, Mission, Obstacle, PlannerOptions
 from planner.plan import cost_matrix_2d, plan
-from planner.segments import make_segments
-from planner.solvers import available, get_solver
+from planner.routing.gtsp import GtspProblem, back_and_forth, tour_cost
+from planner.routing.solvers import available, get_solver
 
 FIELDS = [
     ("500 m square, w=30", 500.0, 30.0),

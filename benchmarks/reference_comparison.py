@@ -46,7 +46,7 @@ def _subset(spec, every: int, limit: int | None = None):
 
 
 def run(every: int, workers: int, quiet: bool) -> dict[str, list[dict]]:
-    from sim.sweep import load_sweep, run_sweep
+    from sim.studies.sweep import load_sweep, run_sweep
 
     out: dict[str, list[dict]] = {}
     for name, path in SWEEPS.items():
@@ -63,7 +63,7 @@ def run(every: int, workers: int, quiet: bool) -> dict[str, list[dict]]:
 
 
 def speedup(k: int) -> None:
-    from sim.sweep import load_sweep, run_sweep
+    from sim.studies.sweep import load_sweep, run_sweep
 
     walls = {}
     for w in (1, 2):
@@ -104,7 +104,7 @@ def figures(rows: dict[str, list[dict]]) -> None:
 
 
 def load_runs_folder(name: str) -> Path:
-    from sim.sweep import load_sweep
+    from sim.studies.sweep import load_sweep
 
     return load_sweep(SWEEPS[name]).output_dir / "runs"
 

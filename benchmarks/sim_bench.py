@@ -2,7 +2,7 @@
 
 Prints figures, asserts nothing. Each measurement is a function returning (name, sim seconds,
 wall seconds); every figure is also given as a fraction of bare stepping measured in the same
-run. The closed loop is `sim.flight.fly` on the demo scenario's plan (scenarios/demo.yaml) with
+run. The closed loop is `sim.flight.loop.fly` on the demo scenario's plan (scenarios/demo.yaml) with
 `params_for(airframe)`, JSBSim at 120 Hz, guidance at 60 Hz, log at 20 Hz, flown for --sim-s
 simulated seconds (the whole 680 s tour with --sim-s 700).
 
@@ -17,9 +17,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 from planner.plan import plan
-from sim.autopilot import params_for
-from sim.flight import fly
-from sim.jsbsim_plant import JSBSimPlant
+from sim.flight.autopilot import params_for
+from sim.flight.jsbsim_plant import JSBSimPlant
+from sim.flight.loop import fly
 from sim.scenario import load_scenario
 
 RATE_HZ = 120.0
@@ -66,8 +66,8 @@ def logging_overhead(sim_s: float) -> None:
     every flight is): write time against the flight's own wall time, and the file size."""
     import tempfile
 
+    from sim.log.plan_io import plan_to_dict
     from sim.pipeline import write_flight_log
-    from sim.plan_io import plan_to_dict
 
     scn = load_scenario(DEMO)
     p = plan(scn.mission)

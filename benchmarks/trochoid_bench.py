@@ -1,4 +1,4 @@
-"""Timing of planner.trochoid.times_matrix (the wind planner's GTSP time matrix).
+"""Timing of planner.curves.trochoid.times_matrix (the wind planner's GTSP time matrix).
 
 McGee and Hedrick 2005 / Techy and Woolsey 2009 minimum-time paths in wind, per-word roots
 vectorised with numpy. Prints figures and ratios; not a test.
@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from planner import dubins, trochoid
+from planner.curves import dubins, trochoid
 
 
 def best_of(fn, repeats: int) -> float:

@@ -4,10 +4,10 @@
 After the turns over the tree lines the X8 is still banked and descending into the field: the
 turns there are CCC words (RLR, LRL) whose last arc is short and of the opposite sense, a bank
 reversal just before the pass. This flies the same 24 aware configurations (3, 5, 8 m/s from
-eight directions; `sim.wind_report.fly_one`) three times: as planned; without the CCC words that
+eight directions; `sim.studies.wind.fly_one`) three times: as planned; without the CCC words that
 have an outer arc shorter than a bank reversal takes (1.2 s, and not empty); and with no CCC
 word at all (every maneuver a CSC word: loops instead of bulbs). The words are taken out where
-the trochoid solver finds them (`planner.trochoid._solve_words` answers inf for them). It
+the trochoid solver finds them (`planner.curves.trochoid._solve_words` answers inf for them). It
 prints, per wind speed, how many flights are within 3 pp of planned (flown no more than 3 pp
 under it, as the report counts; single trigger phase and over ten phases) and the mean flown
 coverage and mission time, side by side.
@@ -27,7 +27,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from sim.wind_report import DIRECTIONS_DEG, fly_one
+from sim.studies.wind import DIRECTIONS_DEG, fly_one
 
 SPEEDS_MPS = (3.0, 5.0, 8.0)  # the report's default speeds
 AIRSPEED_MPS, RADIUS_M = 17.0, 40.0  # the report's field: the X8 at 17 m/s, R = 40 m
@@ -41,8 +41,8 @@ def _without_bulbs(min_outer_arc_s: float) -> None:
     """Pool initializer: in this process the trochoid solver drops every CCC word one of whose
     outer arcs lasts less than `min_outer_arc_s` (air-relative) and is not empty: a bank
     reversal that short next to a pass. inf drops every CCC word."""
-    import planner.trochoid as tr
-    from planner.dubins import WORDS
+    import planner.curves.trochoid as tr
+    from planner.curves.dubins import WORDS
 
     rows = [i for i, w in enumerate(WORDS) if w in _CCC]
     solve = tr._solve_words

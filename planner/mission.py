@@ -5,11 +5,12 @@ Everything the planner needs, and nothing of the simulator. Built from a validat
 
 Frames and units: metres, radians; yaw is counter-clockwise from +x (east). Altitudes are above
 the ground: the flat plane z = 0, or, when `Mission.terrain` is given, the terrain under the
-aircraft (`planner.terrain.Terrain`, heights in the ENU frame, z = 0 at the origin).
+aircraft (`planner.geometry.terrain.Terrain`, heights in the ENU frame, z = 0 at the origin).
 
 Fields may be non-convex and have holes (`Mission.holes`): a hole is a barn (an obstacle inside
 the field with a height, flown over or around) or a keep-out zone (never entered, at any
-height); `planner.plan.plan` sends such missions to `planner.cells.plan_cells` (boustrophedon
+height); `planner.plan.plan` sends such missions to `planner.methods.cells.plan_cells`
+(boustrophedon
 cellular decomposition, Choset 2000).
 """
 
@@ -31,7 +32,8 @@ class Airframe:
     max_dive_rad: float
     cruise_airspeed_mps: float = 17.0
     bank_max_rad: float = math.radians(45.0)
-    # Radius of the pull-up and push-over arcs in the vertical plane (planner.lift.round_profile);
+    # Radius of the pull-up and push-over arcs in the vertical plane
+    # (planner.curves.lift.round_profile);
     # 0 is the thesis's model, where the flight-path angle may jump.
     pull_up_radius_m: float = 0.0
     # Body pitch in level cruise (the trim angle of attack); the planned camera frames add it.
@@ -96,23 +98,25 @@ class PlannerOptions:
 
     direction: "auto" (fewest segments over the polygon-edge directions, thesis 4.1), "edges"
     (plan every edge direction and keep the cheapest tour, thesis 4.6) or a fixed yaw in radians.
-    solver: "auto" | "lkh" | "ortools" (see planner.solvers). runs / seed / time_limit_s go to
+    solver: "auto" | "lkh" | "ortools" (see planner.routing.solvers). runs / seed / time_limit_s go
+    to
     the solver. home: where an open tour starts and ends; None means a closed tour (thesis).
     run_in_m: a straight flown before and after every covering segment, outside the field, so
     that the aircraft is level (its camera usable) over the whole segment; 0 is the thesis's
     pattern (turns start at the field's edge).
     headlands: per blocked side (obstacles too tall to turn over at coverage altitude), "auto"
     chooses by cost between turning outside (lifted over the obstacles, the thesis) and turning
-    inside over a headland strip covered by its own passes (planner.headland); "never" is the
+    inside over a headland strip covered by its own passes (planner.methods.headland); "never" is
+    the
     thesis's method, "always" turns inside at every blocked side. headland_margin_m: how far
     headland turns keep from the obstacles' clearance volumes (room for the flown path to
     overshoot; in wind it overshoots more, see reports/thesis/headland.md).
     method: "thesis" (this planner, thesis chapter 4), "reference" (boustrophedon with sharp
     corners over the field reduced by the turning radius on its obstacle sides, thesis 2.5 and
     5.5) or "reference_loops" (the same with a Dubins loop at each segment end); see
-    planner.reference.
+    planner.methods.reference.
     wind_enu_mps: the planning wind, the air's velocity (east, north) in m/s; (0, 0) plans in
-    still air (thesis), anything else plans the turns air-relative (planner.wind_plan).
+    still air (thesis), anything else plans the turns air-relative (planner.tour.wind).
     tracking_margin_v_m: height the plan keeps above the clearance volume, for the aircraft's
     altitude tracking error (the planner lifts to obstacle top + clearance_v_m + this; the
     clearance volume itself, what flights are judged by, stays clearance_v_m).
@@ -135,7 +139,7 @@ class PlannerOptions:
     clearance_v_m: float = 5.0
     sample_step_m: float = 1.0
     run_in_m: float = 0.0
-    headlands: str = "auto"  # "auto" | "never" | "always" (planner.headland)
+    headlands: str = "auto"  # "auto" | "never" | "always" (planner.methods.headland)
     headland_margin_m: float = 5.0  # headland turns keep this far inside the field's airspace
     method: str = "thesis"
     wind_enu_mps: tuple[float, float] = (0.0, 0.0)
@@ -160,7 +164,9 @@ class Mission:
     obstacles: tuple[Obstacle, ...] = ()
     options: PlannerOptions = field(default_factory=PlannerOptions)
     holes: tuple[Hole, ...] = ()
-    terrain: Any = None  # planner.terrain.Terrain | None (Any: no import cycle, no numpy eq)
+    terrain: Any = (
+        None  # planner.geometry.terrain.Terrain | None (Any: no import cycle, no numpy eq)
+    )
 
     def coverage_slopes(self) -> tuple[float, float] | None:
         """(climb, dive) ground slopes beyond which a covering segment is lost to the camera's

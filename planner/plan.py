@@ -18,9 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner import dubins, wind_plan
-from planner.gtsp import GtspProblem, back_and_forth, held_karp, tour_cost
-from planner.lift import (
+from planner.curves import dubins
+from planner.curves.lift import (
     drop_straight_knots,
     fill_connection_valleys,
     lift_connection,
@@ -28,16 +27,18 @@ from planner.lift import (
     round_profile,
     share_above,
 )
-from planner.mission import Mission
-from planner.obstacles import ObstacleField
-from planner.segments import (
+from planner.curves.trajectory import Primitive, Trajectory
+from planner.geometry.obstacles import ObstacleField
+from planner.geometry.segments import (
     Segments,
     dominant_directions_rad,
     edge_directions_rad,
     make_segments,
 )
-from planner.solvers import get_solver
-from planner.trajectory import Primitive, Trajectory
+from planner.mission import Mission
+from planner.routing.gtsp import GtspProblem, back_and_forth, held_karp, tour_cost
+from planner.routing.solvers import get_solver
+from planner.tour import wind as wind_plan
 
 # Headings tried at a home position (the maneuver to and from it is free in heading there).
 _HOME_HEADINGS = 16
@@ -116,10 +117,10 @@ class CoveragePlan:
     cost_m: float
     solver: SolverInfo
     directions: tuple[DirectionResult, ...]
-    # headland: per blocked side, turn outside or inside (planner.headland.HeadlandInfo)
+    # headland: per blocked side, turn outside or inside (planner.methods.headland.HeadlandInfo)
     headlands: object = None
     # --- wind (issue 12): flight time at cruise airspeed in the planning wind, and that wind.
-    # With wind, cost_m is a time expressed as air-relative distance V t (planner.wind_plan).
+    # With wind, cost_m is a time expressed as air-relative distance V t (planner.tour.wind).
     time_s: float = math.nan
     wind_enu_mps: tuple[float, float] = (0.0, 0.0)
 
@@ -151,7 +152,8 @@ def _segment_nodes(seg: Segments, run_m: float = 0.0) -> _Nodes:
     entry[0::2], exit_[0::2] = seg.p1_xy, seg.p2_xy
     entry[1::2], exit_[1::2] = seg.p2_xy, seg.p1_xy
     fwd = np.full(n, yaw)
-    # headland (planner.headland.MixedSegments): passes in several directions carry their yaws
+    # headland (planner.methods.headland.MixedSegments): passes in several directions carry their
+    # yaws
     fwd = np.asarray(getattr(seg, "pass_yaw_rad", fwd), dtype=float)
     yaws = np.empty(2 * n)
     yaws[0::2], yaws[1::2] = fwd, fwd + math.pi
@@ -215,9 +217,9 @@ def _solve(
 
 def plan_direction(mission: Mission, yaw_rad: float) -> CoveragePlan:
     """Plan the tour for one fixed sweep direction."""
-    # headland: per blocked side, turn outside or inside, by cost (planner.headland)
+    # headland: per blocked side, turn outside or inside, by cost (planner.methods.headland)
     if mission.obstacles:
-        from planner.headland import plan_direction_headlands
+        from planner.methods.headland import plan_direction_headlands
 
         return plan_direction_headlands(mission, yaw_rad)
     return plan_segments(mission, make_segments(mission.field_array(), yaw_rad, mission.swath_m))
@@ -226,7 +228,8 @@ def plan_direction(mission: Mission, yaw_rad: float) -> CoveragePlan:
 def plan_segments(mission: Mission, seg: Segments, refine=None) -> CoveragePlan:
     """Plan the tour over given covering segments (GTSP, lifted maneuvers, profile).
 
-    refine(mission, seg, cost2d, obst) -> (cost, words): headland (planner.headland) replaces
+    refine(mission, seg, cost2d, obst) -> (cost, words): headland (planner.methods.headland)
+    replaces
     the obstacle costs (`_lifted_costs`) by its own, which add Dubins words that stay in the
     field's airspace; words (2n, 2n) index into dubins.WORDS, -1 for the shortest path.
     """
@@ -299,7 +302,7 @@ def _lifted_costs_nodes(
     candidates: int = _LIFT_CANDIDATES,
 ) -> np.ndarray:
     """`_lifted_costs` over given nodes (2 per segment: 2i, 2i + 1; `seg_len` per node), so
-    nodes of segments in several directions (planner.cells) are lifted the same way."""
+    nodes of segments in several directions (planner.methods.cells) are lifted the same way."""
     m = len(seg_len)
     c2 = cost2d[:m, :m]
     flagged, est = flag_near_obstacles(mission, nodes, obst, c2, c2)
@@ -388,7 +391,7 @@ def maneuver_primitives(
     if run_in and run > 0:
         bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
     path = None
-    if word is not None:  # headland: a given word (planner.headland)
+    if word is not None:  # headland: a given word (planner.methods.headland)
         path = dubins.path_of_word(ax, ay, ayaw, bx, by, byaw, r, word)
     if path is None:
         path = dubins.shortest_path(ax, ay, ayaw, bx, by, byaw, r)
@@ -787,9 +790,9 @@ def plan(mission: Mission) -> CoveragePlan:
     """Plan the mission: every candidate direction, keep the cheapest (thesis 4.1 and 4.6).
 
     `mission.options.method` other than "thesis" plans by the reference method instead
-    (`planner.reference`, thesis 2.5 and 5.5)."""
+    (`planner.methods.reference`, thesis 2.5 and 5.5)."""
     if mission.options.method != "thesis":
-        from planner.reference import plan_reference  # it imports this module
+        from planner.methods.reference import plan_reference  # it imports this module
 
         try:
             return plan_reference(mission)
@@ -797,7 +800,7 @@ def plan(mission: Mission) -> CoveragePlan:
             raise PlanningError(str(e)) from None
     # --- fields (issue 9): non-convex fields, holes and terrain go to the cellular planner
     if not mission.is_simple_convex():
-        from planner.cells import plan_cells
+        from planner.methods.cells import plan_cells
 
         return plan_cells(mission)
     # --- end fields

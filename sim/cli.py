@@ -1,7 +1,8 @@
 """The `skysweep` command: thin `main(argv)` wrappers over the library functions.
 
 Exit codes: 0 success; 1 a regression check failed; 2 bad input (a one-line message, no
-traceback), including a plan that fails the independent check (`sim.plan_check`); 3 the flight
+traceback), including a plan that fails the independent check (`sim.evaluate.plan_check`); 3 the
+flight
 did not complete (crashed, stalled, timed out); 130 interrupted (SIGINT, or SIGTERM, which the
 CLI turns into the same KeyboardInterrupt so that every output is left whole or absent).
 """
@@ -53,8 +54,8 @@ def _progress_wanted(args: argparse.Namespace) -> bool:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
+    from sim.log.plan_io import write_plan_json
     from sim.pipeline import make_plan, scenario_digest
-    from sim.plan_io import write_plan_json
     from sim.report import plot_plan
     from sim.scenario import load_scenario
 
@@ -75,7 +76,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_fly(args: argparse.Namespace) -> int:
-    from planner.obstacles import ObstacleField
+    from planner.geometry.obstacles import ObstacleField
+    from sim.log.plan_io import plan_to_dict, read_plan_json, trajectory_from_dict, write_plan_json
     from sim.pipeline import (
         flight_metrics,
         fly_trajectory,
@@ -84,7 +86,6 @@ def _cmd_fly(args: argparse.Namespace) -> int:
         write_flight_log,
         write_metrics,
     )
-    from sim.plan_io import plan_to_dict, read_plan_json, trajectory_from_dict, write_plan_json
     from sim.scenario import load_scenario
 
     scn = load_scenario(args.scenario)
@@ -128,7 +129,7 @@ def _cmd_fly(args: argparse.Namespace) -> int:
 def _write_tlog(args: argparse.Namespace, scn, log, out: Path) -> None:
     if not getattr(args, "tlog", False):
         return
-    from sim.mavlink_io import write_tlog
+    from sim.log.mavlink_io import write_tlog
 
     o = scn.origin
     write_tlog(out / "flight.tlog", log, (o.lat_deg, o.lon_deg, o.alt_m))
@@ -156,7 +157,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     metrics = run_scenario(scn, out, progress=_progress_wanted(args))
     _print_run(metrics, out)
     if getattr(args, "tlog", False):
-        from sim.logs import load_flight_log
+        from sim.log.load import load_flight_log
 
         _write_tlog(args, scn, load_flight_log(out / "flight.mcap"), out)
     return 0 if metrics["flown"]["status"] == "completed" else EXIT_FLIGHT
@@ -176,13 +177,13 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from sim.sweep import main_sweep
+    from sim.studies.sweep import main_sweep
 
     return int(main_sweep(args.rest))
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
-    from sim.logs import load_flight_log
+    from sim.log.load import load_flight_log
     from sim.pipeline import evaluate_flown
     from sim.scenario import load_scenario
 
@@ -207,12 +208,12 @@ def _stations_trigger(scn, log_path: Path):
     from its MCAP's plan.json attachment, else of the scenario planned again (deterministic)."""
     import json
 
+    from sim.log.plan_io import trajectory_and_wind
     from sim.pipeline import make_plan, trigger_of
-    from sim.plan_io import trajectory_and_wind
 
     doc = None
     if log_path.suffix == ".mcap":
-        from sim.mcap_log import read_flight_mcap_info
+        from sim.log.mcap import read_flight_mcap_info
 
         with contextlib.suppress(ValueError):
             raw = read_flight_mcap_info(log_path).attachments.get("plan.json")
@@ -228,7 +229,7 @@ def _stations_trigger(scn, log_path: Path):
 
 def _cmd_export(args: argparse.Namespace) -> int:
     from sim.export import export_plan
-    from sim.plan_io import read_plan_json
+    from sim.log.plan_io import read_plan_json
     from sim.scenario import load_scenario
 
     doc = read_plan_json(args.plan)
@@ -246,8 +247,8 @@ def _cmd_export(args: argparse.Namespace) -> int:
         terrain = scn.mission.terrain
         if scn.trigger_mode == "passes" and trigger is None:
             # the camera fires at the plan's stations on the passes, and on in the turns
+            from sim.log.plan_io import trajectory_and_wind
             from sim.pipeline import trigger_of
-            from sim.plan_io import trajectory_and_wind
 
             try:
                 stations = trigger_of(scn, *trajectory_and_wind(doc)).stations
@@ -256,7 +257,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
             turn_trigger = scn.trigger_distance_m or scn.trigger_interval_s * speed
         elif trigger is None and scn.trigger_distance_m is not None:
             trigger = scn.trigger_distance_m
-    from sim.geodesy import DEFAULT_ORIGIN
+    from sim.geo.geodesy import DEFAULT_ORIGIN
 
     try:
         mission = export_plan(
@@ -430,7 +431,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["sweep"]:
         # the sweep command parses its own arguments (and its own --help)
-        from sim.sweep import main_sweep
+        from sim.studies.sweep import main_sweep
 
         return int(main_sweep(argv[1:]))
     ap = build_parser()

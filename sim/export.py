@@ -12,7 +12,7 @@ interpolation between waypoints reproduces the planned altitude exactly.
 
 Formats (`export_plan(plan_doc, fmt, path, origin, ...)`):
 
-- "wpl": QGC WPL 110 text (see `sim.mavlink_io`): home at index 0 (MAV_FRAME_GLOBAL, AMSL),
+- "wpl": QGC WPL 110 text (see `sim.log.mavlink_io`): home at index 0 (MAV_FRAME_GLOBAL, AMSL),
   then MAV_CMD_NAV_WAYPOINT items in MAV_FRAME_GLOBAL_RELATIVE_ALT (3): altitudes are relative
   to home, z - h(home), with h the ground height under home (0 on flat ground, the terrain's
   height with a terrain: the plan's z is above the ENU datum at the origin's alt_m).
@@ -37,7 +37,7 @@ evenly spaced ones, each followed by the DO_SET_CAM_TRIGG_DIST that fires there,
 trigger distance (the interval times the cruise airspeed, or the distance) after the pass end.
 
 Home: the start of the trajectory, on the ground (origin alt_m + h(home)). Coordinates go through
-`sim.geodesy.enu_to_geodetic` around `origin` (lat_deg, lon_deg, alt_m).
+`sim.geo.geodesy.enu_to_geodetic` around `origin` (lat_deg, lon_deg, alt_m).
 """
 
 from __future__ import annotations
@@ -52,11 +52,11 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
-from planner.terrain import Terrain
+from planner.geometry.terrain import Terrain
 from sim.atomic import write_text
 from sim.evaluate.coverage import PassStations
-from sim.geodesy import DEFAULT_ORIGIN, Origin, check_origin, enu_to_geodetic
-from sim.mavlink_io import (
+from sim.geo.geodesy import DEFAULT_ORIGIN, Origin, check_origin, enu_to_geodetic
+from sim.log.mavlink_io import (
     MAV_CMD_DO_SET_CAM_TRIGG_DIST,
     MAV_CMD_NAV_WAYPOINT,
     MAV_FRAME_GLOBAL_RELATIVE_ALT,
@@ -64,7 +64,7 @@ from sim.mavlink_io import (
     MissionItem,
     wpl_text,
 )
-from sim.plan_io import trajectory_from_dict
+from sim.log.plan_io import trajectory_from_dict
 
 Format = Literal["wpl", "plan", "geojson", "kml"]
 FORMATS: tuple[str, ...] = ("wpl", "plan", "geojson", "kml")

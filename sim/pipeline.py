@@ -28,14 +28,14 @@ from typing import Any
 
 import numpy as np
 
+from planner.curves.trajectory import Trajectory
+from planner.geometry.obstacles import ObstacleField
 from planner.mission import Obstacle
-from planner.obstacles import ObstacleField
 from planner.plan import CoveragePlan, PlanningError, plan
-from planner.trajectory import Trajectory
 from sim.atomic import write_text
 from sim.errors import UserError
 from sim.evaluate import CoverageResult, Trigger, evaluate_log, evaluate_plan, pass_stations
-from sim.flightlog import FlightLog
+from sim.log.flightlog import FlightLog
 from sim.scenario import Scenario
 
 
@@ -44,14 +44,15 @@ def scenario_digest(scn: Scenario) -> str:
 
 
 def make_plan(scn: Scenario) -> CoveragePlan:
-    """Plan the scenario and check the plan independently (`sim.plan_check`) before use.
+    """Plan the scenario and check the plan independently (`sim.evaluate.plan_check`) before use.
 
-    A plan that fails the check raises `sim.plan_check.PlanCheckError` (a `UserError`: one line,
+    A plan that fails the check raises `sim.evaluate.plan_check.PlanCheckError` (a `UserError`: one
+    line,
     exit 2), so it is never written or flown. Plans of the reference methods
     (`planner.method: reference | reference_loops`, thesis 5.5) are not checked: they are flown
     to be compared as they are, and the sharp corners fail continuity and curvature by design.
     """
-    from sim.plan_check import require_valid
+    from sim.evaluate.plan_check import require_valid
 
     try:
         p = plan(scn.mission)
@@ -93,7 +94,7 @@ def trigger_of(
 
 def make_plant(scn: Scenario):
     """A JSBSim plant for the scenario's aircraft, wind, turbulence, origin and seed."""
-    from sim.jsbsim_plant import JSBSimPlant
+    from sim.flight.jsbsim_plant import JSBSimPlant
 
     if scn.aircraft_model is None:
         raise UserError(
@@ -113,7 +114,7 @@ def make_plant(scn: Scenario):
     if scn.wind.turbulence != "none":
         plant.set_turbulence(scn.wind.turbulence, max(scn.wind.speed_mps, 1.0))
     if scn.faults.active:
-        from sim.faults import FaultyPlant
+        from sim.flight.faults import FaultyPlant
 
         return FaultyPlant(
             plant,
@@ -127,11 +128,11 @@ def make_plant(scn: Scenario):
 def wind_warning(scn: Scenario) -> str | None:
     """A one-line warning when the wind (plus a gust's peak) is too strong for the plan's turns.
 
-    `sim.faults.wind_turn_check`: downwind the turns need atan((V + W)^2 / (g R)) x 1.2 of
+    `sim.flight.faults.wind_turn_check`: downwind the turns need atan((V + W)^2 / (g R)) x 1.2 of
     bank; above the airframe's bank_max they are flown wide (cross-track error in the turns).
     A warning, not an error: the flight is still safe where the turns have room.
     """
-    from sim.faults import wind_turn_check
+    from sim.flight.faults import wind_turn_check
 
     af = scn.mission.airframe
     w = scn.wind.speed_mps + (scn.faults.gust.speed_mps if scn.faults.gust else 0.0)
@@ -142,7 +143,7 @@ def wind_warning(scn: Scenario) -> str | None:
         scn.faults.gust is None
         and math.hypot(pw[0] - scn.wind.east_mps(), pw[1] - scn.wind.north_mps()) < 1e-6
     ):
-        return None  # planned for this wind: the turns are air-relative (planner.wind_plan)
+        return None  # planned for this wind: the turns are air-relative (planner.tour.wind)
     chk = wind_turn_check(af.cruise_airspeed_mps, w, af.turn_radius_m, af.bank_max_rad)
     return None if chk.ok else f"{scn.path or scn.name}: {chk.message()}"
 
@@ -179,9 +180,9 @@ class _Progress:
 
 
 def fly_trajectory(scn: Scenario, traj: Trajectory, *, progress: bool = True) -> Flight:
-    """Fly the trajectory in JSBSim under the autopilot (sim.flight)."""
-    from sim.autopilot import params_for
-    from sim.flight import fly
+    """Fly the trajectory in JSBSim under the autopilot (sim.flight.loop)."""
+    from sim.flight.autopilot import params_for
+    from sim.flight.loop import fly
 
     warn = wind_warning(scn)
     if warn is not None:
@@ -233,7 +234,7 @@ def write_flight_log(
     footprints_xy: np.ndarray | None = None,
 ) -> None:
     """The flight as MCAP (Foxglove schemas; lossless FlightLog; written atomically)."""
-    from sim.mcap_log import write_flight_mcap
+    from sim.log.mcap import write_flight_mcap
 
     o = scn.origin
     write_flight_mcap(
@@ -446,7 +447,7 @@ def run_scenario(
     scn: Scenario, outdir: Path, *, report: bool = True, progress: bool = True
 ) -> dict[str, Any]:
     """Plan, fly, evaluate and report one scenario into `outdir`; returns the metrics."""
-    from sim.plan_io import plan_to_dict, write_plan_json
+    from sim.log.plan_io import plan_to_dict, write_plan_json
     from sim.report import plot_plan, write_report
 
     outdir.mkdir(parents=True, exist_ok=True)

@@ -7,7 +7,7 @@ sphere; a pinhole over flat ground covers w = 2 z tan(alpha / 2) when level (see
 intersection of the four corner rays of the view pyramid with the ground plane z = 0. This module
 computes that intersection for a batch of poses, vectorised.
 
-Frames and conventions (these are the ones the whole project uses, see `sim.flightlog`):
+Frames and conventions (these are the ones the whole project uses, see `sim.log.flightlog`):
 
 - World: ENU (x east, y north, z up), ground is the plane z = 0.
 - Body: aviation FRD (x forward, y right wing, z down). roll + is right wing down, pitch + is

@@ -51,14 +51,14 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Point, Polygon
 
+from planner.curves.trajectory import Trajectory, TrajectorySamples
+from planner.curves.trochoid import crab_heading, ground_speed
+from planner.geometry.terrain import Terrain
 from planner.mission import CameraSpec, Obstacle
-from planner.terrain import Terrain
-from planner.trajectory import Trajectory, TrajectorySamples
-from planner.trochoid import crab_heading, ground_speed
 from sim.evaluate.camera import _rx as camera_rot_x
 from sim.evaluate.camera import _ry as camera_rot_y
 from sim.evaluate.camera import body_to_enu, ground_footprints
-from sim.flightlog import FlightLog
+from sim.log.flightlog import FlightLog
 
 G_MPS2 = 9.80665
 # Upper bound on cells tested at once (frames x padded window); bounds memory to ~100 MB.
@@ -811,7 +811,8 @@ def evaluate_frames(
     """The shared code path of `evaluate_log` and `evaluate_plan`, over given camera poses.
 
     `holes_xy`: rings cut out of the field (not to be covered: they do not count toward its
-    area). `terrain`: the ground (`planner.terrain.Terrain`); the altitude band is then about
+    area). `terrain`: the ground (`planner.geometry.terrain.Terrain`); the altitude band is then
+    about
     the height above the ground under the aircraft, the rays are cast onto the terrain, and
     obstacle heights are above the highest ground under their footprint."""
     if not (math.isfinite(coverage_alt_m) and coverage_alt_m > 0.0):

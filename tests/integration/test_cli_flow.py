@@ -7,7 +7,7 @@ import pytest
 from mcap.reader import make_reader
 
 from sim.cli import main
-from sim.mavlink_io import read_wpl
+from sim.log.mavlink_io import read_wpl
 
 pytestmark = pytest.mark.jsbsim
 ROOT = Path(__file__).resolve().parents[2]

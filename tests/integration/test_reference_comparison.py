@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from planner.obstacles import ObstacleField
+from planner.geometry.obstacles import ObstacleField
 from sim.evaluate import evaluate_plan
 from sim.pipeline import (
     evaluate_flown,

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 import shapely
 
-from planner.gtsp import GtspProblem, back_and_forth, held_karp
+from planner.geometry.segments import make_segments
 from planner.mission import Airframe, Mission, PlannerOptions
 from planner.plan import cost_matrix_2d, plan, plan_direction
-from planner.segments import make_segments
+from planner.routing.gtsp import GtspProblem, back_and_forth, held_karp
 
 AF = Airframe(turn_radius_m=40.0, max_climb_rad=math.radians(30), max_dive_rad=math.radians(30))
 SQUARE = ((0.0, 0.0), (500.0, 0.0), (500.0, 500.0), (0.0, 500.0))

@@ -102,7 +102,8 @@ def test_penalty_makes_edges_choose_the_unblocked_direction():
 
 def test_turns_beyond_the_trees_hold_their_height():
     """A turn that crosses a tree line, turns beyond it and crosses back holds its height between
-    the crossings (`planner.lift.fill_connection_valleys`): the lowest profile alone dives into
+    the crossings (`planner.curves.lift.fill_connection_valleys`): the lowest profile alone dives
+    into
     the gap beyond the trees (to coverage altitude when the turn is wide enough) and pulls up
     again in the middle of a banked turn. Pinned on the narrow trees of the wind report, whose
     bulb turns reach ~80 m beyond the field: no maneuver dips, and the passes lose what they

@@ -18,13 +18,13 @@ from pathlib import Path
 import pytest
 
 from sim.cli import main
-from sim.reliability_report import read_bad_input_table
+from sim.studies.reliability import read_bad_input_table
 
 REPO = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
 
 # tests/sim/bad_input_messages.tsv: fixture -> the message the program must give ({repo} is the
-# repository folder); sim.reliability_report prints the same table with the real messages.
+# repository folder); sim.studies.reliability prints the same table with the real messages.
 CLI_TABLE = read_bad_input_table(HERE / "bad_input_messages.tsv")
 
 

@@ -7,7 +7,7 @@ import math
 import pytest
 
 from sim.cli import main
-from sim.plan_io import read_plan_json, trajectory_from_dict
+from sim.log.plan_io import read_plan_json, trajectory_from_dict
 
 DEMO = "scenarios/demo.yaml"
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from sim.cli import main
-from sim.mcap_log import read_flight_mcap
+from sim.log.mcap import read_flight_mcap
 
 REPO = Path(__file__).resolve().parents[2]
 

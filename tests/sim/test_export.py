@@ -11,16 +11,16 @@ import pytest
 import shapely
 from shapely.geometry import LineString
 
-from planner.trajectory import Primitive
+from planner.curves.trajectory import Primitive
 from sim.export import (
     arc_step_rad,
     build_mission,
     export_plan,
     plan_waypoints,
 )
-from sim.geodesy import geodetic_to_enu
-from sim.mavlink_io import read_wpl
-from sim.plan_io import trajectory_from_dict
+from sim.geo.geodesy import geodetic_to_enu
+from sim.log.mavlink_io import read_wpl
+from sim.log.plan_io import trajectory_from_dict
 
 ORIGIN = (50.0771, 14.4178, 250.0)
 R_M = 30.0
@@ -235,7 +235,7 @@ def test_geojson_and_kml(tmp_path):
 
 
 def test_exports_over_a_terrain_are_relative_to_home_and_absolute_on_the_map(tmp_path):
-    from planner.terrain import Terrain
+    from planner.geometry.terrain import Terrain
 
     doc = make_plan_doc()
     flat = build_mission(doc, ORIGIN)

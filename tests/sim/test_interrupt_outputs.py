@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from sim.reliability_report import interrupt, parse_output_folder
+from sim.studies.reliability import interrupt, parse_output_folder
 
 REPO = Path(__file__).resolve().parents[2]
 DEMO = REPO / "scenarios" / "demo.yaml"
@@ -64,7 +64,7 @@ def test_interrupted_flight_saves_what_was_flown(tmp_path: Path, sig) -> None:
     rc, err, _ = interrupt(["fly", str(big), "-o", str(out), "-q"], 6.0, sig)
     _check(rc, err, out, {130})
     # the flight loop caught the interrupt: what was flown is saved, marked interrupted
-    from sim.mcap_log import read_flight_mcap
+    from sim.log.mcap import read_flight_mcap
 
     lg = read_flight_mcap(out / "flight.mcap")
     assert lg.meta["status"] == "interrupted"

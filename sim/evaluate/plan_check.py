@@ -1,0 +1,474 @@
+"""An independent check that a planned trajectory is flyable and clear of obstacles.
+
+Independent of the planner's own code: it does not import `planner.curves.lift`,
+`planner.geometry.obstacles`
+or `planner.plan`'s helpers, and evaluates the geometry with its own formulas and shapely. It
+reads only the trajectory's data (`planner.curves.trajectory.Trajectory`: primitives and altitude
+knots) and the mission's limits, and checks the four properties the planner promises:
+
+1. Continuity: each primitive starts where the previous one ends, in position and heading
+   (and a closed tour ends where it starts). End of a constant-curvature primitive of
+   curvature k and length L from (x0, y0, psi0): psi1 = psi0 + k L,
+   x1 = x0 + (sin psi1 - sin psi0) / k, y1 = y0 - (cos psi1 - cos psi0) / k (a line for k = 0).
+2. Curvature: |k| <= 1 / R for every primitive (the Dubins car of the thesis, section 2.2,
+   Dubins 1957), and the Menger curvature 4 A / (a b c) of every three consecutive samples
+   (the circle through them) does not exceed 1 / R either: this sees heading kinks and
+   mis-stated curvatures the declared numbers would hide.
+3. Climb and dive: every slope of the altitude profile, atan(dz / ds), lies within
+   [-max_dive, +max_climb] (the Dubins airplane's flight-path limits, Owen et al. 2014; thesis
+   4.3, eqs. 4.1-4.6), the profile covers [0, length] and stays above the ground. With a
+   pull-up radius R_v > 0, the profile's curvature in the vertical plane (over air distance
+   in a wind), measured on a 2 m grid as the change of flight-path angle per metre flown, stays
+   within (1 + 10 %) / R_v. The grid and the tolerance absorb reading the planner's 0.5 m
+   arcs at its uneven samples (up to 16 % on a 1 m grid in a wind); a sharp corner of 5 deg
+   still reads as a radius of 23 m.
+4. Obstacles: no sample, at a step finer than the planner's (default 0.1 m, against the
+   planner's 0.5 m), enters an obstacle's clearance volume
+   { (x, y, z) : d_h((x, y), footprint) < c_h and z < height + c_v } (thesis 4.3), d_h
+   computed by shapely. A horizontal tolerance (default 1 cm) absorbs the sagitta of a
+   0.5 m chord across a round 5 m corner of the grown footprint (0.25 / 40 = 6 mm), which the
+   planner's sampled requirement cannot see.
+
+`check_plan` returns a `PlanCheck` (the figures and the list of problems); `require_valid`
+raises `PlanCheckError` (a `UserError`: the CLI prints one line and exits 2) when there is any.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from planner.curves.trajectory import Trajectory
+from planner.mission import Mission, Obstacle
+from sim.errors import UserError
+
+__all__ = [
+    "PlanCheck",
+    "PlanCheckError",
+    "check_mission_trajectory",
+    "check_plan",
+    "check_trajectory",
+    "require_valid",
+]
+
+DEFAULT_STEP_M = 0.1
+POSITION_TOL_M = 1e-6
+HEADING_TOL_RAD = 1e-6
+# With a planning wind the trochoids are fitted with chained arcs whose course kinks by < 0.02
+# deg (planner.curves.trochoid); the air turn rate is measured by finite differences of the samples.
+WIND_HEADING_TOL_RAD = math.radians(0.05)
+WIND_RATE_REL_TOL = 0.02
+WIND_RATE_BASELINE_M = 2.0
+CURVATURE_REL_TOL = 1e-6
+SLOPE_TOL_RAD = 1e-6
+HORIZONTAL_TOL_M = 0.01
+VERTICAL_TOL_M = 1e-6
+VERTICAL_CURVATURE_REL_TOL = 0.10
+_VERTICAL_GRID_M = 2.0
+
+
+class PlanCheckError(UserError):
+    """A plan that failed the independent check: it must not be written or flown."""
+
+
+@dataclass(frozen=True)
+class PlanCheck:
+    """What the check measured. `problems` empty means the plan passed.
+
+    `min_margin_m` is the smallest, over the samples near an obstacle, of
+    max(d_h - c_h, z - (height + c_v)): how far outside the nearest clearance volume the path
+    stays (negative: inside). None without obstacles (or no sample near one).
+    """
+
+    problems: tuple[str, ...]
+    n_samples: int
+    step_m: float
+    max_position_gap_m: float
+    max_heading_jump_rad: float
+    max_curvature_1pm: float
+    max_sample_curvature_1pm: float
+    max_climb_rad: float
+    max_dive_rad: float
+    max_vertical_curvature_1pm: float
+    min_alt_m: float
+    min_margin_m: float | None
+    n_violating_samples: int
+
+    @property
+    def ok(self) -> bool:
+        return not self.problems
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    return (a + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def _ends(x0, y0, p0, k, L) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """End poses of primitives (vectorised); the arc formula for |k| > 0, the line otherwise."""
+    p1 = p0 + k * L
+    line = np.abs(k) < 1e-12
+    ks = np.where(line, 1.0, k)
+    x1 = np.where(line, x0 + L * np.cos(p0), x0 + (np.sin(p1) - np.sin(p0)) / ks)
+    y1 = np.where(line, y0 + L * np.sin(p0), y0 - (np.cos(p1) - np.cos(p0)) / ks)
+    return x1, y1, p1
+
+
+def _samples(x0, y0, p0, k, L, step_m: float):
+    """Points every <= step_m along every primitive (both ends included), own formulas."""
+    n = np.maximum(1, np.ceil(L / step_m).astype(np.int64))
+    owner = np.repeat(np.arange(len(L)), n)
+    first = np.concatenate([[0], np.cumsum(n)[:-1]])
+    j = np.arange(owner.size) - first[owner]
+    u = j * (L[owner] / n[owner])
+    # the last point of the last primitive
+    owner = np.concatenate([owner, [len(L) - 1]])
+    u = np.concatenate([u, [L[-1]]])
+    kk, pp = k[owner], p0[owner]
+    x, y, _ = _ends(x0[owner], y0[owner], pp, kk, u)
+    s = np.concatenate([[0.0], np.cumsum(L)])[owner] + u
+    return s, x, y
+
+
+def _menger(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Curvature of the circle through each three consecutive points, 4 A / (a b c)."""
+    if x.size < 3:
+        return np.zeros(0)
+    ax, ay = x[1:-1] - x[:-2], y[1:-1] - y[:-2]
+    bx, by = x[2:] - x[1:-1], y[2:] - y[1:-1]
+    cross = ax * by - ay * bx  # twice the signed area
+    a = np.hypot(ax, ay)
+    b = np.hypot(bx, by)
+    c = np.hypot(x[2:] - x[:-2], y[2:] - y[:-2])
+    den = a * b * c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.where(den > 1e-12, 2.0 * np.abs(cross) / den, 0.0)
+    return out
+
+
+def _obstacle_margins(
+    x: np.ndarray,
+    y: np.ndarray,
+    z: np.ndarray,
+    obstacles: Sequence[Obstacle],
+    clearance_h_m: float,
+    clearance_v_m: float,
+    horizontal_tol_m: float,
+    vertical_tol_m: float,
+) -> tuple[float | None, np.ndarray, list[str]]:
+    """Min margin, mask of violating samples, and one line per violated obstacle."""
+    bad = np.zeros(x.shape, dtype=bool)
+    lines: list[str] = []
+    best: float | None = None
+    reach = clearance_h_m + 1.0
+    for i, ob in enumerate(obstacles):
+        poly = Polygon(ob.polygon_xy)
+        x0, y0, x1, y1 = poly.bounds
+        near = np.flatnonzero(
+            (x >= x0 - reach) & (x <= x1 + reach) & (y >= y0 - reach) & (y <= y1 + reach)
+        )
+        if near.size == 0:
+            continue
+        shapely.prepare(poly)
+        d = shapely.distance(poly, shapely.points(x[near], y[near]))
+        top = ob.height_m + clearance_v_m
+        margin = np.maximum(d - clearance_h_m, z[near] - top)
+        m = float(margin.min())
+        best = m if best is None else min(best, m)
+        hit = (d < clearance_h_m - horizontal_tol_m) & (z[near] < top - vertical_tol_m)
+        if hit.any():
+            bad[near[hit]] = True
+            j = near[hit][np.argmin(margin[hit])]
+            name = ob.name or f"obstacles[{i}]"
+            lines.append(
+                f"{int(hit.sum())} samples inside the clearance volume of {name!r}, deepest at "
+                f"({x[j]:.2f}, {y[j]:.2f}, {z[j]:.2f}) m (needs z >= {top:.2f} m within "
+                f"{clearance_h_m:g} m)"
+            )
+    return best, bad, lines
+
+
+def _vertical_curvature(
+    s: np.ndarray, z: np.ndarray, vg_int: np.ndarray | None, airspeed_mps: float
+) -> float:
+    """Largest change of flight-path angle per metre flown, on a 2 m grid of the distance
+    flown through the air (the ground distance when `vg_int`, the ground speed of each sample
+    interval, is None)."""
+    if s.size < 3:
+        return 0.0
+    ds = np.diff(s)
+    if vg_int is not None:
+        ds = ds * airspeed_mps / np.maximum(vg_int, 1e-9)
+    sig = np.concatenate([[0.0], np.cumsum(ds)])
+    n = int(sig[-1] // _VERTICAL_GRID_M) + 1
+    if n < 3:
+        return 0.0
+    u = np.arange(n) * _VERTICAL_GRID_M
+    dz = np.diff(np.interp(u, sig, z))
+    gamma = np.arctan2(dz, _VERTICAL_GRID_M)
+    flown = np.hypot(_VERTICAL_GRID_M, dz)
+    return float(np.max(np.abs(np.diff(gamma)) / (0.5 * (flown[:-1] + flown[1:]))))
+
+
+def check_trajectory(
+    traj: Trajectory,
+    *,
+    turn_radius_m: float,
+    max_climb_rad: float,
+    max_dive_rad: float,
+    obstacles: Sequence[Obstacle] = (),
+    clearance_h_m: float = 0.0,
+    clearance_v_m: float = 0.0,
+    step_m: float = DEFAULT_STEP_M,
+    horizontal_tol_m: float = HORIZONTAL_TOL_M,
+    vertical_tol_m: float = VERTICAL_TOL_M,
+    airspeed_mps: float = 17.0,
+    wind_enu_mps: tuple[float, float] = (0.0, 0.0),
+    pull_up_radius_m: float = 0.0,
+) -> PlanCheck:
+    """Check continuity, curvature, climb/dive and obstacle clearance of `traj` (module doc).
+
+    With a planning wind (`wind_enu_mps`, the air's velocity), the limits hold relative to the
+    air, as the aircraft flies them: from the ground course at every sample the wind triangle
+    gives the ground speed Vg and the air heading; the air heading's turn rate must stay within
+    V / R and the ground slope within tan(limit) V / Vg; heading joints of the fitted trochoid
+    arcs may kink by `WIND_HEADING_TOL_RAD`."""
+    for name, v in (
+        ("turn_radius_m", turn_radius_m),
+        ("max_climb_rad", max_climb_rad),
+        ("max_dive_rad", max_dive_rad),
+        ("step_m", step_m),
+    ):
+        if not (math.isfinite(v) and v > 0.0):
+            raise ValueError(f"{name} must be finite and > 0, got {v!r}")
+    problems: list[str] = []
+    prims = traj.primitives
+    if not prims:
+        raise ValueError("the trajectory has no primitives")
+    a = np.array([[p.x0_m, p.y0_m, p.yaw0_rad, p.length_m, p.curvature_1pm] for p in prims])
+    x0, y0, p0, L, k = a.T
+    if not np.all(np.isfinite(a)):
+        i = int(np.flatnonzero(~np.all(np.isfinite(a), axis=1))[0])
+        problems.append(f"primitive {i} has a non-finite number")
+        a = np.nan_to_num(a)
+        x0, y0, p0, L, k = a.T
+    if np.any(L < 0.0):
+        problems.append(f"primitive {int(np.flatnonzero(L < 0)[0])} has a negative length")
+        L = np.maximum(L, 0.0)
+    # 1. continuity
+    x1, y1, p1 = _ends(x0, y0, p0, k, L)
+    if traj.closed:
+        nx, ny, npsi = np.roll(x0, -1), np.roll(y0, -1), np.roll(p0, -1)
+        idx = np.arange(len(prims))
+    else:
+        nx, ny, npsi = x0[1:], y0[1:], p0[1:]
+        x1, y1, p1 = x1[:-1], y1[:-1], p1[:-1]
+        idx = np.arange(len(prims) - 1)
+    gap = np.hypot(nx - x1, ny - y1)
+    jump = np.abs(_wrap(npsi - p1))
+    max_gap = float(gap.max()) if gap.size else 0.0
+    max_jump = float(jump.max()) if jump.size else 0.0
+    scale = max(1.0, float(np.abs(a[:, :2]).max()), float(L.sum()))
+    pos_tol = POSITION_TOL_M * scale
+    if max_gap > pos_tol:
+        i = int(idx[np.argmax(gap)])
+        problems.append(
+            f"position jumps {max_gap:.4g} m between primitive {i} and the next (continuity)"
+        )
+    wx, wy = float(wind_enu_mps[0]), float(wind_enu_mps[1])
+    windy = math.hypot(wx, wy) > 1e-9
+    if max_jump > (WIND_HEADING_TOL_RAD if windy else HEADING_TOL_RAD):
+        i = int(idx[np.argmax(jump)])
+        problems.append(
+            f"heading jumps {math.degrees(max_jump):.4g} deg between primitive {i} and the next"
+        )
+    # 2. curvature
+    kmax_allowed = (1.0 / turn_radius_m) * (1.0 + CURVATURE_REL_TOL)
+    kabs = np.abs(k)
+    max_k = float(kabs.max())
+    if max_k > kmax_allowed and not windy:
+        i = int(np.argmax(kabs))
+        problems.append(
+            f"primitive {i} turns on a radius of {1.0 / max_k:.4g} m, tighter than the "
+            f"turn radius {turn_radius_m:g} m"
+        )
+    s, x, y = _samples(x0, y0, p0, k, L, step_m)
+    keep = np.concatenate([[True], np.diff(s) > 1e-9])
+    s, x, y = s[keep], x[keep], y[keep]
+    mk = _menger(x, y)
+    max_mk = float(mk.max()) if mk.size else 0.0
+    # Menger curvature of points on a chain of arcs never exceeds the largest arc curvature;
+    # allow a small numerical slack (its relative rounding error grows as step^-2).
+    slack = 1e-12 * scale / step_m**2 + 1e-5 / turn_radius_m
+    vg_int = None
+    if windy:
+        vg_int, rate = _air_turn_rates(x, y, s, airspeed_mps, wx, wy)
+        limit = airspeed_mps / turn_radius_m * (1.0 + WIND_RATE_REL_TOL)
+        if rate.size and float(rate.max()) > limit:
+            j = int(np.argmax(rate))
+            problems.append(
+                f"the air-relative turn rate reaches {math.degrees(float(rate[j])):.4g} deg/s at "
+                f"({x[j]:.2f}, {y[j]:.2f}), more than V / R = "
+                f"{math.degrees(airspeed_mps / turn_radius_m):.4g} deg/s"
+            )
+    elif max_mk > 1.0 / turn_radius_m + slack and max_mk > max_k + slack:
+        j = int(np.argmax(mk)) + 1
+        problems.append(
+            f"the sampled path bends on a radius of {1.0 / max_mk:.4g} m at "
+            f"({x[j]:.2f}, {y[j]:.2f}), tighter than the turn radius {turn_radius_m:g} m"
+        )
+    # 3. climb and dive
+    ks_, kz = np.asarray(traj.alt_s_m, dtype=float), np.asarray(traj.alt_z_m, dtype=float)
+    length = float(L.sum())
+    max_climb = max_dive = 0.0
+    max_kv = 0.0
+    min_alt = math.nan
+    if ks_.size < 2 or ks_.shape != kz.shape or not np.all(np.isfinite(ks_)):
+        problems.append("the altitude profile needs at least two finite knots")
+        z = np.full(s.shape, np.nan)
+    elif not np.all(np.isfinite(kz)):
+        problems.append("the altitude profile has a non-finite altitude")
+        z = np.full(s.shape, np.nan)
+    else:
+        ds, dz = np.diff(ks_), np.diff(kz)
+        if np.any(ds < 0.0):
+            problems.append("the altitude profile's s_m knots are not increasing")
+        if ks_[0] > 1e-6 or ks_[-1] < length - 1e-6 * max(1.0, length):
+            problems.append(
+                f"the altitude profile covers [{ks_[0]:.3f}, {ks_[-1]:.3f}] m, not the whole "
+                f"trajectory [0, {length:.3f}] m"
+            )
+        pos = ds > 1e-9
+        gamma = np.arctan2(dz[pos], ds[pos])
+        if np.any((ds <= 1e-9) & (np.abs(dz) > 1e-9)):
+            problems.append("the altitude profile steps vertically (a zero-length slope)")
+        max_climb = max(0.0, float(gamma.max(initial=0.0)))
+        max_dive = max(0.0, -float(gamma.min(initial=0.0)))
+        if windy and vg_int is not None and s.size > 1:
+            # ground slope -> air-relative flight-path angle: tan(gamma_air) = slope Vg / V
+            zs = np.interp(s, ks_, kz)
+            sl = np.diff(zs) / np.maximum(np.diff(s), 1e-12)
+            g_air = np.arctan(sl * vg_int / airspeed_mps)
+            max_climb = max(0.0, float(g_air.max(initial=0.0)))
+            max_dive = max(0.0, -float(g_air.min(initial=0.0)))
+        if max_climb > max_climb_rad + SLOPE_TOL_RAD:
+            problems.append(
+                f"climbs at {math.degrees(max_climb):.4g} deg, steeper than the limit "
+                f"{math.degrees(max_climb_rad):.4g} deg"
+            )
+        if max_dive > max_dive_rad + SLOPE_TOL_RAD:
+            problems.append(
+                f"dives at {math.degrees(max_dive):.4g} deg, steeper than the limit "
+                f"{math.degrees(max_dive_rad):.4g} deg"
+            )
+        z = np.interp(s, ks_, kz)
+        max_kv = _vertical_curvature(s, z, vg_int if windy else None, airspeed_mps)
+        if pull_up_radius_m > 0.0 and max_kv > (1.0 + VERTICAL_CURVATURE_REL_TOL) / (
+            pull_up_radius_m
+        ):
+            problems.append(
+                f"the altitude profile bends on a vertical radius of {1.0 / max_kv:.4g} m, "
+                f"tighter than the pull-up radius {pull_up_radius_m:g} m"
+            )
+        min_alt = float(min(z.min(), kz.min()))
+        if min_alt <= 0.0:
+            problems.append(f"the path goes down to {min_alt:.3f} m, at or below the ground")
+    # 4. obstacles
+    margin: float | None = None
+    n_bad = 0
+    if obstacles and np.all(np.isfinite(z)):
+        margin, bad, lines = _obstacle_margins(
+            x,
+            y,
+            z,
+            obstacles,
+            clearance_h_m,
+            clearance_v_m,
+            horizontal_tol_m,
+            vertical_tol_m,
+        )
+        n_bad = int(bad.sum())
+        problems.extend(lines)
+    return PlanCheck(
+        problems=tuple(problems),
+        n_samples=int(s.size),
+        step_m=float(step_m),
+        max_position_gap_m=max_gap,
+        max_heading_jump_rad=max_jump,
+        max_curvature_1pm=max_k,
+        max_sample_curvature_1pm=max_mk,
+        max_climb_rad=max_climb,
+        max_dive_rad=max_dive,
+        max_vertical_curvature_1pm=max_kv,
+        min_alt_m=min_alt,
+        min_margin_m=margin,
+        n_violating_samples=n_bad,
+    )
+
+
+def _air_turn_rates(
+    x: np.ndarray, y: np.ndarray, s: np.ndarray, v: float, wx: float, wy: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Ground speed per sample interval, and |air heading rate| (rad/s) between intervals."""
+    dx, dy = np.diff(x), np.diff(y)
+    chi = np.arctan2(dy, dx)
+    tx, ty = np.cos(chi), np.sin(chi)
+    along = wx * tx + wy * ty
+    cross = tx * wy - ty * wx
+    vg = along + np.sqrt(np.maximum(v * v - cross * cross, 0.0))
+    psi = np.unwrap(np.arctan2(vg * ty - wy, vg * tx - wx))
+    # over a 2 m baseline, so the fitted arcs' joint kinks (< 0.02 deg) do not read as turns
+    sm = 0.5 * (s[1:] + s[:-1])
+    k = max(1, round(WIND_RATE_BASELINE_M / max(float(np.median(np.diff(s))), 1e-9)))
+    if psi.size <= k:
+        return vg, np.zeros(0)
+    dpsi = np.abs(psi[k:] - psi[:-k])
+    dsk = np.maximum(sm[k:] - sm[:-k], 1e-9)
+    vg_mid = 0.5 * (vg[k:] + vg[:-k])
+    return vg, dpsi / dsk * vg_mid
+
+
+def check_mission_trajectory(
+    mission: Mission, traj: Trajectory, step_m: float = DEFAULT_STEP_M
+) -> PlanCheck:
+    """`check_trajectory` with the limits, obstacles and clearances of `mission`."""
+    af, op = mission.airframe, mission.options
+    return check_trajectory(
+        traj,
+        turn_radius_m=af.turn_radius_m,
+        max_climb_rad=af.max_climb_rad,
+        max_dive_rad=af.max_dive_rad,
+        obstacles=mission.obstacles,
+        clearance_h_m=op.clearance_h_m,
+        clearance_v_m=op.clearance_v_m,
+        step_m=step_m,
+        airspeed_mps=af.cruise_airspeed_mps,
+        wind_enu_mps=tuple(getattr(op, "wind_enu_mps", (0.0, 0.0))),
+        pull_up_radius_m=af.pull_up_radius_m,
+    )
+
+
+def check_plan(plan, step_m: float | None = None) -> PlanCheck:
+    """Check a `planner.plan.CoveragePlan` against its own mission.
+
+    The step defaults to a fifth of the planner's sampling step (at most `DEFAULT_STEP_M`).
+    """
+    m = plan.mission
+    if step_m is None:
+        step_m = min(DEFAULT_STEP_M, min(m.options.sample_step_m, 0.5) / 5.0)
+    return check_mission_trajectory(m, plan.trajectory, step_m)
+
+
+def require_valid(plan, where: str = "plan", step_m: float | None = None) -> PlanCheck:
+    """`check_plan`, raising `PlanCheckError` (one line: `where` and the first problems)."""
+    res = check_plan(plan, step_m)
+    if not res.ok:
+        more = f" (and {len(res.problems) - 2} more)" if len(res.problems) > 2 else ""
+        raise PlanCheckError(
+            f"{where}: the plan failed the independent check: {'; '.join(res.problems[:2])}{more}"
+        )
+    return res

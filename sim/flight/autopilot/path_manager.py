@@ -1,0 +1,234 @@
+"""Path manager: where the aircraft is along a planned trajectory, and what the path asks there.
+
+Walks the constant-curvature primitives of a `planner.curves.trajectory.Trajectory` by along-track
+position: the aircraft is projected onto the current primitive (orthogonal projection onto the
+line, radial projection onto the arc, as in Park, Deyst and How 2004, "A new nonlinear guidance
+logic for trajectory tracking", AIAA GNC, sec. III, where the path is described relative to the
+closest point), and the manager advances to the next primitive once the projection passes the
+current primitive's end. Only the current and the next primitive are ever candidates, so a closed
+tour that passes near itself is never short-cut.
+
+Arc projection is continuous: the angle about the centre is unwrapped against the previous
+along-track estimate, so a helix sweeping more than 2 pi keeps counting turns.
+
+Signs: cross-track error is + when the aircraft is LEFT of the path (the side a + curvature turns
+to). Units: metres, radians, ENU, yaw counter-clockwise from +x.
+"""
+
+from __future__ import annotations
+
+import math
+from bisect import bisect_right
+from dataclasses import dataclass
+
+from planner.curves.trajectory import Primitive, Trajectory
+
+_K_EPS = 1e-12
+
+
+def wrap_pi(a_rad: float) -> float:
+    """Angle wrapped to [-pi, pi)."""
+    return (a_rad + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@dataclass(frozen=True)
+class PathPoint:
+    """The path at the aircraft's along-track position.
+
+    index: active primitive; s_m: along-track position on the trajectory, in [0, length_m];
+    s_local_m: unclipped position on the active primitive (negative before its start);
+    xtrack_m: signed cross-track error (+ left of path); x_path_m, y_path_m: the projection;
+    yaw_path_rad: path tangent yaw there; curvature_1pm: signed curvature (+ left turn);
+    alt_cmd_m: z(s) of the profile; gamma_cmd_rad: planned flight-path angle at s;
+    finished: the last primitive's end has been passed.
+    """
+
+    index: int
+    s_m: float
+    s_local_m: float
+    xtrack_m: float
+    x_path_m: float
+    y_path_m: float
+    yaw_path_rad: float
+    curvature_1pm: float
+    alt_cmd_m: float
+    gamma_cmd_rad: float
+    finished: bool
+
+
+def project_onto_primitive(
+    prim: Primitive, x_m: float, y_m: float, s_guess_m: float = 0.0
+) -> tuple[float, float]:
+    """(s_local_m, xtrack_m) of point (x, y) on the primitive's (extended) line or circle.
+
+    For an arc, the answer is the along-track position closest to `s_guess_m` whose radial
+    projection is the point (the angle is unwrapped about the guess).
+    """
+    k = prim.curvature_1pm
+    if abs(k) < _K_EPS:
+        c, s = math.cos(prim.yaw0_rad), math.sin(prim.yaw0_rad)
+        dx, dy = x_m - prim.x0_m, y_m - prim.y0_m
+        return dx * c + dy * s, c * dy - s * dx
+    cx, cy = prim.center_xy()  # type: ignore[misc]
+    dx, dy = x_m - cx, y_m - cy
+    d = math.hypot(dx, dy)
+    xg, yg, _ = prim.pose_at(s_guess_m)
+    th_guess = math.atan2(float(yg) - cy, float(xg) - cx)
+    th = math.atan2(dy, dx)
+    s_local = s_guess_m + wrap_pi(th - th_guess) / k
+    xtrack = 1.0 / k - math.copysign(d, k)
+    return s_local, xtrack
+
+
+class _Geom:
+    """One primitive as plain floats (the per-step maths stays in Python scalars, no numpy)."""
+
+    __slots__ = ("c0", "cx", "cy", "k", "length", "s0", "x0", "y0", "yaw0")
+
+    def __init__(self, prim: Primitive) -> None:
+        self.x0, self.y0, self.yaw0 = float(prim.x0_m), float(prim.y0_m), float(prim.yaw0_rad)
+        self.c0, self.s0 = math.cos(self.yaw0), math.sin(self.yaw0)
+        self.length, self.k = float(prim.length_m), float(prim.curvature_1pm)
+        if abs(self.k) < _K_EPS:
+            self.cx = self.cy = 0.0
+        else:
+            self.cx, self.cy = self.x0 - self.s0 / self.k, self.y0 + self.c0 / self.k
+
+    def pose(self, s_m: float) -> tuple[float, float, float]:
+        """(x, y, yaw) at distance s from the start: `Primitive.pose_at` in scalars."""
+        k = self.k
+        yaw = self.yaw0 + k * s_m
+        if abs(k) < _K_EPS:
+            return self.x0 + s_m * self.c0, self.y0 + s_m * self.s0, yaw
+        return self.x0 + (math.sin(yaw) - self.s0) / k, self.y0 - (math.cos(yaw) - self.c0) / k, yaw
+
+    def project(self, x_m: float, y_m: float, s_guess_m: float) -> tuple[float, float]:
+        """`project_onto_primitive` in scalars."""
+        k = self.k
+        if abs(k) < _K_EPS:
+            dx, dy = x_m - self.x0, y_m - self.y0
+            return dx * self.c0 + dy * self.s0, self.c0 * dy - self.s0 * dx
+        dx, dy = x_m - self.cx, y_m - self.cy
+        xg, yg, _ = self.pose(s_guess_m)
+        th_guess = math.atan2(yg - self.cy, xg - self.cx)
+        s_local = s_guess_m + wrap_pi(math.atan2(dy, dx) - th_guess) / k
+        return s_local, 1.0 / k - math.copysign(math.hypot(dx, dy), k)
+
+
+class PathManager:
+    """Stateful walker over a trajectory's primitives (the state is the active primitive and the
+    last along-track estimate; call `update` once per guidance step).
+
+    The trajectory is copied once into plain Python floats (primitive geometry, primitive start
+    positions, the altitude knots and slopes), so a guidance step does scalar arithmetic and a
+    `bisect` instead of numpy calls on 0-d arrays; the results equal `Trajectory.altitude_at`,
+    `gamma_at`, `primitive_index_at` and `Primitive.pose_at`."""
+
+    def __init__(self, trajectory: Trajectory) -> None:
+        if len(trajectory.primitives) == 0:
+            raise ValueError("trajectory has no primitives")
+        if trajectory.length_m <= 0.0:
+            raise ValueError("trajectory length_m must be positive")
+        self.trajectory = trajectory
+        self._geom = [_Geom(p) for p in trajectory.primitives]
+        self._s_start = [float(v) for v in trajectory.s_start_m]
+        self._length = float(trajectory.length_m)
+        self._closed = bool(trajectory.closed)
+        self._alt_s = [float(v) for v in trajectory.alt_s_m]
+        self._alt_z = [float(v) for v in trajectory.alt_z_m]
+        self._slope = [
+            (z1 - z0) / max(s1 - s0, 1e-12)
+            for s0, s1, z0, z1 in zip(
+                self._alt_s, self._alt_s[1:], self._alt_z, self._alt_z[1:], strict=False
+            )
+        ]
+        self._gamma = [math.atan(m) for m in self._slope]
+        self.index = 0
+        self.s_local_m = 0.0
+        self.finished = False
+        self._skip_empty()
+
+    def _skip_empty(self) -> None:
+        geom = self._geom
+        while self.index < len(geom) - 1 and geom[self.index].length <= 0.0:
+            self.index += 1
+
+    def _altitude(self, s_m: float) -> float:
+        """np.interp of the altitude knots (held at the end values outside them)."""
+        xs, zs = self._alt_s, self._alt_z
+        if s_m <= xs[0]:
+            return zs[0]
+        if s_m >= xs[-1]:
+            return zs[-1]
+        i = bisect_right(xs, s_m) - 1
+        return zs[i] + (s_m - xs[i]) * (zs[i + 1] - zs[i]) / (xs[i + 1] - xs[i])
+
+    def _gamma_at(self, s_m: float) -> float:
+        """Flight-path angle of the profile segment containing s (right-continuous)."""
+        i = min(max(bisect_right(self._alt_s, s_m) - 1, 0), len(self._gamma) - 1)
+        return self._gamma[i]
+
+    def _index_at(self, s_m: float) -> int:
+        return min(max(bisect_right(self._s_start, s_m) - 1, 0), len(self._geom) - 1)
+
+    def update(self, x_m: float, y_m: float) -> PathPoint:
+        """Project the aircraft, advance past finished primitives, return the path there."""
+        geom = self._geom
+        last = len(geom) - 1
+        s_loc, xt = geom[self.index].project(x_m, y_m, self.s_local_m)
+        # Advance through primitives whose end the projection has passed (current -> next only,
+        # repeated for primitives shorter than one guidance step).
+        while not self.finished and s_loc >= geom[self.index].length:
+            if self.index == last:
+                self.finished = True
+                break
+            self.index += 1
+            s_loc, xt = geom[self.index].project(x_m, y_m, 0.0)
+        self.s_local_m = s_loc
+        g = geom[self.index]
+        s_clip = min(max(s_loc, 0.0), g.length)
+        s = self._s_start[self.index] + s_clip
+        xp, yp, yawp = g.pose(s_clip)
+        return PathPoint(
+            index=self.index,
+            s_m=s,
+            s_local_m=s_loc,
+            xtrack_m=xt,
+            x_path_m=xp,
+            y_path_m=yp,
+            yaw_path_rad=wrap_pi(yawp),
+            curvature_1pm=g.k,
+            alt_cmd_m=self._altitude(s),
+            gamma_cmd_rad=self._gamma_at(min(s, self._length)),
+            finished=self.finished,
+        )
+
+    def pose_at(self, s_m: float) -> tuple[float, float, float]:
+        """(x, y, yaw) at along-track s, wrapping past the end of a closed tour and extending the
+        final tangent line past the end of an open one."""
+        length = self._length
+        if self._closed:
+            s_m = s_m % length
+        elif s_m > length:
+            xe, ye, yawe = self._geom[-1].pose(self._geom[-1].length)
+            ds = s_m - length
+            return xe + ds * math.cos(yawe), ye + ds * math.sin(yawe), yawe
+        s_m = max(s_m, 0.0)
+        i = self._index_at(s_m)
+        return self._geom[i].pose(s_m - self._s_start[i])
+
+    def profile_at(self, s_m: float) -> tuple[float, float]:
+        """(alt_m, gamma_rad) of the altitude profile at along-track s (wrapping a closed tour;
+        held at the end value past an open end)."""
+        length = self._length
+        s_m = s_m % length if self._closed else min(max(s_m, 0.0), length)
+        return self._altitude(s_m), self._gamma_at(s_m)
+
+    def curvature_at(self, s_m: float) -> float:
+        """Signed curvature at along-track s (wrapping a closed tour; 0 past an open end)."""
+        length = self._length
+        if self._closed:
+            s_m = s_m % length
+        elif s_m >= length:
+            return 0.0
+        return self._geom[self._index_at(max(s_m, 0.0))].k

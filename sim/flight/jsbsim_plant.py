@@ -1,0 +1,434 @@
+"""JSBSim as a `sim.flight.plant.Plant`: the only module of skysweep that imports jsbsim.
+
+The aircraft is a JSBSim model under `aircraft/<model>/` (the Skywalker X8 of Gryte et al.,
+"Aerodynamic modeling of the Skywalker X8 Fixed-Wing Unmanned Aerial Vehicle", ICUAS 2018;
+see aircraft/x8/README.md). This module converts between skysweep's frame (ENU metres, yaw
+counter-clockwise from east, SI) and JSBSim's (geodetic position, NED velocities, heading psi
+clockwise from north, feet and knots), and nothing else.
+
+ENU <-> geodetic is a local tangent plane around the origin (Bowring's meridian radius M and
+prime-vertical radius N of WGS84 at the origin latitude): x = N cos(lat0) (lon - lon0),
+y = M (lat - lat0). Over a few kilometres this is accurate to centimetres horizontally; z is
+JSBSim's height above its (curved) terrain plus that terrain's elevation, which differs from a
+flat plane by d^2 / (2 R), 0.3 m at 2 km. Terrain (`set_terrain`): JSBSim is told the ground
+elevation under the aircraft (`position/terrain-elevation-asl-ft`) before each guidance step,
+so `alt_agl_m` (h-agl) and ground contact are over the scenario's terrain, and z = h-agl +
+terrain elevation stays the ENU height.
+
+Trim (reset): JSBSim's longitudinal trim (`simulation/do_simple_trim` = 0: alpha, throttle,
+pitch trim) with the aileron found by a secant search that zeroes the roll acceleration left by
+the propeller torque (a flying wing without rudder has no full JSBSim trim). The pitch trim is
+then folded into the elevator command, so `trim_controls()` holds the whole trimmed command.
+The propeller-motor pair is made stiff enough for JSBSim's 0.5 s steady-state march (see
+aircraft/x8/engine/x8_prop14.xml); the trim is still checked for failure and NaN.
+
+Wind: `set_wind(east, north, up)` is the velocity of the air (it moves TOWARD east/north),
+which is what JSBSim's `atmosphere/wind-*-fps` hold. Turbulence: JSBSim's Milspec (Dryden,
+MIL-F-8785C) model seeded by `simulation/randomseed`; below 1000 ft its intensity is set by the
+wind speed at 20 ft alone (sigma_w = 0.1 W20), the severity matters above 2000 ft.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable
+from pathlib import Path
+from typing import Literal
+
+import jsbsim
+
+from sim.flight.plant import AircraftState, Controls
+from sim.paths import AIRCRAFT_ROOT
+
+FT_M = 0.3048
+KT_MPS = 1852.0 / 3600.0
+_WGS84_A_M = 6378137.0
+_WGS84_F = 1.0 / 298.257223563
+_WGS84_E2 = _WGS84_F * (2.0 - _WGS84_F)
+
+DEFAULT_AIRCRAFT_ROOT = AIRCRAFT_ROOT
+
+TurbulenceKind = Literal["none", "light", "moderate", "severe"]
+# MIL-F-8785C probability-of-exceedance curve index, as JSBSim's FGWinds documents it.
+_SEVERITY = {"none": 0, "light": 3, "moderate": 4, "severe": 6}
+
+# Every JSBSim property this module touches (a test checks each against the catalog).
+P_IC = (
+    "ic/lat-geod-deg",
+    "ic/long-gc-deg",
+    "ic/terrain-elevation-ft",
+    "ic/h-agl-ft",
+    "ic/vt-kts",
+    "ic/psi-true-deg",
+    "ic/gamma-deg",
+    "ic/phi-deg",
+    "ic/beta-deg",
+    "ic/vw-mag-fps",
+    "ic/vw-dir-deg",
+    "ic/theta-deg",
+    "ic/vn-fps",
+    "ic/ve-fps",
+    "ic/vd-fps",
+)
+P_CMD = (
+    "fcs/aileron-cmd-norm",
+    "fcs/elevator-cmd-norm",
+    "fcs/rudder-cmd-norm",
+    "fcs/throttle-cmd-norm",
+)
+P_STATE = (
+    "simulation/sim-time-sec",
+    "position/lat-geod-deg",
+    "position/long-gc-deg",
+    "position/h-agl-ft",
+    "velocities/v-east-fps",
+    "velocities/v-north-fps",
+    "velocities/v-down-fps",
+    "attitude/phi-rad",
+    "attitude/theta-rad",
+    "attitude/psi-rad",
+    "velocities/p-rad_sec",
+    "velocities/q-rad_sec",
+    "velocities/r-rad_sec",
+    "velocities/vt-fps",
+    "aero/alpha-rad",
+    "aero/beta-rad",
+)
+P_WIND = ("atmosphere/wind-east-fps", "atmosphere/wind-north-fps", "atmosphere/wind-down-fps")
+P_TURB = (
+    "atmosphere/turb-type",
+    "atmosphere/turbulence/milspec/severity",
+    "atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps",
+)
+P_MISC = (
+    "simulation/randomseed",
+    "simulation/do_simple_trim",
+    "fcs/pitch-trim-cmd-norm",
+    "accelerations/pdot-rad_sec2",
+    "propulsion/engine/propeller-rpm",
+    "attitude/theta-deg",
+    "attitude/psi-deg",
+    "position/terrain-elevation-asl-ft",
+)
+PROPERTY_NAMES: tuple[str, ...] = P_IC + P_CMD + P_STATE + P_WIND + P_TURB + P_MISC
+
+
+class TrimError(RuntimeError):
+    """JSBSim could not trim level flight at the requested condition."""
+
+
+def _clip(v: float, lo: float, hi: float) -> float:
+    return lo if v < lo else hi if v > hi else v
+
+
+class JSBSimPlant:
+    """A JSBSim aircraft behind the `sim.flight.plant.Plant` protocol (ENU, SI, normalised
+    controls)."""
+
+    def __init__(
+        self,
+        model: str = "x8",
+        aircraft_root: Path | None = None,
+        rate_hz: float = 120.0,
+        origin_lat_deg: float = 47.3977,
+        origin_lon_deg: float = 8.5456,
+        seed: int = 0,
+    ) -> None:
+        root = Path(aircraft_root) if aircraft_root is not None else DEFAULT_AIRCRAFT_ROOT
+        if not (root / model / f"{model}.xml").is_file():
+            raise ValueError(
+                f"no JSBSim model {model!r}: {root / model / (model + '.xml')} missing"
+            )
+        if not (math.isfinite(rate_hz) and rate_hz > 0.0):
+            raise ValueError(f"rate_hz must be positive, got {rate_hz}")
+        if not (math.isfinite(origin_lat_deg) and abs(origin_lat_deg) < 85.0):
+            raise ValueError(f"origin_lat_deg must be within (-85, 85), got {origin_lat_deg}")
+        if not (math.isfinite(origin_lon_deg) and abs(origin_lon_deg) <= 180.0):
+            raise ValueError(f"origin_lon_deg must be within [-180, 180], got {origin_lon_deg}")
+        self.model = model
+        self.dt_s = 1.0 / rate_hz
+        self.seed = int(seed)
+        self.origin_lat_deg = float(origin_lat_deg)
+        self.origin_lon_deg = float(origin_lon_deg)
+        lat0 = math.radians(origin_lat_deg)
+        w = 1.0 - _WGS84_E2 * math.sin(lat0) ** 2
+        self._m_per_rad_lat = _WGS84_A_M * (1.0 - _WGS84_E2) / w**1.5
+        self._m_per_rad_lon = _WGS84_A_M / math.sqrt(w) * math.cos(lat0)
+
+        os.environ.setdefault("JSBSIM_DEBUG", "0")  # no start-up banner on stdout
+        fdm = jsbsim.FGFDMExec(str(root), None)
+        fdm.set_debug_level(0)
+        fdm.set_aircraft_path(".")
+        fdm.set_engine_path(f"{model}/engine")
+        fdm.set_systems_path(model)
+        if not fdm.load_model(model):
+            raise ValueError(f"JSBSim could not load model {model!r} from {root}")
+        fdm.set_dt(self.dt_s)
+        self._fdm = fdm
+        pm = fdm.get_property_manager()
+        self._state_nodes = [pm.get_node(name) for name in P_STATE]  # order of P_STATE
+        self._state_getters = tuple(n.get_double_value for n in self._state_nodes)
+        self._cmd_nodes = [pm.get_node(name) for name in P_CMD]
+        self._hagl_node = pm.get_node("position/h-agl-ft")
+        self._terrain_node = pm.get_node("position/terrain-elevation-asl-ft")
+        self._terrain_fn: Callable[[float, float], float] | None = None
+        self._wind_enu_mps = (0.0, 0.0, 0.0)
+        self._turb: tuple[str, float] = ("none", 0.0)
+        self._trim = Controls()
+        self._crashed = False
+        self._t0_s = 0.0
+        self._state: AircraftState | None = None
+
+    # ------------------------------------------------------------------ frames
+    def enu_to_geodetic(self, x_m: float, y_m: float) -> tuple[float, float]:
+        """Local tangent plane at the origin: (x east, y north) metres -> (lat, lon) degrees."""
+        lat = self.origin_lat_deg + math.degrees(y_m / self._m_per_rad_lat)
+        lon = self.origin_lon_deg + math.degrees(x_m / self._m_per_rad_lon)
+        return lat, lon
+
+    def geodetic_to_enu(self, lat_deg: float, lon_deg: float) -> tuple[float, float]:
+        """Inverse of `enu_to_geodetic`."""
+        x = math.radians(lon_deg - self.origin_lon_deg) * self._m_per_rad_lon
+        y = math.radians(lat_deg - self.origin_lat_deg) * self._m_per_rad_lat
+        return x, y
+
+    # ------------------------------------------------------------------ protocol
+    def reset(
+        self, x_m: float, y_m: float, z_m: float, yaw_rad: float, airspeed_mps: float
+    ) -> AircraftState:
+        """Start trimmed in straight level flight at this ENU pose and true airspeed."""
+        for name, v in (("x_m", x_m), ("y_m", y_m), ("z_m", z_m), ("yaw_rad", yaw_rad)):
+            if not math.isfinite(v):
+                raise ValueError(f"{name} must be finite, got {v}")
+        g_m = self._ground_m(x_m, y_m)
+        if z_m <= g_m + 1.0:
+            raise ValueError(f"z_m must be above 1 m over the ground ({g_m:.2f} m), got {z_m}")
+        if not (math.isfinite(airspeed_mps) and airspeed_mps > 0.0):
+            raise ValueError(f"airspeed_mps must be positive, got {airspeed_mps}")
+        fdm = self._fdm
+        lat, lon = self.enu_to_geodetic(x_m, y_m)
+        fdm["simulation/randomseed"] = self.seed
+        fdm["atmosphere/turb-type"] = 0  # trim in calm air; turbulence is switched on after
+        fdm["ic/lat-geod-deg"] = lat
+        fdm["ic/long-gc-deg"] = lon
+        fdm["ic/terrain-elevation-ft"] = g_m / FT_M
+        fdm["ic/h-agl-ft"] = (z_m - g_m) / FT_M
+        # Order matters: JSBSim's IC recomputes the attitude when beta is set.
+        fdm["ic/phi-deg"] = 0.0
+        fdm["ic/beta-deg"] = 0.0
+        fdm["ic/vt-kts"] = airspeed_mps / KT_MPS
+        fdm["ic/gamma-deg"] = 0.0
+        fdm["ic/vw-mag-fps"] = 0.0  # trim in calm air, see _enter_wind
+        fdm["ic/psi-true-deg"] = math.degrees(math.pi / 2.0 - yaw_rad) % 360.0
+        fdm["ic/vt-kts"] = airspeed_mps / KT_MPS
+        for w in P_WIND:
+            fdm[w] = 0.0
+        for p in P_CMD:
+            fdm[p] = 0.0
+        fdm["fcs/pitch-trim-cmd-norm"] = 0.0
+        fdm["fcs/throttle-cmd-norm"] = 0.5
+        fdm.run_ic()
+
+        # Secant search on the aileron for zero roll acceleration, each point trimmed
+        # longitudinally by JSBSim.
+        a0, p0 = 0.0, self._trim_longitudinal(0.0)
+        a1, p1 = 0.01, self._trim_longitudinal(0.01)
+        for _ in range(8):
+            if abs(p1) < 1e-5 or p1 == p0:
+                break
+            a0, p0, a1 = a1, p1, _clip(a1 - p1 * (a1 - a0) / (p1 - p0), -0.5, 0.5)
+            p1 = self._trim_longitudinal(a1)
+        if not abs(p1) < 1e-3:
+            raise TrimError(f"lateral trim failed: roll acceleration {p1:.3g} rad/s^2 left")
+        pitch_trim = fdm["fcs/pitch-trim-cmd-norm"]
+        fdm["fcs/pitch-trim-cmd-norm"] = 0.0
+        fdm["fcs/elevator-cmd-norm"] = pitch_trim
+        self._trim = Controls(
+            aileron_norm=a1,
+            elevator_norm=pitch_trim,
+            rudder_norm=0.0,
+            throttle_norm=fdm["fcs/throttle-cmd-norm"],
+        )
+        if fdm["propulsion/engine/propeller-rpm"] < 100.0:
+            raise TrimError("trim left the propeller stopped")
+        self._enter_wind()
+        self._apply_turbulence()
+        self._crashed = False
+        self._t0_s = fdm["simulation/sim-time-sec"]
+        state = self._read_state()
+        if not all(math.isfinite(v) for v in vars(state).values()):
+            raise TrimError("trim produced a non-finite state")
+        return state
+
+    def _enter_wind(self) -> None:
+        """Put the trimmed aircraft into the moving air mass, keeping its air-relative state.
+
+        JSBSim 1.3.3's initial condition applies `ic/vw-*` with the opposite sign to the one
+        FGWinds flies with, and its trim re-initialises the wind from the IC, so the trim is done
+        in calm air and the aircraft is re-initialised here with ground velocity = air velocity
+        + wind (attitude and propeller RPM are kept by run_ic), then the wind is set on
+        `atmosphere/wind-*-fps`, where it persists. A small roll transient (a few tenths of a
+        degree) follows the first steps.
+        """
+        we, wn, wu = self._wind_enu_mps
+        if we == 0.0 and wn == 0.0 and wu == 0.0:
+            return
+        fdm = self._fdm
+        # run_ic copies ic/vw-* into atmosphere/wind-* unchanged: direction TOWARD which the air
+        # moves, clockwise from north. Set before the velocities, which the IC then keeps.
+        fdm["ic/vw-mag-fps"] = math.hypot(we, wn) / FT_M
+        fdm["ic/vw-dir-deg"] = math.degrees(math.atan2(we, wn)) % 360.0
+        fdm["ic/theta-deg"] = fdm["attitude/theta-deg"]
+        fdm["ic/psi-true-deg"] = fdm["attitude/psi-deg"]
+        fdm["ic/vn-fps"] = fdm["velocities/v-north-fps"] + wn / FT_M
+        fdm["ic/ve-fps"] = fdm["velocities/v-east-fps"] + we / FT_M
+        fdm["ic/vd-fps"] = fdm["velocities/v-down-fps"] - wu / FT_M
+        fdm.run_ic()
+        self._apply_wind()
+
+    def _trim_longitudinal(self, aileron_norm: float) -> float:
+        fdm = self._fdm
+        fdm["fcs/aileron-cmd-norm"] = aileron_norm
+        try:
+            fdm["simulation/do_simple_trim"] = 0
+        except Exception as exc:  # JSBSim raises its own TrimFailureError (a RuntimeError)
+            raise TrimError(f"JSBSim trim failed: {exc}") from exc
+        pdot = fdm["accelerations/pdot-rad_sec2"]
+        if not math.isfinite(pdot) or not math.isfinite(fdm["fcs/throttle-cmd-norm"]):
+            raise TrimError("JSBSim trim produced NaN")
+        return pdot
+
+    def step(self, controls: Controls, n_steps: int = 1) -> AircraftState:
+        """Hold `controls` (clipped to their ranges) for n_steps of dt_s; return the state.
+
+        Stops early at ground contact (`crashed`); stepping a crashed plant is meaningless.
+        """
+        if int(n_steps) != n_steps or n_steps < 1:
+            raise ValueError(f"n_steps must be a positive integer, got {n_steps}")
+        ail, ele, rud, thr = self._cmd_nodes
+        ail.set_double_value(_clip(controls.aileron_norm, -1.0, 1.0))
+        ele.set_double_value(_clip(controls.elevator_norm, -1.0, 1.0))
+        rud.set_double_value(_clip(controls.rudder_norm, -1.0, 1.0))
+        thr.set_double_value(_clip(controls.throttle_norm, 0.0, 1.0))
+        if self._terrain_fn is not None and self._state is not None:
+            # the ground under the aircraft, once per guidance step
+            g_m = self._ground_m(self._state.x_m, self._state.y_m)
+            self._terrain_node.set_double_value(g_m / FT_M)
+        run = self._fdm.run
+        hagl = self._hagl_node.get_double_value
+        for _ in range(int(n_steps)):
+            run()
+            if hagl() <= 0.0:
+                self._crashed = True  # the ground contact of a foam wing is not modelled
+                break
+        state = self._read_state()
+        if not math.isfinite(state.z_m):
+            self._crashed = True
+        return state
+
+    def _read_state(self) -> AircraftState:
+        (t, lat, lon, h_ft, ve, vn, vd, phi, theta, psi, p, q, r, vt, alpha, beta) = [
+            get() for get in self._state_getters
+        ]
+        x = math.radians(lon - self.origin_lon_deg) * self._m_per_rad_lon
+        y = math.radians(lat - self.origin_lat_deg) * self._m_per_rad_lat
+        agl = h_ft * FT_M
+        z = agl + self._terrain_node.get_double_value() * FT_M
+        st = AircraftState(
+            t_s=t - self._t0_s,
+            x_m=x,
+            y_m=y,
+            z_m=z,
+            vx_mps=ve * FT_M,
+            vy_mps=vn * FT_M,
+            vz_mps=-vd * FT_M,
+            roll_rad=phi,
+            pitch_rad=theta,
+            yaw_rad=math.remainder(math.pi / 2.0 - psi, 2.0 * math.pi),
+            p_radps=p,
+            q_radps=q,
+            r_radps=r,
+            airspeed_mps=vt * FT_M,
+            alpha_rad=alpha,
+            beta_rad=beta,
+            lat_deg=lat,
+            lon_deg=lon,
+            alt_agl_m=agl,
+        )
+        self._state = st
+        return st
+
+    # ------------------------------------------------------------------ environment
+    def set_terrain(self, height_m: Callable[[float, float], float] | None) -> None:
+        """Ground height (ENU metres) under a point, given to JSBSim as
+        `position/terrain-elevation-asl-ft` before every guidance step (`step`), so h-agl and
+        ground contact are over this terrain. None: the flat ground z = 0. Kept across resets."""
+        self._terrain_fn = height_m
+
+    def _ground_m(self, x_m: float, y_m: float) -> float:
+        if self._terrain_fn is None:
+            return 0.0
+        g = float(self._terrain_fn(x_m, y_m))
+        if not math.isfinite(g):
+            raise ValueError(f"terrain height at ({x_m:.1f}, {y_m:.1f}) is not finite")
+        return g
+
+    @property
+    def wind_enu_mps(self) -> tuple[float, float, float]:
+        """The steady wind set by `set_wind` (the air's velocity, east, north, up; m/s)."""
+        return self._wind_enu_mps
+
+    def set_wind(self, east_mps: float, north_mps: float, up_mps: float = 0.0) -> None:
+        """Steady wind: the air moves TOWARD (east, north, up), in m/s. Kept across resets."""
+        for name, v in (("east_mps", east_mps), ("north_mps", north_mps), ("up_mps", up_mps)):
+            if not math.isfinite(v):
+                raise ValueError(f"{name} must be finite, got {v}")
+        self._wind_enu_mps = (float(east_mps), float(north_mps), float(up_mps))
+        self._apply_wind()
+
+    def _apply_wind(self) -> None:
+        we, wn, wu = self._wind_enu_mps
+        self._fdm["atmosphere/wind-east-fps"] = we / FT_M
+        self._fdm["atmosphere/wind-north-fps"] = wn / FT_M
+        self._fdm["atmosphere/wind-down-fps"] = -wu / FT_M
+
+    def set_turbulence(self, kind: TurbulenceKind, wind_at_20ft_mps: float) -> None:
+        """Milspec (Dryden) turbulence of a severity and a 20 ft wind speed. Kept across resets."""
+        if kind not in _SEVERITY:
+            raise ValueError(f"turbulence kind must be one of {sorted(_SEVERITY)}, got {kind!r}")
+        if not (math.isfinite(wind_at_20ft_mps) and wind_at_20ft_mps >= 0.0):
+            raise ValueError(f"wind_at_20ft_mps must be >= 0, got {wind_at_20ft_mps}")
+        self._turb = (kind, float(wind_at_20ft_mps))
+        self._apply_turbulence()
+
+    def _apply_turbulence(self) -> None:
+        kind, w20 = self._turb
+        fdm = self._fdm
+        if kind == "none":
+            fdm["atmosphere/turb-type"] = 0
+            fdm["atmosphere/turbulence/milspec/severity"] = 0
+            fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = 0.0
+        else:
+            fdm["atmosphere/turb-type"] = 3  # ttMilspec
+            fdm["atmosphere/turbulence/milspec/severity"] = _SEVERITY[kind]
+            fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = w20 / FT_M
+
+    # ------------------------------------------------------------------ queries
+    @property
+    def crashed(self) -> bool:
+        """True once the aircraft has touched the ground (h-agl <= 0) or the state went NaN."""
+        return self._crashed
+
+    def trim_controls(self) -> Controls:
+        """The controls found by the last `reset` (hold them for straight level flight)."""
+        return self._trim
+
+    def get_property(self, name: str) -> float:
+        """Read one JSBSim property (diagnostics and tests; not for the per-step loop)."""
+        return self._fdm[name]
+
+    @property
+    def state(self) -> AircraftState | None:
+        """The last state returned by reset/step."""
+        return self._state

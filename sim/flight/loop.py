@@ -1,0 +1,247 @@
+"""The closed flight loop: fly a planned trajectory on a plant under the autopilot, and log it.
+
+Guidance (path manager, L1 after Park, Deyst and How 2004 eq. (1), TECS after Lambregts 1983,
+inner loops; see `sim.flight.autopilot`) runs at `guidance_rate_hz`; the plant runs at its own
+`dt_s`
+and is stepped `round(1 / (guidance_rate_hz dt_s))` steps per guidance step with the controls
+held. The log is sampled every `round(guidance_rate_hz / log_rate_hz)` guidance steps.
+
+End conditions, checked each guidance step in this order:
+- "completed": the path manager has walked past the end of the last primitive (a closed tour
+  is walked once, primitive by primitive, so it ends after the whole length);
+- "landed": in the autopilot's glide mode (a motor failure, `sim.flight.autopilot.glide`), touchdown
+  (z <= glide.touchdown_z_m) with a sink rate and a bank within the glide parameters' landing
+  limits: a forced landing (beyond those limits the glide ends "crashed");
+- "crashed": z <= 0 otherwise, a non-finite state, or the plant's own `crashed` attribute;
+- "stalled": airspeed below `params.stall_airspeed_mps` for more than `params.stall_hold_s`;
+- "timed_out": flight time reached `timeout_s` (None: 2 x length / cruise speed + 60 s);
+- "interrupted": a KeyboardInterrupt (from the plant, the autopilot or `progress`) stops the
+  flight; what was flown is returned, never lost.
+
+Sensors: a plant that offers `sense(state)` (`sim.flight.faults.FaultyPlant`) gives the autopilot
+the
+measured state (noise, bias); the log and the end conditions keep the true state.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from planner.curves.trajectory import Trajectory
+from planner.curves.trochoid import crab_heading
+from planner.geometry.obstacles import ObstacleField
+from sim.flight.autopilot import Autopilot, AutopilotParams
+from sim.flight.plant import AircraftState, Controls, Plant
+from sim.log.flightlog import FLOAT_COLUMNS, INT_COLUMNS, FlightLog
+
+FlightStatus = Literal["completed", "landed", "crashed", "stalled", "timed_out", "interrupted"]
+
+
+@dataclass(frozen=True)
+class FlightResult:
+    """log: what was flown; status: how it ended; reason: a one-line explanation."""
+
+    log: FlightLog
+    status: FlightStatus
+    reason: str
+
+
+def _finite(st: AircraftState) -> bool:
+    # A sum of floats is finite exactly when every term is (a NaN or an infinity propagates;
+    # the terms are far too small to overflow).
+    return math.isfinite(
+        st.x_m + st.y_m + st.z_m + st.vx_mps + st.vy_mps + st.vz_mps + st.airspeed_mps
+    )
+
+
+def start_heading_rad(
+    path_yaw_rad: float, airspeed_mps: float, wind_enu_mps: tuple[float, ...]
+) -> float:
+    """The heading whose ground track runs along `path_yaw_rad` at this airspeed in this steady
+    wind (the velocity of the air, east and north): `planner.curves.trochoid.crab_heading`, the
+    path's
+    direction minus asin(W_left / V). The path's yaw when the crosswind is not below the
+    airspeed (no heading holds the line)."""
+    wx, wy = float(wind_enu_mps[0]), float(wind_enu_mps[1])
+    w_left = wy * math.cos(path_yaw_rad) - wx * math.sin(path_yaw_rad)
+    if not (airspeed_mps > 0.0 and abs(w_left) < airspeed_mps):
+        return path_yaw_rad
+    return float(crab_heading(path_yaw_rad, airspeed_mps, (wx, wy)))
+
+
+def _landing(st: AircraftState, params: AutopilotParams) -> bool:
+    g = params.glide
+    return -st.vz_mps <= g.land_sink_max_mps and abs(st.roll_rad) <= g.land_bank_max_rad
+
+
+_COLUMNS = (*INT_COLUMNS, *FLOAT_COLUMNS)
+
+
+class _Recorder:
+    """The log's rows. A row is built whole, then stored with one `list.append`: a
+    KeyboardInterrupt (Ctrl-C, or SIGTERM through the CLI's handler) is raised between
+    bytecodes, never inside that C call, so wherever it lands the rows stay whole and the
+    columns of equal length. (Appending column by column left a row half-written when the
+    signal came between two appends, and the interrupted flight's log could not be saved.)"""
+
+    def __init__(self) -> None:
+        self.rows: list[dict] = []
+
+    def add(self, t_ns: int, st: AircraftState, ap: Autopilot, c: Controls) -> None:
+        pt = ap.point
+        row = {
+            "t_ns": t_ns,
+            # in glide mode: the mission primitive flown when the glide began
+            "primitive": pt.index if ap.mode == "mission" else ap.mission_primitive,
+            "x_m": st.x_m,
+            "y_m": st.y_m,
+            "z_m": st.z_m,
+            "lat_deg": st.lat_deg,
+            "lon_deg": st.lon_deg,
+            "alt_agl_m": st.alt_agl_m,
+            "roll_rad": st.roll_rad,
+            "pitch_rad": st.pitch_rad,
+            "yaw_rad": st.yaw_rad,
+            "airspeed_mps": st.airspeed_mps,
+            "groundspeed_mps": math.hypot(st.vx_mps, st.vy_mps),
+            "vx_mps": st.vx_mps,
+            "vy_mps": st.vy_mps,
+            "vz_mps": st.vz_mps,
+            "throttle_norm": c.throttle_norm,
+            "aileron_norm": c.aileron_norm,
+            "elevator_norm": c.elevator_norm,
+            "rudder_norm": c.rudder_norm,
+            "xtrack_m": pt.xtrack_m,
+            "alt_err_m": st.z_m - pt.alt_cmd_m,
+            "alt_cmd_m": pt.alt_cmd_m,
+            "roll_cmd_rad": ap.l1.bank_cmd_rad,
+            "pitch_cmd_rad": ap.tecs.pitch_cmd_rad,
+            "yaw_cmd_rad": pt.yaw_path_rad,
+            "airspeed_cmd_mps": ap.airspeed_cmd_mps,
+            "along_track_m": pt.s_m,
+        }
+        self.rows.append(row)
+
+    def log(self, meta: dict) -> FlightLog:
+        cols = {n: np.asarray([r[n] for r in self.rows]) for n in _COLUMNS}
+        return FlightLog.from_columns(cols, meta)
+
+
+def fly(
+    trajectory: Trajectory,
+    plant: Plant,
+    params: AutopilotParams,
+    *,
+    guidance_rate_hz: float = 60.0,
+    log_rate_hz: float = 20.0,
+    timeout_s: float | None = None,
+    progress: Callable[[float, float], None] | None = None,
+    obstacles: ObstacleField | None = None,
+) -> FlightResult:
+    """Fly `trajectory` on `plant` and return the log and how the flight ended.
+
+    `progress(t_s, along_track_m)` is called at every log sample (it may raise
+    KeyboardInterrupt to stop the flight). `alt_err_m` in the log is z - alt_cmd (+ above).
+    `obstacles` (with their clearances) are what a forced landing must keep clear of. The
+    autopilot's events (a sensor declared faulty, a motor failure) are in the log's
+    ``meta["events"]``.
+    """
+    if guidance_rate_hz <= 0.0 or log_rate_hz <= 0.0:
+        raise ValueError("guidance_rate_hz and log_rate_hz must be positive")
+    if log_rate_hz > guidance_rate_hz:
+        raise ValueError("log_rate_hz must not exceed guidance_rate_hz")
+    if plant.dt_s <= 0.0:
+        raise ValueError("plant.dt_s must be positive")
+    n_sub = round(1.0 / (guidance_rate_hz * plant.dt_s))
+    if n_sub < 1:
+        raise ValueError("guidance_rate_hz is faster than the plant rate 1/plant.dt_s")
+    if timeout_s is not None and timeout_s <= 0.0:
+        raise ValueError("timeout_s must be positive")
+    if timeout_s is None:
+        timeout_s = 2.0 * trajectory.length_m / params.cruise_airspeed_mps + 60.0
+    dt_g = n_sub * plant.dt_s
+    log_every = max(1, round(guidance_rate_hz / log_rate_hz))
+    ap = Autopilot(params, trajectory, obstacles)
+    rec = _Recorder()
+    meta = {
+        "guidance_rate_hz": 1.0 / dt_g,
+        "log_rate_hz": 1.0 / (dt_g * log_every),
+        "plant_dt_s": plant.dt_s,
+        "trajectory_length_m": trajectory.length_m,
+        "closed": bool(trajectory.closed),
+    }
+    status: FlightStatus = "timed_out"
+    reason = f"flight time reached timeout_s = {timeout_s:.1f} s"
+    p0 = trajectory.primitives[0]
+    sense = getattr(plant, "sense", None)
+    try:
+        # Start as the aircraft arrives in steady flight: crabbed into the wind along the path.
+        state = plant.reset(
+            p0.x0_m,
+            p0.y0_m,
+            float(trajectory.altitude_at(0.0)),
+            start_heading_rad(
+                p0.yaw0_rad,
+                params.cruise_airspeed_mps,
+                getattr(plant, "wind_enu_mps", (0.0, 0.0)),
+            ),
+            params.cruise_airspeed_mps,
+        )
+        t0_s = state.t_s
+        ap.t0_s = t0_s
+        low_speed_s = 0.0
+        k = 0
+        while True:
+            t_s = state.t_s - t0_s
+            controls = ap.controls(dt_g, state if sense is None else sense(state))
+            pt = ap.point
+            ended = True
+            if pt.finished:
+                status, reason = "completed", f"reached the end of the trajectory at {t_s:.2f} s"
+            elif not _finite(state):
+                status, reason = "crashed", f"non-finite aircraft state at {t_s:.2f} s"
+            elif ap.mode == "glide" and state.z_m <= params.glide.touchdown_z_m:
+                if _landing(state, params):
+                    status = "landed"
+                    how = "forced landing"
+                else:
+                    status = "crashed"
+                    how = "hit the ground gliding"
+                reason = (
+                    f"{how} at {t_s:.2f} s at ({state.x_m:.0f}, {state.y_m:.0f}) m, sink "
+                    f"{-state.vz_mps:.1f} m/s, bank {math.degrees(abs(state.roll_rad)):.0f} deg, "
+                    f"{state.airspeed_mps:.1f} m/s"
+                )
+            elif state.z_m <= 0.0 or bool(getattr(plant, "crashed", False)):
+                status, reason = "crashed", f"hit the ground at {t_s:.2f} s, s = {pt.s_m:.1f} m"
+            elif low_speed_s > params.stall_hold_s:
+                status = "stalled"
+                reason = (
+                    f"airspeed below {params.stall_airspeed_mps:.1f} m/s for "
+                    f"{low_speed_s:.2f} s at {t_s:.2f} s"
+                )
+            elif t_s >= timeout_s:
+                status, reason = "timed_out", f"flight time reached timeout_s = {timeout_s:.1f} s"
+            else:
+                ended = False
+            if ended or k % log_every == 0:
+                rec.add(round(t_s * 1e9), state, ap, controls)
+                if progress is not None:
+                    progress(t_s, pt.s_m)
+            if ended:
+                break
+            state = plant.step(controls, n_sub)
+            if state.airspeed_mps < params.stall_airspeed_mps:
+                low_speed_s += dt_g
+            else:
+                low_speed_s = 0.0
+            k += 1
+    except KeyboardInterrupt:
+        status, reason = "interrupted", "KeyboardInterrupt"
+    meta.update(status=status, reason=reason, events=list(ap.events))
+    return FlightResult(log=rec.log(meta), status=status, reason=reason)

@@ -1,0 +1,63 @@
+"""The boundary between the autopilot and whatever flies: aircraft state and control surfaces.
+
+Frames: ENU metres (x east, y north, z up above the flat ground at z = 0), yaw counter-clockwise
+from +x (east), roll positive right wing down, pitch positive nose up. Body rates p, q, r about
+the body x (forward), y (right), z (down) axes, as in aviation. Velocities are ground-relative
+ENU; `airspeed_mps` is true airspeed.
+
+Control surfaces are normalised as JSBSim's `fcs/*-cmd-norm` are: aileron in [-1, 1] (positive
+rolls right), elevator in [-1, 1] (positive is trailing edge down: nose down), rudder in [-1, 1]
+(positive yaws left, JSBSim's convention), throttle in [0, 1].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+
+@dataclass(frozen=True)
+class AircraftState:
+    t_s: float
+    x_m: float
+    y_m: float
+    z_m: float
+    vx_mps: float
+    vy_mps: float
+    vz_mps: float
+    roll_rad: float
+    pitch_rad: float
+    yaw_rad: float
+    p_radps: float
+    q_radps: float
+    r_radps: float
+    airspeed_mps: float
+    alpha_rad: float = 0.0
+    beta_rad: float = 0.0
+    lat_deg: float = 0.0
+    lon_deg: float = 0.0
+    alt_agl_m: float = 0.0
+
+
+@dataclass(frozen=True)
+class Controls:
+    aileron_norm: float = 0.0
+    elevator_norm: float = 0.0
+    rudder_norm: float = 0.0
+    throttle_norm: float = 0.0
+
+
+class Plant(Protocol):
+    """Something that flies: JSBSim (sim.flight.jsbsim_plant) or a point mass in tests."""
+
+    dt_s: float
+
+    def reset(
+        self, x_m: float, y_m: float, z_m: float, yaw_rad: float, airspeed_mps: float
+    ) -> AircraftState:
+        """Start trimmed in level flight at this pose and airspeed."""
+        ...
+
+    def step(self, controls: Controls, n_steps: int = 1) -> AircraftState:
+        """Hold `controls` for n_steps of dt_s and return the new state."""
+        ...

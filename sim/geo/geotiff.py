@@ -1,0 +1,179 @@
+"""Terrain from a GeoTIFF elevation model, resampled on a regular local ENU grid.
+
+The raster is read with rasterio (GDAL). Nodes of an ENU grid over the area needed (the field's
+bounding box plus a margin for the turns) are mapped to lon/lat on the ground plane
+(`sim.geo.geoinput.enu_to_lonlat`), then to the raster's CRS (rasterio.warp.transform, PROJ inside
+GDAL, when the raster is not in lon/lat), then to fractional pixel coordinates by the inverse
+of the raster's affine geotransform, and the elevation is sampled there bilinearly (pixel
+values at pixel centres; Press et al., Numerical Recipes, eq. 3.6.5). The heights become ENU z
+by subtracting the origin's altitude: z = elevation - origin.alt_m (the elevation model and
+`origin.alt_m` are both heights of the ground above the same datum; the 7.8 m curvature drop
+at 10 km is not applied, the ground model is the terrain over the flat frame).
+
+The field itself must lie inside the raster (and on valid data): otherwise a one-line
+ValueError. Nodes of the margin outside the raster take the nearest valid edge value.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from planner.geometry.terrain import Terrain
+from sim.geo.geodesy import Origin
+from sim.geo.geoinput import enu_to_lonlat
+
+__all__ = ["load_geotiff", "write_geotiff"]
+
+MAX_GRID_NODES = 4_000_000
+
+
+def _sample(band: np.ndarray, col: np.ndarray, row: np.ndarray) -> np.ndarray:
+    """Bilinear over pixel centres; points outside are clamped to the edge."""
+    ny, nx = band.shape
+    fx = np.clip(col - 0.5, 0.0, nx - 1.0)
+    fy = np.clip(row - 0.5, 0.0, ny - 1.0)
+    i = np.minimum(np.floor(fx).astype(np.int64), max(nx - 2, 0))
+    j = np.minimum(np.floor(fy).astype(np.int64), max(ny - 2, 0))
+    a, b = fx - i, fy - j
+    i1 = np.minimum(i + 1, nx - 1)
+    j1 = np.minimum(j + 1, ny - 1)
+    return (
+        (1 - a) * (1 - b) * band[j, i]
+        + a * (1 - b) * band[j, i1]
+        + (1 - a) * b * band[j1, i]
+        + a * b * band[j1, i1]
+    )
+
+
+def load_geotiff(
+    path: Path,
+    origin: Origin,
+    field_xy: np.ndarray,
+    margin_m: float,
+    step_m: float | None = None,
+) -> Terrain:
+    """The terrain over the field's bounding box plus `margin_m`, heights z = elevation - alt.
+
+    `origin` is (lat_deg, lon_deg, alt_m). `step_m`: grid spacing (default: the raster's pixel
+    size in metres, at least 1 m). ValueError (one line) if the raster cannot be read, has no
+    CRS, or does not cover the field with valid data.
+    """
+    import rasterio
+    from rasterio.errors import RasterioIOError
+    from rasterio.warp import transform as warp_transform
+
+    name = Path(path).name
+    try:
+        ds = rasterio.open(path)
+    except RasterioIOError as e:
+        raise ValueError(f"{name}: cannot read the raster ({str(e).splitlines()[0]})") from None
+    with ds:
+        if ds.crs is None:
+            raise ValueError(f"{name}: the raster has no CRS (georeference it first)")
+        band = ds.read(1, masked=True).astype(float)
+        valid = ~np.ma.getmaskarray(band)
+        data = np.ma.filled(band, np.nan)
+        inv = ~ds.transform
+        crs = ds.crs
+        geographic = bool(crs.is_geographic)
+        res = ds.res
+    field = np.asarray(field_xy, dtype=float)
+    x0, y0 = field.min(axis=0) - margin_m
+    x1, y1 = field.max(axis=0) + margin_m
+    if step_m is None:
+        px = min(res)
+        if geographic:
+            px = px * math.pi / 180.0 * 6_371_000.0 * math.cos(math.radians(origin[0]))
+        step_m = max(1.0, float(px))
+    nx = math.ceil((x1 - x0) / step_m) + 1
+    ny = math.ceil((y1 - y0) / step_m) + 1
+    if nx * ny > MAX_GRID_NODES:
+        step_m = math.sqrt((x1 - x0) * (y1 - y0) / MAX_GRID_NODES) * 1.01
+        nx = math.ceil((x1 - x0) / step_m) + 1
+        ny = math.ceil((y1 - y0) / step_m) + 1
+    gx, gy = np.meshgrid(x0 + step_m * np.arange(nx), y0 + step_m * np.arange(ny))
+
+    def to_pixels(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        lon, lat = enu_to_lonlat(x.ravel(), y.ravel(), origin)
+        if geographic and crs.to_epsg() in (4326, None):
+            cx, cy = lon, lat
+        else:
+            cx, cy = warp_transform("EPSG:4326", crs, lon.tolist(), lat.tolist())
+            cx, cy = np.asarray(cx), np.asarray(cy)
+        col = inv.a * cx + inv.b * cy + inv.c
+        row = inv.d * cx + inv.e * cy + inv.f
+        return np.asarray(col).reshape(x.shape), np.asarray(row).reshape(x.shape)
+
+    # the field (vertices and a grid inside its bounding box) must be on valid pixels
+    fx = np.linspace(field[:, 0].min(), field[:, 0].max(), 41)
+    fy = np.linspace(field[:, 1].min(), field[:, 1].max(), 41)
+    cx, cy = np.meshgrid(fx, fy)
+    from shapely import contains_xy
+    from shapely.geometry import Polygon
+
+    inside = contains_xy(Polygon(field), cx, cy)
+    px_, py_ = np.concatenate([field[:, 0], cx[inside]]), np.concatenate([field[:, 1], cy[inside]])
+    col, row = to_pixels(px_, py_)
+    h, w = data.shape
+    ci, ri = np.floor(col).astype(np.int64), np.floor(row).astype(np.int64)
+    out = (ci < 0) | (ci >= w) | (ri < 0) | (ri >= h)
+    if np.any(out):
+        k = int(np.argmax(out))
+        lon, lat = enu_to_lonlat(np.array([px_[k]]), np.array([py_[k]]), origin)
+        raise ValueError(
+            f"{name}: the raster does not cover the field (no pixel at lon {lon[0]:.6f}, "
+            f"lat {lat[0]:.6f}, ENU ({px_[k]:.0f}, {py_[k]:.0f}) m)"
+        )
+    if not np.all(valid[ri, ci]):
+        k = int(np.argmin(valid[ri, ci]))
+        raise ValueError(
+            f"{name}: no-data pixels under the field (at ENU ({px_[k]:.0f}, {py_[k]:.0f}) m)"
+        )
+    # fill no-data outside the field with the nearest valid value along rows, then columns
+    filled = data.copy()
+    if not np.all(valid):
+        idx = np.where(valid, np.arange(w)[None, :], 0)
+        np.maximum.accumulate(idx, axis=1, out=idx)
+        filled = np.take_along_axis(filled, idx, axis=1)
+        filled = np.where(np.isnan(filled), np.nanmean(data), filled)
+    col, row = to_pixels(gx, gy)
+    z = _sample(filled, col, row) - float(origin[2])
+    return Terrain(x0_m=float(x0), y0_m=float(y0), dx_m=float(step_m), dy_m=float(step_m), z_m=z)
+
+
+def write_geotiff(
+    path: Path,
+    elevation_m: np.ndarray,
+    lon0_deg: float,
+    lat0_deg: float,
+    dlon_deg: float,
+    dlat_deg: float,
+) -> None:
+    """A lon/lat (EPSG:4326) GeoTIFF: row 0 is the north edge at lat0, pixels dlon x dlat.
+
+    For tests and scenario making (the file is written to a temporary name, then replaced).
+    """
+    import os
+
+    import rasterio
+    from affine import Affine
+
+    z = np.asarray(elevation_m, dtype=np.float32)
+    tmp = Path(path).with_name(Path(path).name + ".tmp")
+    with rasterio.open(
+        tmp,
+        "w",
+        driver="GTiff",
+        height=z.shape[0],
+        width=z.shape[1],
+        count=1,
+        dtype="float32",
+        crs="EPSG:4326",
+        transform=Affine(dlon_deg, 0.0, lon0_deg, 0.0, -dlat_deg, lat0_deg),
+        nodata=-9999.0,
+    ) as ds:
+        ds.write(z, 1)
+    os.replace(tmp, path)

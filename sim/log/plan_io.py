@@ -1,0 +1,210 @@
+"""plan.json: the planned tour as a versioned JSON document, and its exact reading back.
+
+Format (schema "skysweep.plan/1"), documented in docs/plan-json.md:
+- `schema`, `scenario_sha256` (of the scenario text it was planned from), `direction_deg`
+  (yaw of the passes, CCW from east), `spacing_m`, `length_m` (3D),
+  `length_2d_m`, `cost_m`, `closed` (no home: the tour returns to its start), `covered_fraction`,
+  `time_s` (flight time at cruise airspeed in the planning wind), `wind_enu_mps` (the planning
+  wind, the air's velocity east/north; with wind `cost_m` is a time as air distance V t);
+- `segments` in flying order: `index` (position across the field), `start` and `end` as
+  [x, y, z] in the flying direction, `length_m`, `covered_length_m`;
+- `maneuvers` in flying order: `from_segment`, `to_segment` (-1 is home), `word`, `length_m`
+  (2D), `length_3d_m`, `lifted`, `max_alt_m`, `cost_m`, `time_s`;
+- `directions`: every direction tried, with its segment count, length, cost, covered fraction;
+- `headlands` (null without obstacles): `mode`, `margin_m`, `uncovered_area_m2` (the corners
+  no pass reaches), `sides` (each blocked field edge: `edge`, `edge_xy`, `choice` "inside" or
+  "outside", `depth_m`, `n_passes`, `obstacle_top_m`) and `options` (every assignment planned:
+  `inside_edges`, `length_m`, `cost_m`, `uncovered_area_m2`), see planner.methods.headland;
+- `solver`: name, runs, seed, cost and the back-and-forth cost, which one was kept;
+- `primitives` (exact geometry: x0, y0, yaw0, length, curvature, kind, index) and
+  `altitude_profile` (knots s_m, z_m), from which `read_trajectory` rebuilds the Trajectory;
+- `trajectory`: [x, y, z] samples at most 1 m apart along the whole tour (closing on itself when
+  the tour is closed).
+Numbers are rounded to micrometres (geometry) and millimetres (samples) so the file is stable.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from planner.curves.trajectory import Primitive, Trajectory
+from planner.plan import CoveragePlan
+from sim.atomic import write_text
+from sim.errors import UserError
+
+SCHEMA = "skysweep.plan/1"
+
+
+def _r(x: float, nd: int = 6) -> float:
+    v = round(float(x), nd)
+    return 0.0 if v == 0 else v
+
+
+def plan_to_dict(
+    plan: CoveragePlan, sample_step_m: float = 1.0, scenario_sha256: str | None = None
+) -> dict[str, Any]:
+    traj = plan.trajectory
+    samples = traj.sample(sample_step_m).xyz()
+    return {
+        "schema": SCHEMA,
+        "scenario_sha256": scenario_sha256,
+        "direction_deg": _r(math.degrees(plan.yaw_rad)),
+        "spacing_m": _r(plan.spacing_m),
+        "length_m": _r(plan.length_m, 3),
+        "length_2d_m": _r(plan.length_2d_m, 3),
+        "cost_m": _r(plan.cost_m, 3),
+        "closed": bool(traj.closed),
+        "covered_fraction": _r(plan.covered_fraction),
+        "time_s": _r(plan.time_s, 3),
+        "wind_enu_mps": [_r(v) for v in plan.wind_enu_mps],
+        "turn_radius_m": _r(plan.mission.airframe.turn_radius_m),
+        "coverage_alt_m": _r(plan.mission.coverage_alt_m),
+        "swath_m": _r(plan.mission.swath_m),
+        "pull_up_radius_m": _r(plan.mission.airframe.pull_up_radius_m),
+        "coverage_band_m": _r(plan.mission.options.coverage_band_m),
+        "segments": [
+            {
+                "index": s.index,
+                "start": [_r(v) for v in s.start_xyz],
+                "end": [_r(v) for v in s.end_xyz],
+                "length_m": _r(s.length_m),
+                "covered_length_m": _r(s.covered_length_m),
+            }
+            for s in plan.segments
+        ],
+        "maneuvers": [
+            {
+                "from_segment": m.from_segment,
+                "to_segment": m.to_segment,
+                "word": m.word,
+                "length_m": _r(m.length_m),
+                "length_3d_m": _r(m.length_3d_m),
+                "lifted": m.lifted,
+                "max_alt_m": _r(m.max_alt_m),
+                "cost_m": _r(m.cost_m),
+                "time_s": _r(m.time_s, 3),
+            }
+            for m in plan.maneuvers
+        ],
+        "directions": [
+            {
+                "direction_deg": _r(math.degrees(d.yaw_rad)),
+                "n_segments": d.n_segments,
+                "length_m": _r(d.length_m, 3),
+                "cost_m": _r(d.cost_m, 3),
+                "covered_fraction": _r(d.covered_fraction),
+            }
+            for d in plan.directions
+        ],
+        "headlands": _headlands(plan),
+        "solver": {
+            "name": plan.solver.name,
+            "runs": plan.solver.runs,
+            "seed": plan.solver.seed,
+            "cost_m": _r(plan.solver.cost_m, 3),
+            "back_and_forth_cost_m": _r(plan.solver.back_and_forth_cost_m, 3),
+            "chosen": plan.solver.chosen,
+        },
+        "primitives": [
+            [
+                _r(p.x0_m, 9),
+                _r(p.y0_m, 9),
+                _r(p.yaw0_rad, 12),
+                _r(p.length_m, 9),
+                _r(p.curvature_1pm, 12),
+                p.kind,
+                p.index,
+            ]
+            for p in traj.primitives
+        ],
+        "altitude_profile": {
+            "s_m": [_r(v, 6) for v in traj.alt_s_m],
+            "z_m": [_r(v, 6) for v in traj.alt_z_m],
+        },
+        "trajectory": [[_r(v, 3) for v in row] for row in samples],
+    }
+
+
+def _headlands(plan: CoveragePlan) -> dict[str, Any] | None:
+    """headland (planner.methods.headland): per blocked side, turned outside or inside; null:
+    none."""
+    h = plan.headlands
+    if h is None:
+        return None
+    return {
+        "mode": h.mode,
+        "margin_m": _r(h.margin_m),
+        "uncovered_area_m2": _r(h.uncovered_area_m2, 3),
+        "sides": [
+            {
+                "edge": sd.edge,
+                "edge_xy": [[_r(v) for v in p] for p in sd.edge_xy],
+                "choice": sd.choice,
+                "depth_m": _r(sd.depth_m),
+                "n_passes": sd.n_passes,
+                "obstacle_top_m": _r(sd.obstacle_top_m),
+            }
+            for sd in h.sides
+        ],
+        "options": [
+            {
+                "inside_edges": list(o.inside_edges),
+                "length_m": _r(o.length_m, 3),
+                "cost_m": _r(o.cost_m, 3),
+                "uncovered_area_m2": _r(o.uncovered_area_m2, 3),
+            }
+            for o in h.options
+        ],
+    }
+
+
+def write_plan_json(
+    plan: CoveragePlan, path: str | os.PathLike, scenario_sha256: str | None = None
+) -> None:
+    text = json.dumps(plan_to_dict(plan, scenario_sha256=scenario_sha256), separators=(",", ":"))
+    write_text(path, text + "\n")
+
+
+def read_plan_json(path: str | os.PathLike) -> dict[str, Any]:
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise UserError(f"{path}: not a readable plan.json ({e})") from None
+    if not isinstance(doc, dict) or doc.get("schema") != SCHEMA:
+        raise UserError(f"{path}: schema is not {SCHEMA!r}")
+    return doc
+
+
+def trajectory_from_dict(doc: Mapping[str, Any]) -> Trajectory:
+    """The exact Trajectory of a plan.json document (its `primitives` and `altitude_profile`);
+    ValueError, naming what is missing, for a document that lacks them."""
+    try:
+        prims = tuple(
+            Primitive(float(x), float(y), float(yaw), float(ln), float(k), str(kind), int(i))
+            for x, y, yaw, ln, k, kind, i in doc["primitives"]
+        )
+        prof = doc["altitude_profile"]
+        s_m = np.asarray(prof["s_m"], dtype=float)
+        z_m = np.asarray(prof["z_m"], dtype=float)
+    except (KeyError, TypeError, ValueError) as e:
+        raise ValueError(f"plan document lacks primitives / altitude_profile ({e!r})") from None
+    if not prims:
+        raise ValueError("plan document has no primitives")
+    if s_m.shape != z_m.shape or s_m.size < 1:
+        raise ValueError("plan altitude_profile needs equal-length s_m and z_m")
+    return Trajectory(primitives=prims, alt_s_m=s_m, alt_z_m=z_m, closed=bool(doc.get("closed")))
+
+
+def trajectory_and_wind(doc: Mapping[str, Any]) -> tuple[Trajectory, tuple[float, float]]:
+    """The plan document's Trajectory (`trajectory_from_dict`) and the wind it was planned in
+    (`wind_enu_mps`, east and north m/s; still air when absent)."""
+    w = doc.get("wind_enu_mps") or (0.0, 0.0)
+    return trajectory_from_dict(doc), (float(w[0]), float(w[1]))

@@ -1,0 +1,155 @@
+"""Path manager: projection signs, along-track walking, no short-cuts on tours that pass near
+themselves, helix unwrapping (sim.flight.autopilot.path_manager)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from planner.curves.trajectory import Primitive, Trajectory
+from sim.flight.autopilot.path_manager import PathManager, project_onto_primitive
+
+
+def _chain(pieces, z=50.0, closed=False, x0=0.0, y0=0.0, yaw0=0.0):
+    prims, x, y, yaw = [], x0, y0, yaw0
+    for i, (length, k) in enumerate(pieces):
+        p = Primitive(x, y, yaw, length, k, "cover" if k == 0 else "maneuver", i)
+        prims.append(p)
+        x, y, yaw = p.end_pose()
+    total = sum(length for length, _ in pieces)
+    return Trajectory(tuple(prims), np.array([0.0, total]), np.array([z, z]), closed=closed)
+
+
+def test_line_projection_sign_left_positive():
+    p = Primitive(0.0, 0.0, 0.0, 100.0, 0.0, "cover", 0)
+    s, xt = project_onto_primitive(p, 30.0, 4.0)
+    assert s == pytest.approx(30.0)
+    assert xt == pytest.approx(4.0)  # north of an eastward line is left
+    s, xt = project_onto_primitive(p, 30.0, -4.0)
+    assert xt == pytest.approx(-4.0)
+
+
+def test_arc_projection_signs():
+    left = Primitive(0.0, 0.0, 0.0, 60.0, 1.0 / 40.0, "maneuver", 0)  # centre (0, 40)
+    _, xt_in = project_onto_primitive(left, 0.0, 5.0)  # inside a left turn is left
+    _, xt_out = project_onto_primitive(left, 0.0, -5.0)
+    assert xt_in == pytest.approx(5.0)
+    assert xt_out == pytest.approx(-5.0)
+    right = Primitive(0.0, 0.0, 0.0, 60.0, -1.0 / 40.0, "maneuver", 0)  # centre (0, -40)
+    _, xt_in = project_onto_primitive(right, 0.0, -5.0)  # inside a right turn is right
+    assert xt_in == pytest.approx(-5.0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    yaw0=st.floats(-math.pi, math.pi),
+    radius=st.floats(40.0, 400.0),
+    sign=st.sampled_from([-1.0, 0.0, 1.0]),
+    frac=st.floats(0.0, 1.0),
+    off_frac=st.floats(-0.45, 0.45),
+)
+def test_offset_point_projects_back(yaw0, radius, sign, frac, off_frac):
+    """A point d to the left of pose(s) projects to exactly (s, d) on lines and arcs."""
+    k = sign / radius
+    length = 1.5 * math.pi * radius if sign else 300.0
+    p = Primitive(3.0, -7.0, yaw0, length, k, "maneuver", 0)
+    s = frac * length
+    d = off_frac * radius
+    x, y, yaw = (float(v) for v in p.pose_at(s))
+    px, py = x - d * math.sin(yaw), y + d * math.cos(yaw)
+    # guess within half a turn of the truth, as the walker's previous estimate is
+    s_hat, d_hat = project_onto_primitive(p, px, py, s_guess_m=max(s - 0.3 * radius, 0.0))
+    assert s_hat == pytest.approx(s, abs=1e-6)
+    assert d_hat == pytest.approx(d, abs=1e-6)
+
+
+def _figure_with_repeat() -> Trajectory:
+    """Line east, U-turn, line west, U-turn, then along the first line again: a tour whose
+    fifth primitive lies exactly on top of the first."""
+    r = 40.0
+    return _chain(
+        [(200.0, 0.0), (math.pi * r, 1 / r), (200.0, 0.0), (math.pi * r, 1 / r), (150.0, 0.0)]
+    )
+
+
+def test_walk_matches_samples_and_never_jumps_to_overlapping_primitive():
+    traj = _figure_with_repeat()
+    pm = PathManager(traj)
+    smp = traj.sample(0.5)
+    idx = []
+    for x, y, s in zip(smp.x_m[:-1], smp.y_m[:-1], smp.s_m[:-1], strict=True):
+        pt = pm.update(float(x), float(y))
+        assert pt.s_m == pytest.approx(float(s), abs=1e-6)
+        assert abs(pt.xtrack_m) < 1e-6
+        idx.append(pt.index)
+    idx = np.array(idx)
+    assert np.all(np.diff(idx) >= 0)
+    assert np.all(np.diff(idx) <= 1)
+    # While on the first line, the coincident fifth primitive is never chosen.
+    assert np.all(idx[smp.s_m[:-1] < 200.0] == 0)
+    assert not pm.finished
+    pt = pm.update(*traj.primitives[-1].end_pose()[:2])
+    assert pt.finished
+
+
+def test_closed_tour_starts_at_zero_and_finishes_after_whole_length():
+    r = 40.0
+    traj = _chain(
+        [(100.0, 0.0), (math.pi * r, 1 / r), (100.0, 0.0), (math.pi * r, 1 / r)], closed=True
+    )
+    pm = PathManager(traj)
+    # The start point is also the end point: the walker must read s = 0, not the end.
+    pt = pm.update(0.0, 0.0)
+    assert pt.index == 0 and pt.s_m == pytest.approx(0.0) and not pt.finished
+    for s in np.arange(0.0, traj.length_m, 1.0):
+        x, y, _ = pm.pose_at(float(s))
+        pt = pm.update(x, y)
+        assert not pt.finished
+    pt = pm.update(0.5, 0.0)  # just past the start/end point, after a full lap
+    assert pt.finished
+    # Lookahead wraps around a closed tour.
+    x, y, _ = pm.pose_at(traj.length_m + 10.0)
+    assert (x, y) == pytest.approx((10.0, 0.0), abs=1e-9)
+    assert pm.curvature_at(traj.length_m + 120.0) == pytest.approx(1 / r)
+
+
+def test_open_end_extends_tangent_and_zero_curvature():
+    traj = _chain([(50.0, 0.0), (40.0, 1 / 40.0)])
+    pm = PathManager(traj)
+    xe, ye, yawe = traj.primitives[-1].end_pose()
+    x, y, _ = pm.pose_at(traj.length_m + 5.0)
+    assert (x, y) == pytest.approx((xe + 5 * math.cos(yawe), ye + 5 * math.sin(yawe)))
+    assert pm.curvature_at(traj.length_m + 1.0) == 0.0
+
+
+def test_helix_unwraps_past_two_pi():
+    r = 40.0
+    length = 2.5 * 2 * math.pi * r
+    p = Primitive(0.0, 0.0, 0.0, length, 1 / r, "maneuver", 0)
+    traj = Trajectory((p,), np.array([0.0, length]), np.array([20.0, 120.0]))
+    pm = PathManager(traj)
+    for s in np.arange(0.0, length - 1.0, 2.0):
+        x, y, _ = p.pose_at(float(s))
+        pt = pm.update(float(x), float(y))
+        assert pt.s_m == pytest.approx(float(s), abs=1e-6)
+        assert pt.alt_cmd_m == pytest.approx(20.0 + 100.0 * s / length)
+        assert pt.gamma_cmd_rad == pytest.approx(math.atan(100.0 / length))
+
+
+def test_skips_zero_length_primitive():
+    traj = _chain([(50.0, 0.0), (0.0, 0.0), (50.0, 0.0)])
+    pm = PathManager(traj)
+    pm.update(10.0, 0.0)
+    pt = pm.update(60.0, 1.0)
+    assert pt.index == 2
+    assert pt.s_m == pytest.approx(60.0)
+    assert pt.xtrack_m == pytest.approx(1.0)
+
+
+def test_empty_trajectory_raises():
+    with pytest.raises(ValueError, match="no primitives"):
+        PathManager(Trajectory((), np.array([0.0, 1.0]), np.array([0.0, 0.0])))

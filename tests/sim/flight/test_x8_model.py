@@ -1,0 +1,268 @@
+"""The X8 JSBSim model (aircraft/x8, Gryte et al. ICUAS 2018) measured in flight.
+
+Each figure the planner uses (aircraft/x8/limits.yaml) is measured here from the model itself,
+with simple proportional-integral holds written in this file (no autopilot of the project):
+level-flight trim, steady-turn radius at the bank limit, sustained climb angle, 30 deg dive,
+stall speed; plus the wind sign convention, property names and turbulence determinism.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from sim.flight.jsbsim_plant import PROPERTY_NAMES, JSBSimPlant, TrimError
+from sim.flight.plant import AircraftState, Controls
+
+pytestmark = pytest.mark.jsbsim
+
+LIMITS = yaml.safe_load(
+    (Path(__file__).resolve().parents[3] / "aircraft" / "x8" / "limits.yaml").read_text()
+)
+V_CRUISE = float(LIMITS["cruise_airspeed_mps"])
+
+
+def _clip(v: float, lo: float, hi: float) -> float:
+    return max(lo, min(hi, v))
+
+
+def _gamma(st: AircraftState) -> float:
+    return math.atan2(st.vz_mps, math.hypot(st.vx_mps, st.vy_mps))
+
+
+@dataclass
+class Hold:
+    """Roll hold (PI + rate damping) and one of: altitude, flight-path angle or airspeed on the
+    elevator; airspeed on the throttle or a fixed throttle. Positive elevator is nose down."""
+
+    trim: Controls
+    dt_s: float
+    i_phi: float = 0.0
+    i_h: float = 0.0
+    i_v: float = 0.0
+    i_g: float = 0.0
+    gamma_ki: float = 0.0
+    theta_ref: float = 0.04
+
+    def __call__(
+        self,
+        st: AircraftState,
+        phi_cmd: float,
+        h_cmd: float | None = None,
+        gamma_cmd: float | None = None,
+        pitch_for_v: float | None = None,
+        v_cmd: float | None = None,
+        throttle: float | None = None,
+    ) -> Controls:
+        t = self.trim
+        e_phi = phi_cmd - st.roll_rad
+        self.i_phi += e_phi * self.dt_s
+        ail = t.aileron_norm + 1.5 * e_phi + 1.0 * self.i_phi - 0.3 * st.p_radps
+        if gamma_cmd is not None:
+            e_g = gamma_cmd - _gamma(st)
+            self.i_g += e_g * self.dt_s
+            theta_cmd = st.pitch_rad + e_g + self.gamma_ki * self.i_g
+        elif pitch_for_v is not None:  # airspeed on the elevator (climb at full throttle)
+            self.theta_ref += -0.05 * (pitch_for_v - st.airspeed_mps) * self.dt_s
+            theta_cmd = self.theta_ref - 0.05 * (pitch_for_v - st.airspeed_mps)
+        else:
+            e_h = h_cmd - st.z_m
+            self.i_h += e_h * self.dt_s
+            theta_cmd = 0.04 + 0.08 * e_h - 0.15 * st.vz_mps + 0.01 * self.i_h
+        ele = t.elevator_norm - (2.0 * (theta_cmd - st.pitch_rad) - 0.4 * st.q_radps)
+        if throttle is None:
+            e_v = v_cmd - st.airspeed_mps
+            self.i_v += e_v * self.dt_s
+            throttle = t.throttle_norm + 0.1 * e_v + 0.05 * self.i_v
+        return Controls(_clip(ail, -1, 1), _clip(ele, -1, 1), 0.0, _clip(throttle, 0, 1))
+
+
+def _circle_radius(xy: np.ndarray) -> float:
+    """Least-squares circle fit (Kasa): radius of the ground track."""
+    a = np.c_[2.0 * xy, np.ones(len(xy))]
+    cx, cy, c = np.linalg.lstsq(a, (xy**2).sum(axis=1), rcond=None)[0]
+    return math.sqrt(c + cx * cx + cy * cy)
+
+
+@pytest.fixture(scope="module")
+def plant() -> JSBSimPlant:
+    return JSBSimPlant()
+
+
+def test_trimmed_level_flight_holds_altitude_for_60_s(plant: JSBSimPlant) -> None:
+    st0 = plant.reset(0.0, 0.0, 100.0, 0.7, V_CRUISE)
+    trim = plant.trim_controls()
+    assert 0.3 < trim.throttle_norm < 0.8
+    assert abs(trim.elevator_norm) < 0.2 and abs(trim.aileron_norm) < 0.05
+    assert st0.yaw_rad == pytest.approx(0.7, abs=1e-9)
+    assert st0.vx_mps == pytest.approx(V_CRUISE * math.cos(0.7), abs=1e-6)
+    zs = []
+    for _ in range(60):
+        st = plant.step(trim, n_steps=120)
+        zs.append(st.z_m)
+    assert max(abs(z - 100.0) for z in zs) < 1.0
+    assert st.airspeed_mps == pytest.approx(V_CRUISE, abs=0.3)
+    assert not plant.crashed
+    # level flight: the body pitch is the trim angle of attack (the planned camera frames use it)
+    assert math.degrees(st.pitch_rad) == pytest.approx(LIMITS["cruise_pitch_deg"], abs=0.15)
+    assert math.degrees(st.alpha_rad) == pytest.approx(LIMITS["cruise_pitch_deg"], abs=0.15)
+
+
+def test_pull_up_at_min_radius(plant: JSBSimPlant) -> None:
+    """From level cruise, the flight-path angle commanded along an arc of the minimum pull-up
+    radius (gamma rate V / R) up to the climb limit, at full throttle: the model follows it with
+    the simple hold's lag only, far from the stall."""
+    r = float(LIMITS["min_pull_up_radius_m"])
+    climb = math.radians(LIMITS["max_climb_deg"])
+    st = plant.reset(0.0, 0.0, 100.0, 0.0, V_CRUISE)
+    hold = Hold(plant.trim_controls(), plant.dt_s, gamma_ki=3.0)
+    g_cmd, alpha_max, t_arc = 0.0, -1.0, None
+    t_end = climb * r / V_CRUISE + 3.0
+    reached = None
+    while st.t_s < t_end:
+        g_cmd = min(g_cmd + st.airspeed_mps / r * plant.dt_s, climb)
+        if g_cmd >= climb and t_arc is None:
+            t_arc = st.t_s
+        st = plant.step(hold(st, 0.0, gamma_cmd=g_cmd, throttle=1.0))
+        alpha_max = max(alpha_max, st.alpha_rad)
+        if reached is None and _gamma(st) >= climb - math.radians(1.0):
+            reached = st.t_s
+    assert reached is not None and reached - t_arc < 0.6  # the hold's own lag, about 0.3 s
+    assert math.degrees(alpha_max) < 5.0  # 4.4 measured; C_L peaks at 9.7 deg
+    assert st.airspeed_mps > 0.9 * V_CRUISE
+
+
+def test_steady_turn_radius_at_bank_limit(plant: JSBSimPlant) -> None:
+    bank = math.radians(LIMITS["bank_max_deg"])
+    st = plant.reset(0.0, 0.0, 100.0, 0.0, V_CRUISE)
+    hold = Hold(plant.trim_controls(), plant.dt_s)
+    xy, phis = [], []
+    for k in range(120 * 30):
+        st = plant.step(hold(st, bank, h_cmd=100.0, v_cmd=V_CRUISE))
+        if k >= 120 * 12:
+            xy.append((st.x_m, st.y_m))
+            phis.append(st.roll_rad)
+    radius_m = _circle_radius(np.array(xy))
+    assert np.mean(phis) == pytest.approx(bank, abs=math.radians(1.0))
+    assert abs(st.z_m - 100.0) < 2.0 and abs(st.airspeed_mps - V_CRUISE) < 0.5
+    # Right bank turns right: clockwise seen from above, so yaw decreases.
+    assert st.r_radps > 0.3
+    # The planning radius leaves bank to spare; the measured radius matches limits.yaml.
+    assert radius_m < 0.9 * LIMITS["min_turn_radius_m"]
+    assert radius_m == pytest.approx(LIMITS["measured"]["turn_radius_at_bank_max_m"], abs=1.0)
+
+
+def test_sustained_climb_at_full_throttle_exceeds_max_climb(plant: JSBSimPlant) -> None:
+    st = plant.reset(0.0, 0.0, 100.0, 0.0, V_CRUISE)
+    hold = Hold(plant.trim_controls(), plant.dt_s, theta_ref=st.pitch_rad)
+    gammas = []
+    for k in range(120 * 25):
+        st = plant.step(hold(st, 0.0, pitch_for_v=V_CRUISE, throttle=1.0))
+        if k >= 120 * 15:
+            gammas.append(_gamma(st))
+    gamma_deg = math.degrees(float(np.mean(gammas)))
+    assert abs(st.airspeed_mps - V_CRUISE) < 0.3  # steady: sustained, not a zoom
+    assert gamma_deg >= LIMITS["max_climb_deg"] + 3.0
+    assert gamma_deg == pytest.approx(LIMITS["measured"]["sustained_climb_deg"], abs=1.0)
+
+
+def test_climb_and_dive_at_30_deg_clear_40_m(plant: JSBSimPlant) -> None:
+    climb = math.radians(LIMITS["max_climb_deg"])
+    st = plant.reset(0.0, 0.0, 50.0, 0.0, V_CRUISE)
+    hold = Hold(plant.trim_controls(), plant.dt_s)
+    v_min = 99.0
+    while st.z_m < 90.0 and st.t_s < 20.0:
+        st = plant.step(hold(st, 0.0, gamma_cmd=climb, throttle=1.0))
+        v_min = min(v_min, st.airspeed_mps)
+    assert st.z_m >= 90.0 and st.t_s < 6.0  # 40 m gained at 30 deg in under 6 s
+    assert v_min > 0.95 * V_CRUISE  # airspeed does not bleed off
+    dive = -math.radians(LIMITS["max_dive_deg"])
+    st = plant.reset(0.0, 0.0, 90.0, 0.0, V_CRUISE)
+    hold = Hold(plant.trim_controls(), plant.dt_s, gamma_ki=1.5)  # speed grows: integral
+    gammas = []
+    while st.z_m > 50.0:
+        st = plant.step(hold(st, 0.0, gamma_cmd=dive, throttle=0.0))
+        gammas.append(_gamma(st))
+    assert np.mean(gammas[120:]) == pytest.approx(dive, abs=math.radians(4.0))
+    assert st.airspeed_mps == pytest.approx(LIMITS["measured"]["dive_40m_airspeed_mps"], abs=1.0)
+
+
+def test_stall_speed_is_the_slowest_level_trim(plant: JSBSimPlant) -> None:
+    def trims(v: float) -> bool:
+        try:
+            plant.reset(0.0, 0.0, 100.0, 0.0, v)
+        except TrimError:
+            return False
+        return True
+
+    lo, hi = 8.0, 14.0
+    assert trims(hi) and not trims(lo)
+    while hi - lo > 0.05:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if trims(mid) else (mid, hi)
+    assert 9.0 < hi < 12.5
+    assert hi == pytest.approx(LIMITS["stall_speed_mps"], abs=0.2)
+    # Just above it the wing flies level with the trimmed controls; well below it, it cannot.
+    plant.reset(0.0, 0.0, 100.0, 0.0, hi + 0.3)
+    st = plant.step(plant.trim_controls(), n_steps=120 * 5)
+    assert abs(st.z_m - 100.0) < 2.0
+
+
+def test_wind_moves_the_air_toward_east_north(plant: JSBSimPlant) -> None:
+    plant.set_wind(4.0, -3.0)
+    try:
+        st = plant.reset(0.0, 0.0, 100.0, math.pi / 2.0, V_CRUISE)  # heading north
+        assert plant.get_property("atmosphere/wind-east-fps") * 0.3048 == pytest.approx(4.0)
+        assert plant.get_property("atmosphere/wind-north-fps") * 0.3048 == pytest.approx(-3.0)
+        assert st.airspeed_mps == pytest.approx(V_CRUISE, abs=0.05)
+        assert st.vx_mps == pytest.approx(4.0, abs=0.05)
+        assert st.vy_mps == pytest.approx(V_CRUISE - 3.0, abs=0.05)
+        st = plant.step(plant.trim_controls(), n_steps=120 * 10)
+        assert st.x_m > 30.0  # drifted downwind, east
+        assert st.airspeed_mps == pytest.approx(V_CRUISE, abs=0.3)
+    finally:
+        plant.set_wind(0.0, 0.0)
+
+
+def test_control_signs(plant: JSBSimPlant) -> None:
+    plant.reset(0.0, 0.0, 100.0, 0.0, V_CRUISE)
+    t = plant.trim_controls()
+    st = plant.step(Controls(t.aileron_norm + 0.2, t.elevator_norm, 0.0, t.throttle_norm), 30)
+    assert st.p_radps > 0.2 and st.roll_rad > 0.02  # positive aileron rolls right
+    plant.reset(0.0, 0.0, 100.0, 0.0, V_CRUISE)
+    st = plant.step(Controls(t.aileron_norm, t.elevator_norm + 0.2, 0.0, t.throttle_norm), 30)
+    assert st.q_radps < -0.1  # positive elevator pitches nose down
+
+
+def test_every_property_exists(plant: JSBSimPlant) -> None:
+    catalog = {entry.split(" ")[0] for entry in plant._fdm.get_property_catalog()}
+    missing = [name for name in PROPERTY_NAMES if name not in catalog]
+    assert not missing
+
+
+def test_turbulence_is_deterministic_per_seed() -> None:
+    def fly(seed: int) -> np.ndarray:
+        p = JSBSimPlant(seed=seed)
+        p.set_turbulence("moderate", 6.0)
+        p.reset(0.0, 0.0, 100.0, 0.0, V_CRUISE)
+        return np.array([vars(p.step(p.trim_controls(), 12)).get("roll_rad") for _ in range(100)])
+
+    a, b, c = fly(3), fly(3), fly(4)
+    assert np.array_equal(a, b)
+    assert not np.allclose(a, c)
+    assert np.std(a) > 1e-3  # the turbulence does shake the wing
+
+
+def test_bad_input_raises() -> None:
+    with pytest.raises(ValueError, match="no JSBSim model"):
+        JSBSimPlant(model="nope")
+    p = JSBSimPlant()
+    with pytest.raises(ValueError, match="z_m"):
+        p.reset(0.0, 0.0, 0.0, 0.0, V_CRUISE)
+    with pytest.raises(ValueError, match="turbulence kind"):
+        p.set_turbulence("wild", 3.0)  # type: ignore[arg-type]

@@ -1,0 +1,251 @@
+"""Geodetic input (lon/lat, GeoJSON, KML) and GeoTIFF terrain: round trips and one-line errors."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from planner.geometry.terrain import Terrain
+from sim.errors import ScenarioError
+from sim.geo.geoinput import enu_to_lonlat, lonlat_to_enu, read_polygons
+from sim.geo.geotiff import load_geotiff, write_geotiff
+from sim.scenario import parse_scenario
+
+ORIGIN = (50.0771, 14.4178, 300.0)
+
+HEAD = """aircraft:
+  turn_radius_m: 40
+  max_climb_deg: 30
+  max_dive_deg: 30
+coverage_altitude_m: 20
+camera:
+  swath_m: 30
+"""
+
+
+def _ll(pts, origin=ORIGIN):
+    p = np.asarray(pts, dtype=float)
+    lon, lat = enu_to_lonlat(p[:, 0], p[:, 1], origin)
+    return [[float(a), float(b)] for a, b in zip(lon, lat, strict=True)]
+
+
+def test_round_trip_over_10_km_is_exact_to_a_centimetre():
+    rng = np.random.default_rng(3)
+    x, y = rng.uniform(-5000, 5000, 2000), rng.uniform(-5000, 5000, 2000)
+    lon, lat = enu_to_lonlat(x, y, ORIGIN)
+    x2, y2 = lonlat_to_enu(lon, lat, ORIGIN)
+    assert np.max(np.hypot(x2 - x, y2 - y)) < 1e-2
+    assert np.max(np.hypot(x2 - x, y2 - y)) < 1e-6  # in fact to rounding
+    # and the other way: lon/lat -> ENU -> lon/lat
+    lon2, lat2 = enu_to_lonlat(x2, y2, ORIGIN)
+    assert np.max(np.abs(lon2 - lon)) < 1e-10 and np.max(np.abs(lat2 - lat)) < 1e-10
+    # a degree of latitude is about 111.2 km here
+    _, yy = lonlat_to_enu(np.array([ORIGIN[1]]), np.array([ORIGIN[0] + 0.01]), ORIGIN)
+    assert yy[0] == pytest.approx(1112.0, abs=2.0)
+
+
+def _field_text(extra: str = "") -> str:
+    return HEAD + extra
+
+
+def test_polygon_lonlat_and_holes_and_home(tmp_path: Path):
+    field = _ll([[0, 0], [600, 0], [600, 400], [0, 400]])
+    pond = _ll([[200, 100], [300, 100], [300, 200], [200, 200]])
+    text = _field_text(
+        f"area:\n  polygon_lonlat: {field}\n  holes:\n"
+        f"    - {{name: pond, polygon_lonlat: {pond}, keep_out: true}}\n"
+        "    - {name: barn, polygon: [[400, 250], [450, 250], [450, 300]], height_m: 8}\n"
+        f"planner:\n  home_lonlat: {_ll([[-100, -50]])[0]}\n"
+        f"origin: {{lat_deg: {ORIGIN[0]}, lon_deg: {ORIGIN[1]}, alt_m: 300}}\n"
+    )
+    m = parse_scenario(text, base_dir=tmp_path).mission
+    assert np.allclose(m.field_xy, [[0, 0], [600, 0], [600, 400], [0, 400]], atol=1e-6)
+    assert [h.name for h in m.holes] == ["pond", "barn"]
+    assert m.holes[0].keep_out and not m.holes[1].keep_out and m.holes[1].height_m == 8
+    assert np.allclose(m.options.home_xy, (-100, -50), atol=1e-6)
+
+
+def test_default_origin_is_the_field_centroid(tmp_path: Path):
+    field = _ll([[1000, 1000], [1600, 1000], [1600, 1400], [1000, 1400]])
+    scn = parse_scenario(_field_text(f"area:\n  polygon_lonlat: {field}\n"), base_dir=tmp_path)
+    c = np.mean(np.asarray(scn.mission.field_xy), axis=0)
+    assert np.hypot(*c) < 1.0  # the field is centred on the origin
+
+
+def _geojson(tmp_path: Path, rings, crs=None, name="f.geojson") -> Path:
+    obj = {
+        "type": "FeatureCollection",
+        "features": [
+            {"type": "Feature", "properties": {"name": "f"},
+             "geometry": {"type": "Polygon", "coordinates": rings}}
+        ],
+    }  # fmt: skip
+    if crs is not None:
+        obj["crs"] = {"type": "name", "properties": {"name": crs}}
+    p = tmp_path / name
+    p.write_text(json.dumps(obj))
+    return p
+
+
+def test_geojson_field_with_a_hole_and_kml(tmp_path: Path):
+    outer = _ll([[0, 0], [600, 0], [600, 400], [0, 400], [0, 0]])
+    hole = _ll([[200, 100], [200, 200], [300, 200], [300, 100], [200, 100]])
+    _geojson(tmp_path, [outer, hole])
+    text = _field_text(
+        "area:\n  file: f.geojson\n"
+        f"origin: {{lat_deg: {ORIGIN[0]}, lon_deg: {ORIGIN[1]}, alt_m: 300}}\n"
+    )
+    m = parse_scenario(text, source=str(tmp_path / "s.yaml"), base_dir=tmp_path).mission
+    got = sorted((round(x, 6) + 0.0, round(y, 6) + 0.0) for x, y in m.field_xy)
+    assert got == [(0, 0), (0, 400), (600, 0), (600, 400)]
+    assert len(m.holes) == 1 and m.holes[0].keep_out
+    kml = tmp_path / "f.kml"
+    coords = " ".join(f"{a},{b},0" for a, b in outer)
+    kml.write_text(
+        '<?xml version="1.0"?><kml xmlns="http://www.opengis.net/kml/2.2"><Placemark>'
+        f"<name>field</name><Polygon><outerBoundaryIs><LinearRing><coordinates>{coords}"
+        "</coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark></kml>"
+    )
+    polys = read_polygons(kml)
+    assert len(polys) == 1 and polys[0].name == "field" and polys[0].exterior.shape == (4, 2)
+
+
+@pytest.mark.parametrize(
+    ("case", "needle"),
+    [
+        ("crs", "GeoJSON in CRS 'EPSG:32633'; only WGS84 lon/lat (RFC 7946) is read"),
+        ("projected", "coordinates are not lon/lat degrees"),
+        ("escape", "is outside the scenario's folder"),
+        ("absolute", "give a path relative to the scenario's folder"),
+        ("self", "the polygon crosses or touches itself"),
+        ("hole_out", "hole 'pond' is not inside the field"),
+    ],
+)
+def test_one_line_errors(tmp_path: Path, case: str, needle: str):
+    sub = tmp_path / "scn"
+    sub.mkdir()
+    outer = _ll([[0, 0], [600, 0], [600, 400], [0, 400], [0, 0]])
+    area = "area:\n  file: f.geojson\n"
+    if case == "crs":
+        _geojson(sub, [outer], crs="EPSG:32633")
+    elif case == "projected":
+        _geojson(sub, [[[450000.0, 5550000.0], [450600.0, 5550000.0], [450600.0, 5550400.0]]])
+    elif case == "escape":
+        _geojson(tmp_path, [outer])
+        area = "area:\n  file: ../f.geojson\n"
+    elif case == "absolute":
+        area = f"area:\n  file: {_geojson(sub, [outer])}\n"
+    elif case == "self":
+        area = f"area:\n  polygon_lonlat: {_ll([[0, 0], [600, 400], [600, 0], [0, 400]])}\n"
+    elif case == "hole_out":
+        area = (
+            "area:\n  polygon: [[0, 0], [600, 0], [600, 400], [0, 400]]\n  holes:\n"
+            "    - {name: pond, polygon: [[500, 300], [700, 300], [700, 500]], keep_out: true}\n"
+        )
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(_field_text(area), source=str(sub / "s.yaml"), base_dir=sub)
+    msg = str(info.value)
+    assert "\n" not in msg and needle in msg, msg
+
+
+# ------------------------------------------------------------------------------ terrain
+
+
+def _write_slope_and_hill(path: Path, origin=ORIGIN, span=(-600.0, 1200.0), n=120):
+    lon0, lat1 = enu_to_lonlat(np.array([span[0]]), np.array([span[1]]), origin)
+    lon1, lat0 = enu_to_lonlat(np.array([span[1]]), np.array([span[0]]), origin)
+    dlon, dlat = (lon1[0] - lon0[0]) / n, (lat1[0] - lat0[0]) / n
+    lons = lon0[0] + (np.arange(n) + 0.5) * dlon
+    lats = lat1[0] - (np.arange(n) + 0.5) * dlat
+    x, y = lonlat_to_enu(*np.meshgrid(lons, lats), origin)
+    z = 300.0 + 0.05 * x + 0.02 * y  # a plane: bilinear resampling is exact on it
+    write_geotiff(path, z, lon0[0], lat1[0], dlon, dlat)
+    return lambda xx, yy: 0.05 * xx + 0.02 * yy  # ENU heights (origin alt 300 m)
+
+
+def test_geotiff_slope_is_read_back_to_a_centimetre(tmp_path: Path):
+    tif = tmp_path / "slope.tif"
+    truth = _write_slope_and_hill(tif)
+    field = np.array([[0, 0], [500, 0], [500, 500], [0, 500]], dtype=float)
+    t = load_geotiff(tif, ORIGIN, field, margin_m=200.0)
+    rng = np.random.default_rng(1)
+    x, y = rng.uniform(-200, 700, 500), rng.uniform(-200, 700, 500)
+    # float32 storage of ~330 m heights: a few mm
+    assert np.max(np.abs(t.height_m(x, y) - truth(x, y))) < 1e-2
+    assert math.degrees(t.max_slope_rad()) == pytest.approx(math.degrees(math.atan(0.05)), 0.01)
+
+
+def test_raster_that_misses_the_field_is_a_one_line_error(tmp_path: Path):
+    tif = tmp_path / "dem.tif"
+    _write_slope_and_hill(tif, span=(2000.0, 3000.0), n=20)
+    text = HEAD + (
+        "area:\n  polygon: [[0, 0], [500, 0], [500, 500], [0, 500]]\n"
+        "terrain:\n  file: dem.tif\n"
+        f"origin: {{lat_deg: {ORIGIN[0]}, lon_deg: {ORIGIN[1]}, alt_m: 300}}\n"
+    )
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(text, source=str(tmp_path / "s.yaml"), base_dir=tmp_path)
+    msg = str(info.value)
+    assert "\n" not in msg and "the raster does not cover the field" in msg
+
+
+def test_plan_on_a_slope_flies_the_coverage_altitude_above_the_ground(tmp_path: Path):
+    from planner.plan import plan
+
+    tif = tmp_path / "dem.tif"
+    truth = _write_slope_and_hill(tif)
+    text = HEAD + (
+        "area:\n  polygon: [[0, 0], [400, 0], [400, 300], [0, 300]]\n"
+        "planner: {runs: 1, time_limit_s: 1, run_in_m: 10}\n"
+        "terrain:\n  file: dem.tif\n"
+        f"origin: {{lat_deg: {ORIGIN[0]}, lon_deg: {ORIGIN[1]}, alt_m: 300}}\n"
+    )
+    m = parse_scenario(text, source=str(tmp_path / "s.yaml"), base_dir=tmp_path).mission
+    p = plan(m)
+    assert p.covered_fraction > 0.999
+    smp = p.trajectory.sample(1.0)
+    kinds = np.array([p.trajectory.primitives[i].kind for i in smp.primitive])
+    cover = kinds == "cover"
+    hag = smp.z_m[cover] - truth(smp.x_m[cover], smp.y_m[cover])
+    assert np.max(np.abs(hag - 20.0)) < 0.2
+    # the whole tour stays at least the coverage altitude above the ground
+    assert np.min(smp.z_m - truth(smp.x_m, smp.y_m)) > 20.0 - 0.05
+
+
+def test_evaluator_on_flat_terrain_matches_the_flat_ground():
+    from planner.curves.trajectory import Primitive, Trajectory
+    from planner.mission import CameraSpec
+    from sim.evaluate import Trigger, evaluate_plan
+
+    cam = CameraSpec(math.radians(70), math.radians(55))
+    prims = (
+        Primitive(-50.0, 50.0, 0.0, 300.0, 0.0, "cover", 0),
+        Primitive(250.0, 50.0, 0.0, 40 * math.pi, 1 / 40, "maneuver", 0),
+        Primitive(250.0, 130.0, math.pi, 300.0, 0.0, "cover", 1),
+    )
+    length = sum(p.length_m for p in prims)
+    field = ((0.0, 0.0), (200.0, 0.0), (200.0, 160.0), (0.0, 160.0))
+    flat0 = Terrain(-300.0, -300.0, 10.0, 10.0, np.zeros((100, 100)))
+    up = Terrain(-300.0, -300.0, 10.0, 10.0, np.full((100, 100), 50.0))
+    kw = dict(resolution_m=1.0, holes_xy=(((80.0, 60.0), (120.0, 60.0), (120.0, 100.0)),))
+    a = evaluate_plan(
+        Trajectory(prims, np.array([0.0, length]), np.full(2, 20.0)), 17.0, field, cam,
+        Trigger(interval_s=0.5), 20.0, **kw,
+    )  # fmt: skip
+    b = evaluate_plan(
+        Trajectory(prims, np.array([0.0, length]), np.full(2, 20.0)), 17.0, field, cam,
+        Trigger(interval_s=0.5), 20.0, terrain=flat0, **kw,
+    )  # fmt: skip
+    c = evaluate_plan(
+        Trajectory(prims, np.array([0.0, length]), np.full(2, 70.0)), 17.0, field, cam,
+        Trigger(interval_s=0.5), 20.0, terrain=up, **kw,
+    )  # fmt: skip
+    assert 0.3 < a.coverage < 1.0
+    assert b.covered_area_m2 == pytest.approx(a.covered_area_m2, rel=2e-3)
+    assert c.covered_area_m2 == pytest.approx(a.covered_area_m2, rel=2e-3)
+    # the hole is not field: its 800 m^2 are not counted
+    assert a.field_area_m2 == pytest.approx(200 * 160 - 800, abs=40)

@@ -1,0 +1,159 @@
+"""MAVLink telemetry logs (.tlog) written and read back with pymavlink (sim.log.mavlink_io)."""
+
+from __future__ import annotations
+
+import math
+import struct
+
+import numpy as np
+import pytest
+from pymavlink import mavutil
+
+from sim.geo.geodesy import enu_to_geodetic
+from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
+from sim.log.mavlink_io import DEFAULT_START_UNIX_S, read_tlog, write_tlog
+
+ORIGIN = (50.0771, 14.4178, 250.0)
+
+
+def make_log(n: int = 500, dt_s: float = 0.02) -> FlightLog:
+    t = np.arange(n) * dt_s
+    yaw = 0.4 * t  # turning left, wraps past pi
+    cols = {c: np.zeros(n) for c in FLOAT_COLUMNS}
+    cols["x_m"] = 300.0 * np.cos(yaw) - 150.0
+    cols["y_m"] = 300.0 * np.sin(yaw) + 40.0
+    cols["z_m"] = 30.0 + 5.0 * np.sin(t)
+    cols["alt_agl_m"] = cols["z_m"]
+    lat, lon, _ = enu_to_geodetic(cols["x_m"], cols["y_m"], cols["z_m"], ORIGIN)
+    cols["lat_deg"], cols["lon_deg"] = lat, lon
+    cols["roll_rad"] = -0.3 + 0.1 * np.sin(3 * t)
+    cols["pitch_rad"] = 0.05 * np.cos(t)
+    cols["yaw_rad"] = np.angle(np.exp(1j * (yaw + np.pi / 2)))
+    cols["vx_mps"] = -12.0 * np.sin(yaw)
+    cols["vy_mps"] = 12.0 * np.cos(yaw)
+    cols["vz_mps"] = 5.0 * np.cos(t)
+    cols["airspeed_mps"] = 17.0 + np.sin(t)
+    cols["groundspeed_mps"] = np.hypot(cols["vx_mps"], cols["vy_mps"])
+    cols["throttle_norm"] = 0.5 + 0.3 * np.sin(0.5 * t)
+    cols["t_ns"] = np.round(t * 1e9).astype(np.int64)
+    cols["primitive"] = np.zeros(n, dtype=np.int64)
+    return FlightLog.from_columns(cols)
+
+
+def test_tlog_framing_is_the_qgc_mavproxy_format(tmp_path):
+    log = make_log(60)
+    p = tmp_path / "f.tlog"
+    n = write_tlog(p, log, ORIGIN)
+    data = p.read_bytes()
+    (t_us,) = struct.unpack(">Q", data[:8])
+    assert t_us == int(DEFAULT_START_UNIX_S * 1e6)
+    assert data[8] in (0xFE, 0xFD)
+    # walk the records: 8-byte stamp + one MAVLink frame each, to the end exactly
+    pos, k, stamps = 0, 0, []
+    while pos < len(data):
+        stamps.append(struct.unpack(">Q", data[pos : pos + 8])[0])
+        plen = data[pos + 9]
+        pos += 8 + (8 + plen if data[pos + 8] == 0xFE else 12 + plen)
+        k += 1
+    assert pos == len(data) and k == n == 60 * 3 + 2  # 2 heartbeats in 1.2 s
+    assert stamps == sorted(stamps)
+    # mavutil sees the types and the stamps
+    conn = mavutil.mavlink_connection(str(p))
+    types = []
+    while (m := conn.recv_msg()) is not None:
+        types.append(m.get_type())
+        last_ts = m._timestamp
+    assert types[:4] == ["HEARTBEAT", "GLOBAL_POSITION_INT", "ATTITUDE", "VFR_HUD"]
+    assert types.count("HEARTBEAT") == 2
+    assert last_ts == pytest.approx(DEFAULT_START_UNIX_S + 59 * 0.02, abs=1e-6)
+
+
+def test_tlog_round_trip_within_mavlink_precision(tmp_path):
+    log = make_log(500)
+    p = tmp_path / "f.tlog"
+    write_tlog(p, log, ORIGIN)
+    c = read_tlog(p, ORIGIN)
+    assert len(c["t_ns"]) == len(log)
+    np.testing.assert_array_equal(c["t_ns"], (log.t_ns // 1_000_000) * 1_000_000)
+    np.testing.assert_allclose(c["lat_deg"], log.lat_deg, atol=0.51e-7)
+    np.testing.assert_allclose(c["lon_deg"], log.lon_deg, atol=0.51e-7)
+    np.testing.assert_allclose(c["z_m"], log.z_m, atol=0.5e-3)
+    np.testing.assert_allclose(c["alt_m"], ORIGIN[2] + log.z_m, atol=0.5e-3)
+    # 1e-7 deg is 1.1 cm of latitude
+    assert np.max(np.hypot(c["x_m"] - log.x_m, c["y_m"] - log.y_m)) < 0.01
+    for k in ("vx_mps", "vy_mps", "vz_mps"):
+        np.testing.assert_allclose(c[k], getattr(log, k), atol=0.0051)
+    np.testing.assert_allclose(c["roll_rad"], log.roll_rad, atol=1e-6)
+    np.testing.assert_allclose(c["pitch_rad"], log.pitch_rad, atol=1e-6)
+    dyaw = np.angle(np.exp(1j * (c["yaw_rad"] - log.yaw_rad)))
+    assert np.max(np.abs(dyaw)) < 1e-6
+    np.testing.assert_allclose(c["airspeed_mps"], log.airspeed_mps, rtol=1e-6)
+    np.testing.assert_allclose(c["groundspeed_mps"], log.groundspeed_mps, rtol=1e-6)
+    np.testing.assert_allclose(c["throttle_norm"], log.throttle_norm, atol=0.0051)
+
+
+def test_tlog_rate_and_heading_conventions(tmp_path):
+    log = make_log(500)  # 10 s at 50 Hz
+    p = tmp_path / "f.tlog"
+    write_tlog(p, log, ORIGIN, rate_hz=10.0)
+    c = read_tlog(p, ORIGIN)
+    assert len(c["t_ns"]) == 100
+    np.testing.assert_array_equal(c["t_ns"], log.t_ns[::5] // 1_000_000 * 1_000_000)
+    # raw GLOBAL_POSITION_INT: NED velocity and clockwise-from-north heading
+    conn = mavutil.mavlink_connection(str(p))
+    first = {}
+    while (msg := conn.recv_msg()) is not None:
+        first.setdefault(msg.get_type(), msg)
+    m = first["GLOBAL_POSITION_INT"]
+    assert m.vx == round(log.vy_mps[0] * 100)  # north
+    assert m.vy == round(log.vx_mps[0] * 100)  # east
+    psi = math.degrees(math.pi / 2 - log.yaw_rad[0]) % 360
+    assert m.hdg == round(psi * 100) % 36000
+    hud = first["VFR_HUD"]
+    assert hud.heading == round(psi) % 360
+
+
+def test_truncated_tlog(tmp_path):
+    log = make_log(100)
+    p = tmp_path / "f.tlog"
+    n = write_tlog(p, log, ORIGIN)
+    cut = tmp_path / "cut.tlog"
+    cut.write_bytes(p.read_bytes()[:-7])
+    with pytest.raises(ValueError, match=rf"truncated tlog: {n - 1} complete frames read"):
+        read_tlog(cut, ORIGIN)
+    part = read_tlog(cut, ORIGIN, allow_truncated=True)
+    assert len(part["t_ns"]) == 100  # only the last VFR_HUD was cut
+    cut.write_bytes(p.read_bytes()[:5])
+    with pytest.raises(ValueError, match="truncated tlog: 0 complete frames"):
+        read_tlog(cut, ORIGIN)
+
+
+def test_tlog_without_positions(tmp_path):
+    ml = mavutil.mavlink
+    mav = ml.MAVLink(None, srcSystem=1, srcComponent=1)
+    out = bytearray()
+    for i in range(3):
+        hb = ml.MAVLink_heartbeat_message(1, 0, 0, 0, 4, 3)
+        out += struct.pack(">Q", 1_700_000_000_000_000 + i * 1_000_000) + hb.pack(mav)
+    p = tmp_path / "hb.tlog"
+    p.write_bytes(bytes(out))
+    with pytest.raises(ValueError, match=r"no GLOBAL_POSITION_INT .*read HEARTBEAT x3"):
+        read_tlog(p, ORIGIN)
+
+
+def test_bad_tlog_input(tmp_path):
+    p = tmp_path / "junk.tlog"
+    p.write_bytes(b"\x00" * 8 + b"hello world, not mavlink")
+    with pytest.raises(ValueError, match="not a tlog"):
+        read_tlog(p, ORIGIN)
+    (tmp_path / "empty.tlog").write_bytes(b"")
+    with pytest.raises(ValueError, match="empty tlog"):
+        read_tlog(tmp_path / "empty.tlog", ORIGIN)
+    with pytest.raises(ValueError, match="cannot read"):
+        read_tlog(tmp_path / "missing.tlog", ORIGIN)
+    log = make_log(10)
+    with pytest.raises(ValueError, match="rate_hz"):
+        write_tlog(tmp_path / "x.tlog", log, ORIGIN, rate_hz=0.0)
+    empty = FlightLog.from_columns({k: v[:0] for k, v in log.columns().items()})
+    with pytest.raises(ValueError, match="empty"):
+        write_tlog(tmp_path / "x.tlog", empty, ORIGIN)

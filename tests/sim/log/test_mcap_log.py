@@ -1,0 +1,499 @@
+"""Flight MCAP writing and exact reading back (sim.log.mcap)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from mcap.reader import make_reader
+from shapely.geometry import Polygon
+
+from planner.mission import Obstacle
+from sim.evaluate.camera import body_to_enu
+from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
+from sim.log.mcap import (
+    FlightMcapWriter,
+    attitude_quaternion,
+    prism_triangles,
+    quaternion_matrix,
+    read_flight_mcap,
+    read_flight_mcap_info,
+    write_flight_mcap,
+)
+
+FIELD = [(0.0, 0.0), (200.0, 0.0), (200.0, 150.0), (0.0, 150.0)]
+L_SHAPE = ((50.0, 50.0), (90.0, 50.0), (90.0, 70.0), (70.0, 70.0), (70.0, 100.0), (50.0, 100.0))
+OBSTACLES = (
+    Obstacle(polygon_xy=L_SHAPE, height_m=25.0, name="hall"),
+    Obstacle(polygon_xy=((120.0, 20.0), (140.0, 20.0), (140.0, 40.0), (120.0, 40.0)), height_m=12),
+)
+PLAN = {
+    "schema": "skysweep.plan/1",
+    "trajectory": [[0.0, 10.0, 30.0], [200.0, 10.0, 30.0], [200.0, 40.0, 30.0]],
+    "segments": [{"index": 0, "start": [0.0, 10.0, 30.0], "end": [200.0, 10.0, 30.0]}],
+}
+
+
+def make_log(n: int, seed: int = 0) -> FlightLog:
+    rng = np.random.default_rng(seed)
+    cols = {c: rng.normal(size=n) * 10.0 for c in FLOAT_COLUMNS}
+    cols["t_ns"] = np.arange(n, dtype=np.int64) * 20_000_000 + 7
+    cols["primitive"] = (np.arange(n) // 37).astype(np.int64) - 1
+    return FlightLog.from_columns(cols, {"seed": seed, "note": "synthetic"})
+
+
+def assert_same_log(a: FlightLog, b: FlightLog) -> None:
+    ca, cb = a.columns(), b.columns()
+    assert ca.keys() == cb.keys()
+    for k in ca:
+        assert ca[k].dtype == cb[k].dtype, k
+        # bitwise: NaN == NaN and -0.0 != 0.0 here
+        assert ca[k].tobytes() == cb[k].tobytes(), k
+
+
+def test_round_trip_is_bitwise_exact(tmp_path):
+    log = make_log(400)
+    cols = log.columns()
+    cols["roll_rad"][5] = np.nan
+    cols["x_m"][6] = -0.0
+    cols["y_m"][7] = 1e-300
+    log = FlightLog.from_columns(cols, log.meta)
+    p = tmp_path / "f.mcap"
+    write_flight_mcap(
+        p,
+        log,
+        plan_doc=PLAN,
+        field_xy=FIELD,
+        obstacles=OBSTACLES,
+        footprints_xy=np.zeros((3, 4, 2)) + np.arange(4)[None, :, None],
+        scenario_text="name: demo\n",
+        metadata={"scenario": "demo", "seed": "3"},
+    )
+    back = read_flight_mcap(p)
+    assert_same_log(log, back)
+    assert back.meta == {"seed": 0, "note": "synthetic"}
+    assert not (tmp_path / "f.mcap.partial").exists()
+
+
+def test_channels_schemas_metadata_attachments(tmp_path):
+    log = make_log(50)
+    p = tmp_path / "f.mcap"
+    write_flight_mcap(
+        p,
+        log,
+        plan_doc=PLAN,
+        field_xy=FIELD,
+        obstacles=OBSTACLES,
+        scenario_text="name: demo\n",
+        metadata={"scenario": "demo", "seed": "3"},
+        origin=(48.0, 11.0, 500.0),
+    )
+    info = read_flight_mcap_info(p)
+    assert info.topics == {
+        "/tf": "foxglove.FrameTransform",
+        "/pose": "foxglove.PoseInFrame",
+        "/gps": "foxglove.LocationFix",
+        "/telemetry": "foxglove.JointStates",
+        "/scene": "foxglove.SceneUpdate",
+    }
+    assert all(s.startswith("foxglove.") for s in info.topics.values())
+    for t in ("/tf", "/pose", "/gps", "/telemetry"):
+        assert info.message_counts[t] == 50
+    assert info.message_counts["/scene"] == 2  # static part at open, full scene at close
+    md = info.metadata["skysweep"]
+    assert md["scenario"] == "demo" and md["seed"] == "3"
+    assert md["software_version"]
+    assert float(md["origin_alt_m"]) == 500.0
+    fl = info.metadata["skysweep.flightlog"]
+    assert fl["status"] == "complete" and fl["n_rows"] == "50"
+    assert fl["format"] == "skysweep.flightlog/1"
+    assert info.attachments["scenario.yaml"] == b"name: demo\n"
+    assert json.loads(info.attachments["plan.json"]) == PLAN
+
+
+def _decoded(path, topic):
+    from mcap_protobuf.decoder import DecoderFactory
+
+    with open(path, "rb") as f:
+        r = make_reader(f, decoder_factories=[DecoderFactory()])
+        return [(m.log_time, d) for _, _, m, d in r.iter_decoded_messages(topics=[topic])]
+
+
+def test_display_channels_carry_the_pose(tmp_path):
+    log = make_log(20)
+    p = tmp_path / "f.mcap"
+    write_flight_mcap(p, log, origin=(48.0, 11.0, 500.0))
+    tfs = _decoded(p, "/tf")
+    gps = _decoded(p, "/gps")
+    poses = _decoded(p, "/pose")
+    tel = _decoded(p, "/telemetry")
+    i = 13
+    t, tf = tfs[i]
+    assert t == int(log.t_ns[i])
+    assert tf.timestamp.seconds * 10**9 + tf.timestamp.nanos == int(log.t_ns[i])
+    assert (tf.parent_frame_id, tf.child_frame_id) == ("world", "aircraft")
+    assert (tf.translation.x, tf.translation.y, tf.translation.z) == (
+        log.x_m[i],
+        log.y_m[i],
+        log.z_m[i],
+    )
+    q = attitude_quaternion(log.roll_rad[i], log.pitch_rad[i], log.yaw_rad[i])[0]
+    assert [tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w] == pytest.approx(q)
+    assert poses[i][1].pose.position.x == log.x_m[i]
+    fix = gps[i][1]
+    assert (fix.latitude, fix.longitude) == (log.lat_deg[i], log.lon_deg[i])
+    assert fix.altitude == pytest.approx(500.0 + log.z_m[i])
+    joints = {j.name: j.position for j in tel[i][1].joints}
+    assert joints["airspeed_mps"] == log.airspeed_mps[i]
+    assert joints["primitive"] == log.primitive[i]
+    assert "t_ns" not in joints
+
+
+def test_scene_has_field_obstacles_plan_track_footprints(tmp_path):
+    log = make_log(30)
+    fp = np.array([[[0, 0], [4, 0], [4, 3], [0, 3]], [[10, 0], [14, 0], [14, 3], [10, 3]]], float)
+    p = tmp_path / "f.mcap"
+    write_flight_mcap(p, log, plan_doc=PLAN, field_xy=FIELD, obstacles=OBSTACLES, footprints_xy=fp)
+    scenes = _decoded(p, "/scene")
+    assert [t for t, _ in scenes] == [int(log.t_ns[0])] * 2
+    first: SceneUpdate = scenes[0][1]
+    final: SceneUpdate = scenes[-1][1]
+    ids_first = {e.id for e in first.entities}
+    ents = {e.id: e for e in final.entities}
+    assert ids_first == {"field", "obstacle/0", "obstacle/1", "plan", "aircraft_model"}
+    assert set(ents) == ids_first | {"flown_track", "footprints"}
+    assert len(ents["field"].lines[0].points) == 4
+    assert len(ents["flown_track"].lines[0].points) == 30
+    assert len(ents["plan"].lines[0].points) == 3
+    assert len(ents["footprints"].triangles[0].points) == 2 * 2 * 3
+    assert ents["aircraft_model"].frame_id == "aircraft" and ents["aircraft_model"].frame_locked
+    # the L-shaped hall: top area equals the polygon's, walls reach 25 m
+    pts = np.array([[q.x, q.y, q.z] for q in ents["obstacle/0"].triangles[0].points])
+    assert pts[:, 2].max() == 25.0 and pts[:, 2].min() == 0.0
+    assert "hall" in ents["obstacle/0"].texts[0].text
+
+
+def test_prism_triangles_cover_nonconvex_polygon():
+    tris = prism_triangles(L_SHAPE, 10.0)
+    top = tris[np.all(tris[:, :, 2] == 10.0, axis=1)]
+    a = top[:, 1, :2] - top[:, 0, :2]
+    b = top[:, 2, :2] - top[:, 0, :2]
+    area = 0.5 * np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]).sum()
+    assert area == pytest.approx(Polygon(L_SHAPE).area, rel=1e-12)
+    # every triangle of the top lies inside the polygon (the concave notch is not filled)
+    centroids = top[:, :, :2].mean(axis=1)
+    poly = Polygon(L_SHAPE)
+    from shapely.geometry import Point
+
+    assert all(poly.contains(Point(*c)) for c in centroids)
+    assert len(tris) == len(top) + 2 * len(L_SHAPE)
+    with pytest.raises(ValueError, match="obstacle polygon"):
+        prism_triangles([(0, 0), (1, 1), (1, 0), (0, 1)], 5.0)
+
+
+def test_attitude_quaternion_matches_the_frd_convention():
+    rng = np.random.default_rng(4)
+    roll, pitch, yaw = rng.uniform(-1.5, 1.5, (3, 200))
+    r = quaternion_matrix(attitude_quaternion(roll, pitch, yaw))
+    frd_to_flu = np.diag([1.0, -1.0, -1.0])
+    np.testing.assert_allclose(r, body_to_enu(roll, pitch, yaw) @ frd_to_flu, atol=1e-12)
+    # explicit cases: yaw 90 deg points the nose north; roll + raises the left wing
+    m = quaternion_matrix(attitude_quaternion(0.0, 0.0, math.pi / 2))[0]
+    np.testing.assert_allclose(m[:, 0], [0.0, 1.0, 0.0], atol=1e-15)
+    m = quaternion_matrix(attitude_quaternion(0.3, 0.0, 0.0))[0]
+    assert m[2, 1] == pytest.approx(math.sin(0.3))  # left wing (+y) goes up
+    m = quaternion_matrix(attitude_quaternion(0.0, 0.2, 0.0))[0]
+    assert m[2, 0] == pytest.approx(math.sin(0.2))  # nose (+x) goes up
+
+
+def test_keyboard_interrupt_leaves_a_readable_file(tmp_path):
+    log = make_log(300)
+    cols = log.columns()
+    p = tmp_path / "run" / "flight.mcap"
+    with pytest.raises(KeyboardInterrupt):
+        with FlightMcapWriter(p, field_xy=FIELD, log_meta={"k": 1}) as w:
+            for i in range(120):
+                w.add_sample({k: v[i] for k, v in cols.items()})
+            w.add_rows({k: v[120:200] for k, v in cols.items()})
+            raise KeyboardInterrupt
+    back = read_flight_mcap(p)
+    assert len(back) == 200
+    for k, v in cols.items():
+        assert np.array_equal(getattr(back, k), v[:200], equal_nan=True), k
+    assert back.meta == {"k": 1}
+    assert read_flight_mcap_info(p).metadata["skysweep.flightlog"]["status"] == (
+        "interrupted: KeyboardInterrupt"
+    )
+    assert not p.with_name("flight.mcap.partial").exists()
+
+
+def test_truncated_file(tmp_path):
+    log = make_log(3000)
+    p = tmp_path / "f.mcap"
+    with FlightMcapWriter(p, chunk_size=32 * 1024) as w:
+        w.add_log(log)
+    data = p.read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: len(data) * 2 // 3])
+    with pytest.raises(ValueError, match="truncated"):
+        read_flight_mcap(cut)
+    part = read_flight_mcap(cut, allow_truncated=True)
+    assert 0 < len(part) < len(log)
+    for k, v in log.columns().items():
+        assert np.array_equal(getattr(part, k), v[: len(part)]), k
+    with pytest.raises(ValueError, match="not a readable MCAP"):
+        read_flight_mcap_info(cut)
+
+
+def test_bad_input(tmp_path):
+    log = make_log(10)
+    cols = log.columns()
+    with FlightMcapWriter(tmp_path / "a.mcap") as w:
+        with pytest.raises(ValueError, match="missing columns: x_m"):
+            w.add_rows({k: v for k, v in cols.items() if k != "x_m"})
+        w.add_rows({k: v[5:] for k, v in cols.items()})
+        with pytest.raises(ValueError, match="non-decreasing"):
+            w.add_rows({k: v[:5] for k, v in cols.items()})
+    with pytest.raises(ValueError, match="footprints_xy"):
+        write_flight_mcap(tmp_path / "b.mcap", log, footprints_xy=np.zeros((2, 3, 2)))
+    with pytest.raises(ValueError, match="metadata"):
+        FlightMcapWriter(tmp_path / "c.mcap", metadata={"seed": 3})
+    with pytest.raises(ValueError, match="latitude"):
+        FlightMcapWriter(tmp_path / "d.mcap", origin=(95.0, 0.0, 0.0))
+    (tmp_path / "e.mcap").write_bytes(b"not an mcap file at all")
+    with pytest.raises(ValueError, match=r"e\.mcap: truncated or corrupt"):
+        read_flight_mcap(tmp_path / "e.mcap")
+
+
+def test_layout_refers_to_written_topics_and_columns():
+    import re
+    from pathlib import Path
+
+    from sim.log.mcap import AIRCRAFT_FRAME, TELEMETRY_COLUMNS
+
+    doc = json.loads((Path(__file__).parents[3] / "foxglove/skysweep-layout.json").read_text())
+    cfg = doc["configById"]
+
+    def leaves(node):
+        return [node] if isinstance(node, str) else leaves(node["first"]) + leaves(node["second"])
+
+    assert sorted(leaves(doc["layout"])) == sorted(cfg)
+    three_d = next(v for k, v in cfg.items() if k.startswith("3D!"))
+    assert three_d["followTf"] == AIRCRAFT_FRAME and three_d["topics"]["/scene"]["visible"]
+    assert next(v for k, v in cfg.items() if k.startswith("map!"))["followTopic"] == "/gps"
+    paths = [p["value"] for k, v in cfg.items() if k.startswith("Plot!") for p in v["paths"]]
+    assert len(paths) >= 12
+    for p in paths:
+        m = re.fullmatch(r'/telemetry\.joints\[:\]\{name=="(\w+)"\}\.position(\.@degrees)?', p)
+        assert m and m.group(1) in TELEMETRY_COLUMNS, p
+
+
+# ------------------------------------------------------------------ the bulk encoder
+
+
+def _raw(path, topic):
+    with open(path, "rb") as f:
+        return [(m.log_time, m.data) for _, _, m in make_reader(f).iter_messages(topics=[topic])]
+
+
+def test_hand_encoded_messages_parse_as_the_protobuf_ones(tmp_path):
+    from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
+    from foxglove_schemas_protobuf.JointState_pb2 import JointState
+    from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
+    from foxglove_schemas_protobuf.LocationFix_pb2 import LocationFix
+    from foxglove_schemas_protobuf.Pose_pb2 import Pose
+    from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
+    from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
+    from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
+    from google.protobuf.timestamp_pb2 import Timestamp
+
+    from sim.log.mcap import TELEMETRY_COLUMNS
+
+    # varint edge cases: 0, 1-byte/2-byte boundaries, nanos 999999999, 2**40 ns; and seconds of
+    # 5 bytes (9e18 ns, appended below)
+    t = np.array(
+        [0, 127, 128, 16_383, 16_384, 999_999_999, 10**9, 127 * 10**9 + 1, 128 * 10**9, 2**40],
+        dtype=np.int64,
+    )
+    t = np.append(t, 9 * 10**18)
+    log = make_log(len(t), seed=3)
+    cols = log.columns()
+    cols["t_ns"] = t
+    cols["x_m"][0] = 0.0  # zeros: written explicitly here, left out by protobuf
+    cols["y_m"][1] = -0.0
+    cols["z_m"][2] = np.inf
+    cols["primitive"][3] = -(2**40)
+    log = FlightLog.from_columns(cols)
+    p = tmp_path / "f.mcap"
+    write_flight_mcap(p, log, origin=(48.0, 11.0, 500.0))
+    q = attitude_quaternion(log.roll_rad, log.pitch_rad, log.yaw_rad)
+    raw = {topic: _raw(p, topic) for topic in ("/tf", "/pose", "/gps", "/telemetry")}
+    for i, ti in enumerate(t.tolist()):
+        st = Timestamp(seconds=ti // 10**9, nanos=ti % 10**9)
+        tr = Vector3(x=log.x_m[i], y=log.y_m[i], z=log.z_m[i])
+        rot = Quaternion(x=q[i, 0], y=q[i, 1], z=q[i, 2], w=q[i, 3])
+        want = {
+            "/tf": FrameTransform(
+                timestamp=st,
+                parent_frame_id="world",
+                child_frame_id="aircraft",
+                translation=tr,
+                rotation=rot,
+            ),
+            "/pose": PoseInFrame(
+                timestamp=st, frame_id="world", pose=Pose(position=tr, orientation=rot)
+            ),
+            "/gps": LocationFix(
+                timestamp=st,
+                frame_id="aircraft",
+                latitude=log.lat_deg[i],
+                longitude=log.lon_deg[i],
+                altitude=500.0 + log.z_m[i],
+            ),
+            "/telemetry": JointStates(
+                timestamp=st,
+                joints=[
+                    JointState(name=c, position=float(getattr(log, c)[i]))
+                    for c in TELEMETRY_COLUMNS
+                ],
+            ),
+        }
+        for topic, msg in want.items():
+            log_time, data = raw[topic][i]
+            assert log_time == ti
+            got = type(msg).FromString(data)
+            assert got == msg, (topic, i)
+            # re-serialised canonically, the hand encoding gives protobuf's own bytes
+            assert got.SerializeToString(deterministic=True) == msg.SerializeToString(
+                deterministic=True
+            )
+    assert_same_log(log, read_flight_mcap(p))
+
+
+def test_varint_columns_match_the_scalar_encoder():
+    from sim.log.mcap import _varint, _varint_cols
+
+    rng = np.random.default_rng(0)
+    v = np.concatenate(
+        [[0, 1, 127, 128, 2**14 - 1, 2**14, 2**35 - 1], rng.integers(0, 2**35, 200)]
+    ).astype(np.uint64)
+    b, n = _varint_cols(v, 5)
+    for k, x in enumerate(v.tolist()):
+        assert bytes(b[k, : n[k]]) == _varint(x)
+
+
+def test_file_passes_the_mcap_readers_crc_and_index_checks(tmp_path):
+    import io
+    import struct
+
+    import zstandard
+    from mcap.data_stream import ReadDataStream
+    from mcap.reader import NonSeekingReader
+    from mcap.records import Chunk, MessageIndex
+    from mcap.stream_reader import StreamReader
+
+    log = make_log(700)
+    p = tmp_path / "f.mcap"
+    with FlightMcapWriter(p, chunk_size=64 * 1024, field_xy=FIELD, scenario_text="a: 1\n") as w:
+        w.add_log(log)
+    with open(p, "rb") as f:
+        recs = list(NonSeekingReader(f, validate_crcs=True).iter_messages())
+    assert len(recs) == 4 * 700 + 2
+    with open(p, "rb") as f:
+        r = make_reader(f)
+        s = r.get_summary()
+        assert s.statistics.chunk_count == len(s.chunk_indexes) > 5
+        assert s.statistics.message_count == 4 * 700 + 2
+        assert s.statistics.message_start_time == log.t_ns[0]
+        assert s.statistics.message_end_time == log.t_ns[-1]
+        # time-window queries go through the chunk and message indexes
+        a, b = int(log.t_ns[100]), int(log.t_ns[199])
+        window = r.iter_messages(topics=["/gps"], starting_at=a, ending_before=b + 1)
+        assert [m.log_time for _, _, m in window] == log.t_ns[100:200].tolist()
+        seq = [m.sequence for _, _, m in r.iter_messages(topics=["/tf"])]
+        assert seq == list(range(700))
+        times = [m.log_time for _, _, m in r.iter_messages(log_time_order=True)]
+        assert times == sorted(times)
+        chunk_indexes = s.chunk_indexes
+    # every Message Index entry points at a Message record of its channel and log time, and the
+    # Chunk Indexes point at the chunks and their Message Index records
+    with open(p, "rb") as f:
+        recs = list(StreamReader(f, skip_magic=False, emit_chunks=True).records)
+    chunks = [r for r in recs if isinstance(r, Chunk)]
+    assert len(chunks) == len(chunk_indexes)
+    data = p.read_bytes()
+    n_entries = 0
+    for chunk, ci in zip(chunks, chunk_indexes, strict=True):
+        assert data[ci.chunk_start_offset] == 0x06 and ci.compression == chunk.compression
+        raw = zstandard.ZstdDecompressor().decompress(chunk.data, chunk.uncompressed_size)
+        for ch, off in ci.message_index_offsets.items():
+            assert data[off] == 0x07
+            (length,) = struct.unpack_from("<Q", data, off + 1)
+            mi = MessageIndex.read(ReadDataStream(io.BytesIO(data[off + 9 : off + 9 + length])))
+            assert mi.channel_id == ch
+            for t, o in mi.records:
+                op, _, cid, _, lt = struct.unpack_from("<BQHIQ", raw, o)
+                assert (op, cid, lt) == (0x05, ch, t)
+                n_entries += 1
+    assert n_entries == 4 * 700 + 2
+
+
+def test_reads_canonical_protobuf_telemetry(tmp_path):
+    """A /telemetry written by protobuf itself (zeros left out, timestamp first) reads back."""
+    from foxglove_schemas_protobuf.JointState_pb2 import JointState
+    from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
+    from mcap.writer import Writer
+    from mcap_protobuf.schema import register_schema
+
+    from sim.log.mcap import TELEMETRY_COLUMNS
+
+    log = make_log(30)
+    cols = log.columns()
+    cols["x_m"][:10] = 0.0
+    log = FlightLog.from_columns(cols)
+    p = tmp_path / "canon.mcap"
+    with open(p, "wb") as f:
+        w = Writer(f)
+        w.start()
+        ch = w.register_channel("/telemetry", "protobuf", register_schema(w, JointStates))
+        for i, ti in enumerate(log.t_ns.tolist()):
+            js = JointStates(
+                joints=[JointState(name=c, position=float(cols[c][i])) for c in TELEMETRY_COLUMNS]
+            )
+            js.timestamp.FromNanoseconds(ti)
+            w.add_message(ch, ti, js.SerializeToString(), ti)
+        w.finish()
+    assert_same_log(log, read_flight_mcap(p))
+
+
+def test_batched_samples_small_chunks_and_a_killed_writer(tmp_path):
+    log = make_log(1000, seed=5)
+    cols = log.columns()
+    p = tmp_path / "f.mcap"
+    w = FlightMcapWriter(p, chunk_size=4096)
+    for i in range(450):  # more than one sample batch
+        w.add_sample({k: v[i] for k, v in cols.items()})
+    w.add_rows({k: v[450:451] for k, v in cols.items()})
+    w.add_rows({k: v[451:900] for k, v in cols.items()})
+    # the writer is killed here: the .partial holds the chunks written so far
+    part = tmp_path / "killed.mcap"
+    part.write_bytes(w.partial_path.read_bytes())
+    with pytest.raises(ValueError, match=r"truncated or corrupt MCAP: read \d+ telemetry rows"):
+        read_flight_mcap(part)
+    got = read_flight_mcap(part, allow_truncated=True)
+    assert 0 < len(got) <= 900
+    for k, v in cols.items():
+        assert np.array_equal(getattr(got, k), v[: len(got)]), k
+    for i in range(900, 1000):
+        w.add_sample({k: v[i] for k, v in cols.items()})
+    w.close()
+    assert_same_log(log, read_flight_mcap(p))
+    info = read_flight_mcap_info(p)
+    assert info.message_counts["/telemetry"] == 1000
+    with pytest.raises(ValueError, match="closed"):
+        w.add_sample({k: v[0] for k, v in cols.items()})
+    with pytest.raises(ValueError, match="chunk_size"):
+        FlightMcapWriter(tmp_path / "z.mcap", chunk_size=0)
