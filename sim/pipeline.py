@@ -36,6 +36,7 @@ from sim.atomic import write_text
 from sim.errors import UserError
 from sim.evaluate import CoverageResult, Trigger, evaluate_log, evaluate_plan, pass_stations
 from sim.log.flightlog import FlightLog
+from sim.progress import terminal_bar
 from sim.scenario import Scenario
 
 
@@ -160,11 +161,7 @@ class _Progress:
     """A tqdm bar over the planned length when stderr is a terminal; silent otherwise."""
 
     def __init__(self, total_m: float, label: str) -> None:
-        self.bar = None
-        if sys.stderr.isatty():
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=round(total_m), unit="m", desc=label, leave=False)
+        self.bar = terminal_bar(round(total_m), unit="m", desc=label, leave=False)
         self.last = 0
 
     def __call__(self, t_s: float, along_m: float) -> None:

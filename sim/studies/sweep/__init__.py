@@ -65,6 +65,7 @@ import sim.scenario as _scenario
 from sim.atomic import atomic_open
 from sim.errors import ScenarioError, UserError
 from sim.paths import REPO_ROOT
+from sim.progress import terminal_bar
 from sim.scenario import Scenario, load_scenario, parse_scenario
 
 __all__ = [
@@ -1164,11 +1165,7 @@ class _Progress:
         self.total, self.done, self.failed = total, done, 0
         self.enabled = enabled
         self.t0 = self.last = time.monotonic()
-        self.bar = None
-        if enabled and sys.stderr.isatty():
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=total, initial=done, unit="run", file=sys.stderr)
+        self.bar = terminal_bar(total, initial=done, unit="run") if enabled else None
 
     def update(self, row: dict) -> None:
         self.done += 1
