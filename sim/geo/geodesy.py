@@ -6,8 +6,9 @@ LocationFix, MAVLink missions and telemetry, GeoJSON, KML) need WGS84 latitude, 
 height. The conversion is PROJ's (through pyproj), a pipeline of two exact operations:
 `+proj=cart` (geodetic -> Earth-centred Earth-fixed) and `+proj=topocentric` (ECEF -> the local
 tangent plane at the origin), inverted for ENU -> geodetic. The same two steps are written out
-here as well (`geodetic_to_ecef`, `ecef_to_geodetic`, `_enu_basis`), as the independent check
-the tests compare PROJ with:
+here as well (`geodetic_to_ecef`, `ecef_to_geodetic`, `enu_basis`), as the independent check
+the tests compare PROJ with, and as `LocalFrame`, the scalar form the flight loop calls at every
+step (PROJ's per-call cost is tens of microseconds; this is about one):
 
 - geodetic -> ECEF: X = (N + h) cos(phi) cos(lam), Y = (N + h) cos(phi) sin(lam),
   Z = (N (1 - e^2) + h) sin(phi), with the prime-vertical radius N = a / sqrt(1 - e^2 sin^2 phi)
@@ -27,14 +28,21 @@ through the origin, so heights above ground are the ENU z, not the geodetic heig
 (which grows by d^2 / (2 R), 7.8 m at 10 km, on the curved Earth); exporters that need an
 altitude above home write z.
 
+`LocalFrame` (for the simulator, whose ground is JSBSim's: the ellipsoid at the origin's height
+plus terrain) maps a geodetic point to the horizontal ENU position of the point below it at the
+origin's height, exactly (ECEF and the tangent-plane rotation above), and back (the height in
+the tangent-plane frame found by Newton's iteration so that the point lies at the origin's
+height); the height above ground is the simulator's own, not the tangent plane's z.
+
 Default origin (`DEFAULT_ORIGIN`): lat 50.0771 deg, lon 14.4178 deg, alt 0 m (Prague).
-Everything is vectorised over numpy arrays (broadcasting like numpy).
+Everything but `LocalFrame` is vectorised over numpy arrays (broadcasting like numpy).
 """
 
 from __future__ import annotations
 
 import functools
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -101,7 +109,7 @@ def ecef_to_geodetic(
     return np.degrees(phi), np.degrees(lam), h
 
 
-def _enu_basis(origin: Origin) -> tuple[np.ndarray, np.ndarray]:
+def enu_basis(origin: Origin) -> tuple[np.ndarray, np.ndarray]:
     """(R, o): rows of R are the e, n, u unit vectors in ECEF; o is the origin in ECEF."""
     lat, lon, alt = check_origin(origin)
     phi, lam = math.radians(lat), math.radians(lon)
@@ -109,6 +117,51 @@ def _enu_basis(origin: Origin) -> tuple[np.ndarray, np.ndarray]:
     rot = np.array([[-sl, cl, 0.0], [-sp * cl, -sp * sl, cp], [cp * cl, cp * sl, sp]])
     o = np.array([float(v) for v in geodetic_to_ecef(lat, lon, alt)])
     return rot, o
+
+
+@dataclass(frozen=True)
+class LocalFrame:
+    """Scalar geodetic <-> horizontal ENU at an origin, exact on the WGS84 ellipsoid.
+
+    `enu_xy(lat, lon)` is the ENU (x east, y north) of the point (lat, lon, origin height):
+    the same numbers as `geodetic_to_enu(lat, lon, origin_alt)[:2]` (PROJ), to well under a
+    millimetre within 100 km. `latlon(x, y)` inverts it. Plain floats in and out, no numpy.
+    """
+
+    origin: Origin = DEFAULT_ORIGIN
+    _basis: tuple[float, ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        lat, lon, alt = check_origin(self.origin)
+        object.__setattr__(self, "origin", (lat, lon, alt))
+        rot, o = enu_basis((lat, lon, alt))
+        object.__setattr__(self, "_basis", (*map(float, rot.ravel()), *map(float, o)))
+
+    def enu_xy(self, lat_deg: float, lon_deg: float) -> tuple[float, float]:
+        """(x_m, y_m) east and north of the origin, of the point at the origin's height."""
+        e0, e1, _, n0, n1, n2, _, _, _, ox, oy, oz = self._basis
+        phi, lam = math.radians(lat_deg), math.radians(lon_deg)
+        sphi = math.sin(phi)
+        n = WGS84_A_M / math.sqrt(1.0 - WGS84_E2 * sphi * sphi)
+        h = self.origin[2]
+        r = (n + h) * math.cos(phi)
+        dx = r * math.cos(lam) - ox
+        dy = r * math.sin(lam) - oy
+        dz = (n * (1.0 - WGS84_E2) + h) * sphi - oz
+        return e0 * dx + e1 * dy, n0 * dx + n1 * dy + n2 * dz
+
+    def latlon(self, x_m: float, y_m: float) -> tuple[float, float]:
+        """(lat_deg, lon_deg) of the point at the origin's height whose `enu_xy` is (x, y)."""
+        e0, e1, e2, n0, n1, n2, u0, u1, u2, ox, oy, oz = self._basis
+        h0 = self.origin[2]
+        z = -(x_m * x_m + y_m * y_m) / (2.0 * WGS84_A_M)  # the ellipsoid falls below the plane
+        for _ in range(3):  # d(height)/dz is 1 to 1e-6 within 100 km: 3 passes reach 1e-12 m
+            ex = ox + e0 * x_m + n0 * y_m + u0 * z
+            ey = oy + e1 * x_m + n1 * y_m + u1 * z
+            ez = oz + e2 * x_m + n2 * y_m + u2 * z
+            lat, lon, h = ecef_to_geodetic(ex, ey, ez)
+            z -= float(h) - h0
+        return float(lat), float(lon)
 
 
 @functools.lru_cache(maxsize=64)

@@ -13,6 +13,7 @@ from sim.geo.geodesy import (
     DEFAULT_ORIGIN,
     WGS84_A_M,
     WGS84_B_M,
+    LocalFrame,
     check_origin,
     ecef_to_geodetic,
     enu_to_geodetic,
@@ -107,7 +108,7 @@ def test_bad_origin():
 def test_proj_agrees_with_the_ecef_formulas_to_a_millimetre_over_100_km():
     # the conversion is PROJ's (cart + topocentric); the module's own TR8350.2 / Bowring
     # formulas are the independent check
-    from sim.geo.geodesy import _enu_basis, ecef_to_geodetic, geodetic_to_ecef
+    from sim.geo.geodesy import ecef_to_geodetic, enu_basis, geodetic_to_ecef
 
     rng = np.random.default_rng(7)
     for origin in ((50.0771, 14.4178, 300.0), (-33.9, 151.2, 0.0), (78.2, 15.6, 40.0)):
@@ -116,7 +117,7 @@ def test_proj_agrees_with_the_ecef_formulas_to_a_millimetre_over_100_km():
             rng.uniform(-1e5, 1e5, 500),
             rng.uniform(-50, 3e3, 500),
         )
-        rot, o = _enu_basis(origin)
+        rot, o = enu_basis(origin)
         xe = o[0] + rot[0, 0] * x + rot[1, 0] * y + rot[2, 0] * z
         ye = o[1] + rot[0, 1] * x + rot[1, 1] * y + rot[2, 1] * z
         ze = o[2] + rot[0, 2] * x + rot[1, 2] * y + rot[2, 2] * z
@@ -134,3 +135,30 @@ def test_proj_agrees_with_the_ecef_formulas_to_a_millimetre_over_100_km():
         np.testing.assert_allclose(
             np.column_stack([gx, gy, gz]), np.column_stack([xe, ye, ze]), atol=1e-3
         )
+
+
+@pytest.mark.parametrize("origin", [DEFAULT_ORIGIN, (-33.9, 151.2, 45.0), (69.6, 18.9, 300.0)])
+def test_local_frame_matches_proj_at_the_origin_height(origin):
+    """The scalar frame the flight loop uses gives PROJ's ENU of the point at the origin's
+    height (x, y) to 0.1 mm over 20 km, and inverts to 1e-10 deg."""
+    frame = LocalFrame(origin)
+    rng = np.random.default_rng(7)
+    for x, y in rng.uniform(-20_000.0, 20_000.0, size=(50, 2)):
+        lat, lon, _ = enu_to_geodetic(x, y, 0.0, origin)
+        lat, lon = float(lat), float(lon)
+        px, py, _ = geodetic_to_enu(lat, lon, origin[2], origin)
+        fx, fy = frame.enu_xy(lat, lon)
+        assert abs(fx - float(px)) < 1e-4 and abs(fy - float(py)) < 1e-4
+        blat, blon = frame.latlon(fx, fy)
+        assert abs(blat - lat) < 1e-10 and abs(blon - lon) < 1e-10
+
+
+def test_local_frame_by_hand_one_arc_minute_north():
+    """One arc minute of latitude north of the equator at lon 0 on the ellipsoid: the meridian
+    arc M dphi, M = a (1 - e^2) / (1 - e^2 sin^2 phi)^1.5 = 6335439.327 m at phi = 0, is
+    1842.905 m; the chord the tangent plane measures is shorter by M dphi^3 / 6 (1e-4 m) and
+    east is 0."""
+    frame = LocalFrame((0.0, 0.0, 0.0))
+    x, y = frame.enu_xy(1.0 / 60.0, 0.0)
+    assert abs(x) < 1e-9
+    assert y == pytest.approx(1842.9, abs=0.01)
