@@ -34,6 +34,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from planner.constants import G_MPS2
 from sim.flight.plant import AircraftState, Controls, Plant
 
 __all__ = [
@@ -48,7 +49,6 @@ __all__ = [
     "wind_turn_check",
 ]
 
-G_MPS2 = 9.80665
 SIDESLIP_BANK_FACTOR = 1.2
 
 

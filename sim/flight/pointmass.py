@@ -30,9 +30,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+from planner.constants import G_MPS2
 from sim.flight.plant import AircraftState, Controls
 
-G_MPS2 = 9.80665
 R_EARTH_M = 6_378_137.0
 
 

@@ -27,10 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.constants import G_MPS2
 from planner.curves.trajectory import Primitive, Trajectory
 from planner.geometry.obstacles import ObstacleField
-
-G_MPS2 = 9.80665
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-G_MPS2 = 9.80665
+from planner.constants import G_MPS2
 
 
 @dataclass(frozen=True)

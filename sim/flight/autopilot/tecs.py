@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-G_MPS2 = 9.80665
+from planner.constants import G_MPS2
 
 
 @dataclass(frozen=True)
