@@ -17,7 +17,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from planner.plan import plan
-from sim.flight.autopilot import params_for
+from sim.flight.autopilot.x8 import params_for
 from sim.flight.jsbsim_plant import JSBSimPlant
 from sim.flight.loop import fly
 from sim.scenario import load_scenario

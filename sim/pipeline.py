@@ -178,7 +178,7 @@ class _Progress:
 
 def fly_trajectory(scn: Scenario, traj: Trajectory, *, progress: bool = True) -> Flight:
     """Fly the trajectory in JSBSim under the autopilot (sim.flight.loop)."""
-    from sim.flight.autopilot import params_for
+    from sim.flight.autopilot.x8 import params_for
     from sim.flight.loop import fly
 
     warn = wind_warning(scn)

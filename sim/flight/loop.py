@@ -35,7 +35,7 @@ import numpy as np
 from planner.curves.trajectory import Trajectory
 from planner.curves.trochoid import crab_heading
 from planner.geometry.obstacles import ObstacleField
-from sim.flight.autopilot import Autopilot, AutopilotParams
+from sim.flight.autopilot.autopilot import Autopilot, AutopilotParams
 from sim.flight.plant import AircraftState, Controls, Plant
 from sim.log.flightlog import FLOAT_COLUMNS, INT_COLUMNS, FlightLog
 

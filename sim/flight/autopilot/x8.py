@@ -28,8 +28,10 @@ import math
 from dataclasses import replace
 
 from planner.mission import Airframe
-from sim.flight.autopilot import AutopilotParams, InnerLoopParams, L1Params, TECSParams
-from sim.flight.autopilot.inner_loops import PitchParams, RollParams
+from sim.flight.autopilot.autopilot import AutopilotParams
+from sim.flight.autopilot.inner_loops import InnerLoopParams, PitchParams, RollParams
+from sim.flight.autopilot.l1 import L1Params
+from sim.flight.autopilot.tecs import TECSParams
 
 X8_PARAMS = AutopilotParams(
     cruise_airspeed_mps=17.0,

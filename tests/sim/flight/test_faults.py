@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import sim.scenario
-from sim.flight.autopilot import AutopilotParams
+from sim.flight.autopilot.autopilot import AutopilotParams
 from sim.flight.faults import (
     AirspeedFault,
     FaultSpec,

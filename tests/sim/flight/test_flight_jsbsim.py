@@ -1,6 +1,6 @@
-"""The closed loop on the JSBSim X8 (sim.flight.loop.fly with sim.flight.autopilot.params_for: L1
-after Park,
-Deyst and How 2004 eq. (1), TECS after Lambregts 1983, on aircraft/x8 after Gryte et al. 2018).
+"""The closed loop on the JSBSim X8 (sim.flight.loop.fly with sim.flight.autopilot.x8.params_for:
+L1 after Park, Deyst and How 2004 eq. (1), TECS after Lambregts 1983, on aircraft/x8 after Gryte
+et al. 2018).
 
 Shortened tours (a 300 m x 120 m field: 4 passes, 16 primitives, 2.0 km, about 2 minutes of
 flight) pin the issue-3 thresholds; the whole demo tour is flown by the lead's regression check.
@@ -18,7 +18,7 @@ import pytest
 from planner.curves.trajectory import Primitive, Trajectory
 from planner.mission import Airframe, Mission, PlannerOptions
 from planner.plan import plan
-from sim.flight.autopilot import X8_PARAMS, params_for
+from sim.flight.autopilot.x8 import X8_PARAMS, params_for
 from sim.flight.loop import FlightResult, fly
 
 AF = Airframe(

@@ -11,8 +11,13 @@ import numpy as np
 import pytest
 
 from planner.curves.trajectory import Primitive, Trajectory
-from sim.flight.autopilot import AutopilotParams, InnerLoopInput, InnerLoopParams, InnerLoops
-from sim.flight.autopilot.inner_loops import PitchParams
+from sim.flight.autopilot.autopilot import AutopilotParams
+from sim.flight.autopilot.inner_loops import (
+    InnerLoopInput,
+    InnerLoopParams,
+    InnerLoops,
+    PitchParams,
+)
 from sim.flight.loop import FlightResult, fly
 from sim.flight.plant import AircraftState, Controls
 from sim.flight.pointmass import PointMass, PointMassParams, PointMassPlant

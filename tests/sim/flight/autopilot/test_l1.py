@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from planner.curves.trajectory import Primitive, Trajectory
-from sim.flight.autopilot import Autopilot, AutopilotParams, L1Controller, L1Input, L1Params
+from sim.flight.autopilot.autopilot import Autopilot, AutopilotParams
+from sim.flight.autopilot.l1 import L1Controller, L1Input, L1Params
 from sim.flight.pointmass import PointMass, PointMassParams
 
 G = 9.80665

@@ -9,7 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sim.flight.autopilot import TECS, TECSInput, TECSParams
+from sim.flight.autopilot.tecs import TECS, TECSInput, TECSParams
 from sim.flight.pointmass import PointMass, PointMassParams
 
 V = 17.0
@@ -71,7 +71,8 @@ def test_20m_climb_step_reaches_height_holds_speed_within_limits():
 
 def _ramp(deg: float, ff: bool, lead_s: float = 0.5):
     """A 20 m climb at `deg` starting at x = 50 m, read lead_s ahead at 17 m/s as
-    `sim.flight.autopilot.Autopilot` reads it (profile_lead_s). Returns the error z - z_plan(x)."""
+    `sim.flight.autopilot.autopilot.Autopilot` reads it (profile_lead_s). Returns the error
+    z - z_plan(x)."""
     g = math.radians(deg)
     x_end = 50.0 + 20.0 / math.tan(g)
 
