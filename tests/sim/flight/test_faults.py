@@ -26,6 +26,7 @@ from sim.flight.loop import fly
 from sim.flight.plant import AircraftState, Controls
 from sim.flight.pointmass import PointMassPlant
 from sim.scenario import load_scenario, parse_scenario
+from tests.sim.flight.racetrack import racetrack
 
 REPO = Path(__file__).resolve().parents[3]
 FAULTS = REPO / "scenarios" / "faults"
@@ -126,9 +127,7 @@ def test_airspeed_bias_is_what_the_autopilot_reads() -> None:
 
 
 def test_the_log_keeps_the_true_state_while_the_autopilot_sees_noise() -> None:
-    from tests.sim.flight.test_flight_pointmass import _racetrack
-
-    traj = _racetrack()
+    traj = racetrack()
     noisy = FaultyPlant(PointMassPlant(), FaultSpec(gps=GpsFault(noise_m=4.0)), seed=2)
     res = fly(traj, noisy, AutopilotParams())
     lg = res.log
