@@ -10,7 +10,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from planner.curves.trajectory import Primitive, Trajectory
+from planner.curves.trajectory import Trajectory
 from sim.flight.autopilot.autopilot import AutopilotParams
 from sim.flight.autopilot.inner_loops import (
     InnerLoopInput,
@@ -22,37 +22,19 @@ from sim.flight.loop import FlightResult, fly
 from sim.flight.plant import AircraftState, Controls
 from sim.flight.pointmass import PointMass, PointMassParams, PointMassPlant
 from sim.log.flightlog import FLOAT_COLUMNS
+from tests.sim.flight.racetrack import TURN_RADIUS_M, racetrack
 
 V = 17.0
-R = 40.0
-
-
-def _racetrack(straight_m: float = 150.0, climb_m: float = 20.0) -> Trajectory:
-    """Closed racetrack: line east, left 180 deg arc, line west, left 180 deg arc; climbs
-    climb_m along the first line (about 12.5 deg for the default)."""
-    prims, x, y, yaw = [], 0.0, 0.0, 0.0
-    for i, (length, k) in enumerate(
-        [(straight_m, 0.0), (math.pi * R, 1 / R), (straight_m, 0.0), (math.pi * R, 1 / R)]
-    ):
-        p = Primitive(x, y, yaw, length, k, "cover" if k == 0 else "maneuver", i // 2)
-        prims.append(p)
-        x, y, yaw = p.end_pose()
-    total = 2 * straight_m + 2 * math.pi * R
-    return Trajectory(
-        tuple(prims),
-        np.array([0.0, 40.0, 40.0 + 0.6 * straight_m, total]),
-        np.array([50.0, 50.0, 50.0 + climb_m, 50.0 + climb_m]),
-        closed=True,
-    )
+R = TURN_RADIUS_M
 
 
 @pytest.fixture(scope="module")
 def calm_flight() -> FlightResult:
-    return fly(_racetrack(), PointMassPlant(), AutopilotParams())
+    return fly(racetrack(), PointMassPlant(), AutopilotParams())
 
 
 def test_racetrack_completes_with_small_errors(calm_flight):
-    res, traj = calm_flight, _racetrack()
+    res, traj = calm_flight, racetrack()
     lg = res.log
     assert res.status == "completed", res.reason
     assert len(lg) > 500
@@ -95,8 +77,8 @@ def test_log_columns_are_filled_and_consistent(calm_flight):
 
 
 def test_same_inputs_same_log():
-    a = fly(_racetrack(straight_m=60.0), PointMassPlant(), AutopilotParams(), timeout_s=8.0)
-    b = fly(_racetrack(straight_m=60.0), PointMassPlant(), AutopilotParams(), timeout_s=8.0)
+    a = fly(racetrack(straight_m=60.0), PointMassPlant(), AutopilotParams(), timeout_s=8.0)
+    b = fly(racetrack(straight_m=60.0), PointMassPlant(), AutopilotParams(), timeout_s=8.0)
     assert a.status == b.status == "timed_out"
     for name, col in a.log.columns().items():
         np.testing.assert_array_equal(col, getattr(b.log, name), err_msg=name)
@@ -110,7 +92,7 @@ def test_keyboard_interrupt_from_progress_returns_what_was_flown():
         if t_s >= 3.0:
             raise KeyboardInterrupt
 
-    res = fly(_racetrack(), PointMassPlant(), AutopilotParams(), progress=progress)
+    res = fly(racetrack(), PointMassPlant(), AutopilotParams(), progress=progress)
     assert res.status == "interrupted"
     assert len(res.log) == len(calls) > 50
     assert res.log.t_s[-1] == pytest.approx(3.0, abs=0.06)
@@ -122,7 +104,7 @@ def test_wind_racetrack_completes():
     """A 2 m/s steady wind from the south (air moving north): the downwind arc needs about
     42 deg of bank at 19 m/s ground speed, inside the 45 deg limit."""
     plant = PointMassPlant(PointMassParams(wind_enu_mps=(0.0, 2.0, 0.0)))
-    res = fly(_racetrack(), plant, AutopilotParams())
+    res = fly(racetrack(), plant, AutopilotParams())
     assert res.status == "completed", res.reason
     lg = res.log
     assert float(np.sqrt(np.mean(lg.xtrack_m**2))) < 1.0
@@ -135,7 +117,7 @@ def test_wind_racetrack_completes():
 
 
 def test_crash_when_the_profile_goes_underground():
-    traj = _racetrack()
+    traj = racetrack()
     low = Trajectory(traj.primitives, np.array([0.0, 100.0]), np.array([20.0, -40.0]), closed=True)
     res = fly(low, PointMassPlant(), AutopilotParams())
     assert res.status == "crashed"
@@ -182,20 +164,20 @@ class _SlowPlant:
 
 def test_stall_after_hold_time_below_stall_speed():
     prm = replace(AutopilotParams(), stall_airspeed_mps=10.0, stall_hold_s=1.0)
-    res = fly(_racetrack(straight_m=400.0), _SlowPlant(), prm)
+    res = fly(racetrack(straight_m=400.0), _SlowPlant(), prm)
     assert res.status == "stalled", res.reason
     # 17 -> 10 m/s at 2 m/s^2 takes 3.5 s, then more than 1 s below.
     assert res.log.t_s[-1] == pytest.approx(4.5, abs=0.1)
 
 
 def test_timeout_and_bad_arguments():
-    res = fly(_racetrack(), PointMassPlant(), AutopilotParams(), timeout_s=2.0)
+    res = fly(racetrack(), PointMassPlant(), AutopilotParams(), timeout_s=2.0)
     assert res.status == "timed_out"
     assert res.log.t_s[-1] == pytest.approx(2.0, abs=0.02)
     with pytest.raises(ValueError, match="guidance_rate_hz"):
-        fly(_racetrack(), PointMassPlant(), AutopilotParams(), guidance_rate_hz=500.0)
+        fly(racetrack(), PointMassPlant(), AutopilotParams(), guidance_rate_hz=500.0)
     with pytest.raises(ValueError, match="log_rate_hz"):
-        fly(_racetrack(), PointMassPlant(), AutopilotParams(), log_rate_hz=100.0)
+        fly(racetrack(), PointMassPlant(), AutopilotParams(), log_rate_hz=100.0)
 
 
 def test_pointmass_wind_is_velocity_of_the_air():
@@ -286,7 +268,7 @@ def test_flight_in_a_crosswind_starts_on_the_line():
     flight), so a 5 m/s crosswind does not push it off the line in the first seconds. With the
     path's heading it drifted 4.0 m and banked 43 deg in the first 3 s."""
     plant = PointMassPlant(PointMassParams(wind_enu_mps=(0.0, 5.0, 0.0)))
-    res = fly(_racetrack(), plant, AutopilotParams(), timeout_s=3.0)
+    res = fly(racetrack(), plant, AutopilotParams(), timeout_s=3.0)
     lg = res.log
     assert np.abs(lg.xtrack_m).max() < 0.2
     assert np.abs(lg.roll_rad).max() < math.radians(3.0)
@@ -342,7 +324,7 @@ def test_an_interrupt_anywhere_in_a_log_row_leaves_the_log_whole():
 
         _Recorder.add = add
         try:
-            res = fly(_racetrack(straight_m=60.0), PointMassPlant(), AutopilotParams())
+            res = fly(racetrack(straight_m=60.0), PointMassPlant(), AutopilotParams())
         finally:
             _Recorder.add = real_add
         return res, traced["seen"][0]
@@ -358,7 +340,7 @@ def test_an_interrupt_anywhere_in_a_log_row_leaves_the_log_whole():
 
 
 def test_log_columns_are_the_named_quantities():
-    res = fly(_racetrack(straight_m=60.0), PointMassPlant(), AutopilotParams(), timeout_s=6.0)
+    res = fly(racetrack(straight_m=60.0), PointMassPlant(), AutopilotParams(), timeout_s=6.0)
     lg = res.log
     np.testing.assert_allclose(lg.groundspeed_mps, np.hypot(lg.vx_mps, lg.vy_mps))
     np.testing.assert_allclose(lg.alt_err_m, lg.z_m - lg.alt_cmd_m)
