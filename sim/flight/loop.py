@@ -79,11 +79,54 @@ def _landing(st: AircraftState, params: AutopilotParams) -> bool:
     return -st.vz_mps <= g.land_sink_max_mps and abs(st.roll_rad) <= g.land_bank_max_rad
 
 
+def _end_condition(
+    state: AircraftState,
+    ap: Autopilot,
+    plant: Plant,
+    params: AutopilotParams,
+    t_s: float,
+    low_speed_s: float,
+    timeout_s: float,
+) -> tuple[FlightStatus, str] | None:
+    """How the flight ends at this guidance step (status, reason), checked in the order of the
+    module docstring; None while it goes on."""
+    pt = ap.point
+    if pt.finished:
+        return "completed", f"reached the end of the trajectory at {t_s:.2f} s"
+    if not _finite(state):
+        return "crashed", f"non-finite aircraft state at {t_s:.2f} s"
+    if ap.mode == "glide" and state.z_m <= params.glide.touchdown_z_m:
+        if _landing(state, params):
+            status: FlightStatus = "landed"
+            how = "forced landing"
+        else:
+            status = "crashed"
+            how = "hit the ground gliding"
+        reason = (
+            f"{how} at {t_s:.2f} s at ({state.x_m:.0f}, {state.y_m:.0f}) m, sink "
+            f"{-state.vz_mps:.1f} m/s, bank {math.degrees(abs(state.roll_rad)):.0f} deg, "
+            f"{state.airspeed_mps:.1f} m/s"
+        )
+        return status, reason
+    if state.z_m <= 0.0 or bool(getattr(plant, "crashed", False)):
+        return "crashed", f"hit the ground at {t_s:.2f} s, s = {pt.s_m:.1f} m"
+    if low_speed_s > params.stall_hold_s:
+        reason = (
+            f"airspeed below {params.stall_airspeed_mps:.1f} m/s for "
+            f"{low_speed_s:.2f} s at {t_s:.2f} s"
+        )
+        return "stalled", reason
+    if t_s >= timeout_s:
+        return "timed_out", f"flight time reached timeout_s = {timeout_s:.1f} s"
+    return None
+
+
 _COLUMNS = (*INT_COLUMNS, *FLOAT_COLUMNS)
 
 
-class _Recorder:
-    """The log's rows. A row is built whole, then stored with one `list.append`: a
+class LogRecorder:
+    """The flight log's rows, recorded during `fly`. A row is built whole, then stored with one
+    `list.append`: a
     KeyboardInterrupt (Ctrl-C, or SIGTERM through the CLI's handler) is raised between
     bytecodes, never inside that C call, so wherever it lands the rows stay whole and the
     columns of equal length. (Appending column by column left a row half-written when the
@@ -93,6 +136,8 @@ class _Recorder:
         self.rows: list[dict] = []
 
     def add(self, t_ns: int, st: AircraftState, ap: Autopilot, c: Controls) -> None:
+        """Record one row at flight time `t_ns` [ns]: the true state `st`, the autopilot's path
+        point and commands, and the controls `c` sent to the plant."""
         pt = ap.point
         row = {
             "t_ns": t_ns,
@@ -128,6 +173,7 @@ class _Recorder:
         self.rows.append(row)
 
     def log(self, meta: dict) -> FlightLog:
+        """The rows recorded so far as a `FlightLog` (columns `FLOAT_COLUMNS`, `INT_COLUMNS`)."""
         cols = {n: np.asarray([r[n] for r in self.rows]) for n in _COLUMNS}
         return FlightLog.from_columns(cols, meta)
 
@@ -167,7 +213,7 @@ def fly(
     dt_g = n_sub * plant.dt_s
     log_every = max(1, round(guidance_rate_hz / log_rate_hz))
     ap = Autopilot(params, trajectory, obstacles)
-    rec = _Recorder()
+    rec = LogRecorder()
     meta = {
         "guidance_rate_hz": 1.0 / dt_g,
         "log_rate_hz": 1.0 / (dt_g * log_every),
@@ -200,35 +246,10 @@ def fly(
             t_s = state.t_s - t0_s
             controls = ap.controls(dt_g, state if sense is None else sense(state))
             pt = ap.point
-            ended = True
-            if pt.finished:
-                status, reason = "completed", f"reached the end of the trajectory at {t_s:.2f} s"
-            elif not _finite(state):
-                status, reason = "crashed", f"non-finite aircraft state at {t_s:.2f} s"
-            elif ap.mode == "glide" and state.z_m <= params.glide.touchdown_z_m:
-                if _landing(state, params):
-                    status = "landed"
-                    how = "forced landing"
-                else:
-                    status = "crashed"
-                    how = "hit the ground gliding"
-                reason = (
-                    f"{how} at {t_s:.2f} s at ({state.x_m:.0f}, {state.y_m:.0f}) m, sink "
-                    f"{-state.vz_mps:.1f} m/s, bank {math.degrees(abs(state.roll_rad)):.0f} deg, "
-                    f"{state.airspeed_mps:.1f} m/s"
-                )
-            elif state.z_m <= 0.0 or bool(getattr(plant, "crashed", False)):
-                status, reason = "crashed", f"hit the ground at {t_s:.2f} s, s = {pt.s_m:.1f} m"
-            elif low_speed_s > params.stall_hold_s:
-                status = "stalled"
-                reason = (
-                    f"airspeed below {params.stall_airspeed_mps:.1f} m/s for "
-                    f"{low_speed_s:.2f} s at {t_s:.2f} s"
-                )
-            elif t_s >= timeout_s:
-                status, reason = "timed_out", f"flight time reached timeout_s = {timeout_s:.1f} s"
-            else:
-                ended = False
+            end = _end_condition(state, ap, plant, params, t_s, low_speed_s, timeout_s)
+            ended = end is not None
+            if ended:
+                status, reason = end
             if ended or k % log_every == 0:
                 rec.add(round(t_s * 1e9), state, ap, controls)
                 if progress is not None:

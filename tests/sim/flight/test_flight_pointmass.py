@@ -302,9 +302,9 @@ def test_an_interrupt_anywhere_in_a_log_row_leaves_the_log_whole():
     then saves them). Column-by-column appends failed this at the opcodes between appends."""
     import sys
 
-    from sim.flight.loop import _Recorder
+    from sim.flight.loop import LogRecorder
 
-    real_add = _Recorder.add
+    real_add = LogRecorder.add
     code = real_add.__code__
 
     def fly_tracing_the_fifth_row(k: int):
@@ -322,11 +322,11 @@ def test_an_interrupt_anywhere_in_a_log_row_leaves_the_log_whole():
             finally:
                 sys.settrace(None)
 
-        _Recorder.add = add
+        LogRecorder.add = add
         try:
             res = fly(racetrack(straight_m=60.0), PointMassPlant(), AutopilotParams())
         finally:
-            _Recorder.add = real_add
+            LogRecorder.add = real_add
         return res, traced["seen"][0]
 
     res, per_row = fly_tracing_the_fifth_row(10**9)
