@@ -279,22 +279,19 @@ def _cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
-        prog="skysweep",
-        description=DESCRIPTION,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
+def _scenario_cmd(sub, name: str, help_: str, desc: str, func) -> argparse.ArgumentParser:
+    """Add a command that takes a scenario and an output folder."""
+    p = sub.add_parser(name, help=help_, description=desc)
+    p.add_argument("scenario", help="scenario YAML file (see scenarios/README.md)")
+    p.add_argument("-o", "--output", required=True, help="output folder (created if missing)")
+    p.set_defaults(func=func)
+    return p
 
-    def scenario_cmd(name: str, help_: str, desc: str, func) -> argparse.ArgumentParser:
-        p = sub.add_parser(name, help=help_, description=desc)
-        p.add_argument("scenario", help="scenario YAML file (see scenarios/README.md)")
-        p.add_argument("-o", "--output", required=True, help="output folder (created if missing)")
-        p.set_defaults(func=func)
-        return p
 
-    scenario_cmd(
+def _add_scenario_commands(sub) -> None:
+    """plan, fly and run."""
+    _scenario_cmd(
+        sub,
         "plan",
         "plan the coverage tour of a scenario",
         "Plan the coverage tour: segments in the dominant (or given) direction, Dubins "
@@ -319,7 +316,7 @@ def build_parser() -> argparse.ArgumentParser:
             _cmd_run,
         ),
     ):
-        p = scenario_cmd(name, help_, desc, func)
+        p = _scenario_cmd(sub, name, help_, desc, func)
         p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
         p.add_argument(
             "--tlog",
@@ -328,6 +325,9 @@ def build_parser() -> argparse.ArgumentParser:
             "MAVExplorer",
         )
 
+
+def _add_check_and_sweep(sub) -> None:
+    """check and sweep (the sweep command parses its own arguments)."""
     p = sub.add_parser(
         "check",
         help="fly the regression scenarios and compare with the baseline",
@@ -356,6 +356,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("rest", nargs=argparse.REMAINDER, help="SWEEP.yaml and its options")
     p.set_defaults(func=_cmd_sweep)
 
+
+def _add_evaluate_and_export(sub) -> None:
+    """evaluate and export."""
     p = sub.add_parser(
         "evaluate",
         help="coverage of a recorded flight",
@@ -391,10 +394,25 @@ def build_parser() -> argparse.ArgumentParser:
         "scenario with camera.trigger_mode passes exports its stations on the passes)",
     )
     p.set_defaults(func=_cmd_export)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The `skysweep` argument parser: the commands in the order of `DESCRIPTION`."""
+    ap = argparse.ArgumentParser(
+        prog="skysweep",
+        description=DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    _add_scenario_commands(sub)
+    _add_check_and_sweep(sub)
+    _add_evaluate_and_export(sub)
     return ap
 
 
-def _raise_interrupt(signum: int, frame: object) -> None:
+def raise_interrupt(signum: int, frame: object) -> None:
+    """The SIGTERM handler while a command runs: raises KeyboardInterrupt, as SIGINT does, so
+    that a terminated command leaves every output whole or absent (exit 130)."""
     raise KeyboardInterrupt(f"signal {signum}")
 
 
@@ -406,7 +424,7 @@ def _sigterm_interrupts():
         return
     old = signal.getsignal(signal.SIGTERM)
     try:
-        signal.signal(signal.SIGTERM, _raise_interrupt)
+        signal.signal(signal.SIGTERM, raise_interrupt)
         yield
     finally:
         signal.signal(signal.SIGTERM, old)

@@ -127,7 +127,7 @@ def test_interrupt_while_the_sigterm_handler_is_set_or_restored_exits_130(
     assert capsys.readouterr().err.strip().splitlines()[-1] == "skysweep: interrupted"
     assert calls[0] == signal.SIGTERM
     # the handler the command ran under is not left behind
-    assert signal.getsignal(signal.SIGTERM) is not cli._raise_interrupt
+    assert signal.getsignal(signal.SIGTERM) is not cli.raise_interrupt
 
 
 def test_sigint_during_the_cli_imports_stops_quietly() -> None:
