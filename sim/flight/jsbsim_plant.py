@@ -6,11 +6,11 @@ see aircraft/x8/README.md). This module converts between skysweep's frame (ENU m
 counter-clockwise from east, SI) and JSBSim's (geodetic position, NED velocities, heading psi
 clockwise from north, feet and knots), and nothing else.
 
-ENU <-> geodetic is a local tangent plane around the origin (Bowring's meridian radius M and
-prime-vertical radius N of WGS84 at the origin latitude): x = N cos(lat0) (lon - lon0),
-y = M (lat - lat0). Over a few kilometres this is accurate to centimetres horizontally; z is
-JSBSim's height above its (curved) terrain plus that terrain's elevation, which differs from a
-flat plane by d^2 / (2 R), 0.3 m at 2 km. Terrain (`set_terrain`): JSBSim is told the ground
+ENU <-> geodetic is the project's one geodesy, `sim.geo.geodesy.LocalFrame`: the exact WGS84
+map of (lat, lon) to the horizontal ENU of the point at the origin's height (the same numbers
+as PROJ's topocentric conversion that the logs and exports use); z is JSBSim's height above its
+(curved) terrain plus that terrain's elevation, which differs from a flat plane by d^2 / (2 R),
+0.3 m at 2 km. Terrain (`set_terrain`): JSBSim is told the ground
 elevation under the aircraft (`position/terrain-elevation-asl-ft`) before each guidance step,
 so `alt_agl_m` (h-agl) and ground contact are over the scenario's terrain, and z = h-agl +
 terrain elevation stays the ENU height.
@@ -39,13 +39,11 @@ from typing import Literal
 import jsbsim
 
 from sim.flight.plant import AircraftState, Controls
+from sim.geo.geodesy import DEFAULT_ORIGIN, LocalFrame
 from sim.paths import AIRCRAFT_ROOT
 
 FT_M = 0.3048
 KT_MPS = 1852.0 / 3600.0
-_WGS84_A_M = 6378137.0
-_WGS84_F = 1.0 / 298.257223563
-_WGS84_E2 = _WGS84_F * (2.0 - _WGS84_F)
 
 DEFAULT_AIRCRAFT_ROOT = AIRCRAFT_ROOT
 
@@ -131,8 +129,9 @@ class JSBSimPlant:
         model: str = "x8",
         aircraft_root: Path | None = None,
         rate_hz: float = 120.0,
-        origin_lat_deg: float = 47.3977,
-        origin_lon_deg: float = 8.5456,
+        origin_lat_deg: float = DEFAULT_ORIGIN[0],
+        origin_lon_deg: float = DEFAULT_ORIGIN[1],
+        origin_alt_m: float = DEFAULT_ORIGIN[2],
         seed: int = 0,
     ) -> None:
         root = Path(aircraft_root) if aircraft_root is not None else DEFAULT_AIRCRAFT_ROOT
@@ -146,15 +145,15 @@ class JSBSimPlant:
             raise ValueError(f"origin_lat_deg must be within (-85, 85), got {origin_lat_deg}")
         if not (math.isfinite(origin_lon_deg) and abs(origin_lon_deg) <= 180.0):
             raise ValueError(f"origin_lon_deg must be within [-180, 180], got {origin_lon_deg}")
+        if not (math.isfinite(origin_alt_m) and abs(origin_alt_m) < 10_000.0):
+            raise ValueError(f"origin_alt_m must be within (-10000, 10000) m, got {origin_alt_m}")
         self.model = model
         self.dt_s = 1.0 / rate_hz
         self.seed = int(seed)
         self.origin_lat_deg = float(origin_lat_deg)
         self.origin_lon_deg = float(origin_lon_deg)
-        lat0 = math.radians(origin_lat_deg)
-        w = 1.0 - _WGS84_E2 * math.sin(lat0) ** 2
-        self._m_per_rad_lat = _WGS84_A_M * (1.0 - _WGS84_E2) / w**1.5
-        self._m_per_rad_lon = _WGS84_A_M / math.sqrt(w) * math.cos(lat0)
+        self._frame = LocalFrame((self.origin_lat_deg, self.origin_lon_deg, float(origin_alt_m)))
+        self._enu_xy = self._frame.enu_xy
 
         os.environ.setdefault("JSBSIM_DEBUG", "0")  # no start-up banner on stdout
         fdm = jsbsim.FGFDMExec(str(root), None)
@@ -182,16 +181,12 @@ class JSBSimPlant:
 
     # ------------------------------------------------------------------ frames
     def enu_to_geodetic(self, x_m: float, y_m: float) -> tuple[float, float]:
-        """Local tangent plane at the origin: (x east, y north) metres -> (lat, lon) degrees."""
-        lat = self.origin_lat_deg + math.degrees(y_m / self._m_per_rad_lat)
-        lon = self.origin_lon_deg + math.degrees(x_m / self._m_per_rad_lon)
-        return lat, lon
+        """(x east, y north) metres -> (lat, lon) degrees (`sim.geo.geodesy.LocalFrame`)."""
+        return self._frame.latlon(x_m, y_m)
 
     def geodetic_to_enu(self, lat_deg: float, lon_deg: float) -> tuple[float, float]:
         """Inverse of `enu_to_geodetic`."""
-        x = math.radians(lon_deg - self.origin_lon_deg) * self._m_per_rad_lon
-        y = math.radians(lat_deg - self.origin_lat_deg) * self._m_per_rad_lat
-        return x, y
+        return self._enu_xy(lat_deg, lon_deg)
 
     # ------------------------------------------------------------------ protocol
     def reset(
@@ -331,8 +326,7 @@ class JSBSimPlant:
         (t, lat, lon, h_ft, ve, vn, vd, phi, theta, psi, p, q, r, vt, alpha, beta) = [
             get() for get in self._state_getters
         ]
-        x = math.radians(lon - self.origin_lon_deg) * self._m_per_rad_lon
-        y = math.radians(lat - self.origin_lat_deg) * self._m_per_rad_lat
+        x, y = self._enu_xy(lat, lon)
         agl = h_ft * FT_M
         z = agl + self._terrain_node.get_double_value() * FT_M
         st = AircraftState(
