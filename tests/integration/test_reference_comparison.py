@@ -1,4 +1,4 @@
-"""CI version of the thesis 5.5 comparison (benchmarks/reference_comparison.py), flown in JSBSim.
+"""CI version of the thesis 5.5 comparison (sim.studies.reference_comparison), flown in JSBSim.
 
 Two small fields of 0.03 km^2 (200 m x 150 m and 240 m x 125 m) with 20 m obstacles 5 m from
 every side, the table 5.1 airplane on the x8 model, a 30 m swath; each planned by the proposed

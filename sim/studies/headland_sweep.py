@@ -7,7 +7,7 @@ coverage by the camera evaluation, and, for a subset of heights, flown in JSBSim
 (`sim.pipeline.run_scenario`) with the flown coverage and the clearance check on the flown log
 (`ObstacleField.clearance_violations`), in calm air and in a 5 m/s wind.
 
-    PYTHONPATH=. python benchmarks/headland_sweep.py [--plan-only] [--workers N] [--out DIR]
+    python -m sim.studies.headland_sweep [--plan-only] [--workers N] [--out DIR]
 
 Writes `headland.json` (every row) and `headland.png` (sim.report.plot_headland_sweep) into
 the output folder; `reports/thesis/headland.md` is written by hand from them. Planning takes
@@ -31,11 +31,11 @@ import yaml
 from planner.geometry.obstacles import ObstacleField
 from sim.atomic import write_text
 from sim.errors import UserError
+from sim.paths import REPO_ROOT
 from sim.pipeline import evaluate_planned, make_plan
 from sim.scenario import parse_scenario
 
-ROOT = Path(__file__).resolve().parents[1]
-BASE = ROOT / "scenarios" / "thesis" / "headland-enclosed.yaml"
+BASE = REPO_ROOT / "scenarios" / "thesis" / "headland-enclosed.yaml"
 PLAN_HEIGHTS = (0, 5, 10, 20, 30, 50, 100, 150, 200, 300, 400)
 FLY_HEIGHTS = PLAN_HEIGHTS
 WIND_HEIGHTS = (20, 30, 50, 100, 150, 200, 300, 400)
@@ -143,7 +143,7 @@ def _fly_auto(run: tuple[int, float, float, float | None]) -> dict:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--plan-only", action="store_true")
-    ap.add_argument("--out", default=str(ROOT / "reports" / "thesis"))
+    ap.add_argument("--out", default=str(REPO_ROOT / "reports" / "thesis"))
     ap.add_argument("--workers", type=int, default=1, help="processes (default 1)")
     args = ap.parse_args(argv)
     out = Path(args.out)

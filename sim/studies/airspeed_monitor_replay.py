@@ -6,20 +6,17 @@ with a bias of 0, +3 and -3 m/s added to the airspeed. Printed per flight: how c
 unbiased replay came to declaring (max over time of min(|b| / threshold, |b| / (z sigma_b));
 1 would declare) and when the biased replays declared. Figures quoted in docs/autopilot.md.
 
-    PYTHONPATH=. python benchmarks/airspeed_monitor_replay.py      # ~1 min
+    python -m sim.studies.airspeed_monitor_replay      # ~1 min
 """
 
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-
-from sim.flight.autopilot.monitors import AirspeedMonitor  # noqa: E402
-from sim.pipeline import fly_trajectory, make_plan  # noqa: E402
-from sim.scenario import load_scenario  # noqa: E402
+from sim.flight.autopilot.monitors import AirspeedMonitor
+from sim.paths import REPO_ROOT
+from sim.pipeline import fly_trajectory, make_plan
+from sim.scenario import load_scenario
 
 
 def replay(log, bias: float) -> tuple[float | None, float]:
@@ -41,7 +38,7 @@ def replay(log, bias: float) -> tuple[float | None, float]:
 
 
 def main() -> int:
-    folder = ROOT / "scenarios" / "faults"
+    folder = REPO_ROOT / "scenarios" / "faults"
     rows = []
     for path in sorted(folder.glob("*.yaml")):
         scn = load_scenario(path)

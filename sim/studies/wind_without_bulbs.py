@@ -15,7 +15,7 @@ coverage and mission time, side by side.
 This patches a private function for the experiment only; no plan the project makes is
 changed by it. About 2 min on 2 cores:
 
-    PYTHONPATH=. python benchmarks/wind_without_bulbs.py [--workers 2]
+    python -m sim.studies.wind_without_bulbs [--workers 2]
 """
 
 from __future__ import annotations

@@ -6,11 +6,11 @@ thesis, reference, reference_loops; plan, fly in JSBSim, evaluate) are run, then
 like the thesis's 5.9-5.11 are drawn into reports/thesis/ and a summary table is printed.
 
     # the whole comparison (2400 flights; resumable: rerun the same command after a stop)
-    PYTHONPATH=. python benchmarks/reference_comparison.py --workers 2
+    python -m sim.studies.reference_comparison --workers 2
     # every 20th variant (20 variants x 2 settings x 3 methods = 120 flights)
-    PYTHONPATH=. python benchmarks/reference_comparison.py --every 20 --workers 2
+    python -m sim.studies.reference_comparison --every 20 --workers 2
     # the speed-up of 2 workers over 1 on the first K runs of the obstacle sweep (fresh folders)
-    PYTHONPATH=. python benchmarks/reference_comparison.py --speedup 6
+    python -m sim.studies.reference_comparison --speedup 6
 
 Results go to the sweeps' own output folders (scenarios/thesis/runs/5.5-*/), so a reduced run
 is reused by the full one (run ids do not depend on the subset) and by `skysweep sweep`.
@@ -29,12 +29,13 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from sim.paths import REPO_ROOT
+
 SWEEPS = {
-    "open": ROOT / "scenarios/thesis/5.5-open.yaml",
-    "obstacles": ROOT / "scenarios/thesis/5.5-obstacles.yaml",
+    "open": REPO_ROOT / "scenarios/thesis/5.5-open.yaml",
+    "obstacles": REPO_ROOT / "scenarios/thesis/5.5-obstacles.yaml",
 }
-REPORTS = ROOT / "reports/thesis"
+REPORTS = REPO_ROOT / "reports/thesis"
 METHODS = ("thesis", "reference", "reference_loops")
 
 
