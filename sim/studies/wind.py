@@ -189,17 +189,12 @@ def _phase_cells(r: dict) -> tuple[str, str]:
     )
 
 
-def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = None) -> str:
-    """The markdown report from the flights' figures; `calm` is the same field flown in calm
-    air (the reference the winds are compared with), or None."""
-    by = {(r["speed"], r["from_deg"], r["which"]): r for r in rows}
-    speeds = sorted({r["speed"] for r in rows})
-    dirs = sorted({r["from_deg"] for r in rows})
-    ref = calm["flown_cov"] if calm is not None else None
-    lines = [
+def _intro_lines(n_flights: int, command: str, wall_s: float) -> list[str]:
+    """The report's title, the command that wrote it and what the field and the columns are."""
+    return [
         "# Wind-aware planning: flown in JSBSim",
         "",
-        f"Produced by `{command}` ({len(rows)} flights, {wall_s:.0f} s wall clock).",
+        f"Produced by `{command}` ({n_flights} flights, {wall_s:.0f} s wall clock).",
         "",
         "Field: 200 m x 120 m at 20 m altitude, passes east-west (direction 0), 30 m spacing,",
         "40 m (air-relative) turn radius, 30 deg climb/dive; 20 m tree lines 5 m beyond the west",
@@ -225,33 +220,40 @@ def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = No
         "an obstacle (the plans keep a further 2 m, `clearance.tracking_margin_m`).",
         "",
     ]
-    if calm is not None:
-        lines += [
-            f"Calm-air reference (both plans are then the same plan): planned "
-            f"{_pct(calm['planned_cov'])} %, flown {_pct(calm['flown_cov'])} %, min clearance "
-            f"{calm['min_clear_m']:.1f} m, bank saturation {calm['sat_s']:.1f} s, mission time "
-            f"{calm['time_s']:.1f} s"
-            + (
-                f"; over the trigger phases planned {_pct(calm['planned_pm'])} % "
-                f"({_pct(calm['planned_lo'])}-{_pct(calm['planned_hi'])}), flown "
-                f"{_pct(calm['flown_pm'])} %"
-                if calm.get("planned_pm") is not None
-                else ""
-            )
-            + ". The planned figure is the camera raster along the plan",
-            "with the ideal attitude of coordinated flight in the plan's wind (bank from the",
-            "air-relative turn, crabbed along the passes, frames at the ground speed; pitch = the",
-            "flight-path angle + the X8's 2.25 deg cruise pitch). The plans round every change of",
-            "flight-path angle to the X8's 60 m pull-up radius (`aircraft.pull_up_radius_m`), so",
-            "each pass gives up the part of its climb over the trees flown above the 2 m band",
-            "(`planner.coverage_band_m`, the camera's altitude band); the climbs still",
-            "pitch the camera past the 15 deg tilt limit, and the turns start at the field's edge,",
-            "so the bank transients after them are over the field. dcalm = flown - calm flown (pp)",
-            "isolates the",
-            "wind's effect.",
-            "",
-        ]
-    lines += [
+
+
+def _calm_lines(calm: dict) -> list[str]:
+    """The calm-air reference paragraph: the same field flown without wind."""
+    return [
+        f"Calm-air reference (both plans are then the same plan): planned "
+        f"{_pct(calm['planned_cov'])} %, flown {_pct(calm['flown_cov'])} %, min clearance "
+        f"{calm['min_clear_m']:.1f} m, bank saturation {calm['sat_s']:.1f} s, mission time "
+        f"{calm['time_s']:.1f} s"
+        + (
+            f"; over the trigger phases planned {_pct(calm['planned_pm'])} % "
+            f"({_pct(calm['planned_lo'])}-{_pct(calm['planned_hi'])}), flown "
+            f"{_pct(calm['flown_pm'])} %"
+            if calm.get("planned_pm") is not None
+            else ""
+        )
+        + ". The planned figure is the camera raster along the plan",
+        "with the ideal attitude of coordinated flight in the plan's wind (bank from the",
+        "air-relative turn, crabbed along the passes, frames at the ground speed; pitch = the",
+        "flight-path angle + the X8's 2.25 deg cruise pitch). The plans round every change of",
+        "flight-path angle to the X8's 60 m pull-up radius (`aircraft.pull_up_radius_m`), so",
+        "each pass gives up the part of its climb over the trees flown above the 2 m band",
+        "(`planner.coverage_band_m`, the camera's altitude band); the climbs still",
+        "pitch the camera past the 15 deg tilt limit, and the turns start at the field's edge,",
+        "so the bank transients after them are over the field. dcalm = flown - calm flown (pp)",
+        "isolates the",
+        "wind's effect.",
+        "",
+    ]
+
+
+def _flight_table(by: dict, speeds: list, dirs: list, ref: float | None) -> list[str]:
+    """One row per flight: wind speed, direction, plan, and the figures of the flight."""
+    lines = [
         "| wind m/s | from deg | plan | status | planned % | flown % | dcov pp | att pp "
         "| dcalm pp | planned % over phases | dcov pp over phases "
         "| min clear m | bank sat s | time s |",
@@ -285,8 +287,12 @@ def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = No
                     f"| {_pct(r['flown_cov'])} | {dc} | {att} | {dk} | {pm} | {dpm} | {mc} "
                     f"| {r['sat_s']:.1f} | {r['time_s']:.1f} |"
                 )
-    lines += ["", "## Summary per wind speed (worst over the eight directions)", ""]
-    lines += [
+    return lines
+
+
+def _summary_table(by: dict, speeds: list, dirs: list, ref: float | None) -> list[str]:
+    """One row per wind speed and plan: the worst (or mean) over the directions."""
+    lines = [
         "| wind m/s | plan | mean flown % | worst dcov pp | mean att pp | worst dcalm pp "
         "| min clear m "
         "| worst bank sat s | mean time s | within 3 pp of planned "
@@ -326,6 +332,11 @@ def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = No
                 f"| {within_pm}/{len(rs)} | {within_calm}/{len(rs)} | {noviol}/{len(rs)} "
                 f"| {outside}/{len(rs)} ({max(vol) if vol else math.nan:.1f} s) |"
             )
+    return lines
+
+
+def _aware_against_still(by: dict, speeds: list, dirs: list) -> list[str]:
+    """The aware plan's flight minus the still plan's in the same wind, summarised."""
     pairs = [
         (by[(sp, d, "aware")], by[(sp, d, "still")])
         for sp in speeds
@@ -333,27 +344,43 @@ def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = No
         if (sp, d, "aware") in by and (sp, d, "still") in by
     ]
     good = [(a, b) for a, b in pairs if a["flown_cov"] is not None and b["flown_cov"] is not None]
-    if good:
-        dcov = [100.0 * (a["flown_cov"] - b["flown_cov"]) for a, b in good]
-        dt = [a["time_s"] - b["time_s"] for a, b in good]
-        dsat = [a["sat_s"] - b["sat_s"] for a, b in good]
-        dcl = [
-            a["min_clear_m"] - b["min_clear_m"]
-            for a, b in good
-            if a["min_clear_m"] is not None and b["min_clear_m"] is not None
-        ]
-        lines += [
-            "",
-            "## Aware against still, flight by flight",
-            "",
-            f"- flown coverage: aware - still = {np.mean(dcov):+.1f} pp on average "
-            f"(range {min(dcov):+.1f} to {max(dcov):+.1f}); aware at least as good in "
-            f"{sum(1 for x in dcov if x >= 0)}/{len(good)} flights",
-            f"- mission time: {np.mean(dt):+.1f} s on average (range {min(dt):+.1f} to "
-            f"{max(dt):+.1f})",
-            f"- bank saturation: {np.mean(dsat):+.1f} s on average",
-            f"- min clearance: {np.mean(dcl):+.1f} m on average" if dcl else "- min clearance: -",
-        ]
+    if not good:
+        return []
+    dcov = [100.0 * (a["flown_cov"] - b["flown_cov"]) for a, b in good]
+    dt = [a["time_s"] - b["time_s"] for a, b in good]
+    dsat = [a["sat_s"] - b["sat_s"] for a, b in good]
+    dcl = [
+        a["min_clear_m"] - b["min_clear_m"]
+        for a, b in good
+        if a["min_clear_m"] is not None and b["min_clear_m"] is not None
+    ]
+    return [
+        "",
+        "## Aware against still, flight by flight",
+        "",
+        f"- flown coverage: aware - still = {np.mean(dcov):+.1f} pp on average "
+        f"(range {min(dcov):+.1f} to {max(dcov):+.1f}); aware at least as good in "
+        f"{sum(1 for x in dcov if x >= 0)}/{len(good)} flights",
+        f"- mission time: {np.mean(dt):+.1f} s on average (range {min(dt):+.1f} to {max(dt):+.1f})",
+        f"- bank saturation: {np.mean(dsat):+.1f} s on average",
+        f"- min clearance: {np.mean(dcl):+.1f} m on average" if dcl else "- min clearance: -",
+    ]
+
+
+def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = None) -> str:
+    """The markdown report from the flights' figures; `calm` is the same field flown in calm
+    air (the reference the winds are compared with), or None."""
+    by = {(r["speed"], r["from_deg"], r["which"]): r for r in rows}
+    speeds = sorted({r["speed"] for r in rows})
+    dirs = sorted({r["from_deg"] for r in rows})
+    ref = calm["flown_cov"] if calm is not None else None
+    lines = _intro_lines(len(rows), command, wall_s)
+    if calm is not None:
+        lines += _calm_lines(calm)
+    lines += _flight_table(by, speeds, dirs, ref)
+    lines += ["", "## Summary per wind speed (worst over the eight directions)", ""]
+    lines += _summary_table(by, speeds, dirs, ref)
+    lines += _aware_against_still(by, speeds, dirs)
     return "\n".join(lines) + "\n"
 
 
