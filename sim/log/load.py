@@ -11,10 +11,11 @@ telemetry or DataFlash log alike.
 - `.tlog` (MAVLink telemetry, QGC / MAVProxy framing): `sim.log.mavlink_io.read_tlog`, at
   GLOBAL_POSITION_INT times and precisions (1e-7 deg, mm, cm/s; ATTITUDE and VFR_HUD
   interpolated).
-- `.bin` (ArduPilot DataFlash, read by pymavlink's DFReader): GPS messages of instance 0 with a
-  3-D fix (Status >= 3 when the field is there) give t, lat/lon (deg), Alt (m AMSL), Spd, GCrs
-  (deg clockwise from north) and VZ (m/s, down); ATT Roll/Pitch/Yaw (deg, Yaw clockwise from
-  north) is interpolated at the GPS times (yaw unwrapped).
+- `.bin` (ArduPilot DataFlash): `sim.log.mavlink_io.read_dataflash` (pymavlink's DFReader):
+  GPS messages of instance 0 with a 3-D fix (Status >= 3 when the field is there) give t,
+  lat/lon (deg), Alt (m AMSL), Spd, GCrs (deg clockwise from north) and VZ (m/s, down); ATT
+  Roll/Pitch/Yaw (deg, Yaw clockwise from north) is interpolated at the GPS times (yaw
+  unwrapped).
 
 Positions from .tlog / .bin are geodetic: x_m, y_m come from lat/lon through `origin`
 (sim.geo.geodesy, ENU); z_m is the height above the origin (the ground is the flat plane through
@@ -34,14 +35,12 @@ Every failure raises ValueError with a one-line message: unknown extension, a tr
 from __future__ import annotations
 
 import os
-import struct
 import zipfile
-from collections import Counter
 from pathlib import Path
 
 import numpy as np
 
-from sim.geo.geodesy import DEFAULT_ORIGIN, Origin, check_origin, geodetic_to_enu
+from sim.geo.geodesy import DEFAULT_ORIGIN, Origin, check_origin
 from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
 
 SUFFIXES: tuple[str, ...] = (".npz", ".mcap", ".tlog", ".bin")
@@ -92,7 +91,11 @@ def load_flight_log(
         from sim.log.mavlink_io import read_tlog
 
         return _from_geodetic(read_tlog(path, origin, allow_truncated=allow_truncated), "tlog")
-    return _from_geodetic(_read_dataflash(path, origin, allow_truncated), "dataflash")
+    from sim.log.mavlink_io import read_dataflash
+
+    return _from_geodetic(
+        read_dataflash(path, origin, allow_truncated=allow_truncated), "dataflash"
+    )
 
 
 def _load_npz(path: Path) -> FlightLog:
@@ -109,7 +112,7 @@ def _load_npz(path: Path) -> FlightLog:
 
 
 def _from_geodetic(c: dict[str, np.ndarray], source: str) -> FlightLog:
-    """A FlightLog from the columns of read_tlog / _read_dataflash, unknown columns filled."""
+    """A FlightLog from the columns of read_tlog / read_dataflash, unknown columns filled."""
     t = np.asarray(c["t_ns"], dtype=np.int64)
     n = t.shape[0]
     if n == 0:
@@ -134,97 +137,3 @@ def _from_geodetic(c: dict[str, np.ndarray], source: str) -> FlightLog:
         "filled_columns": [*filled, "primitive"],
     }
     return FlightLog.from_columns(cols, meta)
-
-
-# --------------------------------------------------------------------------- DataFlash
-
-_DF_HEAD = b"\xa3\x95"
-_DF_FMT = 0x80
-_DF_FMT_LEN = 89  # FMT: header(3) Type(B) Length(B) Name(4s) Format(16s) Columns(64s)
-
-
-def _check_dataflash(path: Path, data: bytes) -> tuple[Counter[str], int | None]:
-    """Walk the DataFlash records: (messages per name, offset of a record cut short or None)."""
-    lengths = {_DF_FMT: _DF_FMT_LEN}
-    names = {_DF_FMT: "FMT"}
-    counts: Counter[str] = Counter()
-    pos, size = 0, len(data)
-    while pos < size:
-        if size - pos < 3:
-            return counts, pos
-        if data[pos : pos + 2] != _DF_HEAD:
-            raise ValueError(
-                f"{path}: not an ArduPilot DataFlash log: no message header at byte {pos} "
-                f"after {sum(counts.values())} messages"
-            )
-        typ = data[pos + 2]
-        if typ not in lengths:
-            raise ValueError(
-                f"{path}: corrupt DataFlash log: message type {typ} at byte {pos} has no FMT"
-            )
-        length = lengths[typ]
-        if pos + length > size:
-            return counts, pos
-        if typ == _DF_FMT:
-            t, ln, name = struct.unpack_from("<BB4s", data, pos + 3)
-            lengths[t] = ln
-            names[t] = name.rstrip(b"\0").decode("ascii", "replace")
-        counts[names[typ]] += 1
-        pos += length
-    return counts, None
-
-
-def _read_dataflash(path: Path, origin: Origin, allow_truncated: bool) -> dict[str, np.ndarray]:
-    from pymavlink import mavutil
-
-    data = path.read_bytes()
-    if not data:
-        raise ValueError(f"{path}: empty DataFlash log, no messages")
-    counts, cut_at = _check_dataflash(path, data)
-    seen = ", ".join(f"{k} x{v}" for k, v in sorted(counts.items())) or "nothing"
-    if cut_at is not None and not allow_truncated:
-        raise ValueError(
-            f"{path}: truncated DataFlash log: read {seen}; the message at byte {cut_at} is cut "
-            f"short (file ends at byte {len(data)})"
-        )
-    if not counts.get("GPS"):
-        raise ValueError(f"{path}: no position data (no GPS messages); read {seen}")
-    conn = mavutil.mavlink_connection(str(path))
-    gps, att = [], []
-    try:
-        while (m := conn.recv_match(type=["GPS", "ATT"])) is not None:
-            if m.get_type() == "GPS":
-                if getattr(m, "I", 0) == 0 and getattr(m, "Status", 3) >= 3:
-                    gps.append((m.TimeUS, m.Lat, m.Lng, m.Alt, m.Spd, m.GCrs, m.VZ))
-            else:
-                att.append((m.TimeUS, m.Roll, m.Pitch, m.Yaw))
-    finally:
-        conn.close()
-    if not gps:
-        raise ValueError(f"{path}: no position data (no GPS message with a 3-D fix); read {seen}")
-    g = np.asarray(gps, dtype=float)
-    t_us = np.asarray([r[0] for r in gps], dtype=np.int64)
-    lat, lon, alt = g[:, 1], g[:, 2], g[:, 3]
-    z = alt - origin[2]
-    x, y, _ = geodetic_to_enu(lat, lon, alt, origin)
-    crs = np.radians(g[:, 5])
-    cols: dict[str, np.ndarray] = {
-        "t_ns": t_us * 1000,
-        "lat_deg": lat,
-        "lon_deg": lon,
-        "z_m": z,
-        "x_m": np.asarray(x, dtype=float),
-        "y_m": np.asarray(y, dtype=float),
-        "groundspeed_mps": g[:, 4],
-        "vx_mps": g[:, 4] * np.sin(crs),
-        "vy_mps": g[:, 4] * np.cos(crs),
-        "vz_mps": -g[:, 6],
-    }
-    if att:
-        a = np.asarray(att, dtype=float)
-        yaw = np.unwrap(np.pi / 2.0 - np.radians(a[:, 3]))
-        ts = t_us.astype(float)
-        cols["roll_rad"] = np.interp(ts, a[:, 0], np.radians(a[:, 1]))
-        cols["pitch_rad"] = np.interp(ts, a[:, 0], np.radians(a[:, 2]))
-        cols["yaw_rad"] = (np.interp(ts, a[:, 0], yaw) + np.pi) % (2.0 * np.pi) - np.pi
-    return cols

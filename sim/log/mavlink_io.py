@@ -140,6 +140,18 @@ def _clip_int(v: np.ndarray, lo: int, hi: int) -> np.ndarray:
     return np.clip(np.round(np.nan_to_num(np.asarray(v, dtype=float))), lo, hi).astype(np.int64)
 
 
+def _rows_at_rate(t_ns: np.ndarray, rate_hz: float) -> np.ndarray:
+    """Indices of the rows sent at `rate_hz`: the first row and each row at least 1 / rate_hz
+    after the previous one sent."""
+    step = round(1e9 / rate_hz)
+    rows, last = [], None
+    for i, t in enumerate(t_ns.tolist()):
+        if last is None or t - last >= step:
+            rows.append(i)
+            last = t
+    return np.asarray(rows)
+
+
 def write_tlog(
     path: str | os.PathLike,
     log: FlightLog,
@@ -164,16 +176,7 @@ def write_tlog(
     t_ns = log.t_ns.astype(np.int64)
     if np.any(np.diff(t_ns) < 0) or t_ns[0] < 0:
         raise ValueError("flight log t_ns must be non-negative and non-decreasing")
-    if rate_hz is None:
-        rows = np.arange(n)
-    else:
-        step = round(1e9 / rate_hz)
-        rows, last = [], None
-        for i, t in enumerate(t_ns.tolist()):
-            if last is None or t - last >= step:
-                rows.append(i)
-                last = t
-        rows = np.asarray(rows)
+    rows = np.arange(n) if rate_hz is None else _rows_at_rate(t_ns, rate_hz)
     ml = mavutil.mavlink
     mav = ml.MAVLink(None, srcSystem=system_id, srcComponent=1)
     start_us = round(start_unix_s * 1e6)
@@ -358,4 +361,107 @@ def read_tlog(
         cols["airspeed_mps"] = np.interp(tg, th, [m.airspeed for m in hud])
         cols["groundspeed_mps"] = np.interp(tg, th, [m.groundspeed for m in hud])
         cols["throttle_norm"] = np.interp(tg, th, [m.throttle / 100.0 for m in hud])
+    return cols
+
+
+# --------------------------------------------------------------------------- DataFlash
+
+_DF_HEAD = b"\xa3\x95"
+_DF_FMT = 0x80
+_DF_FMT_LEN = 89  # FMT: header(3) Type(B) Length(B) Name(4s) Format(16s) Columns(64s)
+
+
+def _check_dataflash(path: Path, data: bytes) -> tuple[Counter[str], int | None]:
+    """Walk the DataFlash records: (messages per name, offset of a record cut short or None)."""
+    lengths = {_DF_FMT: _DF_FMT_LEN}
+    names = {_DF_FMT: "FMT"}
+    counts: Counter[str] = Counter()
+    pos, size = 0, len(data)
+    while pos < size:
+        if size - pos < 3:
+            return counts, pos
+        if data[pos : pos + 2] != _DF_HEAD:
+            raise ValueError(
+                f"{path}: not an ArduPilot DataFlash log: no message header at byte {pos} "
+                f"after {sum(counts.values())} messages"
+            )
+        typ = data[pos + 2]
+        if typ not in lengths:
+            raise ValueError(
+                f"{path}: corrupt DataFlash log: message type {typ} at byte {pos} has no FMT"
+            )
+        length = lengths[typ]
+        if pos + length > size:
+            return counts, pos
+        if typ == _DF_FMT:
+            t, ln, name = struct.unpack_from("<BB4s", data, pos + 3)
+            lengths[t] = ln
+            names[t] = name.rstrip(b"\0").decode("ascii", "replace")
+        counts[names[typ]] += 1
+        pos += length
+    return counts, None
+
+
+def read_dataflash(
+    path: str | os.PathLike, origin: Origin = DEFAULT_ORIGIN, *, allow_truncated: bool = False
+) -> dict[str, np.ndarray]:
+    """Read an ArduPilot DataFlash .bin log into FlightLog-like columns at the GPS times.
+
+    GPS messages of instance 0 with a 3-D fix (Status >= 3 when the field is there) give t_ns,
+    lat_deg, lon_deg, z_m (Alt - origin alt_m), x_m, y_m (ENU through `origin`), groundspeed_mps
+    and vx/vy/vz_mps (from Spd, GCrs and VZ); ATT Roll/Pitch/Yaw give roll_rad, pitch_rad and
+    yaw_rad (ENU), interpolated at the GPS times (yaw unwrapped). The records are walked first,
+    so a record cut short raises ValueError unless `allow_truncated`.
+    """
+    path = Path(path)
+    data = path.read_bytes()
+    if not data:
+        raise ValueError(f"{path}: empty DataFlash log, no messages")
+    counts, cut_at = _check_dataflash(path, data)
+    seen = ", ".join(f"{k} x{v}" for k, v in sorted(counts.items())) or "nothing"
+    if cut_at is not None and not allow_truncated:
+        raise ValueError(
+            f"{path}: truncated DataFlash log: read {seen}; the message at byte {cut_at} is cut "
+            f"short (file ends at byte {len(data)})"
+        )
+    if not counts.get("GPS"):
+        raise ValueError(f"{path}: no position data (no GPS messages); read {seen}")
+    conn = mavutil.mavlink_connection(str(path))
+    gps, att = [], []
+    try:
+        while (m := conn.recv_match(type=["GPS", "ATT"])) is not None:
+            if m.get_type() == "GPS":
+                if getattr(m, "I", 0) == 0 and getattr(m, "Status", 3) >= 3:
+                    gps.append((m.TimeUS, m.Lat, m.Lng, m.Alt, m.Spd, m.GCrs, m.VZ))
+            else:
+                att.append((m.TimeUS, m.Roll, m.Pitch, m.Yaw))
+    finally:
+        conn.close()
+    if not gps:
+        raise ValueError(f"{path}: no position data (no GPS message with a 3-D fix); read {seen}")
+    g = np.asarray(gps, dtype=float)
+    t_us = np.asarray([r[0] for r in gps], dtype=np.int64)
+    lat, lon, alt = g[:, 1], g[:, 2], g[:, 3]
+    z = alt - origin[2]
+    x, y, _ = geodetic_to_enu(lat, lon, alt, origin)
+    crs = np.radians(g[:, 5])
+    cols: dict[str, np.ndarray] = {
+        "t_ns": t_us * 1000,
+        "lat_deg": lat,
+        "lon_deg": lon,
+        "z_m": z,
+        "x_m": np.asarray(x, dtype=float),
+        "y_m": np.asarray(y, dtype=float),
+        "groundspeed_mps": g[:, 4],
+        "vx_mps": g[:, 4] * np.sin(crs),
+        "vy_mps": g[:, 4] * np.cos(crs),
+        "vz_mps": -g[:, 6],
+    }
+    if att:
+        a = np.asarray(att, dtype=float)
+        yaw = np.unwrap(np.pi / 2.0 - np.radians(a[:, 3]))
+        ts = t_us.astype(float)
+        cols["roll_rad"] = np.interp(ts, a[:, 0], np.radians(a[:, 1]))
+        cols["pitch_rad"] = np.interp(ts, a[:, 0], np.radians(a[:, 2]))
+        cols["yaw_rad"] = (np.interp(ts, a[:, 0], yaw) + np.pi) % (2.0 * np.pi) - np.pi
     return cols
