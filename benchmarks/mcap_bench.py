@@ -23,7 +23,7 @@ import numpy as np
 from sim.geo.geodesy import DEFAULT_ORIGIN, enu_to_geodetic
 from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
 from sim.log.mavlink_io import read_tlog, write_tlog
-from sim.log.mcap import FlightMcapWriter, read_flight_mcap, write_flight_mcap
+from sim.log.mcap.flight import FlightMcapWriter, read_flight_mcap, write_flight_mcap
 
 DURATION_S = 700.0
 RATE_HZ = 20.0
@@ -75,7 +75,7 @@ def reference_write(path: Path, log: FlightLog) -> None:
     from mcap.writer import Writer
     from mcap_protobuf.schema import register_schema
 
-    from sim.log.mcap import TELEMETRY_COLUMNS, attitude_quaternion
+    from sim.log.mcap.messages import TELEMETRY_COLUMNS, attitude_quaternion
 
     with open(path, "wb") as f:
         w = Writer(f)

@@ -231,7 +231,7 @@ def write_flight_log(
     footprints_xy: np.ndarray | None = None,
 ) -> None:
     """The flight as MCAP (Foxglove schemas; lossless FlightLog; written atomically)."""
-    from sim.log.mcap import write_flight_mcap
+    from sim.log.mcap.flight import write_flight_mcap
 
     o = scn.origin
     write_flight_mcap(

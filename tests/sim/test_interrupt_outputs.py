@@ -64,7 +64,7 @@ def test_interrupted_flight_saves_what_was_flown(tmp_path: Path, sig) -> None:
     rc, err, _ = interrupt(["fly", str(big), "-o", str(out), "-q"], 6.0, sig)
     _check(rc, err, out, {130})
     # the flight loop caught the interrupt: what was flown is saved, marked interrupted
-    from sim.log.mcap import read_flight_mcap
+    from sim.log.mcap.flight import read_flight_mcap
 
     lg = read_flight_mcap(out / "flight.mcap")
     assert lg.meta["status"] == "interrupted"

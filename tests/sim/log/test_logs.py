@@ -12,7 +12,7 @@ from sim.geo.geodesy import enu_to_geodetic
 from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
 from sim.log.load import UNKNOWN_COLUMNS, load_flight_log
 from sim.log.mavlink_io import write_tlog
-from sim.log.mcap import write_flight_mcap
+from sim.log.mcap.flight import write_flight_mcap
 
 ORIGIN = (50.0771, 14.4178, 250.0)
 

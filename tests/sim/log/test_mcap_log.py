@@ -14,15 +14,14 @@ from shapely.geometry import Polygon
 from planner.mission import Obstacle
 from sim.evaluate.camera import body_to_enu
 from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
-from sim.log.mcap import (
+from sim.log.mcap.flight import (
     FlightMcapWriter,
-    attitude_quaternion,
-    prism_triangles,
-    quaternion_matrix,
     read_flight_mcap,
     read_flight_mcap_info,
     write_flight_mcap,
 )
+from sim.log.mcap.messages import attitude_quaternion, quaternion_matrix
+from sim.log.mcap.scene import prism_triangles
 
 FIELD = [(0.0, 0.0), (200.0, 0.0), (200.0, 150.0), (0.0, 150.0)]
 L_SHAPE = ((50.0, 50.0), (90.0, 50.0), (90.0, 70.0), (70.0, 70.0), (70.0, 100.0), (50.0, 100.0))
@@ -272,7 +271,7 @@ def test_layout_refers_to_written_topics_and_columns():
     import re
     from pathlib import Path
 
-    from sim.log.mcap import AIRCRAFT_FRAME, TELEMETRY_COLUMNS
+    from sim.log.mcap.messages import AIRCRAFT_FRAME, TELEMETRY_COLUMNS
 
     doc = json.loads((Path(__file__).parents[3] / "foxglove/skysweep-layout.json").read_text())
     cfg = doc["configById"]
@@ -310,7 +309,7 @@ def test_hand_encoded_messages_parse_as_the_protobuf_ones(tmp_path):
     from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
     from google.protobuf.timestamp_pb2 import Timestamp
 
-    from sim.log.mcap import TELEMETRY_COLUMNS
+    from sim.log.mcap.messages import TELEMETRY_COLUMNS
 
     # varint edge cases: 0, 1-byte/2-byte boundaries, nanos 999999999, 2**40 ns; and seconds of
     # 5 bytes (9e18 ns, appended below)
@@ -374,15 +373,15 @@ def test_hand_encoded_messages_parse_as_the_protobuf_ones(tmp_path):
 
 
 def test_varint_columns_match_the_scalar_encoder():
-    from sim.log.mcap import _varint, _varint_cols
+    from sim.log.mcap.wire import varint, varint_columns
 
     rng = np.random.default_rng(0)
     v = np.concatenate(
         [[0, 1, 127, 128, 2**14 - 1, 2**14, 2**35 - 1], rng.integers(0, 2**35, 200)]
     ).astype(np.uint64)
-    b, n = _varint_cols(v, 5)
+    b, n = varint_columns(v, 5)
     for k, x in enumerate(v.tolist()):
-        assert bytes(b[k, : n[k]]) == _varint(x)
+        assert bytes(b[k, : n[k]]) == varint(x)
 
 
 def test_file_passes_the_mcap_readers_crc_and_index_checks(tmp_path):
@@ -448,7 +447,7 @@ def test_reads_canonical_protobuf_telemetry(tmp_path):
     from mcap.writer import Writer
     from mcap_protobuf.schema import register_schema
 
-    from sim.log.mcap import TELEMETRY_COLUMNS
+    from sim.log.mcap.messages import TELEMETRY_COLUMNS
 
     log = make_log(30)
     cols = log.columns()

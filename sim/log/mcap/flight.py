@@ -1,0 +1,581 @@
+"""Flight logs as MCAP files for replay in Foxglove, and their exact reading back.
+
+The flown track, attitude and controller telemetry of a simulated coverage flight (the thesis's
+evaluation flights, 000_1dbc527427ca7ccc ch. 5) are written in MCAP, every channel in protobuf
+encoding with one of Foxglove's well-known `foxglove.*` schemas (from
+`foxglove-schemas-protobuf`), so Foxglove shows the file with no extension.
+
+Channels (log time = the FlightLog's `t_ns`, nanoseconds since the flight's start): `/tf`,
+`/pose`, `/gps` and `/telemetry`, one message each per log row (`sim.log.mcap.messages`), and
+`/scene`, the 3-D scene at the first log time (`sim.log.mcap.scene`). The Plot panel reads
+`/telemetry` with a filter, e.g. `/telemetry.joints[:]{name=="airspeed_mps"}.position`
+(`.@degrees` for angles). This channel is also the lossless store: doubles and the uint64 log
+time carry every column exactly (`primitive` is an integer below 2^53), so `read_flight_mcap`
+rebuilds the FlightLog bit for bit from it. A foxglove schema that carries named numbers is
+used rather than a custom one because every channel's schema must be a `foxglove.*` schema.
+
+Metadata records: `skysweep` (the caller's `metadata` plus `software_version`, `git_revision`
+when known, and the origin), `skysweep.flightlog` (`format`, `columns`, `n_rows`, `status`
+"complete" or "interrupted: <exception>", `meta_json` = the FlightLog's meta dict as JSON).
+Attachments: `scenario.yaml` (the scenario text) and `plan.json` (the plan document).
+
+Encoding (issue 6: logging must cost well under 20 % of the flight's wall time). The four
+per-row messages are not built as protobuf objects: numpy writes their wire format and the MCAP
+Message records around them for a block of rows at once (`sim.log.mcap.wire`; the tests check
+the bytes against the protobuf parser), and `sim.log.mcap.container.McapFile` writes the MCAP
+file itself. Every channel keeps every row (no decimation: the display channels cost little
+once encoded in bulk). Measured by `benchmarks/mcap_bench.py`: ~11 ms per 1000 rows for a whole
+log, 12x the protobuf-object + `mcap.Writer` implementation; a 14 000-row demo flight writes in
+~0.15 s. `read_flight_mcap` reads this writer's /telemetry layout with numpy and any other
+valid encoding with protobuf.
+
+Incremental writing: `FlightMcapWriter` is a context manager; rows go in with `add_sample` (one
+row) or `add_rows` (a chunk); they are buffered and encoded 200 rows (10 s at 20 Hz) at a time,
+and written to the file (and flushed to the OS) a chunk of ~1 MiB (~1000 rows) at a time.
+`close()` runs on leaving the `with` block whatever happened, KeyboardInterrupt included, writes
+the buffered rows, the summary, and renames `<path>.partial` over `path`, so an interrupted
+flight still leaves a complete, readable file (status "interrupted: ..."). A process killed
+outright leaves `<path>.partial` with every chunk finished so far, readable with
+`read_flight_mcap(..., allow_truncated=True)`.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import os
+import struct
+import subprocess
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
+from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
+from foxglove_schemas_protobuf.LocationFix_pb2 import LocationFix
+from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from google.protobuf.message import DecodeError
+from mcap.exceptions import McapError
+from mcap.reader import NonSeekingReader, make_reader
+from mcap_protobuf.schema import build_file_descriptor_set
+
+from planner.mission import Obstacle
+from sim.geo.geodesy import DEFAULT_ORIGIN, Origin, check_origin
+from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
+from sim.log.mcap.container import McapFile
+from sim.log.mcap.messages import (
+    ALL_COLUMNS,
+    FIX_TEMPLATE,
+    POSE_TEMPLATE,
+    TELEMETRY_COLUMNS,
+    TELEMETRY_TEMPLATE,
+    TF_TEMPLATE,
+    attitude_quaternion,
+)
+from sim.log.mcap.scene import scene_update, triangulate_polygon
+from sim.log.mcap.wire import encode_rows, single_record
+
+FORMAT = "skysweep.flightlog/1"
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+@functools.lru_cache(maxsize=1)
+def software_version() -> str:
+    """The installed skysweep package's version ("0.1.0" when it is not installed)."""
+    try:
+        from importlib.metadata import version
+
+        return version("skysweep")
+    except Exception:
+        return "0.1.0"
+
+
+@functools.lru_cache(maxsize=1)
+def git_revision() -> str | None:
+    """HEAD of the repository this module lives in, None when unknown."""
+    try:
+        out = subprocess.run(
+            ["git", "-C", str(Path(__file__).resolve().parent), "rev-parse", "HEAD"],
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=False,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    rev = out.stdout.strip()
+    return rev if out.returncode == 0 and len(rev) == 40 else None
+
+
+# --------------------------------------------------------------------------- writer
+
+
+def _check_metadata(metadata: Mapping[str, str] | None) -> dict[str, str]:
+    md = dict(metadata or {})
+    bad = [k for k, v in md.items() if not isinstance(k, str) or not isinstance(v, str)]
+    if bad:
+        raise ValueError(f"metadata keys and values must be strings: {bad!r}")
+    return md
+
+
+_BATCH_ROWS = 200  # rows are buffered and encoded this many at a time (10 s at 20 Hz)
+
+
+class FlightMcapWriter:
+    """Write a flight to MCAP row by row (see the module docstring).
+
+    with FlightMcapWriter(path, plan_doc=doc, field_xy=field, obstacles=obs) as w:
+        for row in flight: w.add_sample(row)        # or w.add_rows(columns_chunk)
+        w.set_footprints(result.footprints_xy)     # optional, any time before close
+
+    Rows are buffered and encoded `_BATCH_ROWS` (or a bigger `add_rows` chunk) at a time, then
+    reach the file a chunk (`chunk_size` bytes, uncompressed) at a time; `close` writes all.
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike,
+        *,
+        plan_doc: Mapping[str, Any] | None = None,
+        field_xy: Sequence[Sequence[float]] | np.ndarray | None = None,
+        obstacles: Sequence[Obstacle] = (),
+        scenario_text: str | None = None,
+        metadata: Mapping[str, str] | None = None,
+        log_meta: Mapping[str, Any] | None = None,
+        origin: Origin = DEFAULT_ORIGIN,
+        chunk_size: int = 1 << 20,
+    ) -> None:
+        self.path = Path(path)
+        self.origin = check_origin(origin)
+        self._metadata = _check_metadata(metadata)
+        self._log_meta = dict(log_meta or {})
+        try:
+            json.dumps(self._log_meta)
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"log meta is not JSON-serialisable: {e}") from None
+        if not (isinstance(chunk_size, int) and chunk_size > 0):
+            raise ValueError(f"chunk_size must be a positive integer, got {chunk_size!r}")
+        self._plan_doc = dict(plan_doc) if plan_doc is not None else None
+        self._field_xy = None if field_xy is None else np.asarray(field_xy, dtype=float)
+        if self._field_xy is not None and (
+            self._field_xy.ndim != 2 or self._field_xy.shape[1] != 2
+        ):
+            raise ValueError(f"field_xy must have shape (N, 2), got {self._field_xy.shape}")
+        self._obstacles = tuple(obstacles)
+        for ob in self._obstacles:
+            triangulate_polygon(ob.polygon_xy)  # validate early
+        self._footprints: np.ndarray | None = None
+        self._track: list[np.ndarray] = []
+        self._samples: list[tuple] = []  # rows from add_sample, after those in _blocks
+        self._blocks: list[tuple[np.ndarray, np.ndarray]] = []  # validated (t_ns, table)
+        self._n_buffered = 0
+        self._n_rows = 0  # rows encoded (not counting buffered samples)
+        self._t0_ns: int | None = None
+        self._last_t_ns = -1
+        self._closed = False
+
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.partial_path = self.path.with_name(self.path.name + ".partial")
+        self._f = open(self.partial_path, "wb")
+        try:
+            self._m = McapFile(
+                self._f, library=f"skysweep {software_version()}", chunk_size=chunk_size
+            )
+            self._ch: dict[str, int] = {}
+            for topic, cls in (
+                ("/tf", FrameTransform),
+                ("/pose", PoseInFrame),
+                ("/gps", LocationFix),
+                ("/telemetry", JointStates),
+                ("/scene", SceneUpdate),
+            ):
+                sid = self._m.add_schema(
+                    cls.DESCRIPTOR.full_name,
+                    "protobuf",
+                    build_file_descriptor_set(cls).SerializeToString(),
+                )
+                self._ch[topic] = self._m.add_channel(topic, "protobuf", sid)
+            if scenario_text is not None:
+                self._m.add_attachment(
+                    "scenario.yaml", "application/yaml", scenario_text.encode("utf-8")
+                )
+            if self._plan_doc is not None:
+                data = json.dumps(self._plan_doc, separators=(",", ":")).encode("utf-8")
+                self._m.add_attachment("plan.json", "application/json", data)
+            self._f.flush()
+        except BaseException:
+            self._f.close()
+            self.partial_path.unlink(missing_ok=True)
+            raise
+
+    # context manager ------------------------------------------------------------------
+
+    def __enter__(self) -> FlightMcapWriter:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        status = "complete" if exc_type is None else f"interrupted: {exc_type.__name__}"
+        self.close(status=status)
+
+    # rows -------------------------------------------------------------------------------
+
+    def add_sample(self, row: Mapping[str, float | int]) -> None:
+        """One log row: a mapping with every FlightLog column name to a scalar."""
+        if self._closed:
+            raise ValueError("FlightMcapWriter is closed")
+        missing = [c for c in ALL_COLUMNS if c not in row]
+        if missing:
+            raise ValueError(f"flight log row is missing columns: {', '.join(missing)}")
+        t, prim = row["t_ns"], row["primitive"]
+        if not isinstance(t, int | np.integer) or isinstance(t, bool):
+            raise ValueError(f"t_ns must be an integer, got {t!r}")
+        if not isinstance(prim, int | np.integer) or isinstance(prim, bool):
+            raise ValueError(f"primitive must be an integer, got {prim!r}")
+        t = int(t)
+        if t < max(self._last_t_ns, 0):
+            raise ValueError("t_ns must be non-negative and non-decreasing across rows")
+        vals = tuple(float(row[c]) for c in FLOAT_COLUMNS)  # ValueError / TypeError if not
+        if self._t0_ns is None:
+            self._start(t)
+        self._samples.append((t, int(prim), vals))
+        self._last_t_ns = t
+        self._n_buffered += 1
+        if self._n_buffered >= _BATCH_ROWS:
+            self._flush_buffer()
+
+    def add_log(self, log: FlightLog) -> None:
+        self.add_rows(log.columns())
+
+    def add_rows(self, cols: Mapping[str, np.ndarray]) -> None:
+        """A chunk of rows: every FlightLog column as an (n,) array, t_ns non-decreasing."""
+        if self._closed:
+            raise ValueError("FlightMcapWriter is closed")
+        missing = [c for c in ALL_COLUMNS if c not in cols]
+        if missing:
+            raise ValueError(f"flight log row is missing columns: {', '.join(missing)}")
+        t = np.asarray(cols["t_ns"])
+        if t.ndim != 1 or not np.issubdtype(t.dtype, np.integer):
+            raise ValueError("t_ns must be a 1-D integer array")
+        n = t.shape[0]
+        if n == 0:
+            return
+        t = t.astype(np.int64)
+        if t[0] < max(self._last_t_ns, 0) or np.any(np.diff(t) < 0):
+            raise ValueError("t_ns must be non-negative and non-decreasing across rows")
+        prim = np.asarray(cols["primitive"])
+        if not np.issubdtype(prim.dtype, np.integer):
+            raise ValueError("primitive must be an integer column")
+        floats = [np.asarray(cols[c]) for c in FLOAT_COLUMNS]
+        bad = [
+            c for c, a in zip(TELEMETRY_COLUMNS, [prim, *floats], strict=True) if a.shape != (n,)
+        ]
+        if bad:
+            raise ValueError(f"flight log columns of unequal length: {', '.join(bad)}")
+        table = np.empty((n, len(TELEMETRY_COLUMNS)), dtype=float)
+        table[:, 0] = prim
+        for j, a in enumerate(floats, start=1):
+            table[:, j] = a
+        if self._t0_ns is None:
+            self._start(int(t[0]))
+        self._samples_to_block()
+        self._blocks.append((t, table))
+        self._last_t_ns = int(t[-1])
+        self._n_buffered += n
+        if self._n_buffered >= _BATCH_ROWS:
+            self._flush_buffer()
+
+    def _start(self, t0_ns: int) -> None:
+        self._t0_ns = t0_ns
+        self._write_scene(final=False)
+
+    def _samples_to_block(self) -> None:
+        if not self._samples:
+            return
+        rows, self._samples = self._samples, []
+        t = np.array([r[0] for r in rows], dtype=np.int64)
+        table = np.empty((len(rows), len(TELEMETRY_COLUMNS)), dtype=float)
+        table[:, 0] = [r[1] for r in rows]
+        table[:, 1:] = [r[2] for r in rows]
+        self._blocks.append((t, table))
+
+    def _flush_buffer(self) -> None:
+        """Encode every buffered row."""
+        self._samples_to_block()
+        blocks, self._blocks, self._n_buffered = self._blocks, [], 0
+        if len(blocks) == 1:
+            self._encode(*blocks[0])
+        elif blocks:
+            self._encode(
+                np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks])
+            )
+
+    def _encode(self, t: np.ndarray, table: np.ndarray) -> None:
+        """Encode rows (t_ns, TELEMETRY_COLUMNS table) in blocks of at most 4096 rows."""
+        col = {c: j for j, c in enumerate(TELEMETRY_COLUMNS)}
+        for a in range(0, t.shape[0], 4096):
+            tb, tab = t[a : a + 4096], table[a : a + 4096]
+            xyz = tab[:, [col["x_m"], col["y_m"], col["z_m"]]]
+            q = attitude_quaternion(
+                tab[:, col["roll_rad"]], tab[:, col["pitch_rad"]], tab[:, col["yaw_rad"]]
+            )
+            pose = np.concatenate([xyz, q], axis=1)
+            fix = np.column_stack(
+                [tab[:, col["lat_deg"]], tab[:, col["lon_deg"]], self.origin[2] + xyz[:, 2]]
+            )
+            seq = self._n_rows + np.arange(tb.shape[0])
+            blk = encode_rows(
+                tb,
+                seq,
+                [
+                    (self._ch["/tf"], TF_TEMPLATE, pose),
+                    (self._ch["/pose"], POSE_TEMPLATE, pose),
+                    (self._ch["/gps"], FIX_TEMPLATE, fix),
+                    (self._ch["/telemetry"], TELEMETRY_TEMPLATE, tab),
+                ],
+            )
+            self._m.add_block(blk)
+            self._track.append(xyz)
+            self._n_rows += tb.shape[0]
+
+    def set_footprints(self, footprints_xy: np.ndarray | None) -> None:
+        """Camera footprints (K, 4, 2) of the usable frames, drawn in the final scene."""
+        if footprints_xy is None:
+            self._footprints = None
+            return
+        fp = np.asarray(footprints_xy, dtype=float)
+        if fp.size and (fp.ndim != 3 or fp.shape[1:] != (4, 2)):
+            raise ValueError(f"footprints_xy must have shape (K, 4, 2), got {fp.shape}")
+        self._footprints = fp.reshape(-1, 4, 2)
+
+    # closing ------------------------------------------------------------------------------
+
+    def _write_scene(self, *, final: bool) -> None:
+        t0 = self._t0_ns if self._t0_ns is not None else 0
+        track = np.concatenate(self._track) if (final and self._track) else None
+        scene = scene_update(
+            t0,
+            field_xy=self._field_xy,
+            obstacles=self._obstacles,
+            plan_doc=self._plan_doc,
+            track_xyz=track,
+            footprints_xy=self._footprints if final else None,
+        )
+        self._m.add_block(
+            single_record(self._ch["/scene"], t0, int(final), scene.SerializeToString())
+        )
+
+    def close(self, status: str = "complete") -> None:
+        """Finish the file (summary, metadata) and move it into place. Idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._flush_buffer()
+            self._write_scene(final=True)
+            self._m.flush_chunk()
+            lat, lon, alt = self.origin
+            info = {
+                **self._metadata,
+                "software_version": self._metadata.get("software_version", software_version()),
+                "origin_lat_deg": repr(lat),
+                "origin_lon_deg": repr(lon),
+                "origin_alt_m": repr(alt),
+            }
+            rev = self._metadata.get("git_revision") or git_revision()
+            if rev:
+                info["git_revision"] = rev
+            self._m.add_metadata("skysweep", info)
+            self._m.add_metadata(
+                "skysweep.flightlog",
+                {
+                    "format": FORMAT,
+                    "columns": ",".join(ALL_COLUMNS),
+                    "n_rows": str(self._n_rows),
+                    "status": status,
+                    "meta_json": json.dumps(self._log_meta, sort_keys=True),
+                },
+            )
+            self._m.finish()
+            self._f.flush()
+            os.fsync(self._f.fileno())
+        finally:
+            self._f.close()
+        os.replace(self.partial_path, self.path)
+
+
+def write_flight_mcap(
+    path: str | os.PathLike,
+    log: FlightLog,
+    *,
+    plan_doc: Mapping[str, Any] | None = None,
+    field_xy: Sequence[Sequence[float]] | np.ndarray | None = None,
+    obstacles: Sequence[Obstacle] = (),
+    footprints_xy: np.ndarray | None = None,
+    scenario_text: str | None = None,
+    metadata: Mapping[str, str] | None = None,
+    origin: Origin = DEFAULT_ORIGIN,
+) -> None:
+    """Write a whole FlightLog as an MCAP file (atomically; see the module docstring)."""
+    with FlightMcapWriter(
+        path,
+        plan_doc=plan_doc,
+        field_xy=field_xy,
+        obstacles=obstacles,
+        scenario_text=scenario_text,
+        metadata=metadata,
+        log_meta=log.meta,
+        origin=origin,
+    ) as w:
+        w.add_log(log)
+        w.set_footprints(footprints_xy)
+
+
+# --------------------------------------------------------------------------- reading
+
+
+@dataclass(frozen=True)
+class FlightMcapInfo:
+    """What else a flight MCAP holds: metadata records by name, attachments by name, and the
+    schema name of every topic."""
+
+    metadata: dict[str, dict[str, str]]
+    attachments: dict[str, bytes]
+    topics: dict[str, str]
+    message_counts: dict[str, int]
+
+
+def read_flight_mcap_info(path: str | os.PathLike) -> FlightMcapInfo:
+    path = Path(path)
+    try:
+        with open(path, "rb") as f:
+            reader = make_reader(f)
+            summary = reader.get_summary()
+            if summary is None:
+                raise ValueError(f"{path}: MCAP file has no summary (unfinished file?)")
+            metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+            attachments = {a.name: bytes(a.data) for a in reader.iter_attachments()}
+    except (OSError, McapError) as e:
+        raise ValueError(f"{path}: not a readable MCAP file ({e})") from None
+    topics = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+    counts = dict.fromkeys(topics, 0)
+    if summary.statistics is not None:
+        for cid, k in summary.statistics.channel_message_counts.items():
+            counts[summary.channels[cid].topic] = int(k)
+    return FlightMcapInfo(metadata, attachments, topics, counts)
+
+
+class _FormatError(Exception):
+    pass
+
+
+def _decode_telemetry(datas: Sequence[bytes]) -> np.ndarray:
+    """(N, len(TELEMETRY_COLUMNS)) values of /telemetry JointStates messages.
+
+    Messages in this writer's layout (the `TELEMETRY_TEMPLATE` fixed part, then only the
+    timestamp) are read with numpy at the known offsets; any other valid encoding (e.g.
+    canonical protobuf, which leaves out zero doubles) is parsed with protobuf.
+    """
+    n, k = len(datas), len(TELEMETRY_TEMPLATE.data)
+    table = np.empty((n, len(TELEMETRY_COLUMNS)), dtype=float)
+    if n == 0:
+        return table
+    lens = np.fromiter(map(len, datas), dtype=np.int64, count=n)
+    head = np.zeros((n, k + 2), dtype=np.uint8)
+    fits = lens >= k + 2
+    if fits.any():
+        joined = b"".join(d[: k + 2] for d, ok in zip(datas, fits.tolist(), strict=True) if ok)
+        head[fits] = np.frombuffer(joined, dtype=np.uint8).reshape(-1, k + 2)
+    tpl = np.frombuffer(TELEMETRY_TEMPLATE.data, dtype=np.uint8)
+    fast = (
+        fits
+        & np.all(
+            head[:, TELEMETRY_TEMPLATE.const_index] == tpl[TELEMETRY_TEMPLATE.const_index], axis=1
+        )
+        & (head[:, k] == TELEMETRY_TEMPLATE.ts_key)
+        & (lens == k + 2 + head[:, k + 1].astype(np.int64))
+    )
+    table[fast] = (
+        head[fast][:, TELEMETRY_TEMPLATE.slot_index].copy().view("<f8").reshape(-1, table.shape[1])
+    )
+    names = list(TELEMETRY_COLUMNS)
+    for i in np.flatnonzero(~fast).tolist():
+        js = JointStates.FromString(datas[i])
+        if [j.name for j in js.joints] != names:
+            raise _FormatError("/telemetry joints are not the FlightLog columns")
+        table[i] = [j.position for j in js.joints]
+    return table
+
+
+def read_flight_mcap(path: str | os.PathLike, *, allow_truncated: bool = False) -> FlightLog:
+    """Rebuild the FlightLog exactly from the `/telemetry` channel of a flight MCAP.
+
+    A file cut short (a killed writer's `.partial`) raises ValueError unless `allow_truncated`,
+    in which case the rows up to the last complete chunk are returned.
+    """
+    path = Path(path)
+    t_list: list[int] = []
+    datas: list[bytes] = []
+    meta: dict = {}
+    try:
+        f = open(path, "rb")
+    except OSError as e:
+        raise ValueError(f"{path}: cannot open ({e})") from None
+    with f:
+        truncated = None
+        try:
+            summary = None
+            try:
+                reader = make_reader(f)
+                summary = reader.get_summary()
+            except (McapError, EOFError, ValueError, struct.error) as e:
+                truncated = e  # no footer: read the records linearly below
+            if summary is not None:
+                it = reader.iter_messages(topics=["/telemetry"], log_time_order=False)
+            else:
+                f.seek(0)
+                it = NonSeekingReader(f, validate_crcs=True).iter_messages(
+                    topics=["/telemetry"], log_time_order=False
+                )
+            for schema, _channel, msg in it:
+                if schema is None or schema.name != "foxglove.JointStates":
+                    raise _FormatError("/telemetry is not foxglove.JointStates")
+                t_list.append(msg.log_time)
+                datas.append(msg.data)
+        except _FormatError as e:
+            raise ValueError(f"{path}: {e}") from None
+        except (McapError, EOFError, OSError, ValueError, KeyError, struct.error) as e:
+            truncated = e
+        try:
+            table = _decode_telemetry(datas)
+        except (_FormatError, DecodeError) as e:
+            raise ValueError(f"{path}: {e}") from None
+        if truncated is not None and not allow_truncated:
+            span = f" (t = {t_list[0] * 1e-9:.2f} .. {t_list[-1] * 1e-9:.2f} s)" if t_list else ""
+            raise ValueError(
+                f"{path}: truncated or corrupt MCAP: read {len(t_list)} telemetry rows{span}, "
+                f"then {type(truncated).__name__}: {truncated}; the rest of the data, the "
+                "summary and the flight metadata are missing; pass allow_truncated=True to keep "
+                "the rows read"
+            )
+        if truncated is None and summary is not None:
+            f.seek(0)
+            for m in make_reader(f).iter_metadata():
+                if m.name == "skysweep.flightlog":
+                    if m.metadata.get("format") != FORMAT:
+                        raise ValueError(f"{path}: flight log format is not {FORMAT!r}")
+                    meta = json.loads(m.metadata.get("meta_json", "{}"))
+    if not t_list:
+        raise ValueError(f"{path}: no /telemetry rows could be read")
+    cols: dict[str, np.ndarray] = {"t_ns": np.asarray(t_list, dtype=np.int64)}
+    for j, name in enumerate(TELEMETRY_COLUMNS):
+        cols[name] = table[:, j]
+    prim = cols["primitive"]
+    if not np.all(np.isfinite(prim)) or np.any(prim != np.round(prim)):
+        raise ValueError(f"{path}: primitive column holds non-integer values")
+    cols["primitive"] = prim.astype(np.int64)
+    return FlightLog.from_columns(cols, meta)

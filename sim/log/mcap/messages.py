@@ -1,0 +1,143 @@
+"""The four per-row messages of a flight MCAP, their frames, columns and attitude quaternion.
+
+The flown track, attitude and controller telemetry of a simulated coverage flight (the thesis's
+evaluation flights, 000_1dbc527427ca7ccc ch. 5) go, one message per log row and channel, to:
+
+- `/tf` foxglove.FrameTransform, parent `world`, child `aircraft`;
+- `/pose` foxglove.PoseInFrame, the same pose in frame `world`;
+- `/gps` foxglove.LocationFix, latitude/longitude from the log, altitude = origin alt_m + z_m
+  (ground is flat at the origin's height);
+- `/telemetry` foxglove.JointStates: one "joint" per FlightLog column (every column but `t_ns`,
+  which is the log time), `name` = the column name, `position` = the value as a double, in the
+  order of `TELEMETRY_COLUMNS`.
+
+Each has a fixed layout, so it is encoded from a byte `Template` (`sim.log.mcap.wire`) rather
+than built as a protobuf object: `TF_TEMPLATE`, `POSE_TEMPLATE`, `FIX_TEMPLATE`,
+`TELEMETRY_TEMPLATE`.
+
+Frames. World is ENU (x east, y north, z up). The aircraft frame is FLU (x forward, y left wing,
+z up), the ROS / Foxglove body convention. The log's attitude is aviation: roll + right wing
+down, pitch + nose up, yaw ENU counter-clockwise from east. In FLU a right-wing-down roll is a
+positive rotation about +x (it lifts the left wing, +y, toward +z), a nose-up pitch is a
+*negative* rotation about +y (a positive one takes +x toward -z), and the ENU yaw is a positive
+rotation about +z. So, intrinsic z-y-x:
+
+    R_world<-aircraft = Rz(yaw) Ry(-pitch) Rx(roll),   q = qz(yaw) qy(-pitch) qx(roll),
+
+which equals the FRD body-to-ENU matrix of `sim.evaluate.camera.body_to_enu` times
+diag(1, -1, -1) (FRD -> FLU); tests pin that.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
+from foxglove_schemas_protobuf.JointState_pb2 import JointState
+from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
+from foxglove_schemas_protobuf.LocationFix_pb2 import LocationFix
+from foxglove_schemas_protobuf.Pose_pb2 import Pose
+from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
+
+from sim.log.flightlog import FLOAT_COLUMNS, INT_COLUMNS
+from sim.log.mcap.wire import (
+    Template,
+    double_field,
+    field_number,
+    message_field,
+    quaternion_field,
+    string_field,
+    vector3_field,
+)
+
+WORLD_FRAME = "world"
+AIRCRAFT_FRAME = "aircraft"
+# Columns carried by /telemetry, in this order (t_ns is the log time).
+TELEMETRY_COLUMNS: tuple[str, ...] = ("primitive", *FLOAT_COLUMNS)
+ALL_COLUMNS: tuple[str, ...] = (*INT_COLUMNS, *FLOAT_COLUMNS)
+
+
+# --------------------------------------------------------------------------- attitude
+
+
+def attitude_quaternion(
+    roll_rad: np.ndarray | float, pitch_rad: np.ndarray | float, yaw_rad: np.ndarray | float
+) -> np.ndarray:
+    """(N, 4) quaternions (x, y, z, w) of the FLU aircraft frame in ENU, see module docstring."""
+    r = np.atleast_1d(np.asarray(roll_rad, dtype=float)) / 2.0
+    p = -np.atleast_1d(np.asarray(pitch_rad, dtype=float)) / 2.0
+    y = np.atleast_1d(np.asarray(yaw_rad, dtype=float)) / 2.0
+    r, p, y = np.broadcast_arrays(r, p, y)
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    # qz(y) * qy(p) * qx(r), Hamilton product
+    w = cy * cp * cr + sy * sp * sr
+    x = cy * cp * sr - sy * sp * cr
+    yy = cy * sp * cr + sy * cp * sr
+    z = sy * cp * cr - cy * sp * sr
+    return np.stack([x, yy, z, w], axis=-1)
+
+
+def quaternion_matrix(q_xyzw: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) rotation matrices of unit quaternions (x, y, z, w)."""
+    q = np.atleast_2d(np.asarray(q_xyzw, dtype=float))
+    x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        -2,
+    )
+
+
+# --------------------------------------------------------------------------- message templates
+
+# foxglove.FrameTransform: parent, child, translation (x, y, z), rotation (x, y, z, w)
+TF_TEMPLATE = Template.of(
+    [
+        *string_field(field_number(FrameTransform, "parent_frame_id"), WORLD_FRAME),
+        *string_field(field_number(FrameTransform, "child_frame_id"), AIRCRAFT_FRAME),
+        *vector3_field(field_number(FrameTransform, "translation")),
+        *quaternion_field(field_number(FrameTransform, "rotation")),
+    ],
+    field_number(FrameTransform, "timestamp"),
+)
+# foxglove.PoseInFrame: frame, pose {position (x, y, z), orientation (x, y, z, w)}
+POSE_TEMPLATE = Template.of(
+    [
+        *string_field(field_number(PoseInFrame, "frame_id"), WORLD_FRAME),
+        *message_field(
+            field_number(PoseInFrame, "pose"),
+            [
+                *vector3_field(field_number(Pose, "position")),
+                *quaternion_field(field_number(Pose, "orientation")),
+            ],
+        ),
+    ],
+    field_number(PoseInFrame, "timestamp"),
+)
+# foxglove.LocationFix: frame, latitude, longitude, altitude (covariance type UNKNOWN = 0)
+FIX_TEMPLATE = Template.of(
+    [
+        *string_field(field_number(LocationFix, "frame_id"), AIRCRAFT_FRAME),
+        *double_field(field_number(LocationFix, "latitude")),
+        *double_field(field_number(LocationFix, "longitude")),
+        *double_field(field_number(LocationFix, "altitude")),
+    ],
+    field_number(LocationFix, "timestamp"),
+)
+# foxglove.JointStates: one JointState {name, position} per telemetry column
+TELEMETRY_TEMPLATE = Template.of(
+    [
+        p
+        for name in TELEMETRY_COLUMNS
+        for p in message_field(
+            field_number(JointStates, "joints"),
+            [
+                *string_field(field_number(JointState, "name"), name),
+                *double_field(field_number(JointState, "position")),
+            ],
+        )
+    ],
+    field_number(JointStates, "timestamp"),
+)
