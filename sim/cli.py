@@ -56,7 +56,7 @@ def _progress_wanted(args: argparse.Namespace) -> bool:
 def _cmd_plan(args: argparse.Namespace) -> int:
     from sim.log.plan_io import write_plan_json
     from sim.pipeline import make_plan, scenario_digest
-    from sim.report import plot_plan
+    from sim.report.figures import plot_plan
     from sim.scenario import load_scenario
 
     scn = load_scenario(args.scenario)

@@ -445,7 +445,8 @@ def run_scenario(
 ) -> dict[str, Any]:
     """Plan, fly, evaluate and report one scenario into `outdir`; returns the metrics."""
     from sim.log.plan_io import plan_to_dict, write_plan_json
-    from sim.report import plot_plan, write_report
+    from sim.report.figures import plot_plan
+    from sim.report.run_report import write_report
 
     outdir.mkdir(parents=True, exist_ok=True)
     timings: dict[str, float] = {}

@@ -9,7 +9,7 @@ coverage by the camera evaluation, and, for a subset of heights, flown in JSBSim
 
     python -m sim.studies.headland_sweep [--plan-only] [--workers N] [--out DIR]
 
-Writes `headland.json` (every row) and `headland.png` (sim.report.plot_headland_sweep) into
+Writes `headland.json` (every row) and `headland.png` (sim.report.sweeps.plot_headland_sweep) into
 the output folder; `reports/thesis/headland.md` is written by hand from them. Planning takes
 about 1 s (auto) to 20 s (never, tall obstacles) per case; a flight 5-10 s. Every height is
 flown in calm air, every blocking height (20 m up) in the wind; `--workers` processes share the
@@ -177,7 +177,7 @@ def main(argv: list[str] | None = None) -> None:
                 flush=True,
             )
     write_text(out / "headland.json", json.dumps(rows, indent=1) + "\n")
-    from sim.report import plot_headland_sweep
+    from sim.report.sweeps import plot_headland_sweep
 
     plot_headland_sweep(rows, out / "headland.png")
 

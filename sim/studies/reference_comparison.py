@@ -86,7 +86,7 @@ def speedup(k: int) -> None:
 
 
 def figures(rows: dict[str, list[dict]]) -> None:
-    from sim.report import (
+    from sim.report.reference import (
         plot_reference_coverage,
         plot_reference_paths,
         reference_summary_markdown,

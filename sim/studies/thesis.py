@@ -21,7 +21,8 @@ Also here: the closed form of the coverage lost to the climbs of section 4.4 (`l
 lists (5.1, 5.3, 5.4) are generated: ``python -m sim.studies.thesis generate`` rewrites them.
 
 This module registers the sweep mode ``thesis`` and the figure hooks ``thesis_5_1`` to
-``thesis_5_4`` (`sim.studies.sweep` imports it). Figures are drawn by `sim.report.plot_panels`.
+``thesis_5_4`` (`sim.studies.sweep` imports it). Figures are drawn by
+`sim.report.sweeps.plot_panels`.
 """
 
 from __future__ import annotations
@@ -401,7 +402,7 @@ def _col(rows: Sequence[dict], key: str) -> np.ndarray:
 def figures_5_1(rows: Sequence[dict], outdir: Path) -> list[Path]:
     """Figures 5.3 (even segment counts) and 5.4 (odd): tour length against a / b, beside and
     across, with the maneuvers' share."""
-    from sim.report import plot_panels
+    from sim.report.sweeps import plot_panels
 
     ok = _ok(rows)
     panels = []
@@ -452,7 +453,7 @@ def figures_5_1(rows: Sequence[dict], outdir: Path) -> list[Path]:
 
 def figures_5_2(rows: Sequence[dict], outdir: Path) -> list[Path]:
     """Figure 5.6: tour length against the minimum turn radius, beside and across."""
-    from sim.report import plot_panels
+    from sim.report.sweeps import plot_panels
 
     ok = _ok(rows)
     panels = []
@@ -496,7 +497,7 @@ def figures_5_2(rows: Sequence[dict], outdir: Path) -> list[Path]:
 def figures_5_3(rows: Sequence[dict], outdir: Path) -> list[Path]:
     """Figure 5.7: covered fraction against obstacle height, with the closed forms and the
     line the thesis's text describes (full until 5 m, zero near 334 m)."""
-    from sim.report import plot_panels
+    from sim.report.sweeps import plot_panels
 
     ok = _ok(rows)
     h = np.arange(0.0, 400.0 + 1e-9, 1.0)
@@ -550,7 +551,7 @@ def figures_5_3(rows: Sequence[dict], outdir: Path) -> list[Path]:
 def figures_5_4(rows: Sequence[dict], outdir: Path) -> list[Path]:
     """Figure 5.8: cost (length + k lost) of each edge direction against k, the chosen one
     marked, per area and horizontal clearance."""
-    from sim.report import plot_panels
+    from sim.report.sweeps import plot_panels
 
     ok = _ok(rows)
     panels = []

@@ -18,9 +18,9 @@ import pytest
 from planner.curves.trajectory import Primitive, Trajectory
 from planner.mission import Airframe, CameraSpec, Mission, Obstacle, PlannerOptions
 from planner.plan import CoveragePlan, PlannedManeuver, PlannedSegment, SolverInfo
-from sim import report
 from sim.evaluate.coverage import Trigger, evaluate_log, evaluate_plan
 from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
+from sim.report import figures, markdown, run_report, tracks
 
 CAM = CameraSpec(fov_x_rad=math.radians(74.0), fov_y_rad=math.radians(50.0))
 H = 20.0
@@ -163,7 +163,7 @@ def test_fixture_has_the_gaps_the_figures_must_show(run):
 
 def test_write_report_files_figures_and_table(run, tmp_path):
     plan, log, planned, flown = run
-    md = report.write_report(
+    md = run_report.write_report(
         tmp_path / "out",
         title="two-pass | demo",
         plan=plan,
@@ -186,7 +186,7 @@ def test_write_report_files_figures_and_table(run, tmp_path):
     top = _png(tmp_path / "out" / "top_view.png")
     # the uncovered cells are drawn red: the field is ~600 px wide for 200 m, so the gaps
     # should take ~9 px per m²; ask for a third of that
-    assert _near(top, report._GAP_RGBA[:3]) > 0.3 * flown.gap_area_m2 * (600 / 200) ** 2
+    assert _near(top, figures.GAP_RGBA[:3]) > 0.3 * flown.gap_area_m2 * (600 / 200) ** 2
     text = md.read_text(encoding="utf-8")
     assert text.startswith("# Run report: two-pass | demo\n")
     assert "**Flight status:** completed" in text
@@ -225,8 +225,8 @@ def test_report_is_deterministic(run, tmp_path):
         metrics=METRICS,
         flight_status="completed",
     )
-    a = report.write_report(tmp_path / "a", **kw)
-    b = report.write_report(tmp_path / "b", **kw)
+    a = run_report.write_report(tmp_path / "a", **kw)
+    b = run_report.write_report(tmp_path / "b", **kw)
     assert a.read_bytes() == b.read_bytes()
     for name in ("top_view.png", "altitude.png", "errors.png"):
         pa, pb = (tmp_path / d / name for d in ("a", "b"))
@@ -245,7 +245,7 @@ def test_report_without_flown_coverage_or_metrics(run, tmp_path):
     """A flight that saw nothing usable still gets a report; the planned coverage is shown."""
     plan, log, planned, _ = run
     short = FlightLog.from_columns({k: v[:50] for k, v in log.columns().items()})
-    md = report.write_report(
+    md = run_report.write_report(
         tmp_path,
         title="crashed",
         plan=plan,
@@ -266,43 +266,43 @@ def test_bad_input_raises_value_error(run, tmp_path):
     plan, log, planned, flown = run
     kw = dict(title="x", plan=plan, log=log, planned_cov=planned, flown_cov=flown)
     with pytest.raises(ValueError, match="metrics must be a dict"):
-        report.write_report(tmp_path, metrics=[1, 2], flight_status="ok", **kw)
+        run_report.write_report(tmp_path, metrics=[1, 2], flight_status="ok", **kw)
     with pytest.raises(ValueError, match=r"metrics\['flown'\] must be a dict"):
-        report.write_report(tmp_path, metrics={"flown": 3.0}, flight_status="ok", **kw)
+        run_report.write_report(tmp_path, metrics={"flown": 3.0}, flight_status="ok", **kw)
     f = tmp_path / "file"
     f.write_text("x")
     with pytest.raises(ValueError, match="not a folder"):
-        report.write_report(f, metrics={}, flight_status="ok", **kw)
+        run_report.write_report(f, metrics={}, flight_status="ok", **kw)
 
 
 def test_obstacle_top_under_track():
     x = np.array([223.0, 215.0, 212.9, 100.0, -30.0, -17.0, 223.0])
     y = np.array([30.0, 30.0, 30.0, 30.0, -20.0, -20.0, 40.9])
-    top = report.obstacle_top_under_m(x, y, (MAST, SHED), 5.0)
+    top = tracks.obstacle_top_under_m(x, y, (MAST, SHED), 5.0)
     # inside the mast; 3 m west of it; 5.1 m west; far; inside the shed; 3 m east of it;
     # 4.9 m north of the mast
     np.testing.assert_array_equal(top, [25.0, 25.0, np.nan, np.nan, 8.0, 8.0, 25.0])
     # overlapping footprints: the higher top wins
     tall = Obstacle(((220.0, 28.0), (222.0, 28.0), (222.0, 32.0), (220.0, 32.0)), 40.0, "pole")
-    top = report.obstacle_top_under_m(x[:2], y[:2], (MAST, tall), 5.0)
+    top = tracks.obstacle_top_under_m(x[:2], y[:2], (MAST, tall), 5.0)
     np.testing.assert_array_equal(top, [40.0, 40.0])
-    assert np.all(np.isnan(report.obstacle_top_under_m(x, y, (), 5.0)))
+    assert np.all(np.isnan(tracks.obstacle_top_under_m(x, y, (), 5.0)))
     with pytest.raises(ValueError, match="near_m"):
-        report.obstacle_top_under_m(x, y, (MAST,), -1.0)
+        tracks.obstacle_top_under_m(x, y, (MAST,), -1.0)
     with pytest.raises(ValueError, match="same shape"):
-        report.obstacle_top_under_m(x, y[:2], (MAST,), 1.0)
+        tracks.obstacle_top_under_m(x, y[:2], (MAST,), 1.0)
 
 
 def test_altitude_profile_draws_obstacle_tops_under_the_climb(run, tmp_path):
     plan, log, _, _ = run
     smp = plan.trajectory.sample(1.0)
-    top = report.obstacle_top_under_m(smp.x_m, smp.y_m, plan.mission.obstacles, 5.0)
+    top = tracks.obstacle_top_under_m(smp.x_m, smp.y_m, plan.mission.obstacles, 5.0)
     near = np.isfinite(top)
     # the mast is near the track only during the turn, where the plan flies 7 m over it
     assert near.any()
     assert np.all((smp.s_m[near] > 200.0) & (smp.s_m[near] < 200.0 + ARC))
     assert np.min(smp.z_m[near] - top[near]) == pytest.approx(7.0)
-    report.plot_altitude_profile(plan, log, tmp_path / "alt.png")
+    figures.plot_altitude_profile(plan, log, tmp_path / "alt.png")
     img = _png(tmp_path / "alt.png")
     assert _n_colours(img) > 50
     assert _near(img, (0x8A, 0x6D, 0x4B), tol=30) > 200  # the obstacle fill is visible
@@ -312,12 +312,12 @@ def test_altitude_profile_draws_obstacle_tops_under_the_climb(run, tmp_path):
         plan,
         trajectory=Trajectory(plan.trajectory.primitives, np.array([0.0, L]), np.array([H, H])),
     )
-    report.plot_altitude_profile(flat, log, tmp_path / "flat.png")
+    figures.plot_altitude_profile(flat, log, tmp_path / "flat.png")
     assert _near(_png(tmp_path / "flat.png"), (0xE4, 0x1A, 0x1C), tol=40) > 100
 
 
 def test_format_value():
-    f = report.format_value
+    f = markdown.format_value
     assert f(None) == "–" and f(float("nan")) == "–" and f("") == "–"
     assert f(True) == "yes" and f(np.bool_(False)) == "no"
     assert f(0.98765, "pct") == "98.77 %"
@@ -330,7 +330,7 @@ def test_format_value():
 
 def test_plot_plan_still_works(run, tmp_path):
     plan = run[0]
-    report.plot_plan(plan, tmp_path / "plan.png")
+    figures.plot_plan(plan, tmp_path / "plan.png")
     assert _n_colours(_png(tmp_path / "plan.png")) > 50
 
 
@@ -340,7 +340,7 @@ def test_report_on_a_planned_mission(tmp_path):
     mission = Mission(FIELD, AF, 30.0, H, obstacles=(SHED,))
     p = make(mission)
     log = make_log(dataclasses.replace(make_plan(), trajectory=p.trajectory))
-    md = report.write_report(
+    md = run_report.write_report(
         tmp_path,
         title="planned",
         plan=p,

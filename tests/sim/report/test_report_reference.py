@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from sim.report import plot_reference_coverage, reference_summary_markdown
+from sim.report.reference import plot_reference_coverage, reference_summary_markdown
 
 
 def _rows(obstacles: bool) -> list[dict]:
