@@ -76,12 +76,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_fly(args: argparse.Namespace) -> int:
-    from planner.geometry.obstacles import ObstacleField
     from sim.log.plan_io import plan_to_dict, read_plan_json, trajectory_from_dict, write_plan_json
     from sim.pipeline import (
         flight_metrics,
         fly_trajectory,
         make_plan,
+        obstacle_field,
         scenario_digest,
         write_flight_log,
         write_metrics,
@@ -109,13 +109,7 @@ def _cmd_fly(args: argparse.Namespace) -> int:
     if flight.status == "interrupted":
         print(f"interrupted: wrote what was flown to {out / 'flight.mcap'}", file=sys.stderr)
         raise KeyboardInterrupt
-    m = scn.mission
-    obst = (
-        ObstacleField(m.obstacles, m.options.clearance_h_m, m.options.clearance_v_m)
-        if m.obstacles
-        else None
-    )
-    fm = flight_metrics(traj, flight, obst)
+    fm = flight_metrics(traj, flight, obstacle_field(scn))
     write_metrics(out / "metrics.json", {"scenario": scn.name, "flown": fm})
     print(
         f"{flight.status}: {flight.reason}; {fm['duration_s']:.1f} s flown in "

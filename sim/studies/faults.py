@@ -29,7 +29,6 @@ from pathlib import Path
 import numpy as np
 
 from planner.curves.trajectory import Trajectory
-from planner.geometry.obstacles import ObstacleField
 from sim.atomic import write_text
 from sim.log.flightlog import FlightLog
 from sim.paths import REPO_ROOT
@@ -97,6 +96,7 @@ def fly_fault(scn: Scenario) -> tuple[FaultRow, FlightLog]:
         evaluate_planned,
         fly_trajectory,
         make_plan,
+        obstacle_field,
         wind_warning,
     )
 
@@ -122,9 +122,8 @@ def fly_fault(scn: Scenario) -> tuple[FaultRow, FlightLog]:
     xt = true_xtrack_m(p.trajectory, log)[mission_rows]
     min_clear = None
     inside_s = 0.0
-    if scn.mission.obstacles and len(log):
-        o = scn.mission.options
-        obst = ObstacleField(scn.mission.obstacles, o.clearance_h_m, o.clearance_v_m)
+    obst = obstacle_field(scn)
+    if obst is not None and len(log):
         xyz = np.column_stack([log.x_m, log.y_m, log.z_m])
         min_clear = float(np.min(obst.min_clearance_m(xyz)))
         dt = 1.0 / float(log.meta.get("log_rate_hz", 20.0))
