@@ -14,10 +14,10 @@ import time
 
 import numpy as np
 
+from planner.constants import G_MPS2
 from planner.curves.trajectory import Primitive, Trajectory
 from planner.mission import CameraSpec, Obstacle
 from sim.evaluate.coverage import (
-    G_MPS2,
     Trigger,
     evaluate_log,
     evaluate_plan,

@@ -89,8 +89,13 @@ def corner_rays_body(camera: CameraSpec) -> np.ndarray:
     ta = np.tan(camera.fov_x_rad / 2.0)  # across track, body y
     tb = np.tan(camera.fov_y_rad / 2.0)  # along track, body x
     cam = np.array([[tb, ta, 1.0], [tb, -ta, 1.0], [-tb, -ta, 1.0], [-tb, ta, 1.0]])
-    mount = (_ry(np.array([camera.tilt_pitch_rad])) @ _rx(np.array([camera.tilt_roll_rad])))[0]
-    return cam @ mount.T
+    return cam @ camera_to_body(camera).T
+
+
+def camera_to_body(camera: CameraSpec) -> np.ndarray:
+    """The mounting rotation (3, 3) taking camera vectors to body FRD:
+    C_body<-cam = Ry(tilt_pitch) Rx(tilt_roll) (module docstring)."""
+    return (_ry(np.array([camera.tilt_pitch_rad])) @ _rx(np.array([camera.tilt_roll_rad])))[0]
 
 
 def ground_footprints(

@@ -51,16 +51,14 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Point, Polygon
 
+from planner.constants import G_MPS2
 from planner.curves.trajectory import Trajectory, TrajectorySamples
 from planner.curves.trochoid import crab_heading, ground_speed
 from planner.geometry.terrain import Terrain
 from planner.mission import CameraSpec, Obstacle
-from sim.evaluate.camera import _rx as camera_rot_x
-from sim.evaluate.camera import _ry as camera_rot_y
-from sim.evaluate.camera import body_to_enu, ground_footprints
+from sim.evaluate.camera import body_to_enu, camera_to_body, ground_footprints
 from sim.log.flightlog import FlightLog
 
-G_MPS2 = 9.80665
 # Upper bound on cells tested at once (frames x padded window); bounds memory to ~100 MB.
 _CELL_BUDGET = 1 << 21
 # Horizontal sampling step when a whole Trajectory is given to evaluate_plan.
@@ -782,10 +780,7 @@ def _rasterise_on_terrain(
     hi_z = np.maximum(cam[:, 2] - g_hi, 1e-3)
     hi_fp, _ = ground_footprints(camera, cam[:, 0], cam[:, 1], hi_z, *args)
     win = np.concatenate([lo_fp, hi_fp], axis=1)
-    # body <- camera, as in camera.corner_rays_body
-    tilt_p, tilt_r = np.array([camera.tilt_pitch_rad]), np.array([camera.tilt_roll_rad])
-    mount = (camera_rot_y(tilt_p) @ camera_rot_x(tilt_r))[0]
-    rot = body_to_enu(*args) @ mount  # ENU <- camera
+    rot = body_to_enu(*args) @ camera_to_body(camera)  # ENU <- camera
     lifted = [
         dataclasses.replace(ob, height_m=ob.height_m + terrain.max_under_m(ob.polygon_xy))
         for ob in obstacles
