@@ -17,13 +17,8 @@ import numpy as np
 from planner.constants import G_MPS2
 from planner.curves.trajectory import Primitive, Trajectory
 from planner.mission import CameraSpec, Obstacle
-from sim.evaluate.coverage import (
-    Trigger,
-    evaluate_log,
-    evaluate_plan,
-    pass_stations,
-    station_times,
-)
+from sim.evaluate.coverage import CoverageSettings, evaluate_log, evaluate_plan
+from sim.evaluate.trigger import Trigger, pass_stations, station_times
 from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
 
 FIELD = ((0.0, 0.0), (500.0, 0.0), (500.0, 500.0), (0.0, 500.0))
@@ -90,19 +85,21 @@ def main() -> None:
     print(f"trajectory {traj.length_m:.0f} m, flight {log.t_s[-1]:.0f} s, log {len(log)} rows")
     print(f"swath at {ALT_M:.0f} m: {CAMERA.swath_m(ALT_M):.2f} m, pass spacing {SPACING_M} m")
 
-    t_log, res = best_of(lambda: evaluate_log(log, FIELD, CAMERA, trig, ALT_M))
+    t_log, res = best_of(lambda: evaluate_log(log, FIELD, CAMERA, trig, CoverageSettings(ALT_M)))
     print(
         f"evaluate_log   : {t_log:6.3f} s  frames {res.n_frames} usable {res.n_usable_frames} "
         f"raster {res.count.shape[1]}x{res.count.shape[0]}  coverage {100 * res.coverage:.3f} % "
         f"gaps {len(res.gaps)} ({res.gap_area_m2:.1f} m2)"
     )
-    t_plan, res_p = best_of(lambda: evaluate_plan(traj, AIRSPEED_MPS, FIELD, CAMERA, trig, ALT_M))
+    t_plan, res_p = best_of(
+        lambda: evaluate_plan(traj, AIRSPEED_MPS, FIELD, CAMERA, trig, CoverageSettings(ALT_M))
+    )
     print(
         f"evaluate_plan  : {t_plan:6.3f} s  frames {res_p.n_frames} usable "
         f"{res_p.n_usable_frames}  coverage {100 * res_p.coverage:.3f} %"
     )
     t_obs, res_o = best_of(
-        lambda: evaluate_log(log, FIELD, CAMERA, trig, ALT_M, obstacles=OBSTACLES)
+        lambda: evaluate_log(log, FIELD, CAMERA, trig, CoverageSettings(ALT_M, obstacles=OBSTACLES))
     )
     print(
         f"with obstacles : {t_obs:6.3f} s  coverage {100 * res_o.coverage:.3f} %  "
@@ -112,7 +109,9 @@ def main() -> None:
 
     # a camera fired on the passes (camera.trigger_mode: passes)
     t_st, st = best_of(lambda: pass_stations(traj, trig, AIRSPEED_MPS, ALT_M))
-    t_pl, res_s = best_of(lambda: evaluate_log(log, FIELD, CAMERA, Trigger(stations=st), ALT_M))
+    t_pl, res_s = best_of(
+        lambda: evaluate_log(log, FIELD, CAMERA, Trigger(stations=st), CoverageSettings(ALT_M))
+    )
     print(
         f"passes trigger : stations {t_st:6.3f} s ({len(st)} on {st.n_passes} passes), "
         f"evaluate_log {t_pl:6.3f} s (x{t_pl / t_log:.2f} the timer's)  coverage "

@@ -54,7 +54,7 @@ import numpy as np
 
 from planner.geometry.terrain import Terrain
 from sim.atomic import write_text
-from sim.evaluate.coverage import PassStations
+from sim.evaluate.trigger import PassStations
 from sim.geo.geodesy import DEFAULT_ORIGIN, Origin, check_origin, enu_to_geodetic
 from sim.log.mavlink_io import (
     MAV_CMD_DO_SET_CAM_TRIGG_DIST,

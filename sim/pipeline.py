@@ -34,7 +34,14 @@ from planner.mission import Obstacle
 from planner.plan import CoveragePlan, PlanningError, plan
 from sim.atomic import write_text
 from sim.errors import UserError
-from sim.evaluate import CoverageResult, Trigger, evaluate_log, evaluate_plan, pass_stations
+from sim.evaluate import (
+    CoverageResult,
+    CoverageSettings,
+    Trigger,
+    evaluate_log,
+    evaluate_plan,
+    pass_stations,
+)
 from sim.log.flightlog import FlightLog
 from sim.progress import terminal_bar
 from sim.scenario import Scenario
@@ -316,23 +323,29 @@ def all_obstacles(scn: Scenario) -> tuple[Obstacle, ...]:
     return (*scn.mission.obstacles, *barns)
 
 
-def _eval_kwargs(scn: Scenario) -> dict[str, Any]:
+def coverage_settings(scn: Scenario) -> CoverageSettings:
+    """The evaluator's settings of the scenario: its coverage altitude, `evaluation:` block,
+    obstacles (`all_obstacles`), holes and terrain."""
     e = scn.evaluation
-    return {
-        "holes_xy": tuple(h.polygon_xy for h in scn.mission.holes),
-        "terrain": scn.mission.terrain,
-        "obstacles": all_obstacles(scn),
-        "alt_band_m": e.altitude_band_m,
-        "max_tilt_rad": e.max_tilt_rad,
-        "resolution_m": e.resolution_m,
-    }
+    return CoverageSettings(
+        coverage_alt_m=scn.mission.coverage_alt_m,
+        alt_band_m=e.altitude_band_m,
+        max_tilt_rad=e.max_tilt_rad,
+        resolution_m=e.resolution_m,
+        obstacles=all_obstacles(scn),
+        holes_xy=tuple(h.polygon_xy for h in scn.mission.holes),
+        terrain=scn.mission.terrain,
+    )
 
 
 def evaluate_planned(
-    scn: Scenario, p: CoveragePlan, trigger: Trigger | None = None
+    scn: Scenario,
+    p: CoveragePlan,
+    trigger: Trigger | None = None,
+    settings: CoverageSettings | None = None,
 ) -> CoverageResult:
     """The plan's camera coverage flown ideally in its planning wind (`evaluate_trajectory`)."""
-    return evaluate_trajectory(scn, p.trajectory, p.wind_enu_mps, trigger)
+    return evaluate_trajectory(scn, p.trajectory, p.wind_enu_mps, trigger, settings)
 
 
 def evaluate_trajectory(
@@ -340,9 +353,11 @@ def evaluate_trajectory(
     trajectory: Trajectory,
     wind_enu_mps: tuple[float, ...] = (0.0, 0.0),
     trigger: Trigger | None = None,
+    settings: CoverageSettings | None = None,
 ) -> CoverageResult:
     """Camera coverage of a planned trajectory flown ideally at the scenario's airspeed in the
-    given wind, with the scenario's camera, trigger (or `trigger`) and evaluation settings."""
+    given wind, with the scenario's camera, trigger (or `trigger`) and evaluation settings (or
+    `settings`, `coverage_settings`)."""
     try:
         return evaluate_plan(
             trajectory,
@@ -350,10 +365,9 @@ def evaluate_trajectory(
             scn.mission.field_xy,
             scn.camera,
             trigger or trigger_of(scn, trajectory, wind_enu_mps),
-            scn.mission.coverage_alt_m,
+            settings or coverage_settings(scn),
             pitch_trim_rad=scn.mission.airframe.cruise_pitch_rad,
             wind_enu_mps=wind_enu_mps,
-            **_eval_kwargs(scn),
         )
     except ValueError as e:
         raise UserError(f"{scn.path or scn.name}: planned coverage: {e}") from None
@@ -364,9 +378,11 @@ def evaluate_flown(
     log: FlightLog,
     trigger: Trigger | None = None,
     plan: CoveragePlan | None = None,
+    settings: CoverageSettings | None = None,
 ) -> CoverageResult:
     """The flown log's camera coverage; `plan` (the plan flown) places the stations of a
-    `camera.trigger_mode: passes` camera, unless `trigger` is given."""
+    `camera.trigger_mode: passes` camera, unless `trigger` is given; `settings`: as in
+    `evaluate_trajectory`."""
     try:
         if trigger is None:
             trigger = (
@@ -379,8 +395,7 @@ def evaluate_flown(
             scn.mission.field_xy,
             scn.camera,
             trigger,
-            scn.mission.coverage_alt_m,
-            **_eval_kwargs(scn),
+            settings or coverage_settings(scn),
         )
     except ValueError as e:
         raise UserError(f"{scn.path or scn.name}: flown coverage: {e}") from None

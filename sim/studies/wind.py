@@ -155,8 +155,9 @@ def _flown_with_ideal_attitude(scn, log, trigger) -> float:
     the rest is the path (altitude band, cross-track)."""
     import dataclasses
 
-    from sim.evaluate.coverage import evaluate_frames, frames_from_log
-    from sim.pipeline import _eval_kwargs
+    from sim.evaluate.coverage import evaluate_frames
+    from sim.evaluate.frames import frames_from_log
+    from sim.pipeline import coverage_settings
 
     fr = frames_from_log(log, trigger)
     gamma = np.interp(
@@ -169,9 +170,7 @@ def _flown_with_ideal_attitude(scn, log, trigger) -> float:
         roll_rad=np.zeros_like(fr.roll_rad),
         pitch_rad=gamma + scn.mission.airframe.cruise_pitch_rad,
     )
-    res = evaluate_frames(
-        fr, scn.mission.field_xy, scn.camera, scn.mission.coverage_alt_m, **_eval_kwargs(scn)
-    )
+    res = evaluate_frames(fr, scn.mission.field_xy, scn.camera, coverage_settings(scn))
     return float(res.coverage)
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from planner.geometry.obstacles import ObstacleField
-from sim.evaluate import evaluate_plan
+from sim.evaluate import CoverageSettings, evaluate_plan
 from sim.pipeline import (
     evaluate_flown,
     flight_metrics,
@@ -61,11 +61,13 @@ def _run(a: float, b: float, method: str) -> dict:
         m.field_xy,
         scn.camera,
         trigger_of(scn),
-        m.coverage_alt_m,
-        obstacles=m.obstacles,
-        alt_band_m=e.altitude_band_m,
-        max_tilt_rad=e.max_tilt_rad,
-        resolution_m=e.resolution_m,
+        CoverageSettings(
+            m.coverage_alt_m,
+            obstacles=m.obstacles,
+            alt_band_m=e.altitude_band_m,
+            max_tilt_rad=e.max_tilt_rad,
+            resolution_m=e.resolution_m,
+        ),
     )
     obst = ObstacleField(m.obstacles, m.options.clearance_h_m, m.options.clearance_v_m)
     out = flight_metrics(p.trajectory, flight, obst)

@@ -10,7 +10,7 @@ from planner.geometry.obstacles import ObstacleField
 from planner.methods.headland import headland_segments, uncovered_area_m2
 from planner.mission import Airframe, CameraSpec, Mission, Obstacle, PlannerOptions
 from planner.plan import obstacle_field, plan
-from sim.evaluate import Trigger, evaluate_plan, pass_stations
+from sim.evaluate import CoverageSettings, Trigger, evaluate_plan, pass_stations
 
 AF = Airframe(turn_radius_m=40.0, max_climb_rad=math.radians(30), max_dive_rad=math.radians(30))
 FIELD = ((0.0, 0.0), (475.0, 0.0), (475.0, 500.0), (0.0, 500.0))
@@ -67,7 +67,7 @@ def test_enclosed_by_400m_turns_inside_and_covers(enclosed_400):
     # 97.6-97.9 % over ten trigger phases, 97.72 % on average.
     covs = [
         evaluate_plan(
-            p.trajectory, 17.0, FIELD, CAMERA, trig, 20.0, obstacles=walls(400, 4)
+            p.trajectory, 17.0, FIELD, CAMERA, trig, CoverageSettings(20.0, obstacles=walls(400, 4))
         ).coverage
         for trig in Trigger(interval_s=0.5).phases(10)
     ]
@@ -78,7 +78,12 @@ def test_enclosed_by_400m_turns_inside_and_covers(enclosed_400):
     # corners' cap at every trigger phase: 98.22 % (the raster adds 2e-5).
     st = pass_stations(p.trajectory, Trigger(interval_s=0.5), 17.0, 20.0)
     cov = evaluate_plan(
-        p.trajectory, 17.0, FIELD, CAMERA, Trigger(stations=st), 20.0, obstacles=walls(400, 4)
+        p.trajectory,
+        17.0,
+        FIELD,
+        CAMERA,
+        Trigger(stations=st),
+        CoverageSettings(20.0, obstacles=walls(400, 4)),
     ).coverage
     assert 0.98 <= cov <= cap + 1e-4 and cov > max(covs)
 

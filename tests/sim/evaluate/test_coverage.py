@@ -11,16 +11,10 @@ from shapely.geometry import LineString, Point, Polygon
 
 from planner.curves.trajectory import Primitive, Trajectory
 from planner.mission import CameraSpec, Obstacle
-from sim.evaluate import coverage as coverage_mod
-from sim.evaluate.coverage import (
-    Frames,
-    Trigger,
-    evaluate_frames,
-    evaluate_log,
-    evaluate_plan,
-    frames_from_log,
-    frames_from_plan,
-)
+from sim.evaluate import raster
+from sim.evaluate.coverage import CoverageSettings, evaluate_frames, evaluate_log, evaluate_plan
+from sim.evaluate.frames import Frames, frames_from_log, frames_from_plan
+from sim.evaluate.trigger import Trigger
 from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
 
 CAM = CameraSpec(fov_x_rad=math.radians(74.0), fov_y_rad=math.radians(50.0))
@@ -64,7 +58,9 @@ def test_trigger_validation():
 
 
 def test_straight_level_pass_covers_swath_times_length():
-    res = evaluate_log(straight_log(), FIELD, CAM, Trigger(interval_s=0.5), H, resolution_m=RES)
+    res = evaluate_log(
+        straight_log(), FIELD, CAM, Trigger(interval_s=0.5), CoverageSettings(H, resolution_m=RES)
+    )
     swath = 2 * HALF_ACROSS  # 30.14 m
     # The pass runs past both ends of the 200 m field: covered = swath x 200 within a cell
     # along each of the four sides of the covered strip.
@@ -85,7 +81,11 @@ def test_straight_level_pass_covers_swath_times_length():
     assert res.footprints_xy.shape == (31, 4, 2)
     # Slivers below the minimum area are dropped from `gaps` but still counted.
     res2 = evaluate_log(
-        straight_log(), FIELD, CAM, Trigger(interval_s=0.5), H, min_gap_area_m2=5000.0
+        straight_log(),
+        FIELD,
+        CAM,
+        Trigger(interval_s=0.5),
+        CoverageSettings(H, min_gap_area_m2=5000.0),
     )
     assert res2.gaps == () and res2.gap_area_m2 == pytest.approx(res.gap_area_m2)
 
@@ -115,7 +115,9 @@ def test_wall_beside_the_path_casts_the_hand_computed_shadow():
     field = ((0.0, -20.0), (200.0, -20.0), (200.0, 20.0), (0.0, 20.0))
     wall = Obstacle(((-100.0, 5.0), (300.0, 5.0), (300.0, 6.0), (-100.0, 6.0)), 10.0, "wall")
     log = straight_log(y=0.0)
-    res = evaluate_log(log, field, cam, Trigger(interval_s=0.5), H, obstacles=(wall,))
+    res = evaluate_log(
+        log, field, cam, Trigger(interval_s=0.5), CoverageSettings(H, obstacles=(wall,))
+    )
     yc = res.origin_xy[1] + (np.arange(res.count.shape[0]) + 0.5) * RES
     seen_want = (yc < 5.0) | (yc > 12.0)
     np.testing.assert_array_equal(np.all(res.count > 0, axis=1), seen_want)
@@ -123,7 +125,12 @@ def test_wall_beside_the_path_casts_the_hand_computed_shadow():
     assert res.gap_area_m2 == pytest.approx(7.0 * 200.0)
     # The same wall 10 m below the camera's reach (height 0) hides nothing.
     low = Obstacle(wall.polygon_xy, 0.0)
-    assert evaluate_log(log, field, cam, Trigger(interval_s=0.5), H, obstacles=(low,)).coverage == 1
+    assert (
+        evaluate_log(
+            log, field, cam, Trigger(interval_s=0.5), CoverageSettings(H, obstacles=(low,))
+        ).coverage
+        == 1
+    )
 
 
 def test_tower_shadow_of_one_frame_by_hand():
@@ -135,7 +142,9 @@ def test_tower_shadow_of_one_frame_by_hand():
     tower = Obstacle(((100.0, 8.0), (102.0, 8.0), (102.0, 10.0), (100.0, 10.0)), 10.0)
     field = ((90.0, 0.0), (110.0, 0.0), (110.0, 25.0), (90.0, 25.0))
     log = make_log([0.0, 0.01], [101.0, 101.0], 0.0, H)
-    res = evaluate_log(log, field, cam, Trigger(interval_s=1.0), H, obstacles=(tower,))
+    res = evaluate_log(
+        log, field, cam, Trigger(interval_s=1.0), CoverageSettings(H, obstacles=(tower,))
+    )
     assert res.n_usable_frames == 1
 
     def seen(x, y):
@@ -165,7 +174,7 @@ def test_tower_shadow_of_one_frame_by_hand():
         )
     )
     assert hull == pytest.approx(40.0)
-    no_tower = evaluate_log(log, field, cam, Trigger(interval_s=1.0), H)
+    no_tower = evaluate_log(log, field, cam, Trigger(interval_s=1.0), CoverageSettings(H))
     hidden = no_tower.covered_area_m2 - res.covered_area_m2
     assert hidden == pytest.approx(hull, abs=30.0 * RES / 2)
 
@@ -175,9 +184,9 @@ def test_planned_and_flown_ideal_straight_path_agree():
     traj = Trajectory((line,), np.array([0.0, 300.0]), np.array([H, H]))
     log = straight_log(speed=20.0)
     for trig in (Trigger(interval_s=0.5), Trigger(distance_m=7.0)):
-        flown = evaluate_log(log, FIELD, CAM, trig, H)
-        planned = evaluate_plan(traj, 20.0, FIELD, CAM, trig, H)
-        planned_s = evaluate_plan(traj.sample(2.0), 20.0, FIELD, CAM, trig, H)
+        flown = evaluate_log(log, FIELD, CAM, trig, CoverageSettings(H))
+        planned = evaluate_plan(traj, 20.0, FIELD, CAM, trig, CoverageSettings(H))
+        planned_s = evaluate_plan(traj.sample(2.0), 20.0, FIELD, CAM, trig, CoverageSettings(H))
         assert planned.n_usable_frames == flown.n_usable_frames
         np.testing.assert_array_equal(planned.count, flown.count)
         np.testing.assert_array_equal(planned_s.count, flown.count)
@@ -244,10 +253,10 @@ def test_planned_climb_reaches_the_tilt_limit_sooner_with_the_cruise_pitch():
     traj = Trajectory(
         (line,), np.array([0.0, 40.0, 48.0, 100.0]), np.array([20.0, 20.0, 20.0 + 8 * t14, 21.0])
     )
-    kw = {"alt_band_m": 5.0}
-    a = evaluate_plan(traj, 17.0, FIELD, CAM, Trigger(distance_m=1.0), H, **kw)
+    cs = CoverageSettings(H, alt_band_m=5.0)
+    a = evaluate_plan(traj, 17.0, FIELD, CAM, Trigger(distance_m=1.0), cs)
     b = evaluate_plan(
-        traj, 17.0, FIELD, CAM, Trigger(distance_m=1.0), H, pitch_trim_rad=math.radians(2.25), **kw
+        traj, 17.0, FIELD, CAM, Trigger(distance_m=1.0), cs, pitch_trim_rad=math.radians(2.25)
     )
     assert b.n_usable_frames == a.n_usable_frames - 8  # the 8 frames of the climb
 
@@ -257,21 +266,25 @@ def test_frames_outside_the_altitude_band_are_excluded():
     log = straight_log()
     z = np.where(log.x_m <= 100.0 + 1e-9, 20.0, 25.0)
     log = make_log(log.t_s, log.x_m, 30.0, z)
-    res = evaluate_log(log, FIELD, CAM, Trigger(interval_s=0.5), H)
+    res = evaluate_log(log, FIELD, CAM, Trigger(interval_s=0.5), CoverageSettings(H))
     assert res.n_frames == 31 and res.n_usable_frames == 16
     length = 100.0 + HALF_ALONG  # covered along track inside the field
     swath = 2 * HALF_ACROSS
     assert res.covered_area_m2 == pytest.approx(length * swath, abs=2 * (length + swath) * RES)
     # A wider band takes the 25 m frames back.
-    wide = evaluate_log(log, FIELD, CAM, Trigger(interval_s=0.5), H, alt_band_m=5.0)
+    wide = evaluate_log(
+        log, FIELD, CAM, Trigger(interval_s=0.5), CoverageSettings(H, alt_band_m=5.0)
+    )
     assert wide.n_usable_frames == 31
 
 
 def test_frames_over_the_tilt_limit_are_excluded():
     log = straight_log(roll=math.radians(20.0))
     with pytest.raises(ValueError, match=r"31 over the tilt limit 15\.0 deg"):
-        evaluate_log(log, FIELD, CAM, Trigger(interval_s=0.5), H)
-    res = evaluate_log(log, FIELD, CAM, Trigger(interval_s=0.5), H, max_tilt_rad=math.radians(25))
+        evaluate_log(log, FIELD, CAM, Trigger(interval_s=0.5), CoverageSettings(H))
+    res = evaluate_log(
+        log, FIELD, CAM, Trigger(interval_s=0.5), CoverageSettings(H, max_tilt_rad=math.radians(25))
+    )
     assert res.n_usable_frames == 31
     # Banked right, the footprint moves left (north of the track at heading east).
     ys = res.footprints_xy[:, :, 1]
@@ -280,25 +293,37 @@ def test_frames_over_the_tilt_limit_are_excluded():
 
 def test_no_usable_frames_is_an_error_not_zero_percent():
     with pytest.raises(ValueError, match=r"31 outside the altitude band \[48.00, 52.00\] m"):
-        evaluate_log(straight_log(), FIELD, CAM, Trigger(interval_s=0.5), 50.0)
+        evaluate_log(straight_log(), FIELD, CAM, Trigger(interval_s=0.5), CoverageSettings(50.0))
     with pytest.raises(ValueError, match="no usable camera frames"):
-        evaluate_log(straight_log(z=20.5), FIELD, CAM, Trigger(interval_s=0.5), H, alt_band_m=0.1)
+        evaluate_log(
+            straight_log(z=20.5),
+            FIELD,
+            CAM,
+            Trigger(interval_s=0.5),
+            CoverageSettings(H, alt_band_m=0.1),
+        )
 
 
 def test_track_not_overlapping_the_field_is_an_error():
     with pytest.raises(ValueError, match="do not overlap the field"):
-        evaluate_log(straight_log(y=5000.0), FIELD, CAM, Trigger(interval_s=0.5), H)
+        evaluate_log(
+            straight_log(y=5000.0), FIELD, CAM, Trigger(interval_s=0.5), CoverageSettings(H)
+        )
     # Beside the field but seeing into it is fine: partial coverage, no error.
-    res = evaluate_log(straight_log(y=-10.0), FIELD, CAM, Trigger(interval_s=0.5), H)
+    res = evaluate_log(
+        straight_log(y=-10.0), FIELD, CAM, Trigger(interval_s=0.5), CoverageSettings(H)
+    )
     assert 0.0 < res.coverage < 0.1
 
 
 def test_bad_inputs():
     log = straight_log()
     with pytest.raises(ValueError, match="field_xy"):
-        evaluate_log(log, ((0, 0), (1, 1)), CAM, Trigger(interval_s=0.5), H)
+        evaluate_log(log, ((0, 0), (1, 1)), CAM, Trigger(interval_s=0.5), CoverageSettings(H))
     with pytest.raises(ValueError, match="resolution_m"):
-        evaluate_log(log, FIELD, CAM, Trigger(interval_s=0.5), H, resolution_m=0.0)
+        evaluate_log(
+            log, FIELD, CAM, Trigger(interval_s=0.5), CoverageSettings(H, resolution_m=0.0)
+        )
     with pytest.raises(ValueError, match="airspeed_mps"):
         frames_from_plan(Trajectory((), np.array([0.0]), np.array([H])), 0.0, Trigger(1.0))
 
@@ -320,7 +345,7 @@ def test_raster_counts_match_shapely_point_in_quad(seed, monkeypatch):
     rng = np.random.default_rng(seed)
     frames = _random_frames(rng, 40)
     field = ((0.0, 0.0), (80.0, 0.0), (60.0, 60.0), (10.0, 50.0))
-    res = evaluate_frames(frames, field, CAM, H, resolution_m=1.0)
+    res = evaluate_frames(frames, field, CAM, CoverageSettings(H, resolution_m=1.0))
     ny, nx = res.count.shape
     xc = res.origin_xy[0] + (np.arange(nx) + 0.5) * 1.0
     yc = res.origin_xy[1] + (np.arange(ny) + 0.5) * 1.0
@@ -332,8 +357,8 @@ def test_raster_counts_match_shapely_point_in_quad(seed, monkeypatch):
         res.in_field, shapely.contains_xy(Polygon(field), xc[None, :], yc[:, None])
     )
     # Small chunks give the same raster (chunking and padding are invisible).
-    monkeypatch.setattr(coverage_mod, "_CELL_BUDGET", 3000)
-    small = evaluate_frames(frames, field, CAM, H, resolution_m=1.0)
+    monkeypatch.setattr(raster, "CELL_BUDGET", 3000)
+    small = evaluate_frames(frames, field, CAM, CoverageSettings(H, resolution_m=1.0))
     np.testing.assert_array_equal(small.count, res.count)
 
 
@@ -351,9 +376,7 @@ def test_occlusion_matches_exact_segment_polygon_test(cx, cy, cz, px, py, height
     # t_H = (z - H) / z, to P; it is blocked iff that 2D segment meets the polygon.
     ring_xy = [(-5, -5), (10, -5), (10, 0), (0, 0), (0, 12), (-5, 12)]
     ring = np.array([*ring_xy, ring_xy[0]], dtype=float)
-    got = coverage_mod._occluded(
-        np.array([[cx, cy, cz]]), np.array([px]), np.array([py]), ring, height
-    )[0]
+    got = raster.occluded(np.array([[cx, cy, cz]]), np.array([px]), np.array([py]), ring, height)[0]
     th = min(max((cz - height) / cz, 0.0), 1.0)
     q = (cx + th * (px - cx), cy + th * (py - cy))
     seg = LineString([q, (px, py)]) if q != (px, py) else Point(px, py)

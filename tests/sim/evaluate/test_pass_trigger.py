@@ -12,14 +12,8 @@ import numpy as np
 import pytest
 
 from planner.curves.trajectory import Primitive, Trajectory
-from sim.evaluate.coverage import (
-    ROLL_MARGIN_S,
-    Trigger,
-    frames_from_log,
-    frames_from_plan,
-    pass_stations,
-    station_times,
-)
+from sim.evaluate.frames import frames_from_log, frames_from_plan
+from sim.evaluate.trigger import ROLL_MARGIN_S, Trigger, pass_stations, station_times
 from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
 
 V = 17.0

@@ -219,7 +219,7 @@ def test_plan_on_a_slope_flies_the_coverage_altitude_above_the_ground(tmp_path: 
 def test_evaluator_on_flat_terrain_matches_the_flat_ground():
     from planner.curves.trajectory import Primitive, Trajectory
     from planner.mission import CameraSpec
-    from sim.evaluate import Trigger, evaluate_plan
+    from sim.evaluate import CoverageSettings, Trigger, evaluate_plan
 
     cam = CameraSpec(math.radians(70), math.radians(55))
     prims = (
@@ -234,15 +234,15 @@ def test_evaluator_on_flat_terrain_matches_the_flat_ground():
     kw = dict(resolution_m=1.0, holes_xy=(((80.0, 60.0), (120.0, 60.0), (120.0, 100.0)),))
     a = evaluate_plan(
         Trajectory(prims, np.array([0.0, length]), np.full(2, 20.0)), 17.0, field, cam,
-        Trigger(interval_s=0.5), 20.0, **kw,
+        Trigger(interval_s=0.5), CoverageSettings(20.0, **kw),
     )  # fmt: skip
     b = evaluate_plan(
         Trajectory(prims, np.array([0.0, length]), np.full(2, 20.0)), 17.0, field, cam,
-        Trigger(interval_s=0.5), 20.0, terrain=flat0, **kw,
+        Trigger(interval_s=0.5), CoverageSettings(20.0, terrain=flat0, **kw),
     )  # fmt: skip
     c = evaluate_plan(
         Trajectory(prims, np.array([0.0, length]), np.full(2, 70.0)), 17.0, field, cam,
-        Trigger(interval_s=0.5), 20.0, terrain=up, **kw,
+        Trigger(interval_s=0.5), CoverageSettings(20.0, terrain=up, **kw),
     )  # fmt: skip
     assert 0.3 < a.coverage < 1.0
     assert b.covered_area_m2 == pytest.approx(a.covered_area_m2, rel=2e-3)

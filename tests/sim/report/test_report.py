@@ -18,7 +18,7 @@ import pytest
 from planner.curves.trajectory import Primitive, Trajectory
 from planner.mission import Airframe, CameraSpec, Mission, Obstacle, PlannerOptions
 from planner.plan import CoveragePlan, PlannedManeuver, PlannedSegment, SolverInfo
-from sim.evaluate.coverage import Trigger, evaluate_log, evaluate_plan
+from sim.evaluate import CoverageSettings, Trigger, evaluate_log, evaluate_plan
 from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
 from sim.report import figures, markdown, run_report, tracks
 
@@ -109,10 +109,10 @@ def make_log(plan) -> FlightLog:
 def run():
     plan = make_plan()
     log = make_log(plan)
-    kw = dict(obstacles=plan.mission.obstacles, resolution_m=RES)
+    cs = CoverageSettings(H, obstacles=plan.mission.obstacles, resolution_m=RES)
     trig = Trigger(distance_m=5.0)
-    planned = evaluate_plan(plan.trajectory, V, FIELD, CAM, trig, H, **kw)
-    flown = evaluate_log(log, FIELD, CAM, trig, H, **kw)
+    planned = evaluate_plan(plan.trajectory, V, FIELD, CAM, trig, cs)
+    flown = evaluate_log(log, FIELD, CAM, trig, cs)
     return plan, log, planned, flown
 
 
