@@ -246,137 +246,29 @@ def check_trajectory(
         if not (math.isfinite(v) and v > 0.0):
             raise ValueError(f"{name} must be finite and > 0, got {v!r}")
     problems: list[str] = []
-    prims = traj.primitives
-    if not prims:
+    if not traj.primitives:
         raise ValueError("the trajectory has no primitives")
-    a = np.array([[p.x0_m, p.y0_m, p.yaw0_rad, p.length_m, p.curvature_1pm] for p in prims])
-    x0, y0, p0, L, k = a.T
-    if not np.all(np.isfinite(a)):
-        i = int(np.flatnonzero(~np.all(np.isfinite(a), axis=1))[0])
-        problems.append(f"primitive {i} has a non-finite number")
-        a = np.nan_to_num(a)
-        x0, y0, p0, L, k = a.T
-    if np.any(L < 0.0):
-        problems.append(f"primitive {int(np.flatnonzero(L < 0)[0])} has a negative length")
-        L = np.maximum(L, 0.0)
-    # 1. continuity
-    x1, y1, p1 = _ends(x0, y0, p0, k, L)
-    if traj.closed:
-        nx, ny, npsi = np.roll(x0, -1), np.roll(y0, -1), np.roll(p0, -1)
-        idx = np.arange(len(prims))
-    else:
-        nx, ny, npsi = x0[1:], y0[1:], p0[1:]
-        x1, y1, p1 = x1[:-1], y1[:-1], p1[:-1]
-        idx = np.arange(len(prims) - 1)
-    gap = np.hypot(nx - x1, ny - y1)
-    jump = np.abs(_wrap(npsi - p1))
-    max_gap = float(gap.max()) if gap.size else 0.0
-    max_jump = float(jump.max()) if jump.size else 0.0
-    scale = max(1.0, float(np.abs(a[:, :2]).max()), float(L.sum()))
-    pos_tol = POSITION_TOL_M * scale
-    if max_gap > pos_tol:
-        i = int(idx[np.argmax(gap)])
-        problems.append(
-            f"position jumps {max_gap:.4g} m between primitive {i} and the next (continuity)"
-        )
+    a = _primitive_table(traj, problems)
     wx, wy = float(wind_enu_mps[0]), float(wind_enu_mps[1])
     windy = math.hypot(wx, wy) > 1e-9
-    if max_jump > (WIND_HEADING_TOL_RAD if windy else HEADING_TOL_RAD):
-        i = int(idx[np.argmax(jump)])
-        problems.append(
-            f"heading jumps {math.degrees(max_jump):.4g} deg between primitive {i} and the next"
-        )
+    # 1. continuity
+    max_gap, max_jump, scale = _check_continuity(a, traj.closed, windy, problems)
     # 2. curvature
-    kmax_allowed = (1.0 / turn_radius_m) * (1.0 + CURVATURE_REL_TOL)
-    kabs = np.abs(k)
-    max_k = float(kabs.max())
-    if max_k > kmax_allowed and not windy:
-        i = int(np.argmax(kabs))
-        problems.append(
-            f"primitive {i} turns on a radius of {1.0 / max_k:.4g} m, tighter than the "
-            f"turn radius {turn_radius_m:g} m"
-        )
-    s, x, y = _samples(x0, y0, p0, k, L, step_m)
-    keep = np.concatenate([[True], np.diff(s) > 1e-9])
-    s, x, y = s[keep], x[keep], y[keep]
-    mk = _menger(x, y)
-    max_mk = float(mk.max()) if mk.size else 0.0
-    # Menger curvature of points on a chain of arcs never exceeds the largest arc curvature;
-    # allow a small numerical slack (its relative rounding error grows as step^-2).
-    slack = 1e-12 * scale / step_m**2 + 1e-5 / turn_radius_m
-    vg_int = None
-    if windy:
-        vg_int, rate = _air_turn_rates(x, y, s, airspeed_mps, wx, wy)
-        limit = airspeed_mps / turn_radius_m * (1.0 + WIND_RATE_REL_TOL)
-        if rate.size and float(rate.max()) > limit:
-            j = int(np.argmax(rate))
-            problems.append(
-                f"the air-relative turn rate reaches {math.degrees(float(rate[j])):.4g} deg/s at "
-                f"({x[j]:.2f}, {y[j]:.2f}), more than V / R = "
-                f"{math.degrees(airspeed_mps / turn_radius_m):.4g} deg/s"
-            )
-    elif max_mk > 1.0 / turn_radius_m + slack and max_mk > max_k + slack:
-        j = int(np.argmax(mk)) + 1
-        problems.append(
-            f"the sampled path bends on a radius of {1.0 / max_mk:.4g} m at "
-            f"({x[j]:.2f}, {y[j]:.2f}), tighter than the turn radius {turn_radius_m:g} m"
-        )
+    s, x, y, max_k, max_mk, vg_int = _check_curvature(
+        a, turn_radius_m, step_m, scale, airspeed_mps, (wx, wy) if windy else None, problems
+    )
     # 3. climb and dive
-    ks_, kz = np.asarray(traj.alt_s_m, dtype=float), np.asarray(traj.alt_z_m, dtype=float)
-    length = float(L.sum())
-    max_climb = max_dive = 0.0
-    max_kv = 0.0
-    min_alt = math.nan
-    if ks_.size < 2 or ks_.shape != kz.shape or not np.all(np.isfinite(ks_)):
-        problems.append("the altitude profile needs at least two finite knots")
-        z = np.full(s.shape, np.nan)
-    elif not np.all(np.isfinite(kz)):
-        problems.append("the altitude profile has a non-finite altitude")
-        z = np.full(s.shape, np.nan)
-    else:
-        ds, dz = np.diff(ks_), np.diff(kz)
-        if np.any(ds < 0.0):
-            problems.append("the altitude profile's s_m knots are not increasing")
-        if ks_[0] > 1e-6 or ks_[-1] < length - 1e-6 * max(1.0, length):
-            problems.append(
-                f"the altitude profile covers [{ks_[0]:.3f}, {ks_[-1]:.3f}] m, not the whole "
-                f"trajectory [0, {length:.3f}] m"
-            )
-        pos = ds > 1e-9
-        gamma = np.arctan2(dz[pos], ds[pos])
-        if np.any((ds <= 1e-9) & (np.abs(dz) > 1e-9)):
-            problems.append("the altitude profile steps vertically (a zero-length slope)")
-        max_climb = max(0.0, float(gamma.max(initial=0.0)))
-        max_dive = max(0.0, -float(gamma.min(initial=0.0)))
-        if windy and vg_int is not None and s.size > 1:
-            # ground slope -> air-relative flight-path angle: tan(gamma_air) = slope Vg / V
-            zs = np.interp(s, ks_, kz)
-            sl = np.diff(zs) / np.maximum(np.diff(s), 1e-12)
-            g_air = np.arctan(sl * vg_int / airspeed_mps)
-            max_climb = max(0.0, float(g_air.max(initial=0.0)))
-            max_dive = max(0.0, -float(g_air.min(initial=0.0)))
-        if max_climb > max_climb_rad + SLOPE_TOL_RAD:
-            problems.append(
-                f"climbs at {math.degrees(max_climb):.4g} deg, steeper than the limit "
-                f"{math.degrees(max_climb_rad):.4g} deg"
-            )
-        if max_dive > max_dive_rad + SLOPE_TOL_RAD:
-            problems.append(
-                f"dives at {math.degrees(max_dive):.4g} deg, steeper than the limit "
-                f"{math.degrees(max_dive_rad):.4g} deg"
-            )
-        z = np.interp(s, ks_, kz)
-        max_kv = _vertical_curvature(s, z, vg_int if windy else None, airspeed_mps)
-        if pull_up_radius_m > 0.0 and max_kv > (1.0 + VERTICAL_CURVATURE_REL_TOL) / (
-            pull_up_radius_m
-        ):
-            problems.append(
-                f"the altitude profile bends on a vertical radius of {1.0 / max_kv:.4g} m, "
-                f"tighter than the pull-up radius {pull_up_radius_m:g} m"
-            )
-        min_alt = float(min(z.min(), kz.min()))
-        if min_alt <= 0.0:
-            problems.append(f"the path goes down to {min_alt:.3f} m, at or below the ground")
+    z, max_climb, max_dive, max_kv, min_alt = _check_profile(
+        traj,
+        s,
+        float(a[:, 3].sum()),
+        vg_int if windy else None,
+        max_climb_rad,
+        max_dive_rad,
+        airspeed_mps,
+        pull_up_radius_m,
+        problems,
+    )
     # 4. obstacles
     margin: float | None = None
     n_bad = 0
@@ -408,6 +300,175 @@ def check_trajectory(
         min_margin_m=margin,
         n_violating_samples=n_bad,
     )
+
+
+def _primitive_table(traj: Trajectory, problems: list[str]) -> np.ndarray:
+    """The primitives as rows (x0_m, y0_m, yaw0_rad, length_m, curvature_1pm); a non-finite
+    number (then zeroed) or a negative length (then 0) is a problem."""
+    prims = traj.primitives
+    a = np.array([[p.x0_m, p.y0_m, p.yaw0_rad, p.length_m, p.curvature_1pm] for p in prims])
+    if not np.all(np.isfinite(a)):
+        i = int(np.flatnonzero(~np.all(np.isfinite(a), axis=1))[0])
+        problems.append(f"primitive {i} has a non-finite number")
+        a = np.nan_to_num(a)
+    L = a[:, 3]
+    if np.any(L < 0.0):
+        problems.append(f"primitive {int(np.flatnonzero(L < 0)[0])} has a negative length")
+        a[:, 3] = np.maximum(L, 0.0)
+    return a
+
+
+def _check_continuity(
+    a: np.ndarray, closed: bool, windy: bool, problems: list[str]
+) -> tuple[float, float, float]:
+    """Check 1 (module doc): the largest position gap and heading jump between consecutive
+    primitives, and the trajectory's scale (m) the position tolerance is relative to."""
+    x0, y0, p0, L, k = a.T
+    x1, y1, p1 = _ends(x0, y0, p0, k, L)
+    if closed:
+        nx, ny, npsi = np.roll(x0, -1), np.roll(y0, -1), np.roll(p0, -1)
+        idx = np.arange(len(a))
+    else:
+        nx, ny, npsi = x0[1:], y0[1:], p0[1:]
+        x1, y1, p1 = x1[:-1], y1[:-1], p1[:-1]
+        idx = np.arange(len(a) - 1)
+    gap = np.hypot(nx - x1, ny - y1)
+    jump = np.abs(_wrap(npsi - p1))
+    max_gap = float(gap.max()) if gap.size else 0.0
+    max_jump = float(jump.max()) if jump.size else 0.0
+    scale = max(1.0, float(np.abs(a[:, :2]).max()), float(L.sum()))
+    pos_tol = POSITION_TOL_M * scale
+    if max_gap > pos_tol:
+        i = int(idx[np.argmax(gap)])
+        problems.append(
+            f"position jumps {max_gap:.4g} m between primitive {i} and the next (continuity)"
+        )
+    if max_jump > (WIND_HEADING_TOL_RAD if windy else HEADING_TOL_RAD):
+        i = int(idx[np.argmax(jump)])
+        problems.append(
+            f"heading jumps {math.degrees(max_jump):.4g} deg between primitive {i} and the next"
+        )
+    return max_gap, max_jump, scale
+
+
+def _check_curvature(
+    a: np.ndarray,
+    turn_radius_m: float,
+    step_m: float,
+    scale: float,
+    airspeed_mps: float,
+    wind: tuple[float, float] | None,
+    problems: list[str],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, float, np.ndarray | None]:
+    """Check 2 (module doc) on the declared curvatures and on samples every <= step_m; in a
+    `wind`, the air-relative turn rate instead of the samples' curvature. Returns the samples
+    (s, x, y), the largest declared and sampled curvature, and the ground speed of each sample
+    interval in a wind (else None)."""
+    x0, y0, p0, L, k = a.T
+    kmax_allowed = (1.0 / turn_radius_m) * (1.0 + CURVATURE_REL_TOL)
+    kabs = np.abs(k)
+    max_k = float(kabs.max())
+    if max_k > kmax_allowed and wind is None:
+        i = int(np.argmax(kabs))
+        problems.append(
+            f"primitive {i} turns on a radius of {1.0 / max_k:.4g} m, tighter than the "
+            f"turn radius {turn_radius_m:g} m"
+        )
+    s, x, y = _samples(x0, y0, p0, k, L, step_m)
+    keep = np.concatenate([[True], np.diff(s) > 1e-9])
+    s, x, y = s[keep], x[keep], y[keep]
+    mk = _menger(x, y)
+    max_mk = float(mk.max()) if mk.size else 0.0
+    # Menger curvature of points on a chain of arcs never exceeds the largest arc curvature;
+    # allow a small numerical slack (its relative rounding error grows as step^-2).
+    slack = 1e-12 * scale / step_m**2 + 1e-5 / turn_radius_m
+    vg_int = None
+    if wind is not None:
+        vg_int, rate = _air_turn_rates(x, y, s, airspeed_mps, wind[0], wind[1])
+        limit = airspeed_mps / turn_radius_m * (1.0 + WIND_RATE_REL_TOL)
+        if rate.size and float(rate.max()) > limit:
+            j = int(np.argmax(rate))
+            problems.append(
+                f"the air-relative turn rate reaches {math.degrees(float(rate[j])):.4g} deg/s at "
+                f"({x[j]:.2f}, {y[j]:.2f}), more than V / R = "
+                f"{math.degrees(airspeed_mps / turn_radius_m):.4g} deg/s"
+            )
+    elif max_mk > 1.0 / turn_radius_m + slack and max_mk > max_k + slack:
+        j = int(np.argmax(mk)) + 1
+        problems.append(
+            f"the sampled path bends on a radius of {1.0 / max_mk:.4g} m at "
+            f"({x[j]:.2f}, {y[j]:.2f}), tighter than the turn radius {turn_radius_m:g} m"
+        )
+    return s, x, y, max_k, max_mk, vg_int
+
+
+def _check_profile(
+    traj: Trajectory,
+    s: np.ndarray,
+    length: float,
+    vg_int: np.ndarray | None,
+    max_climb_rad: float,
+    max_dive_rad: float,
+    airspeed_mps: float,
+    pull_up_radius_m: float,
+    problems: list[str],
+) -> tuple[np.ndarray, float, float, float, float]:
+    """Check 3 (module doc) on the altitude profile over the samples s of a trajectory of
+    `length` m (`vg_int`: the ground speed of each sample interval in a wind, else None).
+    Returns the samples' altitude z (NaN for an unusable profile), the largest climb and dive
+    (rad, air-relative in a wind), vertical curvature (1/m) and the lowest altitude (m)."""
+    ks_, kz = np.asarray(traj.alt_s_m, dtype=float), np.asarray(traj.alt_z_m, dtype=float)
+    max_climb = max_dive = 0.0
+    max_kv = 0.0
+    min_alt = math.nan
+    if ks_.size < 2 or ks_.shape != kz.shape or not np.all(np.isfinite(ks_)):
+        problems.append("the altitude profile needs at least two finite knots")
+        return np.full(s.shape, np.nan), max_climb, max_dive, max_kv, min_alt
+    if not np.all(np.isfinite(kz)):
+        problems.append("the altitude profile has a non-finite altitude")
+        return np.full(s.shape, np.nan), max_climb, max_dive, max_kv, min_alt
+    ds, dz = np.diff(ks_), np.diff(kz)
+    if np.any(ds < 0.0):
+        problems.append("the altitude profile's s_m knots are not increasing")
+    if ks_[0] > 1e-6 or ks_[-1] < length - 1e-6 * max(1.0, length):
+        problems.append(
+            f"the altitude profile covers [{ks_[0]:.3f}, {ks_[-1]:.3f}] m, not the whole "
+            f"trajectory [0, {length:.3f}] m"
+        )
+    pos = ds > 1e-9
+    gamma = np.arctan2(dz[pos], ds[pos])
+    if np.any((ds <= 1e-9) & (np.abs(dz) > 1e-9)):
+        problems.append("the altitude profile steps vertically (a zero-length slope)")
+    max_climb = max(0.0, float(gamma.max(initial=0.0)))
+    max_dive = max(0.0, -float(gamma.min(initial=0.0)))
+    if vg_int is not None and s.size > 1:
+        # ground slope -> air-relative flight-path angle: tan(gamma_air) = slope Vg / V
+        zs = np.interp(s, ks_, kz)
+        sl = np.diff(zs) / np.maximum(np.diff(s), 1e-12)
+        g_air = np.arctan(sl * vg_int / airspeed_mps)
+        max_climb = max(0.0, float(g_air.max(initial=0.0)))
+        max_dive = max(0.0, -float(g_air.min(initial=0.0)))
+    if max_climb > max_climb_rad + SLOPE_TOL_RAD:
+        problems.append(
+            f"climbs at {math.degrees(max_climb):.4g} deg, steeper than the limit "
+            f"{math.degrees(max_climb_rad):.4g} deg"
+        )
+    if max_dive > max_dive_rad + SLOPE_TOL_RAD:
+        problems.append(
+            f"dives at {math.degrees(max_dive):.4g} deg, steeper than the limit "
+            f"{math.degrees(max_dive_rad):.4g} deg"
+        )
+    z = np.interp(s, ks_, kz)
+    max_kv = _vertical_curvature(s, z, vg_int, airspeed_mps)
+    if pull_up_radius_m > 0.0 and max_kv > (1.0 + VERTICAL_CURVATURE_REL_TOL) / (pull_up_radius_m):
+        problems.append(
+            f"the altitude profile bends on a vertical radius of {1.0 / max_kv:.4g} m, "
+            f"tighter than the pull-up radius {pull_up_radius_m:g} m"
+        )
+    min_alt = float(min(z.min(), kz.min()))
+    if min_alt <= 0.0:
+        problems.append(f"the path goes down to {min_alt:.3f} m, at or below the ground")
+    return z, max_climb, max_dive, max_kv, min_alt
 
 
 def _air_turn_rates(
