@@ -3,15 +3,9 @@
 `Scenario -> Mission -> CoveragePlan -> Trajectory -> FlightLog -> CoverageReport` (DESIGN.md):
 each step is a function here; the CLI (`sim.cli`) is a thin layer over them.
 
-Metrics (metrics.json), all SI:
-- planned: length_m (3D), length_2d_m, n_segments, direction_deg, covered_fraction (of the
-  segments' length flown at coverage altitude), coverage (camera raster, ideal attitude),
-  gap_area_m2;
-- flown: status, reason, duration_s, length_m (3D), xtrack_rms_m / xtrack_max_m (whole tour),
-  alt_err_rms_m (covering segments), segments / maneuvers: {xtrack_rms_m, xtrack_max_m,
-  alt_err_rms_m}, bank_max_deg, airspeed_min_mps, coverage, gap_area_m2, min_clearance_m
-  (distance to the nearest obstacle prism over the flight, null without obstacles);
-- timings_s: plan, fly, evaluate, report (wall clock; the only numbers that vary run to run).
+Metrics (metrics.json): the planned and flown blocks of a run's `CoverageReport`
+(`evaluate_run`; keys and units in `sim.evaluate.metrics`), and timings_s: plan, fly, evaluate,
+report (wall clock; the only numbers that vary run to run).
 """
 
 from __future__ import annotations
@@ -42,6 +36,7 @@ from sim.evaluate import (
     evaluate_plan,
     pass_stations,
 )
+from sim.evaluate.metrics import CoverageReport, measure_flight
 from sim.log.flightlog import FlightLog
 from sim.progress import terminal_bar
 from sim.scenario import Scenario
@@ -254,47 +249,12 @@ def write_flight_log(
     )
 
 
-def _rms(a: np.ndarray) -> float | None:
-    return float(np.sqrt(np.mean(a * a))) if a.size else None
-
-
-def _amax(a: np.ndarray) -> float | None:
-    return float(np.max(np.abs(a))) if a.size else None
-
-
 def flight_metrics(
     traj: Trajectory, flight: Flight, obstacles: ObstacleField | None
 ) -> dict[str, Any]:
-    log = flight.log
-    kinds = np.array([p.kind for p in traj.primitives])
-    kind = kinds[np.clip(log.primitive, 0, len(kinds) - 1)] if len(log) else kinds[:0]
-    xyz = np.column_stack([log.x_m, log.y_m, log.z_m])
-    length = float(np.sum(np.linalg.norm(np.diff(xyz, axis=0), axis=1))) if len(log) > 1 else 0.0
-    part: dict[str, Any] = {}
-    for name, k in (("segments", "cover"), ("maneuvers", "maneuver")):
-        m = kind == k
-        part[name] = {
-            "xtrack_rms_m": _rms(log.xtrack_m[m]),
-            "xtrack_max_m": _amax(log.xtrack_m[m]),
-            "alt_err_rms_m": _rms(log.alt_err_m[m]),
-        }
-    min_clear = None
-    if obstacles is not None and len(log):
-        min_clear = float(np.min(obstacles.min_clearance_m(xyz)))
-    return {
-        "status": flight.status,
-        "reason": flight.reason,
-        "duration_s": float(log.t_s[-1]) if len(log) else 0.0,
-        "length_m": length,
-        "xtrack_rms_m": _rms(log.xtrack_m),
-        "xtrack_max_m": _amax(log.xtrack_m),
-        "alt_err_rms_m": part["segments"]["alt_err_rms_m"],
-        "segments": part["segments"],
-        "maneuvers": part["maneuvers"],
-        "bank_max_deg": math.degrees(_amax(log.roll_rad) or 0.0),
-        "airspeed_min_mps": float(np.min(log.airspeed_mps)) if len(log) else None,
-        "min_clearance_m": min_clear,
-    }
+    """The metrics.json "flown" block of a flight, without the coverage
+    (`sim.evaluate.metrics.measure_flight`)."""
+    return measure_flight(traj, flight.log, flight.status, flight.reason, obstacles).as_dict()
 
 
 def obstacle_field(scn: Scenario) -> ObstacleField | None:
@@ -401,18 +361,29 @@ def evaluate_flown(
         raise UserError(f"{scn.path or scn.name}: flown coverage: {e}") from None
 
 
-def planned_metrics(p: CoveragePlan, cov: CoverageResult | None) -> dict[str, Any]:
-    out: dict[str, Any] = {
-        "length_m": p.length_m,
-        "length_2d_m": p.length_2d_m,
-        "n_segments": len(p.segments),
-        "direction_deg": math.degrees(p.yaw_rad),
-        "covered_fraction": p.covered_fraction,
-    }
-    if cov is not None:
-        out["coverage"] = cov.coverage
-        out["gap_area_m2"] = cov.gap_area_m2
-    return out
+def evaluate_run(
+    scn: Scenario,
+    p: CoveragePlan,
+    flight: Flight,
+    settings: CoverageSettings | None = None,
+) -> CoverageReport:
+    """The `CoverageReport` of a flight of the plan `p`: planned and flown coverage with the
+    scenario's (or the given) settings, the flight's metrics and clearance to the obstacles
+    (`obstacle_field`)."""
+    settings = settings or coverage_settings(scn)
+    obst = obstacle_field(scn)
+    planned_cov = evaluate_planned(scn, p, settings=settings)
+    flown_cov = (
+        evaluate_flown(scn, flight.log, plan=p, settings=settings) if len(flight.log) > 1 else None
+    )
+    return CoverageReport(
+        scenario=scn.name,
+        seed=scn.seed,
+        plan=p,
+        planned=planned_cov,
+        flight=measure_flight(p.trajectory, flight.log, flight.status, flight.reason, obst),
+        flown=flown_cov,
+    )
 
 
 def _clean(v: Any) -> Any:
@@ -477,10 +448,8 @@ def run_scenario(
     if flight.status == "interrupted":
         write_flight_log(outdir / "flight.mcap", scn, flight.log, plan_doc)
         raise KeyboardInterrupt
-    obst = obstacle_field(scn)
     t0 = time.perf_counter()
-    planned_cov = evaluate_planned(scn, p)
-    flown_cov = evaluate_flown(scn, flight.log, plan=p) if len(flight.log) > 1 else None
+    run = evaluate_run(scn, p, flight)
     timings["evaluate"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     write_flight_log(
@@ -488,19 +457,10 @@ def run_scenario(
         scn,
         flight.log,
         plan_doc,
-        None if flown_cov is None else flown_cov.footprints_xy,
+        None if run.flown is None else run.flown.footprints_xy,
     )
     timings["log"] = time.perf_counter() - t0
-    flown = flight_metrics(p.trajectory, flight, obst)
-    if flown_cov is not None:
-        flown["coverage"] = flown_cov.coverage
-        flown["gap_area_m2"] = flown_cov.gap_area_m2
-    metrics: dict[str, Any] = {
-        "scenario": scn.name,
-        "seed": scn.seed,
-        "planned": planned_metrics(p, planned_cov),
-        "flown": flown,
-    }
+    metrics = run.metrics()  # the edge: from here on the report is its metrics.json form
     if report:
         t0 = time.perf_counter()
         write_report(
@@ -508,8 +468,8 @@ def run_scenario(
             title=scn.name,
             plan=p,
             log=flight.log,
-            planned_cov=planned_cov,
-            flown_cov=flown_cov,
+            planned_cov=run.planned,
+            flown_cov=run.flown,
             metrics=_clean(metrics),
             flight_status=flight.status,
         )
