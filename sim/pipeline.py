@@ -109,6 +109,7 @@ def make_plant(scn: Scenario):
         rate_hz=float(scn.sim.rate_hz),
         origin_lat_deg=scn.origin.lat_deg,
         origin_lon_deg=scn.origin.lon_deg,
+        origin_alt_m=scn.origin.alt_m,
         seed=scn.seed,
     )
     if scn.mission.terrain is not None:
