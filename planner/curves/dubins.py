@@ -51,7 +51,7 @@ def _mod2pi(a: np.ndarray) -> np.ndarray:
     return np.maximum(a - _TWO_PI * np.floor((a + _SNAP_RAD) * (1.0 / _TWO_PI)), 0.0)
 
 
-def _segments(
+def word_pieces(
     x0: np.ndarray,
     y0: np.ndarray,
     th0: np.ndarray,
@@ -124,14 +124,16 @@ def _segments(
     return out
 
 
-def _check_radius(radius_m: float) -> float:
+def check_radius(radius_m: float) -> float:
+    """The turning radius as a float; ValueError unless positive and finite."""
     r = float(radius_m)
     if not (math.isfinite(r) and r > 0.0):
         raise ValueError(f"radius_m must be positive and finite, got {radius_m!r}")
     return r
 
 
-def _check_finite(**values: float) -> None:
+def check_finite(**values: float) -> None:
+    """ValueError naming the first of the keyword values that is not finite."""
     for name, v in values.items():
         if not math.isfinite(float(v)):
             raise ValueError(f"{name} must be finite, got {v!r}")
@@ -207,7 +209,7 @@ class DubinsPath:
         return self.trajectory().sample(step_m)
 
 
-def _make_path(
+def path_from_pieces(
     word_index: int,
     t: float,
     p: float,
@@ -217,6 +219,8 @@ def _make_path(
     yaw0_rad: float,
     radius_m: float,
 ) -> DubinsPath:
+    """The path of word `WORDS[word_index]` with pieces (t, p, q) in units of rho (as from
+    `word_pieces`) from the start pose, of turning radius `radius_m`."""
     # pieces shorter than 1e-12 rho (rounding residue of a zero arc or line) are exactly 0
     segs = tuple(0.0 if v < 1e-12 else v * radius_m for v in (t, p, q))
     return DubinsPath(
@@ -230,7 +234,7 @@ def _make_path(
     )
 
 
-def _scalar_segments(
+def word_pieces_scalar(
     x0_m: float,
     y0_m: float,
     yaw0_rad: float,
@@ -239,8 +243,10 @@ def _scalar_segments(
     yaw1_rad: float,
     radius_m: float,
 ) -> list[tuple[float, float, float]]:
-    _check_finite(x0_m=x0_m, y0_m=y0_m, yaw0_rad=yaw0_rad, x1_m=x1_m, y1_m=y1_m, yaw1_rad=yaw1_rad)
-    segs = _segments(
+    """`word_pieces` of one pair of poses in metres: (t, p, q) per word of WORDS, in units of
+    rho (p inf where the word is infeasible); ValueError for a non-finite pose."""
+    check_finite(x0_m=x0_m, y0_m=y0_m, yaw0_rad=yaw0_rad, x1_m=x1_m, y1_m=y1_m, yaw1_rad=yaw1_rad)
+    segs = word_pieces(
         np.asarray(float(x0_m) / radius_m),
         np.asarray(float(y0_m) / radius_m),
         np.asarray(float(yaw0_rad)),
@@ -262,14 +268,14 @@ def path_of_word(
     word: str,
 ) -> DubinsPath | None:
     """The path of the given word (one of WORDS) between the poses; None if it is infeasible."""
-    r = _check_radius(radius_m)
+    r = check_radius(radius_m)
     if word not in WORDS:
         raise ValueError(f"word must be one of {WORDS}, got {word!r}")
     i = WORDS.index(word)
-    t, p, q = _scalar_segments(x0_m, y0_m, yaw0_rad, x1_m, y1_m, yaw1_rad, r)[i]
+    t, p, q = word_pieces_scalar(x0_m, y0_m, yaw0_rad, x1_m, y1_m, yaw1_rad, r)[i]
     if not math.isfinite(p):
         return None
-    return _make_path(i, t, p, q, x0_m, y0_m, yaw0_rad, r)
+    return path_from_pieces(i, t, p, q, x0_m, y0_m, yaw0_rad, r)
 
 
 def shortest_path(
@@ -282,11 +288,11 @@ def shortest_path(
     radius_m: float,
 ) -> DubinsPath:
     """The shortest Dubins path from (x0, y0, yaw0) to (x1, y1, yaw1) with turn radius radius_m."""
-    r = _check_radius(radius_m)
-    segs = _scalar_segments(x0_m, y0_m, yaw0_rad, x1_m, y1_m, yaw1_rad, r)
+    r = check_radius(radius_m)
+    segs = word_pieces_scalar(x0_m, y0_m, yaw0_rad, x1_m, y1_m, yaw1_rad, r)
     totals = [t + p + q for t, p, q in segs]
     i = int(np.argmin(totals))
-    return _make_path(i, *segs[i], x0_m, y0_m, yaw0_rad, r)
+    return path_from_pieces(i, *segs[i], x0_m, y0_m, yaw0_rad, r)
 
 
 def shortest_length(
@@ -315,7 +321,7 @@ def lengths_matrix(
     (lengths (N, M) float64 metres, words (N, M) int8 index into WORDS). Same numbers as
     `shortest_path` pair by pair.
     """
-    r = _check_radius(radius_m)
+    r = check_radius(radius_m)
     sxy = np.asarray(start_xy, dtype=float)
     exy = np.asarray(end_xy, dtype=float)
     syaw = np.asarray(start_yaw, dtype=float)
@@ -332,7 +338,7 @@ def lengths_matrix(
         if not np.all(np.isfinite(arr)):
             raise ValueError(f"{name} must be finite")
     n, m = sxy.shape[0], exy.shape[0]
-    segs = _segments(
+    segs = word_pieces(
         sxy[:, None, 0] / r,
         sxy[:, None, 1] / r,
         syaw[:, None],
@@ -362,14 +368,14 @@ def lengths_pairwise(
     radius_m: float,
 ) -> np.ndarray:
     """Shortest Dubins lengths of the pairs (start[i] -> end[i]), (N,) metres, vectorised."""
-    r = _check_radius(radius_m)
+    r = check_radius(radius_m)
     sxy = np.asarray(start_xy, dtype=float).reshape(-1, 2)
     exy = np.asarray(end_xy, dtype=float).reshape(-1, 2)
     syaw = np.asarray(start_yaw, dtype=float).reshape(-1)
     eyaw = np.asarray(end_yaw, dtype=float).reshape(-1)
     if not (sxy.shape[0] == exy.shape[0] == syaw.shape[0] == eyaw.shape[0]):
         raise ValueError("lengths_pairwise needs arrays of one length N")
-    segs = _segments(sxy[:, 0] / r, sxy[:, 1] / r, syaw, exy[:, 0] / r, exy[:, 1] / r, eyaw)
+    segs = word_pieces(sxy[:, 0] / r, sxy[:, 1] / r, syaw, exy[:, 0] / r, exy[:, 1] / r, eyaw)
     best = np.full(sxy.shape[0], np.inf)
     for t, p, q in segs:
         best = np.minimum(best, t + p + q)

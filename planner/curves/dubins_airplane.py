@@ -166,7 +166,7 @@ def _lengthen(
     grid = np.linspace(0.0, _TWO_PI, _GRID)
     phis = np.concatenate([grid, -grid])
     tx, ty, tyaw = _turned(x0, y0, yaw0, rho, phis)
-    segs = dubins._segments(tx / rho, ty / rho, tyaw, goal[0] / rho, goal[1] / rho, goal[2])
+    segs = dubins.word_pieces(tx / rho, ty / rho, tyaw, goal[0] / rho, goal[1] / rho, goal[2])
     tol = 1e-11 * max(1.0, target_m)
     candidates: list[tuple[float, int, int, int]] = []
     for k, (t, p, q) in enumerate(segs):
@@ -218,10 +218,10 @@ def shortest_path(
     radius_m: minimum horizontal turn radius rho. max_climb_rad, max_dive_rad: positive limits of
     the flight-path angle when climbing and diving (max_dive_rad defaults to max_climb_rad).
     """
-    rho = dubins._check_radius(radius_m)
+    rho = dubins.check_radius(radius_m)
     climb = _check_angle("max_climb_rad", max_climb_rad)
     dive = climb if max_dive_rad is None else _check_angle("max_dive_rad", max_dive_rad)
-    dubins._check_finite(z0_m=z0_m, z1_m=z1_m)
+    dubins.check_finite(z0_m=z0_m, z1_m=z1_m)
     start = (float(x0_m), float(y0_m), float(yaw0_rad))
     goal = (float(x1_m), float(y1_m), float(yaw1_rad))
     planar = dubins.shortest_path(*start, *goal, rho)

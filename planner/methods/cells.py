@@ -276,12 +276,12 @@ def _avoiding(keepout, a_pose, b_pose, r, run, run_out, run_in, idx):
         ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
     if run_in and run > 0:
         bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
-    tpq = dubins._scalar_segments(ax, ay, ayaw, bx, by, byaw, r)
+    tpq = dubins.word_pieces_scalar(ax, ay, ayaw, bx, by, byaw, r)
     order = sorted(range(len(tpq)), key=lambda i: sum(tpq[i]))
     for i in order:
         if not math.isfinite(sum(tpq[i])):
             break
-        path = dubins._make_path(i, *tpq[i], ax, ay, ayaw, r)
+        path = dubins.path_from_pieces(i, *tpq[i], ax, ay, ayaw, r)
         prims = list(path.primitives("maneuver", idx))
         if run_out and run > 0:
             prims.insert(0, Primitive(*a_pose, run, 0.0, "maneuver", idx))

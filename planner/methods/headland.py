@@ -362,7 +362,7 @@ def inside_costs(
     nodes = _segment_nodes(seg, run)
     sx, sy, sth = nodes.man_exit_xy[:, 0], nodes.man_exit_xy[:, 1], nodes.exit_yaw
     ex, ey, eth = nodes.man_entry_xy[:, 0], nodes.man_entry_xy[:, 1], nodes.entry_yaw
-    tpq = dubins._segments(
+    tpq = dubins.word_pieces(
         sx[:, None] / r, sy[:, None] / r, sth[:, None], ex[None, :] / r, ey[None, :] / r, eth[None]
     )
     x0 = np.broadcast_to(sx[:, None], (m, m)).ravel()
