@@ -226,21 +226,24 @@ def thesis_envelope(
 _ROUND_STEP_M = 0.5
 
 
-_WINDOW_BUDGET = 1 << 20  # elements of the (rows x window) block of `_shifted_max`
+WINDOW_BUDGET = 1 << 20  # elements of the (rows x window) block of `shifted_max`
 
 
-def _shifted_max(f: np.ndarray, offsets: np.ndarray, add: np.ndarray) -> np.ndarray:
+def shifted_max(
+    f: np.ndarray, offsets: np.ndarray, add: np.ndarray, window_budget: int = WINDOW_BUDGET
+) -> np.ndarray:
     """out_i = max_k (f[i + offsets_k] + add_k) over the offsets that stay inside f.
 
     The offsets are consecutive integers (in either order). Short profiles (rows x window
-    within `_WINDOW_BUDGET`, e.g. one connection's lift) take one sliding window over f padded
-    with -inf; long ones (a tour) one pass per offset, each over the whole array."""
+    within `window_budget`, e.g. one connection's lift) take one sliding window over f padded
+    with -inf; long ones (a tour) one pass per offset, each over the whole array (both give
+    the same result)."""
     order = np.argsort(offsets)
     off, a = np.asarray(offsets)[order], np.asarray(add, dtype=float)[order]
     if off.size == 0 or np.any(np.diff(off) != 1):
         raise ValueError("offsets must be consecutive integers")
     n, k0, k1 = len(f), int(off[0]), int(off[-1])
-    if n * off.size <= _WINDOW_BUDGET:
+    if n * off.size <= window_budget:
         pad_l, pad_r = max(0, -k0), max(0, k1)
         fp = np.concatenate([np.full(pad_l, -np.inf), f, np.full(pad_r, -np.inf)])
         rows = np.lib.stride_tricks.sliding_window_view(fp, off.size)[k0 + pad_l :][:n]
@@ -275,11 +278,11 @@ def _round_uniform(f: np.ndarray, h: float, radius_m: float, tc: float, td: floa
     # cap: a source sample j raises i = j + k (k > 0 after it, the dive side) by cap(k h)
     k = np.arange(-k_climb, k_dive + 1)
     cap = -(r - np.sqrt(np.maximum(r * r - (k * h) ** 2, 0.0)))
-    g = np.maximum(_shifted_max(f, -k, cap), f)
+    g = np.maximum(shifted_max(f, -k, cap), f)
     m = np.arange(-math.floor(r / h), math.floor(r / h) + 1)
     disc = np.sqrt(np.maximum(r * r - (m * h) ** 2, 0.0))
-    centre = _shifted_max(g, m, disc)  # lowest disc centre above g at every grid point
-    z = -_shifted_max(-centre, m, disc)  # lower envelope of those discs
+    centre = shifted_max(g, m, disc)  # lowest disc centre above g at every grid point
+    z = -shifted_max(-centre, m, disc)  # lower envelope of those discs
     return np.maximum(z, g)[pad : pad + n]
 
 
@@ -413,69 +416,23 @@ def lift_connection(
     z_mid = _lowest(s_mid, r_mid, tc, td)
     # The segments' own requirement (c at every point of A and B) adds tents that are flat at c,
     # so the maneuver part is unchanged by them; A and B carry a single climb (descent) line.
-    z_start, z_end = float(z_mid[0]), float(z_mid[-1])
-
-    lift_a = z_start - c
-    lift_b = z_end - c
-    feasible = True
-    start_excess = end_excess = 0.0
-    lost_exit = 0.0
-    if lift_a > alt_tol_m:
-        d = lift_a / tc if tc > 0.0 else math.inf
-        if d <= exit_len:  # climb starts d before the end of A, at coverage altitude
-            lost_exit = d
-            s_a, z_a = [0.0, s0 - d], [c, c]
-        else:  # would have to start climbing before A: arrive high
-            feasible = False
-            lost_exit = exit_len
-            start_excess = lift_a - tc * exit_len
-            s_a, z_a = [0.0], [c + start_excess]
-    else:
-        s_a, z_a = [0.0], [z_start]
-    lost_entry = 0.0
-    if lift_b > alt_tol_m:
-        d = lift_b / td if td > 0.0 else math.inf
-        if d <= entry_len:  # descent ends d after the start of B
-            lost_entry = d
-            s_b, z_b = [s1 + d, total], [c, c]
-        else:
-            feasible = False
-            lost_entry = entry_len
-            end_excess = lift_b - td * entry_len
-            s_b, z_b = [total], [c + end_excess]
-    else:
-        s_b, z_b = [total], [z_end]
-
-    s_all = np.concatenate([s_a, s_mid, s_b])
-    z_all = np.concatenate([z_a, z_mid, z_b])
-    if s_all.size > 1:  # zero-length parts and kinks at a segment end duplicate knots
-        keep = np.concatenate([[True], np.diff(s_all) > 0.0])
-        s_all, z_all = s_all[keep], z_all[keep]
+    s_a, z_a, lost_exit, start_excess, ok_a = _climb_on_exit(
+        float(z_mid[0]), c, tc, exit_len, s0, alt_tol_m
+    )
+    s_b, z_b, lost_entry, end_excess, ok_b = _descent_on_entry(
+        float(z_mid[-1]), c, td, entry_len, s1, total, alt_tol_m
+    )
+    feasible = ok_a and ok_b
+    s_all, z_all = _joined(s_a, z_a, s_mid, z_mid, s_b, z_b)
     length_3d = float(np.sum(np.hypot(np.diff(s_mid), np.diff(z_mid))))
     radius = _nonneg("pull_up_radius_m", pull_up_radius_m)
     if radius > 0.0 and float(np.max(z_all)) > c + alt_tol_m and total > 0.0:
-        u = np.linspace(0.0, total, max(2, math.ceil(total / _ROUND_STEP_M) + 1))
-        zu = _round_uniform(np.interp(u, s_all, z_all), float(u[1]), radius, tc, td)
-        thr = c + alt_tol_m
-        lost_exit = _length_above(u, zu, thr, 0.0, s0)
-        lost_entry = _length_above(u, zu, thr, s1, total)
-        start_excess = max(float(zu[0]) - c, 0.0) if zu[0] > thr else 0.0
-        end_excess = max(float(zu[-1]) - c, 0.0) if zu[-1] > thr else 0.0
+        s_all, z_all, length_3d, lost_exit, lost_entry, start_excess, end_excess = _rounded(
+            s_all, z_all, radius, tc, td, c + alt_tol_m, c, s0, s1, total
+        )
         feasible = start_excess == 0.0 and end_excess == 0.0
-        s_all, z_all = drop_straight_knots(u, zu)
-        s_m3 = np.union1d(u[(u > s0) & (u < s1)], [s0, s1])
-        z_m3 = np.interp(s_m3, u, zu)
-        length_3d = float(np.sum(np.hypot(np.diff(s_m3), np.diff(z_m3))))
     if step_m is not None:
-        grids = []
-        if exit_len > 0.0:
-            grids.append(np.linspace(0.0, s0, math.ceil(exit_len / step_m) + 1))
-        if entry_len > 0.0:
-            grids.append(np.linspace(s1, total, math.ceil(entry_len / step_m) + 1))
-        if grids:
-            s_new = np.union1d(s_all, np.concatenate(grids))
-            z_all = np.interp(s_new, s_all, z_all)
-            s_all = s_new
+        s_all, z_all = _with_segment_grid(s_all, z_all, step_m, exit_len, entry_len, s0, s1, total)
 
     band = _nonneg("coverage_band_m", coverage_band_m)
     if band > alt_tol_m or coverage_slopes is not None:
@@ -497,6 +454,79 @@ def lift_connection(
         start_excess_m=float(start_excess),
         end_excess_m=float(end_excess),
     )
+
+
+def _joined(s_a, z_a, s_mid, z_mid, s_b, z_b):
+    """The knots of A, the maneuver and B end to end, without the duplicates that zero-length
+    parts and kinks at a segment end give."""
+    s_all = np.concatenate([s_a, s_mid, s_b])
+    z_all = np.concatenate([z_a, z_mid, z_b])
+    if s_all.size > 1:
+        keep = np.concatenate([[True], np.diff(s_all) > 0.0])
+        s_all, z_all = s_all[keep], z_all[keep]
+    return s_all, z_all
+
+
+def _climb_on_exit(z_start: float, c: float, tc: float, exit_len: float, s0: float, tol: float):
+    """Knots on A (the climb line to the maneuver's start altitude `z_start`), the length of A
+    lost, how far above c the aircraft must already be at s = 0, and whether the climb fits
+    on A (then that excess is 0)."""
+    lift_a = z_start - c
+    if lift_a > tol:
+        d = lift_a / tc if tc > 0.0 else math.inf
+        if d <= exit_len:  # climb starts d before the end of A, at coverage altitude
+            return [0.0, s0 - d], [c, c], d, 0.0, True
+        # would have to start climbing before A: arrive high
+        start_excess = lift_a - tc * exit_len
+        return [0.0], [c + start_excess], exit_len, start_excess, False
+    return [0.0], [z_start], 0.0, 0.0, True
+
+
+def _descent_on_entry(
+    z_end: float, c: float, td: float, entry_len: float, s1: float, total: float, tol: float
+):
+    """Knots on B (the descent line from the maneuver's end altitude `z_end`), the length of B
+    lost, how far above c the aircraft still is at the end, and whether the descent fits on B
+    (then that excess is 0)."""
+    lift_b = z_end - c
+    if lift_b > tol:
+        d = lift_b / td if td > 0.0 else math.inf
+        if d <= entry_len:  # descent ends d after the start of B
+            return [s1 + d, total], [c, c], d, 0.0, True
+        end_excess = lift_b - td * entry_len
+        return [total], [c + end_excess], entry_len, end_excess, False
+    return [total], [z_end], 0.0, 0.0, True
+
+
+def _rounded(s_all, z_all, radius, tc, td, thr, c, s0, s1, total):
+    """The connection's profile through `round_profile` (pull-up radius `radius`): its knots,
+    the maneuver's 3D length, the lengths of A and B above `thr`, and the excesses at the
+    ends."""
+    u = np.linspace(0.0, total, max(2, math.ceil(total / _ROUND_STEP_M) + 1))
+    zu = _round_uniform(np.interp(u, s_all, z_all), float(u[1]), radius, tc, td)
+    lost_exit = _length_above(u, zu, thr, 0.0, s0)
+    lost_entry = _length_above(u, zu, thr, s1, total)
+    start_excess = max(float(zu[0]) - c, 0.0) if zu[0] > thr else 0.0
+    end_excess = max(float(zu[-1]) - c, 0.0) if zu[-1] > thr else 0.0
+    s_new, z_new = drop_straight_knots(u, zu)
+    s_m3 = np.union1d(u[(u > s0) & (u < s1)], [s0, s1])
+    z_m3 = np.interp(s_m3, u, zu)
+    length_3d = float(np.sum(np.hypot(np.diff(s_m3), np.diff(z_m3))))
+    return s_new, z_new, length_3d, lost_exit, lost_entry, start_excess, end_excess
+
+
+def _with_segment_grid(s_all, z_all, step_m, exit_len, entry_len, s0, s1, total):
+    """The knots with extra ones at most `step_m` apart on A and B (the profile unchanged)."""
+    grids = []
+    if exit_len > 0.0:
+        grids.append(np.linspace(0.0, s0, math.ceil(exit_len / step_m) + 1))
+    if entry_len > 0.0:
+        grids.append(np.linspace(s1, total, math.ceil(entry_len / step_m) + 1))
+    if grids:
+        s_new = np.union1d(s_all, np.concatenate(grids))
+        z_all = np.interp(s_new, s_all, z_all)
+        s_all = s_new
+    return s_all, z_all
 
 
 def _length_above(

@@ -222,20 +222,18 @@ def test_mission_coverage_slopes_take_the_cruise_pitch() -> None:
     assert parse_scenario(text, source="<t>").mission.coverage_slopes() is None
 
 
-def test_shifted_max_window_and_loop_agree(monkeypatch) -> None:
+def test_shifted_max_window_and_loop_agree() -> None:
     import planner.curves.lift as lift
 
     rng = np.random.default_rng(3)
     f = rng.uniform(0.0, 10.0, 500)
     for offs in (np.arange(-7, 12), np.arange(12, -7, -1), np.arange(3, 9), np.arange(-9, -2)):
         add = rng.uniform(-1.0, 0.0, offs.size)
-        window = lift._shifted_max(f, offs, add)
-        monkeypatch.setattr(lift, "_WINDOW_BUDGET", 0)
-        loop = lift._shifted_max(f, offs, add)
-        monkeypatch.undo()
+        window = lift.shifted_max(f, offs, add)
+        loop = lift.shifted_max(f, offs, add, window_budget=0)
         np.testing.assert_array_equal(window, loop)
         i = 250  # against the definition
         ks = [k for k in offs if 0 <= i + k < f.size]
         assert window[i] == max(f[i + k] + add[list(offs).index(k)] for k in ks)
     with pytest.raises(ValueError, match="consecutive"):
-        lift._shifted_max(f, np.array([0, 2]), np.zeros(2))
+        lift.shifted_max(f, np.array([0, 2]), np.zeros(2))
