@@ -14,13 +14,13 @@ III; Techy and Woolsey eq. 7). For each of the six Dubins words the duration sol
 
     F_w(T) = L_w(p0, psi0; p1 - W T, psi1) / V - T = 0,
 
-found here by fixed-point iteration (a contraction for the CSC words, whose length changes by
+found by fixed-point iteration (a contraction for the CSC words, whose length changes by
 at most |W| dT as the virtual goal moves) accelerated by the secant method, vectorised over all
-pairs and words with numpy. Only verified roots count (|F| V below 1e-6 m), so every finite time
-is the time of a real path; the fastest verified word is kept. A word whose iteration does not
-settle (a 2 pi jump of an arc modulo 2 pi, a CCC word changing branch) is left out for that pair;
-another word then gives a slightly slower but flyable path (the straight-line part of the
-ground track of CSC words is exact).
+pairs and words with numpy (`planner.curves.trochoid_words`). Only verified roots count (|F| V
+below 1e-6 m), so every finite time is the time of a real path; the fastest verified word is
+kept. A word whose iteration does not settle (a 2 pi jump of an arc modulo 2 pi, a CCC word
+changing branch) is left out for that pair; another word then gives a slightly slower but
+flyable path (the straight-line part of the ground track of CSC words is exact).
 
 Ground track: the air-frame arcs drift into trochoids, whose ground curvature is
 
@@ -46,19 +46,18 @@ Units: metres, seconds, radians; ENU (x east, y north), yaw counter-clockwise fr
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+from planner.constants import G_MPS2
 from planner.curves.dubins import WORDS
 from planner.curves.trajectory import Primitive, PrimitiveKind
+from planner.curves.trochoid_words import solve_word_times, word_pieces
 
-G_MPS2 = 9.80665
 _TWO_PI = 2.0 * math.pi
-_SNAP_RAD = 1e-10
-_COINCIDENT = 1e-12
 _RESID_M = 1e-6  # a root counts when |L - V T| is below this (metres)
-_MAX_ITER = 80
 _CURV_SIGN = {"L": 1.0, "R": -1.0, "S": 0.0}
 _K_EPS = 1e-12
 
@@ -127,242 +126,29 @@ def ground_speed(
 
 
 # --------------------------------------------------------------------------------------------
-# One Dubins word, vectorised (Shkel and Lumelsky 2001, as in planner.curves.dubins), unit radius
+# The words' times (planner.curves.trochoid_words), and a filter over them for experiments
+
+WordFilter = Callable[..., np.ndarray]
+_word_filter: WordFilter | None = None
 
 
-def _mod2pi(a: np.ndarray) -> np.ndarray:
-    return np.maximum(a - _TWO_PI * np.floor((a + _SNAP_RAD) * (1.0 / _TWO_PI)), 0.0)
+def set_word_filter(word_filter: WordFilter | None) -> None:
+    """Filter every word-time solve of this process (None, the default: no filter).
+
+    word_filter(x0, y0, th0, x1, y1, th1, wn, tau) -> tau gets each solve's inputs (1-D, in
+    units of R; wn = W / V) and its times tau (6, N) (`trochoid_words.solve_word_times`), and
+    returns the times to use: e.g. inf for the words it takes out (their arcs at the root are
+    `trochoid_words.word_pieces(k, x0, y0, th0, x1 - wn[0] tau, y1 - wn[1] tau, th1)`). For
+    experiments (benchmarks/wind_without_bulbs.py); the planner never sets one."""
+    global _word_filter
+    _word_filter = word_filter
 
 
-def _word_tpq(
-    k: int,
-    x0: np.ndarray,
-    y0: np.ndarray,
-    th0: np.ndarray,
-    x1: np.ndarray,
-    y1: np.ndarray,
-    th1: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(t, p, q, gap, rate) of word WORDS[k] in units of the radius; 1-D inputs of one length,
-    positions already divided by the radius.
-
-    Where the word is infeasible p = inf and gap > 0 is how far the centre distance is from
-    feasible (LSR/RSL need >= 2, CCC words <= 4); gap = 0 where feasible. rate bounds how fast
-    the arcs t and q turn (rad) per unit displacement of the goal (from the derivative of the
-    centre-line bearing, and of the tangent or middle-circle angle).
-    """
-    s0, c0, s1, c1 = np.sin(th0), np.cos(th0), np.sin(th1), np.cos(th1)
-    word = WORDS[k]
-    if word in ("LSL", "LRL"):
-        dx, dy = (x1 - s1) - (x0 - s0), (y1 + c1) - (y0 + c0)
-    elif word in ("RSR", "RLR"):
-        dx, dy = (x1 + s1) - (x0 + s0), (y1 - c1) - (y0 - c0)
-    elif word == "LSR":
-        dx, dy = (x1 + s1) - (x0 - s0), (y1 - c1) - (y0 + c0)
-    else:  # RSL
-        dx, dy = (x1 - s1) - (x0 + s0), (y1 + c1) - (y0 - c0)
-    dist = np.sqrt(dx * dx + dy * dy)
-    inv = 1.0 / np.maximum(dist, 1e-9)
-    if word in ("LSL", "RSR", "LRL", "RLR"):
-        bearing = np.where(dist < _COINCIDENT, th0, np.arctan2(dy, dx))
-    zero = np.zeros_like(dist)
-    if word == "LSL":
-        return _mod2pi(bearing - th0), dist, _mod2pi(th1 - bearing), zero, inv
-    if word == "RSR":
-        return _mod2pi(th0 - bearing), dist, _mod2pi(bearing - th1), zero, inv
-    if word in ("LSR", "RSL"):
-        p2 = dist * dist - 4.0
-        pp = np.sqrt(np.maximum(p2, 0.0))
-        if word == "LSR":
-            head = np.arctan2(dy * pp + 2.0 * dx, dx * pp - 2.0 * dy)
-            t, q = _mod2pi(head - th0), _mod2pi(head - th1)
-        else:
-            head = np.arctan2(dy * pp - 2.0 * dx, dx * pp + 2.0 * dy)
-            t, q = _mod2pi(th0 - head), _mod2pi(th1 - head)
-        ok = p2 >= -1e-12
-        rate = inv * (1.0 + 2.0 / np.maximum(pp, 1e-9))
-        return t, np.where(ok, pp, np.inf), q, np.where(ok, 0.0, 2.0 - dist), rate
-    sign = -1.0 if word == "RLR" else 1.0
-    ok = dist <= 4.0 + 1e-12
-    pm = _TWO_PI - np.arccos(np.clip(1.0 - dist * dist / 8.0, -1.0, 1.0))
-    tm = _mod2pi(sign * (bearing - th0) + pm / 2.0)
-    qm = _mod2pi(sign * (th1 - th0) - tm + pm)
-    rate = inv + 1.0 / np.sqrt(np.maximum(1.0 - dist * dist / 16.0, 1e-18))
-    return (
-        np.where(ok, tm, 0.0),
-        np.where(ok, pm, np.inf),
-        np.where(ok, qm, 0.0),
-        np.where(ok, 0.0, dist - 4.0),
-        rate,
-    )
-
-
-def _centre_diff(k, x0, y0, th0, x1, y1, th1) -> tuple[np.ndarray, np.ndarray]:
-    """Goal turning-circle centre minus start turning-circle centre of word WORDS[k]."""
-    s0, c0, s1, c1 = np.sin(th0), np.cos(th0), np.sin(th1), np.cos(th1)
-    word = WORDS[k]
-    if word in ("LSL", "LRL"):
-        return (x1 - s1) - (x0 - s0), (y1 + c1) - (y0 + c0)
-    if word in ("RSR", "RLR"):
-        return (x1 + s1) - (x0 + s0), (y1 - c1) - (y0 - c0)
-    if word == "LSR":
-        return (x1 + s1) - (x0 - s0), (y1 - c1) - (y0 + c0)
-    return (x1 - s1) - (x0 + s0), (y1 + c1) - (y0 - c0)
-
-
-def _solve_words(
-    x0: np.ndarray,
-    y0: np.ndarray,
-    th0: np.ndarray,
-    x1: np.ndarray,
-    y1: np.ndarray,
-    th1: np.ndarray,
-    wn: tuple[float, float],
-    resid: float,
-) -> np.ndarray:
-    """Normalised air lengths tau (time V / R) of every word, shape (6, N); inf where no root.
-
-    Inputs are 1-D of length N in units of R; wn = W / V (|wn| < 1). The virtual goal is
-    p1 - wn tau and F(tau) = L_w(p1 - wn tau) - tau. The first root of every word's F is
-    searched, marching forward in tau without passing it:
-
-    - Start at the straight-line intercept tau_e (|p1 - p0 - wn tau_e| = tau_e): a path is no
-      shorter than the chord, so F > 0 before it.
-    - March: while the arcs do not wrap modulo 2 pi, F falls at a rate of at most 1 + |wn| (a
-      word's length changes by at most the goal's displacement), so the step F / (1 + |wn|)
-      cannot pass a root; a secant step, capped at 4 such steps, accelerates it. Every step is
-      also capped so that the arcs turn by at most pi / 4 (the `rate` bound of `_word_tpq`); an
-      accelerated step over which an arc wrapped down (2 pi -> 0, F jumps down by 2 pi) is
-      retried as the plain safe step, so a root just before such a jump is not passed.
-      Infeasible words step to where their centre distance becomes feasible (the centre
-      difference is linear in tau: a quadratic gives the time).
-    - Bracket: a step that lands at F < 0 brackets the root: regula falsi, Illinois-modified
-      (the F of an end kept twice in a row counts half). A bracket that shrinks to nothing
-      with |F| large is a downward jump of F (no root on that branch): the word is dropped.
-
-    This finds the first root of every word; the minimum over the six words is the fastest
-    path of the Dubins-word family (Techy and Woolsey's candidate set). Near tangency a word
-    can become feasible with F already < 0 (its path would be shorter than the time allows);
-    a faster path of another shape then exists, which this family does not contain.
-    """
-    n = x0.shape[0]
-    out = np.full((len(WORDS), n), np.inf)
-    wx, wy = wn
-    wmag = math.hypot(wx, wy)
-    if wmag < 1e-12:  # a wind below 1e-12 V drifts less than rounding: still air
-        wx = wy = wmag = 0.0
-    dx, dy = x1 - x0, y1 - y0
-    dw = dx * wx + dy * wy
-    d2 = dx * dx + dy * dy
-    a = 1.0 - wmag * wmag
-    tau_e = (-dw + np.sqrt(np.maximum(dw * dw + a * d2, 0.0))) / a
-    quarter = math.pi / 4.0
-
-    def feval(k, idx, tau):
-        t, p, q, gap, rate = _word_tpq(
-            k, x0[idx], y0[idx], th0[idx], x1[idx] - wx * tau, y1[idx] - wy * tau, th1[idx]
-        )
-        return t + p + q - tau, gap, rate, t, q
-
-    for k in range(len(WORDS)):
-        word = WORDS[k]
-        idx = np.arange(n)
-        lo = tau_e.copy()
-        flo, gap, rate, tlo, qlo = feval(k, idx, lo)
-        # Feasibility of LSR/RSL (centre distance >= 2) and CCC (<= 4) along the drift: the
-        # centre difference is D0 - wn tau, so the boundary times solve a quadratic.
-        if word not in ("LSL", "RSR") and wmag > 0.0:
-            cdx, cdy = _centre_diff(k, x0, y0, th0, x1, y1, th1)
-            rr = 4.0 if word in ("RLR", "LRL") else 2.0
-            bw = cdx * wx + cdy * wy
-            disc = bw * bw - wmag * wmag * (cdx * cdx + cdy * cdy - rr * rr)
-            sq = np.sqrt(np.maximum(disc, 0.0))
-            t_minus = np.where(disc >= 0.0, (bw - sq) / (wmag * wmag), np.inf)
-            t_plus = np.where(disc >= 0.0, (bw + sq) / (wmag * wmag), -np.inf)
-        else:
-            t_minus = np.full(n, np.inf)
-            t_plus = np.full(n, -np.inf)
-        lo_p = np.full(n, np.nan)
-        flo_p = np.full(n, np.nan)
-        hi = np.full(n, np.inf)
-        fhi = np.full(n, np.nan)
-        only_safe = np.zeros(n, dtype=bool)  # the last accelerated step jumped: retry safely
-        # Illinois bookkeeping: +1 when hi moved twice in a row (lo stagnant), -1 the reverse
-        last_side = np.zeros(n, dtype=np.int8)
-        moved = np.zeros(n, dtype=np.int8)
-        for _ in range(_MAX_ITER):
-            done = np.abs(flo) <= resid
-            if np.any(done):
-                out[k, idx[done]] = lo[done]
-            brk = np.isfinite(hi)
-            jump = brk & (hi - lo <= 1e-12 * (1.0 + lo))
-            if word in ("RLR", "LRL"):
-                entry = np.where(lo < t_minus, t_minus + 1e-12, np.inf)
-            else:
-                entry = np.where(lo < t_plus, t_plus + 1e-12, np.inf)
-            stuck = ~np.isfinite(flo) & ~np.isfinite(entry)
-            keep = ~(done | jump | stuck)
-            if not np.any(keep):
-                break
-            idx, lo, flo, gap, rate = idx[keep], lo[keep], flo[keep], gap[keep], rate[keep]
-            t_minus, t_plus, entry = t_minus[keep], t_plus[keep], entry[keep]
-            tlo, qlo, only_safe = tlo[keep], qlo[keep], only_safe[keep]
-            last_side, moved = last_side[keep], moved[keep]
-            lo_p, flo_p, hi, fhi, brk = lo_p[keep], flo_p[keep], hi[keep], fhi[keep], brk[keep]
-            feas = np.isfinite(flo)
-            safe = np.where(feas, flo, 0.0) / (1.0 + wmag)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                sec = lo - flo * (lo - lo_p) / (flo - flo_p)
-                turn_cap = quarter / (wmag * rate) if wmag > 0 else np.full_like(lo, np.inf)
-                # Illinois: the F of an end kept twice in a row counts half
-                flo_w = np.where(last_side == 1, 0.5 * flo, flo)
-                fhi_w = np.where(last_side == -1, 0.5 * fhi, fhi)
-                rf = lo + flo_w * (hi - lo) / (flo_w - fhi_w)
-            sec_ok = np.isfinite(sec) & (flo_p > flo)
-            step = np.where(sec_ok & ~only_safe, np.clip(sec - lo, safe, 4.0 * safe), safe)
-            step = np.where(feas, np.minimum(step, turn_cap), np.maximum(entry - lo, 1e-12))
-            march = lo + step
-            mid = 0.5 * (lo + hi)
-            with np.errstate(invalid="ignore"):
-                rf_ok = np.isfinite(rf) & (rf > lo) & (rf < hi)
-            brack = np.where(rf_ok, rf, mid)
-            c = np.where(brk, brack, march)
-            fc, gc, rc, tc, qc = feval(k, idx, c)
-            # an arc that wrapped over a marching step: halve the step (not below 1e-10)
-            # An arc that wrapped down (2 pi -> 0) over a step longer than the safe one may hide
-            # a root before the jump: retry with the safe step. (Up-jumps raise F: harmless.)
-            wrapped = (
-                ~brk
-                & feas
-                & (fc > resid)
-                & np.isfinite(fc)
-                & ((tlo - tc > math.pi) | (qlo - qc > math.pi))
-                & (step > safe * (1.0 + 1e-12))
-            )
-            only_safe = wrapped
-            hit = np.abs(fc) <= resid
-            to_lo = ~wrapped & (hit | (fc > 0.0))  # fc = inf (infeasible) counts as positive
-            to_hi = ~wrapped & ~to_lo
-            new_lo_p = np.where(to_lo & ~brk, lo, lo_p)
-            new_flo_p = np.where(to_lo & ~brk, flo, flo_p)
-            mv = np.where(to_hi, 1, np.where(to_lo, -1, 0)).astype(np.int8)
-            last_side = np.where(brk & (mv == moved) & (mv != 0), mv, 0).astype(np.int8)
-            moved = mv
-            hi = np.where(to_hi, c, hi)
-            fhi = np.where(to_hi, fc, fhi)
-            lo = np.where(to_lo, c, lo)
-            flo = np.where(to_lo, fc, flo)
-            gap = np.where(to_lo, gc, gap)
-            rate = np.where(to_lo, rc, rate)
-            tlo = np.where(to_lo, tc, tlo)
-            qlo = np.where(to_lo, qc, qlo)
-            lo_p, flo_p = new_lo_p, new_flo_p
-    return out
-
-
-def _word_len(k, x0, y0, th0, x1, y1, th1) -> np.ndarray:
-    t, p, q, _, _ = _word_tpq(k, x0, y0, th0, x1, y1, th1)
-    return t + p + q
+def _solve(x0, y0, th0, x1, y1, th1, wn, resid) -> np.ndarray:
+    tau = solve_word_times(x0, y0, th0, x1, y1, th1, wn, resid)
+    if _word_filter is not None:
+        tau = _word_filter(x0, y0, th0, x1, y1, th1, wn, tau)
+    return tau
 
 
 def _prep(start_xy, start_yaw, end_xy, end_yaw, airspeed_mps, radius_m, wind_enu_mps, bank_max_rad):
@@ -416,7 +202,7 @@ def times_matrix(
     )
     n, m = sxy.shape[0], exy.shape[0]
     ii, jj = np.divmod(np.arange(n * m), m)
-    tau = _solve_words(
+    tau = _solve(
         sxy[ii, 0] / r,
         sxy[ii, 1] / r,
         syaw[ii],
@@ -473,7 +259,7 @@ def times_pairwise(
         wind_enu_mps,
         bank_max_rad,
     )
-    tau = _solve_words(
+    tau = _solve(
         sxy[:, 0] / r,
         sxy[:, 1] / r,
         syaw,
@@ -717,7 +503,7 @@ def shortest_trochoids(
         bank_max_rad,
     )
     wn = (w[0] / v, w[1] / v)
-    tau = _solve_words(
+    tau = _solve(
         sxy[:, 0] / r, sxy[:, 1] / r, syaw, exy[:, 0] / r, exy[:, 1] / r, eyaw, wn, _RESID_M / r
     )
     ks = np.argmin(tau, axis=0)
@@ -728,7 +514,7 @@ def shortest_trochoids(
             out.append(None)
             continue
         sl = slice(i, i + 1)
-        t, p, q, _, _ = _word_tpq(
+        t, p, q, _, _ = word_pieces(
             int(k),
             sxy[sl, 0] / r,
             sxy[sl, 1] / r,

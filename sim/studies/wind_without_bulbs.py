@@ -7,13 +7,13 @@ reversal just before the pass. This flies the same 24 aware configurations (3, 5
 eight directions; `sim.studies.wind.fly_one`) three times: as planned; without the CCC words that
 have an outer arc shorter than a bank reversal takes (1.2 s, and not empty); and with no CCC
 word at all (every maneuver a CSC word: loops instead of bulbs). The words are taken out where
-the trochoid solver finds them (`planner.curves.trochoid._solve_words` answers inf for them). It
-prints, per wind speed, how many flights are within 3 pp of planned (flown no more than 3 pp
-under it, as the report counts; single trigger phase and over ten phases) and the mean flown
-coverage and mission time, side by side.
+the trochoid solver finds them (a filter set by `planner.curves.trochoid.set_word_filter` answers
+inf for them). It prints, per wind speed, how many flights are within 3 pp of planned (flown
+no more than 3 pp under it, as the report counts; single trigger phase and over ten phases) and
+the mean flown coverage and mission time, side by side.
 
-This patches a private function for the experiment only; no plan the project makes is
-changed by it. About 2 min on 2 cores:
+The filter is set in the worker processes for the experiment only; no plan the project makes
+is changed by it. About 2 min on 2 cores:
 
     python -m sim.studies.wind_without_bulbs [--workers 2]
 """
@@ -43,14 +43,13 @@ def _without_bulbs(min_outer_arc_s: float) -> None:
     reversal that short next to a pass. inf drops every CCC word."""
     import planner.curves.trochoid as tr
     from planner.curves.dubins import WORDS
+    from planner.curves.trochoid_words import word_pieces
 
     rows = [i for i, w in enumerate(WORDS) if w in _CCC]
-    solve = tr._solve_words
     # arc times in units of R / V (the solver's tau)
     tau_min = min_outer_arc_s * AIRSPEED_MPS / RADIUS_M
 
-    def fewer_bulbs(x0, y0, th0, x1, y1, th1, wn, resid):
-        tau = solve(x0, y0, th0, x1, y1, th1, wn, resid)
+    def fewer_bulbs(x0, y0, th0, x1, y1, th1, wn, tau):
         for k in rows:
             i = np.flatnonzero(np.isfinite(tau[k]))
             if math.isinf(tau_min) or i.size == 0:
@@ -58,14 +57,14 @@ def _without_bulbs(min_outer_arc_s: float) -> None:
                 continue
             tk = tau[k, i]
             # the word's arcs at its root: the goal drifted by the wind over the time
-            t, _, q, _, _ = tr._word_tpq(
+            t, _, q, _, _ = word_pieces(
                 k, x0[i], y0[i], th0[i], x1[i] - wn[0] * tk, y1[i] - wn[1] * tk, th1[i]
             )
             short = ((t > 1e-9) & (t < tau_min)) | ((q > 1e-9) & (q < tau_min))
             tau[k, i[short]] = np.inf
         return tau
 
-    tr._solve_words = fewer_bulbs
+    tr.set_word_filter(fewer_bulbs)
 
 
 def _fly_all(workers: int, min_outer_arc_s: float | None) -> list[dict]:
