@@ -36,6 +36,14 @@ from planner.geometry.segments import (
     make_segments,
 )
 from planner.mission import Mission
+from planner.result import (
+    CoveragePlan,
+    DirectionResult,
+    PlannedManeuver,
+    PlannedSegment,
+    PlanningError,
+    SolverInfo,
+)
 from planner.routing.gtsp import GtspProblem, back_and_forth, held_karp, tour_cost
 from planner.routing.solvers import get_solver
 from planner.tour import wind as wind_plan
@@ -49,86 +57,6 @@ _LIFT_CANDIDATES = 10
 _PROFILE_STEP_M = 0.5
 # Altitude above coverage altitude that counts as "not covering" (m).
 _ALT_TOL_M = 1e-3
-
-
-class PlanningError(ValueError):
-    """The mission cannot be planned (one-line reason)."""
-
-
-@dataclass(frozen=True)
-class PlannedSegment:
-    """A covering segment in flying order: `index` is its position across the field."""
-
-    index: int
-    reversed: bool
-    start_xyz: tuple[float, float, float]
-    end_xyz: tuple[float, float, float]
-    length_m: float
-    covered_length_m: float
-
-
-@dataclass(frozen=True)
-class PlannedManeuver:
-    """The maneuver after covering segment `from_segment` (-1: from home) to `to_segment`."""
-
-    from_segment: int
-    to_segment: int
-    word: str
-    length_m: float
-    length_3d_m: float
-    lifted: bool
-    max_alt_m: float
-    cost_m: float
-    time_s: float = math.nan  # flight time at cruise airspeed (in the planning wind)
-
-
-@dataclass(frozen=True)
-class SolverInfo:
-    name: str
-    runs: int
-    seed: int
-    cost_m: float
-    back_and_forth_cost_m: float
-    chosen: str  # "solver" | "back_and_forth"
-
-
-@dataclass(frozen=True)
-class DirectionResult:
-    yaw_rad: float
-    n_segments: int
-    length_m: float
-    cost_m: float
-    covered_fraction: float
-    time_s: float = math.nan
-
-
-@dataclass(frozen=True)
-class CoveragePlan:
-    """A planned tour. Lengths are 3D (along the slopes) unless named `_2d`."""
-
-    mission: Mission
-    yaw_rad: float
-    spacing_m: float
-    segments: tuple[PlannedSegment, ...]
-    maneuvers: tuple[PlannedManeuver, ...]
-    trajectory: Trajectory
-    length_m: float
-    length_2d_m: float
-    cost_m: float
-    solver: SolverInfo
-    directions: tuple[DirectionResult, ...]
-    # headland: per blocked side, turn outside or inside (planner.methods.headland.HeadlandInfo)
-    headlands: object = None
-    # --- wind (issue 12): flight time at cruise airspeed in the planning wind, and that wind.
-    # With wind, cost_m is a time expressed as air-relative distance V t (planner.tour.wind).
-    time_s: float = math.nan
-    wind_enu_mps: tuple[float, float] = (0.0, 0.0)
-
-    @property
-    def covered_fraction(self) -> float:
-        """Covered share of the segments' total length (the planner's own estimate)."""
-        total = sum(s.length_m for s in self.segments)
-        return sum(s.covered_length_m for s in self.segments) / total if total > 0 else 0.0
 
 
 @dataclass(frozen=True)

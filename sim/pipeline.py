@@ -25,7 +25,8 @@ import numpy as np
 from planner.curves.trajectory import Trajectory
 from planner.geometry.obstacles import ObstacleField
 from planner.mission import Obstacle
-from planner.plan import CoveragePlan, PlanningError, plan
+from planner.plan import plan
+from planner.result import CoveragePlan, PlanningError
 from sim.atomic import write_text
 from sim.errors import UserError
 from sim.evaluate import (

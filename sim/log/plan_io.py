@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from planner.curves.trajectory import Primitive, Trajectory
-from planner.plan import CoveragePlan
+from planner.result import CoveragePlan
 from sim.atomic import write_text
 from sim.errors import UserError
 

@@ -50,7 +50,8 @@ from shapely.geometry import MultiPoint, Point, Polygon, box
 from planner.curves import dubins
 from planner.geometry.segments import make_segments
 from planner.mission import Airframe, Mission, Obstacle, PlannerOptions
-from planner.plan import PlanningError, plan
+from planner.plan import plan
+from planner.result import PlanningError
 from sim.errors import ScenarioError
 from sim.evaluate.plan_check import check_plan, check_trajectory
 from sim.paths import REPO_ROOT

@@ -19,7 +19,8 @@ from planner.methods.reference import (
     shrink_edges,
 )
 from planner.mission import Airframe, Mission, Obstacle, PlannerOptions
-from planner.plan import PlanningError, plan
+from planner.plan import plan
+from planner.result import PlanningError
 from sim.scenario import parse_scenario
 
 R = 40.0

@@ -10,7 +10,8 @@ import shapely
 
 from planner.curves import trochoid as tr
 from planner.mission import Airframe, Mission, Obstacle, PlannerOptions
-from planner.plan import PlanningError, plan
+from planner.plan import plan
+from planner.result import PlanningError
 from planner.tour import wind as wind_plan
 from sim.errors import ScenarioError
 from sim.log.plan_io import plan_to_dict

@@ -15,7 +15,8 @@ import sim.pipeline
 from planner.curves import dubins
 from planner.curves.trajectory import Primitive, Trajectory
 from planner.mission import Airframe, Mission, Obstacle, PlannerOptions
-from planner.plan import CoveragePlan, plan
+from planner.plan import plan
+from planner.result import CoveragePlan
 from sim.cli import main
 from sim.evaluate.plan_check import (
     PlanCheckError,

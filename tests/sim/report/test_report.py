@@ -17,7 +17,7 @@ import pytest
 
 from planner.curves.trajectory import Primitive, Trajectory
 from planner.mission import Airframe, CameraSpec, Mission, Obstacle, PlannerOptions
-from planner.plan import CoveragePlan, PlannedManeuver, PlannedSegment, SolverInfo
+from planner.result import CoveragePlan, PlannedManeuver, PlannedSegment, SolverInfo
 from sim.evaluate import CoverageSettings, Trigger, evaluate_log, evaluate_plan
 from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
 from sim.report import figures, markdown, run_report, tracks
