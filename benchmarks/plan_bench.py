@@ -19,9 +19,10 @@ import time
 
 from planner.geometry.segments import make_segments
 from planner.mission import Airframe, Mission, Obstacle, PlannerOptions
-from planner.plan import cost_matrix_2d, plan
+from planner.plan import plan
 from planner.routing.gtsp import GtspProblem, back_and_forth, tour_cost
 from planner.routing.solvers import available, get_solver
+from planner.tour.still_air import cost_matrix_2d
 
 FIELDS = [
     ("500 m square, w=30", 500.0, 30.0),

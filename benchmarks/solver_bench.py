@@ -19,9 +19,9 @@ from importlib.util import find_spec
 import numpy as np
 
 from planner.geometry.segments import make_segments
-from planner.plan import cost_matrix_2d
 from planner.routing.gtsp import GtspProblem, back_and_forth, check_tour, tour_cost
 from planner.routing.solvers import available, get_solver
+from planner.tour.still_air import cost_matrix_2d
 
 FIELDS = [
     ("500 m square, w=30", 500.0, 30.0),

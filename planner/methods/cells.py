@@ -12,7 +12,7 @@ path, run-in, lifted over obstacles and barns with the coverage lost priced by e
 (`_lifted_costs_nodes`). Keep-out zones are infinitely tall obstacles: a maneuver that enters
 one (grown by the horizontal clearance) is replaced by the shortest of the other Dubins words
 that does not (Dubins 1957: the optimum is one of six words, so these are the candidates), and
-is priced `_INFEASIBLE_M` when none does.
+is priced `INFEASIBLE_M` when none does.
 
 Direction choice, inside the optimisation by iteration: each cell starts with the direction of
 least proxy cost (its back-and-forth length plus penalties for turns that enter keep-out zones
@@ -46,28 +46,27 @@ from shapely import affinity
 from shapely.geometry import MultiPolygon, Polygon
 
 from planner.curves import dubins
-from planner.curves.lift import drop_straight_knots
 from planner.curves.trajectory import Primitive, Trajectory
 from planner.geometry.decompose import Cell, decompose, is_monotone
 from planner.geometry.obstacles import ObstacleField
-from planner.geometry.segments import Segments, edge_directions_rad, make_segments_monotone
-from planner.mission import Mission, Obstacle
-from planner.plan import (
-    _HOME_HEADINGS,
-    _PROFILE_STEP_M,
-    CoveragePlan,
-    DirectionResult,
-    PlannedManeuver,
-    PlannedSegment,
-    PlanningError,
-    _lifted_costs_nodes,
-    _maneuver_groups,
-    _Nodes,
-    _solve,
-    connection_requirement,
-    tour_lowest_profile,
+from planner.geometry.segments import edge_directions_rad, make_segments_monotone
+from planner.methods.keepout import (
+    CHECK_STEP_M,
+    INFEASIBLE_M,
+    keepout_costs,
+    keepout_home,
+    path_primitives,
+    sample_xy,
+    tour_cost_infeasible,
 )
+from planner.methods.terrain_profile import apply_terrain_profile, terrain_tour_profile
+from planner.mission import Mission, Obstacle
+from planner.result import CoveragePlan, DirectionResult, PlanningError
 from planner.routing.gtsp import GtspProblem
+from planner.tour.build import walk_tour
+from planner.tour.costs import lifted_costs_nodes
+from planner.tour.nodes import HOME_HEADINGS, Nodes, home_pose, node_pose, nodes_of_segment_sets
+from planner.tour.solve import solve_tour
 
 __all__ = [
     "CellsResult",
@@ -80,17 +79,10 @@ __all__ = [
     "wasted_length_m",
 ]
 
-# Cost of a maneuver that cannot avoid a keep-out zone (m): larger than any real tour.
-_INFEASIBLE_M = 1e7
-# Per exit, the cheapest successors whose maneuvers are checked exactly against keep-out zones.
-_KEEPOUT_CANDIDATES = 6
 # Extra GTSP solves spent trying other directions for the cells.
 _MAX_REFINE = 3
 # Decompositions planned in full with direction "auto".
 _KEEP_DECOMP = 2
-# Sample step for keep-out checks (m).
-_CHECK_STEP_M = 1.0
-_ALT_TOL_M = 1e-3
 
 
 @dataclass(frozen=True)
@@ -205,95 +197,7 @@ def _problem(mission: Mission) -> _Problem:
     return _Problem(mission, keepout, tuple(h.name or "keep-out" for h in ko), rel, absf)
 
 
-# ------------------------------------------------------------------------------- nodes
-
-
-def _nodes(segs: list[Segments], run_m: float) -> tuple[_Nodes, np.ndarray]:
-    """Nodes of the segments of every cell (2i: p1 -> p2, 2i + 1: back) and each node's length."""
-    p1 = np.concatenate([s.p1_xy for s in segs])
-    p2 = np.concatenate([s.p2_xy for s in segs])
-    yaw = np.concatenate([np.full(s.n, s.yaw_rad) for s in segs])
-    n = len(yaw)
-    entry = np.empty((2 * n, 2))
-    exit_ = np.empty((2 * n, 2))
-    entry[0::2], exit_[0::2] = p1, p2
-    entry[1::2], exit_[1::2] = p2, p1
-    yaws = np.empty(2 * n)
-    yaws[0::2], yaws[1::2] = yaw, yaw + math.pi
-    d = np.column_stack([np.cos(yaws), np.sin(yaws)]) * run_m
-    nodes = _Nodes(entry, yaws, exit_, yaws.copy(), float(run_m), entry - d, exit_ + d)
-    return nodes, np.repeat(np.linalg.norm(p2 - p1, axis=1), 2)
-
-
-def _path_prims(
-    a_pose, b_pose, r: float, run: float, run_out: bool, run_in: bool, word: str | None, idx: int
-) -> tuple[str, list[Primitive]] | None:
-    """Run-out, Dubins path (shortest, or of `word`), run-in; None if the word is infeasible."""
-    prims: list[Primitive] = []
-    ax, ay, ayaw = a_pose
-    bx, by, byaw = b_pose
-    if run_out and run > 0:
-        prims.append(Primitive(ax, ay, ayaw, run, 0.0, "maneuver", idx))
-        ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
-    if run_in and run > 0:
-        bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
-    if word is None:
-        path = dubins.shortest_path(ax, ay, ayaw, bx, by, byaw, r)
-    else:
-        path = dubins.path_of_word(ax, ay, ayaw, bx, by, byaw, r, word)
-        if path is None:
-            return None
-    prims.extend(path.primitives("maneuver", idx))
-    if run_in and run > 0:
-        prims.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", idx))
-    return path.word, prims
-
-
-def _sample_xy(prims: list[Primitive], step_m: float) -> tuple[np.ndarray, np.ndarray]:
-    """Points every `step_m` along the primitives (and their ends), without a Trajectory."""
-    xs, ys = [], []
-    for p in prims:
-        k = max(1, math.ceil(p.length_m / step_m))
-        x, y, _ = p.pose_at(np.linspace(0.0, p.length_m, k + 1))
-        xs.append(x)
-        ys.append(y)
-    return np.concatenate(xs), np.concatenate(ys)
-
-
-def _enters(keepout: ObstacleField, prims: list[Primitive]) -> bool:
-    prims = [p for p in prims if p.length_m > 0]
-    if not prims:
-        return False
-    x, y = _sample_xy(prims, _CHECK_STEP_M)
-    return bool(np.any(keepout.required_alt_m(x, y) > 0.0))
-
-
-def _avoiding(keepout, a_pose, b_pose, r, run, run_out, run_in, idx):
-    """(word, length) of the shortest maneuver that stays out of the keep-outs, or None."""
-    ax, ay, ayaw = a_pose
-    bx, by, byaw = b_pose
-    if run_out and run > 0:
-        ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
-    if run_in and run > 0:
-        bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
-    tpq = dubins.word_pieces_scalar(ax, ay, ayaw, bx, by, byaw, r)
-    order = sorted(range(len(tpq)), key=lambda i: sum(tpq[i]))
-    for i in order:
-        if not math.isfinite(sum(tpq[i])):
-            break
-        path = dubins.path_from_pieces(i, *tpq[i], ax, ay, ayaw, r)
-        prims = list(path.primitives("maneuver", idx))
-        if run_out and run > 0:
-            prims.insert(0, Primitive(*a_pose, run, 0.0, "maneuver", idx))
-        if run_in and run > 0:
-            prims.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", idx))
-        if not _enters(keepout, prims):
-            return path.word, float(sum(p.length_m for p in prims))
-    return None
-
-
-def _pose(xy: np.ndarray, yaw: np.ndarray, v: int) -> tuple[float, float, float]:
-    return float(xy[v, 0]), float(xy[v, 1]), float(yaw[v])
+# ------------------------------------------------------------------------------- costs
 
 
 @dataclass(frozen=True)
@@ -304,7 +208,7 @@ class _Costs:
     home_in: np.ndarray | None
 
 
-def _costs(pb: _Problem, nodes: _Nodes, seg_len: np.ndarray) -> _Costs:
+def _costs(pb: _Problem, nodes: Nodes, seg_len: np.ndarray) -> _Costs:
     m = pb.mission
     o = m.options
     r = m.airframe.turn_radius_m
@@ -318,8 +222,8 @@ def _costs(pb: _Problem, nodes: _Nodes, seg_len: np.ndarray) -> _Costs:
     home_out = home_in = None
     out_c = in_c = None
     if home is not None:
-        hs = np.arange(_HOME_HEADINGS) * (2 * math.pi / _HOME_HEADINGS)
-        hxy = np.repeat(np.asarray(home, dtype=float)[None, :], _HOME_HEADINGS, axis=0)
+        hs = np.arange(HOME_HEADINGS) * (2 * math.pi / HOME_HEADINGS)
+        hxy = np.repeat(np.asarray(home, dtype=float)[None, :], HOME_HEADINGS, axis=0)
         out_c, _ = dubins.lengths_matrix(hxy, hs, nodes.man_entry_xy, nodes.entry_yaw, r)
         in_c, _ = dubins.lengths_matrix(nodes.man_exit_xy, nodes.exit_yaw, hxy, hs, r)
         out_c, in_c = out_c + run, in_c + run
@@ -331,114 +235,13 @@ def _costs(pb: _Problem, nodes: _Nodes, seg_len: np.ndarray) -> _Costs:
         c2 = full
     cost = c2.copy()
     if pb.obst_rel is not None:
-        cost = _lifted_costs_nodes(m, nodes, seg_len, cost, pb.obst_rel)
+        cost = lifted_costs_nodes(m, nodes, seg_len, cost, pb.obst_rel)
     words: dict[tuple[int, int], str] = {}
     if pb.keepout is not None:
-        cost = _keepout_costs(pb, nodes, c2, cost, words)
+        cost = keepout_costs(pb, nodes, c2, cost, words)
         if home is not None:
-            home_out, home_in = _keepout_home(pb, nodes, cost, out_c, in_c, home_out, home_in)
+            home_out, home_in = keepout_home(pb, nodes, cost, out_c, in_c, home_out, home_in)
     return _Costs(cost, words, home_out, home_in)
-
-
-def _keepout_costs(pb, nodes: _Nodes, c2: np.ndarray, cost: np.ndarray, words) -> np.ndarray:
-    """Maneuvers between segments that may enter a keep-out zone: checked, rerouted or barred."""
-    ko = pb.keepout
-    m = pb.mission
-    r = m.airframe.turn_radius_m
-    run = m.options.run_in_m
-    n = len(nodes.exit_yaw)
-    kk = len(ko.obstacles)
-    d_exit = np.stack(
-        [ko.horizontal_distance_m(j, nodes.exit_xy[:, 0], nodes.exit_xy[:, 1]) for j in range(kk)],
-        axis=1,
-    )
-    d_entry = np.stack(
-        [
-            ko.horizontal_distance_m(j, nodes.entry_xy[:, 0], nodes.entry_xy[:, 1])
-            for j in range(kk)
-        ],
-        axis=1,
-    )
-    d_exit = np.maximum(d_exit - ko.clearance_h_m, 0.0)
-    d_entry = np.maximum(d_entry - ko.clearance_h_m, 0.0)
-    cc = c2[:n, :n]
-    flagged = np.any(d_exit[:, None, :] + d_entry[None, :, :] <= cc[:, :, None] + 1e-6, axis=2)
-    out = cost.copy()
-    sub = out[:n, :n]
-    order = np.argsort(np.where(flagged, cc, np.inf), axis=1, kind="stable")
-    for a in range(n):
-        checked = 0
-        for b in order[a]:
-            if not flagged[a, b]:
-                break
-            if b // 2 == a // 2:
-                sub[a, b] = _INFEASIBLE_M
-                continue
-            if checked >= _KEEPOUT_CANDIDATES:
-                sub[a, b] = _INFEASIBLE_M + cc[a, b]
-                continue
-            checked += 1
-            ap = _pose(nodes.exit_xy, nodes.exit_yaw, a)
-            bp = _pose(nodes.entry_xy, nodes.entry_yaw, int(b))
-            key = (*(round(v, 6) for v in ap), *(round(v, 6) for v in bp))
-            if key not in pb.cache:
-                res = _path_prims(ap, bp, r, run, True, True, None, 0)
-                if res is not None and not _enters(ko, res[1]):
-                    pb.cache[key] = "ok"
-                else:
-                    pb.cache[key] = _avoiding(ko, ap, bp, r, run, True, True, 0)
-            alt = pb.cache[key]
-            if alt == "ok":
-                continue
-            if alt is None:
-                sub[a, b] = _INFEASIBLE_M + cc[a, b]
-            else:
-                words[(a, int(b))] = alt[0]
-                # the lifting estimate of the shortest word, plus the detour
-                sub[a, b] = sub[a, b] + (alt[1] - cc[a, b])
-    out[:n, :n] = sub
-    return out
-
-
-def _keepout_home(pb, nodes, cost, out_c, in_c, home_out, home_in):
-    """Home maneuvers that enter a keep-out: the shortest heading whose path stays out."""
-    ko = pb.keepout
-    m = pb.mission
-    r = m.airframe.turn_radius_m
-    run = m.options.run_in_m
-    n = len(nodes.exit_yaw)
-    hx, hy = m.options.home_xy
-    home_out, home_in = home_out.copy(), home_in.copy()
-    for v in range(n):
-        for direction in ("out", "in"):
-            lengths = out_c[:, v] if direction == "out" else in_c[v, :]
-            ok = None
-            for h in np.argsort(lengths, kind="stable"):
-                hp = (float(hx), float(hy), h * 2 * math.pi / _HOME_HEADINGS)
-                if direction == "out":
-                    res = _path_prims(
-                        hp, _pose(nodes.entry_xy, nodes.entry_yaw, v), r, run, False, True, None, 0
-                    )
-                else:
-                    res = _path_prims(
-                        _pose(nodes.exit_xy, nodes.exit_yaw, v), hp, r, run, True, False, None, 0
-                    )
-                if not _enters(ko, res[1]):
-                    ok = int(h)
-                    break
-            if direction == "out":
-                if ok is None:
-                    cost[n, v] = _INFEASIBLE_M
-                else:
-                    cost[n, v] += lengths[ok] - lengths[home_out[v]]
-                    home_out[v] = ok
-            else:
-                if ok is None:
-                    cost[v, n] = _INFEASIBLE_M
-                else:
-                    cost[v, n] += lengths[ok] - lengths[home_in[v]]
-                    home_in[v] = ok
-    return home_out, home_in
 
 
 # ------------------------------------------------------------------------------- directions
@@ -463,7 +266,7 @@ def _cell_proxy(pb: _Problem, cell: Cell, yaw: float) -> float:
     total = float(seg.lengths_m.sum())
     if seg.n == 1:
         return total
-    nodes, _ = _nodes([seg], m.options.run_in_m)
+    nodes, _ = nodes_of_segment_sets([seg], m.options.run_in_m)
     v = 2 * np.arange(seg.n) + np.arange(seg.n) % 2
     a, b = v[:-1], v[1:]
     turns = (
@@ -485,14 +288,14 @@ def _cell_proxy(pb: _Problem, cell: Cell, yaw: float) -> float:
     for i in range(len(a)):
         # both senses of the back-and-forth flip every turn; check the turn at each end
         for x, y in ((a[i], b[i]), (a[i] ^ 1, b[i] ^ 1)):
-            ap = _pose(nodes.exit_xy, nodes.exit_yaw, int(x))
-            bp = _pose(nodes.entry_xy, nodes.entry_yaw, int(y))
-            res = _path_prims(ap, bp, r, m.options.run_in_m, True, True, None, 0)
+            ap = node_pose(nodes.exit_xy, nodes.exit_yaw, int(x))
+            bp = node_pose(nodes.entry_xy, nodes.entry_yaw, int(y))
+            res = path_primitives(ap, bp, r, m.options.run_in_m, True, True, None, 0)
             if res is None or not res[1]:
                 continue
-            sx, sy = _sample_xy([p for p in res[1] if p.length_m > 0] or res[1], 2.0)
+            sx, sy = sample_xy([p for p in res[1] if p.length_m > 0] or res[1], 2.0)
             if pb.keepout is not None and np.any(pb.keepout.required_alt_m(sx, sy) > 0):
-                total += 0.5 * _INFEASIBLE_M / max(seg.n, 1)
+                total += 0.5 * INFEASIBLE_M / max(seg.n, 1)
             if pb.obst_rel is not None:
                 dz = float(np.max(pb.obst_rel.required_alt_m(sx, sy))) - m.coverage_alt_m
                 if dz > 0:
@@ -517,14 +320,14 @@ def _solve_with(pb: _Problem, cells: tuple[Cell, ...], yaws: list[float], decomp
         for c, y in zip(cells, yaws, strict=True)
     ]
     seg_cell = tuple(i for i, s in enumerate(segs) for _ in range(s.n))
-    nodes, seg_len = _nodes(segs, m.options.run_in_m)
+    nodes, seg_len = nodes_of_segment_sets(segs, m.options.run_in_m)
     n = len(seg_len) // 2
     costs = _costs(pb, nodes, seg_len)
     clusters = [(2 * i, 2 * i + 1) for i in range(n)]
     if m.options.home_xy is not None:
         clusters.append((2 * n,))
     problem = GtspProblem(cost=costs.cost, clusters=tuple(clusters))
-    tour, info = _solve(problem, n, m)
+    tour, info = solve_tour(problem, n, m)
     plan = _build(pb, segs, nodes, tour, costs, info, decomp_yaw)
     return _Solved(plan, tuple(yaws), seg_cell), problem, tour
 
@@ -622,7 +425,7 @@ def plan_cells_detailed(mission: Mission, refine_budget: int = _MAX_REFINE) -> C
     sol, cells, y, options = best
     sol, solves = _refine(pb, cells, options, sol, y, refine_budget)
     total_solves += solves
-    if sol.plan.cost_m >= _INFEASIBLE_M:
+    if sol.plan.cost_m >= INFEASIBLE_M:
         raise PlanningError(
             "no tour stays out of the keep-out zones "
             f"({', '.join(pb.keepout_names)}): widen the field around them or reduce turn_radius_m"
@@ -640,7 +443,7 @@ def plan_cells(mission: Mission) -> CoveragePlan:
 def _check_keepout(pb: _Problem, traj: Trajectory) -> None:
     if pb.keepout is None:
         return
-    smp = traj.sample(_CHECK_STEP_M)
+    smp = traj.sample(CHECK_STEP_M)
     ko = pb.keepout
     for j, name in enumerate(pb.keepout_names):
         d = ko.horizontal_distance_m(j, smp.x_m, smp.y_m)
@@ -655,60 +458,43 @@ def _check_keepout(pb: _Problem, traj: Trajectory) -> None:
 # ------------------------------------------------------------------------------- the plan
 
 
-def _build(pb, segs, nodes: _Nodes, tour, costs: _Costs, info, decomp_yaw) -> CoveragePlan:
+def _build(pb, segs, nodes: Nodes, tour, costs: _Costs, info, decomp_yaw) -> CoveragePlan:
     m = pb.mission
     r = m.airframe.turn_radius_m
     run = m.options.run_in_m
     n = len(nodes.exit_yaw) // 2
-    home = m.options.home_xy
-    home_node = 2 * n if home is not None else None
-    prims: list[Primitive] = []
-    out_s: list[PlannedSegment] = []
-    out_m: list[PlannedManeuver] = []
+    home_node = 2 * n if m.options.home_xy is not None else None
     z0 = m.coverage_alt_m
 
-    def home_pose(h: int) -> tuple[float, float, float]:
-        return float(home[0]), float(home[1]), h * 2 * math.pi / _HOME_HEADINGS
-
-    k = len(tour)
-    for j, v in enumerate(tour):
-        nxt = tour[(j + 1) % k]
-        if v != home_node:
-            x0, y0, yaw0 = _pose(nodes.entry_xy, nodes.entry_yaw, v)
-            x1, y1, _ = _pose(nodes.exit_xy, nodes.exit_yaw, v)
-            length = math.hypot(x1 - x0, y1 - y0)
-            prims.append(Primitive(x0, y0, yaw0, length, 0.0, "cover", v // 2))
-            out_s.append(
-                PlannedSegment(v // 2, bool(v % 2), (x0, y0, z0), (x1, y1, z0), length, length)
-            )
-        if v == home_node:
-            a = home_pose(int(costs.home_out[nxt]))
-        else:
-            a = _pose(nodes.exit_xy, nodes.exit_yaw, v)
-        if nxt == home_node:
-            b = home_pose(int(costs.home_in[v]))
-        else:
-            b = _pose(nodes.entry_xy, nodes.entry_yaw, nxt)
-        from_i = -1 if v == home_node else v // 2
-        to_i = -1 if nxt == home_node else nxt // 2
-        word = costs.words.get((v, nxt))
-        res = _path_prims(a, b, r, run, v != home_node, nxt != home_node, word, from_i)
-        assert res is not None
-        w, mp = res
-        prims.extend(mp)
-        man_len = float(sum(q.length_m for q in mp))
-        out_m.append(
-            PlannedManeuver(from_i, to_i, w, man_len, man_len, False, z0, float(costs.cost[v, nxt]))
+    def cover_poses(v: int):
+        return node_pose(nodes.entry_xy, nodes.entry_yaw, v), node_pose(
+            nodes.exit_xy, nodes.exit_yaw, v
         )
+
+    def connect(v: int, nxt: int, from_i: int) -> tuple[str, list[Primitive]]:
+        if v == home_node:
+            a = home_pose(m, int(costs.home_out[nxt]))
+        else:
+            a = node_pose(nodes.exit_xy, nodes.exit_yaw, v)
+        if nxt == home_node:
+            b = home_pose(m, int(costs.home_in[v]))
+        else:
+            b = node_pose(nodes.entry_xy, nodes.entry_yaw, nxt)
+        word = costs.words.get((v, nxt))
+        res = path_primitives(a, b, r, run, v != home_node, nxt != home_node, word, from_i)
+        assert res is not None
+        return res
+
+    prims, out_s, out_m = walk_tour(tour, home_node, cover_poses, connect, costs.cost, z0)
     closed = home_node is None
     total = float(sum(p.length_m for p in prims))
     flat = Trajectory(tuple(prims), np.array([0.0, total]), np.array([z0, z0]), closed=closed)
     if pb.obst_abs is None and m.terrain is None:
         traj = flat
     else:
-        s_k, z_k = _profile(flat, pb, m)
+        s_k, z_k = terrain_tour_profile(flat, pb.obst_abs, m)
         traj = Trajectory(tuple(prims), s_k, z_k, closed=closed)
-        out_s, out_m = _apply(traj, out_s, out_m, m)
+        out_s, out_m = apply_terrain_profile(traj, out_s, out_m, m)
     lost = sum(sg.length_m - sg.covered_length_m for sg in out_s)
     spacing = min((s.spacing_m for s in segs if s.spacing_m > 0), default=0.0)
     return CoveragePlan(
@@ -721,88 +507,10 @@ def _build(pb, segs, nodes: _Nodes, tour, costs: _Costs, info, decomp_yaw) -> Co
         length_m=traj.length_3d_m,
         length_2d_m=traj.length_m,
         cost_m=float(traj.length_3d_m + m.options.penalty_k * lost)
-        + (_INFEASIBLE_M if tour_cost_infeasible(costs.cost, tour) else 0.0),
+        + (INFEASIBLE_M if tour_cost_infeasible(costs.cost, tour) else 0.0),
         solver=info,
         directions=(),
     )
-
-
-def tour_cost_infeasible(cost: np.ndarray, tour) -> bool:
-    """True when the tour uses a maneuver priced as infeasible (through a keep-out zone)."""
-    t = np.asarray(tour, dtype=np.int64)
-    return bool(np.any(cost[t, np.roll(t, -1)] >= _INFEASIBLE_M))
-
-
-def coverage_alt_at(mission: Mission, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
-    """Altitude (ENU z) of the covering passes at each point: terrain plus coverage altitude."""
-    if mission.terrain is None:
-        return np.full(np.shape(x_m), mission.coverage_alt_m)
-    return mission.terrain.height_m(x_m, y_m) + mission.coverage_alt_m
-
-
-def _profile(flat: Trajectory, pb: _Problem, m: Mission) -> tuple[np.ndarray, np.ndarray]:
-    """Lowest profile over the required altitude: terrain + h, obstacles' tops (thesis 4.3)."""
-    step = min(m.options.sample_step_m, _PROFILE_STEP_M)
-    smp = flat.sample(step)
-    keep = np.concatenate([[True], np.diff(smp.s_m) > 1e-9])
-    s = smp.s_m[keep]
-    x, y = smp.x_m[keep], smp.y_m[keep]
-    z_req = coverage_alt_at(m, x, y)
-    if pb.obst_abs is not None:
-        z_req = np.maximum(z_req, pb.obst_abs.required_alt_m(x, y))
-    z_req = connection_requirement(flat, smp.primitive[keep], z_req)
-    z = tour_lowest_profile(s, z_req, flat.closed, m.airframe)
-    return drop_straight_knots(s, z)
-
-
-def _apply(traj: Trajectory, segs, mans, m: Mission):
-    """Covered lengths (flown at the coverage altitude above the ground) and lifted maneuvers."""
-    smp = traj.sample(0.25)
-    z_cov = coverage_alt_at(m, smp.x_m, smp.y_m)
-    tol = _ALT_TOL_M
-    if m.terrain is not None:
-        # the profile lies on the requirement dilated by one profile sample (`_dilate`)
-        tol = 0.05 + math.tan(m.terrain.max_slope_rad()) * _PROFILE_STEP_M * 1.01
-    # covered: within the camera's altitude band (PlannerOptions.coverage_band_m) of it
-    high = smp.z_m > z_cov + max(tol, m.options.coverage_band_m)
-    ds = np.diff(smp.s_m)
-    mid_high = high[:-1] | high[1:]
-    slopes = m.coverage_slopes()
-    if slopes is not None:  # beyond the camera's tilt limit (relative to the terrain)
-        rel = np.diff(smp.z_m - z_cov) / np.maximum(ds, 1e-12)
-        mid_high |= (rel > slopes[0] + 1e-9) | (rel < -slopes[1] - 1e-9)
-    seg_pos = [i for i, p in enumerate(traj.primitives) if p.kind == "cover"]
-    out_s = []
-    for sg, pi in zip(segs, seg_pos, strict=True):
-        sel = smp.primitive[:-1] == pi
-        lost = float(np.sum(ds[sel & mid_high]))
-        z_here = smp.z_m[smp.primitive == pi]
-        z_start = float(z_here[0]) if z_here.size else sg.start_xyz[2]
-        z_end = float(z_here[-1]) if z_here.size else sg.end_xyz[2]
-        out_s.append(
-            dataclasses.replace(
-                sg,
-                start_xyz=(sg.start_xyz[0], sg.start_xyz[1], z_start),
-                end_xyz=(sg.end_xyz[0], sg.end_xyz[1], z_end),
-                covered_length_m=max(sg.length_m - lost, 0.0),
-            )
-        )
-    out_m = []
-    starts = traj.s_start_m
-    for mn, g in zip(mans, _maneuver_groups(traj), strict=False):
-        if not g:
-            out_m.append(mn)
-            continue
-        a, b = starts[g[0]], starts[g[-1] + 1]
-        sel = (smp.s_m >= a) & (smp.s_m <= b)
-        zs, ss = smp.z_m[sel], smp.s_m[sel]
-        l3 = float(np.sum(np.hypot(np.diff(ss), np.diff(zs))))
-        lifted = bool(np.any(zs > z_cov[sel] + tol))
-        out_m.append(
-            dataclasses.replace(mn, length_3d_m=l3, lifted=lifted, max_alt_m=float(zs.max()))
-        )
-    out_m.extend(mans[len(out_m) :])
-    return out_s, out_m
 
 
 # ------------------------------------------------------------------------------- baselines
@@ -819,7 +527,7 @@ def fixed_order_plan(result: CellsResult) -> CoveragePlan:
         make_segments_monotone(np.asarray(c.polygon_xy), y, m.swath_m)
         for c, y in zip(result.cells, result.cell_yaw_rad, strict=True)
     ]
-    nodes, seg_len = _nodes(segs, m.options.run_in_m)
+    nodes, seg_len = nodes_of_segment_sets(segs, m.options.run_in_m)
     costs = _costs(pb, nodes, seg_len)
     n = len(seg_len) // 2
     home = 2 * n if m.options.home_xy is not None else None

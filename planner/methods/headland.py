@@ -14,7 +14,7 @@ planner may instead turn inside the field:
   reach exactly R beyond the pass ends; neighbours (k s < 2R) need the CCC "bulb", reaching
   R + sqrt(4 R^2 - (R + k s / 2)^2) (98.3 m for s = 29.7 m, R = 40 m; 79.3 m for k = 2). The
   route solver picks skip turns by itself: a maneuver that leaves the field's airspace costs
-  its lifted length plus k times the covering length lost (thesis eq. 4.7, `planner.plan`),
+  its lifted length plus k times the covering length lost (thesis eq. 4.7, `planner.tour.costs`),
   which for tall obstacles is prohibitive;
 - the strip of depth D along the edge is covered by its own passes parallel to the edge, at
   coverage altitude, n_h = ceil(D / w) of them at w / 2, 3 w / 2, ... (n_h - 1/2) w from the
@@ -52,9 +52,14 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
 
+from planner.curves import dubins
 from planner.geometry.obstacles import ObstacleField
 from planner.geometry.segments import Segments, make_segments
 from planner.mission import Mission
+from planner.tour import wind as wind_plan
+from planner.tour.build import plan_segments
+from planner.tour.costs import LIFT_CANDIDATES, lifted_costs, obstacle_field
+from planner.tour.nodes import segment_nodes
 
 # Default distance (m) kept between a planned headland turn and the obstacles' clearance volume
 # (for obstacles c_h from the field, the field's edge), so that a flown turn that overshoots a
@@ -339,15 +344,13 @@ def inside_costs(
     For every exit -> entry pair and each of the six Dubins words (not just the shortest, whose
     loop may leave the field when a longer word stays inside), the path is sampled and checked
     against the obstacles' clearance volumes grown by `margin_m` at coverage altitude. Where a
-    word stays clear and is cheaper than the thesis's lifted cost (`plan._lifted_costs`, exact
-    for the cheapest successors when `exact_lift`, else its pessimistic estimate), it replaces
+    word stays clear and is cheaper than the thesis's lifted cost
+    (`planner.tour.costs.lifted_costs`, exact for the cheapest successors when `exact_lift`,
+    else its pessimistic estimate), it replaces
     it. Returns (cost, words): words (2n, 2n) int8 index into `dubins.WORDS`, -1 where the
     lifted cost is kept (the shortest path, lifted where it must be).
     """
-    from planner.curves import dubins
-    from planner.plan import _LIFT_CANDIDATES, _lifted_costs, _segment_nodes
-
-    out = _lifted_costs(mission, seg, cost2d, obst, _LIFT_CANDIDATES if exact_lift else 0)
+    out = lifted_costs(mission, seg, cost2d, obst, LIFT_CANDIDATES if exact_lift else 0)
     m = 2 * seg.n
     words = np.full((m, m), -1, dtype=np.int8)
     if m == 0:
@@ -359,7 +362,7 @@ def inside_costs(
     )
     r = mission.airframe.turn_radius_m
     run = o.run_in_m
-    nodes = _segment_nodes(seg, run)
+    nodes = segment_nodes(seg, run)
     sx, sy, sth = nodes.man_exit_xy[:, 0], nodes.man_exit_xy[:, 1], nodes.exit_yaw
     ex, ey, eth = nodes.man_entry_xy[:, 0], nodes.man_entry_xy[:, 1], nodes.entry_yaw
     tpq = dubins.word_pieces(
@@ -417,8 +420,6 @@ _INSIDE_CANDIDATES = 24
 
 def _wind_safe_factor(mission: Mission) -> float:
     """(V + W) / V for the planning wind W (1 in still air): the fastest ground speed over V."""
-    from planner.tour import wind as wind_plan
-
     w = wind_plan.planning_wind(mission)
     if w is None:
         return 1.0
@@ -455,8 +456,6 @@ def wind_safe_mission(mission: Mission) -> Mission:
 def _in_the_wind(p, mission: Mission, wind: tuple[float, float]):
     """A still-air plan put back into its windy mission: its time in the wind, and its cost in
     air-metres V t plus its coverage penalty, so it compares with the wind plans' costs."""
-    from planner.tour import wind as wind_plan
-
     v = mission.airframe.cruise_airspeed_mps
     _, t = wind_plan.time_along(p.trajectory, v, wind)
     time_s = float(t[-1])
@@ -469,12 +468,11 @@ def _in_the_wind(p, mission: Mission, wind: tuple[float, float]):
 def plan_direction_headlands(mission: Mission, yaw_rad: float, margin_m: float | None = None):
     """Plan one direction, choosing per blocked side between turning outside and inside.
 
-    Returns the cheapest `planner.plan.CoveragePlan` with `headlands` set to a `HeadlandInfo`
+    Returns the cheapest `planner.result.CoveragePlan` with `headlands` set to a `HeadlandInfo`
     and `cost_m` including k * uncovered_area_m2 / swath. Without blocked sides it is the
-    thesis's plan (`plan.plan_segments`), unchanged but for the empty `headlands` record.
+    thesis's plan (`planner.tour.build.plan_segments`), unchanged but for the empty `headlands`
+    record.
     """
-    from planner.plan import obstacle_field, plan_segments
-
     mode = mission.options.headlands
     if margin_m is None:
         margin_m = mission.options.headland_margin_m
@@ -501,8 +499,6 @@ def plan_direction_headlands(mission: Mission, yaw_rad: float, margin_m: float |
     w = mission.swath_m
     best = None
     options: list[HeadlandOption] = []
-    from planner.tour import wind as wind_plan
-
     wind = wind_plan.planning_wind(mission)
     # In a wind the inside turns are ground circles of the wind-safe radius, planned in still air
     # (the headland's own Dubins words keep them in the field's airspace); the plan keeps the

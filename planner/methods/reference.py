@@ -20,10 +20,10 @@ obstacle, so that the turns stay away from them. `reduced_field_xy` moves every 
 an obstacle in front of it (an obstacle tall enough to matter, within rho + the horizontal
 clearance of the edge, in the strip in front of it) inward by rho; the other edges stay.
 
-Shared with the proposed method (`planner.plan`): the covering segments (`make_segments`, thesis
-3.2), the segment nodes and Dubins cost matrix, the back-and-forth order over a `GtspProblem`
-(`planner.routing.gtsp.back_and_forth`) and, for the loop variant, the plan builder. The altitude
-profile is flat at the coverage altitude.
+Shared with the proposed method (`planner.methods.convex`): the covering segments
+(`make_segments`, thesis 3.2), the segment nodes (`planner.tour.nodes`), the back-and-forth order
+over a `GtspProblem` (`planner.routing.gtsp.back_and_forth`) and the tour walker
+(`planner.tour.build.walk_tour`). The altitude profile is flat at the coverage altitude.
 
 Units: metres and radians, ENU, yaw counter-clockwise from +x.
 """
@@ -46,17 +46,11 @@ from planner.geometry.segments import (
     make_segments,
 )
 from planner.mission import PLANNER_METHODS, Mission
-from planner.plan import (
-    CoveragePlan,
-    DirectionResult,
-    PlannedManeuver,
-    PlannedSegment,
-    PlanningError,
-    SolverInfo,
-    _segment_nodes,
-    obstacle_field,
-)
+from planner.result import CoveragePlan, DirectionResult, PlanningError, SolverInfo
 from planner.routing.gtsp import GtspProblem, back_and_forth
+from planner.tour.build import walk_tour
+from planner.tour.costs import obstacle_field
+from planner.tour.nodes import segment_nodes
 
 REFERENCE_METHODS = tuple(m for m in PLANNER_METHODS if m != "thesis")
 # The word of a sharp (straight-line) connection in PlannedManeuver.word.
@@ -126,7 +120,7 @@ def reduced_field_xy(mission: Mission) -> np.ndarray:
     """The field the reference covers (thesis 5.5): each edge with an obstacle in front of it
     (`facing_edges`, reach rho + horizontal clearance) moved inward by the turning radius rho.
 
-    Only obstacles that matter to the planner count (`planner.plan.obstacle_field`: top plus
+    Only obstacles that matter to the planner count (`planner.tour.costs.obstacle_field`: top plus
     vertical clearance above the coverage altitude). Without such obstacles: the field itself.
     Raises PlanningError when the reduction leaves no field."""
     xy = _ccw(mission.field_array())
@@ -222,7 +216,7 @@ def connect_loop(
 
 
 def _node_poses(seg: Segments) -> tuple[list[Pose], list[Pose]]:
-    nodes = _segment_nodes(seg)
+    nodes = segment_nodes(seg)
     ex = np.column_stack([nodes.exit_xy, nodes.exit_yaw]).tolist()
     en = np.column_stack([nodes.entry_xy, nodes.entry_yaw]).tolist()
     return [tuple(p) for p in ex], [tuple(p) for p in en]
@@ -276,36 +270,13 @@ def _build(
     z = mission.coverage_alt_m
     home = mission.options.home_xy
     home_node = 2 * n if home is not None else None
-    prims: list[Primitive] = []
-    segs: list[PlannedSegment] = []
-    mans: list[PlannedManeuver] = []
-    k = len(tour)
-    for j, v in enumerate(tour):
-        nxt = tour[(j + 1) % k]
-        if v != home_node:
-            i = v // 2
-            (x0, y0, yaw0), (x1, y1, _) = en[v], ex[v]
-            length = math.hypot(x1 - x0, y1 - y0)
-            prims.append(Primitive(x0, y0, yaw0, length, 0.0, "cover", i))
-            segs.append(PlannedSegment(i, bool(v % 2), (x0, y0, z), (x1, y1, z), length, length))
+
+    def connect_nodes(v: int, nxt: int, from_i: int) -> tuple[str, list[Primitive]]:
         b = en[nxt] if nxt != home_node else _home_leg_poses(home, ex[v][:2], False)
         a = ex[v] if v != home_node else _home_leg_poses(home, en[nxt][:2], True)
-        from_i = -1 if v == home_node else v // 2
-        word, mp = connect(a, b, from_i)
-        prims.extend(mp)
-        length = float(sum(q.length_m for q in mp))
-        mans.append(
-            PlannedManeuver(
-                from_segment=from_i,
-                to_segment=-1 if nxt == home_node else nxt // 2,
-                word=word,
-                length_m=length,
-                length_3d_m=length,
-                lifted=False,
-                max_alt_m=z,
-                cost_m=float(cost[v, nxt]),
-            )
-        )
+        return connect(a, b, from_i)
+
+    prims, segs, mans = walk_tour(tour, home_node, lambda v: (en[v], ex[v]), connect_nodes, cost, z)
     total = float(sum(p.length_m for p in prims))
     traj = Trajectory(
         tuple(prims), np.array([0.0, total]), np.array([z, z]), closed=home_node is None

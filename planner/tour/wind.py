@@ -5,7 +5,8 @@ Techy and Woolsey 2009; `planner.curves.trochoid`), so every turn is flown at th
 air-relative
 radius and needs the same bank, whichever way the wind blows; their ground tracks are trochoids.
 The covering segments stay straight ground lines, flown crabbed into the wind at the ground speed
-W . e + sqrt(V^2 - W_left^2) along them. `planner.plan` calls this module at marked places when
+W . e + sqrt(V^2 - W_left^2) along them. The tour kernel calls this module through the
+steady-wind maneuver model (`planner.tour.maneuvers.SteadyWind`) when
 `PlannerOptions.wind_enu_mps` is not zero; with zero wind nothing here runs and the plan is the
 still-air plan of thesis chapter 4.
 
@@ -33,11 +34,24 @@ import math
 import numpy as np
 
 from planner.curves import trochoid
-from planner.curves.lift import lift_connection
+from planner.curves.lift import drop_straight_knots
 from planner.curves.trajectory import Primitive, Trajectory
 from planner.geometry.obstacles import ObstacleField
 from planner.geometry.segments import Segments, make_segments
 from planner.mission import Mission
+from planner.tour.costs import (
+    LIFT_CANDIDATES,
+    candidate_pairs,
+    flag_near_obstacles,
+    lifted_maneuver_cost,
+)
+from planner.tour.nodes import home_headings, segment_nodes
+from planner.tour.profile import (
+    connection_requirement,
+    dilate,
+    maneuver_groups,
+    tour_lowest_profile,
+)
 
 # Sample step (s, metres of ground) for timing a trajectory.
 _TIME_STEP_M = 0.5
@@ -61,16 +75,10 @@ def check_mission(mission: Mission) -> tuple[float, float, float, float]:
     )
 
 
-def _home_headings() -> np.ndarray:
-    from planner.plan import _HOME_HEADINGS
-
-    return np.arange(_HOME_HEADINGS) * (2 * math.pi / _HOME_HEADINGS)
-
-
 def cost_matrix(seg: Segments, mission: Mission, nodes) -> tuple[np.ndarray, tuple | None]:
-    """Wind analogue of `planner.plan.cost_matrix_2d`: air-metres V t of the maneuvers.
+    """Wind analogue of `planner.tour.still_air.cost_matrix_2d`: air-metres V t of the maneuvers.
 
-    `nodes` is `planner.plan._segment_nodes(seg, run_in_m)`. With a home, node 2n is the home,
+    `nodes` is `planner.tour.nodes.segment_nodes(seg, run_in_m)`. With a home, node 2n is the home,
     left and reached at the best of the home air headings (returned as in cost_matrix_2d).
     """
     v, r, wx, wy = check_mission(mission)
@@ -85,7 +93,7 @@ def cost_matrix(seg: Segments, mission: Mission, nodes) -> tuple[np.ndarray, tup
     home = mission.options.home_xy
     if home is None:
         return cost, None
-    hs = _home_headings()
+    hs = home_headings()
     hxy = np.repeat(np.asarray(home, dtype=float)[None, :], hs.size, axis=0)
     out_t, _ = trochoid.times_matrix(hxy, hs, nodes.man_entry_xy, en_air, v, r, w)
     in_t, _ = trochoid.times_matrix(nodes.man_exit_xy, ex_air, hxy, hs, v, r, w)
@@ -100,7 +108,7 @@ def cost_matrix(seg: Segments, mission: Mission, nodes) -> tuple[np.ndarray, tup
 def maneuver_primitives(
     mission: Mission, nodes, a_pose, b_pose, run_out: bool, run_in: bool, index: int
 ) -> tuple[str, list[Primitive], float]:
-    """Wind analogue of `planner.plan.maneuver_primitives`: run-out straight, the trochoid
+    """Wind analogue of `planner.tour.still_air.maneuver_primitives`: run-out straight, the trochoid
     (dense ground primitives), run-in straight, from exit pose a to entry pose b (ground
     courses). Returns (word, primitives, time_s). A home pose's yaw is an air heading."""
     v, r, wx, wy = check_mission(mission)
@@ -160,16 +168,14 @@ def air_distance(
 def lifted_costs(
     mission: Mission, seg: Segments, cost: np.ndarray, obst: ObstacleField, nodes
 ) -> np.ndarray:
-    """Wind analogue of `planner.plan._lifted_costs` (thesis 4.3, 4.4, eq. 4.7) in air-metres.
+    """Wind analogue of `planner.tour.costs.lifted_costs` (thesis 4.3, 4.4, eq. 4.7), air-metres.
 
     A maneuver of time T stays within ground distance (V + |W|) T of its ends, so only those
     with d(p, O') + d(q, O') <= (V + |W|) T can come near an obstacle. The pessimistic estimate
     is the still-air one in air-metres (a climb of dz costs dz / tan(gamma) of air distance on
-    the segment, whatever the ground speed); the `_LIFT_CANDIDATES` cheapest successors of every
+    the segment, whatever the ground speed); the `LIFT_CANDIDATES` cheapest successors of every
     exit are lifted exactly over sigma.
     """
-    from planner.plan import _LIFT_CANDIDATES, candidate_pairs, flag_near_obstacles
-
     af = mission.airframe
     v, _, wx, wy = check_mission(mission)
     m = 2 * seg.n
@@ -179,7 +185,7 @@ def lifted_costs(
     flagged, est = flag_near_obstacles(mission, nodes, obst, c2, reach)
     out = cost.copy()
     out[:m, :m] = np.where(flagged, est, c2)
-    pairs = candidate_pairs(c2, flagged, _LIFT_CANDIDATES)
+    pairs = candidate_pairs(c2, flagged, LIFT_CANDIDATES)
     if pairs:
         aa = np.array([p[0] for p in pairs])
         bb = np.array([p[1] for p in pairs])
@@ -242,43 +248,26 @@ def _maneuver_samples(path: trochoid.TrochoidPath, nodes, a: int, b: int, v: flo
 
 
 def _exact_lift_cost(mission, obst, nodes, seg_len, a: int, b: int, path) -> float:
-    from planner.plan import _dilate
-
     o = mission.options
-    af = mission.airframe
     v, _, wx, wy = check_mission(mission)
     w = (wx, wy)
     s, xs, ys, yaw, time_s = _maneuver_samples(path, nodes, a, b, v, w, min(o.sample_step_m, 1.0))
-    z_req = _dilate(obst.required_alt_m(xs, ys), wrap=False)
+    z_req = dilate(obst.required_alt_m(xs, ys), wrap=False)
     if float(np.max(z_req)) <= mission.coverage_alt_m:
         return v * time_s
     sigma = air_distance(s, yaw, v, w, conservative=True)
     vg_a = float(trochoid.ground_speed(nodes.exit_yaw[a], v, w))
     vg_b = float(trochoid.ground_speed(nodes.entry_yaw[b], v, w))
-    lr = lift_connection(
-        float(seg_len[a]) * v / vg_a,
-        sigma,
-        z_req,
-        float(seg_len[b]) * v / vg_b,
-        mission.coverage_alt_m,
-        af.max_climb_rad,
-        af.max_dive_rad,
-        pull_up_radius_m=af.pull_up_radius_m,
-        coverage_band_m=o.coverage_band_m,
-        coverage_slopes=mission.coverage_slopes(),
+    return lifted_maneuver_cost(
+        mission, float(seg_len[a]) * v / vg_a, sigma, z_req, float(seg_len[b]) * v / vg_b
     )
-    lost = lr.lost_exit_m + lr.lost_entry_m
-    lost += lr.start_excess_m / math.tan(af.max_climb_rad)
-    lost += lr.end_excess_m / math.tan(af.max_dive_rad)
-    return float(lr.maneuver_length_3d_m + o.penalty_k * lost)
 
 
 def tour_profile(
     flat: Trajectory, obst: ObstacleField, mission: Mission, step_m: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Wind analogue of `planner.plan.tour_profile`: the lowest profile over sigma, knots in s."""
-    from planner.plan import connection_requirement
-
+    """Wind analogue of `planner.tour.profile.tour_profile`: the lowest profile over sigma,
+    knots in s."""
     v, _, wx, wy = check_mission(mission)
     smp = flat.sample(step_m)
     keep = np.concatenate([[True], np.diff(smp.s_m) > 1e-9])
@@ -286,8 +275,6 @@ def tour_profile(
     sigma = air_distance(s, smp.yaw_rad[keep], v, (wx, wy), conservative=True)
     z_req = np.maximum(obst.required_alt_m(smp.x_m[keep], smp.y_m[keep]), mission.coverage_alt_m)
     z_req = connection_requirement(flat, smp.primitive[keep], z_req)
-    from planner.plan import drop_straight_knots, tour_lowest_profile
-
     # Slopes over the conservative sigma (the climb limit holds at every point); the pull-up
     # arcs over the true air distance, which is what the aircraft's flight-path angle turns on.
     sigma_true = air_distance(s, smp.yaw_rad[keep], v, (wx, wy))
@@ -321,12 +308,10 @@ def maneuver_times(
     traj: Trajectory, mans: list, airspeed_mps: float, wind_enu_mps: tuple[float, float]
 ) -> tuple[list, float]:
     """The maneuvers with `time_s` set from the trajectory, and the whole tour's time (s)."""
-    from planner.plan import _maneuver_groups
-
     s, t = time_along(traj, airspeed_mps, wind_enu_mps)
     starts = traj.s_start_m
     out = []
-    for mn, g in zip(mans, _maneuver_groups(traj), strict=False):
+    for mn, g in zip(mans, maneuver_groups(traj), strict=False):
         if g:
             a, b = starts[g[0]], starts[g[-1] + 1]
             mn = dataclasses.replace(mn, time_s=float(np.interp(b, s, t) - np.interp(a, s, t)))
@@ -347,10 +332,9 @@ def plan_cost(traj_time_s: float, segs: list, seg_yaw_rad: float, mission: Missi
 
 
 def back_and_forth_costs(mission: Mission, yaws_rad) -> np.ndarray:
-    """Wind analogue of `planner.plan.back_and_forth_length_2d` for many directions at once
-    (one vectorised trochoid solve over all their turns): air-metres V t, shape (len(yaws),)."""
-    from planner.plan import _segment_nodes
-
+    """Wind analogue of `planner.tour.still_air.back_and_forth_length_2d` for many directions at
+    once (one vectorised trochoid solve over all their turns): air-metres V t, shape
+    (len(yaws),)."""
     v, r, wx, wy = check_mission(mission)
     w = (wx, wy)
     sx, sy, ex, ey, owner = [], [], [], [], []
@@ -358,7 +342,7 @@ def back_and_forth_costs(mission: Mission, yaws_rad) -> np.ndarray:
     leg_t = np.zeros((n_dir, 2))
     for d, yaw in enumerate(yaws_rad):
         seg = make_segments(mission.field_array(), float(yaw), mission.swath_m)
-        nodes = _segment_nodes(seg)
+        nodes = segment_nodes(seg)
         n = seg.n
         for first in (0, 1):
             vv = 2 * np.arange(n) + (first + np.arange(n)) % 2
@@ -385,5 +369,5 @@ def back_and_forth_costs(mission: Mission, yaws_rad) -> np.ndarray:
 
 
 def back_and_forth_cost(mission: Mission, yaw_rad: float) -> float:
-    """Wind analogue of `planner.plan.back_and_forth_length_2d`: air-metres V t."""
+    """Wind analogue of `planner.tour.still_air.back_and_forth_length_2d`: air-metres V t."""
     return float(back_and_forth_costs(mission, [yaw_rad])[0])

@@ -7,9 +7,11 @@ import pytest
 import shapely
 
 from planner.geometry.segments import make_segments
+from planner.methods.convex import plan_direction
 from planner.mission import Airframe, Mission, PlannerOptions
-from planner.plan import cost_matrix_2d, plan, plan_direction
+from planner.plan import plan
 from planner.routing.gtsp import GtspProblem, back_and_forth, held_karp
+from planner.tour.still_air import cost_matrix_2d
 
 AF = Airframe(turn_radius_m=40.0, max_climb_rad=math.radians(30), max_dive_rad=math.radians(30))
 SQUARE = ((0.0, 0.0), (500.0, 0.0), (500.0, 500.0), (0.0, 500.0))

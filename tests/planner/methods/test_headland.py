@@ -9,7 +9,8 @@ import shapely
 from planner.geometry.obstacles import ObstacleField
 from planner.methods.headland import headland_segments, uncovered_area_m2
 from planner.mission import Airframe, CameraSpec, Mission, Obstacle, PlannerOptions
-from planner.plan import obstacle_field, plan
+from planner.plan import plan
+from planner.tour.costs import obstacle_field
 from sim.evaluate import CoverageSettings, Trigger, evaluate_plan, pass_stations
 
 AF = Airframe(turn_radius_m=40.0, max_climb_rad=math.radians(30), max_dive_rad=math.radians(30))

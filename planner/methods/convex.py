@@ -1,0 +1,89 @@
+"""The thesis's method on a convex field: the cheapest tour over candidate sweep directions.
+
+Thesis chapter 4: candidate directions (the dominant edge direction, every edge direction, or a
+fixed one; thesis 4.1, 4.6) -> parallel covering segments at the swath spacing (thesis 3.2) ->
+the tour kernel (`planner.tour.build.plan_segments`: maneuver costs, lifted over obstacles,
+GTSP, trajectory and profile; thesis 4.2-4.5) -> the cheapest direction's plan. With obstacles,
+each direction chooses per blocked side between turning outside and inside
+(`planner.methods.headland`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from planner.geometry.segments import dominant_directions_rad, edge_directions_rad, make_segments
+from planner.methods.headland import plan_direction_headlands
+from planner.mission import Mission
+from planner.result import CoveragePlan, DirectionResult, PlanningError
+from planner.tour.build import plan_segments
+from planner.tour.maneuvers import maneuver_model
+
+# Directions scanned by the "auto" proxy, and how many of the best are planned in full.
+SCAN_DIRECTIONS = 180
+SCAN_KEEP = 2
+
+
+def plan_direction(mission: Mission, yaw_rad: float) -> CoveragePlan:
+    """Plan the tour for one fixed sweep direction."""
+    # headland: per blocked side, turn outside or inside, by cost (planner.methods.headland)
+    if mission.obstacles:
+        return plan_direction_headlands(mission, yaw_rad)
+    return plan_segments(mission, make_segments(mission.field_array(), yaw_rad, mission.swath_m))
+
+
+def candidate_directions(mission: Mission) -> list[float]:
+    """Directions to plan in full.
+
+    "auto": the thesis's dominant direction (fewest segments over the edge directions, 4.1)
+    plus the best `SCAN_KEEP` of `SCAN_DIRECTIONS` evenly spread directions by the cost of
+    their back-and-forth tour (its length, or in a wind its time), so a field whose best sweep
+    is not along an edge is not missed.
+    "edges": every edge direction (thesis 4.6). A number: that direction.
+    """
+    d = mission.options.direction
+    xy = mission.field_array()
+    if d == "auto":
+        dom = dominant_directions_rad(xy, mission.swath_m)
+        scan = np.arange(SCAN_DIRECTIONS) * (math.pi / SCAN_DIRECTIONS)
+        proxy = maneuver_model(mission).back_and_forth_costs(scan)
+        extra = [float(scan[i]) for i in np.argsort(proxy, kind="stable")[:SCAN_KEEP]]
+        out = list(dom)
+        for a in extra:
+            if all(min(abs(a - b), math.pi - abs(a - b)) > 1e-9 for b in out):
+                out.append(a)
+        return out
+    if d == "edges":
+        return [float(a) for a in edge_directions_rad(xy)]
+    return [float(np.mod(float(d), math.pi))]
+
+
+def plan_convex(mission: Mission) -> CoveragePlan:
+    """Plan a simple convex field: every candidate direction, keep the cheapest (thesis 4.1 and
+    4.6). PlanningError when the planning wind is too strong for the airframe."""
+    best: CoveragePlan | None = None
+    results: list[DirectionResult] = []
+    try:  # refuse bad wind
+        maneuver_model(mission).check()
+    except ValueError as e:
+        raise PlanningError(str(e)) from None
+    for yaw in candidate_directions(mission):
+        p = plan_direction(mission, yaw)
+        results.append(
+            DirectionResult(
+                yaw_rad=p.yaw_rad,
+                n_segments=len(p.segments),
+                length_m=p.length_m,
+                cost_m=p.cost_m,
+                covered_fraction=p.covered_fraction,
+                time_s=p.time_s,
+            )
+        )
+        if best is None or p.cost_m < best.cost_m - 1e-9:
+            best = p
+    if best is None:
+        raise PlanningError("no sweep direction to plan")
+    return dataclasses.replace(best, directions=tuple(results))

@@ -1,0 +1,222 @@
+"""Keep-out zones in the cellular planner: maneuvers that stay out of them, or are barred.
+
+A keep-out zone (`Hole.keep_out`) is an infinitely tall obstacle grown by the horizontal
+clearance. A maneuver between two segments that may enter one (an ellipse bound on its
+length, as for lifted maneuvers, thesis 4.3) is checked by sampling; when the shortest Dubins
+path enters it, it is replaced by the shortest of the other Dubins words that does not (Dubins
+1957: the optimum is one of six words, so these are the candidates), and priced
+`INFEASIBLE_M` when none does; the home legs take the shortest home heading that stays out.
+Used by `planner.methods.cells`.
+
+Units: metres and radians, ENU.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from planner.curves import dubins
+from planner.curves.trajectory import Primitive
+from planner.geometry.obstacles import ObstacleField
+from planner.tour.nodes import HOME_HEADINGS, Nodes, node_pose
+
+# Cost of a maneuver that cannot avoid a keep-out zone (m): larger than any real tour.
+INFEASIBLE_M = 1e7
+# Per exit, the cheapest successors whose maneuvers are checked exactly against keep-out zones.
+KEEPOUT_CANDIDATES = 6
+# Sample step for keep-out checks (m).
+CHECK_STEP_M = 1.0
+
+
+def path_primitives(
+    a_pose, b_pose, r: float, run: float, run_out: bool, run_in: bool, word: str | None, idx: int
+) -> tuple[str, list[Primitive]] | None:
+    """Run-out, Dubins path (shortest, or of `word`), run-in; None if the word is infeasible."""
+    prims: list[Primitive] = []
+    ax, ay, ayaw = a_pose
+    bx, by, byaw = b_pose
+    if run_out and run > 0:
+        prims.append(Primitive(ax, ay, ayaw, run, 0.0, "maneuver", idx))
+        ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
+    if run_in and run > 0:
+        bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
+    if word is None:
+        path = dubins.shortest_path(ax, ay, ayaw, bx, by, byaw, r)
+    else:
+        path = dubins.path_of_word(ax, ay, ayaw, bx, by, byaw, r, word)
+        if path is None:
+            return None
+    prims.extend(path.primitives("maneuver", idx))
+    if run_in and run > 0:
+        prims.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", idx))
+    return path.word, prims
+
+
+def sample_xy(prims: list[Primitive], step_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points every `step_m` along the primitives (and their ends), without a Trajectory."""
+    xs, ys = [], []
+    for p in prims:
+        k = max(1, math.ceil(p.length_m / step_m))
+        x, y, _ = p.pose_at(np.linspace(0.0, p.length_m, k + 1))
+        xs.append(x)
+        ys.append(y)
+    return np.concatenate(xs), np.concatenate(ys)
+
+
+def enters(keepout: ObstacleField, prims: list[Primitive]) -> bool:
+    """Whether the primitives, sampled every `CHECK_STEP_M`, come into a keep-out zone."""
+    prims = [p for p in prims if p.length_m > 0]
+    if not prims:
+        return False
+    x, y = sample_xy(prims, CHECK_STEP_M)
+    return bool(np.any(keepout.required_alt_m(x, y) > 0.0))
+
+
+def avoiding_maneuver(keepout, a_pose, b_pose, r, run, run_out, run_in, idx):
+    """(word, length) of the shortest maneuver that stays out of the keep-outs, or None."""
+    ax, ay, ayaw = a_pose
+    bx, by, byaw = b_pose
+    if run_out and run > 0:
+        ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
+    if run_in and run > 0:
+        bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
+    tpq = dubins.word_pieces_scalar(ax, ay, ayaw, bx, by, byaw, r)
+    order = sorted(range(len(tpq)), key=lambda i: sum(tpq[i]))
+    for i in order:
+        if not math.isfinite(sum(tpq[i])):
+            break
+        path = dubins.path_from_pieces(i, *tpq[i], ax, ay, ayaw, r)
+        prims = list(path.primitives("maneuver", idx))
+        if run_out and run > 0:
+            prims.insert(0, Primitive(*a_pose, run, 0.0, "maneuver", idx))
+        if run_in and run > 0:
+            prims.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", idx))
+        if not enters(keepout, prims):
+            return path.word, float(sum(p.length_m for p in prims))
+    return None
+
+
+def keepout_costs(pb, nodes: Nodes, c2: np.ndarray, cost: np.ndarray, words) -> np.ndarray:
+    """Maneuvers between segments that may enter a keep-out zone: checked, rerouted or barred.
+
+    `pb`: the cellular planner's problem (its `mission`, `keepout` zones and `cache` of checks);
+    the rerouted maneuvers' words go into `words[(a, b)]`."""
+    ko = pb.keepout
+    m = pb.mission
+    r = m.airframe.turn_radius_m
+    run = m.options.run_in_m
+    n = len(nodes.exit_yaw)
+    kk = len(ko.obstacles)
+    d_exit = np.stack(
+        [ko.horizontal_distance_m(j, nodes.exit_xy[:, 0], nodes.exit_xy[:, 1]) for j in range(kk)],
+        axis=1,
+    )
+    d_entry = np.stack(
+        [
+            ko.horizontal_distance_m(j, nodes.entry_xy[:, 0], nodes.entry_xy[:, 1])
+            for j in range(kk)
+        ],
+        axis=1,
+    )
+    d_exit = np.maximum(d_exit - ko.clearance_h_m, 0.0)
+    d_entry = np.maximum(d_entry - ko.clearance_h_m, 0.0)
+    cc = c2[:n, :n]
+    flagged = np.any(d_exit[:, None, :] + d_entry[None, :, :] <= cc[:, :, None] + 1e-6, axis=2)
+    out = cost.copy()
+    sub = out[:n, :n]
+    order = np.argsort(np.where(flagged, cc, np.inf), axis=1, kind="stable")
+    for a in range(n):
+        checked = 0
+        for b in order[a]:
+            if not flagged[a, b]:
+                break
+            if b // 2 == a // 2:
+                sub[a, b] = INFEASIBLE_M
+                continue
+            if checked >= KEEPOUT_CANDIDATES:
+                sub[a, b] = INFEASIBLE_M + cc[a, b]
+                continue
+            checked += 1
+            ap = node_pose(nodes.exit_xy, nodes.exit_yaw, a)
+            bp = node_pose(nodes.entry_xy, nodes.entry_yaw, int(b))
+            key = (*(round(v, 6) for v in ap), *(round(v, 6) for v in bp))
+            if key not in pb.cache:
+                res = path_primitives(ap, bp, r, run, True, True, None, 0)
+                if res is not None and not enters(ko, res[1]):
+                    pb.cache[key] = "ok"
+                else:
+                    pb.cache[key] = avoiding_maneuver(ko, ap, bp, r, run, True, True, 0)
+            alt = pb.cache[key]
+            if alt == "ok":
+                continue
+            if alt is None:
+                sub[a, b] = INFEASIBLE_M + cc[a, b]
+            else:
+                words[(a, int(b))] = alt[0]
+                # the lifting estimate of the shortest word, plus the detour
+                sub[a, b] = sub[a, b] + (alt[1] - cc[a, b])
+    out[:n, :n] = sub
+    return out
+
+
+def keepout_home(pb, nodes, cost, out_c, in_c, home_out, home_in):
+    """Home maneuvers that enter a keep-out: the shortest heading whose path stays out."""
+    ko = pb.keepout
+    m = pb.mission
+    r = m.airframe.turn_radius_m
+    run = m.options.run_in_m
+    n = len(nodes.exit_yaw)
+    hx, hy = m.options.home_xy
+    home_out, home_in = home_out.copy(), home_in.copy()
+    for v in range(n):
+        for direction in ("out", "in"):
+            lengths = out_c[:, v] if direction == "out" else in_c[v, :]
+            ok = None
+            for h in np.argsort(lengths, kind="stable"):
+                hp = (float(hx), float(hy), h * 2 * math.pi / HOME_HEADINGS)
+                if direction == "out":
+                    res = path_primitives(
+                        hp,
+                        node_pose(nodes.entry_xy, nodes.entry_yaw, v),
+                        r,
+                        run,
+                        False,
+                        True,
+                        None,
+                        0,
+                    )
+                else:
+                    res = path_primitives(
+                        node_pose(nodes.exit_xy, nodes.exit_yaw, v),
+                        hp,
+                        r,
+                        run,
+                        True,
+                        False,
+                        None,
+                        0,
+                    )
+                if not enters(ko, res[1]):
+                    ok = int(h)
+                    break
+            if direction == "out":
+                if ok is None:
+                    cost[n, v] = INFEASIBLE_M
+                else:
+                    cost[n, v] += lengths[ok] - lengths[home_out[v]]
+                    home_out[v] = ok
+            else:
+                if ok is None:
+                    cost[v, n] = INFEASIBLE_M
+                else:
+                    cost[v, n] += lengths[ok] - lengths[home_in[v]]
+                    home_in[v] = ok
+    return home_out, home_in
+
+
+def tour_cost_infeasible(cost: np.ndarray, tour) -> bool:
+    """True when the tour uses a maneuver priced as infeasible (through a keep-out zone)."""
+    t = np.asarray(tour, dtype=np.int64)
+    return bool(np.any(cost[t, np.roll(t, -1)] >= INFEASIBLE_M))

@@ -1,0 +1,106 @@
+"""The cellular planner's altitude profile over terrain and obstacles (thesis 4.3, 4.4).
+
+The altitude required along the tour is the terrain plus the coverage altitude, or an
+obstacle's top (its height above the highest ground under it, plus the vertical clearance)
+near it; `planner.tour.profile.tour_lowest_profile` gives the tour's profile within the climb
+and dive limits (thesis 4.3), and the covering length flown above the required coverage
+altitude (or beyond the camera's tilt limit relative to the terrain) is lost (thesis eq. 4.7).
+Used by `planner.methods.cells`.
+
+Units: metres, ENU.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from planner.curves.lift import drop_straight_knots
+from planner.curves.trajectory import Trajectory
+from planner.geometry.obstacles import ObstacleField
+from planner.mission import Mission
+from planner.tour.profile import (
+    ALT_TOL_M,
+    PROFILE_STEP_M,
+    connection_requirement,
+    maneuver_groups,
+    tour_lowest_profile,
+)
+
+
+def coverage_alt_at(mission: Mission, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
+    """Altitude (ENU z) of the covering passes at each point: terrain plus coverage altitude."""
+    if mission.terrain is None:
+        return np.full(np.shape(x_m), mission.coverage_alt_m)
+    return mission.terrain.height_m(x_m, y_m) + mission.coverage_alt_m
+
+
+def terrain_tour_profile(
+    flat: Trajectory, obst_abs: ObstacleField | None, m: Mission
+) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest profile over the required altitude: terrain + h, obstacles' tops (thesis 4.3).
+    `obst_abs`: the obstacles with their absolute tops (over the terrain), or None."""
+    step = min(m.options.sample_step_m, PROFILE_STEP_M)
+    smp = flat.sample(step)
+    keep = np.concatenate([[True], np.diff(smp.s_m) > 1e-9])
+    s = smp.s_m[keep]
+    x, y = smp.x_m[keep], smp.y_m[keep]
+    z_req = coverage_alt_at(m, x, y)
+    if obst_abs is not None:
+        z_req = np.maximum(z_req, obst_abs.required_alt_m(x, y))
+    z_req = connection_requirement(flat, smp.primitive[keep], z_req)
+    z = tour_lowest_profile(s, z_req, flat.closed, m.airframe)
+    return drop_straight_knots(s, z)
+
+
+def apply_terrain_profile(traj: Trajectory, segs, mans, m: Mission):
+    """Covered lengths (flown at the coverage altitude above the ground) and lifted maneuvers."""
+    smp = traj.sample(0.25)
+    z_cov = coverage_alt_at(m, smp.x_m, smp.y_m)
+    tol = ALT_TOL_M
+    if m.terrain is not None:
+        # the profile lies on the requirement dilated by one profile sample
+        # (`planner.tour.profile.dilate`)
+        tol = 0.05 + math.tan(m.terrain.max_slope_rad()) * PROFILE_STEP_M * 1.01
+    # covered: within the camera's altitude band (PlannerOptions.coverage_band_m) of it
+    high = smp.z_m > z_cov + max(tol, m.options.coverage_band_m)
+    ds = np.diff(smp.s_m)
+    mid_high = high[:-1] | high[1:]
+    slopes = m.coverage_slopes()
+    if slopes is not None:  # beyond the camera's tilt limit (relative to the terrain)
+        rel = np.diff(smp.z_m - z_cov) / np.maximum(ds, 1e-12)
+        mid_high |= (rel > slopes[0] + 1e-9) | (rel < -slopes[1] - 1e-9)
+    seg_pos = [i for i, p in enumerate(traj.primitives) if p.kind == "cover"]
+    out_s = []
+    for sg, pi in zip(segs, seg_pos, strict=True):
+        sel = smp.primitive[:-1] == pi
+        lost = float(np.sum(ds[sel & mid_high]))
+        z_here = smp.z_m[smp.primitive == pi]
+        z_start = float(z_here[0]) if z_here.size else sg.start_xyz[2]
+        z_end = float(z_here[-1]) if z_here.size else sg.end_xyz[2]
+        out_s.append(
+            dataclasses.replace(
+                sg,
+                start_xyz=(sg.start_xyz[0], sg.start_xyz[1], z_start),
+                end_xyz=(sg.end_xyz[0], sg.end_xyz[1], z_end),
+                covered_length_m=max(sg.length_m - lost, 0.0),
+            )
+        )
+    out_m = []
+    starts = traj.s_start_m
+    for mn, g in zip(mans, maneuver_groups(traj), strict=False):
+        if not g:
+            out_m.append(mn)
+            continue
+        a, b = starts[g[0]], starts[g[-1] + 1]
+        sel = (smp.s_m >= a) & (smp.s_m <= b)
+        zs, ss = smp.z_m[sel], smp.s_m[sel]
+        l3 = float(np.sum(np.hypot(np.diff(ss), np.diff(zs))))
+        lifted = bool(np.any(zs > z_cov[sel] + tol))
+        out_m.append(
+            dataclasses.replace(mn, length_3d_m=l3, lifted=lifted, max_alt_m=float(zs.max()))
+        )
+    out_m.extend(mans[len(out_m) :])
+    return out_s, out_m

@@ -1,0 +1,104 @@
+"""Still-air maneuvers of the coverage tour: Dubins paths, their lengths as costs (thesis 4.2).
+
+A maneuver from a segment's exit to the next one's entry is the run-out straight, the shortest
+Dubins path of the airframe's turning radius (Dubins 1957; thesis 3.3, 4.2), and the run-in
+straight. `cost_matrix_2d` gives the lengths between all node exits and entries at once
+(vectorised, `planner.curves.dubins.lengths_matrix`), `maneuver_primitives` the flown
+primitives of one, `back_and_forth_length_2d` the quick length of a back-and-forth tour that
+ranks sweep directions (thesis 4.1). The steady-wind analogues are in `planner.tour.wind`.
+
+Units: metres and radians, ENU, yaw counter-clockwise from +x.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from planner.curves import dubins
+from planner.curves.trajectory import Primitive
+from planner.geometry.segments import Segments, make_segments
+from planner.mission import Mission
+from planner.tour.nodes import HOME_HEADINGS, Nodes, segment_nodes
+
+
+def cost_matrix_2d(
+    seg: Segments, radius_m: float, home_xy: tuple[float, float] | None, run_m: float = 0.0
+):
+    """Maneuver lengths between all node exits and entries: (cost (N, N), home headings).
+
+    A maneuver is the run-out straight (`run_m`), the Dubins path, and the run-in straight.
+    With a home, node 2n is the home; leaving it and arriving at it take the best of
+    `HOME_HEADINGS` headings, whose indices are returned as (out_heading (N,), in_heading (N,)).
+    """
+    nodes = segment_nodes(seg, run_m)
+    cost, _ = dubins.lengths_matrix(
+        nodes.man_exit_xy, nodes.exit_yaw, nodes.man_entry_xy, nodes.entry_yaw, radius_m
+    )
+    cost = cost + 2.0 * run_m
+    if home_xy is None:
+        return cost, None
+    hs = np.arange(HOME_HEADINGS) * (2 * math.pi / HOME_HEADINGS)
+    hxy = np.repeat(np.asarray(home_xy, dtype=float)[None, :], HOME_HEADINGS, axis=0)
+    out_c, _ = dubins.lengths_matrix(hxy, hs, nodes.man_entry_xy, nodes.entry_yaw, radius_m)
+    in_c, _ = dubins.lengths_matrix(nodes.man_exit_xy, nodes.exit_yaw, hxy, hs, radius_m)
+    m = cost.shape[0]
+    full = np.zeros((m + 1, m + 1))
+    full[:m, :m] = cost
+    full[m, :m] = out_c.min(axis=0) + run_m
+    full[:m, m] = in_c.min(axis=1) + run_m
+    return full, (out_c.argmin(axis=0), in_c.argmin(axis=1))
+
+
+def maneuver_primitives(
+    nodes: Nodes,
+    a_pose,
+    b_pose,
+    r: float,
+    run_out: bool,
+    run_in: bool,
+    index: int,
+    word: str | None = None,
+) -> tuple[str, list[Primitive]]:
+    """Run-out straight, Dubins path, run-in straight from pose a (an exit) to pose b (an entry).
+
+    Returns (the Dubins word, the primitives, zero-length pieces left out)."""
+    prims: list[Primitive] = []
+    ax, ay, ayaw = a_pose
+    bx, by, byaw = b_pose
+    run = nodes.run_m
+    if run_out and run > 0:
+        prims.append(Primitive(ax, ay, ayaw, run, 0.0, "maneuver", index))
+        ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
+    if run_in and run > 0:
+        bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
+    path = None
+    if word is not None:  # headland: a given word (planner.methods.headland)
+        path = dubins.path_of_word(ax, ay, ayaw, bx, by, byaw, r, word)
+    if path is None:
+        path = dubins.shortest_path(ax, ay, ayaw, bx, by, byaw, r)
+    prims.extend(path.primitives("maneuver", index))
+    if run_in and run > 0:
+        prims.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", index))
+    return path.word, prims
+
+
+def back_and_forth_length_2d(mission: Mission, yaw_rad: float) -> float:
+    """Quick 2D length of the back-and-forth tour in one direction (segments and turns)."""
+    seg = make_segments(mission.field_array(), yaw_rad, mission.swath_m)
+    nodes = segment_nodes(seg)
+    n = seg.n
+    best = math.inf
+    for first in (0, 1):
+        v = 2 * np.arange(n) + (first + np.arange(n)) % 2
+        w = np.roll(v, -1)
+        turns = dubins.lengths_pairwise(
+            nodes.exit_xy[v],
+            nodes.exit_yaw[v],
+            nodes.entry_xy[w],
+            nodes.entry_yaw[w],
+            mission.airframe.turn_radius_m,
+        )
+        best = min(best, float(turns.sum()))
+    return float(seg.lengths_m.sum()) + best

@@ -1,0 +1,78 @@
+"""The tour kernel (planner.tour): nodes, the tour walker, the maneuver models, plan_segments."""
+
+import math
+
+import numpy as np
+
+from planner.curves.trajectory import Primitive
+from planner.geometry.segments import make_segments
+from planner.methods.convex import plan_direction
+from planner.mission import Airframe, Mission, PlannerOptions
+from planner.tour.build import plan_segments, walk_tour
+from planner.tour.maneuvers import SteadyWind, StillAir, maneuver_model
+from planner.tour.nodes import HOME_HEADINGS, home_headings, segment_nodes
+
+AF = Airframe(turn_radius_m=40.0, max_climb_rad=math.radians(30), max_dive_rad=math.radians(30))
+SQUARE = ((0.0, 0.0), (300.0, 0.0), (300.0, 300.0), (0.0, 300.0))
+
+
+def mission(**opts):
+    return Mission(
+        field_xy=SQUARE,
+        swath_m=30.0,
+        coverage_alt_m=100.0,
+        airframe=AF,
+        options=PlannerOptions(**opts),
+    )
+
+
+def test_segment_nodes_two_orientations_and_run_in():
+    seg = make_segments(np.asarray(SQUARE), 0.0, 30.0)
+    nodes = segment_nodes(seg, 5.0)
+    assert nodes.entry_xy.shape == (2 * seg.n, 2)
+    np.testing.assert_array_equal(nodes.entry_xy[0::2], seg.p1_xy)
+    np.testing.assert_array_equal(nodes.entry_xy[1::2], seg.p2_xy)
+    np.testing.assert_allclose(nodes.entry_yaw[1::2] - nodes.entry_yaw[0::2], math.pi)
+    d = np.hypot(*(nodes.entry_xy - nodes.man_entry_xy).T)
+    np.testing.assert_allclose(d, 5.0)
+    assert home_headings().shape == (HOME_HEADINGS,)
+
+
+def test_walk_tour_segments_maneuvers_and_costs():
+    poses = {
+        0: ((0.0, 0.0, 0.0), (10.0, 0.0, 0.0)),
+        1: ((10.0, 0.0, math.pi), (0.0, 0.0, math.pi)),
+        2: ((0.0, 5.0, 0.0), (10.0, 5.0, 0.0)),
+        3: ((10.0, 5.0, math.pi), (0.0, 5.0, math.pi)),
+    }
+    cost = np.arange(16.0).reshape(4, 4)
+
+    def connect(v, nxt, from_i):
+        return "S", [Primitive(0.0, 0.0, 0.0, 3.0, 0.0, "maneuver", from_i)]
+
+    prims, segs, mans = walk_tour((0, 3), None, poses.__getitem__, connect, cost, 50.0)
+    assert [p.kind for p in prims] == ["cover", "maneuver", "cover", "maneuver"]
+    assert [(s.index, s.reversed) for s in segs] == [(0, False), (1, True)]
+    assert segs[1].start_xyz == (10.0, 5.0, 50.0) and segs[1].length_m == 10.0
+    assert [(m.from_segment, m.to_segment, m.cost_m) for m in mans] == [(0, 1, 3.0), (1, 0, 12.0)]
+    assert all(m.length_m == 3.0 and m.max_alt_m == 50.0 for m in mans)
+    # with a home node: its maneuvers are from / to segment -1
+    _, segs_h, mans_h = walk_tour((4, 0), 4, poses.__getitem__, connect, np.zeros((5, 5)), 50.0)
+    assert len(segs_h) == 1
+    assert [(m.from_segment, m.to_segment) for m in mans_h] == [(-1, 0), (0, -1)]
+
+
+def test_maneuver_model_by_wind():
+    still = maneuver_model(mission())
+    assert isinstance(still, StillAir) and still.wind_enu_mps == (0.0, 0.0)
+    windy = maneuver_model(mission(wind_enu_mps=(3.0, 1.0)))
+    assert isinstance(windy, SteadyWind) and windy.wind_enu_mps == (3.0, 1.0)
+
+
+def test_plan_segments_is_the_direction_plan_without_obstacles():
+    m = mission(seed=1)
+    seg = make_segments(m.field_array(), 0.0, m.swath_m)
+    a = plan_segments(m, seg)
+    b = plan_direction(m, 0.0)
+    assert a.cost_m == b.cost_m and a.length_m == b.length_m
+    assert [s.index for s in a.segments] == [s.index for s in b.segments]
