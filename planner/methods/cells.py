@@ -7,12 +7,12 @@ direction. Each cell gets parallel covering segments (`make_segments_monotone`) 
 of its own: the slice direction (always valid) or one of the cell's edge directions in which
 the cell is monotone too. All segments of all cells are the clusters of one generalized TSP
 (thesis 3.7-3.16, 4.5; two nodes per segment, the two ways of flying it), whose arc costs are
-the maneuvers of the convex planner (thesis 4.2-4.4, `planner.plan`): run-out, shortest Dubins
+the maneuvers of the convex planner (thesis 4.2-4.4, `planner.tour`): run-out, shortest Dubins
 path, run-in, lifted over obstacles and barns with the coverage lost priced by eq. 4.7
-(`_lifted_costs_nodes`). Keep-out zones are infinitely tall obstacles: a maneuver that enters
-one (grown by the horizontal clearance) is replaced by the shortest of the other Dubins words
-that does not (Dubins 1957: the optimum is one of six words, so these are the candidates), and
-is priced `INFEASIBLE_M` when none does.
+(`planner.tour.costs.lifted_costs_nodes`). Keep-out zones are infinitely tall obstacles: a
+maneuver that enters one (grown by the horizontal clearance) is replaced by the shortest of the
+other Dubins words that does not (Dubins 1957: the optimum is one of six words, so these are
+the candidates), and is priced `INFEASIBLE_M` when none does (`planner.methods.keepout`).
 
 Direction choice, inside the optimisation by iteration: each cell starts with the direction of
 least proxy cost (its back-and-forth length plus penalties for turns that enter keep-out zones
@@ -31,7 +31,8 @@ coverage altitude, or an obstacle's top (its height above the highest ground und
 the vertical clearance) near it; `lowest_profile` gives the tour's profile within the climb and
 dive limits, and the covering length flown above the required coverage altitude is lost. The
 GTSP's arc costs see obstacles at their heights above local ground (the terrain's slope does
-not enter the costs); the final profile is exact over the sampled terrain.
+not enter the costs); the final profile is exact over the sampled terrain
+(`planner.methods.terrain_profile`).
 """
 
 from __future__ import annotations
