@@ -27,7 +27,7 @@ import numpy as np
 
 from planner.curves.trajectory import Trajectory
 from planner.geometry.obstacles import ObstacleField
-from planner.plan import CoveragePlan
+from planner.result import CoveragePlan
 from sim.evaluate.coverage import CoverageResult
 from sim.log.flightlog import FlightLog
 

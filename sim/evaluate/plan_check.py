@@ -2,7 +2,7 @@
 
 Independent of the planner's own code: it does not import `planner.curves.lift`,
 `planner.geometry.obstacles`
-or `planner.plan`'s helpers, and evaluates the geometry with its own formulas and shapely. It
+or the planner's helpers, and evaluates the geometry with its own formulas and shapely. It
 reads only the trajectory's data (`planner.curves.trajectory.Trajectory`: primitives and altitude
 knots) and the mission's limits, and checks the four properties the planner promises:
 
@@ -514,7 +514,7 @@ def check_mission_trajectory(
 
 
 def check_plan(plan, step_m: float | None = None) -> PlanCheck:
-    """Check a `planner.plan.CoveragePlan` against its own mission.
+    """Check a `planner.result.CoveragePlan` against its own mission.
 
     The step defaults to a fifth of the planner's sampling step (at most `DEFAULT_STEP_M`).
     """

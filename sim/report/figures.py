@@ -31,9 +31,9 @@ from sim.log.flightlog import FlightLog
 from sim.report.markdown import MISSING
 from sim.report.tracks import maneuver_mask, obstacle_top_under_m, true_runs
 
-if TYPE_CHECKING:  # planner.plan pulls in the whole planner; the figures need only its shape
+if TYPE_CHECKING:  # annotations only: the figures need only its shape
     from planner.mission import Obstacle
-    from planner.plan import CoveragePlan
+    from planner.result import CoveragePlan
     from sim.evaluate.coverage import CoverageResult
 
 _DPI = 110

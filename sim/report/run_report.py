@@ -22,8 +22,8 @@ from sim.log.flightlog import FlightLog
 from sim.report.figures import plot_altitude_profile, plot_errors, plot_top_view
 from sim.report.markdown import render_markdown
 
-if TYPE_CHECKING:  # planner.plan pulls in the whole planner; the report needs only its shape
-    from planner.plan import CoveragePlan
+if TYPE_CHECKING:  # annotations only: the report needs only its shape
+    from planner.result import CoveragePlan
     from sim.evaluate.coverage import CoverageResult
 
 # Figure file names written by `write_report`, next to report.md.

@@ -16,9 +16,9 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-if TYPE_CHECKING:  # planner.plan pulls in the whole planner; only its shape is needed here
+if TYPE_CHECKING:  # annotations only: only its shape is needed here
     from planner.mission import Obstacle
-    from planner.plan import CoveragePlan
+    from planner.result import CoveragePlan
 
 
 def obstacle_top_under_m(
