@@ -61,12 +61,12 @@ from typing import Any
 
 import yaml
 
-import sim.scenario as _scenario
 from sim.atomic import atomic_open
 from sim.errors import ScenarioError, UserError
 from sim.paths import REPO_ROOT
 from sim.progress import terminal_bar
 from sim.scenario import Scenario, load_scenario, parse_scenario
+from sim.scenario.strict_yaml import Ctx, describe, node_line
 
 __all__ = [
     "MAX_RUNS",
@@ -299,9 +299,9 @@ register_mode("run", run_work)
 
 
 # The scenario loader's strict-reading context and node helpers, shared (sim.scenario).
-_Ctx = _scenario._Ctx
-_line = _scenario._line
-_describe = _scenario._describe
+_Ctx = Ctx
+_line = node_line
+_describe = describe
 
 
 def _compose(ctx: _Ctx, text: str) -> yaml.Node | None:

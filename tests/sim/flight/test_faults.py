@@ -174,7 +174,7 @@ def test_every_fault_scenario_loads_with_its_fault() -> None:
 
 def test_the_faults_section_is_documented_and_strict() -> None:
     readme = (REPO / "scenarios" / "README.md").read_text()
-    for sub, keys in sim.scenario._FAULT_SUBKEYS.items():
+    for sub, keys in sim.scenario.keys.FAULT_SUBKEYS.items():
         assert f"`{sub}`" in readme
         for k in keys:
             assert k in readme, k

@@ -13,7 +13,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import MultiPoint, Polygon
 
-import sim.scenario
 from planner.mission import Mission
 from sim.errors import ScenarioError, UserError
 from sim.scenario import (
@@ -24,7 +23,11 @@ from sim.scenario import (
     WindSpec,
     load_scenario,
     parse_scenario,
+    strict_yaml,
 )
+from sim.scenario import keys as schema
+from sim.scenario.geometry import calipers
+from sim.scenario.limits import LIMIT_KEYS
 
 REPO = Path(__file__).resolve().parents[3]
 BAD = Path(__file__).resolve().parents[1] / "bad_scenarios"
@@ -151,7 +154,7 @@ def test_every_fixture_is_in_the_table() -> None:
 def loader(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
     """Run with the libyaml parser (the default when PyYAML has it) and with the fallback."""
     if request.param == "pure-python":
-        monkeypatch.setattr(sim.scenario, "_Loader", yaml.SafeLoader)
+        monkeypatch.setattr(strict_yaml, "LOADER", yaml.SafeLoader)
     elif not hasattr(yaml, "CSafeLoader"):
         pytest.skip("PyYAML without libyaml")
     return str(request.param)
@@ -438,7 +441,7 @@ def test_syntax_error_names_the_unclosed_list() -> None:
 def test_control_character_line_is_found_by_both_parsers(monkeypatch: pytest.MonkeyPatch) -> None:
     text = MINIMAL + "name: ééé\x01\n"
     for loader_cls in (getattr(yaml, "CSafeLoader", yaml.SafeLoader), yaml.SafeLoader):
-        monkeypatch.setattr(sim.scenario, "_Loader", loader_cls)
+        monkeypatch.setattr(strict_yaml, "LOADER", loader_cls)
         with pytest.raises(ScenarioError) as info:
             parse_scenario(text)
         assert str(info.value) == "<string>:10: not a text file (unacceptable character #x0001)"
@@ -460,7 +463,7 @@ def test_calipers_match_brute_force(pts: list[tuple[float, float]]) -> None:
     q = np.asarray(hull.exterior.coords[:-1])
     if _signed_area(tuple(map(tuple, q))) < 0:
         q = q[::-1]
-    width, diameter = sim.scenario._calipers(q)
+    width, diameter = calipers(q)
     e = np.roll(q, -1, axis=0) - q
     normal = np.stack([-e[:, 1], e[:, 0]], axis=1) / np.hypot(e[:, 0], e[:, 1])[:, None]
     proj = normal @ q.T
@@ -485,14 +488,14 @@ def test_the_readme_complete_example_loads(aircraft_root: Path) -> None:
 
 def test_the_readme_documents_every_key() -> None:
     readme = _readme()
-    keys = set(sim.scenario._TOP_KEYS) | set(sim.scenario._AIRCRAFT_KEYS)
-    keys |= set(sim.scenario._CAMERA_KEYS) | set(sim.scenario._PLANNER_KEYS)
-    keys |= set(sim.scenario._OBSTACLE_KEYS) | set(sim.scenario._EXPECT_BOUNDS)
-    keys |= set(sim.scenario._LIMIT_KEYS) | set(sim.scenario._CLEARANCE_KEYS)
-    keys |= set(sim.scenario._WIND_KEYS) | set(sim.scenario._SIM_KEYS)
-    keys |= set(sim.scenario._EVAL_KEYS) | set(sim.scenario._ORIGIN_KEYS)
-    keys |= set(sim.scenario._AREA_KEYS) | set(sim.scenario._HOLE_KEYS)
-    keys |= set(sim.scenario._TERRAIN_KEYS)
+    keys = set(schema.TOP_KEYS) | set(schema.AIRCRAFT_KEYS)
+    keys |= set(schema.CAMERA_KEYS) | set(schema.PLANNER_KEYS)
+    keys |= set(schema.OBSTACLE_KEYS) | set(schema.EXPECT_BOUNDS)
+    keys |= set(LIMIT_KEYS) | set(schema.CLEARANCE_KEYS)
+    keys |= set(schema.WIND_KEYS) | set(schema.SIM_KEYS)
+    keys |= set(schema.EVAL_KEYS) | set(schema.ORIGIN_KEYS)
+    keys |= set(schema.AREA_KEYS) | set(schema.HOLE_KEYS)
+    keys |= set(schema.TERRAIN_KEYS)
     undocumented = sorted(k for k in keys if f"`{k}`" not in readme)
     assert undocumented == []
 
