@@ -171,9 +171,10 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from sim.studies.catalog import sweep_handlers
     from sim.studies.sweep import main_sweep
 
-    return int(main_sweep(args.rest))
+    return int(main_sweep(args.rest, sweep_handlers()))
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
@@ -443,9 +444,10 @@ def _main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["sweep"]:
         # the sweep command parses its own arguments (and its own --help)
+        from sim.studies.catalog import sweep_handlers
         from sim.studies.sweep import main_sweep
 
-        return int(main_sweep(argv[1:]))
+        return int(main_sweep(argv[1:], sweep_handlers()))
     ap = build_parser()
     args = ap.parse_args(argv)
     try:

@@ -19,12 +19,12 @@ import pytest
 from sim.errors import ScenarioError
 from sim.studies.sweep import (
     RunSpec,
+    builtin_handlers,
     check_work,
     load_sweep,
     main_sweep,
     parse_sweep,
     read_results,
-    register_mode,
     run_id_of,
     run_sweep,
 )
@@ -227,11 +227,12 @@ def test_bad_sweeps_name_their_line(tmp_path: Path, sweep: str, line: int, needl
 
 
 def test_an_error_naming_no_parameter_goes_to_the_parameters_line(tmp_path: Path) -> None:
-    from sim.studies.sweep import _Ctx, _run_error
+    from sim.scenario.strict_yaml import Ctx
+    from sim.studies.sweep.run_errors import run_error
 
     spec = load_sweep(_write(tmp_path, SWEEP))
     exc = ScenarioError("something at line 7 is off", source="x", line=7, key="wind.speed_mps")
-    err = _run_error(_Ctx("s.yaml"), exc, spec.parameters, (1, 0), 3, "(run r)")
+    err = run_error(Ctx("s.yaml"), exc, spec.parameters, (1, 0), 3, "(run r)")
     assert str(err) == "s.yaml:3: parameters: wind.speed_mps: something is off (run r)"
 
 
@@ -401,14 +402,15 @@ def test_a_changed_base_reruns_the_runs_it_changes(tmp_path: Path) -> None:
 
 SLOW_MAIN = """\
 import sys, time
-from sim.studies.sweep import check_work, main_sweep, register_mode
+from sim.studies.sweep import builtin_handlers, check_work, main_sweep
 
 def slow(run):
     time.sleep(0.4)
     return check_work(run)
 
-register_mode("slow", slow)
-sys.exit(main_sweep(sys.argv[1:]))
+handlers = builtin_handlers()
+handlers.register_mode("slow", slow)
+sys.exit(main_sweep(sys.argv[1:], handlers))
 """
 
 
@@ -454,9 +456,10 @@ def test_main_sweep_exit_codes(tmp_path: Path, capsys: pytest.CaptureFixture[str
     bad = _write(tmp_path, "base: base.yaml\nparameters:\n  seed: [x]\n", name="bad.yaml")
     assert main_sweep([str(bad), "--workers", "0"]) == 2
     assert f"{bad}:3: seed: " in capsys.readouterr().err
-    register_mode("interrupts_test", work_interrupts)
+    handlers = builtin_handlers()
+    handlers.register_mode("interrupts_test", work_interrupts)
     stop = _write(tmp_path, SWEEP.replace("mode: check", "mode: interrupts_test"), name="i.yaml")
-    assert main_sweep([str(stop), "--workers", "0", "-q"]) == 130
+    assert main_sweep([str(stop), "--workers", "0", "-q"], handlers) == 130
     assert "run the same command to resume" in capsys.readouterr().err
 
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 
 from sim.errors import ScenarioError
-from sim.studies.sweep import _evaluate, parse_sweep
+from sim.studies.sweep import parse_sweep
+from sim.studies.sweep.derived import evaluate
 
 BASE = """\
 aircraft: {turn_radius_m: 40, max_climb_deg: 30, max_dive_deg: 30}
@@ -116,11 +117,11 @@ def test_bad_variable_name(folder):
 
 def test_evaluate_arithmetic():
     env = {"a": 400, "b": 2.5}
-    assert _evaluate("250000 / a", env) == 625.0
-    assert _evaluate("-a // 3 + a % 7 + 2 ** 3", env) == -134 + 1 + 8
+    assert evaluate("250000 / a", env) == 625.0
+    assert evaluate("-a // 3 + a % 7 + 2 ** 3", env) == -134 + 1 + 8
     assert (
-        _evaluate("sqrt(a) + ceil(b) + floor(b) + round(b * 3) + abs(-b)", env)
+        evaluate("sqrt(a) + ceil(b) + floor(b) + round(b * 3) + abs(-b)", env)
         == 20 + 3 + 2 + 8 + 2.5
     )
     with pytest.raises(ValueError, match="not finite"):
-        _evaluate("1e308 * 10", env)
+        evaluate("1e308 * 10", env)

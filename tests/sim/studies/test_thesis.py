@@ -13,8 +13,11 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon
 
-from sim.studies import thesis
-from sim.studies.sweep import figures_hook, load_sweep, mode_work
+from sim.studies import thesis, thesis_figures
+from sim.studies.catalog import sweep_handlers
+from sim.studies.sweep import load_sweep
+
+HANDLERS = sweep_handlers()
 
 SWEEPS = Path(thesis.SWEEP_DIR)
 TAN30 = math.tan(math.radians(30.0))
@@ -24,7 +27,7 @@ TAN30 = math.tan(math.radians(30.0))
 def specs(tmp_path_factory):
     out = tmp_path_factory.mktemp("thesis")
     return {
-        n: load_sweep(SWEEPS / f"{n}.yaml", output=out / n)
+        n: load_sweep(SWEEPS / f"{n}.yaml", output=out / n, handlers=HANDLERS)
         for n in ("5.1-shape", "5.2-radius", "5.3-height", "5.4-penalty")
     }
 
@@ -36,8 +39,8 @@ def test_generated_sweep_files_are_current(name):
 
 def test_hooks_and_mode_registered():
     for n in ("thesis_5_1", "thesis_5_2", "thesis_5_3", "thesis_5_4"):
-        assert callable(figures_hook(n))
-    assert mode_work("thesis") is thesis.thesis_work
+        assert callable(HANDLERS.figures_hook(n))
+    assert HANDLERS.mode_work("thesis") is thesis.thesis_work
 
 
 def test_shape_sweep_400_variants_of_fixed_area(specs):
@@ -154,7 +157,7 @@ def test_height_figure_hook_writes_csv_and_png(tmp_path):
         }
         for h, f in ((0, 1.0), (100, 0.43), (200, 0.0))
     ] + [{"run_id": "bad", "status": "failed"}]
-    paths = thesis.figures_5_3(rows, tmp_path)
+    paths = thesis_figures.figures_5_3(rows, tmp_path)
     assert paths == [tmp_path / "5.3-height.csv", tmp_path / "5.3-height.png"]
     with open(paths[0], newline="") as f:
         got = list(csv.DictReader(f))

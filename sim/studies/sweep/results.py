@@ -1,0 +1,118 @@
+"""The sweep's results files: ``results.jsonl`` (one JSON row a line, appended and fsynced as
+each run finishes, so an interrupted sweep resumes) and ``results.csv`` (written at the end, in
+the order of the expansion, one column per parameter and result key). No equation is
+implemented here.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from sim.atomic import atomic_open
+from sim.errors import UserError
+from sim.studies.sweep.model import RunSpec
+
+__all__ = ["Journal", "flat_row", "read_results", "write_csv"]
+
+
+class Journal:
+    """``results.jsonl``: one JSON object a line, each appended with one write and fsynced."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+
+    def append(self, row: dict) -> None:
+        """Append `row` as one JSON line, in one write, and fsync it."""
+        data = (json.dumps(row, separators=(",", ":"), ensure_ascii=False) + "\n").encode()
+        view = memoryview(data)
+        while view:
+            n = os.write(self.fd, view)
+            view = view[n:]
+        os.fsync(self.fd)
+
+    def close(self) -> None:
+        """Close the file."""
+        os.close(self.fd)
+
+
+def read_results(path: str | os.PathLike, *, repair: bool = False) -> list[dict]:
+    """The rows of a ``results.jsonl`` (a later line of a run id replaces an earlier one).
+
+    A torn last line (no newline: the sweep was killed while writing it) is ignored; with
+    `repair` the file is also truncated to its last complete line, so appending goes on from
+    there. A complete line that is not a result row is a `UserError`."""
+    p = Path(path)
+    if not p.exists():
+        return []
+    data = p.read_bytes()
+    end = data.rfind(b"\n") + 1
+    rows: dict[str, dict] = {}
+    for n, raw in enumerate(data[:end].split(b"\n")[:-1], start=1):
+        if not raw.strip():
+            continue
+        try:
+            row = json.loads(raw)
+        except ValueError:
+            row = None
+        if not (
+            isinstance(row, dict)
+            and isinstance(row.get("run_id"), str)
+            and row.get("status") in ("ok", "failed")
+        ):
+            raise UserError(f"{p}:{n}: not a result row; fix or delete the line")
+        rows[row["run_id"]] = row
+    if repair and end < len(data):
+        with open(p, "r+b") as f:
+            f.truncate(end)
+            f.flush()
+            os.fsync(f.fileno())
+    return list(rows.values())
+
+
+def flat_row(run: RunSpec, row: dict) -> dict:
+    """The CSV row of `run`: run_id, status, error, each parameter's value, then the work's
+    result keys."""
+    flat: dict[str, Any] = {
+        "run_id": run.run_id,
+        "status": row["status"],
+        "error": row.get("error") or "",
+    }
+    for k, v in run.overrides:
+        flat[k] = v
+    flat.update(row.get("result") or {})
+    return flat
+
+
+def _cell(v: Any) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int | str):
+        return str(v)
+    if isinstance(v, float):
+        return repr(v)
+    return json.dumps(v, separators=(",", ":"), sort_keys=True)
+
+
+def write_csv(path: Path, rows: Sequence[dict]) -> None:
+    """Write `rows` as CSV (the union of their keys, in order of appearance) atomically to
+    `path`."""
+    columns: dict[str, None] = {}
+    for r in rows:
+        for k in r:
+            columns.setdefault(k, None)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(list(columns))
+    for r in rows:
+        w.writerow([_cell(r.get(k)) for k in columns])
+    with atomic_open(path, "w") as f:
+        f.write(buf.getvalue())
