@@ -41,7 +41,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import yaml
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import seed as hyp_seed
 from hypothesis import strategies as st
@@ -55,7 +54,7 @@ from planner.result import PlanningError
 from sim.errors import ScenarioError
 from sim.evaluate.plan_check import check_plan, check_trajectory
 from sim.paths import REPO_ROOT
-from sim.scenario import Scenario, parse_scenario
+from sim.scenario import Scenario, parse_scenario, strict_yaml
 
 REPO = REPO_ROOT
 
@@ -135,7 +134,7 @@ _VALUES = st.one_of(
 
 @st.composite
 def _mutated_scenario(draw: st.DrawFn) -> str:
-    doc: Any = yaml.safe_load(VALID_SCENARIO)
+    doc: Any = strict_yaml.safe_load(VALID_SCENARIO)
     n_ops = draw(st.integers(1, 3))
     for _ in range(n_ops):
         # walk to a random mapping (or list) inside the document
@@ -172,7 +171,7 @@ def _mutated_scenario(draw: st.DrawFn) -> str:
                 del node[i]
             else:
                 node[i] = draw(_VALUES)
-    text = yaml.safe_dump(doc, sort_keys=False, allow_unicode=True)
+    text = strict_yaml.safe_dump(doc, sort_keys=False, allow_unicode=True)
     # text-level damage, sometimes
     kind = draw(st.sampled_from(["none", "none", "insert", "delete", "dup_line"]))
     if kind == "insert" and text:

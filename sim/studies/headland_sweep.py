@@ -26,14 +26,13 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from planner.geometry.obstacles import ObstacleField
 from sim.atomic import write_text
 from sim.errors import UserError
 from sim.paths import REPO_ROOT
 from sim.pipeline import evaluate_planned, make_plan
-from sim.scenario import parse_scenario
+from sim.scenario import parse_scenario, strict_yaml
 
 BASE = REPO_ROOT / "scenarios" / "thesis" / "headland-enclosed.yaml"
 PLAN_HEIGHTS = (0, 5, 10, 20, 30, 50, 100, 150, 200, 300, 400)
@@ -56,7 +55,7 @@ def scenario(
     radius_m: float | None = None,
 ):
     """The base scenario with `sides` (2: south and north, 4: all) obstacles of one height."""
-    doc = yaml.safe_load(BASE.read_text(encoding="utf-8"))
+    doc = strict_yaml.safe_load(BASE.read_text(encoding="utf-8"))
     obs = doc["obstacles"][:sides]
     for o in obs:
         o["height_m"] = float(height_m)
@@ -72,7 +71,7 @@ def scenario(
     doc["name"] = f"headland-{sides}side-{height_m:g}m-{mode}-wind{wind_mps:g}"
     if not obs:
         del doc["obstacles"]
-    return parse_scenario(yaml.safe_dump(doc, sort_keys=False), source=str(BASE))
+    return parse_scenario(strict_yaml.safe_dump(doc, sort_keys=False), source=str(BASE))
 
 
 def plan_row(height_m: float, sides: int, mode: str) -> dict:

@@ -104,10 +104,9 @@ def run_bad_inputs(table: dict[str, str] | None = None) -> list[BadInputRow]:
 
 def parse_output_folder(out: Path) -> list[str]:
     """Open every file under `out` with the reader of its kind; return the problems found."""
-    import yaml
-
     from sim.log.flightlog import FlightLog
     from sim.log.plan_io import read_plan_json, trajectory_from_dict
+    from sim.scenario import strict_yaml
 
     problems: list[str] = []
     if not out.exists():
@@ -144,7 +143,7 @@ def parse_output_folder(out: Path) -> list[str]:
                 if rows and len({len(r) for r in rows}) != 1:
                     problems.append(f"{f}: rows of unequal length")
             elif name.endswith((".yaml", ".yml")):
-                yaml.safe_load(f.read_text(encoding="utf-8"))
+                strict_yaml.safe_load(f.read_text(encoding="utf-8"))
             elif name.endswith((".md", ".txt", ".log")):
                 f.read_text(encoding="utf-8")
             else:

@@ -214,7 +214,7 @@ def cycles(mods: dict[str, Module]) -> list[list[str]]:
     for mod in mods.values():
         for imp, _ in mod.imports:
             target = owning_module(imp, mods)
-            if target and target != mod.name and not mod.name.startswith(target + "."):
+            if target and target != mod.name:
                 graph[mod.name].add(target)
     # Tarjan's strongly connected components
     index: dict[str, int] = {}
