@@ -351,7 +351,7 @@ def test_the_checks_catch_what_they_are_for(tmp_path):
         "planner/low.py": "from planner import high\n",
         "planner/high.py": "import planner.low\nfrom sim import x\n",
         "planner/mission.py": "from planner.plan import thing\n",
-        "planner/plan.py": "from planner.mission import _secret\nimport planner.low as lo\nlo._h\n",
+        "planner/plan.py": "from planner.low import _secret\nimport planner.low as lo\nlo._h\n",
         "sim/x.py": "import jsbsim\n",
     }
     trees = {}
@@ -364,7 +364,7 @@ def test_the_checks_catch_what_they_are_for(tmp_path):
     assert "planner imports sim" in layers
     assert "planner.mission imports planner.plan from a higher layer" in layers
     privs = "\n".join(private_violations(trees))
-    assert "planner.mission._secret" in privs and "planner.low._h" in privs
+    assert "planner.low._secret" in privs and "planner.low._h" in privs
     assert "imports jsbsim" in "\n".join(foreign_violations(trees))
 
 
