@@ -14,7 +14,8 @@ End conditions, checked each guidance step in this order:
   limits: a forced landing (beyond those limits the glide ends "crashed");
 - "crashed": z <= 0 otherwise, a non-finite state, or the plant's own `crashed` attribute;
 - "stalled": airspeed below `params.stall_airspeed_mps` for more than `params.stall_hold_s`;
-- "timed_out": flight time reached `timeout_s` (None: 2 x length / cruise speed + 60 s);
+- "timed_out": flight time reached `timeout_s` (None: `default_timeout_s`, 3 x length / cruise
+  speed + 60 s);
 - "interrupted": a KeyboardInterrupt (from the plant, the autopilot or `progress`) stops the
   flight; what was flown is returned, never lost.
 
@@ -178,6 +179,19 @@ class LogRecorder:
         return FlightLog.from_columns(cols, meta)
 
 
+TIMEOUT_LENGTHS = 3.0  # the flight may take this many times the planned length at cruise
+TIMEOUT_MARGIN_S = 60.0  # plus this, for the start, the trim and a slow last turn
+
+
+def default_timeout_s(planned_length_m: float, airspeed_mps: float) -> float:
+    """The flight's time limit when none is given: 3 x length / airspeed + 60 s.
+
+    The one default of the project (the scenario's `sim.timeout_s` falls back to it too): three
+    times the planned flight time leaves room for headwinds and slow recoveries, and a flight
+    that takes longer is lost, not slow."""
+    return TIMEOUT_LENGTHS * planned_length_m / airspeed_mps + TIMEOUT_MARGIN_S
+
+
 def fly(
     trajectory: Trajectory,
     plant: Plant,
@@ -209,7 +223,7 @@ def fly(
     if timeout_s is not None and timeout_s <= 0.0:
         raise ValueError("timeout_s must be positive")
     if timeout_s is None:
-        timeout_s = 2.0 * trajectory.length_m / params.cruise_airspeed_mps + 60.0
+        timeout_s = default_timeout_s(trajectory.length_m, params.cruise_airspeed_mps)
     dt_g = n_sub * plant.dt_s
     log_every = max(1, round(guidance_rate_hz / log_rate_hz))
     ap = Autopilot(params, trajectory, obstacles)

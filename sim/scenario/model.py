@@ -16,6 +16,7 @@ from pathlib import Path
 
 from planner.mission import CameraSpec, Mission
 from sim.flight.faults import FaultSpec
+from sim.flight.loop import default_timeout_s
 
 __all__ = [
     "DEFAULT_ORIGIN_ALT_M",
@@ -67,17 +68,19 @@ class WindSpec:
 
 @dataclass(frozen=True)
 class SimSpec:
-    """Simulation rates. `timeout_s` None means `default_timeout_s` of the planned trajectory."""
+    """Simulation rates. `timeout_s` None means `sim.flight.loop.default_timeout_s` of the
+    planned trajectory."""
 
     rate_hz: int = 120
     guidance_rate_hz: int = 60
     timeout_s: float | None = None
 
     def timeout_for_s(self, planned_length_m: float, airspeed_mps: float) -> float:
-        """The timeout to use: `timeout_s` if given, else 3 x length / airspeed + 60 s."""
+        """The timeout to use: `timeout_s` if given, else `sim.flight.loop.default_timeout_s`
+        (3 x length / airspeed + 60 s)."""
         if self.timeout_s is not None:
             return self.timeout_s
-        return 3.0 * planned_length_m / airspeed_mps + 60.0
+        return default_timeout_s(planned_length_m, airspeed_mps)
 
 
 @dataclass(frozen=True)

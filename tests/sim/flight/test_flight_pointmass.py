@@ -348,3 +348,15 @@ def test_log_columns_are_the_named_quantities():
     assert np.all(np.diff(lg.along_track_m) > 0.0)
     assert lg.airspeed_cmd_mps.min() > 10.0 and abs(lg.roll_cmd_rad).max() < 1.0
     assert lg.primitive.dtype == np.int64 and lg.t_ns.dtype == np.int64
+
+
+def test_one_timeout_default_for_the_library_and_the_scenario():
+    """`fly` without a timeout and a scenario without `sim.timeout_s` allow the same time:
+    3 x length / airspeed + 60 s (1700 m at 17 m/s: 360 s)."""
+    from sim.flight.loop import default_timeout_s
+    from sim.scenario.model import SimSpec
+
+    assert default_timeout_s(1700.0, 17.0) == pytest.approx(360.0)
+    for length_m, v_mps in ((1700.0, 17.0), (12114.0, 17.0), (250.0, 12.5)):
+        assert SimSpec().timeout_for_s(length_m, v_mps) == default_timeout_s(length_m, v_mps)
+    assert SimSpec(timeout_s=42.0).timeout_for_s(1700.0, 17.0) == 42.0
