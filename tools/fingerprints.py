@@ -8,14 +8,17 @@ It drives the installed `skysweep` command only (never the library), so the same
 measures the code before and after a restructuring:
 
 - the sha256 of `plan.json` for every scenario under `scenarios/` (sweep files, which have a
-  `base:` and `parameters:`, are skipped: their variants are scenarios built from a base);
+  `base:` and `parameters:`, are skipped: their variants are scenarios built from a base), of
+  the same JSON less `scenario_sha256`, and of the scenario's YAML data, so that a scenario
+  whose comments changed is told apart from a plan that changed;
 - the sha256 of the demo's `plan.json`, of its `flight.mcap`'s whole content less the
   `git_revision` metadata (the commit that wrote it) and of its `metrics.json` less the
   wall-clock `timings_s`, from `skysweep run`;
 - the exit code of `skysweep check scenarios/regression`;
 - the number of tests pytest collects.
 
-`--compare` prints one line per fingerprint that differs and exits 1 if any does.
+`--compare` prints one line per fingerprint that differs and exits 1 if any does (a plan that
+differs only in the hash of a scenario whose data is the same is listed, not counted).
 """
 
 from __future__ import annotations
@@ -73,14 +76,26 @@ def scenarios() -> list[Path]:
     return sorted(p for p in (ROOT / "scenarios").rglob("*.yaml") if not is_sweep(p))
 
 
-def plan_one(scn: Path, tmp: Path) -> tuple[str, str]:
+def plan_one(scn: Path, tmp: Path) -> tuple[str, dict[str, str]]:
+    """The plan's sha256, the sha256 of its JSON less `scenario_sha256` (the hash of the
+    scenario's text, which a comment changes), and the sha256 of the scenario's YAML data."""
+    import yaml
+
     rel = scn.relative_to(ROOT).as_posix()
     out = tmp / rel.replace("/", "__")
     cmd = [str(BIN / "skysweep"), "plan", str(scn), "-o", str(out)]
     r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    data = json.dumps(yaml.safe_load(scn.read_text(encoding="utf-8")), sort_keys=True)
+    fp = {"scenario data": hashlib.sha256(data.encode()).hexdigest()}
     if r.returncode != 0:
-        return rel, f"exit {r.returncode}: {r.stderr.strip().splitlines()[-1:]}"
-    return rel, sha256(out / "plan.json")
+        fp["plan.json"] = f"exit {r.returncode}: {r.stderr.strip().splitlines()[-1:]}"
+        return rel, fp
+    fp["plan.json"] = sha256(out / "plan.json")
+    doc = json.loads((out / "plan.json").read_text())
+    doc.pop("scenario_sha256", None)
+    text = json.dumps(doc, sort_keys=True).encode()
+    fp["plan.json less scenario_sha256"] = hashlib.sha256(text).hexdigest()
+    return rel, fp
 
 
 def record(out_path: Path, jobs: int) -> None:
@@ -126,8 +141,24 @@ def compare(before: Path, after: Path) -> int:
     a = json.loads(before.read_text())
     b = json.loads(after.read_text())
     diffs = []
+    notes = []
     for name in sorted(set(a["plan.json"]) | set(b["plan.json"])):
-        if a["plan.json"].get(name) != b["plan.json"].get(name):
+        pa, pb = a["plan.json"].get(name), b["plan.json"].get(name)
+        if not isinstance(pa, dict) or not isinstance(pb, dict):  # an older record: bare sha
+            if (pa.get("plan.json") if isinstance(pa, dict) else pa) != (
+                pb.get("plan.json") if isinstance(pb, dict) else pb
+            ):
+                diffs.append(f"plan.json of {name} differs")
+            continue
+        if pa["plan.json"] == pb["plan.json"]:
+            continue
+        content = "plan.json less scenario_sha256"
+        if pa.get(content) == pb.get(content) and pa["scenario data"] == pb["scenario data"]:
+            notes.append(
+                f"plan.json of {name} differs only in scenario_sha256: the scenario's text "
+                "changed, its data did not (a comment)"
+            )
+        else:
             diffs.append(f"plan.json of {name} differs")
     for name in sorted(set(a["demo"]) | set(b["demo"])):
         if a["demo"].get(name) != b["demo"].get(name):
@@ -135,10 +166,13 @@ def compare(before: Path, after: Path) -> int:
     if a["check_exit"] != b["check_exit"]:
         diffs.append(f"check exit {a['check_exit']} -> {b['check_exit']}")
     print(f"tests: {a['tests']} -> {b['tests']}")
-    for line in diffs:
+    for line in notes + diffs:
         print(line)
     n = len(a["plan.json"])
-    print(f"{n} scenario plans, demo flight, check: {len(diffs)} difference(s)")
+    print(
+        f"{n} scenario plans, demo flight, check: {len(diffs)} difference(s)"
+        + (f", {len(notes)} in the scenario's own text hash only" if notes else "")
+    )
     return 1 if diffs else 0
 
 
