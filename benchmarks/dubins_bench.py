@@ -1,6 +1,6 @@
 """Timing of planner.curves.dubins.lengths_matrix (the planner's cost matrix) and the scalar paths.
 
-Prints figures; not a test. Run: PYTHONPATH=. /work/devenv/bin/python benchmarks/dubins_bench.py
+Prints figures; not a test. Run: .venv/bin/python benchmarks/dubins_bench.py
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ camera fov 74 deg across track (swath 30.1 m), frames at 2 Hz, 0.5 m raster.
 
 Prints wall times (best of 3) for evaluate_log on a synthetic flown log (50 Hz, ideal attitude
 plus seeded noise), evaluate_plan on the trajectory, and evaluate_log with two obstacles next to
-the field (occlusion cost). Run: PYTHONPATH=. python benchmarks/eval_bench.py
+the field (occlusion cost). Run: .venv/bin/python benchmarks/eval_bench.py
 """
 
 from __future__ import annotations

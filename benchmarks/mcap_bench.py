@@ -8,7 +8,7 @@ reference: the same four messages per row built as protobuf objects and written 
 through `mcap.writer.Writer` (the previous implementation), timed on the first 2000 rows in the
 same run; then read-back time, file size, and the same for the .tlog. Issue 6's budget: writing
 the whole flight under ~1 s (under 20 % of the ~5 s closed-loop flight).
-Run: PYTHONPATH=. python benchmarks/mcap_bench.py
+Run: .venv/bin/python benchmarks/mcap_bench.py
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Timing of planner.geometry.obstacles queries and planner.curves.lift profiles (thesis 4.3, 4.4).
 
-Run: PYTHONPATH=. /work/devenv/bin/python benchmarks/obstacles_lift_bench.py
+Run: .venv/bin/python benchmarks/obstacles_lift_bench.py
 Prints wall-clock figures; not a test.
 """
 

@@ -6,7 +6,7 @@ run. The closed loop is `sim.flight.loop.fly` on the demo scenario's plan (scena
 `params_for(airframe)`, JSBSim at 120 Hz, guidance at 60 Hz, log at 20 Hz, flown for --sim-s
 simulated seconds (the whole 680 s tour with --sim-s 700).
 
-    PYTHONPATH=. python benchmarks/sim_bench.py [--sim-s 120]
+    .venv/bin/python benchmarks/sim_bench.py [--sim-s 120]
 """
 
 from __future__ import annotations

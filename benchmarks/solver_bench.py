@@ -7,7 +7,7 @@ ratio to the first backend (LKH when installed). With PyVRP installed (`pip inst
 it is measured too, as a comparison only: depot = node 0, one required mutually exclusive client
 group per other segment, stopped after the same wall time (so it is not reproducible).
 
-    PYTHONPATH=. python benchmarks/solver_bench.py [--runs 5] [--seed 1] [--time-limit 3]
+    .venv/bin/python benchmarks/solver_bench.py [--runs 5] [--seed 1] [--time-limit 3]
 """
 
 from __future__ import annotations

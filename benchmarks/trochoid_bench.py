@@ -2,7 +2,7 @@
 
 McGee and Hedrick 2005 / Techy and Woolsey 2009 minimum-time paths in wind, per-word roots
 vectorised with numpy. Prints figures and ratios; not a test.
-Run: PYTHONPATH=. /work/devenv/bin/python benchmarks/trochoid_bench.py
+Run: .venv/bin/python benchmarks/trochoid_bench.py
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 # A 500 m x 500 m field on a hill (issue 9): terrain from fields-hill.tif, a lon/lat GeoTIFF of
 # a 25 m Gaussian hill (sigma 140 m) at the field's centre on a 2 % slope rising to the east,
-# 300 m above sea level at the origin (made by sim.terrain.write_geotiff; the recipe is in
+# 300 m above sea level at the origin (made by sim.geo.geotiff.write_geotiff; the recipe is in
 # reports/fields/README.md). The passes fly 20 m above the ground under the aircraft, the
 # profile follows the terrain within the 30 deg climb and dive limits, JSBSim flies over the
 # same terrain, and the evaluator casts the camera's rays onto it. Demo camera, calm air.

@@ -1,5 +1,5 @@
 # An L-shaped field (issue 9): 600 m x 600 m with its north-east 350 m x 350 m quarter left
-# out. Non-convex, so it is planned by boustrophedon cellular decomposition (planner.cells):
+# out. Non-convex, so it is planned by boustrophedon cellular decomposition (planner.methods.cells):
 # one GTSP over the segments of all cells, each cell in its own direction. Demo camera and
 # run-in (30 m spacing at 20 m, 15 m straights before and after every pass), calm air.
 name: fields-l-shape

@@ -3,7 +3,7 @@
 # the field's centroid (no origin: key). The pond is never entered, at any height (the path
 # keeps clearance.horizontal_m from it); the barn's top plus clearance (23 m) is above the
 # coverage altitude, so the cells go around it and the maneuvers that cross it are lifted.
-# Planned by boustrophedon cellular decomposition (planner.cells); demo camera, calm air.
+# Planned by boustrophedon cellular decomposition (planner.methods.cells); demo camera, calm air.
 name: fields-pond-barn
 seed: 1
 aircraft:

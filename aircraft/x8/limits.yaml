@@ -1,5 +1,5 @@
 # Limits of the skysweep X8 (aircraft/x8/x8.xml) that the planner must respect.
-# Every figure is measured from the JSBSim model by tests/sim/test_x8_model.py (which asserts
+# Every figure is measured from the JSBSim model by tests/sim/flight/test_x8_model.py (which asserts
 # each one against this file), flying with simple PI holds, ISA sea level, calm air, 3.364 kg.
 
 # Level-flight cruise (true airspeed). Trimmed: throttle 0.576, elevator 0.038, aileron 0.0076,
@@ -29,7 +29,7 @@ max_climb_deg: 30.0
 max_dive_deg: 30.0
 
 # Radius of the pull-up and push-over arcs the planner rounds every change of flight-path angle
-# to (planner.lift.round_profile). 60 m at 17 m/s is a load-factor change of V^2 / (g R) =
+# to (planner.curves.lift.round_profile). 60 m at 17 m/s is a load-factor change of V^2 / (g R) =
 # 0.49 g. The model follows a 60 m pull-up from level flight into the 30 deg climb at full
 # throttle, peaking at 4.4 deg angle of attack (stall 9.7 deg; test_pull_up_at_min_radius), so it
 # could pull tighter; 60 m is what the autopilot follows closely (reports/wind.md): with sharp

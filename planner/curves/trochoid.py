@@ -139,7 +139,8 @@ def set_word_filter(word_filter: WordFilter | None) -> None:
     units of R; wn = W / V) and its times tau (6, N) (`trochoid_words.solve_word_times`), and
     returns the times to use: e.g. inf for the words it takes out (their arcs at the root are
     `trochoid_words.word_pieces(k, x0, y0, th0, x1 - wn[0] tau, y1 - wn[1] tau, th1)`). For
-    experiments (benchmarks/wind_without_bulbs.py); the planner never sets one."""
+    experiments (`.venv/bin/python -m sim.studies.wind_without_bulbs`); the planner never sets
+    one."""
     global _word_filter
     _word_filter = word_filter
 

@@ -1,7 +1,7 @@
 # Thesis section 5.2 (figure 5.6): the tour length against the minimum turn radius, 20 m to
 # 100 m by 1 m, on the 500 m x 500 m square, with two 20 m obstacles 5 m from the field: beside
 # the passes (not in the way, figure 5.2a) or across their ends (figure 5.2b). 162 plans.
-#   PYTHONPATH=. python -m sim.cli sweep scenarios/thesis/5.2-radius.yaml --workers 2
+#   .venv/bin/skysweep sweep scenarios/thesis/5.2-radius.yaml --workers 2
 base: 5.2-radius-base.yaml
 mode: thesis
 figures: thesis_5_2

@@ -1,6 +1,6 @@
 # Thesis section 5.5 (figures 5.10 and 5.11), the field surrounded by obstacles: four 20 m high
 # obstacles 40 m deep, 5 m from every side of the field and as long as the side. The reference
-# covers the field reduced by the turning radius on each obstacle side (planner.reference); the
+# covers the field reduced by the turning radius on each obstacle side (planner.methods.reference); the
 # proposed method lifts its maneuvers over the obstacles. 400 variants (side a from 500 m to
 # 101 m by 1 m, b = 250000 / a) x 3 methods = 1200 flights.
 #   skysweep sweep scenarios/thesis/5.5-obstacles.yaml --workers 2

@@ -3,7 +3,7 @@
 # and flown in JSBSim. 400 variants: side a from 500 m down to 101 m by 1 m, side b = 250000 / a
 # (area 0.25 km^2 as in section 5.1), x 3 methods = 1200 flights.
 #   skysweep sweep scenarios/thesis/5.5-open.yaml --workers 2
-# or both settings, a subset first, then the figures: benchmarks/reference_comparison.py
+# or both settings, a subset first, then the figures: .venv/bin/python -m sim.studies.reference_comparison
 base: 5.5-base.yaml
 mode: run
 parameters:

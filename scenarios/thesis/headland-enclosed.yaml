@@ -2,7 +2,7 @@
 # by obstacles 5 m from its edges (section 5.3 says such a field cannot be covered by turning
 # over them). planner.headlands: auto turns inside over headland strips where that is cheaper.
 # The camera of demo.yaml (30 m spacing, 10 % side overlap); the x8 flies it.
-#   PYTHONPATH=. python benchmarks/headland_sweep.py   (heights 0 to 400 m, reports/thesis/)
+#   .venv/bin/python -m sim.studies.headland_sweep   (heights 0 to 400 m, reports/thesis/)
 name: headland-enclosed
 seed: 1
 aircraft:

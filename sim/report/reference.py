@@ -1,9 +1,10 @@
 """Thesis 5.5: the proposed method against the reference (Xu et al. 2014), planned and flown.
 
 Figures like the thesis's 5.9-5.11 (000_1dbc527427ca7ccc, sec. 5.5) and a summary table from
-the rows of the sweeps scenarios/thesis/5.5-*.yaml (benchmarks/reference_comparison.py). Rows
-are the sweep CSV's rows as dicts: "$a", "planner.method", "planned.coverage", "flown.coverage",
-"flown.xtrack_rms_m", ... The figures come from `sim.report.figures`.
+the rows of the sweeps scenarios/thesis/5.5-*.yaml (written by
+`.venv/bin/python -m sim.studies.reference_comparison`).
+Rows are the sweep CSV's rows as dicts: "$a", "planner.method", "planned.coverage",
+"flown.coverage", "flown.xtrack_rms_m", ... The figures come from `sim.report.figures`.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 `plot_panels` draws line and point series in a grid of panels, one PNG (the thesis's figures
 5.3 to 5.8, for `sim.studies.thesis`). `plot_headland_sweep` draws the thesis 5.3 obstacle-height
-sweep, with and without headland turns (planner.methods.headland, benchmarks/headland_sweep.py),
+sweep, with and without headland turns (planner.methods.headland, `sim.studies.headland_sweep`),
 against the thesis's figure 5.7: full coverage up to ~5 m obstacles, falling linearly to zero
 near 334 m (000_1dbc527427ca7ccc, sec. 5.3). The figures come from `sim.report.figures`.
 """
@@ -85,7 +85,7 @@ def plot_headland_sweep(rows: Mapping[str, Sequence[Mapping[str, Any]]], path) -
     (camera-evaluated planned coverage) and the flown coverage, for 2 and 4 blocked sides.
 
     rows: {"plan": [{height_m, sides, mode, planned_coverage, ...}], "fly": [{height_m, sides,
-    wind_mps, flown_coverage, ...}]} as written by benchmarks/headland_sweep.py.
+    wind_mps, flown_coverage, ...}]} as written by `sim.studies.headland_sweep`.
     """
     if "plan" not in rows:
         raise ValueError("rows needs a 'plan' list")

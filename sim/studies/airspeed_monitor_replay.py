@@ -6,7 +6,7 @@ with a bias of 0, +3 and -3 m/s added to the airspeed. Printed per flight: how c
 unbiased replay came to declaring (max over time of min(|b| / threshold, |b| / (z sigma_b));
 1 would declare) and when the biased replays declared. Figures quoted in docs/autopilot.md.
 
-    python -m sim.studies.airspeed_monitor_replay      # ~1 min
+    .venv/bin/python -m sim.studies.airspeed_monitor_replay      # ~1 min
 """
 
 from __future__ import annotations

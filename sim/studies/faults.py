@@ -1,6 +1,7 @@
 """reports/faults.md: every fault scenario flown in JSBSim, with its outcome and figures.
 
-``python -m sim.studies.faults [scenarios/faults] [-o reports/faults.md]`` plans and flies each
+``.venv/bin/python -m sim.studies.faults [scenarios/faults] [-o reports/faults.md]`` plans and
+flies each
 scenario of the folder (`sim.pipeline.make_plan`, `fly_trajectory`; faults injected by
 `sim.flight.faults.FaultyPlant`) and tabulates: the pre-flight wind check
 (`sim.flight.faults.wind_turn_check`,
@@ -179,7 +180,8 @@ def faults_markdown(rows: list[FaultRow], folder: str) -> str:
     lines = [
         "# Faults in flight",
         "",
-        f"Written by `python -m sim.studies.faults {folder}`: every scenario of the folder planned "
+        f"Written by `.venv/bin/python -m sim.studies.faults {folder}`: every scenario of the "
+        "folder planned "
         "(checked by `sim.evaluate.plan_check`), flown in JSBSim (X8, L1 + TECS) with its faults "
         "injected "
         "between the plant and the autopilot (`sim.flight.faults.FaultyPlant`), seeded.",
@@ -269,10 +271,11 @@ def faults_report(folder: Path, output: Path, *, quiet: bool = False) -> list[Fa
 
 
 def main(argv: list[str] | None = None) -> int:
-    """`python -m sim.studies.faults [FOLDER] [-o OUT]`; exit 2 on bad input (one line)."""
+    """`.venv/bin/python -m sim.studies.faults [FOLDER] [-o OUT]`; exit 2 on bad input (one
+    line)."""
     from sim.errors import UserError
 
-    ap = argparse.ArgumentParser(prog="python -m sim.studies.faults", description=__doc__)
+    ap = argparse.ArgumentParser(prog=".venv/bin/python -m sim.studies.faults", description=__doc__)
     ap.add_argument("folder", nargs="?", default=str(REPO / "scenarios" / "faults"))
     ap.add_argument("-o", "--output", default=str(REPO / "reports" / "faults.md"))
     ap.add_argument("-q", "--quiet", action="store_true")

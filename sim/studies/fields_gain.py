@@ -7,7 +7,7 @@ the other in sweep order, each by its own back-and-forth (`fixed_order_plan`). P
 (3D, m), costs (length + k x coverage lost, thesis eq. 4.7), the covering length wasted over
 what is not field, and the ratios; planning wall time is printed too (not a test).
 
-    python -m sim.studies.fields_gain
+    .venv/bin/python -m sim.studies.fields_gain
 """
 
 from __future__ import annotations

@@ -24,7 +24,8 @@ no
   with a `PlanningError`.
 
 Profiles: the test suite runs a small one (tests/sim/studies/test_fuzz_reliability.py);
-``python -m sim.studies.fuzz --long`` runs >= 10,000 examples of each property and writes the last
+``.venv/bin/python -m sim.studies.fuzz --long`` runs >= 10,000 examples of each property and
+writes the last
 result
 to reports/fuzz.md (counts of outcomes, failures with their falsifying example, timings).
 """
@@ -498,7 +499,9 @@ def fuzz_markdown(results: list[FuzzResult], profile: str) -> str:
     lines = [
         f"# Fuzzing ({profile} profile)",
         "",
-        "Written by `python -m sim.studies.fuzz" + (" --long" if profile == "long" else "") + "` "
+        "Written by `.venv/bin/python -m sim.studies.fuzz"
+        + (" --long" if profile == "long" else "")
+        + "` "
         "(properties in `sim/studies/fuzz.py`, hypothesis, seeded). `calls` counts every example "
         "the "
         "property saw (generation and shrinking).",
@@ -525,7 +528,7 @@ def main(argv: list[str] | None = None) -> int:
     from sim.atomic import write_text
 
     ap = argparse.ArgumentParser(
-        prog="python -m sim.studies.fuzz", description=__doc__.splitlines()[0]
+        prog=".venv/bin/python -m sim.studies.fuzz", description=__doc__.splitlines()[0]
     )
     ap.add_argument("--long", action="store_true", help=">= 10,000 examples per property")
     ap.add_argument("--examples", type=int, default=None, help="examples per property")

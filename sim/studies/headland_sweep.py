@@ -7,7 +7,7 @@ coverage by the camera evaluation, and, for a subset of heights, flown in JSBSim
 (`sim.pipeline.run_scenario`) with the flown coverage and the clearance check on the flown log
 (`ObstacleField.clearance_violations`), in calm air and in a 5 m/s wind.
 
-    python -m sim.studies.headland_sweep [--plan-only] [--workers N] [--out DIR]
+    .venv/bin/python -m sim.studies.headland_sweep [--plan-only] [--workers N] [--out DIR]
 
 Writes `headland.json` (every row) and `headland.png` (sim.report.sweeps.plot_headland_sweep) into
 the output folder; `reports/thesis/headland.md` is written by hand from them. Planning takes

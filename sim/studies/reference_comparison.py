@@ -6,11 +6,11 @@ thesis, reference, reference_loops; plan, fly in JSBSim, evaluate) are run, then
 like the thesis's 5.9-5.11 are drawn into reports/thesis/ and a summary table is printed.
 
     # the whole comparison (2400 flights; resumable: rerun the same command after a stop)
-    python -m sim.studies.reference_comparison --workers 2
+    .venv/bin/python -m sim.studies.reference_comparison --workers 2
     # every 20th variant (20 variants x 2 settings x 3 methods = 120 flights)
-    python -m sim.studies.reference_comparison --every 20 --workers 2
+    .venv/bin/python -m sim.studies.reference_comparison --every 20 --workers 2
     # the speed-up of 2 workers over 1 on the first K runs of the obstacle sweep (fresh folders)
-    python -m sim.studies.reference_comparison --speedup 6
+    .venv/bin/python -m sim.studies.reference_comparison --speedup 6
 
 Results go to the sweeps' own output folders (scenarios/thesis/runs/5.5-*/), so a reduced run
 is reused by the full one (run ids do not depend on the subset) and by `skysweep sweep`.

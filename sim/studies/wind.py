@@ -8,7 +8,7 @@ from eight directions. Per flight: flown coverage (camera raster) against the pl
 the minimum distance to the obstacle prisms, the time with the roll at the autopilot's bank
 limit (within 1 degree of it) and the flown mission time.
 
-    python -m sim.studies.wind [--workers 2] [--out reports/wind.md] [--speeds 3 5 8]
+    .venv/bin/python -m sim.studies.wind [--workers 2] [--out reports/wind.md] [--speeds 3 5 8]
 
 Same inputs and seeds give the same report (the flights are deterministic without turbulence).
 """
@@ -384,7 +384,7 @@ def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = No
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m sim.studies.wind", description=__doc__)
+    ap = argparse.ArgumentParser(prog=".venv/bin/python -m sim.studies.wind", description=__doc__)
     ap.add_argument("--out", default="reports/wind.md")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--speeds", type=float, nargs="+", default=[3.0, 5.0, 8.0])
@@ -407,7 +407,9 @@ def main(argv: list[str] | None = None) -> int:
             with ProcessPoolExecutor(max_workers=a.workers) as ex:
                 rows = list(ex.map(fly_one, jobs))
         calm = rows.pop()
-    cmd = "python -m sim.studies.wind " + " ".join(argv if argv is not None else sys.argv[1:])
+    cmd = ".venv/bin/python -m sim.studies.wind " + " ".join(
+        argv if argv is not None else sys.argv[1:]
+    )
     text = render(rows, cmd.strip(), time.perf_counter() - t0, calm)
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)
     write_text(a.out, text)

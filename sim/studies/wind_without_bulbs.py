@@ -15,7 +15,7 @@ the mean flown coverage and mission time, side by side.
 The filter is set in the worker processes for the experiment only; no plan the project makes
 is changed by it. About 2 min on 2 cores:
 
-    python -m sim.studies.wind_without_bulbs [--workers 2]
+    .venv/bin/python -m sim.studies.wind_without_bulbs [--workers 2]
 """
 
 from __future__ import annotations
