@@ -45,7 +45,6 @@ from sim.paths import AIRCRAFT_ROOT
 FT_M = 0.3048
 KT_MPS = 1852.0 / 3600.0
 
-DEFAULT_AIRCRAFT_ROOT = AIRCRAFT_ROOT
 
 TurbulenceKind = Literal["none", "light", "moderate", "severe"]
 # MIL-F-8785C probability-of-exceedance curve index, as JSBSim's FGWinds documents it.
@@ -134,7 +133,7 @@ class JSBSimPlant:
         origin_alt_m: float = DEFAULT_ORIGIN[2],
         seed: int = 0,
     ) -> None:
-        root = Path(aircraft_root) if aircraft_root is not None else DEFAULT_AIRCRAFT_ROOT
+        root = Path(aircraft_root) if aircraft_root is not None else AIRCRAFT_ROOT
         if not (root / model / f"{model}.xml").is_file():
             raise ValueError(
                 f"no JSBSim model {model!r}: {root / model / (model + '.xml')} missing"

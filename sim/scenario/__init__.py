@@ -12,7 +12,6 @@ eq. 3.1). The schema is documented, key by key, in ``scenarios/README.md``.
 from __future__ import annotations
 
 from sim.errors import ScenarioError
-from sim.scenario.limits import DEFAULT_AIRCRAFT_ROOT
 from sim.scenario.load import load_scenario, parse_scenario
 from sim.scenario.model import (
     DEFAULT_ORIGIN_ALT_M,
@@ -28,7 +27,6 @@ from sim.scenario.model import (
 )
 
 __all__ = [
-    "DEFAULT_AIRCRAFT_ROOT",
     "DEFAULT_ORIGIN_ALT_M",
     "DEFAULT_ORIGIN_LAT_DEG",
     "DEFAULT_ORIGIN_LON_DEG",

@@ -1,7 +1,7 @@
 """The aircraft of a scenario: ``aircraft:`` read against the model's ``limits.yaml``.
 
-``aircraft.model`` names a folder under the aircraft root (default `DEFAULT_AIRCRAFT_ROOT`, the
-repository's ``aircraft/``); its ``limits.yaml`` gives the defaults of the airframe's values and
+``aircraft.model`` names a folder under the aircraft root (default `sim.paths.AIRCRAFT_ROOT`,
+the repository's ``aircraft/``); its ``limits.yaml`` gives the defaults of the airframe's values and
 the limits they must keep (turn radius at least the model's, climb, dive and bank at most its,
 airspeed above its stall speed). The result is the planner's `planner.mission.Airframe`
 (degrees in the YAML, radians inside). No equation is implemented here.
@@ -16,7 +16,6 @@ from pathlib import Path
 from typing import Any
 
 from planner.mission import Airframe
-from sim.paths import AIRCRAFT_ROOT
 from sim.scenario.keys import AIRCRAFT_KEYS
 from sim.scenario.strict_yaml import (
     REQUIRED,
@@ -28,9 +27,8 @@ from sim.scenario.strict_yaml import (
     read_text,
 )
 
-__all__ = ["DEFAULT_AIRCRAFT_ROOT", "LIMIT_KEYS", "read_aircraft"]
+__all__ = ["LIMIT_KEYS", "read_aircraft"]
 
-DEFAULT_AIRCRAFT_ROOT = AIRCRAFT_ROOT
 
 # The keys of an aircraft model's limits.yaml (besides `measured:`, informative only).
 LIMIT_KEYS = (

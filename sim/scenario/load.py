@@ -23,9 +23,10 @@ from pathlib import Path
 
 from planner.geometry.obstacles import validate_obstacles
 from planner.mission import Mission, Obstacle, PlannerOptions
+from sim.paths import AIRCRAFT_ROOT
 from sim.scenario.geometry import GeoInput, geo_origin_default, read_field, read_obstacles
 from sim.scenario.keys import CAMERA_KEYS, CLEARANCE_KEYS, PLANNER_KEYS, TOP_KEYS
-from sim.scenario.limits import DEFAULT_AIRCRAFT_ROOT, read_aircraft
+from sim.scenario.limits import read_aircraft
 from sim.scenario.model import TRIGGER_MODES, EvalSpec, Scenario
 from sim.scenario.sections import (
     check_keys,
@@ -155,10 +156,10 @@ def parse_scenario(
     gives the default `name` (its stem). `base_dir` is the folder that relative file paths
     (`area.file`, `obstacles[].file`, `terrain.file`) are resolved in, and must stay inside;
     without it, file keys are an error. The aircraft
-    model folder is looked up under `aircraft_root` (default: `DEFAULT_AIRCRAFT_ROOT`, the
+    model folder is looked up under `aircraft_root` (default: `sim.paths.AIRCRAFT_ROOT`, the
     repository's ``aircraft/``).
     """
-    root = DEFAULT_AIRCRAFT_ROOT if aircraft_root is None else Path(aircraft_root)
+    root = AIRCRAFT_ROOT if aircraft_root is None else Path(aircraft_root)
     ctx = Ctx(source)
     top = _read_top(ctx, text)
 

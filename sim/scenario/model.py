@@ -17,6 +17,7 @@ from pathlib import Path
 from planner.mission import CameraSpec, Mission
 from sim.flight.faults import FaultSpec
 from sim.flight.loop import default_timeout_s
+from sim.geo.geodesy import DEFAULT_ORIGIN
 
 __all__ = [
     "DEFAULT_ORIGIN_ALT_M",
@@ -31,10 +32,9 @@ __all__ = [
     "WindSpec",
 ]
 
-# Prague, Czech Technical University (Charles Square campus, home of the thesis's AI Center).
-DEFAULT_ORIGIN_LAT_DEG = 50.0771
-DEFAULT_ORIGIN_LON_DEG = 14.4178
-DEFAULT_ORIGIN_ALT_M = 0.0
+# The project's one default origin (sim.geo.geodesy.DEFAULT_ORIGIN: Prague, Czech Technical
+# University, Charles Square campus, home of the thesis's AI Center).
+DEFAULT_ORIGIN_LAT_DEG, DEFAULT_ORIGIN_LON_DEG, DEFAULT_ORIGIN_ALT_M = DEFAULT_ORIGIN
 
 TURBULENCE_LEVELS = ("none", "light", "moderate", "severe")
 # camera.trigger_mode: over the whole flight, or at stations on the covering passes only

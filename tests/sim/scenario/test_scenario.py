@@ -15,8 +15,8 @@ from shapely.geometry import MultiPoint, Polygon
 
 from planner.mission import Mission
 from sim.errors import ScenarioError, UserError
+from sim.paths import AIRCRAFT_ROOT
 from sim.scenario import (
-    DEFAULT_AIRCRAFT_ROOT,
     GeoOrigin,
     Scenario,
     SimSpec,
@@ -216,7 +216,7 @@ def test_demo_is_the_thesis_table_5_1_mission(aircraft_root: Path) -> None:
 
 
 def test_demo_loads_with_the_repo_aircraft_folder() -> None:
-    if not (DEFAULT_AIRCRAFT_ROOT / "x8" / "limits.yaml").is_file():
+    if not (AIRCRAFT_ROOT / "x8" / "limits.yaml").is_file():
         pytest.skip("aircraft/x8/limits.yaml is not in this checkout yet")
     scn = load_scenario(REPO / "scenarios" / "demo.yaml")
     assert scn.mission.airframe.turn_radius_m == 40.0
