@@ -1,0 +1,143 @@
+"""ArduPlane's parameters that decide how a mission is flown, by their ArduPlane 4.5 names.
+
+The names, units and defaults follow ArduPilot's published parameter documentation
+(ardupilot.org/plane/docs/parameters.html; AP_L1_Control's, AP_TECS's, AP_Camera's and
+ArduPlane's own parameter tables): NAVL1_PERIOD 20 s, NAVL1_DAMPING 0.75, NAVL1_XTRACK_I 0.02;
+WP_RADIUS 90 m, WP_LOITER_RAD 60 m; ROLL_LIMIT_DEG 45, PTCH_LIM_MAX_DEG 20, PTCH_LIM_MIN_DEG
+-25; TECS_CLMB_MAX 5 m/s, TECS_SINK_MIN 2 m/s, TECS_SINK_MAX 5 m/s, TECS_TIME_CONST 5 s,
+TECS_THR_DAMP 0.5, TECS_INTEG_GAIN 0.1, TECS_PTCH_DAMP 0, TECS_SPDWEIGHT 1; CAM_MAX_ROLL 0
+(no limit), CAM1_INTRVAL_MIN 0 s. The airframe's own numbers (AIRSPEED_CRUISE, AIRSPEED_MIN,
+AIRSPEED_MAX, TRIM_THROTTLE) have no sensible universal default: `ArduPlaneParams.for_airframe`
+takes them from the aircraft we fly.
+
+`ArduPlaneParams` is a frozen record of those numbers; `from_mapping` reads a parameter file's
+{NAME: value} (unknown names are returned for a warning, never guessed), `as_mapping` writes
+them back. `sim.flight.mission.autopilot` turns them into the laws' parameters.
+Units: as ArduPlane's (degrees where the name says DEG or the docs say deg, m, m/s, s, percent).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, fields, replace
+
+# name -> (field, lower bound, upper bound): the documented ranges, widened where ArduPlane
+# accepts more; a value outside is refused, not clipped.
+PARAM_FIELDS: dict[str, tuple[str, float, float]] = {
+    "NAVL1_PERIOD": ("navl1_period_s", 1.0, 60.0),
+    "NAVL1_DAMPING": ("navl1_damping", 0.6, 1.0),
+    "NAVL1_XTRACK_I": ("navl1_xtrack_i", 0.0, 0.1),
+    "WP_RADIUS": ("wp_radius_m", 1.0, 32767.0),
+    "WP_MAX_RADIUS": ("wp_max_radius_m", 0.0, 32767.0),
+    "WP_LOITER_RAD": ("wp_loiter_rad_m", -32767.0, 32767.0),
+    "ROLL_LIMIT_DEG": ("roll_limit_deg", 0.0, 90.0),
+    "PTCH_LIM_MAX_DEG": ("ptch_lim_max_deg", 0.0, 90.0),
+    "PTCH_LIM_MIN_DEG": ("ptch_lim_min_deg", -90.0, 0.0),
+    "AIRSPEED_CRUISE": ("airspeed_cruise_mps", 1.0, 100.0),
+    "AIRSPEED_MIN": ("airspeed_min_mps", 1.0, 100.0),
+    "AIRSPEED_MAX": ("airspeed_max_mps", 1.0, 100.0),
+    "TRIM_THROTTLE": ("trim_throttle_pct", 0.0, 100.0),
+    "THR_MAX": ("thr_max_pct", 0.0, 100.0),
+    "THR_MIN": ("thr_min_pct", -100.0, 100.0),
+    "TECS_CLMB_MAX": ("tecs_clmb_max_mps", 0.1, 20.0),
+    "TECS_SINK_MIN": ("tecs_sink_min_mps", 0.1, 10.0),
+    "TECS_SINK_MAX": ("tecs_sink_max_mps", 0.0, 20.0),
+    "TECS_TIME_CONST": ("tecs_time_const_s", 1.0, 10.0),
+    "TECS_THR_DAMP": ("tecs_thr_damp", 0.1, 1.0),
+    "TECS_INTEG_GAIN": ("tecs_integ_gain", 0.0, 0.5),
+    "TECS_PTCH_DAMP": ("tecs_ptch_damp", 0.0, 2.0),
+    "TECS_SPDWEIGHT": ("tecs_spdweight", 0.0, 2.0),
+    "CAM_MAX_ROLL": ("cam_max_roll_deg", 0.0, 180.0),
+    "CAM1_INTRVAL_MIN": ("cam_interval_min_s", 0.0, 10.0),
+}
+
+
+@dataclass(frozen=True)
+class ArduPlaneParams:
+    """The mission-relevant parameters; each field's unit is in its name (see PARAM_FIELDS for
+    the ArduPlane name of each). Defaults are ArduPlane's, except the airframe's numbers, which
+    are the JSBSim X8's (`for_airframe` sets them from a planner Airframe)."""
+
+    navl1_period_s: float = 20.0
+    navl1_damping: float = 0.75
+    navl1_xtrack_i: float = 0.02
+    wp_radius_m: float = 90.0
+    wp_max_radius_m: float = 0.0
+    wp_loiter_rad_m: float = 60.0
+    roll_limit_deg: float = 45.0
+    ptch_lim_max_deg: float = 20.0
+    ptch_lim_min_deg: float = -25.0
+    airspeed_cruise_mps: float = 17.0
+    airspeed_min_mps: float = 12.0
+    airspeed_max_mps: float = 24.0
+    trim_throttle_pct: float = 58.0
+    thr_max_pct: float = 100.0
+    thr_min_pct: float = 0.0
+    tecs_clmb_max_mps: float = 5.0
+    tecs_sink_min_mps: float = 2.0
+    tecs_sink_max_mps: float = 5.0
+    tecs_time_const_s: float = 5.0
+    tecs_thr_damp: float = 0.5
+    tecs_integ_gain: float = 0.1
+    tecs_ptch_damp: float = 0.0
+    tecs_spdweight: float = 1.0
+    cam_max_roll_deg: float = 0.0
+    cam_interval_min_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name, (fld, lo, hi) in PARAM_FIELDS.items():
+            v = getattr(self, fld)
+            if not (isinstance(v, int | float) and math.isfinite(v) and lo <= v <= hi):
+                raise ValueError(f"{name} must be a number in [{lo:g}, {hi:g}], got {v!r}")
+        if not self.airspeed_min_mps <= self.airspeed_cruise_mps <= self.airspeed_max_mps:
+            raise ValueError(
+                "AIRSPEED_CRUISE must lie between AIRSPEED_MIN and AIRSPEED_MAX, got "
+                f"{self.airspeed_cruise_mps:g} outside [{self.airspeed_min_mps:g}, "
+                f"{self.airspeed_max_mps:g}]"
+            )
+        if self.thr_min_pct >= self.thr_max_pct:
+            raise ValueError("THR_MIN must be below THR_MAX")
+
+    @property
+    def navl1_distance_factor_s(self) -> float:
+        """L1 distance per metre/second of ground speed: damping * period / pi (AP_L1_Control)."""
+        return self.navl1_damping * self.navl1_period_s / math.pi
+
+    def as_mapping(self) -> dict[str, float]:
+        """{ArduPlane name: value}, in PARAM_FIELDS order."""
+        return {name: float(getattr(self, fld)) for name, (fld, _, _) in PARAM_FIELDS.items()}
+
+    @classmethod
+    def from_mapping(
+        cls, values: Mapping[str, float], base: ArduPlaneParams | None = None
+    ) -> tuple[ArduPlaneParams, tuple[str, ...]]:
+        """`base` (default: ArduPlane's defaults) with the known names of `values` set; returns
+        the record and the names it does not model (sorted), for the caller's warning."""
+        known = {name: fld for name, (fld, _, _) in PARAM_FIELDS.items()}
+        changes = {known[k]: float(v) for k, v in values.items() if k in known}
+        unknown = tuple(sorted(k for k in values if k not in known))
+        return replace(base or cls(), **changes), unknown
+
+    @classmethod
+    def for_airframe(
+        cls,
+        cruise_airspeed_mps: float,
+        stall_airspeed_mps: float,
+        trim_throttle_norm: float,
+        base: ArduPlaneParams | None = None,
+    ) -> ArduPlaneParams:
+        """`base` (ArduPlane's defaults) with an airframe's cruise speed, a minimum airspeed 20 %
+        above its stall speed (ArduPlane's guidance for AIRSPEED_MIN) and its trim throttle."""
+        b = base or cls()
+        v_min = min(1.2 * stall_airspeed_mps, cruise_airspeed_mps)
+        return replace(
+            b,
+            airspeed_cruise_mps=float(cruise_airspeed_mps),
+            airspeed_min_mps=float(v_min),
+            airspeed_max_mps=float(max(b.airspeed_max_mps, cruise_airspeed_mps)),
+            trim_throttle_pct=float(100.0 * trim_throttle_norm),
+        )
+
+
+FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in fields(ArduPlaneParams))
