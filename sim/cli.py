@@ -75,7 +75,52 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_fly_mission(args: argparse.Namespace) -> int:
+    """fly --mission: the mission file flown as ArduPlane flies it (sim.mission_mode)."""
+    from sim.mission_mode import fly_mission, read_mission_items, warn
+    from sim.pipeline import flight_metrics, obstacle_field, write_flight_log, write_metrics
+    from sim.scenario import load_scenario
+
+    scn = load_scenario(args.scenario)
+    out = Path(args.output)
+    mission = Path(args.mission)
+    params = Path(args.params) if args.params else None
+    items, nav, warnings = read_mission_items(mission, scn, params)
+    warn(warnings)
+    flight, ap = fly_mission(scn, items, nav, progress=_progress_wanted(args))
+    out.mkdir(parents=True, exist_ok=True)
+    write_flight_log(out / "flight.mcap", scn, flight.log, None)
+    _write_tlog(args, scn, flight.log, out)
+    if flight.status == "interrupted":
+        print(f"interrupted: wrote what was flown to {out / 'flight.mcap'}", file=sys.stderr)
+        raise KeyboardInterrupt
+    from sim.flight.mission.items import mission_path
+    from sim.mission_mode import mission_summary
+
+    fm = flight_metrics(mission_path(items), flight, obstacle_field(scn))
+    write_metrics(
+        out / "metrics.json",
+        {
+            "scenario": scn.name,
+            "mode": "mission",
+            "flown": fm,
+            "mission": mission_summary(ap, items, nav),
+        },
+    )
+    print(
+        f"{flight.status}: {flight.reason}; {fm['duration_s']:.1f} s flown in "
+        f"{flight.wall_s:.1f} s; {len(ap.photos)} photos; distance from the mission's legs RMS "
+        f"{fm['xtrack_rms_m']:.2f} m, max {fm['xtrack_max_m']:.2f} m"
+    )
+    print(f"wrote {out / 'flight.mcap'} and {out / 'metrics.json'}")
+    return 0 if flight.status == "completed" else EXIT_FLIGHT
+
+
 def _cmd_fly(args: argparse.Namespace) -> int:
+    if getattr(args, "mission", None):
+        return _cmd_fly_mission(args)
+    if getattr(args, "params", None):
+        raise UserError("--params goes with --mission (the parameters the mission is flown with)")
     from sim.log.plan_io import plan_to_dict, read_plan_json, trajectory_from_dict, write_plan_json
     from sim.pipeline import (
         flight_metrics,
@@ -95,7 +140,7 @@ def _cmd_fly(args: argparse.Namespace) -> int:
     doc = None
     if plan_path.exists():
         doc = read_plan_json(plan_path)
-        if doc.get("scenario_sha256") == scenario_digest(scn):
+        if doc.get("scenario_sha256") == scenario_digest(scn) and doc.get("mode") != "mission":
             traj = trajectory_from_dict(doc)
             print(f"flying {plan_path} (planned from this scenario)")
     if traj is None:
@@ -142,12 +187,37 @@ def _print_run(metrics: dict, out: Path) -> None:
     print(f"wrote {out}/report.md, metrics.json, plan.json, flight.mcap")
 
 
+def _print_mission_run(metrics: dict, out: Path) -> None:
+    pl, fl, hs = metrics["planned"], metrics["flown"], metrics["harness"]
+
+    def pct(v) -> str:
+        return "-" if v is None else f"{100 * v:.2f} %"
+
+    print(
+        f"{metrics['scenario']} (mission mode): {fl['status']}; planned coverage "
+        f"{pct(pl['coverage'])}; flown as the mission {pct(fl.get('coverage'))} "
+        f"({metrics['mission']['photos']} photos), by the harness {pct(hs.get('coverage'))}; "
+        f"largest distance from the plan {fl['xtrack_max_m']:.1f} m (harness "
+        f"{hs['xtrack_max_m']:.1f} m)"
+    )
+    print(
+        f"wrote {out}/report.md, metrics.json, plan.json, mission.plan, mission.param, "
+        "flight.mcap (the mission), harness.mcap"
+    )
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from sim.pipeline import run_scenario
     from sim.scenario import load_scenario
 
     scn = load_scenario(args.scenario)
     out = Path(args.output)
+    if getattr(args, "mode", "harness") == "mission":
+        from sim.mission_mode import run_mission_mode
+
+        metrics = run_mission_mode(scn, out, progress=_progress_wanted(args))
+        _print_mission_run(metrics, out)
+        return 0 if metrics["flown"]["status"] == "completed" else EXIT_FLIGHT
     metrics = run_scenario(scn, out, progress=_progress_wanted(args))
     _print_run(metrics, out)
     if getattr(args, "tlog", False):
@@ -312,6 +382,27 @@ def _add_scenario_commands(sub) -> None:
         ),
     ):
         p = _scenario_cmd(sub, name, help_, desc, func)
+        if name == "fly":
+            p.add_argument(
+                "--mission",
+                help="fly this mission file (QGC WPL 110 .waypoints or QGroundControl .plan) as "
+                "ArduPlane's AUTO mode flies it, instead of the plan with the harness's path "
+                "follower (the scenario gives the aircraft, wind, origin and camera)",
+            )
+            p.add_argument(
+                "--params",
+                help="ArduPilot .param file to fly the mission with (default: the .param beside "
+                "the mission, else ArduPlane's defaults)",
+            )
+        else:
+            p.add_argument(
+                "--mode",
+                choices=["harness", "mission"],
+                default="harness",
+                help="harness (default): fly the plan with the harness's path follower; "
+                "mission: plan for ArduPlane, export mission.plan and mission.param, fly the "
+                "export as ArduPlane's AUTO mode and the plan with the harness, and report both",
+            )
         p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
         p.add_argument(
             "--tlog",

@@ -180,8 +180,18 @@ class _Progress:
             self.bar.close()
 
 
-def fly_trajectory(scn: Scenario, traj: Trajectory, *, progress: bool = True) -> Flight:
-    """Fly the trajectory in JSBSim under the autopilot (sim.flight.loop)."""
+def fly_trajectory(
+    scn: Scenario,
+    traj: Trajectory,
+    *,
+    progress: bool = True,
+    autopilot=None,
+    length_m: float | None = None,
+) -> Flight:
+    """Fly the trajectory in JSBSim under the autopilot (sim.flight.loop); `autopilot` (a
+    `sim.flight.loop.Guidance`, e.g. a mission autopilot) flies instead of the harness's path
+    follower, from the trajectory's start; `length_m` (default the trajectory's) sets the time
+    limit and the progress bar."""
     from sim.flight.autopilot.x8 import params_for
     from sim.flight.loop import fly
 
@@ -190,7 +200,8 @@ def fly_trajectory(scn: Scenario, traj: Trajectory, *, progress: bool = True) ->
         print(f"skysweep: warning: {warn}", file=sys.stderr)
     plant = make_plant(scn)
     params = params_for(scn.mission.airframe)
-    bar = _Progress(traj.length_m, "flying") if progress else None
+    length = traj.length_m if length_m is None else float(length_m)
+    bar = _Progress(length, "flying") if progress else None
     t0 = time.perf_counter()
     try:
         res = fly(
@@ -199,11 +210,10 @@ def fly_trajectory(scn: Scenario, traj: Trajectory, *, progress: bool = True) ->
             params,
             guidance_rate_hz=float(scn.sim.guidance_rate_hz),
             log_rate_hz=20.0,
-            timeout_s=scn.sim.timeout_for_s(
-                traj.length_m, scn.mission.airframe.cruise_airspeed_mps
-            ),
+            timeout_s=scn.sim.timeout_for_s(length, scn.mission.airframe.cruise_airspeed_mps),
             progress=bar,
             obstacles=obstacle_field(scn),
+            autopilot=autopilot,
         )
     finally:
         if bar is not None:
@@ -388,12 +398,12 @@ def evaluate_run(
     )
 
 
-def _clean(v: Any) -> Any:
+def clean_metrics(v: Any) -> Any:
     """JSON-ready: floats rounded to 1e-6, non-finite to null."""
     if isinstance(v, dict):
-        return {k: _clean(x) for k, x in v.items()}
+        return {k: clean_metrics(x) for k, x in v.items()}
     if isinstance(v, list | tuple):
-        return [_clean(x) for x in v]
+        return [clean_metrics(x) for x in v]
     if isinstance(v, float | np.floating):
         f = float(v)
         return round(f, 6) if math.isfinite(f) else None
@@ -403,7 +413,7 @@ def _clean(v: Any) -> Any:
 
 
 def write_metrics(path: Path, metrics: dict[str, Any]) -> None:
-    write_text(path, json.dumps(_clean(metrics), indent=2, sort_keys=False) + "\n")
+    write_text(path, json.dumps(clean_metrics(metrics), indent=2, sort_keys=False) + "\n")
 
 
 def expect_failures(expect: dict[str, float], metrics: dict[str, Any]) -> list[str]:
@@ -472,10 +482,10 @@ def run_scenario(
             log=flight.log,
             planned_cov=run.planned,
             flown_cov=run.flown,
-            metrics=_clean(metrics),
+            metrics=clean_metrics(metrics),
             flight_status=flight.status,
         )
         timings["report"] = time.perf_counter() - t0
     metrics["timings_s"] = timings
     write_metrics(outdir / "metrics.json", metrics)
-    return _clean(metrics)
+    return clean_metrics(metrics)

@@ -29,18 +29,31 @@ class Trigger:
     horizontal (ground-projected) track, starting with a frame at the track's start, or
     `phase` (0 <= phase < 1) of an interval after it; or, with `stations`, where the aircraft
     passes the planned stations of the covering passes (`PassStations`, `pass_stations`).
-    Exactly one of the three is given."""
+    Or, with `times_s`, at the instants a camera really fired (a mission's own commands,
+    `sim.flight.mission`; seconds of flight time). Exactly one of the four is given."""
 
     interval_s: float | None = None
     distance_m: float | None = None
     phase: float = 0.0
     stations: PassStations | None = None
+    times_s: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
-        given = [v for v in (self.interval_s, self.distance_m, self.stations) if v is not None]
+        given = [
+            v
+            for v in (self.interval_s, self.distance_m, self.stations, self.times_s)
+            if v is not None
+        ]
         if len(given) != 1:
-            raise ValueError("Trigger needs exactly one of interval_s, distance_m or stations")
+            raise ValueError(
+                "Trigger needs exactly one of interval_s, distance_m, stations or times_s"
+            )
         if self.stations is not None:
+            return
+        if self.times_s is not None:
+            t = np.asarray(self.times_s, dtype=float)
+            if t.ndim != 1 or not np.all(np.isfinite(t)) or np.any(np.diff(t) < 0.0):
+                raise ValueError("Trigger times_s must be finite and non-decreasing")
             return
         v = float(given[0])
         if not (math.isfinite(v) and v > 0.0):
@@ -55,7 +68,7 @@ class Trigger:
         has no phase: (self,)."""
         if n < 1:
             raise ValueError(f"n must be at least 1, got {n}")
-        if self.stations is not None:
+        if self.stations is not None or self.times_s is not None:
             return (self,)
         return tuple(dataclasses.replace(self, phase=k / n) for k in range(n))
 
@@ -95,7 +108,11 @@ class PassStations:
 
 
 def trigger_times(t_s: np.ndarray, s_m: np.ndarray, trigger: Trigger) -> np.ndarray:
-    """Trigger instants over a track with times t_s (increasing) and horizontal distance s_m."""
+    """Trigger instants over a track with times t_s (increasing) and horizontal distance s_m;
+    given instants (`times_s`) are kept where they fall within the track's time span."""
+    if trigger.times_s is not None:
+        t = np.asarray(trigger.times_s, dtype=float)
+        return t[(t >= t_s[0]) & (t <= t_s[-1])]
     ph = float(trigger.phase)
     if trigger.interval_s is not None:
         span = t_s[-1] - t_s[0]

@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, Protocol
 
 import numpy as np
 
@@ -37,8 +37,30 @@ from planner.curves.trajectory import Trajectory
 from planner.curves.trochoid import crab_heading
 from planner.geometry.obstacles import ObstacleField
 from sim.flight.autopilot.autopilot import Autopilot, AutopilotParams
+from sim.flight.autopilot.path_manager import PathPoint
 from sim.flight.plant import AircraftState, Controls, Plant
 from sim.log.flightlog import FLOAT_COLUMNS, INT_COLUMNS, FlightLog
+
+
+class Guidance(Protocol):
+    """What the loop reads of an autopilot: `Autopilot` (the harness's path follower) and
+    `sim.flight.mission.autopilot.MissionAutopilot` (ArduPlane's AUTO mode) both offer it."""
+
+    mode: str
+    point: PathPoint | None
+    mission_primitive: int
+    airspeed_cmd_mps: float
+    events: list[dict]
+    t0_s: float
+
+    @property
+    def bank_cmd_rad(self) -> float: ...
+
+    @property
+    def pitch_cmd_rad(self) -> float: ...
+
+    def controls(self, dt_s: float, state: AircraftState) -> Controls: ...
+
 
 FlightStatus = Literal["completed", "landed", "crashed", "stalled", "timed_out", "interrupted"]
 
@@ -82,7 +104,7 @@ def _landing(st: AircraftState, params: AutopilotParams) -> bool:
 
 def _end_condition(
     state: AircraftState,
-    ap: Autopilot,
+    ap: Guidance,
     plant: Plant,
     params: AutopilotParams,
     t_s: float,
@@ -136,7 +158,7 @@ class LogRecorder:
     def __init__(self) -> None:
         self.rows: list[dict] = []
 
-    def add(self, t_ns: int, st: AircraftState, ap: Autopilot, c: Controls) -> None:
+    def add(self, t_ns: int, st: AircraftState, ap: Guidance, c: Controls) -> None:
         """Record one row at flight time `t_ns` [ns]: the true state `st`, the autopilot's path
         point and commands, and the controls `c` sent to the plant."""
         pt = ap.point
@@ -165,8 +187,8 @@ class LogRecorder:
             "xtrack_m": pt.xtrack_m,
             "alt_err_m": st.z_m - pt.alt_cmd_m,
             "alt_cmd_m": pt.alt_cmd_m,
-            "roll_cmd_rad": ap.l1.bank_cmd_rad,
-            "pitch_cmd_rad": ap.tecs.pitch_cmd_rad,
+            "roll_cmd_rad": ap.bank_cmd_rad,
+            "pitch_cmd_rad": ap.pitch_cmd_rad,
             "yaw_cmd_rad": pt.yaw_path_rad,
             "airspeed_cmd_mps": ap.airspeed_cmd_mps,
             "along_track_m": pt.s_m,
@@ -202,8 +224,15 @@ def fly(
     timeout_s: float | None = None,
     progress: Callable[[float, float], None] | None = None,
     obstacles: ObstacleField | None = None,
+    autopilot: Guidance | None = None,
 ) -> FlightResult:
     """Fly `trajectory` on `plant` and return the log and how the flight ended.
+
+    `autopilot`: the guidance that flies it (default: the harness's `Autopilot` on
+    `trajectory` with `params`); a mission autopilot flies its own items, and `trajectory` (its
+    legs, `sim.flight.mission.items.mission_path`) then gives the start, the length for the
+    default timeout and the progress. An autopilot with `photos` puts them in the log's
+    ``meta["photos"]`` ([t_s, x_m, y_m] each).
 
     `progress(t_s, along_track_m)` is called at every log sample (it may raise
     KeyboardInterrupt to stop the flight). `alt_err_m` in the log is z - alt_cmd (+ above).
@@ -226,7 +255,7 @@ def fly(
         timeout_s = default_timeout_s(trajectory.length_m, params.cruise_airspeed_mps)
     dt_g = n_sub * plant.dt_s
     log_every = max(1, round(guidance_rate_hz / log_rate_hz))
-    ap = Autopilot(params, trajectory, obstacles)
+    ap: Guidance = Autopilot(params, trajectory, obstacles) if autopilot is None else autopilot
     rec = LogRecorder()
     meta = {
         "guidance_rate_hz": 1.0 / dt_g,
@@ -279,4 +308,7 @@ def fly(
     except KeyboardInterrupt:
         status, reason = "interrupted", "KeyboardInterrupt"
     meta.update(status=status, reason=reason, events=list(ap.events))
+    photos = getattr(ap, "photos", None)
+    if photos is not None:
+        meta["photos"] = [[round(t, 6), round(x, 4), round(y, 4)] for t, x, y in photos]
     return FlightResult(log=rec.log(meta), status=status, reason=reason)

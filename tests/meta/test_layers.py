@@ -48,6 +48,7 @@ SIM_LAYERS: tuple[tuple[str, ...], ...] = (
     ("sim.scenario", "sim.evaluate"),
     ("sim.report", "sim.export"),
     ("sim.pipeline",),
+    ("sim.mission_mode",),
     ("sim.regression",),
     ("sim.studies",),
     ("sim.cli",),

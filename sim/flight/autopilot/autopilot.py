@@ -137,6 +137,16 @@ class Autopilot:
         self.events: list[dict] = []
         self.t0_s = 0.0  # plant time of the flight's start: events carry flight time
 
+    @property
+    def bank_cmd_rad(self) -> float:
+        """The bank command of the last guidance step [rad] (+ right wing down)."""
+        return self.l1.bank_cmd_rad
+
+    @property
+    def pitch_cmd_rad(self) -> float:
+        """The pitch command of the last guidance step [rad] (+ nose up)."""
+        return self.tecs.pitch_cmd_rad
+
     def _monitor(self, dt_s: float, state: AircraftState) -> float:
         """Run the monitors on this step's measurements; the airspeed to fly on."""
         mon = self.airspeed

@@ -5,8 +5,11 @@ The names, units and defaults follow ArduPilot's published parameter documentati
 ArduPlane's own parameter tables): NAVL1_PERIOD 20 s, NAVL1_DAMPING 0.75, NAVL1_XTRACK_I 0.02;
 WP_RADIUS 90 m, WP_LOITER_RAD 60 m; ROLL_LIMIT_DEG 45, PTCH_LIM_MAX_DEG 20, PTCH_LIM_MIN_DEG
 -25; TECS_CLMB_MAX 5 m/s, TECS_SINK_MIN 2 m/s, TECS_SINK_MAX 5 m/s, TECS_TIME_CONST 5 s,
-TECS_THR_DAMP 0.5, TECS_INTEG_GAIN 0.1, TECS_PTCH_DAMP 0, TECS_SPDWEIGHT 1; CAM_MAX_ROLL 0
-(no limit), CAM1_INTRVAL_MIN 0 s. The airframe's own numbers (AIRSPEED_CRUISE, AIRSPEED_MIN,
+TECS_SPDWEIGHT 1; RLL2SRV_TCONST 0.5 s (the roll controller's time constant); CAM_MAX_ROLL 0
+(no limit), CAM1_INTRVAL_MIN 0 s. TECS's damping and integrator gains (TECS_THR_DAMP,
+TECS_INTEG_GAIN, TECS_PTCH_DAMP) are not here: our TECS normalises its gains differently, so
+a number under those names would claim what was not verified; the X8's own tuning is flown.
+The airframe's own numbers (AIRSPEED_CRUISE, AIRSPEED_MIN,
 AIRSPEED_MAX, TRIM_THROTTLE) have no sensible universal default: `ArduPlaneParams.for_airframe`
 takes them from the aircraft we fly.
 
@@ -44,10 +47,8 @@ PARAM_FIELDS: dict[str, tuple[str, float, float]] = {
     "TECS_SINK_MIN": ("tecs_sink_min_mps", 0.1, 10.0),
     "TECS_SINK_MAX": ("tecs_sink_max_mps", 0.0, 20.0),
     "TECS_TIME_CONST": ("tecs_time_const_s", 1.0, 10.0),
-    "TECS_THR_DAMP": ("tecs_thr_damp", 0.1, 1.0),
-    "TECS_INTEG_GAIN": ("tecs_integ_gain", 0.0, 0.5),
-    "TECS_PTCH_DAMP": ("tecs_ptch_damp", 0.0, 2.0),
     "TECS_SPDWEIGHT": ("tecs_spdweight", 0.0, 2.0),
+    "RLL2SRV_TCONST": ("rll2srv_tconst_s", 0.2, 1.0),
     "CAM_MAX_ROLL": ("cam_max_roll_deg", 0.0, 180.0),
     "CAM1_INTRVAL_MIN": ("cam_interval_min_s", 0.0, 10.0),
 }
@@ -78,10 +79,8 @@ class ArduPlaneParams:
     tecs_sink_min_mps: float = 2.0
     tecs_sink_max_mps: float = 5.0
     tecs_time_const_s: float = 5.0
-    tecs_thr_damp: float = 0.5
-    tecs_integ_gain: float = 0.1
-    tecs_ptch_damp: float = 0.0
     tecs_spdweight: float = 1.0
+    rll2srv_tconst_s: float = 0.5
     cam_max_roll_deg: float = 0.0
     cam_interval_min_s: float = 0.0
 
@@ -141,3 +140,41 @@ class ArduPlaneParams:
 
 
 FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in fields(ArduPlaneParams))
+
+
+# The navigation tuning the exported missions are verified with (reports/mission.md measures
+# it against ArduPlane's defaults): a short L1 period, so that L1 = 0.75 x 6 x 17 / pi = 24 m at
+# the X8's 17 m/s is below the planned turn radius and the chords of an arc are followed
+# rather than cut; WP_RADIUS above that L1, so that every waypoint switches at ArduPlane's
+# turn distance (L1 scaled by the turn angle, a lead into each chord); the roll limit and the
+# roll controller's time constant at ArduPlane's defaults.
+EXPORT_NAVL1_PERIOD_S = 6.0
+EXPORT_WP_RADIUS_M = 40.0
+EXPORT_TECS_TIME_CONST_S = 3.0  # the X8's own TECS tuning (sim.flight.autopilot.x8)
+
+
+def exported_params(
+    cruise_airspeed_mps: float,
+    stall_airspeed_mps: float,
+    trim_throttle_norm: float,
+    climb_max_rad: float = math.radians(30.0),
+    dive_max_rad: float = math.radians(30.0),
+) -> ArduPlaneParams:
+    """The parameters an exported mission is verified with, for an airframe: ArduPlane's
+    defaults with the airframe's speeds and trim, NAVL1_PERIOD 6 s, WP_RADIUS 40 m,
+    TECS_TIME_CONST 3 s (the X8's tuning), and climb
+    and sink rate limits that allow the plan's climb and dive angles at cruise speed
+    (TECS_CLMB_MAX = V sin(climb) rounded up to 0.1 m/s: ArduPlane's default 5 m/s would cut a
+    30 degree climb over an obstacle to 17 degrees), the pitch limits 10 degrees beyond them."""
+    base = ArduPlaneParams.for_airframe(cruise_airspeed_mps, stall_airspeed_mps, trim_throttle_norm)
+    v = cruise_airspeed_mps
+    return replace(
+        base,
+        navl1_period_s=EXPORT_NAVL1_PERIOD_S,
+        wp_radius_m=EXPORT_WP_RADIUS_M,
+        tecs_time_const_s=EXPORT_TECS_TIME_CONST_S,
+        tecs_clmb_max_mps=math.ceil(10.0 * v * math.sin(climb_max_rad)) / 10.0,
+        tecs_sink_max_mps=math.ceil(10.0 * v * math.sin(dive_max_rad)) / 10.0,
+        ptch_lim_max_deg=min(90.0, math.degrees(climb_max_rad) + 10.0),
+        ptch_lim_min_deg=max(-90.0, -math.degrees(dive_max_rad) - 10.0),
+    )

@@ -1,0 +1,394 @@
+"""A MAVLink mission run as ArduPlane's AUTO mode runs it: AP_Mission's sequencing, ArduPlane's
+waypoint completion, altitude slope, loiters and DO commands. Re-implemented from ArduPilot's
+documentation (ardupilot.org: "Mission Commands", "Plane: Waypoint navigation"; the MAVLink
+common message set's command definitions) and the published behaviour of AP_Mission::update,
+Plane::set_next_WP, Plane::verify_nav_wp, Plane::setup_glide_slope and the loiter verifiers of
+ArduPlane 4.5. No code was copied.
+
+Sequencing (AP_Mission::update, run at `nav_rate_hz`, 10 Hz in ArduPlane's scheduler):
+- one NAV command is active at a time; when it completes, the next NAV command starts in the
+  same update, and the DO commands between the two run after it: the first in that update, the
+  next one update later, then one every second update (each immediate DO command is started in
+  one update and verified complete in the next);
+- DO commands before the first NAV command run the same way from the mission's start.
+Legs (Plane::set_next_WP): the first leg starts at the aircraft's position; each later leg
+starts at the previous target ("the previous target as the leg's start"); a leg after a loiter
+starts where the aircraft leaves the circle.
+Waypoint completion (Plane::verify_nav_wp): reached within the acceptance distance, param2 of
+the item if > 0, else AP_L1_Control's turn_distance(WP_RADIUS, next turn angle), the next turn
+angle being the change of bearing from this leg to the next (90 degrees when the next NAV item
+has no position); or passed: beyond the finish line through the target at right angles to the
+leg. With WP_MAX_RADIUS > 0 a waypoint farther than that does not complete (the leg restarts at
+the aircraft when it passes the finish line). Param3 > 0 (pass-by): the target moves that far
+beyond the waypoint along the leg and only the finish line completes it.
+Altitude (Plane::setup_glide_slope in AUTO): above 20 m, or when descending, the target slides
+linearly from the leg's start altitude to the target's with the along-leg proportion (clamped
+to [0, 1]); otherwise the target's altitude at once.
+Loiters: NAV_LOITER_UNLIM (17) never completes; NAV_LOITER_TURNS (18) after param1 full turns
+counted from the moment the circle is reached; NAV_LOITER_TIME (19) after param1 seconds on the
+circle; NAV_LOITER_TO_ALT (31) once within 5 m of its altitude. Radius: param3 (param2 for 31),
+0 meaning WP_LOITER_RAD; the sign of the radius gives the direction (negative: counter-clockwise),
+also WP_LOITER_RAD's. Param4 (xtrack/heading) > 0: after the condition, the loiter goes on until
+the ground course is within 10 degrees of the bearing to the next waypoint (plus 10 degrees per
+full turn already flown), Plane::verify_loiter_heading.
+DO commands modelled: DO_CHANGE_SPEED (178; speed type 0 airspeed, -2 back to cruise),
+DO_SET_CAM_TRIGG_DIST (206), DO_DIGICAM_CONTROL (203, param5 = 1: one photo). NAV_RETURN_TO_LAUNCH
+ends the flight (as completion), NAV_TAKEOFF is taken as complete (the flight starts airborne).
+`check_mission` refuses what would change the flight if ignored and lists what is ignored.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from sim.flight.mission.ap_l1 import ApL1
+from sim.flight.mission.camera import DistanceCamera
+from sim.flight.mission.params import ArduPlaneParams
+
+NAV_WAYPOINT = 16
+NAV_LOITER_UNLIM = 17
+NAV_LOITER_TURNS = 18
+NAV_LOITER_TIME = 19
+NAV_RETURN_TO_LAUNCH = 20
+NAV_LAND = 21
+NAV_TAKEOFF = 22
+NAV_LOITER_TO_ALT = 31
+DO_JUMP = 177
+DO_CHANGE_SPEED = 178
+DO_DIGICAM_CONTROL = 203
+DO_SET_CAM_TRIGG_DIST = 206
+
+NAV_MODELLED = frozenset(
+    {
+        NAV_WAYPOINT,
+        NAV_LOITER_UNLIM,
+        NAV_LOITER_TURNS,
+        NAV_LOITER_TIME,
+        NAV_RETURN_TO_LAUNCH,
+        NAV_TAKEOFF,
+        NAV_LOITER_TO_ALT,
+    }
+)
+DO_MODELLED = frozenset({DO_CHANGE_SPEED, DO_DIGICAM_CONTROL, DO_SET_CAM_TRIGG_DIST})
+# Commands that change where the aircraft flies: flying the mission without them would verify
+# a different flight, so they are refused rather than ignored.
+FLIGHT_CHANGING = frozenset({DO_JUMP, NAV_LAND, 84, 85, 92, 93, 94, 112, 113, 114, 115, 189})
+# MAV_CMD ids below 100 are NAV commands (MAVLink's numbering).
+NAV_ID_MAX = 99
+GLIDE_SLOPE_MIN_ALT_M = 20.0
+LOITER_ALT_TOLERANCE_M = 5.0
+LOITER_HEADING_TOL_RAD = math.radians(10.0)
+
+
+@dataclass(frozen=True)
+class LocalItem:
+    """A mission item in the local ENU frame: `seq` its number in the file (home is 0),
+    `command` the MAV_CMD id, `params` param1..param4, x_m / y_m / z_m the position (z above the
+    ENU datum) for NAV items with a position, else 0."""
+
+    seq: int
+    command: int
+    params: tuple[float, float, float, float]
+    x_m: float = 0.0
+    y_m: float = 0.0
+    z_m: float = 0.0
+    param5: float = 0.0
+
+    @property
+    def is_nav(self) -> bool:
+        return self.command <= NAV_ID_MAX
+
+
+def check_mission(items: Sequence[LocalItem]) -> tuple[str, ...]:
+    """Names of the ignored commands (for one warning line); raises ValueError naming the first
+    item whose command would change the flight (DO_JUMP, landing, ...) or is an unknown NAV
+    command, or when the mission has no NAV item."""
+    ignored = []
+    for it in items:
+        if it.command in FLIGHT_CHANGING or (it.is_nav and it.command not in NAV_MODELLED):
+            raise ValueError(
+                f"mission item {it.seq}: command {it.command} changes the flight and is not "
+                "modelled (DO_JUMP, landings and other NAV commands are refused)"
+            )
+        if not it.is_nav and it.command not in DO_MODELLED:
+            ignored.append(f"item {it.seq} (command {it.command})")
+    if not any(it.is_nav for it in items):
+        raise ValueError("the mission has no NAV command to fly")
+    return tuple(ignored)
+
+
+def _bearing(ax: float, ay: float, bx: float, by: float) -> float:
+    """ENU yaw of the direction from a to b [rad]."""
+    return math.atan2(by - ay, bx - ax)
+
+
+def _wrap_pi(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@dataclass(frozen=True)
+class NavTarget:
+    """What the executor asks of the laws this update: `kind` "leg" (fly from `a_xy` to `b_xy`)
+    or "loiter" (about `b_xy` at `radius_m`, `direction` +1 clockwise), `alt_m` the altitude
+    target, `gamma_rad` its slope along the leg, `airspeed_mps` the airspeed target."""
+
+    kind: str
+    a_xy: tuple[float, float]
+    b_xy: tuple[float, float]
+    alt_m: float
+    gamma_rad: float
+    airspeed_mps: float
+    radius_m: float = 0.0
+    direction: int = 1
+
+
+class MissionExecutor:
+    """Runs `items` (LocalItem, in order) with `params`; `update` once per navigation step.
+
+    State read by the autopilot and the log: `target` (NavTarget), `nav_index` (index into
+    items of the active NAV command), `finished`, `camera` (its photos), `events` (dicts with
+    t_s, kind, detail: waypoints reached, DO commands run), `leg_along_m` / `done_m` (the
+    distance along the current leg and the planned length of the legs done)."""
+
+    def __init__(self, items: Sequence[LocalItem], params: ArduPlaneParams, l1: ApL1) -> None:
+        check_mission(items)
+        self.items = tuple(items)
+        self.params = params
+        self.l1 = l1
+        self.camera = DistanceCamera(params.cam_max_roll_deg, params.cam_interval_min_s)
+        self.airspeed_mps = params.airspeed_cruise_mps
+        self.events: list[dict] = []
+        self.finished = False
+        self.nav_index = -1
+        self.do_queue: list[LocalItem] = []
+        self.do_cooldown = 0
+        self.prev_xyz = (0.0, 0.0, 0.0)
+        self.next_xyz = (0.0, 0.0, 0.0)
+        self.crosstrack_next = False
+        self.turn_angle_deg = 90.0
+        self.loiter_sum_rad = 0.0
+        self.loiter_last_bearing: float | None = None
+        self.loiter_reached_t_s: float | None = None
+        self.loiter_condition_met = False
+        self.leg_along_m = 0.0
+        self.done_m = 0.0
+        self.target: NavTarget | None = None
+
+    # ------------------------------------------------------------------ sequencing
+
+    def _event(self, t_s: float, kind: str, detail: str) -> None:
+        self.events.append({"t_s": float(t_s), "kind": kind, "detail": detail})
+
+    def start(self, t_s: float, x_m: float, y_m: float, z_m: float) -> None:
+        """Begin at the mission's first item with the aircraft at (x, y, z)."""
+        self.next_xyz = (x_m, y_m, z_m)
+        self._advance(t_s, 0, (x_m, y_m, z_m))
+
+    def _advance(self, t_s: float, start: int, pos: tuple[float, float, float]) -> None:
+        """Make the first NAV item at or after `start` active; queue the DO items before it."""
+        k = start
+        while k < len(self.items) and not self.items[k].is_nav:
+            self.do_queue.append(self.items[k])
+            k += 1
+        if k >= len(self.items):
+            self.finished = True
+            self._event(t_s, "mission_complete", "no NAV item left")
+            return
+        self.nav_index = k
+        self._start_nav(t_s, self.items[k], pos)
+
+    def _next_nav(self, after: int) -> LocalItem | None:
+        for it in self.items[after + 1 :]:
+            if it.is_nav:
+                return it
+        return None
+
+    def _start_nav(self, t_s: float, it: LocalItem, pos: tuple[float, float, float]) -> None:
+        if it.command in (NAV_RETURN_TO_LAUNCH,):
+            self.finished = True
+            self._event(t_s, "mission_complete", f"item {it.seq}: return to launch ends the flight")
+            return
+        if it.command == NAV_TAKEOFF:
+            self._event(t_s, "takeoff_skipped", f"item {it.seq}: airborne already")
+            self._complete_nav(t_s, pos)
+            return
+        old_next = self.next_xyz
+        self.prev_xyz = old_next if self.crosstrack_next else pos
+        self.crosstrack_next = True
+        self.next_xyz = (it.x_m, it.y_m, it.z_m)
+        self.loiter_sum_rad = 0.0
+        self.loiter_last_bearing = None
+        self.loiter_reached_t_s = None
+        self.loiter_condition_met = False
+        nxt = self._next_nav(self.nav_index)
+        self.turn_angle_deg = 90.0
+        if nxt is not None and nxt.command == NAV_WAYPOINT and it.command == NAV_WAYPOINT:
+            c_now = _bearing(*self.prev_xyz[:2], *self.next_xyz[:2])
+            c_next = _bearing(it.x_m, it.y_m, nxt.x_m, nxt.y_m)
+            self.turn_angle_deg = math.degrees(_wrap_pi(c_next - c_now))
+
+    def _complete_nav(self, t_s: float, pos: tuple[float, float, float]) -> None:
+        it = self.items[self.nav_index]
+        a, b = self.prev_xyz, self.next_xyz
+        self.done_m += math.hypot(b[0] - a[0], b[1] - a[1])
+        d = math.hypot(pos[0] - it.x_m, pos[1] - it.y_m)
+        self._event(t_s, "nav_complete", f"item {it.seq} (command {it.command}) at {d:.1f} m")
+        if it.command in (NAV_LOITER_TURNS, NAV_LOITER_TIME, NAV_LOITER_TO_ALT):
+            self.crosstrack_next = False
+        self._advance(t_s, self.nav_index + 1, pos)
+
+    # ------------------------------------------------------------------ DO commands
+
+    def _run_do(self, t_s: float, it: LocalItem, x_m: float, y_m: float) -> None:
+        p1, p2, p3, _ = it.params
+        if it.command == DO_SET_CAM_TRIGG_DIST:
+            self.camera.set_trigger_distance(p1, p3 >= 1.0, t_s, x_m, y_m)
+            detail = f"camera trigger distance {p1:g} m" + (", photo now" if p3 >= 1.0 else "")
+        elif it.command == DO_DIGICAM_CONTROL:
+            if it.param5 >= 1.0:
+                self.camera.take_picture(t_s, x_m, y_m)
+            detail = "digicam control" + (": photo" if it.param5 >= 1.0 else "")
+        elif it.command == DO_CHANGE_SPEED:
+            p = self.params
+            if int(p1) == 0 and p2 == -2.0:
+                self.airspeed_mps = p.airspeed_cruise_mps
+            elif int(p1) == 0 and p.airspeed_min_mps <= p2 <= p.airspeed_max_mps:
+                self.airspeed_mps = float(p2)
+            detail = f"speed type {int(p1)}: {p2:g} m/s -> airspeed {self.airspeed_mps:g} m/s"
+        else:
+            detail = "ignored (not modelled)"
+        self._event(t_s, "do_command", f"item {it.seq} (command {it.command}): {detail}")
+
+    def _do_step(self, t_s: float, x_m: float, y_m: float) -> None:
+        """AP_Mission's DO slot: start one queued command, then a verify update after it."""
+        if self.do_cooldown > 0:
+            self.do_cooldown -= 1
+            return
+        if self.do_queue:
+            self._run_do(t_s, self.do_queue.pop(0), x_m, y_m)
+            self.do_cooldown = 1
+
+    # ------------------------------------------------------------------ navigation
+
+    def update(
+        self,
+        dt_s: float,
+        t_s: float,
+        x_m: float,
+        y_m: float,
+        z_m: float,
+        vx_mps: float,
+        vy_mps: float,
+        yaw_rad: float,
+    ) -> NavTarget | None:
+        """One navigation step; returns the target the laws fly (None once finished)."""
+        if self.finished:
+            return None
+        pos = (x_m, y_m, z_m)
+        it = self.items[self.nav_index]
+        if it.command == NAV_WAYPOINT:
+            done = self._waypoint(dt_s, it, pos, vx_mps, vy_mps, yaw_rad)
+        else:
+            done = self._loiter(t_s, it, pos, vx_mps, vy_mps, yaw_rad)
+        if done:
+            self._complete_nav(t_s, pos)
+            if self.do_queue and self.do_cooldown == 0:
+                self._do_step(t_s, x_m, y_m)  # the first DO runs in the completing update
+                self.do_cooldown = 0  # ...and is verified in this same update
+            if self.finished:
+                return None
+            # the new NAV command is flown from the next update on (ArduPlane starts it now and
+            # verifies it, which updates the L1 law, in the next navigation call)
+        else:
+            self._do_step(t_s, x_m, y_m)
+        return self.target
+
+    def _alt_target(self, pos: tuple[float, float, float]) -> tuple[float, float, float]:
+        """(altitude target, its slope angle along the leg, proportion) of the glide slope."""
+        a, b = self.prev_xyz, self.next_xyz
+        dx, dy = b[0] - a[0], b[1] - a[1]
+        n2 = dx * dx + dy * dy
+        prop = 1.0 if n2 < 1e-12 else ((pos[0] - a[0]) * dx + (pos[1] - a[1]) * dy) / n2
+        descending = b[2] < pos[2]
+        if not (pos[2] > GLIDE_SLOPE_MIN_ALT_M or descending) or n2 < 1e-12:
+            return b[2], 0.0, prop
+        p = min(1.0, max(0.0, prop))
+        gamma = math.atan2(b[2] - a[2], math.sqrt(n2)) if 0.0 < prop < 1.0 else 0.0
+        return a[2] + (b[2] - a[2]) * p, gamma, prop
+
+    def _waypoint(self, dt_s, it: LocalItem, pos, vx, vy, yaw) -> bool:
+        a, b = self.prev_xyz, self.next_xyz
+        accept_m = float(int(it.params[1])) if it.params[1] > 0.0 else 0.0
+        passby_m = float(int(it.params[2])) if it.params[2] > 0.0 else 0.0
+        bx, by = b[0], b[1]
+        if passby_m > 0.0:
+            c = _bearing(a[0], a[1], bx, by)
+            bx, by = bx + passby_m * math.cos(c), by + passby_m * math.sin(c)
+        self.l1.update_waypoint(dt_s, (a[0], a[1]), (bx, by), pos[0], pos[1], vx, vy, yaw)
+        alt, gamma, prop = self._alt_target(pos)
+        leg = math.hypot(bx - a[0], by - a[1])
+        self.leg_along_m = min(max(prop, 0.0), 1.0) * math.hypot(b[0] - a[0], b[1] - a[1])
+        self.target = NavTarget("leg", (a[0], a[1]), (bx, by), alt, gamma, self.airspeed_mps)
+        dist = math.hypot(pos[0] - bx, pos[1] - by)
+        past = leg > 1e-9 and ((pos[0] - a[0]) * (bx - a[0]) + (pos[1] - a[1]) * (by - a[1])) >= (
+            leg * leg
+        )
+        p = self.params
+        if p.wp_max_radius_m > 0.0 and dist > p.wp_max_radius_m:
+            if past and passby_m == 0.0:
+                self.prev_xyz = pos
+            return False
+        if accept_m == 0.0 and passby_m == 0.0:
+            accept_m = self.l1.turn_distance_m(p.wp_radius_m, self.turn_angle_deg)
+        return dist <= accept_m or past
+
+    def _loiter(self, t_s: float, it: LocalItem, pos, vx, vy, yaw) -> bool:
+        p = self.params
+        r_raw = it.params[1] if it.command == NAV_LOITER_TO_ALT else it.params[2]
+        radius = abs(r_raw) if r_raw != 0.0 else abs(p.wp_loiter_rad_m)
+        sign = r_raw if r_raw != 0.0 else p.wp_loiter_rad_m
+        direction = -1 if sign < 0.0 else 1
+        radius = max(radius, 1.0)
+        c = (it.x_m, it.y_m)
+        self.l1.update_loiter(c, radius, direction, pos[0], pos[1], vx, vy, yaw)
+        self.target = NavTarget(
+            "loiter", c, c, it.z_m, 0.0, self.airspeed_mps, radius_m=radius, direction=direction
+        )
+        if self.l1.on_circle and self.loiter_reached_t_s is None:
+            self.loiter_reached_t_s = t_s
+        bearing = math.atan2(c[1] - pos[1], c[0] - pos[0])
+        if self.loiter_reached_t_s is not None:
+            if self.loiter_last_bearing is not None:
+                # clockwise (direction +1) decreases the ENU bearing
+                delta = _wrap_pi(bearing - self.loiter_last_bearing)
+                self.loiter_sum_rad += -delta * direction
+            self.loiter_last_bearing = bearing
+        if not self.loiter_condition_met:
+            self.loiter_condition_met = self._loiter_condition(t_s, it, pos)
+            if not self.loiter_condition_met:
+                return False
+        if it.params[3] <= 0.0:
+            return True
+        return self._heading_to_next(it, pos, vx, vy)
+
+    def _loiter_condition(self, t_s: float, it: LocalItem, pos) -> bool:
+        if it.command == NAV_LOITER_UNLIM:
+            return False
+        if it.command == NAV_LOITER_TURNS:
+            turns = max(1.0, float(int(it.params[0])))
+            return self.loiter_sum_rad >= 2.0 * math.pi * turns
+        if it.command == NAV_LOITER_TIME:
+            t0 = self.loiter_reached_t_s
+            return t0 is not None and t_s - t0 >= it.params[0]
+        return abs(pos[2] - it.z_m) <= LOITER_ALT_TOLERANCE_M  # NAV_LOITER_TO_ALT
+
+    def _heading_to_next(self, it: LocalItem, pos, vx: float, vy: float) -> bool:
+        nxt = self._next_nav(self.nav_index)
+        if nxt is None or nxt.command != NAV_WAYPOINT:
+            return True
+        course = math.atan2(vy, vx)
+        err = abs(_wrap_pi(_bearing(pos[0], pos[1], nxt.x_m, nxt.y_m) - course))
+        tol = LOITER_HEADING_TOL_RAD * (1.0 + math.floor(abs(self.loiter_sum_rad) / (2 * math.pi)))
+        return err <= tol

@@ -1,0 +1,283 @@
+"""Mission mode: the exported mission flown as ArduPlane's AUTO mode flies it, beside the
+harness's own flight of the same plan (issue 19).
+
+`run_mission_mode(scn, outdir)`: plan (with the mission radius and run-in below), export the
+plan as a QGroundControl `.plan` with camera commands and its `.param` file, read that file
+back, fly it in JSBSim under `sim.flight.mission` (ArduPlane's L1 waypoint navigation, AP_Mission,
+AP_Camera's distance trigger; `sim.flight.mission.params.exported_params`), fly the same plan
+under the harness's path follower, and evaluate both: coverage from the photos the mission's
+commands took (mission) and from the scenario's camera (harness), the largest distance from the
+planned path, the clearance to the obstacles.
+
+Why the plan changes in mission mode (measured in reports/mission.md): ArduPlane's L1 law has no
+curvature feed-forward and its roll follows a 0.5 s lag (RLL2SRV_TCONST), so an arc needs bank in
+reserve for the law's corrections. The mission is planned with the turn radius whose steady bank
+is `MISSION_BANK_RESERVE_DEG` below ROLL_LIMIT_DEG, R = V^2 / (g tan(ROLL_LIMIT - 15 deg)) rounded
+up to 5 m (55 m for the X8 at 17 m/s and 45 degrees), never below the aircraft's own radius; and
+with a run-in of at least `MISSION_RUN_IN_M` before and after every pass, so that each pass
+starts with the aircraft converged on its line (1.6 L1 at NAVL1_PERIOD 6 s).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from planner.constants import G_MPS2
+from planner.curves.trajectory import Trajectory
+from planner.mission import Airframe
+from sim.atomic import write_text
+from sim.errors import UserError
+from sim.evaluate import Trigger
+from sim.flight.autopilot.path_manager import PathManager
+from sim.flight.mission.autopilot import MissionAutopilot
+from sim.flight.mission.executor import LocalItem, check_mission
+from sim.flight.mission.items import local_items, mission_length_m, mission_path
+from sim.flight.mission.params import ArduPlaneParams, exported_params
+from sim.log.flightlog import FlightLog
+from sim.pipeline import Flight, fly_trajectory
+from sim.scenario import Scenario
+
+MISSION_BANK_RESERVE_DEG = 15.0
+MISSION_RADIUS_STEP_M = 5.0
+MISSION_RUN_IN_M = 40.0
+
+
+def mission_turn_radius_m(airframe: Airframe, nav: ArduPlaneParams) -> float:
+    """The planning radius of a mission flown with `nav` (module docstring)."""
+    bank = math.radians(nav.roll_limit_deg - MISSION_BANK_RESERVE_DEG)
+    if bank <= math.radians(5.0):
+        raise UserError(
+            f"ROLL_LIMIT_DEG {nav.roll_limit_deg:g} leaves no bank for turns after the "
+            f"{MISSION_BANK_RESERVE_DEG:g} degree reserve the L1 law needs"
+        )
+    v = airframe.cruise_airspeed_mps
+    r = v * v / (G_MPS2 * math.tan(bank))
+    r = math.ceil(r / MISSION_RADIUS_STEP_M - 1e-9) * MISSION_RADIUS_STEP_M
+    return max(airframe.turn_radius_m, r)
+
+
+def nav_params_for(scn: Scenario) -> ArduPlaneParams:
+    """The parameters the scenario's mission is exported and verified with."""
+    from sim.flight.autopilot.x8 import params_for
+
+    af = scn.mission.airframe
+    ap = params_for(af)
+    return exported_params(
+        af.cruise_airspeed_mps,
+        ap.stall_airspeed_mps,
+        ap.tecs.throttle_cruise_norm,
+        af.max_climb_rad,
+        af.max_dive_rad,
+    )
+
+
+def mission_scenario(scn: Scenario, nav: ArduPlaneParams) -> Scenario:
+    """`scn` with the mission radius and run-in (module docstring)."""
+    m = scn.mission
+    af = dataclasses.replace(m.airframe, turn_radius_m=mission_turn_radius_m(m.airframe, nav))
+    opts = dataclasses.replace(m.options, run_in_m=max(m.options.run_in_m, MISSION_RUN_IN_M))
+    return dataclasses.replace(scn, mission=dataclasses.replace(m, airframe=af, options=opts))
+
+
+def read_mission_items(
+    path: Path, scn: Scenario, params_path: Path | None = None
+) -> tuple[tuple[LocalItem, ...], ArduPlaneParams, list[str]]:
+    """A mission file (QGC WPL 110 or .plan) in the scenario's frame, the parameters to fly it
+    with (`params_path`, else the file beside it with the suffix .param, else ArduPlane's
+    defaults with the scenario's airframe), and the warning lines."""
+    from sim.log.mission_files import read_mission_file, read_param_file
+
+    mf = read_mission_file(path)
+    o = scn.origin
+    origin = (o.lat_deg, o.lon_deg, o.alt_m)
+    try:
+        items = local_items(mf.items, mf.home[2], origin)
+        ignored = check_mission(items)
+    except ValueError as e:
+        raise UserError(f"{path}: {e}") from None
+    warnings = []
+    if ignored:
+        warnings.append(f"{path}: not modelled, ignored: {', '.join(ignored)}")
+    if params_path is None and path.with_suffix(".param").is_file():
+        params_path = path.with_suffix(".param")
+    base = nav_params_for(scn)
+    if params_path is None:
+        nav = ArduPlaneParams.for_airframe(
+            base.airspeed_cruise_mps, base.airspeed_min_mps / 1.2, base.trim_throttle_pct / 100
+        )
+        warnings.append(f"{path}: no .param file: flying with ArduPlane's defaults")
+        return items, nav, warnings
+    values = read_param_file(params_path)
+    try:
+        nav, unknown = ArduPlaneParams.from_mapping(values, base=base)
+    except ValueError as e:
+        raise UserError(f"{params_path}: {e}") from None
+    if unknown:
+        shown = ", ".join(unknown[:8]) + (", ..." if len(unknown) > 8 else "")
+        warnings.append(f"{params_path}: {len(unknown)} parameters not modelled: {shown}")
+    return items, nav, warnings
+
+
+def fly_mission(
+    scn: Scenario,
+    items: tuple[LocalItem, ...],
+    nav: ArduPlaneParams,
+    start: Trajectory | None = None,
+    *,
+    progress: bool = True,
+) -> tuple[Flight, MissionAutopilot]:
+    """Fly `items` in JSBSim as ArduPlane would; `start` (the plan) gives the start pose, else
+    the mission's own legs (`mission_path`)."""
+    from sim.flight.autopilot.x8 import params_for
+
+    ap = MissionAutopilot(items, nav, params_for(scn.mission.airframe))
+    path = start if start is not None else mission_path(items)
+    length = max(path.length_m, mission_length_m(items, nav))
+    flight = fly_trajectory(scn, path, progress=progress, autopilot=ap, length_m=length)
+    return flight, ap
+
+
+def relative_to_plan(log: FlightLog, traj: Trajectory) -> FlightLog:
+    """`log` with its path columns (primitive, xtrack_m, alt_cmd_m, alt_err_m, yaw_cmd_rad,
+    along_track_m) measured against the planned trajectory, walked forward as the harness's
+    path manager walks it, so that two flights of one plan are compared on the same terms."""
+    pm = PathManager(traj)
+    cols = {n: [] for n in ("primitive", "xtrack_m", "alt_cmd_m", "yaw_cmd_rad", "along_track_m")}
+    for x, y in zip(log.x_m.tolist(), log.y_m.tolist(), strict=True):
+        pt = pm.update(x, y)
+        cols["primitive"].append(pt.index)
+        cols["xtrack_m"].append(pt.xtrack_m)
+        cols["alt_cmd_m"].append(pt.alt_cmd_m)
+        cols["yaw_cmd_rad"].append(pt.yaw_path_rad)
+        cols["along_track_m"].append(pt.s_m)
+    new = {k: np.asarray(v) for k, v in cols.items()}
+    new["primitive"] = new["primitive"].astype(log.primitive.dtype)
+    new["alt_err_m"] = np.asarray(log.z_m) - new["alt_cmd_m"]
+    meta = dict(log.meta)
+    meta["path_columns"] = "relative to the planned trajectory (sim.mission_mode)"
+    return dataclasses.replace(log, **new, meta=meta)
+
+
+def photo_trigger(log: FlightLog) -> Trigger | None:
+    """The camera instants a mission flight recorded (log meta "photos"), or None if none."""
+    photos = log.meta.get("photos") or []
+    if not photos:
+        return None
+    return Trigger(times_s=tuple(float(p[0]) for p in photos))
+
+
+def warn(lines: list[str]) -> None:
+    for line in lines:
+        print(f"skysweep: warning: {line}", file=sys.stderr)
+
+
+def mission_summary(ap: MissionAutopilot, items, nav: ArduPlaneParams) -> dict[str, Any]:
+    """The metrics.json "mission" block: items, photos, the parameters flown."""
+    return {
+        "items": len(items),
+        "nav_items": sum(1 for it in items if it.is_nav),
+        "photos": len(ap.photos),
+        "params": nav.as_mapping(),
+    }
+
+
+def _coverage_report(scn: Scenario, p, flight: Flight, trigger: Trigger | None, settings):
+    """The CoverageReport of one flight of plan `p` (`trigger` None: no photos, no coverage)."""
+    from sim.evaluate.metrics import CoverageReport, measure_flight
+    from sim.pipeline import evaluate_flown, evaluate_planned, obstacle_field
+
+    planned = evaluate_planned(scn, p, settings=settings)
+    flown = None
+    if len(flight.log) > 1 and (trigger is not None or photo_trigger(flight.log) is None):
+        flown = evaluate_flown(scn, flight.log, trigger=trigger, plan=p, settings=settings)
+    metrics = measure_flight(
+        p.trajectory, flight.log, flight.status, flight.reason, obstacle_field(scn)
+    )
+    return CoverageReport(scn.name, scn.seed, p, planned, metrics, flown)
+
+
+def export_mission_files(scn: Scenario, p, plan_doc: dict, out: Path, nav: ArduPlaneParams) -> Path:
+    """Write `out`/mission.plan (camera commands on the passes) and mission.param; returns the
+    mission's path."""
+    from sim.export import export_plan
+
+    o = scn.origin
+    td = scn.trigger_distance_m or scn.trigger_interval_s * scn.mission.airframe.cruise_airspeed_mps
+    path = out / "mission.plan"
+    try:
+        export_plan(
+            plan_doc,
+            "plan",
+            path,
+            (o.lat_deg, o.lon_deg, o.alt_m),
+            trigger_distance_m=td,
+            cruise_speed_mps=scn.mission.airframe.cruise_airspeed_mps,
+            terrain=scn.mission.terrain,
+            nav_params=nav,
+        )
+    except ValueError as e:
+        raise UserError(f"{scn.path or scn.name}: export: {e}") from None
+    return path
+
+
+def run_mission_mode(
+    scn: Scenario, outdir: Path, *, report: bool = True, progress: bool = True
+) -> dict[str, Any]:
+    """Plan, export, fly the export as ArduPlane and the plan under the harness, evaluate both
+    and report into `outdir`; returns the metrics (module docstring)."""
+    from sim.log.plan_io import plan_to_dict
+    from sim.pipeline import (
+        clean_metrics,
+        coverage_settings,
+        make_plan,
+        scenario_digest,
+        write_flight_log,
+        write_metrics,
+    )
+
+    outdir.mkdir(parents=True, exist_ok=True)
+    nav = nav_params_for(scn)
+    scn_m = mission_scenario(scn, nav)
+    p = make_plan(scn_m)
+    digest = scenario_digest(scn)
+    # "mode": this plan is the mission radius's and run-in's, not the scenario's own: `skysweep
+    # fly` does not reuse it for a harness flight
+    plan_doc = {**plan_to_dict(p, scenario_sha256=digest), "mode": "mission"}
+    write_text(outdir / "plan.json", json.dumps(plan_doc, separators=(",", ":")) + "\n")
+    mission_path_ = export_mission_files(scn_m, p, plan_doc, outdir, nav)
+    items, nav_flown, warnings = read_mission_items(mission_path_, scn_m)
+    warn(warnings)
+    harness = fly_trajectory(scn_m, p.trajectory, progress=progress)
+    flight, ap = fly_mission(scn_m, items, nav_flown, p.trajectory, progress=progress)
+    flight = Flight(relative_to_plan(flight.log, p.trajectory), *dataclasses.astuple(flight)[1:])
+    for name, fl in (("harness.mcap", harness), ("flight.mcap", flight)):
+        if fl.status == "interrupted":
+            write_flight_log(outdir / name, scn_m, fl.log, plan_doc)
+            raise KeyboardInterrupt
+    settings = coverage_settings(scn_m)
+    run_h = _coverage_report(scn_m, p, harness, None, settings)
+    run_m = _coverage_report(scn_m, p, flight, photo_trigger(flight.log), settings)
+    for name, fl, run in (("harness.mcap", harness, run_h), ("flight.mcap", flight, run_m)):
+        fp = None if run.flown is None else run.flown.footprints_xy
+        write_flight_log(outdir / name, scn_m, fl.log, plan_doc, fp)
+    metrics = run_m.metrics()
+    metrics["mode"] = "mission"
+    metrics["harness"] = run_h.metrics()["flown"]
+    metrics["mission"] = mission_summary(ap, items, nav_flown)
+    metrics["mission"]["turn_radius_m"] = scn_m.mission.airframe.turn_radius_m
+    metrics["mission"]["run_in_m"] = scn_m.mission.options.run_in_m
+    if report:
+        from sim.report.mission_report import write_mission_report
+
+        write_mission_report(
+            outdir, scn.name, p, harness.log, flight.log, run_h, run_m, clean_metrics(metrics)
+        )
+    write_metrics(outdir / "metrics.json", metrics)
+    return clean_metrics(metrics)
