@@ -55,7 +55,7 @@ def _progress_wanted(args: argparse.Namespace) -> bool:
 
 def _cmd_plan(args: argparse.Namespace) -> int:
     from sim.log.plan_io import write_plan_json
-    from sim.pipeline import make_plan, scenario_digest
+    from sim.pipeline import make_plan, plan_json_extras, scenario_digest
     from sim.report.figures import plot_plan
     from sim.scenario import load_scenario
 
@@ -64,7 +64,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     p = make_plan(scn)
     dt = time.perf_counter() - t0
-    write_plan_json(p, out / "plan.json", scenario_sha256=scenario_digest(scn))
+    write_plan_json(
+        p, out / "plan.json", scenario_sha256=scenario_digest(scn), **plan_json_extras(scn)
+    )
     plot_plan(p, out / "plan.png")
     print(
         f"planned {len(p.segments)} segments at {math.degrees(p.yaw_rad):.1f} deg: "
@@ -82,6 +84,7 @@ def _cmd_fly(args: argparse.Namespace) -> int:
         fly_trajectory,
         make_plan,
         obstacle_field,
+        plan_json_extras,
         scenario_digest,
         write_flight_log,
         write_metrics,
@@ -100,8 +103,8 @@ def _cmd_fly(args: argparse.Namespace) -> int:
             print(f"flying {plan_path} (planned from this scenario)")
     if traj is None:
         p = make_plan(scn)
-        write_plan_json(p, plan_path, scenario_sha256=scenario_digest(scn))
-        doc = plan_to_dict(p, scenario_sha256=scenario_digest(scn))
+        write_plan_json(p, plan_path, scenario_sha256=scenario_digest(scn), **plan_json_extras(scn))
+        doc = plan_to_dict(p, scenario_sha256=scenario_digest(scn), **plan_json_extras(scn))
         traj = p.trajectory
     flight = fly_trajectory(scn, traj, progress=_progress_wanted(args))
     write_flight_log(out / "flight.mcap", scn, flight.log, doc)

@@ -47,6 +47,15 @@ def scenario_digest(scn: Scenario) -> str:
     return hashlib.sha256(scn.text.encode("utf-8")).hexdigest()
 
 
+def plan_json_extras(scn: Scenario) -> dict[str, Any]:
+    """The keyword arguments every plan.json of the scenario is written with: its geodetic
+    `origin` and the camera's trigger distance (`Scenario.camera_trigger_distance_m`)."""
+    return {
+        "origin": scn.origin_lat_lon_alt,
+        "camera_trigger_distance_m": scn.camera_trigger_distance_m,
+    }
+
+
 def make_plan(scn: Scenario) -> CoveragePlan:
     """Plan the scenario and check the plan independently (`sim.evaluate.plan_check`) before use.
 
@@ -442,11 +451,11 @@ def run_scenario(
     p = make_plan(scn)
     timings["plan"] = time.perf_counter() - t0
     digest = scenario_digest(scn)
-    write_plan_json(p, outdir / "plan.json", scenario_sha256=digest)
+    write_plan_json(p, outdir / "plan.json", scenario_sha256=digest, **plan_json_extras(scn))
     plot_plan(p, outdir / "plan.png")
     flight = fly_trajectory(scn, p.trajectory, progress=progress)
     timings["fly"] = flight.wall_s
-    plan_doc = plan_to_dict(p, scenario_sha256=digest)
+    plan_doc = plan_to_dict(p, scenario_sha256=digest, **plan_json_extras(scn))
     if flight.status == "interrupted":
         write_flight_log(outdir / "flight.mcap", scn, flight.log, plan_doc)
         raise KeyboardInterrupt

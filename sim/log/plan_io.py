@@ -1,7 +1,9 @@
 """plan.json: the planned tour as a versioned JSON document, and its exact reading back.
 
 Format (schema "skysweep.plan/1"), documented in docs/plan-json.md:
-- `schema`, `scenario_sha256` (of the scenario text it was planned from), `direction_deg`
+- `schema`, `scenario_sha256` (of the scenario text it was planned from), `origin` (the
+  geodetic point of the ENU origin: `lat_deg`, `lon_deg`, `alt_m`; null when unknown), `camera`
+  (`trigger_distance_m`: the distance between photos, null when unknown), `direction_deg`
   (yaw of the passes, CCW from east), `spacing_m`, `length_m` (3D),
   `length_2d_m`, `cost_m`, `closed` (no home: the tour returns to its start), `covered_fraction`,
   `time_s` (flight time at cruise airspeed in the planning wind), `wind_enu_mps` (the planning
@@ -48,13 +50,25 @@ def _r(x: float, nd: int = 6) -> float:
 
 
 def plan_to_dict(
-    plan: CoveragePlan, sample_step_m: float = 1.0, scenario_sha256: str | None = None
+    plan: CoveragePlan,
+    sample_step_m: float = 1.0,
+    scenario_sha256: str | None = None,
+    *,
+    origin: tuple[float, float, float] | None = None,
+    camera_trigger_distance_m: float | None = None,
 ) -> dict[str, Any]:
+    """The plan.json document of `plan`; `origin` (lat_deg, lon_deg, alt_m) is the geodetic
+    point of its ENU origin and `camera_trigger_distance_m` the camera's distance between
+    photos (null when unknown)."""
     traj = plan.trajectory
     samples = traj.sample(sample_step_m).xyz()
     return {
         "schema": SCHEMA,
         "scenario_sha256": scenario_sha256,
+        "origin": _origin(origin),
+        "camera": {
+            "trigger_distance_m": _finite(camera_trigger_distance_m, "camera_trigger_distance_m")
+        },
         "direction_deg": _r(math.degrees(plan.yaw_rad)),
         "spacing_m": _r(plan.spacing_m),
         "length_m": _r(plan.length_m, 3),
@@ -132,6 +146,24 @@ def plan_to_dict(
     }
 
 
+def _finite(v: float | None, what: str) -> float | None:
+    if v is None:
+        return None
+    if not (math.isfinite(float(v)) and float(v) > 0.0):
+        raise ValueError(f"{what} must be positive and finite, got {v}")
+    return _r(v)
+
+
+def _origin(origin: tuple[float, float, float] | None) -> dict[str, float] | None:
+    """{"lat_deg", "lon_deg", "alt_m"} to 1e-9 deg (0.1 mm) and 1 mm; null when unknown."""
+    if origin is None:
+        return None
+    lat, lon, alt = (float(v) for v in origin)
+    if not (math.isfinite(lat + lon + alt) and -90 < lat < 90 and -180 <= lon <= 180):
+        raise ValueError(f"origin must be (lat_deg, lon_deg, alt_m), got {origin!r}")
+    return {"lat_deg": _r(lat, 9), "lon_deg": _r(lon, 9), "alt_m": _r(alt, 3)}
+
+
 def _headlands(plan: CoveragePlan) -> dict[str, Any] | None:
     """headland (planner.methods.headland): per blocked side, turned outside or inside; null:
     none."""
@@ -166,10 +198,21 @@ def _headlands(plan: CoveragePlan) -> dict[str, Any] | None:
 
 
 def write_plan_json(
-    plan: CoveragePlan, path: str | os.PathLike, scenario_sha256: str | None = None
+    plan: CoveragePlan,
+    path: str | os.PathLike,
+    scenario_sha256: str | None = None,
+    *,
+    origin: tuple[float, float, float] | None = None,
+    camera_trigger_distance_m: float | None = None,
 ) -> None:
-    text = json.dumps(plan_to_dict(plan, scenario_sha256=scenario_sha256), separators=(",", ":"))
-    write_text(path, text + "\n")
+    """Write `plan_to_dict` of the plan to `path` atomically."""
+    doc = plan_to_dict(
+        plan,
+        scenario_sha256=scenario_sha256,
+        origin=origin,
+        camera_trigger_distance_m=camera_trigger_distance_m,
+    )
+    write_text(path, json.dumps(doc, separators=(",", ":")) + "\n")
 
 
 def read_plan_json(path: str | os.PathLike) -> dict[str, Any]:

@@ -139,3 +139,19 @@ class Scenario:
     expect: dict[str, float] = field(default_factory=dict)
     text: str = ""
     faults: FaultSpec = field(default_factory=FaultSpec)
+
+    @property
+    def origin_lat_lon_alt(self) -> tuple[float, float, float]:
+        """The geodetic origin as (lat_deg, lon_deg, alt_m), as plan.json and the exports
+        take it."""
+        o = self.origin
+        return (o.lat_deg, o.lon_deg, o.alt_m)
+
+    @property
+    def camera_trigger_distance_m(self) -> float:
+        """The camera's distance between photos: `trigger_distance_m`, or the trigger interval
+        times the cruise airspeed (the distance flown between photos in still air)."""
+        if self.trigger_distance_m is not None:
+            return float(self.trigger_distance_m)
+        interval = self.trigger_interval_s if self.trigger_interval_s is not None else 0.0
+        return float(interval) * self.mission.airframe.cruise_airspeed_mps

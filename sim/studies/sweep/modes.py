@@ -36,9 +36,10 @@ def plan_work(run: RunSpec) -> dict:
     covered_fraction of the chosen plan."""
     from planner.plan import plan
     from sim.log.plan_io import write_plan_json
+    from sim.pipeline import plan_json_extras
 
     p = plan(run.scenario.mission)
-    write_plan_json(p, run.folder / "plan.json")
+    write_plan_json(p, run.folder / "plan.json", **plan_json_extras(run.scenario))
     return {
         "length_m": float(p.length_m),
         "n_segments": len(p.segments),
