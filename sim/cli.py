@@ -226,54 +226,47 @@ def _stations_trigger(scn, log_path: Path):
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
-    from sim.export import export_plan
+    from sim import mission_export as mx
+    from sim.export import export_plan, param_path
     from sim.log.plan_io import read_plan_json
     from sim.scenario import load_scenario
 
+    mx.check_export_paths(args.plan, args.output, args.format)
     doc = read_plan_json(args.plan)
-    origin = None
-    trigger = args.trigger_distance_m
-    speed = 17.0
-    terrain = None
-    stations = None
-    turn_trigger = None
-    if args.scenario:
-        scn = load_scenario(args.scenario)
-        o = scn.origin
-        origin = (o.lat_deg, o.lon_deg, o.alt_m)
-        speed = scn.mission.airframe.cruise_airspeed_mps
-        terrain = scn.mission.terrain
-        if scn.trigger_mode == "passes" and trigger is None:
-            # the camera fires at the plan's stations on the passes, and on in the turns
-            from sim.log.plan_io import trajectory_and_wind
-            from sim.pipeline import trigger_of
-
-            try:
-                stations = trigger_of(scn, *trajectory_and_wind(doc)).stations
-            except ValueError as e:
-                raise UserError(f"{args.plan}: {e}") from None
-            turn_trigger = scn.trigger_distance_m or scn.trigger_interval_s * speed
-        elif trigger is None and scn.trigger_distance_m is not None:
-            trigger = scn.trigger_distance_m
-    from sim.geo.geodesy import DEFAULT_ORIGIN
-
+    scn = load_scenario(args.scenario) if args.scenario else None
+    origin = mx.export_origin(args.plan, doc, scn, args.scenario)
+    mission_fmt = args.format in ("wpl", "plan")
+    camera: dict = {}
+    if mission_fmt:
+        camera, warning = mx.export_camera(args.plan, doc, scn, args.trigger_distance_m)
+        if warning:
+            print(f"skysweep: warning: {warning}", file=sys.stderr)
+    fence, notes = None, []
+    if args.format == "plan":
+        fence, notes = mx.export_fence(scn, args.fence_margin_m)
+    params, comments = None, []
+    if mission_fmt:
+        params, comments = mx.export_params(doc, scn, args.plan, args.scenario, args.output)
     try:
         mission = export_plan(
             doc,
             args.format,
             args.output,
-            origin or DEFAULT_ORIGIN,
+            origin,
             max_deviation_m=args.max_deviation_m,
-            trigger_distance_m=trigger,
-            cruise_speed_mps=speed,
-            terrain=terrain,
-            stations=stations,
-            turn_trigger_distance_m=turn_trigger,
+            cruise_speed_mps=17.0 if scn is None else scn.mission.airframe.cruise_airspeed_mps,
+            terrain=None if scn is None else scn.mission.terrain,
+            fence=fence,
+            nav_params=params,
+            param_comment_lines=comments,
+            **camera,
         )
     except ValueError as e:
         raise UserError(f"{args.plan}: {e}") from None
-    n = len(getattr(mission, "items", ()))
-    print(f"wrote {args.output} ({args.format}, {n} mission items)")
+    for note in (*notes, *mission.notes):
+        print(f"note: {note}")
+    extra = f" and {param_path(args.output)}" if mission_fmt else ""
+    print(f"wrote {args.output} ({args.format}, {len(mission.items)} mission items){extra}")
     return 0
 
 
@@ -372,7 +365,10 @@ def _add_evaluate_and_export(sub) -> None:
         "export",
         help="export a plan as a mission (QGC WPL, QGroundControl .plan, GeoJSON, KML)",
         description="Export plan.json for ground stations and GIS tools; see docs/export.md. "
-        "Coordinates go through the scenario's geodetic origin (or the documented default).",
+        "Coordinates go through the plan's geodetic origin (or the scenario's, for a plan "
+        "that has none). A wpl or plan mission gets a .param file beside it (same stem), the "
+        "ArduPlane parameters it is to be flown with; a .plan gets a geofence and a rally "
+        "point at home.",
     )
     p.add_argument("plan", help="plan.json written by skysweep plan/run")
     p.add_argument("--format", required=True, choices=["wpl", "plan", "geojson", "kml"])
@@ -388,8 +384,15 @@ def _add_evaluate_and_export(sub) -> None:
         "--trigger-distance-m",
         type=float,
         default=None,
-        help="camera trigger distance on the covering segments (default: the scenario's; a "
-        "scenario with camera.trigger_mode passes exports its stations on the passes)",
+        help="camera trigger distance on the covering segments (default: the plan's camera, "
+        "else the scenario's; a scenario with camera.trigger_mode passes exports its stations "
+        "on the passes)",
+    )
+    p.add_argument(
+        "--fence-margin-m",
+        type=float,
+        default=20.0,
+        help=".plan geofence: the margin around the field and the planned track (default 20 m)",
     )
     p.set_defaults(func=_cmd_export)
 

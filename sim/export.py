@@ -27,14 +27,36 @@ Formats (`export_plan(plan_doc, fmt, path, origin, ...)`):
   absolute, alt = origin alt_m + z (AMSL, so the track stands where it is flown over any
   ground; relativeToGround would put a terrain-following z above the terrain twice).
 
-Camera triggering: when a trigger distance is known (`trigger_distance_m`, or
-`plan_doc["trigger_distance_m"]`), MAV_CMD_DO_SET_CAM_TRIGG_DIST(distance, 0, 1) follows the
-waypoint that starts each covering segment and MAV_CMD_DO_SET_CAM_TRIGG_DIST(0) the waypoint that
-ends it (MAV_FRAME_MISSION). Without one, the mission has no camera commands. A scenario whose
-camera fires on the passes (`camera.trigger_mode: passes`) exports its stations instead
+Camera triggering: the trigger distance is `trigger_distance_m`, else the plan's
+`camera.trigger_distance_m` (or a legacy top-level `trigger_distance_m`). As QGroundControl's
+Survey writes a transect without images in the turnarounds (QGC
+src/MissionManager/TransectStyleComplexItem.cc, `_buildAndAppendMissionItems` at
+CoordTypeSurveyEntry / CoordTypeSurveyExit and `_appendCameraTriggerDistance`: "trigger one
+image immediately, both at entry and exit to get full coverage"),
+MAV_CMD_DO_SET_CAM_TRIGG_DIST(distance, 0, 1) follows the waypoint that starts each covering
+segment and MAV_CMD_DO_SET_CAM_TRIGG_DIST(0, 0, 1) the waypoint that ends it
+(MAV_FRAME_MISSION); ArduPlane's do_set_cam_trigg_dist sets the distance and, with param 3 = 1,
+takes one picture at once. Without a distance, the mission has no camera commands. A scenario
+whose camera fires on the passes (`camera.trigger_mode: passes`) exports its stations instead
 (`station_commands`): waypoints at each pass's end stations and at the first and last of its
 evenly spaced ones, each followed by the DO_SET_CAM_TRIGG_DIST that fires there, and the turns'
 trigger distance (the interval times the cruise airspeed, or the distance) after the pass end.
+
+Geofence and rally point (.plan only; `Fence`, `sim.geo.fence`): the inclusion polygon is the
+field and the planned ground track (`plan_doc["trajectory"]`) grown by `Fence.margin_m`; the
+exclusion polygons are the obstacles' footprints grown by their clearance, except those the plan
+is lifted over (polygon fences have no height). One rally point at home, at the plan's first
+altitude above home (QGC rallyPoints version 2: [lat, lon, alt above home]).
+
+Parameters: with `nav_params` (`sim.flight.mission.params.ArduPlaneParams`), a "wpl" or "plan"
+mission gets an ArduPilot parameter file beside it (same stem, suffix .param, "NAME,VALUE" lines
+after `param_comment_lines`), the parameters the mission is to be flown with.
+
+Size: MAVLink's MISSION_COUNT is a uint16, so a mission of more than 65,535 items with home is
+refused (ValueError) before its items are built.
+
+Origin: `origin`, else the plan's own (`plan_doc["origin"]`, `plan_origin`); a plan without one
+and no `origin` is refused (ValueError), never placed at a default.
 
 Home: the start of the trajectory, on the ground (origin alt_m + h(home)). Coordinates go through
 `sim.geo.geodesy.enu_to_geodetic` around `origin` (lat_deg, lon_deg, alt_m).
@@ -46,7 +68,8 @@ import json
 import math
 import os
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Any, Literal
 from xml.sax.saxutils import escape
 
@@ -55,7 +78,9 @@ import numpy as np
 from planner.geometry.terrain import Terrain
 from sim.atomic import write_text
 from sim.evaluate.trigger import PassStations
-from sim.geo.geodesy import DEFAULT_ORIGIN, Origin, check_origin, enu_to_geodetic
+from sim.flight.mission.params import ArduPlaneParams
+from sim.geo.fence import XY, exclusions_xy, inclusion_xy, lat_lon_ring
+from sim.geo.geodesy import Origin, check_origin, enu_to_geodetic
 from sim.log.mavlink_io import (
     MAV_CMD_DO_SET_CAM_TRIGG_DIST,
     MAV_CMD_NAV_WAYPOINT,
@@ -64,6 +89,7 @@ from sim.log.mavlink_io import (
     MissionItem,
     wpl_text,
 )
+from sim.log.mission_files import MAX_MISSION_ITEMS, write_param_file
 from sim.log.plan_io import trajectory_from_dict
 
 Format = Literal["wpl", "plan", "geojson", "kml"]
@@ -78,6 +104,48 @@ def arc_step_rad(radius_m: float, max_deviation_m: float) -> float:
     if max_deviation_m >= radius_m:
         return MAX_ARC_STEP_RAD
     return min(MAX_ARC_STEP_RAD, 2.0 * math.acos(1.0 - max_deviation_m / radius_m))
+
+
+def check_item_count(n_items: int, what: str = "items with home") -> None:
+    """ValueError when a mission would hold more than MAX_MISSION_ITEMS (65,535) items."""
+    if n_items > MAX_MISSION_ITEMS:
+        raise ValueError(
+            f"the mission would have {n_items} {what}, more than MAVLink's limit of "
+            f"{MAX_MISSION_ITEMS:,} mission items (raise --max-deviation-m)"
+        )
+
+
+def plan_origin(plan_doc: Mapping[str, Any]) -> Origin | None:
+    """The plan's geodetic origin (`"origin": {lat_deg, lon_deg, alt_m}`), None if it has
+    none; ValueError for one that is not a valid geodetic point."""
+    o = plan_doc.get("origin")
+    if o is None:
+        return None
+    try:
+        return check_origin((o["lat_deg"], o["lon_deg"], o["alt_m"]))
+    except (KeyError, TypeError) as e:
+        raise ValueError(f"the plan's origin is not {{lat_deg, lon_deg, alt_m}}: {o!r}") from e
+
+
+def plan_trigger_distance_m(plan_doc: Mapping[str, Any]) -> float | None:
+    """The camera's trigger distance the plan records (`camera.trigger_distance_m`, or a
+    top-level `trigger_distance_m`), None when it has none."""
+    cam = plan_doc.get("camera")
+    d = cam.get("trigger_distance_m") if isinstance(cam, Mapping) else None
+    return plan_doc.get("trigger_distance_m") if d is None else d
+
+
+@dataclass(frozen=True)
+class Fence:
+    """What the .plan geofence is made of, in the plan's ENU metres: the field (None: the
+    ground track alone), the footprints that get exclusion fences grown by `clearance_h_m`,
+    with their names, and the margin the inclusion fence keeps around the field and track."""
+
+    field_xy: XY | None = None
+    footprints_xy: tuple[XY, ...] = ()
+    names: tuple[str, ...] = ()
+    clearance_h_m: float = 0.0
+    margin_m: float = 20.0
 
 
 @dataclass(frozen=True)
@@ -103,11 +171,15 @@ def plan_waypoints(
     traj = trajectory_from_dict(plan_doc)
     starts = traj.s_start_m
     pieces = [starts]
+    chords = {}
     for i, p in enumerate(traj.primitives):
         k = abs(p.curvature_1pm)
         if k > 1e-12 and p.length_m > 0:
             n = math.ceil(p.length_m * k / arc_step_rad(1.0 / k, max_deviation_m) - 1e-9)
-            pieces.append(starts[i] + np.linspace(0.0, p.length_m, max(n, 1) + 1))
+            chords[i] = max(n, 1)
+    check_item_count(sum(chords.values()), "chords on the arcs alone")
+    for i, n in chords.items():
+        pieces.append(starts[i] + np.linspace(0.0, traj.primitives[i].length_m, n + 1))
     knots = traj.alt_s_m[(traj.alt_s_m > 0.0) & (traj.alt_s_m < traj.length_m)]
     pieces.append(knots)
     pieces.append(np.clip(np.asarray(extra_s_m, dtype=float), 0.0, traj.length_m))
@@ -176,11 +248,12 @@ class MavMission:
     lat_deg: np.ndarray
     lon_deg: np.ndarray
     datum_alt_m: float = 0.0  # AMSL altitude of the plan's z = 0 (the origin's alt_m)
+    notes: tuple[str, ...] = ()  # what the export left out, for the user (e.g. fences)
 
 
 def build_mission(
     plan_doc: Mapping[str, Any],
-    origin: Origin = DEFAULT_ORIGIN,
+    origin: Origin | None = None,
     *,
     max_deviation_m: float = 2.0,
     trigger_distance_m: float | None = None,
@@ -188,9 +261,14 @@ def build_mission(
     stations: PassStations | None = None,
     turn_trigger_distance_m: float | None = None,
 ) -> MavMission:
-    """The mission of a plan; `terrain` (the scenario's) gives the ground height under home.
-    With `stations` (a camera fired on the passes, `sim.evaluate.pass_stations`) the camera
-    commands are those of `station_commands` instead of one trigger distance."""
+    """The mission of a plan, around `origin` (default: the plan's own, `plan_origin`);
+    `terrain` (the scenario's) gives the ground height under home. With `stations` (a camera
+    fired on the passes, `sim.evaluate.pass_stations`) the camera commands are those of
+    `station_commands` instead of one trigger distance."""
+    if origin is None:
+        origin = plan_origin(plan_doc)
+        if origin is None:
+            raise ValueError("the plan has no geodetic origin and none was given")
     origin = check_origin(origin)
     if stations is not None:
         if trigger_distance_m is not None:
@@ -199,41 +277,18 @@ def build_mission(
         wp = plan_waypoints(plan_doc, max_deviation_m, [c[0] for c in cams])
     else:
         wp = plan_waypoints(plan_doc, max_deviation_m)
-    lat, lon, _ = enu_to_geodetic(wp.x_m, wp.y_m, wp.z_m, origin)
-    h_home = 0.0 if terrain is None else float(terrain.height_m(wp.x_m[0], wp.y_m[0]))
-    hlat, hlon, _ = enu_to_geodetic(wp.x_m[0], wp.y_m[0], h_home, origin)
-    home = (float(hlat), float(hlon), origin[2] + h_home)
     if trigger_distance_m is None:
-        trigger_distance_m = plan_doc.get("trigger_distance_m")
+        trigger_distance_m = plan_trigger_distance_m(plan_doc)
     if trigger_distance_m is not None:
         trigger_distance_m = float(trigger_distance_m)
         if not (math.isfinite(trigger_distance_m) and trigger_distance_m > 0):
             raise ValueError(f"trigger_distance_m must be positive, got {trigger_distance_m}")
-    after: dict[int, list[MissionItem]] = {}
-    if stations is not None:
-        for s_cam, params in cams:
-            k = int(np.argmin(np.abs(wp.s_m - s_cam)))
-            after.setdefault(k, []).append(
-                MissionItem(MAV_CMD_DO_SET_CAM_TRIGG_DIST, MAV_FRAME_MISSION, params)
-            )
-    elif trigger_distance_m is not None:
-        for k, _seg in wp.trigger_on:
-            after.setdefault(k, []).append(
-                MissionItem(
-                    MAV_CMD_DO_SET_CAM_TRIGG_DIST,
-                    MAV_FRAME_MISSION,
-                    (trigger_distance_m, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0),
-                )
-            )
-        for k, _seg in wp.trigger_off:
-            after.setdefault(k, []).insert(
-                0,
-                MissionItem(
-                    MAV_CMD_DO_SET_CAM_TRIGG_DIST,
-                    MAV_FRAME_MISSION,
-                    (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-                ),
-            )
+    after = camera_items(wp, cams if stations is not None else None, trigger_distance_m)
+    check_item_count(1 + len(wp.s_m) + sum(len(v) for v in after.values()))
+    lat, lon, _ = enu_to_geodetic(wp.x_m, wp.y_m, wp.z_m, origin)
+    h_home = 0.0 if terrain is None else float(terrain.height_m(wp.x_m[0], wp.y_m[0]))
+    hlat, hlon, _ = enu_to_geodetic(wp.x_m[0], wp.y_m[0], h_home, origin)
+    home = (float(hlat), float(hlon), origin[2] + h_home)
     items: list[MissionItem] = []
     for k in range(len(wp.s_m)):
         items.append(
@@ -247,8 +302,40 @@ def build_mission(
     return MavMission(home, tuple(items), wp, np.asarray(lat), np.asarray(lon), origin[2])
 
 
-def qgc_plan_dict(mission: MavMission, *, cruise_speed_mps: float = 17.0) -> dict[str, Any]:
-    """The QGroundControl .plan document of a mission."""
+def camera_items(
+    wp: Waypoints,
+    cams: list[tuple[float, tuple[float, ...]]] | None,
+    trigger_distance_m: float | None,
+) -> dict[int, list[MissionItem]]:
+    """The camera commands after each waypoint index: the station commands `cams`, or with a
+    trigger distance (distance, 0, 1) after a segment's first waypoint and (0, 0, 1) after its
+    last (QGC's Survey, see the module docstring)."""
+
+    def cam(params: tuple[float, ...]) -> MissionItem:
+        return MissionItem(MAV_CMD_DO_SET_CAM_TRIGG_DIST, MAV_FRAME_MISSION, params)  # type: ignore[arg-type]
+
+    after: dict[int, list[MissionItem]] = {}
+    if cams is not None:
+        for s_cam, params in cams:
+            k = int(np.argmin(np.abs(wp.s_m - s_cam)))
+            after.setdefault(k, []).append(cam(params))
+    elif trigger_distance_m is not None:
+        for k, _seg in wp.trigger_on:
+            after.setdefault(k, []).append(cam((trigger_distance_m, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0)))
+        for k, _seg in wp.trigger_off:
+            after.setdefault(k, []).insert(0, cam((0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0)))
+    return after
+
+
+def qgc_plan_dict(
+    mission: MavMission,
+    *,
+    cruise_speed_mps: float = 17.0,
+    fence_polygons: Sequence[Mapping[str, Any]] = (),
+    rally_points: Sequence[Sequence[float]] = (),
+) -> dict[str, Any]:
+    """The QGroundControl .plan document of a mission, with its geoFence polygons
+    ({inclusion, polygon, version 1}) and rally points ([lat, lon, alt above home])."""
     items = []
     for k, it in enumerate(mission.items):
         item: dict[str, Any] = {
@@ -266,7 +353,7 @@ def qgc_plan_dict(mission: MavMission, *, cruise_speed_mps: float = 17.0) -> dic
         items.append(item)
     return {
         "fileType": "Plan",
-        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "geoFence": {"circles": [], "polygons": [dict(p) for p in fence_polygons], "version": 2},
         "groundStation": "skysweep",
         "mission": {
             "cruiseSpeed": float(cruise_speed_mps),
@@ -278,7 +365,7 @@ def qgc_plan_dict(mission: MavMission, *, cruise_speed_mps: float = 17.0) -> dic
             "vehicleType": MAV_TYPE_FIXED_WING,
             "version": 2,
         },
-        "rallyPoints": {"points": [], "version": 2},
+        "rallyPoints": {"points": [[float(v) for v in p] for p in rally_points], "version": 2},
         "version": 1,
     }
 
@@ -348,11 +435,53 @@ def kml_text(mission: MavMission, name: str = "skysweep plan") -> str:
     )
 
 
+def track_xy(plan_doc: Mapping[str, Any]) -> np.ndarray:
+    """The plan's ground track: its `trajectory` samples, or the trajectory sampled 1 m apart
+    when the document has none."""
+    samples = np.asarray(plan_doc.get("trajectory") or [], dtype=float)
+    if samples.ndim == 2 and len(samples) >= 2:
+        return samples[:, :2]
+    smp = trajectory_from_dict(plan_doc).sample(1.0)
+    return np.column_stack([smp.x_m, smp.y_m])
+
+
+def fence_polygons(
+    plan_doc: Mapping[str, Any], fence: Fence, origin: Origin
+) -> tuple[list[dict[str, Any]], list[str]]:
+    """The .plan geoFence polygons of `fence` (see the module docstring) and the notes on the
+    footprints left without one."""
+    track = track_xy(plan_doc)
+    polys = [
+        {"inclusion": True, "polygon": inclusion_xy(track, fence.field_xy, fence.margin_m)},
+    ]
+    fences, crossed = exclusions_xy(fence.footprints_xy, fence.clearance_h_m, track)
+    polys += [{"inclusion": False, "polygon": xy} for xy in fences]
+    names = [fence.names[i] if i < len(fence.names) else f"#{i}" for i in crossed]
+    notes = [
+        f"no exclusion fence for {n!r}: the plan is lifted over it (polygon fences have no height)"
+        for n in names
+    ]
+    out = [
+        {
+            "inclusion": p["inclusion"],
+            "polygon": [[round(a, 8), round(o, 8)] for a, o in lat_lon_ring(p["polygon"], origin)],
+            "version": 1,
+        }
+        for p in polys
+    ]
+    return out, notes
+
+
+def param_path(path: str | os.PathLike) -> Path:
+    """The .param file beside a mission file (same stem)."""
+    return Path(path).with_suffix(".param")
+
+
 def export_plan(
     plan_doc: Mapping[str, Any],
     fmt: Format,
     path: str | os.PathLike,
-    origin: Origin = DEFAULT_ORIGIN,
+    origin: Origin | None = None,
     *,
     max_deviation_m: float = 2.0,
     trigger_distance_m: float | None = None,
@@ -360,13 +489,26 @@ def export_plan(
     terrain: Terrain | None = None,
     stations: PassStations | None = None,
     turn_trigger_distance_m: float | None = None,
+    fence: Fence | None = None,
+    nav_params: ArduPlaneParams | None = None,
+    param_comment_lines: Sequence[str] = (),
 ) -> MavMission:
-    """Write the plan as `fmt` ("wpl", "plan", "geojson", "kml") to `path` (atomically).
+    """Write the plan as `fmt` ("wpl", "plan", "geojson", "kml") to `path` (atomically), and
+    for "wpl" and "plan" with `nav_params` the .param file beside it (`param_path`). A .plan
+    gets the geofence of `fence` (default: the ground track grown by 20 m) and a rally point
+    at home.
 
-    Returns the MavMission that was written (home, items, waypoints).
+    Returns the MavMission that was written (home, items, waypoints, notes).
     """
     if fmt not in FORMATS:
         raise ValueError(f"export format must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    if fmt in ("wpl", "plan") and nav_params is not None and param_path(path) == Path(path):
+        raise ValueError(f"{path}: the mission cannot be its own .param file; name it otherwise")
+    if origin is None:
+        origin = plan_origin(plan_doc)
+        if origin is None:
+            raise ValueError("the plan has no geodetic origin and none was given")
+    origin = check_origin(origin)
     mission = build_mission(
         plan_doc,
         origin,
@@ -379,11 +521,22 @@ def export_plan(
     if fmt == "wpl":
         text = wpl_text(mission.home, mission.items)
     elif fmt == "plan":
-        text = json.dumps(qgc_plan_dict(mission, cruise_speed_mps=cruise_speed_mps), indent=2)
-        text += "\n"
+        polys, notes = fence_polygons(plan_doc, fence or Fence(), origin)
+        first_alt = next(it.params[6] for it in mission.items if it.is_nav)
+        doc = qgc_plan_dict(
+            mission,
+            cruise_speed_mps=cruise_speed_mps,
+            fence_polygons=polys,
+            rally_points=[(*mission.home[:2], first_alt)],
+        )
+        mission = replace(mission, notes=(*mission.notes, *notes))
+        text = json.dumps(doc, indent=2) + "\n"
     elif fmt == "geojson":
         text = json.dumps(geojson_dict(mission, plan_doc, origin), separators=(",", ":")) + "\n"
     else:
         text = kml_text(mission)
+    if fmt in ("wpl", "plan") and nav_params is not None:
+        # the .param first: a mission is never left without the parameters it was meant for
+        write_param_file(param_path(path), nav_params.as_mapping(), param_comment_lines)
     write_text(path, text)
     return mission

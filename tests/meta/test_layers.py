@@ -47,7 +47,7 @@ SIM_LAYERS: tuple[tuple[str, ...], ...] = (
     ("sim.flight",),
     ("sim.scenario", "sim.evaluate"),
     ("sim.report", "sim.export"),
-    ("sim.pipeline",),
+    ("sim.pipeline", "sim.mission_export"),
     ("sim.regression",),
     ("sim.studies",),
     ("sim.cli",),

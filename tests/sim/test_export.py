@@ -181,8 +181,12 @@ def test_qgc_plan_structure(tmp_path):
         "version",
     }
     gf = plan["geoFence"]
-    assert gf["version"] == 2 and gf["circles"] == [] and gf["polygons"] == []
-    assert plan["rallyPoints"] == {"points": [], "version": 2}
+    # no Fence given: one inclusion polygon (the track grown by 20 m), no exclusions
+    assert gf["version"] == 2 and gf["circles"] == []
+    assert [(p["inclusion"], p["version"]) for p in gf["polygons"]] == [(True, 1)]
+    assert all(len(v) == 2 for v in gf["polygons"][0]["polygon"])
+    # one rally point at home, at the first waypoint's altitude above home (30 m)
+    assert plan["rallyPoints"] == {"points": [[*mission.home[:2], 30.0]], "version": 2}
     ms = plan["mission"]
     for key in ("cruiseSpeed", "firmwareType", "hoverSpeed", "items", "plannedHomePosition",
                 "vehicleType", "version"):  # fmt: skip
@@ -363,7 +367,11 @@ def test_cli_export_of_a_camera_on_the_passes_writes_its_station_commands(tmp_pa
     assert all(p[2] == 1.0 for p in cam)
     assert all(0.0 < p[0] <= 0.5 * 17.0 + 1e-6 for p in cam[1::4])
     assert all(p[0] == pytest.approx(0.5 * 17.0) for p in cam[3::4])
-    # without the scenario, the plan alone knows no stations: no camera commands
+    # without the scenario, the plan alone knows no stations: it fires every 8.5 m on the
+    # passes (the plan's camera.trigger_distance_m, 0.5 s at 17 m/s), on at each pass's start
+    # and off (with one last photo) at its end
     assert main([*args[:-1], str(tmp_path / "bare.waypoints")]) == 0
-    bare = read_wpl(tmp_path / "bare.waypoints").items
-    assert not any(it.command == 206 for it in bare)
+    bare = [
+        it.params[:3] for it in read_wpl(tmp_path / "bare.waypoints").items if it.command == 206
+    ]
+    assert bare == [(8.5, 0.0, 1.0), (0.0, 0.0, 1.0)] * n_pass

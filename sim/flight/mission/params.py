@@ -141,3 +141,13 @@ class ArduPlaneParams:
 
 
 FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in fields(ArduPlaneParams))
+
+
+def exported_params(
+    cruise_airspeed_mps: float, stall_airspeed_mps: float, trim_throttle_norm: float
+) -> ArduPlaneParams:
+    """The parameters `skysweep export` writes beside a mission (its .param file): the ones
+    the exported mission is to be flown with. For now ArduPlane's defaults with the airframe's
+    numbers (`ArduPlaneParams.for_airframe`); the navigation values tuned for the planner's
+    missions replace them here, with this signature."""
+    return ArduPlaneParams.for_airframe(cruise_airspeed_mps, stall_airspeed_mps, trim_throttle_norm)

@@ -1,0 +1,151 @@
+"""What `skysweep export` takes from the plan and the scenario: origin, camera, geofence and
+the ArduPlane parameters written beside the mission (docs/export.md; issue 19: an export that
+keeps the plan's promises when flown as ArduPlane's AUTO mode flies it).
+
+- Origin: plan.json's `origin`; a plan without one takes the scenario's, and without a
+  scenario it is refused (no silent default). Both given and more than 1e-7 deg or 1 cm apart:
+  refused, naming both.
+- Camera: --trigger-distance-m, else the scenario's stations when its camera fires on the
+  passes (`camera.trigger_mode: passes`), else plan.json's `camera.trigger_distance_m`, else the
+  scenario's (`Scenario.camera_trigger_distance_m`); with none, a warning and no commands.
+- Geofence (`sim.export.Fence`): the field, the obstacles around it, the barns and keep-out
+  zones in it, grown by the horizontal clearance; without a scenario only the track's fence.
+- Parameters: `sim.flight.mission.params.exported_params` for the scenario's aircraft (the
+  harness's own cruise, stall and trim-throttle numbers, `sim.flight.autopilot.x8.params_for`),
+  ArduPlaneParams' defaults without a scenario (said in the file's header).
+
+Every refusal is a one-line `UserError` (exit 2).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from sim.errors import UserError
+from sim.export import Fence, param_path, plan_origin, plan_trigger_distance_m
+from sim.flight.mission.params import ArduPlaneParams, exported_params
+from sim.geo.geodesy import Origin
+from sim.pipeline import all_obstacles, trigger_of
+from sim.scenario.model import Scenario
+
+ORIGIN_TOLERANCE_DEG = 1e-7  # about 1 cm
+ORIGIN_TOLERANCE_ALT_M = 0.01
+
+
+def check_export_paths(plan: str | Path, output: str | Path, fmt: str) -> None:
+    """No command writes over its own inputs: neither `output` nor the .param beside it is the
+    plan, and a mission is not itself named .param."""
+    plan_r = Path(plan).resolve()
+    outs = [Path(output)]
+    if fmt in ("wpl", "plan"):
+        outs.append(param_path(output))
+        if outs[1].resolve() == outs[0].resolve():
+            raise UserError(f"{output}: a mission file cannot end in .param (its parameters do)")
+    for out in outs:
+        if out.resolve() == plan_r:
+            raise UserError(f"{out}: this is the input plan; write the export elsewhere")
+
+
+def export_origin(
+    plan: str | Path, doc: dict[str, Any], scn: Scenario | None, scenario_path: str | None
+) -> Origin:
+    """The plan's geodetic origin, or the scenario's (see the module docstring)."""
+    try:
+        planned = plan_origin(doc)
+    except ValueError as e:
+        raise UserError(f"{plan}: {e}") from None
+    if scn is None:
+        if planned is None:
+            raise UserError(
+                f"{plan}: the plan records no geodetic origin (planned before plan.json kept "
+                "one); give --scenario SCENARIO.yaml, the scenario it was planned from"
+            )
+        return planned
+    given = scn.origin_lat_lon_alt
+    if planned is None:
+        return given
+    far = max(abs(planned[0] - given[0]), abs(planned[1] - given[1])) > ORIGIN_TOLERANCE_DEG
+    if far or abs(planned[2] - given[2]) > ORIGIN_TOLERANCE_ALT_M:
+        raise UserError(
+            f"{plan}: the plan's origin ({planned[0]:.9f}, {planned[1]:.9f}, {planned[2]:.3f} m) "
+            f"is not the origin of {scenario_path} ({given[0]:.9f}, {given[1]:.9f}, "
+            f"{given[2]:.3f} m); export with the scenario it was planned from"
+        )
+    return planned
+
+
+def export_camera(
+    plan: str | Path,
+    doc: dict[str, Any],
+    scn: Scenario | None,
+    trigger_distance_m: float | None,
+) -> tuple[dict[str, Any], str | None]:
+    """`export_plan`'s camera keyword arguments and a warning (None: commands are written)."""
+    if trigger_distance_m is not None:
+        return {"trigger_distance_m": trigger_distance_m}, None
+    if scn is not None and scn.trigger_mode == "passes":
+        # the camera fires at the plan's stations on the passes, and on in the turns
+        from sim.log.plan_io import trajectory_and_wind
+
+        try:
+            stations = trigger_of(scn, *trajectory_and_wind(doc)).stations
+        except ValueError as e:
+            raise UserError(f"{plan}: {e}") from None
+        turns = scn.camera_trigger_distance_m
+        return {"stations": stations, "turn_trigger_distance_m": turns}, None
+    planned = plan_trigger_distance_m(doc)
+    if planned is not None:
+        return {"trigger_distance_m": planned}, None
+    if scn is not None:
+        return {"trigger_distance_m": scn.camera_trigger_distance_m}, None
+    return {}, (
+        f"the mission has no camera commands: {plan} records no camera trigger distance; "
+        "give --trigger-distance-m or --scenario"
+    )
+
+
+def export_fence(scn: Scenario | None, margin_m: float) -> tuple[Fence, list[str]]:
+    """The .plan geofence's inputs, and a note when the scenario is missing."""
+    if scn is None:
+        note = (
+            f"no --scenario: the geofence is the planned track grown by {margin_m:g} m, without "
+            "the field and without exclusion fences around obstacles"
+        )
+        return Fence(margin_m=margin_m), [note]
+    zones = [*all_obstacles(scn), *(h for h in scn.mission.holes if h.keep_out)]
+    fence = Fence(
+        field_xy=scn.mission.field_xy,
+        footprints_xy=tuple(z.polygon_xy for z in zones),
+        names=tuple(z.name or f"obstacle {i}" for i, z in enumerate(zones)),
+        clearance_h_m=scn.mission.options.clearance_h_m,
+        margin_m=margin_m,
+    )
+    return fence, []
+
+
+def export_params(
+    doc: dict[str, Any],
+    scn: Scenario | None,
+    plan: str | Path,
+    scenario_path: str | None,
+    output: str | Path,
+) -> tuple[ArduPlaneParams, list[str]]:
+    """The ArduPlane parameters written beside the mission, and the .param's header lines."""
+    if scn is not None:
+        from sim.flight.autopilot.x8 import params_for
+
+        ap = params_for(scn.mission.airframe)
+        airframe = f"the aircraft of {scenario_path}"
+        nums = (ap.cruise_airspeed_mps, ap.stall_airspeed_mps, ap.tecs.throttle_cruise_norm)
+    else:
+        d = ArduPlaneParams()
+        airframe = "no --scenario: ArduPlaneParams' defaults, not this aircraft's numbers"
+        nums = (d.airspeed_cruise_mps, d.airspeed_min_mps / 1.2, d.trim_throttle_pct / 100.0)
+    comments = [
+        f"ArduPlane parameters for {Path(output).name}, written by skysweep export",
+        f"plan: {plan}; scenario sha256: {doc.get('scenario_sha256') or 'unknown'}",
+        f"verified with skysweep fly --mission {output} --params {param_path(output)}",
+        f"AIRSPEED_CRUISE, AIRSPEED_MIN, TRIM_THROTTLE: {airframe}",
+    ]
+    return exported_params(*nums), comments
