@@ -241,3 +241,13 @@ def test_bad_export_input_in_a_real_process(tmp_path):
     assert proc.returncode == 2 and proc.stdout == ""
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     assert proc.stderr.startswith(f"skysweep: error: {plan}: the plan records no geodetic origin")
+
+
+def test_exported_params_are_arduplanes_with_the_airframes_numbers():
+    from sim.flight.mission.params import exported_params
+
+    p = exported_params(17.0, 10.8, 0.576)
+    assert p.airspeed_cruise_mps == 17.0
+    assert p.airspeed_min_mps == pytest.approx(12.96)  # 20 % above the stall speed
+    assert p.trim_throttle_pct == pytest.approx(57.6)
+    assert (p.navl1_period_s, p.wp_radius_m, p.roll_limit_deg) == (20.0, 90.0, 45.0)
