@@ -161,6 +161,39 @@ class Waypoints:
     trigger_off: tuple[tuple[int, int], ...]
 
 
+ALT_TOLERANCE_M = 0.5  # the waypoints' straight altitude legs stay this close to the profile
+MIN_KNOT_GAP_M = 5.0  # no altitude waypoint closer than this to another waypoint
+
+
+def profile_knots_s(alt_s_m: np.ndarray, alt_z_m: np.ndarray, tol_m: float) -> np.ndarray:
+    """The knots of a piecewise-linear altitude profile that keep it within `tol_m` when joined
+    by straight lines (Ramer-Douglas-Peucker on (s, z), vertical distance): a profile rounded to
+    a pull-up radius has a knot every few decimetres, and a waypoint at each would give legs
+    shorter than one navigation update of the autopilot (ArduPlane completes at most one
+    waypoint per 0.1 s, so a cluster of them is flown blind)."""
+    s = np.asarray(alt_s_m, dtype=float)
+    z = np.asarray(alt_z_m, dtype=float)
+    if s.size <= 2:
+        return s.copy()
+    keep = np.zeros(s.size, dtype=bool)
+    keep[[0, -1]] = True
+    stack = [(0, s.size - 1)]
+    while stack:
+        i, j = stack.pop()
+        if j <= i + 1:
+            continue
+        ss, zz = s[i + 1 : j], z[i + 1 : j]
+        span = s[j] - s[i]
+        line = z[i] + (z[j] - z[i]) * ((ss - s[i]) / span if span > 0 else 0.0)
+        dev = np.abs(zz - line)
+        k = int(np.argmax(dev))
+        if dev[k] > tol_m:
+            m = i + 1 + k
+            keep[m] = True
+            stack += [(i, m), (m, j)]
+    return s[keep]
+
+
 def plan_waypoints(
     plan_doc: Mapping[str, Any], max_deviation_m: float = 2.0, extra_s_m: Sequence[float] = ()
 ) -> Waypoints:
@@ -180,7 +213,15 @@ def plan_waypoints(
     check_item_count(sum(chords.values()), "chords on the arcs alone")
     for i, n in chords.items():
         pieces.append(starts[i] + np.linspace(0.0, traj.primitives[i].length_m, n + 1))
-    knots = traj.alt_s_m[(traj.alt_s_m > 0.0) & (traj.alt_s_m < traj.length_m)]
+    knots = profile_knots_s(traj.alt_s_m, traj.alt_z_m, ALT_TOLERANCE_M)
+    knots = knots[(knots > 0.0) & (knots < traj.length_m)]
+    base = np.unique(np.concatenate(pieces))
+    if base.size and knots.size:  # a knot next to a waypoint adds a leg too short to fly
+        near = np.abs(base[np.clip(np.searchsorted(base, knots), 0, base.size - 1)] - knots)
+        near = np.minimum(
+            near, np.abs(base[np.clip(np.searchsorted(base, knots) - 1, 0, base.size - 1)] - knots)
+        )
+        knots = knots[near >= MIN_KNOT_GAP_M]
     pieces.append(knots)
     pieces.append(np.clip(np.asarray(extra_s_m, dtype=float), 0.0, traj.length_m))
     s = np.unique(np.concatenate(pieces))

@@ -188,7 +188,7 @@ def mission_summary(ap: MissionAutopilot, items, nav: ArduPlaneParams) -> dict[s
     }
 
 
-def _coverage_report(scn: Scenario, p, flight: Flight, trigger: Trigger | None, settings):
+def coverage_report(scn: Scenario, p, flight: Flight, trigger: Trigger | None, settings):
     """The CoverageReport of one flight of plan `p` (`trigger` None: no photos, no coverage)."""
     from sim.evaluate.metrics import CoverageReport, measure_flight
     from sim.pipeline import evaluate_flown, evaluate_planned, obstacle_field
@@ -209,7 +209,7 @@ def export_mission_files(scn: Scenario, p, plan_doc: dict, out: Path, nav: ArduP
     from sim.export import export_plan
 
     o = scn.origin
-    td = scn.trigger_distance_m or scn.trigger_interval_s * scn.mission.airframe.cruise_airspeed_mps
+    td = scn.camera_trigger_distance_m
     path = out / "mission.plan"
     try:
         export_plan(
@@ -237,6 +237,7 @@ def run_mission_mode(
         clean_metrics,
         coverage_settings,
         make_plan,
+        plan_json_extras,
         scenario_digest,
         write_flight_log,
         write_metrics,
@@ -249,7 +250,10 @@ def run_mission_mode(
     digest = scenario_digest(scn)
     # "mode": this plan is the mission radius's and run-in's, not the scenario's own: `skysweep
     # fly` does not reuse it for a harness flight
-    plan_doc = {**plan_to_dict(p, scenario_sha256=digest), "mode": "mission"}
+    plan_doc = {
+        **plan_to_dict(p, scenario_sha256=digest, **plan_json_extras(scn)),
+        "mode": "mission",
+    }
     write_text(outdir / "plan.json", json.dumps(plan_doc, separators=(",", ":")) + "\n")
     mission_path_ = export_mission_files(scn_m, p, plan_doc, outdir, nav)
     items, nav_flown, warnings = read_mission_items(mission_path_, scn_m)
@@ -262,8 +266,8 @@ def run_mission_mode(
             write_flight_log(outdir / name, scn_m, fl.log, plan_doc)
             raise KeyboardInterrupt
     settings = coverage_settings(scn_m)
-    run_h = _coverage_report(scn_m, p, harness, None, settings)
-    run_m = _coverage_report(scn_m, p, flight, photo_trigger(flight.log), settings)
+    run_h = coverage_report(scn_m, p, harness, None, settings)
+    run_m = coverage_report(scn_m, p, flight, photo_trigger(flight.log), settings)
     for name, fl, run in (("harness.mcap", harness, run_h), ("flight.mcap", flight, run_m)):
         fp = None if run.flown is None else run.flown.footprints_xy
         write_flight_log(outdir / name, scn_m, fl.log, plan_doc, fp)
