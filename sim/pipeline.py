@@ -41,6 +41,7 @@ from sim.evaluate.metrics import CoverageReport, measure_flight
 from sim.log.flightlog import FlightLog
 from sim.progress import terminal_bar
 from sim.scenario import Scenario
+from sim.testhooks import pause_at
 
 
 def scenario_digest(scn: Scenario) -> str:
@@ -58,6 +59,7 @@ def make_plan(scn: Scenario) -> CoveragePlan:
     """
     from sim.evaluate.plan_check import require_valid
 
+    pause_at("planning")
     try:
         p = plan(scn.mission)
     except PlanningError as e:

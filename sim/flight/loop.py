@@ -39,6 +39,7 @@ from planner.geometry.obstacles import ObstacleField
 from sim.flight.autopilot.autopilot import Autopilot, AutopilotParams
 from sim.flight.plant import AircraftState, Controls, Plant
 from sim.log.flightlog import FLOAT_COLUMNS, INT_COLUMNS, FlightLog
+from sim.testhooks import pause_at
 
 FlightStatus = Literal["completed", "landed", "crashed", "stalled", "timed_out", "interrupted"]
 
@@ -266,6 +267,7 @@ def fly(
                 status, reason = end
             if ended or k % log_every == 0:
                 rec.add(round(t_s * 1e9), state, ap, controls)
+                pause_at("flight-row")
                 if progress is not None:
                     progress(t_s, pt.s_m)
             if ended:

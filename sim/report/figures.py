@@ -30,6 +30,7 @@ from sim.atomic import write_bytes
 from sim.log.flightlog import FlightLog
 from sim.report.markdown import MISSING
 from sim.report.tracks import maneuver_mask, obstacle_top_under_m, true_runs
+from sim.testhooks import pause_at
 
 if TYPE_CHECKING:  # annotations only: the figures need only its shape
     from planner.mission import Obstacle
@@ -93,6 +94,7 @@ def _draw_field(ax, plan: CoveragePlan) -> None:
 
 def plot_plan(plan: CoveragePlan, path: str | os.PathLike) -> None:
     """Top view: field, obstacles, covering segments, maneuvers, start, direction arrow."""
+    pause_at("plot-plan")
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 7.5))
     _draw_field(ax, plan)

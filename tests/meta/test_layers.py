@@ -41,7 +41,7 @@ PLANNER_LAYERS: tuple[tuple[str, ...], ...] = (
     ("planner.plan",),
 )
 SIM_LAYERS: tuple[tuple[str, ...], ...] = (
-    ("sim", "sim.errors", "sim.atomic", "sim.paths", "sim.progress"),
+    ("sim", "sim.errors", "sim.atomic", "sim.paths", "sim.progress", "sim.testhooks"),
     ("sim.geo",),
     ("sim.log",),
     ("sim.flight",),

@@ -27,6 +27,7 @@ from sim.studies.sweep.model import (
     Work,
 )
 from sim.studies.sweep.results import Journal, flat_row, read_results, write_csv
+from sim.testhooks import pause_at
 
 __all__ = ["Progress", "run_sweep"]
 
@@ -112,6 +113,7 @@ class _Runner:
         self.done[run.run_id] = row
         self.n_ran += 1
         self.bar.update(row)
+        pause_at("sweep-row-saved")
         if self.on_row is not None:
             self.on_row(flat_row(run, row))
 
