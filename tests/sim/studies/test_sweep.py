@@ -11,7 +11,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -400,43 +399,30 @@ def test_a_changed_base_reruns_the_runs_it_changes(tmp_path: Path) -> None:
     assert first.rows[0]["run_id"] == res.rows[0]["run_id"]
 
 
-SLOW_MAIN = """\
-import sys, time
-from sim.studies.sweep import builtin_handlers, check_work, main_sweep
-
-def slow(run):
-    time.sleep(0.4)
-    return check_work(run)
-
-handlers = builtin_handlers()
-handlers.register_mode("slow", slow)
-sys.exit(main_sweep(sys.argv[1:], handlers))
-"""
-
-
 def test_ctrl_c_on_the_command_exits_130_and_resumes(tmp_path: Path) -> None:
+    """A Ctrl-C to the command's process group while the sweep is paused right after its first
+    row was saved (`sim.testhooks`; the other worker's runs go on meanwhile): exit 130, exactly
+    that row kept, and the same command then runs the other five."""
+    from sim.testhooks import interrupt_when_paused
+
     ref = _uninterrupted(tmp_path)
-    path = _write(tmp_path, SWEEP.replace("mode: check", "mode: slow"))
-    script = tmp_path / "slow_main.py"
-    script.write_text(SLOW_MAIN)
+    path = _write(tmp_path, SWEEP)
     out = tmp_path / "out"
-    cmd = [sys.executable, str(script), str(path), "--workers", "2", "-q", "-o", str(out)]
+    cmd = [sys.executable, "-m", "sim.cli", "sweep", str(path), "--workers", "2", "-q"]
+    cmd += ["-o", str(out)]
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    proc = subprocess.Popen(cmd, env=env, start_new_session=True, stderr=subprocess.PIPE)
-    jsonl = out / "results.jsonl"
-    deadline = time.monotonic() + 30
-    while not (jsonl.exists() and jsonl.read_bytes().count(b"\n") >= 1):
-        assert time.monotonic() < deadline and proc.poll() is None
-        time.sleep(0.02)
-    os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
-    _, err = proc.communicate(timeout=30)
-    assert proc.returncode == 130, err
-    n = len(read_results(jsonl))
-    assert 1 <= n < 6
-    done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=60)
+    rc, err, _ = interrupt_when_paused(
+        cmd, point="sweep-row-saved", folder=tmp_path / "pause", sig=signal.SIGINT, env=env,
+        group=True,  # as a terminal's Ctrl-C: the whole process group, the workers too
+    )  # fmt: skip
+    assert rc == 130, err
+    assert "Traceback" not in err, err
+    assert err.splitlines()[-1].startswith("skysweep: interrupted; finished runs are saved")
+    assert len(read_results(out / "results.jsonl")) == 1
+    assert not (out / "results.csv").exists()
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    assert f"{6 - n} ran, {n} already done" in done.stdout
-    # the slow mode's rows are check_work's: the same CSV as an uninterrupted check sweep
+    assert "6 runs: 5 ran, 1 already done, 0 failed" in done.stdout
     assert (out / "results.csv").read_bytes() == ref
 
 
