@@ -6,80 +6,108 @@ interrupted flight's partial log is saved (flight.mcap) before the exit."""
 from __future__ import annotations
 
 import signal
+import subprocess
 from pathlib import Path
 
 import pytest
 
-from sim.studies.reliability import interrupt, parse_output_folder
+from sim.studies.reliability import cli_command, cli_env, parse_output_folder
+from sim.studies.sweep import read_results
+from sim.testhooks import interrupt_when_paused, pause_env, release, wait_until_paused
 
 REPO = Path(__file__).resolve().parents[2]
 DEMO = REPO / "scenarios" / "demo.yaml"
 
 
-def _check(rc: int, err: str, out: Path, allowed: set[int]) -> None:
-    assert rc in allowed, (rc, err)
-    if rc in (1, -signal.SIGINT) and "Traceback" in err:
-        # a SIGINT during Python's own start-up (site, runpy), before any of ours ran; sim.cli
-        # stops quietly from its first line on (SIG_DFL until main() takes over)
-        assert str(REPO) not in err and "sim/" not in err, err
-    else:
-        assert "Traceback" not in err, err
-    if rc == 130:
-        assert err.strip().splitlines()[-1] == "skysweep: interrupted", err
+def _interrupt(args: list[str], point: str, sig: int, tmp_path: Path) -> tuple[int, str]:
+    """Run ``skysweep ARGS``, paused at `point` (`sim.testhooks`), and send it `sig` there."""
+    rc, err, _ = interrupt_when_paused(
+        cli_command(args), point=point, folder=tmp_path / "pause", sig=sig, env=cli_env(),
+        cwd=REPO,
+    )  # fmt: skip
+    return rc, err
+
+
+def _check_interrupted(rc: int, err: str, out: Path) -> None:
+    """Exit 130, the one-line message last on stderr, no traceback, every file whole."""
+    assert rc == 130, (rc, err)
+    assert "Traceback" not in err, err
+    assert err.splitlines()[-1] == "skysweep: interrupted", err
     assert parse_output_folder(out) == []
 
 
+def _files(out: Path) -> set[str]:
+    return {p.name for p in out.iterdir()} if out.exists() else set()
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 @pytest.mark.parametrize(
-    ("delay_s", "sig"),
-    [(1.2, signal.SIGINT), (2.0, signal.SIGTERM), (2.8, signal.SIGINT)],
+    ("point", "left"),
+    [("planning", set()), ("plot-plan", {"plan.json"})],
 )
-def test_interrupted_plan_leaves_whole_files_or_none(tmp_path: Path, delay_s: float, sig) -> None:
+def test_interrupted_plan_leaves_whole_files_or_none(
+    tmp_path: Path, point: str, left: set[str], sig
+) -> None:
+    """While the planner is about to run nothing is written; while the figure is about to be
+    drawn plan.json is whole and plan.png absent."""
     out = tmp_path / "out"
-    rc, err, _ = interrupt(["plan", str(DEMO), "-o", str(out)], delay_s, sig)
-    # 0: it finished first; -sig: the signal came before Python or the CLI installed its
-    # handler (nothing ran); 1: SIGINT during Python's own start-up
-    _check(rc, err, out, {0, 130, -int(sig), 1 if sig == signal.SIGINT else 130})
-    if rc == 0:
-        assert {p.name for p in out.iterdir()} == {"plan.json", "plan.png"}
+    rc, err = _interrupt(["plan", str(DEMO), "-o", str(out)], point, sig, tmp_path)
+    _check_interrupted(rc, err, out)
+    assert err == "skysweep: interrupted\n"
+    assert _files(out) == left
+
+
+def test_a_released_pause_lets_the_command_finish(tmp_path: Path) -> None:
+    """The pause itself changes nothing: let go, the paused command writes what it always does."""
+    out, pause = tmp_path / "out", tmp_path / "pause"
+    env = {**cli_env(), **pause_env("planning", pause)}
+    proc = subprocess.Popen(
+        cli_command(["plan", str(DEMO), "-o", str(out)]), cwd=REPO, env=env, text=True,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    )  # fmt: skip
+    assert wait_until_paused(proc, pause) == proc.pid
+    assert not out.exists()
+    release(pause)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err
+    assert _files(out) == {"plan.json", "plan.png"}
+    assert parse_output_folder(out) == []
 
 
 @pytest.mark.jsbsim
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
 def test_interrupted_flight_saves_what_was_flown(tmp_path: Path, sig) -> None:
+    """Signalled once the 50th row of the flight log is recorded: the flight stops there, and
+    the 50 rows are saved, marked interrupted."""
     out = tmp_path / "out"
-    # a 2 km square: a 140 km tour, over two hours of flight and tens of seconds of wall time
-    # even on an idle machine, far longer than the delay
-    big = tmp_path / "big.yaml"
-    big.write_text(
-        DEMO.read_text().replace(
-            "[[0, 0], [500, 0], [500, 500], [0, 500]]",
-            "[[0, 0], [2000, 0], [2000, 2000], [0, 2000]]",
-        )
-    )
     # plan first: `fly` reuses OUTDIR/plan.json made from this scenario, so the flight (not
     # the planning) is under way when the signal comes
     from sim.cli import main
 
-    assert main(["plan", str(big), "-o", str(out)]) == 0
-    rc, err, _ = interrupt(["fly", str(big), "-o", str(out), "-q"], 6.0, sig)
-    _check(rc, err, out, {130})
-    # the flight loop caught the interrupt: what was flown is saved, marked interrupted
+    assert main(["plan", str(DEMO), "-o", str(out)]) == 0
+    rc, err = _interrupt(["fly", str(DEMO), "-o", str(out), "-q"], "flight-row#50", sig, tmp_path)
+    _check_interrupted(rc, err, out)
+    assert "interrupted: wrote what was flown to" in err, err
+    assert _files(out) == {"plan.json", "plan.png", "flight.mcap"}
     from sim.log.mcap.flight import read_flight_mcap
 
     lg = read_flight_mcap(out / "flight.mcap")
     assert lg.meta["status"] == "interrupted"
-    assert len(lg) > 10
-    assert "interrupted: wrote what was flown to" in err, err
+    assert len(lg) == 50
 
 
 def test_interrupted_sweep_leaves_whole_files(tmp_path: Path) -> None:
+    """SIGTERM while the sweep's process is paused after its first row was saved: exit 130,
+    that row kept, every file of the runs whole (the worker's run goes on until the pool is
+    stopped)."""
     out = tmp_path / "sweep"
     sweep = REPO / "scenarios" / "sweeps" / "turn_radius.yaml"
-    rc, err, _ = interrupt(
-        ["sweep", str(sweep), "-o", str(out), "--workers", "1", "-q"], 5.0, signal.SIGTERM
-    )
-    assert rc in (0, 130), (rc, err)
-    assert "Traceback" not in err
+    args = ["sweep", str(sweep), "-o", str(out), "--workers", "1", "-q"]
+    rc, err = _interrupt(args, "sweep-row-saved", signal.SIGTERM, tmp_path)
+    assert rc == 130, (rc, err)
+    assert "Traceback" not in err, err
+    assert err.splitlines()[-1].startswith("skysweep: interrupted; finished runs are saved")
+    assert len(read_results(out / "results.jsonl")) == 1
     assert parse_output_folder(out) == []
 
 
