@@ -1,7 +1,11 @@
 """Nothing lost, nothing torn: real `skysweep` processes interrupted by SIGINT or SIGTERM while
 they plan, fly or sweep leave every file in their output folder whole (each one parses) or
 absent, no temporary files, and exit 130 with a one-line message and no traceback; an
-interrupted flight's partial log is saved (flight.mcap) before the exit."""
+interrupted flight's partial log is saved (flight.mcap) before the exit.
+
+No test waits a fixed delay and accepts whatever came of it: each process is paused at a named
+point (`sim.testhooks`: SKYSWEEP_TEST_PAUSE_AT) and signalled there, so each test has one
+outcome to assert."""
 
 from __future__ import annotations
 
