@@ -40,6 +40,7 @@ from sim.flight.autopilot.autopilot import Autopilot, AutopilotParams
 from sim.flight.autopilot.path_manager import PathPoint
 from sim.flight.plant import AircraftState, Controls, Plant
 from sim.log.flightlog import FLOAT_COLUMNS, INT_COLUMNS, FlightLog
+from sim.testhooks import pause_at
 
 
 class Guidance(Protocol):
@@ -295,6 +296,7 @@ def fly(
                 status, reason = end
             if ended or k % log_every == 0:
                 rec.add(round(t_s * 1e9), state, ap, controls)
+                pause_at("flight-row")
                 if progress is not None:
                     progress(t_s, pt.s_m)
             if ended:
