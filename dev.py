@@ -54,6 +54,9 @@ def main(argv: list[str]) -> int:
     elif job == "test":
         run(BIN / "ruff", "check", ".")
         run(BIN / "ruff", "format", "--check", ".")
+        # the test job is CI's: hypothesis derandomized (tests/conftest.py's "ci" profile), so
+        # a red run is reproducible and a green one is not luck; `pytest` alone explores
+        os.environ.setdefault("CI", "1")
         run(PY, "-m", "pytest", "-n", "2", "-q", *argv[1:])
     elif job == "bench":
         for b in sorted((ROOT / "benchmarks").glob("*_bench.py")):
