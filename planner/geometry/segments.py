@@ -9,11 +9,18 @@ The first and last lie w/2 inside the two support lines of the field in the swee
 the swaths cover the field edge to edge; with n = ceil(width / w) segments the spacing becomes
 (width - w) / (n - 1) <= w, i.e. evenly spread and never wider than the swath.
 
+Steps (issue 21). A boustrophedon cell (`make_segments_monotone`) is monotone but not convex:
+where its extent along the passes jumps (an edge nearly along the passes inside its width), a
+pass just past the jump is clipped to the short side while its swath reaches back over the long
+side, and a strip along the jump is covered by no pass. The pattern is split there
+(`step_offsets_m`): each side gets the rule above on its own extent (`pass_offsets_m`).
+
 Units: metres and radians; yaw of the passes counter-clockwise from +x (ENU), taken modulo pi.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -132,16 +139,79 @@ def dominant_directions_rad(field_xy: np.ndarray, swath_m: float) -> list[float]
     return [float(a) for a, c in zip(dirs, counts, strict=True) if c == counts.min()]
 
 
+def step_offsets_m(polygon_xy: np.ndarray, yaw_rad: float, swath_m: float) -> np.ndarray:
+    """Offsets (along the normal of yaw) at which a monotone polygon's pass pattern is split.
+
+    A *step* is an edge nearly parallel to the passes (it spans at most w/2 across them and at
+    least w/2 along them) that lies inside the polygon's offset range: there the polygon's
+    extent along the passes jumps, and a pass just beyond the step is clipped to the short
+    side while its swath reaches back over the long side, which no pass then covers (the
+    strip of issue 21). The split is on the polygon's side of the edge (interior to the left of
+    the counter-clockwise ring): the passes on that side are placed from the step, so the last
+    of them lies w/2 inside it and covers up to it. A step whose strip (its distance to the
+    range's end or the previous split, times its length along the passes) is under w^2 / 4 is
+    not split. Sorted, without the range's own ends."""
+    xy = np.asarray(polygon_xy, dtype=float)
+    if _signed_area(xy) < 0:
+        xy = xy[::-1]
+    yaw = float(np.mod(yaw_rad, math.pi))
+    t = np.array([math.cos(yaw), math.sin(yaw)])
+    nrm = np.array([-math.sin(yaw), math.cos(yaw)])
+    v, u = xy @ nrm, xy @ t
+    dv, du = np.roll(v, -1) - v, np.roll(u, -1) - u
+    step = (np.abs(dv) <= swath_m / 2.0) & (np.abs(du) >= swath_m / 2.0)
+    # (u, v) is right-handed, so the interior is left of (du, dv): above the edge when du > 0
+    at = np.where(du > 0, np.maximum(v, np.roll(v, -1)), np.minimum(v, np.roll(v, -1)))[step]
+    along = np.abs(du)[step]
+    lo, hi = float(v.min()), float(v.max())
+    # A split costs a pass; one that would save a strip of less than w^2 / 4 (a step this close
+    # to the cell's end or to the last split) is not made.
+    keep: list[float] = []
+    small_m2 = swath_m * swath_m / 4.0
+    for i in np.argsort(at, kind="stable"):
+        a, du_m = float(at[i]), float(along[i])
+        last = keep[-1] if keep else lo
+        if min(a - last, hi - a) * du_m > small_m2:
+            keep.append(a)
+    return np.asarray(keep, dtype=float)
+
+
+def pass_offsets_m(
+    lo_m: float, hi_m: float, swath_m: float, breaks_m: np.ndarray | tuple[float, ...] = ()
+) -> tuple[np.ndarray, float]:
+    """Offsets of the passes across [lo, hi] and the widest spacing between neighbours.
+
+    Each sub-range between consecutive breaks gets the rule of `make_segments` on its own
+    extent: n = ceil(width / w) passes, the first and last w/2 inside its ends, evenly spread
+    (spacing <= w), or one in its middle when it is narrower than a swath. Without breaks
+    this is exactly `make_segments`'s placement."""
+    ends = [float(lo_m), *(float(b) for b in breaks_m), float(hi_m)]
+    parts = []
+    spacing = 0.0
+    for a, b in itertools.pairwise(ends):
+        n = max(1, math.ceil((b - a) / swath_m - 1e-9))
+        if n == 1:
+            parts.append(np.array([(a + b) / 2.0]))
+        else:
+            parts.append(np.linspace(a + swath_m / 2.0, b - swath_m / 2.0, n))
+            spacing = max(spacing, float(parts[-1][1] - parts[-1][0]))
+    offsets = np.concatenate(parts)
+    if len(parts) > 1 and len(offsets) > 1:
+        spacing = max(spacing, float(np.max(np.diff(offsets))))
+    return offsets, float(spacing)
+
+
 def make_segments_monotone(polygon_xy: np.ndarray, yaw_rad: float, swath_m: float) -> Segments:
     """Covering segments of a polygon that is monotone in direction yaw (a boustrophedon cell).
 
     Same spacing rule as `make_segments` (first and last w/2 inside the support lines, spacing
-    <= w). Each line along yaw meets a monotone polygon in one interval, whose ends are the
-    extreme crossings of the line with the polygon's edges (vectorised over lines and edges);
-    for a convex polygon this is `make_segments`'s clipping. Monotonicity is the caller's
-    promise (`planner.geometry.decompose.is_monotone`); for other polygons the segment would span
-    the
-    gaps between the intervals.
+    <= w), applied on each side of the polygon's steps (`step_offsets_m`, issue 21): a pass
+    pattern over a monotone polygon whose extent along the passes jumps would otherwise leave
+    a strip along the jump uncovered. Each line along yaw meets a monotone polygon in one
+    interval, whose ends are the extreme crossings of the line with the polygon's edges
+    (vectorised over lines and edges); for a convex polygon this is `make_segments`'s
+    clipping. Monotonicity is the caller's promise (`planner.geometry.decompose.is_monotone`);
+    for other polygons the segment would span the gaps between the intervals.
     """
     if not swath_m > 0:
         raise ValueError(f"swath must be positive, got {swath_m}")
@@ -154,13 +224,7 @@ def make_segments_monotone(polygon_xy: np.ndarray, yaw_rad: float, swath_m: floa
     v = xy @ nrm
     u = xy @ t
     lo, hi = float(v.min()), float(v.max())
-    n = segment_count(xy, yaw, swath_m)
-    if n == 1:
-        offsets = np.array([(lo + hi) / 2.0])
-        spacing = 0.0
-    else:
-        offsets = np.linspace(lo + swath_m / 2.0, hi - swath_m / 2.0, n)
-        spacing = float(offsets[1] - offsets[0])
+    offsets, spacing = pass_offsets_m(lo, hi, swath_m, step_offsets_m(xy, yaw, swath_m))
     va, vb = v, np.roll(v, -1)
     ua, ub = u, np.roll(u, -1)
     dv = vb - va

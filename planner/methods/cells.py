@@ -72,6 +72,7 @@ from planner.tour.solve import solve_tour
 __all__ = [
     "CellsResult",
     "blocking_holes",
+    "cell_directions",
     "fixed_order_plan",
     "hull_mission",
     "plan_cells",
@@ -248,7 +249,7 @@ def _costs(pb: _Problem, nodes: Nodes, seg_len: np.ndarray) -> _Costs:
 # ------------------------------------------------------------------------------- directions
 
 
-def _cell_directions(cell: Cell) -> list[float]:
+def cell_directions(cell: Cell) -> list[float]:
     """The slice direction first, then the cell's edge directions it is monotone in."""
     out = [cell.yaw_rad]
     for a in edge_directions_rad(np.asarray(cell.polygon_xy)):
@@ -338,7 +339,7 @@ def _initial(pb: _Problem, region, decomp_yaw: float):
     cells = decompose(region, decomp_yaw)
     options = []
     for c in cells:
-        dirs = _cell_directions(c)
+        dirs = cell_directions(c)
         proxy = [_cell_proxy(pb, c, y) for y in dirs]
         order = np.argsort(proxy, kind="stable")
         options.append([(dirs[i], proxy[i]) for i in order])
@@ -400,9 +401,7 @@ def plan_cells_detailed(mission: Mission, refine_budget: int = _MAX_REFINE) -> C
         proxy = []
         for y in yaws:
             cells = decompose(region_of(mission, y), y)
-            proxy.append(
-                sum(min(_cell_proxy(pb, c, d) for d in _cell_directions(c)) for c in cells)
-            )
+            proxy.append(sum(min(_cell_proxy(pb, c, d) for d in cell_directions(c)) for c in cells))
         yaws = [yaws[i] for i in np.argsort(proxy, kind="stable")[:_KEEP_DECOMP]]
     best = None
     results = []

@@ -74,3 +74,22 @@ def test_swaths_cover_the_field(poly, yaw, w):
     gap = np.min(np.abs(off[:, None] - seg.offset_m[None, :]), axis=1)
     assert np.all(gap <= w / 2 + 1e-6)
     assert width_m(xy, yaw) <= seg.n * w + 1e-6
+
+
+def test_steps_split_the_pass_pattern_of_a_monotone_polygon():
+    """Issue 21: the L (500 m square less a quadrant) is monotone both ways; its step along the
+    passes is a split, so the last pass below it lies w/2 inside it, and without steps the
+    placement is make_segments's."""
+    from planner.geometry.segments import make_segments_monotone, pass_offsets_m, step_offsets_m
+
+    ell = np.array([(0, 0), (500, 0), (500, 250), (250, 250), (250, 500), (0, 500)], dtype=float)
+    assert step_offsets_m(ell, 0.0, 30.0).tolist() == [250.0]
+    assert step_offsets_m(ell, math.pi / 2, 30.0).tolist() == pytest.approx([-250.0])
+    seg = make_segments_monotone(ell, 0.0, 30.0)
+    assert 235.0 in seg.offset_m.tolist() and 265.0 in seg.offset_m.tolist()
+    assert seg.spacing_m <= 30.0
+    square = np.array([(0, 0), (500, 0), (500, 500), (0, 500)], dtype=float)
+    assert step_offsets_m(square, 0.0, 30.0).size == 0
+    ref = make_segments(square, 0.0, 30.0)
+    offs, spacing = pass_offsets_m(0.0, 500.0, 30.0)
+    assert offs.tolist() == ref.offset_m.tolist() and spacing == ref.spacing_m
