@@ -14,9 +14,17 @@ from planner.routing.gtsp import GtspProblem, gtsp_from_atsp_tour, noon_bean
 
 
 def solve(
-    problem: GtspProblem, *, runs: int = 5, seed: int = 1, time_limit_s: float = 3.0
+    problem: GtspProblem,
+    *,
+    runs: int = 5,
+    seed: int = 1,
+    time_limit_s: float = 3.0,
+    effort: float = 1.0,
 ) -> tuple[int, ...]:
-    """Solve the GTSP with LKH-3; returns one node per cluster in tour order."""
+    """Solve the GTSP with LKH-3; returns one node per cluster in tour order.
+
+    `effort` scales the trials of every run (1: the tuned default below; the tour benchmark's
+    reference takes 10)."""
     from elkai import _elkai
 
     n = problem.n_nodes
@@ -31,6 +39,7 @@ def solve(
     # with the size: up to 300 nodes at least 50 (small instances need them to be exact),
     # 160 -> 62, 478 -> 20.
     trials = max(50 if n <= 300 else 20, min(n, 10_000 // max(n, 1)))
+    trials = max(1, round(trials * float(effort)))
     params = (
         f"RUNS = {max(1, int(runs))}\n"
         f"SEED = {int(seed)}\n"

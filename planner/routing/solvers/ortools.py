@@ -63,15 +63,18 @@ class SearchBound:
     time_limit_s: float
 
 
-def search_bound(problem: GtspProblem, runs: int, time_limit_s: float) -> SearchBound:
-    """The GLS solution limit and time cap `solve` uses for this problem (before any split)."""
+def search_bound(
+    problem: GtspProblem, runs: int, time_limit_s: float, effort: float = 1.0
+) -> SearchBound:
+    """The GLS solution limit and time cap `solve` uses for this problem (before any split);
+    `effort` scales the searches' node budget and the GLS work (1: the defaults above)."""
     if runs < 1:
         raise ValueError(f"runs must be at least 1, got {runs}")
     if not time_limit_s > 0:
         raise ValueError(f"time_limit_s must be positive, got {time_limit_s}")
     n = problem.n_nodes
-    searches = min(int(runs), max(1, _RUN_NODE_BUDGET // max(n, 1)))
-    gls = math.ceil(_GLS_WORK / max(n, 1) ** 2) if n <= _GLS_MAX_NODES else 0
+    searches = min(int(runs), max(1, int(_RUN_NODE_BUDGET * effort) // max(n, 1)))
+    gls = math.ceil(_GLS_WORK * effort / max(n, 1) ** 2) if n <= _GLS_MAX_NODES else 0
     return SearchBound(searches=searches, gls_solution_limit=gls, time_limit_s=float(time_limit_s))
 
 
@@ -239,11 +242,17 @@ def _route(
 
 
 def solve(
-    problem: GtspProblem, *, runs: int = 5, seed: int = 1, time_limit_s: float = 3.0
+    problem: GtspProblem,
+    *,
+    runs: int = 5,
+    seed: int = 1,
+    time_limit_s: float = 3.0,
+    effort: float = 1.0,
 ) -> tuple[int, ...]:
     """Solve the GTSP with OR-tools routing; returns one node per cluster in tour order, rotated
-    with `rotate_to_start`. Same problem, runs and seed give the same tour (see module doc)."""
-    bound = search_bound(problem, runs, time_limit_s)
+    with `rotate_to_start`. Same problem, runs and seed give the same tour (see module doc).
+    `effort` scales the work (`search_bound`; the tour benchmark's reference takes 10)."""
+    bound = search_bound(problem, runs, time_limit_s, effort)
     if len(problem.clusters) <= 2:
         return held_karp(problem)[0]
     t0 = time.perf_counter()
