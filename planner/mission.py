@@ -126,6 +126,13 @@ class PlannerOptions:
     tilt limit; where a climb or dive pitches the body (flight-path angle + the airframe's
     cruise pitch) beyond it, the length counts as lost too, whatever the altitude. None: no
     tilt limit (the thesis).
+    min_coverage: the planned coverage (`CoveragePlan.covered_fraction`) the plan must reach
+    (issue 21): `planner.plan.plan` raises penalty_k from its value, which stays the exchange
+    rate between path and coverage among the plans that meet it, until the plan does (so
+    lifting, prolonging, headland turns and direction are chosen for the coverage), or raises
+    a `PlanningError` naming the best coverage reachable and what blocks the rest. None: no
+    target, penalty_k alone decides (the thesis, and the default of code that builds a Mission
+    itself; scenarios default to 1.0, see scenarios/README.md).
     """
 
     direction: Direction = "auto"
@@ -146,6 +153,7 @@ class PlannerOptions:
     tracking_margin_v_m: float = 0.0
     coverage_band_m: float = 0.0
     coverage_max_tilt_rad: float | None = None
+    min_coverage: float | None = None
 
     @property
     def plan_clearance_v_m(self) -> float:

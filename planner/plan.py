@@ -3,7 +3,9 @@
 `plan(mission)` picks the method: the reference method of thesis 2.5 and 5.5 when
 `PlannerOptions.method` names it (`planner.methods.reference`); the cellular planner for
 non-convex fields, holes and terrain (`planner.methods.cells`); else the thesis's method on a
-convex field (thesis chapter 4, `planner.methods.convex`). Each plans its maneuvers in the
+convex field (thesis chapter 4, `planner.methods.convex`); a coverage target
+(`PlannerOptions.min_coverage`) re-plans with a higher penalty_k until it is met
+(`planner.methods.coverage_target`). Each plans its maneuvers in the
 mission's maneuver model, still air or a steady wind (`planner.tour.maneuvers`). Nothing in
 planner imports this module.
 
@@ -14,6 +16,7 @@ from __future__ import annotations
 
 from planner.methods.cells import plan_cells
 from planner.methods.convex import plan_convex
+from planner.methods.coverage_target import plan_for_coverage
 from planner.methods.reference import plan_reference
 from planner.mission import Mission
 from planner.result import CoveragePlan, PlanningError
@@ -23,12 +26,19 @@ def plan(mission: Mission) -> CoveragePlan:
     """Plan the mission: every candidate direction, keep the cheapest (thesis 4.1 and 4.6).
 
     `mission.options.method` other than "thesis" plans by the reference method instead
-    (`planner.methods.reference`, thesis 2.5 and 5.5)."""
+    (`planner.methods.reference`, thesis 2.5 and 5.5), as it is. With
+    `mission.options.min_coverage`, the cheapest plan that meets it
+    (`planner.methods.coverage_target`)."""
     if mission.options.method != "thesis":
         try:
             return plan_reference(mission)
         except ValueError as e:
             raise PlanningError(str(e)) from None
+    return plan_for_coverage(mission, plan_method)
+
+
+def plan_method(mission: Mission) -> CoveragePlan:
+    """One plan by the thesis's method for the mission's field, at its penalty_k."""
     # --- fields (issue 9): non-convex fields, holes and terrain go to the cellular planner
     if not mission.is_simple_convex():
         return plan_cells(mission)

@@ -20,6 +20,7 @@ camera:
                               # planned 98.2 % at every height, where the timer's phase gave
                               # 97.8-98.0 %
 planner:
+  min_coverage: 0             # the thesis: penalty_k alone trades coverage for path (eq. 4.7)
   direction: auto
   headlands: auto
   penalty_k: 6                # a metre of pass left uncovered costs 6 m of flight (thesis 5.4;

@@ -77,6 +77,7 @@ PLANNER_KEYS = (
     "home",
     "home_lonlat",
     "penalty_k",
+    "min_coverage",
     "sample_step_m",
     "run_in_m",
     "coverage_band_m",

@@ -155,6 +155,14 @@ def _point_near_origin(ctx: Ctx, node: Node, path: str) -> tuple[float, float]:
     return x, y
 
 
+# planner.min_coverage when the scenario does not say (issue 21): the planned coverage a user
+# expects without stating one is the field, not what an exchange rate leaves of it; 0.99 and
+# not 1, because a barn or tree line inside the field costs climbs beside it that no pass
+# pattern avoids (scenarios/fields-pond-barn.yaml: 99.04 % at best), and 1 would refuse such
+# fields. penalty_k stays the exchange rate among the plans that meet it; 0 is the thesis.
+DEFAULT_MIN_COVERAGE = 0.99
+
+
 def read_planner(
     ctx: Ctx, top: StrictMap, seed: int, clear_h: float, clear_v: float, geo: GeoInput
 ) -> PlannerOptions:
@@ -200,6 +208,7 @@ def read_planner(
         time_limit_s=p.number("time_limit_s", 3.0, unit="s", gt=0.0),
         home_xy=home,
         penalty_k=p.number("penalty_k", 1.0, ge=0.0),
+        min_coverage=p.number("min_coverage", DEFAULT_MIN_COVERAGE, ge=0.0, le=1.0),
         clearance_h_m=clear_h,
         clearance_v_m=clear_v,
         sample_step_m=p.number("sample_step_m", 1.0, unit="m", gt=0.0),

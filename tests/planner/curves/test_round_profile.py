@@ -142,6 +142,8 @@ def test_planner_rounds_the_tour_and_the_check_measures_it() -> None:
     from sim.studies.wind import scenario_text
 
     m = parse_scenario(scenario_text(0.0, 0.0, "still"), source="<test>").mission
+    # the climbs over the trees are what is rounded: no coverage target, so they are flown
+    m = dataclasses.replace(m, options=dataclasses.replace(m.options, min_coverage=0.0))
     assert m.airframe.pull_up_radius_m == 60.0  # from aircraft/x8/limits.yaml
     rounded = plan(m)
     sharp_m = dataclasses.replace(m, airframe=dataclasses.replace(m.airframe, pull_up_radius_m=0))

@@ -511,3 +511,19 @@ def test_key_errors_come_before_value_errors() -> None:
     assert str(info.value) == "<string>:11: wind.speed: unknown key (did you mean 'speed_mps'?)"
     with pytest.raises(ScenarioError, match="crosses or touches itself"):
         parse_scenario(text)
+
+
+def test_min_coverage_defaults_to_099_and_the_thesis_pins_0() -> None:
+    """planner.min_coverage (issue 21): 0.99 unless the scenario says; the thesis's
+    reproductions pin 0 (penalty_k alone, eq. 4.7)."""
+    assert parse_scenario(MINIMAL).mission.options.min_coverage == 0.99
+    text = MINIMAL + "planner:\n  min_coverage: 0.5\n"
+    assert parse_scenario(text).mission.options.min_coverage == 0.5
+    root = Path(__file__).resolve().parents[3] / "scenarios" / "thesis"
+    for base in sorted(root.glob("*.yaml")):
+        head = base.read_text()
+        if "\nbase:" in head or head.startswith("base:"):
+            continue  # a sweep: its variants are its base's
+        assert load_scenario(base).mission.options.min_coverage == 0.0, base.name
+    with pytest.raises(UserError, match="min_coverage"):
+        parse_scenario(MINIMAL + "planner:\n  min_coverage: 1.5\n")
