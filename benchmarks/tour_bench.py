@@ -8,15 +8,16 @@ edge, a square rotated by 30 degrees swept along its edge, and seeded random con
 edge). For each field it prints the total tour length (segments plus maneuvers) of
 
 - `lkh` and `ortools`: each backend's own tour at the default budget (runs 5, seed 1);
-- `solve:lkh`, `solve:ortools`, `solve:auto`: what the planner makes of them
-  (`planner.tour.solve.best_tour` with that solver: polish, iterated local search; "auto"
-  runs both backends);
+- `solve:lkh`, `solve:ortools`, `solve:all`: what the planner makes of them
+  (`planner.tour.solve.best_tour` with that solver: polish, iterated local search; "all"
+  runs both backends and keeps the best; "auto", the default, is `solve:lkh` when elkai is
+  installed);
 - the reference: the best of both backends at ten times the budget (`effort` 10: ten times
   LKH's trials per run and OR-tools' search and guided-local-search work, ten times the time
   cap),
 
-as ratios to the reference, and the time of each. Targets: `solve:auto` within 0.1 % of the
-reference on every field, `solve:ortools` (OR-tools without LKH) within 0.5 %.
+as ratios to the reference, and the time of each. Targets: the default solve within 0.1 % of
+the reference on every field, `solve:ortools` (OR-tools without LKH) within 0.5 %.
 
     .venv/bin/python benchmarks/tour_bench.py [--random 12] [--skip-big]
 """
@@ -103,7 +104,7 @@ def main() -> None:
     args = ap.parse_args()
     names = available()
     print(f"backends: {', '.join(names)}; runs 5, seed 1; reference: best of both at effort 10")
-    cols = (*names, *(f"solve:{n}" for n in (*names, "auto")))
+    cols = (*names, *(f"solve:{n}" for n in (*names, "all")))
     print(
         f"{'field':26s} {'segs':>4s} {'ref m':>10s} "
         + " ".join(f"{n:>13s} {'s':>5s}" for n in cols)
@@ -119,7 +120,7 @@ def main() -> None:
             tour, dt = timed(lambda s=solve, p=prob: s(p, runs=5, seed=1, time_limit_s=3.0))
             check_tour(prob, tour)
             results[n] = (seg_m + tour_cost(prob, tour), dt)
-        for n in (*names, "auto"):
+        for n in (*names, "all"):
             (tour_c, _how), dt = timed(lambda p=prob, k=n_seg, s=n: best_tour(p, k, s, 5, 1, 3.0))
             check_tour(prob, tour_c[0])
             results[f"solve:{n}"] = (seg_m + tour_cost(prob, tour_c[0]), dt)

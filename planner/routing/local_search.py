@@ -36,8 +36,8 @@ _MAX_PASSES_PER_CLUSTER = 4
 # Longest block that or-opt moves.
 _MAX_BLOCK = 3
 # Kicks of the iterated local search: ceil(_KICK_WORK / k^2), at most _MAX_KICKS.
-_KICK_WORK = 400_000
-_MAX_KICKS = 60
+_KICK_WORK = 320_000
+_MAX_KICKS = 40
 
 
 def partner_nodes(problem: GtspProblem) -> np.ndarray:

@@ -1,9 +1,11 @@
 """The route of a coverage tour: the GTSP over the segments' orientations (thesis 4.5).
 
 `best_tour` solves the problem exactly by Held-Karp when there are at most three clusters, else
-by the configured backends (`planner.routing.solvers`): with solver "auto", every installed one
-in turn (LKH-3 on the Noon-Bean ATSP, then OR-tools; issue 21: on a hexagon OR-tools alone was
-0.75 % longer than LKH, on the 239-segment field LKH 0.4 % longer than OR-tools). Every tour
+by the configured backend (`planner.routing.solvers`; "auto": LKH-3 on the Noon-Bean ATSP when
+elkai is installed, else OR-tools), or with solver "all" by every installed one in turn (issue
+21: on a hexagon OR-tools alone was 0.75 % longer than LKH, on the 239-segment field LKH 0.4 %
+longer than OR-tools; "all" costs both backends' time, and the search below already brings
+either within 0.1 % of the best, so "auto" stays one backend). Every tour
 is polished by 2-opt and or-opt with orientation flips and gets the best node of each cluster
 for its order (`planner.routing.local_search.improve_tour`); the best of them and of the
 back-and-forth order (`planner.routing.gtsp.back_and_forth`) goes through a seeded iterated
@@ -22,8 +24,9 @@ from planner.routing.solvers import available, get_solver
 
 
 def backends_of(solver: str) -> list[str]:
-    """The backends a solver name runs: all installed ones for "auto" (LKH first), else it."""
-    if solver != "auto":
+    """The backends a solver name runs: "all": every installed one (LKH first); "auto": LKH
+    when elkai is installed, else OR-tools; else the one named."""
+    if solver != "all":
         return [get_solver(solver)[0]]
     have = available()
     return have if have else [get_solver("auto")[0]]  # get_solver raises the install hint

@@ -76,7 +76,7 @@ def test_best_tour_keeps_the_best_backend_and_beats_back_and_forth():
     seg = make_segments(np.array([(0, 0), (400, 0), (400, 400), (0, 400)]), 0.0, 20.0)
     cost, _ = cost_matrix_2d(seg, 40.0, None)
     prob = GtspProblem(cost, tuple((2 * i, 2 * i + 1) for i in range(seg.n)))
-    (tour, c, bf), how = best_tour(prob, seg.n, "auto", 2, 1, 2.0)
+    (tour, c, bf), how = best_tour(prob, seg.n, "all", 2, 1, 2.0)
     check_tour(prob, tour)
     assert how in ("lkh", "ortools")
     assert math.isclose(c, tour_cost(prob, tour), rel_tol=1e-12) and c < bf
