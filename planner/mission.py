@@ -132,7 +132,11 @@ class PlannerOptions:
     lifting, prolonging, headland turns and direction are chosen for the coverage), or raises
     a `PlanningError` naming the best coverage reachable and what blocks the rest. None: no
     target, penalty_k alone decides (the thesis, and the default of code that builds a Mission
-    itself; scenarios default to 1.0, see scenarios/README.md).
+    itself; scenarios default to 0.99, see scenarios/README.md).
+    end_xy: where an open tour from `home_xy` ends (a landing point apart from home; needs
+    home_xy); None: back at home. free_end: the tour ends at the exit of its last pass (an open
+    tour for comparison with planners that report one); without home_xy it starts free too, at
+    its first pass (`has_depot`, `planner.tour.nodes.depot_ends`).
     """
 
     direction: Direction = "auto"
@@ -154,6 +158,14 @@ class PlannerOptions:
     coverage_band_m: float = 0.0
     coverage_max_tilt_rad: float | None = None
     min_coverage: float | None = None
+    end_xy: tuple[float, float] | None = None
+    free_end: bool = False
+
+    @property
+    def has_depot(self) -> bool:
+        """True when the tour is open: it starts at home, ends at `end_xy`, or is free at an end
+        (node 2n of the GTSP, a one-node cluster); False for the thesis's closed tour."""
+        return self.home_xy is not None or self.end_xy is not None or self.free_end
 
     @property
     def plan_clearance_v_m(self) -> float:

@@ -29,7 +29,12 @@ def plan(mission: Mission) -> CoveragePlan:
     (`planner.methods.reference`, thesis 2.5 and 5.5), as it is. With
     `mission.options.min_coverage`, the cheapest plan that meets it
     (`planner.methods.coverage_target`)."""
+    o = mission.options
+    if o.end_xy is not None and o.home_xy is None:
+        raise PlanningError("planner.end is a landing point after a take-off from planner.home")
     if mission.options.method != "thesis":
+        if o.end_xy is not None or o.free_end:
+            raise PlanningError(f"planner.end is not planned by the {o.method} method")
         try:
             return plan_reference(mission)
         except ValueError as e:

@@ -66,7 +66,15 @@ from planner.result import CoveragePlan, DirectionResult, PlanningError
 from planner.routing.gtsp import GtspProblem
 from planner.tour.build import walk_tour
 from planner.tour.costs import lifted_costs_nodes
-from planner.tour.nodes import HOME_HEADINGS, Nodes, home_pose, node_pose, nodes_of_segment_sets
+from planner.tour.nodes import (
+    HOME_HEADINGS,
+    Nodes,
+    depot_ends,
+    end_pose,
+    home_pose,
+    node_pose,
+    nodes_of_segment_sets,
+)
 from planner.tour.solve import solve_tour
 
 __all__ = [
@@ -223,12 +231,19 @@ def _costs(pb: _Problem, nodes: Nodes, seg_len: np.ndarray) -> _Costs:
     home = o.home_xy
     home_out = home_in = None
     out_c = in_c = None
-    if home is not None:
+    if o.has_depot:
+        start, arrive = depot_ends(m)  # None: a free end, priced 0
         hs = np.arange(HOME_HEADINGS) * (2 * math.pi / HOME_HEADINGS)
-        hxy = np.repeat(np.asarray(home, dtype=float)[None, :], HOME_HEADINGS, axis=0)
-        out_c, _ = dubins.lengths_matrix(hxy, hs, nodes.man_entry_xy, nodes.entry_yaw, r)
-        in_c, _ = dubins.lengths_matrix(nodes.man_exit_xy, nodes.exit_yaw, hxy, hs, r)
-        out_c, in_c = out_c + run, in_c + run
+        out_c = np.zeros((HOME_HEADINGS, k))
+        in_c = np.zeros((k, HOME_HEADINGS))
+        if start is not None:
+            hxy = np.repeat(np.asarray(start, dtype=float)[None, :], HOME_HEADINGS, axis=0)
+            out_c, _ = dubins.lengths_matrix(hxy, hs, nodes.man_entry_xy, nodes.entry_yaw, r)
+            out_c = out_c + run
+        if arrive is not None:
+            hxy = np.repeat(np.asarray(arrive, dtype=float)[None, :], HOME_HEADINGS, axis=0)
+            in_c, _ = dubins.lengths_matrix(nodes.man_exit_xy, nodes.exit_yaw, hxy, hs, r)
+            in_c = in_c + run
         home_out, home_in = out_c.argmin(axis=0), in_c.argmin(axis=1)
         full = np.zeros((k + 1, k + 1))
         full[:k, :k] = c2
@@ -241,8 +256,9 @@ def _costs(pb: _Problem, nodes: Nodes, seg_len: np.ndarray) -> _Costs:
     words: dict[tuple[int, int], str] = {}
     if pb.keepout is not None:
         cost = keepout_costs(pb, nodes, c2, cost, words)
-        if home is not None:
+        if home is not None and o.end_xy is None and not o.free_end:
             home_out, home_in = keepout_home(pb, nodes, cost, out_c, in_c, home_out, home_in)
+        # (legs to a landing point or a free end are judged with the tour: _check_keepout)
     return _Costs(cost, words, home_out, home_in)
 
 
@@ -326,7 +342,7 @@ def _solve_with(pb: _Problem, cells: tuple[Cell, ...], yaws: list[float], decomp
     n = len(seg_len) // 2
     costs = _costs(pb, nodes, seg_len)
     clusters = [(2 * i, 2 * i + 1) for i in range(n)]
-    if m.options.home_xy is not None:
+    if m.options.has_depot:
         clusters.append((2 * n,))
     problem = GtspProblem(cost=costs.cost, clusters=tuple(clusters))
     tour, info = solve_tour(problem, n, m)
@@ -463,7 +479,8 @@ def _build(pb, segs, nodes: Nodes, tour, costs: _Costs, info, decomp_yaw) -> Cov
     r = m.airframe.turn_radius_m
     run = m.options.run_in_m
     n = len(nodes.exit_yaw) // 2
-    home_node = 2 * n if m.options.home_xy is not None else None
+    home_node = 2 * n if m.options.has_depot else None
+    start, arrive = depot_ends(m)
     z0 = m.coverage_alt_m
 
     def cover_poses(v: int):
@@ -472,12 +489,14 @@ def _build(pb, segs, nodes: Nodes, tour, costs: _Costs, info, decomp_yaw) -> Cov
         )
 
     def connect(v: int, nxt: int, from_i: int) -> tuple[str, list[Primitive]]:
+        if (v == home_node and start is None) or (nxt == home_node and arrive is None):
+            return "", []  # a free end
         if v == home_node:
             a = home_pose(m, int(costs.home_out[nxt]))
         else:
             a = node_pose(nodes.exit_xy, nodes.exit_yaw, v)
         if nxt == home_node:
-            b = home_pose(m, int(costs.home_in[v]))
+            b = end_pose(m, int(costs.home_in[v]))
         else:
             b = node_pose(nodes.entry_xy, nodes.entry_yaw, nxt)
         word = costs.words.get((v, nxt))
@@ -530,7 +549,7 @@ def fixed_order_plan(result: CellsResult) -> CoveragePlan:
     nodes, seg_len = nodes_of_segment_sets(segs, m.options.run_in_m)
     costs = _costs(pb, nodes, seg_len)
     n = len(seg_len) // 2
-    home = 2 * n if m.options.home_xy is not None else None
+    home = 2 * n if m.options.has_depot else None
     tour: list[int] = [home] if home is not None else []
     first = 0
     for s in segs:

@@ -25,7 +25,7 @@ from planner.result import CoveragePlan, PlannedManeuver, PlannedSegment, Solver
 from planner.routing.gtsp import GtspProblem
 from planner.tour.costs import obstacle_field
 from planner.tour.maneuvers import ManeuverModel, maneuver_model
-from planner.tour.nodes import home_pose, segment_nodes
+from planner.tour.nodes import depot_ends, end_pose, home_pose, segment_nodes
 from planner.tour.profile import apply_profile
 from planner.tour.solve import solve_tour
 from planner.tour.wind import maneuver_times
@@ -46,7 +46,8 @@ def walk_tour(
     For every node v of `tour` (then the next node, cyclically): the covering primitive of
     segment v // 2 from `cover_poses(v)` = (entry pose, exit pose) unless v is `home_node`,
     then the maneuver `connect(v, next, from_segment)` = (word, primitives) priced
-    `cost[v, next]` (from_segment / to_segment -1 at the home)."""
+    `cost[v, next]` (from_segment / to_segment -1 at the home); a maneuver without primitives
+    to or from the home is a free end of an open tour and is left out."""
     prims: list[Primitive] = []
     segs: list[PlannedSegment] = []
     mans: list[PlannedManeuver] = []
@@ -70,6 +71,8 @@ def walk_tour(
             )
         from_i = -1 if v == home_node else v // 2
         word, mp = connect(v, nxt, from_i)
+        if not mp and home_node in (v, nxt):
+            continue  # a free end of an open tour: no maneuver there
         prims.extend(mp)
         man_len = float(sum(q.length_m for q in mp))
         mans.append(
@@ -96,7 +99,6 @@ def plan_segments(mission: Mission, seg: Segments, refine=None) -> CoveragePlan:
     shortest path. Still air only (headland plans its inside turns in a still-air mission).
     """
     n = seg.n
-    home = mission.options.home_xy
     obst = obstacle_field(mission)
     model = maneuver_model(mission)
     words = None
@@ -105,7 +107,7 @@ def plan_segments(mission: Mission, seg: Segments, refine=None) -> CoveragePlan:
     if obst is not None:
         cost, words = model.obstacle_costs(seg, cost, obst, nodes, refine)
     clusters = [(2 * i, 2 * i + 1) for i in range(n)]
-    if home is not None:
+    if mission.options.has_depot:
         clusters.append((2 * n,))
     problem = GtspProblem(cost=cost, clusters=tuple(clusters))
     tour, info = solve_tour(problem, n, mission)
@@ -128,7 +130,8 @@ def build_plan(
     model = maneuver_model(mission)
     nodes = segment_nodes(seg, mission.options.run_in_m)
     z = mission.coverage_alt_m
-    home_node = 2 * seg.n if mission.options.home_xy is not None else None
+    home_node = 2 * seg.n if mission.options.has_depot else None
+    start, arrive = depot_ends(mission)
 
     def pose_exit(v: int, nxt: int) -> Pose:
         if v == home_node:
@@ -137,10 +140,12 @@ def build_plan(
 
     def pose_entry(v: int, prev: int) -> Pose:
         if v == home_node:
-            return home_pose(mission, int(home_h[1][prev]))
+            return end_pose(mission, int(home_h[1][prev]))
         return float(nodes.entry_xy[v, 0]), float(nodes.entry_xy[v, 1]), float(nodes.entry_yaw[v])
 
     def connect(v: int, nxt: int, from_i: int) -> tuple[str, list[Primitive]]:
+        if (v == home_node and start is None) or (nxt == home_node and arrive is None):
+            return "", []  # a free end
         wi = -1
         if words is not None and v != home_node and nxt != home_node:
             wi = int(words[v, nxt])  # headland: the word chosen by the cost

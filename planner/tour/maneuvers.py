@@ -26,7 +26,7 @@ from planner.mission import Mission
 from planner.result import PlannedSegment
 from planner.tour import still_air, wind
 from planner.tour.costs import lifted_costs
-from planner.tour.nodes import Nodes
+from planner.tour.nodes import Nodes, depot_ends
 from planner.tour.profile import PROFILE_STEP_M, tour_profile
 
 
@@ -78,8 +78,9 @@ class StillAir:
 
     def cost_matrix(self, seg: Segments, nodes: Nodes) -> tuple[np.ndarray, tuple | None]:
         m = self.mission
+        depot = depot_ends(m) if m.options.has_depot else None
         return still_air.cost_matrix_2d(
-            seg, m.airframe.turn_radius_m, m.options.home_xy, m.options.run_in_m
+            seg, m.airframe.turn_radius_m, m.options.home_xy, m.options.run_in_m, depot=depot
         )
 
     def obstacle_costs(self, seg, cost, obst, nodes, refine):

@@ -84,6 +84,21 @@ def home_pose(mission: Mission, heading_idx: int) -> tuple[float, float, float]:
     return float(hx), float(hy), heading_idx * 2 * math.pi / HOME_HEADINGS
 
 
+def end_pose(mission: Mission, heading_idx: int) -> tuple[float, float, float]:
+    """Where an open tour ends (x, y, yaw): `end_xy`, else the home, at heading `heading_idx`."""
+    o = mission.options
+    ex, ey = o.end_xy if o.end_xy is not None else o.home_xy  # type: ignore[misc]
+    return float(ex), float(ey), heading_idx * 2 * math.pi / HOME_HEADINGS
+
+
+def depot_ends(mission: Mission) -> tuple[tuple[float, float] | None, tuple[float, float] | None]:
+    """The points an open tour leaves from and arrives at (None: free, no maneuver there): the
+    home, and `end_xy` or the home or, with `free_end`, None."""
+    o = mission.options
+    arrive = None if o.free_end else (o.end_xy if o.end_xy is not None else o.home_xy)
+    return o.home_xy, arrive
+
+
 def node_pose(xy: np.ndarray, yaw: np.ndarray, v: int) -> tuple[float, float, float]:
     """Pose v of a node pose array pair, as plain floats (e.g. `Nodes.exit_xy, Nodes.exit_yaw`)."""
     return float(xy[v, 0]), float(xy[v, 1]), float(yaw[v])

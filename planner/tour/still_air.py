@@ -24,31 +24,47 @@ from planner.tour.nodes import HOME_HEADINGS, Nodes, segment_nodes
 
 
 def cost_matrix_2d(
-    seg: Segments, radius_m: float, home_xy: tuple[float, float] | None, run_m: float = 0.0
+    seg: Segments,
+    radius_m: float,
+    home_xy: tuple[float, float] | None,
+    run_m: float = 0.0,
+    *,
+    depot: tuple | None = None,
 ):
     """Maneuver lengths between all node exits and entries: (cost (N, N), home headings).
 
     A maneuver is the run-out straight (`run_m`), the Dubins path, and the run-in straight.
     With a home, node 2n is the home; leaving it and arriving at it take the best of
     `HOME_HEADINGS` headings, whose indices are returned as (out_heading (N,), in_heading (N,)).
+    `depot` = (start, arrive) (`planner.tour.nodes.depot_ends`) replaces the home for an open
+    tour: node 2n is left from `start` and reached at `arrive`; None there is a free end, which
+    costs nothing (the tour begins or ends at the pass itself).
     """
     nodes = segment_nodes(seg, run_m)
     cost, _ = dubins.lengths_matrix(
         nodes.man_exit_xy, nodes.exit_yaw, nodes.man_entry_xy, nodes.entry_yaw, radius_m
     )
     cost = cost + 2.0 * run_m
-    if home_xy is None:
+    start, arrive = depot if depot is not None else (home_xy, home_xy)
+    if depot is None and home_xy is None:
         return cost, None
     hs = np.arange(HOME_HEADINGS) * (2 * math.pi / HOME_HEADINGS)
-    hxy = np.repeat(np.asarray(home_xy, dtype=float)[None, :], HOME_HEADINGS, axis=0)
-    out_c, _ = dubins.lengths_matrix(hxy, hs, nodes.man_entry_xy, nodes.entry_yaw, radius_m)
-    in_c, _ = dubins.lengths_matrix(nodes.man_exit_xy, nodes.exit_yaw, hxy, hs, radius_m)
     m = cost.shape[0]
     full = np.zeros((m + 1, m + 1))
     full[:m, :m] = cost
-    full[m, :m] = out_c.min(axis=0) + run_m
-    full[:m, m] = in_c.min(axis=1) + run_m
-    return full, (out_c.argmin(axis=0), in_c.argmin(axis=1))
+    out_h = np.zeros(m, dtype=np.int64)
+    in_h = np.zeros(m, dtype=np.int64)
+    if start is not None:
+        hxy = np.repeat(np.asarray(start, dtype=float)[None, :], HOME_HEADINGS, axis=0)
+        out_c, _ = dubins.lengths_matrix(hxy, hs, nodes.man_entry_xy, nodes.entry_yaw, radius_m)
+        full[m, :m] = out_c.min(axis=0) + run_m
+        out_h = out_c.argmin(axis=0)
+    if arrive is not None:
+        hxy = np.repeat(np.asarray(arrive, dtype=float)[None, :], HOME_HEADINGS, axis=0)
+        in_c, _ = dubins.lengths_matrix(nodes.man_exit_xy, nodes.exit_yaw, hxy, hs, radius_m)
+        full[:m, m] = in_c.min(axis=1) + run_m
+        in_h = in_c.argmin(axis=1)
+    return full, (out_h, in_h)
 
 
 def maneuver_primitives(

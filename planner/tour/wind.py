@@ -45,7 +45,7 @@ from planner.tour.costs import (
     flag_near_obstacles,
     lifted_maneuver_cost,
 )
-from planner.tour.nodes import home_headings, segment_nodes
+from planner.tour.nodes import depot_ends, home_headings, segment_nodes
 from planner.tour.profile import (
     connection_requirement,
     dilate,
@@ -90,19 +90,26 @@ def cost_matrix(seg: Segments, mission: Mission, nodes) -> tuple[np.ndarray, tup
     t_in = run / trochoid.ground_speed(nodes.entry_yaw, v, w)  # run-in before each entry
     t, _ = trochoid.times_matrix(nodes.man_exit_xy, ex_air, nodes.man_entry_xy, en_air, v, r, w)
     cost = v * (t + t_out[:, None] + t_in[None, :])
-    home = mission.options.home_xy
-    if home is None:
+    if not mission.options.has_depot:
         return cost, None
+    start, arrive = depot_ends(mission)  # None: a free end, no maneuver there
     hs = home_headings()
-    hxy = np.repeat(np.asarray(home, dtype=float)[None, :], hs.size, axis=0)
-    out_t, _ = trochoid.times_matrix(hxy, hs, nodes.man_entry_xy, en_air, v, r, w)
-    in_t, _ = trochoid.times_matrix(nodes.man_exit_xy, ex_air, hxy, hs, v, r, w)
     m = cost.shape[0]
     full = np.zeros((m + 1, m + 1))
     full[:m, :m] = cost
-    full[m, :m] = v * (out_t.min(axis=0) + t_in)
-    full[:m, m] = v * (in_t.min(axis=1) + t_out)
-    return full, (out_t.argmin(axis=0), in_t.argmin(axis=1))
+    out_h = np.zeros(m, dtype=np.int64)
+    in_h = np.zeros(m, dtype=np.int64)
+    if start is not None:
+        hxy = np.repeat(np.asarray(start, dtype=float)[None, :], hs.size, axis=0)
+        out_t, _ = trochoid.times_matrix(hxy, hs, nodes.man_entry_xy, en_air, v, r, w)
+        full[m, :m] = v * (out_t.min(axis=0) + t_in)
+        out_h = out_t.argmin(axis=0)
+    if arrive is not None:
+        hxy = np.repeat(np.asarray(arrive, dtype=float)[None, :], hs.size, axis=0)
+        in_t, _ = trochoid.times_matrix(nodes.man_exit_xy, ex_air, hxy, hs, v, r, w)
+        full[:m, m] = v * (in_t.min(axis=1) + t_out)
+        in_h = in_t.argmin(axis=1)
+    return full, (out_h, in_h)
 
 
 def maneuver_primitives(

@@ -76,6 +76,7 @@ PLANNER_KEYS = (
     "time_limit_s",
     "home",
     "home_lonlat",
+    "end",
     "penalty_k",
     "min_coverage",
     "sample_step_m",

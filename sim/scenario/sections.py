@@ -200,6 +200,7 @@ def read_planner(
                 f"point is {fmt_number(math.hypot(hx, hy) / 1000.0)} km from the origin",
             )
         home = (float(hx), float(hy))
+    end_xy, free_end = _read_end(ctx, p, home)
     return PlannerOptions(
         direction=direction,
         solver=p.string("solver", "auto", SOLVERS),
@@ -209,6 +210,8 @@ def read_planner(
         home_xy=home,
         penalty_k=p.number("penalty_k", 1.0, ge=0.0),
         min_coverage=p.number("min_coverage", DEFAULT_MIN_COVERAGE, ge=0.0, le=1.0),
+        end_xy=end_xy,
+        free_end=free_end,
         clearance_h_m=clear_h,
         clearance_v_m=clear_v,
         sample_step_m=p.number("sample_step_m", 1.0, unit="m", gt=0.0),
@@ -217,6 +220,24 @@ def read_planner(
         headland_margin_m=p.number("headland_margin_m", 5.0, unit="m", ge=0.0),
         method=p.string("method", "thesis", PLANNER_METHODS),
     )
+
+
+def _read_end(
+    ctx: Ctx, p: StrictMap, home: tuple[float, float] | None
+) -> tuple[tuple[float, float] | None, bool]:
+    """`planner.end`: `[x, y]`, a landing point apart from `home` (needs it), or `free` (the
+    tour ends at its last pass); (end_xy, free_end)."""
+    node = p.node("end")
+    if node is None:
+        return None, False
+    if isinstance(node, ScalarNode):
+        read_string(ctx, node, p.sub("end"), ("free",))
+        return None, True
+    if home is None:
+        raise ctx.error(
+            p.line_of("end"), p.sub("end"), "a landing point needs planner.home (the take-off)"
+        )
+    return _point_near_origin(ctx, node, p.sub("end")), False
 
 
 def read_planner_wind(

@@ -527,3 +527,15 @@ def test_min_coverage_defaults_to_099_and_the_thesis_pins_0() -> None:
         assert load_scenario(base).mission.options.min_coverage == 0.0, base.name
     with pytest.raises(UserError, match="min_coverage"):
         parse_scenario(MINIMAL + "planner:\n  min_coverage: 1.5\n")
+
+
+def test_planner_end_is_a_landing_point_or_free() -> None:
+    """planner.end (issue 21): [x, y] after a home, or free; a landing point needs a home."""
+    o = parse_scenario(MINIMAL + "planner:\n  home: [-100, -100]\n  end: [600, 600]\n")
+    assert o.mission.options.end_xy == (600.0, 600.0) and not o.mission.options.free_end
+    o = parse_scenario(MINIMAL + "planner:\n  end: free\n").mission.options
+    assert o.free_end and o.end_xy is None and o.has_depot
+    with pytest.raises(UserError, match=r"planner\.home"):
+        parse_scenario(MINIMAL + "planner:\n  end: [600, 600]\n")
+    with pytest.raises(UserError, match="end"):
+        parse_scenario(MINIMAL + "planner:\n  end: somewhere\n")
