@@ -16,9 +16,10 @@ import math
 import numpy as np
 
 from planner.geometry.segments import dominant_directions_rad, edge_directions_rad, make_segments
-from planner.methods.headland import plan_direction_headlands
+from planner.methods.headland_plan import headland_candidates, plan_direction_headlands
 from planner.mission import Mission
 from planner.result import CoveragePlan, DirectionResult, PlanningError
+from planner.tour.bound import tour_lower_bound_m
 from planner.tour.build import plan_segments
 from planner.tour.maneuvers import maneuver_model
 
@@ -27,12 +28,32 @@ SCAN_DIRECTIONS = 180
 SCAN_KEEP = 2
 
 
-def plan_direction(mission: Mission, yaw_rad: float) -> CoveragePlan:
-    """Plan the tour for one fixed sweep direction."""
+def plan_direction(
+    mission: Mission, yaw_rad: float, cutoff_m: float = math.inf
+) -> CoveragePlan | None:
+    """Plan the tour for one fixed sweep direction; None when a lower bound shows that it cannot
+    cost less than `cutoff_m` (`planner.tour.bound`)."""
     # headland: per blocked side, turn outside or inside, by cost (planner.methods.headland)
     if mission.obstacles:
-        return plan_direction_headlands(mission, yaw_rad)
-    return plan_segments(mission, make_segments(mission.field_array(), yaw_rad, mission.swath_m))
+        return plan_direction_headlands(mission, yaw_rad, cutoff_m=cutoff_m)
+    seg = make_segments(mission.field_array(), yaw_rad, mission.swath_m)
+    lb = tour_lower_bound_m(mission, seg) if math.isfinite(cutoff_m) else None
+    if lb is not None and lb > cutoff_m * (1.0 + 1e-9):
+        return None
+    return plan_segments(mission, seg)
+
+
+def direction_bound_m(mission: Mission, yaw_rad: float) -> float | None:
+    """A lower bound on the cost of `plan_direction` (the least of its headland options'), or
+    None in a wind."""
+    if mission.obstacles:
+        bounds = [c[4] for c in headland_candidates(mission, yaw_rad)]
+    else:
+        seg = make_segments(mission.field_array(), yaw_rad, mission.swath_m)
+        bounds = [tour_lower_bound_m(mission, seg)]
+    if not bounds or any(b is None for b in bounds):
+        return None
+    return min(bounds)
 
 
 def candidate_directions(mission: Mission) -> list[float]:
@@ -61,6 +82,10 @@ def candidate_directions(mission: Mission) -> list[float]:
     return [float(np.mod(float(d), math.pi))]
 
 
+def _bound_key(bound: float | None) -> float:
+    return -math.inf if bound is None else bound
+
+
 def plan_convex(mission: Mission) -> CoveragePlan:
     """Plan a simple convex field: every candidate direction, keep the cheapest (thesis 4.1 and
     4.6). PlanningError when the planning wind is too strong for the airframe."""
@@ -70,8 +95,23 @@ def plan_convex(mission: Mission) -> CoveragePlan:
         maneuver_model(mission).check()
     except ValueError as e:
         raise PlanningError(str(e)) from None
-    for yaw in candidate_directions(mission):
-        p = plan_direction(mission, yaw)
+    dirs = candidate_directions(mission)
+    # screen (issue 21): plan the directions by their lower bounds, skip those that cannot win
+    bounds = [direction_bound_m(mission, y) if len(dirs) > 1 else None for y in dirs]
+    order = sorted(
+        range(len(dirs)), key=lambda i: (-math.inf if bounds[i] is None else bounds[i], i)
+    )
+    planned: dict[int, CoveragePlan] = {}
+    cutoff = math.inf
+    for i in order:
+        if bounds[i] is not None and bounds[i] > cutoff * (1.0 + 1e-9):
+            continue
+        p = plan_direction(mission, dirs[i], cutoff)
+        if p is not None:
+            planned[i] = p
+            cutoff = min(cutoff, p.cost_m)
+    for i in sorted(planned):  # the choice as without the screen: the first of the cheapest
+        p = planned[i]
         results.append(
             DirectionResult(
                 yaw_rad=p.yaw_rad,

@@ -32,7 +32,7 @@ planner may instead turn inside the field:
   expressed as covering length, the unit of eq. 4.7).
 
 The choice is part of the optimisation: every one of the 2^B inside/outside assignments of the
-B blocked sides is planned (B is at most `_MAX_ENUMERATED`; beyond, "all inside" and "all
+B blocked sides is planned (B is at most `MAX_ENUMERATED`; beyond, "all inside" and "all
 outside" only), and the cheapest by cost = 3D length + k (lost covering length + area / w) is
 kept; `PlannerOptions.headlands` "never" plans the thesis's assignment (all outside) only and
 "always" the all-inside one. Safety does not depend on the cost model: the whole tour's altitude
@@ -44,7 +44,6 @@ Units: metres, radians, ENU; yaw counter-clockwise from +x.
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import math
 from dataclasses import dataclass
 
@@ -57,8 +56,7 @@ from planner.geometry.obstacles import ObstacleField
 from planner.geometry.segments import Segments, make_segments
 from planner.mission import Mission
 from planner.tour import wind as wind_plan
-from planner.tour.build import plan_segments
-from planner.tour.costs import LIFT_CANDIDATES, lifted_costs, obstacle_field
+from planner.tour.costs import LIFT_CANDIDATES, lifted_costs
 from planner.tour.nodes import segment_nodes
 
 # Default distance (m) kept between a planned headland turn and the obstacles' clearance volume
@@ -66,7 +64,7 @@ from planner.tour.nodes import segment_nodes
 # little stays out of it; PlannerOptions.headland_margin_m.
 HEADLAND_MARGIN_M = 5.0
 # Most blocked sides whose 2^B assignments are all planned.
-_MAX_ENUMERATED = 2
+MAX_ENUMERATED = 2
 # An edge is an end edge of the passes when it is at least this far from parallel to them.
 _MIN_SIN = 0.05
 # Tolerance for "a pass end lies on this edge" (m).
@@ -105,7 +103,7 @@ class HeadlandOption:
 
 @dataclass(frozen=True)
 class HeadlandInfo:
-    """What `plan_direction_headlands` chose for one direction.
+    """What `planner.methods.headland_plan.plan_direction_headlands` chose for one direction.
 
     sides: every blocked side and its choice; uncovered_area_m2: field area outside every
     segment's swath (the corners no pass reaches); options: every assignment planned.
@@ -131,13 +129,14 @@ class MixedSegments(Segments):
     headland_edge: np.ndarray
 
 
-def _edges(field_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def field_edges(field_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The field's edges as (start vertices, end vertices), edge i from vertex i to i + 1."""
     return field_xy, np.roll(field_xy, -1, axis=0)
 
 
 def _edge_of_points(field_xy: np.ndarray, pts: np.ndarray) -> np.ndarray:
     """Index of the field edge each point lies on (the nearest edge), vectorised."""
-    a, b = _edges(field_xy)
+    a, b = field_edges(field_xy)
     e = b - a
     rel = pts[:, None, :] - a[None, :, :]
     t = np.clip(np.sum(rel * e[None], axis=2) / np.sum(e * e, axis=1)[None], 0.0, 1.0)
@@ -146,12 +145,12 @@ def _edge_of_points(field_xy: np.ndarray, pts: np.ndarray) -> np.ndarray:
 
 
 def _sin_to_edge(field_xy: np.ndarray, edge: int, yaw_rad: float) -> float:
-    a, b = _edges(field_xy)
+    a, b = field_edges(field_xy)
     e = b[edge] - a[edge]
     return abs(math.sin(math.atan2(e[1], e[0]) - yaw_rad))
 
 
-def _tops_near_edges(mission: Mission, obst: ObstacleField | None) -> np.ndarray:
+def tops_near_edges(mission: Mission, obst: ObstacleField | None) -> np.ndarray:
     """Per field edge, the highest obstacle top + c_v within reach of a turn beyond it (else 0).
 
     Reach: horizontal clearance + 2R + run-in (a Dubins turn beyond an edge stays within 2R of
@@ -163,7 +162,7 @@ def _tops_near_edges(mission: Mission, obst: ObstacleField | None) -> np.ndarray
         return out
     o = mission.options
     reach = o.clearance_h_m + 2.0 * mission.airframe.turn_radius_m + o.run_in_m
-    a, b = _edges(xy)
+    a, b = field_edges(xy)
     lines = [LineString([tuple(p), tuple(q)]) for p, q in zip(a, b, strict=True)]
     for ob, top in zip(obst.obstacles, obst.tops_m, strict=True):
         poly = Polygon(ob.polygon_xy)
@@ -186,7 +185,7 @@ def blocked_sides(mission: Mission, yaw_rad: float, obst: ObstacleField | None) 
     seg = make_segments(xy, yaw_rad, mission.swath_m)
     ends = np.concatenate([seg.p1_xy, seg.p2_xy])
     on = set(int(k) for k in _edge_of_points(xy, ends))
-    tops = _tops_near_edges(mission, obst)
+    tops = tops_near_edges(mission, obst)
     return sorted(
         k
         for k in on
@@ -263,7 +262,7 @@ def headland_segments(
     yaws = [np.full(int(keep.sum()), yaw)]
     hedge = [np.full(int(keep.sum()), -1)]
     field_poly = Polygon(xy)
-    a, b = _edges(xy)
+    a, b = field_edges(xy)
     diam = float(np.max(np.linalg.norm(xy[:, None] - xy[None], axis=2)))
     for k in inside:
         ev = b[k] - a[k]
@@ -453,7 +452,7 @@ def wind_safe_mission(mission: Mission) -> Mission:
     return dataclasses.replace(mission, airframe=af, options=opts)
 
 
-def _in_the_wind(p, mission: Mission, wind: tuple[float, float]):
+def in_the_wind(p, mission: Mission, wind: tuple[float, float]):
     """A still-air plan put back into its windy mission: its time in the wind, and its cost in
     air-metres V t plus its coverage penalty, so it compares with the wind plans' costs."""
     v = mission.airframe.cruise_airspeed_mps
@@ -463,97 +462,3 @@ def _in_the_wind(p, mission: Mission, wind: tuple[float, float]):
     return dataclasses.replace(
         p, mission=mission, time_s=time_s, wind_enu_mps=wind, cost_m=v * time_s + penalty
     )
-
-
-def plan_direction_headlands(mission: Mission, yaw_rad: float, margin_m: float | None = None):
-    """Plan one direction, choosing per blocked side between turning outside and inside.
-
-    Returns the cheapest `planner.result.CoveragePlan` with `headlands` set to a `HeadlandInfo`
-    and `cost_m` including k * uncovered_area_m2 / swath. Without blocked sides it is the
-    thesis's plan (`planner.tour.build.plan_segments`), unchanged but for the empty `headlands`
-    record.
-    """
-    mode = mission.options.headlands
-    if margin_m is None:
-        margin_m = mission.options.headland_margin_m
-    if mode not in HEADLAND_MODES:
-        raise ValueError(f"headlands must be one of {HEADLAND_MODES}, got {mode!r}")
-    if not (math.isfinite(margin_m) and margin_m >= 0.0):
-        raise ValueError(f"margin_m must be finite and >= 0, got {margin_m!r}")
-    xy = mission.field_array()
-    obst = obstacle_field(mission)
-    blocked = blocked_sides(mission, yaw_rad, obst)
-    tops = _tops_near_edges(mission, obst)
-    if mode == "never" or not blocked:
-        assignments: list[tuple[int, ...]] = [()]
-    elif mode == "always":
-        assignments = [tuple(blocked)]
-    elif len(blocked) <= _MAX_ENUMERATED:
-        assignments = [
-            tuple(e for e, on in zip(blocked, bits, strict=True) if on)
-            for bits in itertools.product((False, True), repeat=len(blocked))
-        ]
-    else:
-        assignments = [(), tuple(blocked)]
-    k = mission.options.penalty_k
-    w = mission.swath_m
-    best = None
-    options: list[HeadlandOption] = []
-    wind = wind_plan.planning_wind(mission)
-    # In a wind the inside turns are ground circles of the wind-safe radius, planned in still air
-    # (the headland's own Dubins words keep them in the field's airspace); the plan keeps the
-    # mission and its wind, so its time and the independent check are the wind's.
-    m_in = mission if wind is None else wind_safe_mission(mission)
-    depth = headland_depth_m(m_in, margin_m)
-    for inside in assignments:
-        if inside:
-            seg = headland_segments(m_in, yaw_rad, inside, obst, margin_m)
-            if seg.n == 0:
-                continue  # the field is too small for headlands on these sides
-            # all sides inside: no turn is flown outside, the lift estimates are enough
-            exact = len(inside) < len(blocked)
-            p = plan_segments(
-                m_in,
-                seg,
-                refine=lambda ms, sg, c, ob, ex=exact: inside_costs(ms, sg, c, ob, margin_m, ex),
-            )
-            if wind is not None:
-                p = _in_the_wind(p, mission, wind)
-        else:  # the thesis's plan: every turn outside, lifted over the obstacles
-            seg = make_segments(xy, yaw_rad, w)
-            p = plan_segments(mission, seg)
-        area = uncovered_area_m2(xy, seg.p1_xy, seg.p2_xy, w)
-        cost = p.cost_m + k * area / w
-        options.append(
-            HeadlandOption(
-                inside_edges=inside,
-                length_m=p.length_m,
-                cost_m=cost,
-                uncovered_area_m2=area,
-                covered_fraction=p.covered_fraction,
-            )
-        )
-        if best is None or cost < best[0] - 1e-9:
-            best = (cost, p, inside, seg, area)
-    assert best is not None
-    cost, p, inside, seg, area = best
-    a, b = _edges(xy)
-    sides = tuple(
-        HeadlandSide(
-            edge=e,
-            edge_xy=(tuple(map(float, a[e])), tuple(map(float, b[e]))),
-            choice="inside" if e in inside else "outside",
-            depth_m=depth if e in inside else 0.0,
-            n_passes=int(np.sum(getattr(seg, "headland_edge", np.zeros(0)) == e)),
-            obstacle_top_m=float(tops[e]),
-        )
-        for e in blocked
-    )
-    info = HeadlandInfo(
-        mode=mode,
-        margin_m=float(margin_m),
-        sides=sides,
-        uncovered_area_m2=area,
-        options=tuple(options),
-    )
-    return dataclasses.replace(p, cost_m=cost, headlands=info)

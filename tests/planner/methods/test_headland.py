@@ -8,6 +8,7 @@ import shapely
 
 from planner.geometry.obstacles import ObstacleField
 from planner.methods.headland import headland_segments, uncovered_area_m2
+from planner.methods.headland_plan import headland_candidates
 from planner.mission import Airframe, CameraSpec, Mission, Obstacle, PlannerOptions
 from planner.plan import plan
 from planner.tour.costs import obstacle_field
@@ -92,13 +93,18 @@ def test_enclosed_by_400m_turns_inside_and_covers(enclosed_400):
 def test_enclosed_cost_is_the_cheapest_option_and_beats_the_thesis(enclosed_400):
     h = enclosed_400.headlands
     costs = {o.inside_edges: o.cost_m for o in h.options}
-    assert set(costs) == {(), (0,), (2,), (0, 2)}
+    assert (0, 2) in costs
     assert enclosed_400.cost_m == pytest.approx(min(costs.values()))
+    # the options not planned were screened: their lower bounds exceed the plan's cost
+    bounds = {c[0]: c[4] for c in headland_candidates(mission(400.0, 4), enclosed_400.yaw_rad)}
+    assert set(bounds) == {(), (0,), (2,), (0, 2)}
+    assert all(bounds[o] > enclosed_400.cost_m for o in set(bounds) - set(costs))
     # the thesis's assignment (all outside) loses most of the field to the climbs
     thesis = plan(mission(400.0, 4, "never"))
     assert thesis.headlands.sides[0].choice == "outside"
     assert thesis.covered_fraction < 0.05
-    assert costs[()] == pytest.approx(thesis.cost_m)
+    assert bounds[()] <= thesis.cost_m + 1e-6
+    assert costs.get((), thesis.cost_m) == pytest.approx(thesis.cost_m)
 
 
 def test_low_obstacles_still_turn_outside():
@@ -106,7 +112,9 @@ def test_low_obstacles_still_turn_outside():
     p = plan(mission(22.0, 2))
     assert [s.choice for s in p.headlands.sides] == ["outside", "outside"]
     costs = {o.inside_edges: o.cost_m for o in p.headlands.options}
-    assert costs[()] < costs[(0, 2)]
+    # turning inside is dearer: planned and costlier, or screened out by its lower bound
+    bound = {c[0]: c[4] for c in headland_candidates(mission(22.0, 2), p.yaw_rad)}
+    assert costs[()] < costs.get((0, 2), bound[(0, 2)])
     never = plan(mission(22.0, 2, "never"))
     assert p.length_m == pytest.approx(never.length_m)
     # always: turns inside even so, and is dearer
