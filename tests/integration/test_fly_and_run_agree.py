@@ -25,6 +25,7 @@ area:
 coverage_altitude_m: 20
 camera: {swath_m: 30}
 clearance: {horizontal_m: 5, vertical_m: 5}
+planner: {min_coverage: 0}  # the trade of penalty_k alone: the tour climbs over the barn
 wind: {speed_mps: 0, turbulence: none}
 """
 

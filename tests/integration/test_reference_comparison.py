@@ -38,7 +38,7 @@ aircraft: {{model: x8, turn_radius_m: 40, max_climb_deg: 30, max_dive_deg: 30}}
 area: {{polygon: [[0, 0], [{a}, 0], [{a}, {b}], [0, {b}]]}}
 coverage_altitude_m: 20
 camera: {{swath_m: 30}}
-planner: {{method: {method}}}
+planner: {{method: {method}, min_coverage: 0}}
 evaluation: {{resolution_m: 1.0}}
 obstacles:
   - {{polygon: [[0, -45], [{a}, -45], [{a}, -5], [0, -5]], height_m: 20}}

@@ -217,7 +217,9 @@ def test_the_cli_refuses_to_write_a_plan_that_fails_the_check(
     real = sim.pipeline.plan
 
     def tampered(mission: Mission) -> CoveragePlan:
-        p = real(mission)
+        # the thesis's trade (no coverage target): the tour climbs over the trees
+        opts = dataclasses.replace(mission.options, min_coverage=0.0)
+        p = real(dataclasses.replace(mission, options=opts))
         t = p.trajectory
         return _with(p, dataclasses.replace(t, alt_z_m=np.minimum(t.alt_z_m, 21.0)))
 
