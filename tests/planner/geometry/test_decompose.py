@@ -30,7 +30,10 @@ def _random_region(seed: int, n_outer: int, n_holes: int):
         if len(holes) == n_holes:
             break
         c = rng.uniform(-600, 600, 2)
-        h = Polygon(_star(rng, int(rng.integers(3, 8)), c[0], c[1], 20.0, 120.0))
+        ring = _star(rng, int(rng.integers(3, 8)), c[0], c[1], 20.0, 120.0)
+        if len(ring) < 3:
+            continue  # two of its angles fell within 1e-3 rad of each other
+        h = Polygon(ring)
         if (
             h.is_valid
             and field.buffer(-1.0).contains(h)
