@@ -96,8 +96,11 @@ def plan_convex(mission: Mission) -> CoveragePlan:
     except ValueError as e:
         raise PlanningError(str(e)) from None
     dirs = candidate_directions(mission)
-    # screen (issue 21): plan the directions by their lower bounds, skip those that cannot win
-    bounds = [direction_bound_m(mission, y) if len(dirs) > 1 else None for y in dirs]
+    # screen (issue 21): plan the directions by their lower bounds, skip those that cannot win.
+    # Not with headlands "never", the thesis's method, whose every direction's cost is a result
+    # (thesis 4.6 and table 5.3: `directions`, which the chapter 5 sweeps record).
+    screen = len(dirs) > 1 and mission.options.headlands != "never"
+    bounds = [direction_bound_m(mission, y) if screen else None for y in dirs]
     order = sorted(
         range(len(dirs)), key=lambda i: (-math.inf if bounds[i] is None else bounds[i], i)
     )
@@ -106,7 +109,7 @@ def plan_convex(mission: Mission) -> CoveragePlan:
     for i in order:
         if bounds[i] is not None and bounds[i] > cutoff * (1.0 + 1e-9):
             continue
-        p = plan_direction(mission, dirs[i], cutoff)
+        p = plan_direction(mission, dirs[i], cutoff if screen else math.inf)
         if p is not None:
             planned[i] = p
             cutoff = min(cutoff, p.cost_m)
