@@ -511,3 +511,31 @@ def test_key_errors_come_before_value_errors() -> None:
     assert str(info.value) == "<string>:11: wind.speed: unknown key (did you mean 'speed_mps'?)"
     with pytest.raises(ScenarioError, match="crosses or touches itself"):
         parse_scenario(text)
+
+
+def test_min_coverage_defaults_to_099_and_the_thesis_pins_0() -> None:
+    """planner.min_coverage (issue 21): 0.99 unless the scenario says; the thesis's
+    reproductions pin 0 (penalty_k alone, eq. 4.7)."""
+    assert parse_scenario(MINIMAL).mission.options.min_coverage == 0.99
+    text = MINIMAL + "planner:\n  min_coverage: 0.5\n"
+    assert parse_scenario(text).mission.options.min_coverage == 0.5
+    root = Path(__file__).resolve().parents[3] / "scenarios" / "thesis"
+    for base in sorted(root.glob("*.yaml")):
+        head = base.read_text()
+        if "\nbase:" in head or head.startswith("base:"):
+            continue  # a sweep: its variants are its base's
+        assert load_scenario(base).mission.options.min_coverage == 0.0, base.name
+    with pytest.raises(UserError, match="min_coverage"):
+        parse_scenario(MINIMAL + "planner:\n  min_coverage: 1.5\n")
+
+
+def test_planner_end_is_a_landing_point_or_free() -> None:
+    """planner.end (issue 21): [x, y] after a home, or free; a landing point needs a home."""
+    o = parse_scenario(MINIMAL + "planner:\n  home: [-100, -100]\n  end: [600, 600]\n")
+    assert o.mission.options.end_xy == (600.0, 600.0) and not o.mission.options.free_end
+    o = parse_scenario(MINIMAL + "planner:\n  end: free\n").mission.options
+    assert o.free_end and o.end_xy is None and o.has_depot
+    with pytest.raises(UserError, match=r"planner\.home"):
+        parse_scenario(MINIMAL + "planner:\n  end: [600, 600]\n")
+    with pytest.raises(UserError, match="end"):
+        parse_scenario(MINIMAL + "planner:\n  end: somewhere\n")
