@@ -482,7 +482,7 @@ def _add_evaluate_and_export(sub) -> None:
     p.add_argument(
         "--fence-margin-m",
         type=float,
-        default=20.0,
+        default=20.0,  # sim.mission_export.FENCE_MARGIN_M (not imported: the CLI imports lazily)
         help=".plan geofence: the margin around the field and the planned track (default 20 m)",
     )
     p.set_defaults(func=_cmd_export)

@@ -29,6 +29,7 @@ from sim.geo.geodesy import Origin
 from sim.pipeline import all_obstacles, trigger_of
 from sim.scenario.model import Scenario
 
+FENCE_MARGIN_M = 20.0  # the inclusion fence: the field and the track grown by this much
 ORIGIN_TOLERANCE_DEG = 1e-7  # about 1 cm
 ORIGIN_TOLERANCE_ALT_M = 0.01
 

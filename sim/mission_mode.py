@@ -204,23 +204,28 @@ def coverage_report(scn: Scenario, p, flight: Flight, trigger: Trigger | None, s
 
 
 def export_mission_files(scn: Scenario, p, plan_doc: dict, out: Path, nav: ArduPlaneParams) -> Path:
-    """Write `out`/mission.plan (camera commands on the passes) and mission.param; returns the
+    """Write `out`/mission.plan and mission.param as `skysweep export --scenario` writes them
+    (the same camera commands, geofence and rally point, `sim.mission_export`); returns the
     mission's path."""
     from sim.export import export_plan
+    from sim.mission_export import FENCE_MARGIN_M, export_camera, export_fence
 
-    o = scn.origin
-    td = scn.camera_trigger_distance_m
     path = out / "mission.plan"
+    camera, no_camera = export_camera(path, plan_doc, scn, None)
+    if no_camera is not None:
+        warn([no_camera])
+    fence, _ = export_fence(scn, FENCE_MARGIN_M)
     try:
         export_plan(
             plan_doc,
             "plan",
             path,
-            (o.lat_deg, o.lon_deg, o.alt_m),
-            trigger_distance_m=td,
+            scn.origin_lat_lon_alt,
             cruise_speed_mps=scn.mission.airframe.cruise_airspeed_mps,
             terrain=scn.mission.terrain,
+            fence=fence,
             nav_params=nav,
+            **camera,
         )
     except ValueError as e:
         raise UserError(f"{scn.path or scn.name}: export: {e}") from None
