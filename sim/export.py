@@ -194,6 +194,36 @@ def profile_knots_s(alt_s_m: np.ndarray, alt_z_m: np.ndarray, tol_m: float) -> n
     return s[keep]
 
 
+CURVE_RUN_KAPPA_RATIO = 1.25  # consecutive arcs within this ratio of curvature are one curve
+
+
+def curve_runs(primitives) -> list[tuple[int, int]]:
+    """(first, last) indices of the runs of consecutive arcs that turn the same way with
+    curvatures within `CURVE_RUN_KAPPA_RATIO` of each other: one arc, or a trochoidal turn that
+    the wind planner (planner.curves.trochoid) splits into arcs of 2 m. A run is chorded as one
+    curve, so a waypoint is not put at each piece's start (legs of 2 m, shorter than one
+    navigation update of the autopilot)."""
+    runs: list[tuple[int, int]] = []
+    n = len(primitives)
+    i = 0
+    while i < n:
+        k = primitives[i].curvature_1pm
+        if abs(k) <= 1e-12 or primitives[i].length_m <= 0.0:
+            i += 1
+            continue
+        j = i
+        while j + 1 < n:
+            k1, k2 = primitives[j].curvature_1pm, primitives[j + 1].curvature_1pm
+            if k1 * k2 <= 0.0 or max(abs(k1), abs(k2)) > CURVE_RUN_KAPPA_RATIO * min(
+                abs(k1), abs(k2)
+            ):
+                break
+            j += 1
+        runs.append((i, j))
+        i = j + 1
+    return runs
+
+
 def plan_waypoints(
     plan_doc: Mapping[str, Any], max_deviation_m: float = 2.0, extra_s_m: Sequence[float] = ()
 ) -> Waypoints:
@@ -203,16 +233,22 @@ def plan_waypoints(
         raise ValueError(f"max_deviation_m must be positive, got {max_deviation_m}")
     traj = trajectory_from_dict(plan_doc)
     starts = traj.s_start_m
-    pieces = [starts]
+    runs = curve_runs(traj.primitives)
     chords = {}
-    for i, p in enumerate(traj.primitives):
-        k = abs(p.curvature_1pm)
-        if k > 1e-12 and p.length_m > 0:
-            n = math.ceil(p.length_m * k / arc_step_rad(1.0 / k, max_deviation_m) - 1e-9)
-            chords[i] = max(n, 1)
+    for i, j in runs:
+        ps = traj.primitives[i : j + 1]
+        k_max = max(abs(p.curvature_1pm) for p in ps)
+        turn = sum(p.length_m * abs(p.curvature_1pm) for p in ps)
+        chords[(i, j)] = max(math.ceil(turn / arc_step_rad(1.0 / k_max, max_deviation_m) - 1e-9), 1)
     check_item_count(sum(chords.values()), "chords on the arcs alone")
-    for i, n in chords.items():
-        pieces.append(starts[i] + np.linspace(0.0, traj.primitives[i].length_m, n + 1))
+    interior = {m for i, j in runs for m in range(i + 1, j + 1)}
+    pieces = [np.asarray([starts[m] for m in range(len(starts)) if m not in interior])]
+    for (i, j), n in chords.items():
+        # equal turn angles along the run (one arc: equal chords)
+        ps = traj.primitives[i : j + 1]
+        s_k = np.concatenate([[0.0], np.cumsum([p.length_m for p in ps])]) + starts[i]
+        phi = np.concatenate([[0.0], np.cumsum([p.length_m * abs(p.curvature_1pm) for p in ps])])
+        pieces.append(np.interp(np.linspace(0.0, phi[-1], n + 1), phi, s_k))
     knots = profile_knots_s(traj.alt_s_m, traj.alt_z_m, ALT_TOLERANCE_M)
     knots = knots[(knots > 0.0) & (knots < traj.length_m)]
     base = np.unique(np.concatenate(pieces))
