@@ -337,6 +337,7 @@ def build_mission(
     terrain: Terrain | None = None,
     stations: PassStations | None = None,
     turn_trigger_distance_m: float | None = None,
+    camera_in_turns: bool = False,
 ) -> MavMission:
     """The mission of a plan, around `origin` (default: the plan's own, `plan_origin`);
     `terrain` (the scenario's) gives the ground height under home. With `stations` (a camera
@@ -360,7 +361,9 @@ def build_mission(
         trigger_distance_m = float(trigger_distance_m)
         if not (math.isfinite(trigger_distance_m) and trigger_distance_m > 0):
             raise ValueError(f"trigger_distance_m must be positive, got {trigger_distance_m}")
-    after = camera_items(wp, cams if stations is not None else None, trigger_distance_m)
+    after = camera_items(
+        wp, cams if stations is not None else None, trigger_distance_m, camera_in_turns
+    )
     check_item_count(1 + len(wp.s_m) + sum(len(v) for v in after.values()))
     lat, lon, _ = enu_to_geodetic(wp.x_m, wp.y_m, wp.z_m, origin)
     h_home = 0.0 if terrain is None else float(terrain.height_m(wp.x_m[0], wp.y_m[0]))
@@ -383,10 +386,13 @@ def camera_items(
     wp: Waypoints,
     cams: list[tuple[float, tuple[float, ...]]] | None,
     trigger_distance_m: float | None,
+    camera_in_turns: bool = False,
 ) -> dict[int, list[MissionItem]]:
     """The camera commands after each waypoint index: the station commands `cams`, or with a
     trigger distance (distance, 0, 1) after a segment's first waypoint and (0, 0, 1) after its
-    last (QGC's Survey, see the module docstring)."""
+    last (QGC's Survey, see the module docstring); with `camera_in_turns` (QGC Survey's
+    "trigger in turnarounds", for a camera that fires over the whole flight) on after the first
+    waypoint, (distance, 0, 1) again at both ends of every pass, off after the last."""
 
     def cam(params: tuple[float, ...]) -> MissionItem:
         return MissionItem(MAV_CMD_DO_SET_CAM_TRIGG_DIST, MAV_FRAME_MISSION, params)  # type: ignore[arg-type]
@@ -396,6 +402,16 @@ def camera_items(
         for s_cam, params in cams:
             k = int(np.argmin(np.abs(wp.s_m - s_cam)))
             after.setdefault(k, []).append(cam(params))
+    elif trigger_distance_m is not None and camera_in_turns:
+        # on at the start; at each pass's ends (d, 0, 1): a photo there and the odometer
+        # restarted, so every pass is photographed from its first metre whatever the turn
+        # before it flew; off after the last waypoint
+        on = (trigger_distance_m, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0)
+        after[0] = [cam(on)]
+        for k, _seg in (*wp.trigger_on, *wp.trigger_off):
+            if k != 0 and not after.get(k):
+                after[k] = [cam(on)]
+        after.setdefault(len(wp.s_m) - 1, []).append(cam((0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0)))
     elif trigger_distance_m is not None:
         for k, _seg in wp.trigger_on:
             after.setdefault(k, []).append(cam((trigger_distance_m, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0)))
@@ -566,6 +582,7 @@ def export_plan(
     terrain: Terrain | None = None,
     stations: PassStations | None = None,
     turn_trigger_distance_m: float | None = None,
+    camera_in_turns: bool = False,
     fence: Fence | None = None,
     nav_params: ArduPlaneParams | None = None,
     param_comment_lines: Sequence[str] = (),
@@ -594,6 +611,7 @@ def export_plan(
         terrain=terrain,
         stations=stations,
         turn_trigger_distance_m=turn_trigger_distance_m,
+        camera_in_turns=camera_in_turns,
     )
     if fmt == "wpl":
         text = wpl_text(mission.home, mission.items)

@@ -6,8 +6,10 @@ keeps the plan's promises when flown as ArduPlane's AUTO mode flies it).
   scenario it is refused (no silent default). Both given and more than 1e-7 deg or 1 cm apart:
   refused, naming both.
 - Camera: --trigger-distance-m, else the scenario's stations when its camera fires on the
-  passes (`camera.trigger_mode: passes`), else plan.json's `camera.trigger_distance_m`, else the
-  scenario's (`Scenario.camera_trigger_distance_m`); with none, a warning and no commands.
+  passes (`camera.trigger_mode: passes`), else the scenario's continuous camera
+  (`Scenario.camera_trigger_distance_m`, on from the first waypoint to the last, turns
+  included, as the harness flies it), else plan.json's `camera.trigger_distance_m` on the
+  passes only; with none, a warning and no commands.
 - Geofence (`sim.export.Fence`): the field, the obstacles around it, the barns and keep-out
   zones in it, grown by the horizontal clearance; without a scenario only the track's fence.
 - Parameters: `sim.flight.mission.params.exported_params` for the scenario's aircraft (the
@@ -95,11 +97,13 @@ def export_camera(
             raise UserError(f"{plan}: {e}") from None
         turns = scn.camera_trigger_distance_m
         return {"stations": stations, "turn_trigger_distance_m": turns}, None
+    if scn is not None:
+        # the scenario's camera fires over the whole flight (its timer or odometer): on in the
+        # turns too, as the harness verified it (QGC Survey's "trigger in turnarounds")
+        return {"trigger_distance_m": scn.camera_trigger_distance_m, "camera_in_turns": True}, None
     planned = plan_trigger_distance_m(doc)
     if planned is not None:
         return {"trigger_distance_m": planned}, None
-    if scn is not None:
-        return {"trigger_distance_m": scn.camera_trigger_distance_m}, None
     return {}, (
         f"the mission has no camera commands: {plan} records no camera trigger distance; "
         "give --trigger-distance-m or --scenario"

@@ -152,7 +152,14 @@ def test_cli_export_takes_origin_and_camera_from_the_plan_and_writes_a_param_fil
     rc, stdout, _ = export(demo_plan, tmp_path / "s.plan", capsys, "--scenario", str(DEMO))
     assert rc == 0 and "note:" not in stdout
     s = read_mission_file(tmp_path / "s.plan")
-    assert s.home == m.home and s.items == m.items
+    assert s.home == m.home
+    nav = [it for it in s.items if it.command != 206]
+    assert nav == [it for it in m.items if it.command != 206]  # the same waypoints
+    # the demo's camera fires over the whole flight: on at the first waypoint (the first pass's
+    # start), restarted with a photo at both ends of every other pass end, off after the last
+    scams = [it.params[:3] for it in s.items if it.command == 206]
+    assert scams == [(8.5, 0.0, 1.0)] * (2 * n_pass) + [(0.0, 0.0, 1.0)]
+    assert s.items[1].command == 206 and s.items[-1].command == 206
     field = Polygon([(0, 0), (500, 0), (500, 500), (0, 500)])
     assert enu_polygon(s.fence_inclusion[0]).contains(field.buffer(19.99))
     assert read_param_file(param_path(tmp_path / "s.plan"))["AIRSPEED_CRUISE"] == 17.0
