@@ -375,3 +375,21 @@ def test_cli_export_of_a_camera_on_the_passes_writes_its_station_commands(tmp_pa
         it.params[:3] for it in read_wpl(tmp_path / "bare.waypoints").items if it.command == 206
     ]
     assert bare == [(8.5, 0.0, 1.0), (0.0, 0.0, 1.0)] * n_pass
+
+
+def test_curve_runs_join_a_trochoids_pieces_and_split_at_lines_and_reversals():
+    from planner.curves.trajectory import Primitive
+    from sim.export import curve_runs
+
+    def arc(k, kind="maneuver"):
+        return Primitive(0.0, 0.0, 0.0, 2.0, k, kind, 0)
+
+    prims = [
+        arc(0.0),  # a line
+        *[arc(-0.0130 - 0.0001 * i) for i in range(10)],  # a trochoid's pieces: one run
+        arc(0.0182),  # reversal: a new run
+        arc(0.0182 * 1.3),  # beyond the 1.25 ratio: a new run
+        arc(0.0),
+        arc(0.025),
+    ]
+    assert curve_runs(prims) == [(1, 10), (11, 11), (12, 12), (14, 14)]
