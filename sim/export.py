@@ -2,13 +2,9 @@
 
 The planned tour (thesis 000_1dbc527427ca7ccc, ch. 4: parallel covering segments joined by
 Dubins maneuvers, lifted over obstacles) is a chain of lines and circular arcs with a
-piecewise-linear altitude profile. An autopilot flies straight legs between waypoints, so the
-arcs are replaced by chords: a chord of an arc of radius R subtending dtheta deviates from the
-arc by its sagitta s = R (1 - cos(dtheta / 2)), hence dtheta = 2 acos(1 - s_max / R) is the
-largest step that keeps the deviation within `max_deviation_m` (capped at 90 degrees), and each
-arc of sweep theta gets ceil(theta / dtheta) equal chords. Waypoints are also placed at every
-primitive boundary and at every knot of the altitude profile, so the straight-line
-interpolation between waypoints reproduces the planned altitude exactly.
+piecewise-linear altitude profile. An autopilot flies straight legs between waypoints; where
+they go (chords of the arcs within `max_deviation_m`, the altitude knots the legs need, never a
+cluster closer than the autopilot navigates) is `sim.export_waypoints.plan_waypoints`.
 
 Formats (`export_plan(plan_doc, fmt, path, origin, ...)`):
 
@@ -78,6 +74,11 @@ import numpy as np
 from planner.geometry.terrain import Terrain
 from sim.atomic import write_text
 from sim.evaluate.trigger import PassStations
+from sim.export_waypoints import (
+    Waypoints,
+    check_item_count,
+    plan_waypoints,
+)
 from sim.flight.mission.params import ArduPlaneParams
 from sim.geo.fence import XY, exclusions_xy, inclusion_xy, lat_lon_ring
 from sim.geo.geodesy import Origin, check_origin, enu_to_geodetic
@@ -89,30 +90,13 @@ from sim.log.mavlink_io import (
     MissionItem,
     wpl_text,
 )
-from sim.log.mission_files import MAX_MISSION_ITEMS, write_param_file
+from sim.log.mission_files import write_param_file
 from sim.log.plan_io import trajectory_from_dict
 
 Format = Literal["wpl", "plan", "geojson", "kml"]
 FORMATS: tuple[str, ...] = ("wpl", "plan", "geojson", "kml")
-MAX_ARC_STEP_RAD = math.pi / 2.0
 MAV_TYPE_FIXED_WING = 1
 MAV_AUTOPILOT_PX4 = 12
-
-
-def arc_step_rad(radius_m: float, max_deviation_m: float) -> float:
-    """Largest angle whose chord stays within `max_deviation_m` of an arc of `radius_m`."""
-    if max_deviation_m >= radius_m:
-        return MAX_ARC_STEP_RAD
-    return min(MAX_ARC_STEP_RAD, 2.0 * math.acos(1.0 - max_deviation_m / radius_m))
-
-
-def check_item_count(n_items: int, what: str = "items with home") -> None:
-    """ValueError when a mission would hold more than MAX_MISSION_ITEMS (65,535) items."""
-    if n_items > MAX_MISSION_ITEMS:
-        raise ValueError(
-            f"the mission would have {n_items} {what}, more than MAVLink's limit of "
-            f"{MAX_MISSION_ITEMS:,} mission items (raise --max-deviation-m)"
-        )
 
 
 def plan_origin(plan_doc: Mapping[str, Any]) -> Origin | None:
@@ -146,129 +130,6 @@ class Fence:
     names: tuple[str, ...] = ()
     clearance_h_m: float = 0.0
     margin_m: float = 20.0
-
-
-@dataclass(frozen=True)
-class Waypoints:
-    """Waypoints along a trajectory; arrays of shape (N,). `trigger_on` / `trigger_off` are
-    indices of waypoints that start / end a covering segment, with the segment index."""
-
-    s_m: np.ndarray
-    x_m: np.ndarray
-    y_m: np.ndarray
-    z_m: np.ndarray
-    trigger_on: tuple[tuple[int, int], ...]
-    trigger_off: tuple[tuple[int, int], ...]
-
-
-ALT_TOLERANCE_M = 0.5  # the waypoints' straight altitude legs stay this close to the profile
-MIN_KNOT_GAP_M = 5.0  # no altitude waypoint closer than this to another waypoint
-
-
-def profile_knots_s(alt_s_m: np.ndarray, alt_z_m: np.ndarray, tol_m: float) -> np.ndarray:
-    """The knots of a piecewise-linear altitude profile that keep it within `tol_m` when joined
-    by straight lines (Ramer-Douglas-Peucker on (s, z), vertical distance): a profile rounded to
-    a pull-up radius has a knot every few decimetres, and a waypoint at each would give legs
-    shorter than one navigation update of the autopilot (ArduPlane completes at most one
-    waypoint per 0.1 s, so a cluster of them is flown blind)."""
-    s = np.asarray(alt_s_m, dtype=float)
-    z = np.asarray(alt_z_m, dtype=float)
-    if s.size <= 2:
-        return s.copy()
-    keep = np.zeros(s.size, dtype=bool)
-    keep[[0, -1]] = True
-    stack = [(0, s.size - 1)]
-    while stack:
-        i, j = stack.pop()
-        if j <= i + 1:
-            continue
-        ss, zz = s[i + 1 : j], z[i + 1 : j]
-        span = s[j] - s[i]
-        line = z[i] + (z[j] - z[i]) * ((ss - s[i]) / span if span > 0 else 0.0)
-        dev = np.abs(zz - line)
-        k = int(np.argmax(dev))
-        if dev[k] > tol_m:
-            m = i + 1 + k
-            keep[m] = True
-            stack += [(i, m), (m, j)]
-    return s[keep]
-
-
-CURVE_RUN_KAPPA_RATIO = 1.25  # consecutive arcs within this ratio of curvature are one curve
-
-
-def curve_runs(primitives) -> list[tuple[int, int]]:
-    """(first, last) indices of the runs of consecutive arcs that turn the same way with
-    curvatures within `CURVE_RUN_KAPPA_RATIO` of each other: one arc, or a trochoidal turn that
-    the wind planner (planner.curves.trochoid) splits into arcs of 2 m. A run is chorded as one
-    curve, so a waypoint is not put at each piece's start (legs of 2 m, shorter than one
-    navigation update of the autopilot)."""
-    runs: list[tuple[int, int]] = []
-    n = len(primitives)
-    i = 0
-    while i < n:
-        k = primitives[i].curvature_1pm
-        if abs(k) <= 1e-12 or primitives[i].length_m <= 0.0:
-            i += 1
-            continue
-        j = i
-        while j + 1 < n:
-            k1, k2 = primitives[j].curvature_1pm, primitives[j + 1].curvature_1pm
-            if k1 * k2 <= 0.0 or max(abs(k1), abs(k2)) > CURVE_RUN_KAPPA_RATIO * min(
-                abs(k1), abs(k2)
-            ):
-                break
-            j += 1
-        runs.append((i, j))
-        i = j + 1
-    return runs
-
-
-def plan_waypoints(
-    plan_doc: Mapping[str, Any], max_deviation_m: float = 2.0, extra_s_m: Sequence[float] = ()
-) -> Waypoints:
-    """Waypoints of the plan, dense enough on arcs (see the module docstring), plus one at
-    each distance along it in `extra_s_m` (the camera's stations)."""
-    if not (math.isfinite(max_deviation_m) and max_deviation_m > 0.0):
-        raise ValueError(f"max_deviation_m must be positive, got {max_deviation_m}")
-    traj = trajectory_from_dict(plan_doc)
-    starts = traj.s_start_m
-    runs = curve_runs(traj.primitives)
-    chords = {}
-    for i, j in runs:
-        ps = traj.primitives[i : j + 1]
-        k_max = max(abs(p.curvature_1pm) for p in ps)
-        turn = sum(p.length_m * abs(p.curvature_1pm) for p in ps)
-        chords[(i, j)] = max(math.ceil(turn / arc_step_rad(1.0 / k_max, max_deviation_m) - 1e-9), 1)
-    check_item_count(sum(chords.values()), "chords on the arcs alone")
-    interior = {m for i, j in runs for m in range(i + 1, j + 1)}
-    pieces = [np.asarray([starts[m] for m in range(len(starts)) if m not in interior])]
-    for (i, j), n in chords.items():
-        # equal turn angles along the run (one arc: equal chords)
-        ps = traj.primitives[i : j + 1]
-        s_k = np.concatenate([[0.0], np.cumsum([p.length_m for p in ps])]) + starts[i]
-        phi = np.concatenate([[0.0], np.cumsum([p.length_m * abs(p.curvature_1pm) for p in ps])])
-        pieces.append(np.interp(np.linspace(0.0, phi[-1], n + 1), phi, s_k))
-    knots = profile_knots_s(traj.alt_s_m, traj.alt_z_m, ALT_TOLERANCE_M)
-    knots = knots[(knots > 0.0) & (knots < traj.length_m)]
-    base = np.unique(np.concatenate(pieces))
-    if base.size and knots.size:  # a knot next to a waypoint adds a leg too short to fly
-        near = np.abs(base[np.clip(np.searchsorted(base, knots), 0, base.size - 1)] - knots)
-        near = np.minimum(
-            near, np.abs(base[np.clip(np.searchsorted(base, knots) - 1, 0, base.size - 1)] - knots)
-        )
-        knots = knots[near >= MIN_KNOT_GAP_M]
-    pieces.append(knots)
-    pieces.append(np.clip(np.asarray(extra_s_m, dtype=float), 0.0, traj.length_m))
-    s = np.unique(np.concatenate(pieces))
-    keep = np.concatenate([[True], np.diff(s) > 1e-6])
-    s = s[keep]
-    smp = traj.sample_at(s)
-    on, off = [], []
-    for i, j, index in traj.cover_runs():
-        on.append((int(np.argmin(np.abs(s - starts[i]))), index))
-        off.append((int(np.argmin(np.abs(s - starts[j + 1]))), index))
-    return Waypoints(s, smp.x_m, smp.y_m, smp.z_m, tuple(on), tuple(off))
 
 
 def station_commands(

@@ -46,7 +46,7 @@ SIM_LAYERS: tuple[tuple[str, ...], ...] = (
     ("sim.log",),
     ("sim.flight",),
     ("sim.scenario", "sim.evaluate"),
-    ("sim.report", "sim.export"),
+    ("sim.report", "sim.export", "sim.export_waypoints"),
     ("sim.pipeline", "sim.mission_export"),
     ("sim.mission_mode",),
     ("sim.regression",),

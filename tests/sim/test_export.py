@@ -12,12 +12,8 @@ import shapely
 from shapely.geometry import LineString
 
 from planner.curves.trajectory import Primitive
-from sim.export import (
-    arc_step_rad,
-    build_mission,
-    export_plan,
-    plan_waypoints,
-)
+from sim.export import build_mission, export_plan
+from sim.export_waypoints import arc_step_rad, plan_waypoints
 from sim.geo.geodesy import geodetic_to_enu
 from sim.log.mavlink_io import read_wpl
 from sim.log.plan_io import trajectory_from_dict
@@ -379,7 +375,7 @@ def test_cli_export_of_a_camera_on_the_passes_writes_its_station_commands(tmp_pa
 
 def test_curve_runs_join_a_trochoids_pieces_and_split_at_lines_and_reversals():
     from planner.curves.trajectory import Primitive
-    from sim.export import curve_runs
+    from sim.export_waypoints import curve_runs
 
     def arc(k, kind="maneuver"):
         return Primitive(0.0, 0.0, 0.0, 2.0, k, kind, 0)
