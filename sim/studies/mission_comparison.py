@@ -108,6 +108,8 @@ def study_scenario(path: str) -> tuple[dict, str]:
         rows["mission of the scenario's own plan"] = _mission_flight(
             scn, p0, items0, nav0, coverage_settings(scn)
         )
+    rows["clearance_h_m"] = scn.mission.options.clearance_h_m
+    rows["has_obstacles"] = bool(scn.mission.obstacles)
     rows["radius_m"] = scn_m.mission.airframe.turn_radius_m
     rows["run_in_m"] = scn_m.mission.options.run_in_m
     rows["own_radius_m"] = scn.mission.airframe.turn_radius_m
@@ -162,10 +164,18 @@ def render(results: dict[str, dict], param_text: str) -> str:
             else m["coverage"] - h["coverage"]
         )
         ratio = m["xtrack_max_m"] / h["xtrack_max_m"] if h["xtrack_max_m"] else None
+        verdict = ""
+        if r["has_obstacles"]:
+            c = r["clearance_h_m"]
+            inside = [k for k in KINDS if (r[k]["min_clearance_m"] or 0.0) < c]
+            verdict = f" Clearance asked: {c:g} m horizontally; " + (
+                f"inside it: {', '.join(inside)}." if inside else "no flight inside it."
+            )
         lines += [
             "",
             f"Mission against harness: coverage {'–' if dc is None else f'{100 * dc:+.2f} pp'}, "
-            f"largest distance {'–' if ratio is None else f'{ratio:.1f}x'} the harness's.",
+            f"largest distance {'–' if ratio is None else f'{ratio:.1f}x'} the harness's."
+            + verdict,
             "",
         ]
     lines += [
