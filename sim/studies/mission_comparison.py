@@ -169,7 +169,7 @@ def render(results: dict[str, dict], param_text: str) -> str:
             c = r["clearance_h_m"]
             inside = [k for k in KINDS if (r[k]["min_clearance_m"] or 0.0) < c]
             verdict = f" Clearance asked: {c:g} m horizontally; " + (
-                f"inside it: {', '.join(inside)}." if inside else "no flight inside it."
+                f"inside it: {'; '.join(inside)}." if inside else "no flight inside it."
             )
         lines += [
             "",
