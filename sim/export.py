@@ -75,6 +75,7 @@ from planner.geometry.terrain import Terrain
 from sim.atomic import write_text
 from sim.evaluate.trigger import PassStations
 from sim.export_waypoints import (
+    ARC_INSET_M,
     Waypoints,
     check_item_count,
     plan_waypoints,
@@ -199,6 +200,7 @@ def build_mission(
     stations: PassStations | None = None,
     turn_trigger_distance_m: float | None = None,
     camera_in_turns: bool = False,
+    arc_inset_m: float = 0.0,
 ) -> MavMission:
     """The mission of a plan, around `origin` (default: the plan's own, `plan_origin`);
     `terrain` (the scenario's) gives the ground height under home. With `stations` (a camera
@@ -213,9 +215,9 @@ def build_mission(
         if trigger_distance_m is not None:
             raise ValueError("give either trigger_distance_m or stations, not both")
         cams = station_commands(stations, turn_trigger_distance_m)
-        wp = plan_waypoints(plan_doc, max_deviation_m, [c[0] for c in cams])
+        wp = plan_waypoints(plan_doc, max_deviation_m, [c[0] for c in cams], arc_inset_m)
     else:
-        wp = plan_waypoints(plan_doc, max_deviation_m)
+        wp = plan_waypoints(plan_doc, max_deviation_m, (), arc_inset_m)
     if trigger_distance_m is None:
         trigger_distance_m = plan_trigger_distance_m(plan_doc)
     if trigger_distance_m is not None:
@@ -473,6 +475,8 @@ def export_plan(
         stations=stations,
         turn_trigger_distance_m=turn_trigger_distance_m,
         camera_in_turns=camera_in_turns,
+        # a mission to fly is pre-compensated for ArduPlane's navigation; a map keeps the plan
+        arc_inset_m=ARC_INSET_M if fmt in ("wpl", "plan") else 0.0,
     )
     if fmt == "wpl":
         text = wpl_text(mission.home, mission.items)

@@ -9,8 +9,8 @@ trochoidal turn, `curve_runs`) is one curve, chorded by equal turn angles. Waypo
 the other primitive boundaries and at the altitude knots the straight legs need
 (`profile_knots_s`, within `ALT_TOLERANCE_M`), never a knot within `MIN_KNOT_GAP_M` of another
 waypoint: ArduPlane completes at most one waypoint per 0.1 s navigation update, so a cluster of
-them is flown blind (docs/mission.md). MAVLink carries at most 65,535 items
-(`check_item_count`).
+them is flown blind (docs/mission.md). Waypoints inside a long turn are pre-compensated
+(`inset_long_turns`). MAVLink carries at most 65,535 items (`check_item_count`).
 """
 
 from __future__ import annotations
@@ -120,11 +120,45 @@ def curve_runs(primitives) -> list[tuple[int, int]]:
     return runs
 
 
+ARC_INSET_M = 2.0  # waypoints inside a long turn move this far towards its centre
+ARC_INSET_MIN_TURN_RAD = math.radians(150.0)  # ... in a turn of at least this much
+
+
+def inset_long_turns(
+    traj, runs, s_m, x_m, y_m, yaw_rad, inset_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The waypoints (x, y) with those strictly inside a turn of at least
+    `ARC_INSET_MIN_TURN_RAD` moved `inset_m` towards its centre (missions: `ARC_INSET_M`).
+    ArduPlane's L1 law has no curvature feed-forward and its roll lags: on a long turn it
+    settles outside the chords (measured on the X8, docs/mission.md: 5.5 m outside a 55 m turn beside a wall), and
+    waypoints 2 m inside bring it back onto the planned arc (the enclosed headland field: from
+    4.9 m to 5.2 m of a 5 m clearance; obstacle demo: largest distance 14.4 to 10.8 m). Short
+    turns (the Dubins words' small arcs, bulb ends) are left alone: there it cost coverage."""
+    x, y = x_m.copy(), y_m.copy()
+    if inset_m == 0.0:
+        return x, y
+    starts = traj.s_start_m
+    for i, j in runs:
+        ps = traj.primitives[i : j + 1]
+        if sum(p.length_m * abs(p.curvature_1pm) for p in ps) < ARC_INSET_MIN_TURN_RAD:
+            continue
+        m = (s_m > starts[i] + 1e-6) & (s_m < starts[j] + ps[-1].length_m - 1e-6)
+        left = math.copysign(inset_m, ps[0].curvature_1pm)  # the centre is on this side
+        x[m] -= left * np.sin(yaw_rad[m])
+        y[m] += left * np.cos(yaw_rad[m])
+    return x, y
+
+
 def plan_waypoints(
-    plan_doc: Mapping[str, Any], max_deviation_m: float = 2.0, extra_s_m: Sequence[float] = ()
+    plan_doc: Mapping[str, Any],
+    max_deviation_m: float = 2.0,
+    extra_s_m: Sequence[float] = (),
+    arc_inset_m: float = 0.0,
 ) -> Waypoints:
     """Waypoints of the plan, dense enough on arcs (see the module docstring), plus one at
-    each distance along it in `extra_s_m` (the camera's stations)."""
+    each distance along it in `extra_s_m` (the camera's stations); `arc_inset_m` > 0 (a mission
+    to fly, `ARC_INSET_M`) moves those inside long turns towards the centre (`inset_long_turns`;
+    the map exports keep the planned track)."""
     if not (math.isfinite(max_deviation_m) and max_deviation_m > 0.0):
         raise ValueError(f"max_deviation_m must be positive, got {max_deviation_m}")
     traj = trajectory_from_dict(plan_doc)
@@ -160,8 +194,9 @@ def plan_waypoints(
     keep = np.concatenate([[True], np.diff(s) > 1e-6])
     s = s[keep]
     smp = traj.sample_at(s)
+    x, y = inset_long_turns(traj, runs, s, smp.x_m, smp.y_m, smp.yaw_rad, arc_inset_m)
     on, off = [], []
     for i, j, index in traj.cover_runs():
         on.append((int(np.argmin(np.abs(s - starts[i]))), index))
         off.append((int(np.argmin(np.abs(s - starts[j + 1]))), index))
-    return Waypoints(s, smp.x_m, smp.y_m, smp.z_m, tuple(on), tuple(off))
+    return Waypoints(s, x, y, smp.z_m, tuple(on), tuple(off))

@@ -389,3 +389,27 @@ def test_curve_runs_join_a_trochoids_pieces_and_split_at_lines_and_reversals():
         arc(0.025),
     ]
     assert curve_runs(prims) == [(1, 10), (11, 11), (12, 12), (14, 14)]
+
+
+def test_a_mission_moves_waypoints_inside_long_turns_towards_the_centre():
+    from sim.export_waypoints import ARC_INSET_M, ARC_INSET_MIN_TURN_RAD
+
+    doc = make_plan_doc()
+    traj = trajectory_from_dict(doc)
+    plain = plan_waypoints(doc, max_deviation_m=0.5)
+    moved = plan_waypoints(doc, max_deviation_m=0.5, arc_inset_m=ARC_INSET_M)
+    assert np.array_equal(plain.s_m, moved.s_m)  # the same waypoints, some moved
+    d = np.hypot(moved.x_m - plain.x_m, moved.y_m - plain.y_m)
+    for k, p in enumerate(traj.primitives):
+        c = p.center_xy()
+        s0, s1 = traj.s_start_m[k], traj.s_start_m[k] + p.length_m
+        inside = (plain.s_m > s0 + 1e-6) & (plain.s_m < s1 - 1e-6)
+        if c is None or not inside.any():
+            continue
+        r_plain = np.hypot(plain.x_m[inside] - c[0], plain.y_m[inside] - c[1])
+        r_moved = np.hypot(moved.x_m[inside] - c[0], moved.y_m[inside] - c[1])
+        if p.length_m * abs(p.curvature_1pm) >= ARC_INSET_MIN_TURN_RAD:
+            assert np.allclose(r_moved, r_plain - ARC_INSET_M, atol=1e-6)  # the U-turn
+        else:
+            assert np.allclose(d[inside], 0.0)  # a short turn keeps its chords
+    assert d.max() == pytest.approx(ARC_INSET_M)
