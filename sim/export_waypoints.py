@@ -130,10 +130,11 @@ def inset_long_turns(
     """The waypoints (x, y) with those strictly inside a turn of at least
     `ARC_INSET_MIN_TURN_RAD` moved `inset_m` towards its centre (missions: `ARC_INSET_M`).
     ArduPlane's L1 law has no curvature feed-forward and its roll lags: on a long turn it
-    settles outside the chords (measured on the X8, docs/mission.md: 5.5 m outside a 55 m turn beside a wall), and
-    waypoints 2 m inside bring it back onto the planned arc (the enclosed headland field: from
-    4.9 m to 5.2 m of a 5 m clearance; obstacle demo: largest distance 14.4 to 10.8 m). Short
-    turns (the Dubins words' small arcs, bulb ends) are left alone: there it cost coverage."""
+    settles outside the chords (measured on the X8, docs/mission.md: 5.5 m outside a 55 m turn
+    beside a wall), and waypoints 2 m inside bring it back onto the planned arc (the enclosed
+    headland field: from 4.9 m to 5.2 m of a 5 m clearance; obstacle demo: largest distance
+    14.4 to 10.8 m). Short turns (the Dubins words' small arcs, bulb ends) are left alone:
+    there it cost coverage."""
     x, y = x_m.copy(), y_m.copy()
     if inset_m == 0.0:
         return x, y
