@@ -1,6 +1,7 @@
 """Atomic file output: write to a temporary file in the target's folder, then rename.
 
-An interrupted write leaves the previous file (or none), never a torn one.
+An interrupted or failed write (a full disk) leaves the previous file (or none), never a torn
+one, and no temporary file (mkstemp's name is unique: two runs never share one).
 """
 
 from __future__ import annotations
@@ -21,15 +22,25 @@ def atomic_open(path: str | os.PathLike, mode: str = "w") -> Iterator[IO]:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual permissions
     try:
-        with os.fdopen(fd, mode, **({"encoding": "utf-8"} if mode == "w" else {})) as f:
+        f = os.fdopen(fd, mode, **({"encoding": "utf-8"} if mode == "w" else {}))
+    except BaseException:
+        os.close(fd)
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual permissions
+        with f:
             yield f
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
+    except OSError as e:
+        Path(tmp).unlink(missing_ok=True)
+        # name the file the user asked for (a full disk's write error names no file at all)
+        raise OSError(e.errno, e.strerror, str(path)) from e
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

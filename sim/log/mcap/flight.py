@@ -33,9 +33,11 @@ Incremental writing: `FlightMcapWriter` is a context manager; rows go in with `a
 row) or `add_rows` (a chunk); they are buffered and encoded 200 rows (10 s at 20 Hz) at a time,
 and written to the file (and flushed to the OS) a chunk of ~1 MiB (~1000 rows) at a time.
 `close()` runs on leaving the `with` block whatever happened, KeyboardInterrupt included, writes
-the buffered rows, the summary, and renames `<path>.partial` over `path`, so an interrupted
-flight still leaves a complete, readable file (status "interrupted: ..."). A process killed
-outright leaves `<path>.partial` with every chunk finished so far, readable with
+the buffered rows, the summary, and renames its temporary file over `path`, so an interrupted
+flight still leaves a complete, readable file (status "interrupted: ..."). The temporary file
+is `.<name>.<pid>.<random>.partial` beside `path`, its own for each writer (two runs into one
+folder never share one); a `close` that fails (a full disk) removes it. A process killed
+outright leaves it with every chunk finished so far, readable with
 `read_flight_mcap(..., allow_truncated=True)`.
 """
 
@@ -44,6 +46,7 @@ from __future__ import annotations
 import functools
 import json
 import os
+import secrets
 import struct
 import subprocess
 from collections.abc import Mapping, Sequence
@@ -180,7 +183,9 @@ class FlightMcapWriter:
         self._closed = False
 
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.partial_path = self.path.with_name(self.path.name + ".partial")
+        self.partial_path = self.path.with_name(
+            f".{self.path.name}.{os.getpid()}.{secrets.token_hex(4)}.partial"
+        )
         self._f = open(self.partial_path, "wb")
         try:
             self._m = McapFile(
@@ -374,6 +379,17 @@ class FlightMcapWriter:
         if self._closed:
             return
         self._closed = True
+        try:
+            self._finish_file(status)
+        except OSError as e:
+            self.partial_path.unlink(missing_ok=True)  # nothing half-written (a full disk)
+            raise OSError(e.errno, e.strerror, str(self.path)) from e
+        except BaseException:
+            self.partial_path.unlink(missing_ok=True)
+            raise
+
+    def _finish_file(self, status: str) -> None:
+        """Write the buffered rows and the summary, and rename the file into place."""
         try:
             self._flush_buffer()
             self._write_scene(final=True)
