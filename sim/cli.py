@@ -1,10 +1,12 @@
 """The `skysweep` command: thin `main(argv)` wrappers over the library functions.
 
 Exit codes: 0 success; 1 a regression check failed; 2 bad input (a one-line message, no
-traceback), including a plan that fails the independent check (`sim.evaluate.plan_check`); 3 the
-flight
-did not complete (crashed, stalled, timed out); 130 interrupted (SIGINT, or SIGTERM, which the
-CLI turns into the same KeyboardInterrupt so that every output is left whole or absent).
+traceback), including a plan that fails the independent check (`sim.evaluate.plan_check`) and
+any OSError on input or output (`sim.errors.describe_oserror`: the path and the cause) or an
+output folder another run holds (`sim.outdir`); 3 the flight did not complete (crashed,
+stalled, timed out); 4 internal error (a bug: one line on stderr, the traceback in a log file,
+`sim.errors.write_crash_log`); 130 interrupted (SIGINT, or SIGTERM, which the CLI turns into
+the same KeyboardInterrupt so that every output is left whole or absent).
 """
 
 from __future__ import annotations
@@ -26,7 +28,8 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from sim.errors import UserError
+from sim.errors import UserError, describe_oserror, write_crash_log
+from sim.outdir import OutputFolder
 
 DESCRIPTION = """\
 skysweep: coverage planning for fixed-wing UAVs, and a flight-simulation harness that proves
@@ -40,13 +43,15 @@ the plans are flyable.
   skysweep evaluate FLIGHT.mcap --scenario SCENARIO.yaml  coverage of a recorded flight
   skysweep export plan.json --format wpl|plan|geojson|kml -o FILE   mission for a GCS / GIS
 
-Scenario format: scenarios/README.md. Exit codes: 0 ok, 1 regression, 2 bad input,
-3 flight did not complete, 130 interrupted.
+Scenario format: scenarios/README.md. Exit codes: 0 ok, 1 regression, 2 bad input (or a
+file system error, or the output folder in use by another run), 3 flight did not complete,
+4 internal error (traceback in a log file), 130 interrupted.
 """
 
 EXIT_REGRESSION = 1
 EXIT_BAD_INPUT = 2
 EXIT_FLIGHT = 3
+EXIT_INTERNAL = 4
 
 
 def _progress_wanted(args: argparse.Namespace) -> bool:
@@ -61,6 +66,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
     scn = load_scenario(args.scenario)
     out = Path(args.output)
+    args.output_folder.take(out)
     t0 = time.perf_counter()
     p = make_plan(scn)
     dt = time.perf_counter() - t0
@@ -89,6 +95,7 @@ def _cmd_fly_mission(args: argparse.Namespace) -> int:
     params = Path(args.params) if args.params else None
     items, nav, warnings = read_mission_items(mission, scn, params)
     warn(warnings)
+    args.output_folder.take(out)
     flight, ap = fly_mission(scn, items, nav, progress=_progress_wanted(args))
     out.mkdir(parents=True, exist_ok=True)
     write_flight_log(out / "flight.mcap", scn, flight.log, None)
@@ -138,6 +145,7 @@ def _cmd_fly(args: argparse.Namespace) -> int:
 
     scn = load_scenario(args.scenario)
     out = Path(args.output)
+    args.output_folder.take(out)
     plan_path = out / "plan.json"
     traj = None
     doc = None
@@ -215,6 +223,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     scn = load_scenario(args.scenario)
     out = Path(args.output)
+    args.output_folder.take(out)
     if getattr(args, "mode", "harness") == "mission":
         from sim.mission_mode import run_mission_mode
 
@@ -539,19 +548,36 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv[:1] == ["sweep"]:
-        # the sweep command parses its own arguments (and its own --help)
-        from sim.studies.catalog import sweep_handlers
-        from sim.studies.sweep import main_sweep
-
-        return int(main_sweep(argv[1:], sweep_handlers()))
-    ap = build_parser()
-    args = ap.parse_args(argv)
+    args = None
     try:
-        return int(args.func(args))
+        if argv[:1] == ["sweep"]:
+            # the sweep command parses its own arguments (and its own --help)
+            from sim.studies.catalog import sweep_handlers
+            from sim.studies.sweep import main_sweep
+
+            return int(main_sweep(argv[1:], sweep_handlers()))
+        args = build_parser().parse_args(argv)
+        with OutputFolder() as args.output_folder:
+            return int(args.func(args))
     except UserError as e:
         print(f"skysweep: error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OSError as e:
+        print(f"skysweep: error: {describe_oserror(e)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except Exception as e:
+        return internal_error(e, getattr(args, "output", None))
+
+
+def internal_error(exc: Exception, output: str | None) -> int:
+    """A bug: one line on stderr, the traceback in a log file (in the output folder when there
+    is one and it is writable, else a temporary file); exit `EXIT_INTERNAL`."""
+    folder = Path(output) if output else None
+    log = write_crash_log(exc, folder)
+    where = "not written" if log is None else f"in {log}"
+    msg = " ".join(f"{type(exc).__name__}: {exc}".split())
+    print(f"skysweep: internal error: {msg} (traceback {where})", file=sys.stderr)
+    return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

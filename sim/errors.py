@@ -1,7 +1,9 @@
 """Errors that mean "the user's input is wrong", not "the program is wrong".
 
 No paper or equation: this is plumbing. The CLI catches `UserError`, prints its one-line str and
-exits with status 2, without a traceback. Everything else is a bug and keeps its traceback.
+exits with status 2, without a traceback; an `OSError` on input or output is bad input too
+(`describe_oserror` gives its line: the path and the cause). Everything else is a bug: the CLI
+prints one line and writes the traceback to a log file (`write_crash_log`), exit 4.
 
 The message names what is wrong and where, in the compiler style `file:line: key: problem`,
 e.g. ``demo.yaml:12: area.polygn: unknown key (did you mean 'polygon'?)``.
@@ -9,9 +11,29 @@ e.g. ``demo.yaml:12: area.polygn: unknown key (did you mean 'polygon'?)``.
 
 from __future__ import annotations
 
+import errno
+import os
 import re
+import tempfile
+import traceback
+from pathlib import Path
 
-__all__ = ["ScenarioError", "UserError"]
+__all__ = ["CRASH_LOG", "ScenarioError", "UserError", "describe_oserror", "write_crash_log"]
+
+CRASH_LOG = "skysweep-internal-error.log"
+
+_CAUSES = {
+    errno.ENOSPC: "disk full",
+    errno.EDQUOT: "disk quota exceeded",
+    errno.EACCES: "permission denied",
+    errno.EPERM: "operation not permitted",
+    errno.EROFS: "read-only file system",
+    errno.ENOTDIR: "lies under a file, not a folder",
+    errno.EISDIR: "is a folder, not a file",
+    errno.ELOOP: "a symlink loop",
+    errno.EEXIST: "exists and is a file, not a folder",
+    errno.ENAMETOOLONG: "name too long",
+}
 
 _WS = re.compile(r"\s+")
 
@@ -59,3 +81,41 @@ class ScenarioError(UserError):
         parts = [p for p in (where, key) if p]
         parts.append(self.problem)
         super().__init__(": ".join(parts))
+
+
+def describe_oserror(e: OSError) -> str:
+    """One line for an OSError: ``path: cause`` (``path: cause (strerror)`` when the cause is
+    ours), e.g. ``out/plan.json: disk full``; a missing file behind a symlink is a dangling
+    symlink."""
+    path = e.filename
+    cause = _CAUSES.get(e.errno or -1)
+    if e.errno == errno.ENOENT and path is not None and os.path.islink(path):
+        cause = f"a dangling symlink (to {os.readlink(path)})"
+    if cause is None:
+        cause = e.strerror or type(e).__name__
+    if path is None:
+        return _one_line(f"{cause} ({e})" if str(e) != cause else cause)
+    where = os.fsdecode(path)
+    if e.filename2 is not None:
+        where = f"{where} -> {os.fsdecode(e.filename2)}"
+    return _one_line(f"{where}: {cause}")
+
+
+def write_crash_log(exc: BaseException, folder: Path | None) -> Path | None:
+    """Write `exc`'s traceback to ``folder/CRASH_LOG`` when `folder` is an existing, writable
+    folder, else to a new temporary file; return its path (None if nothing could be written)."""
+    text = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
+    if folder is not None and folder.is_dir():
+        path = folder / CRASH_LOG
+        try:
+            path.write_text(text, encoding="utf-8")
+            return path
+        except OSError:
+            pass
+    try:
+        fd, name = tempfile.mkstemp(prefix="skysweep-internal-error-", suffix=".log")
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        return Path(name)
+    except OSError:
+        return None

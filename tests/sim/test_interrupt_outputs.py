@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from sim.outdir import LOCK_NAME
 from sim.studies.reliability import cli_command, cli_env, parse_output_folder
 from sim.studies.sweep import read_results
 from sim.testhooks import interrupt_when_paused, pause_env, release, wait_until_paused
@@ -70,7 +71,8 @@ def test_a_released_pause_lets_the_command_finish(tmp_path: Path) -> None:
         stdout=subprocess.PIPE, stderr=subprocess.PIPE,
     )  # fmt: skip
     assert wait_until_paused(proc, pause) == proc.pid
-    assert not out.exists()
+    assert _files(out) == {LOCK_NAME}  # the run holds the folder (sim.outdir); nothing written
+    assert (out / LOCK_NAME).read_text() == f"{proc.pid}\n"
     release(pause)
     _, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err
