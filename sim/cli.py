@@ -558,7 +558,12 @@ def _main(argv: Sequence[str] | None = None) -> int:
             return int(main_sweep(argv[1:], sweep_handlers()))
         args = build_parser().parse_args(argv)
         with OutputFolder() as args.output_folder:
-            return int(args.func(args))
+            try:
+                return int(args.func(args))
+            except (UserError, OSError):
+                raise
+            except Exception as e:  # the log goes into the folder before it is released
+                return internal_error(e, getattr(args, "output", None))
     except UserError as e:
         print(f"skysweep: error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT

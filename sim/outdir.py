@@ -7,8 +7,9 @@ its input has loaded (bad input leaves no folder behind) and before it writes an
 - the folder is locked: ``fcntl.flock`` on ``path/.skysweep.lock``, non-blocking, the file
   holding the pid of the run that holds it; a second run into the same folder is refused
   (`UserError`, exit 2) with that pid. The lock file is removed when the run ends (an
-  interrupted run too); a run killed outright leaves it, and the next run takes it over (the
-  kernel released the lock with the process);
+  interrupted run too), and so is the folder if this run created it and wrote nothing (a
+  plan that failed its check leaves no folder behind); a run killed outright leaves the lock
+  file, and the next run takes it over (the kernel released the lock with the process);
 - the results of an earlier run that this run will rewrite (`STALE`) are removed, so an
   interrupted run never leaves the earlier run's metrics beside its own plan.
 """
@@ -89,6 +90,7 @@ class OutputFolder:
     def __init__(self) -> None:
         self.lock: IO[str] | None = None
         self.folder: Path | None = None
+        self.created = False
 
     def __enter__(self) -> OutputFolder:
         return self
@@ -97,6 +99,9 @@ class OutputFolder:
         if self.lock is not None and self.folder is not None:
             unlock_folder(self.lock, self.folder)
             self.lock = None
+            if self.created:  # a folder this run made and left empty (bad input) goes too
+                with contextlib.suppress(OSError):
+                    self.folder.rmdir()
 
     def take(self, folder: Path) -> None:
         """Create and lock `folder`, and remove the earlier run's results (module docstring)."""
@@ -108,6 +113,7 @@ class OutputFolder:
             )
         if folder.exists() and not folder.is_dir():
             raise UserError(f"{folder}: the output folder is a file, not a folder")
+        self.created = not folder.exists()
         folder.mkdir(parents=True, exist_ok=True)
         self.lock = lock_folder(folder)
         self.folder = folder

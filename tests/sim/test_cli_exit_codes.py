@@ -130,7 +130,7 @@ def test_a_full_disk_exits_2_and_leaves_no_partial_file(
     out = tmp_path / "out"
     assert main(["plan", str(DEMO), "-o", str(out)]) == 2
     assert _err_line(capsys) == f"skysweep: error: {out / 'plan.json'}: disk full"
-    assert sorted(p.name for p in out.iterdir()) == []  # no plan.json, no temporary, no lock
+    assert not out.exists()  # no plan.json, no temporary, no lock: the folder it made goes
 
 
 def test_an_mcap_that_cannot_be_finished_leaves_no_partial_file(
