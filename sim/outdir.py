@@ -27,8 +27,19 @@ from sim.errors import UserError
 __all__ = ["LOCK_NAME", "STALE", "OutputFolder"]
 
 LOCK_NAME = ".skysweep.lock"
-# what a plan, fly or run rewrites, and what describes a flight of an earlier plan
-STALE = ("metrics.json", "report.md", "flight.mcap", "flight.tlog", "harness.mcap")
+# what a plan, fly or run rewrites, and what describes a flight of an earlier plan (the report's
+# figures: sim.report.run_report). Not plan.json or plan.png (`fly` reuses a plan), nor
+# mission.plan / mission.param (`fly --mission` may read them from this folder).
+STALE = (
+    "metrics.json",
+    "report.md",
+    "top_view.png",
+    "altitude.png",
+    "errors.png",
+    "flight.mcap",
+    "flight.tlog",
+    "harness.mcap",
+)
 
 
 def lock_holder(lock_path: Path) -> str:
@@ -109,7 +120,8 @@ class OutputFolder:
             raise RuntimeError("an output folder is already taken")
         if folder.is_symlink() and not folder.exists():
             raise UserError(
-                f"{folder}: the output folder is a dangling symlink (to {os.readlink(folder)})"
+                f"{folder}: the output folder is a dangling symlink (to {os.readlink(folder)}: "
+                "missing, or a loop)"
             )
         if folder.exists() and not folder.is_dir():
             raise UserError(f"{folder}: the output folder is a file, not a folder")

@@ -31,7 +31,7 @@ from sim.studies.reliability import cli_command, cli_env
 
 REPO = Path(__file__).resolve().parents[2]
 DEMO = REPO / "scenarios" / "demo.yaml"
-STALE = ("metrics.json", "report.md", "flight.mcap")
+STALE = ("metrics.json", "report.md", "top_view.png", "flight.mcap", "harness.mcap")
 
 
 def _err_line(capsys: pytest.CaptureFixture[str]) -> str:
@@ -166,7 +166,7 @@ def test_the_output_folder_is_a_dangling_symlink(tmp_path: Path, capsys) -> None
     assert main(["plan", str(DEMO), "-o", str(out)]) == 2
     assert _err_line(capsys) == (
         f"skysweep: error: {out}: the output folder is a dangling symlink (to "
-        f"{tmp_path / 'nowhere'})"
+        f"{tmp_path / 'nowhere'}: missing, or a loop)"
     )
     assert not (tmp_path / "nowhere").exists()
 
@@ -225,12 +225,13 @@ def test_an_earlier_runs_results_are_removed_when_a_run_starts(
 
     out = tmp_path / "out"
     out.mkdir()
-    for name in (*STALE, "notes.txt"):
+    for name in (*STALE, "notes.txt", "mission.plan"):
         (out / name).write_text("first run\n")
     monkeypatch.setattr(sim.pipeline, "make_plan", interrupted)
     assert main(["run", str(DEMO), "-o", str(out), "-q"]) == 130
     assert capsys.readouterr().err == "skysweep: interrupted\n"
-    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]  # not ours: kept
+    # not ours, or maybe an input (fly --mission OUTDIR/mission.plan): kept
+    assert sorted(p.name for p in out.iterdir()) == ["mission.plan", "notes.txt"]
 
 
 def test_temporary_names_are_unique_per_writer(tmp_path: Path) -> None:
@@ -255,3 +256,16 @@ def test_atomic_write_cleans_its_temporary_on_error(tmp_path: Path, monkeypatch)
         write_text(tmp_path / "a.json", "{}")
     assert e.value.errno == errno.ENOSPC and e.value.filename == str(tmp_path / "a.json")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_oserror_reading_an_input_exits_2_naming_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
+) -> None:
+    def unreadable(path: object) -> None:
+        raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(path))
+
+    monkeypatch.setattr(sim.scenario, "load_scenario", unreadable)
+    out = tmp_path / "out"
+    assert main(["run", str(DEMO), "-o", str(out)]) == 2
+    assert _err_line(capsys) == f"skysweep: error: {DEMO}: permission denied"
+    assert not out.exists()
