@@ -251,12 +251,12 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from sim.attached_scenario import evaluation_scenario
     from sim.log.load import load_flight_log
     from sim.pipeline import evaluate_flown
-    from sim.scenario import load_scenario
 
-    scn = load_scenario(args.scenario)
     path = Path(args.log)
+    scn, _ = evaluation_scenario(path, args.scenario, args.force)
     o = scn.origin
     try:
         log = load_flight_log(path, origin=(o.lat_deg, o.lon_deg, o.alt_m))
@@ -449,7 +449,16 @@ def _add_evaluate_and_export(sub) -> None:
     p.add_argument(
         "log", help="flight log: .mcap (skysweep fly/run), .npz, MAVLink .tlog, ArduPilot .bin"
     )
-    p.add_argument("--scenario", required=True, help="the scenario the flight belongs to")
+    p.add_argument(
+        "--scenario",
+        help="the scenario the flight belongs to (default: the one attached to an MCAP of "
+        "skysweep fly/run); refused when its sha256 is not the one the MCAP records",
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="evaluate with --scenario even when the MCAP records another scenario's sha256",
+    )
     p.set_defaults(func=_cmd_evaluate)
 
     p = sub.add_parser(

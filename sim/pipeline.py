@@ -233,19 +233,23 @@ def fly_trajectory(
 
 
 def software_metadata(scn: Scenario) -> dict[str, str]:
-    """MCAP metadata of a flight: scenario name, seed, software version."""
+    """MCAP metadata of a flight: scenario name, sha256 and path, seed, software version."""
     from importlib.metadata import PackageNotFoundError, version
 
     try:
         ver = version("skysweep")
     except PackageNotFoundError:
         ver = "unknown"
-    return {
+    md = {
         "scenario": scn.name,
         "scenario_sha256": scenario_digest(scn),
         "seed": str(scn.seed),
         "software_version": ver,
     }
+    if scn.path is not None:
+        # where the attached scenario's relative files are (`sim.attached_scenario`)
+        md["scenario_path"] = str(scn.path.resolve())
+    return md
 
 
 def write_flight_log(

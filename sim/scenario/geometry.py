@@ -213,7 +213,9 @@ class GeoInput:
         name = read_string(ctx, node, m.sub(key))
         if self.base_dir is None:
             raise ctx.error(
-                node_line(node), m.sub(key), "a file needs a scenario file to be next to"
+                node_line(node),
+                m.sub(key),
+                f"{name!r} is read next to the scenario file, and this scenario has none",
             )
         from sim.geo.geoinput import resolve_inside
 

@@ -47,7 +47,7 @@ SIM_LAYERS: tuple[tuple[str, ...], ...] = (
     ("sim.flight",),
     ("sim.scenario", "sim.evaluate"),
     ("sim.report", "sim.export", "sim.export_waypoints"),
-    ("sim.pipeline", "sim.mission_export"),
+    ("sim.pipeline", "sim.mission_export", "sim.attached_scenario"),
     ("sim.mission_mode",),
     ("sim.regression",),
     ("sim.studies",),
