@@ -329,6 +329,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
             fence=fence,
             nav_params=params,
             param_comment_lines=comments,
+            gis=mx.export_gis(scn, args.format),
             **camera,
         )
     except ValueError as e:

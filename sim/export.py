@@ -17,11 +17,10 @@ Formats (`export_plan(plan_doc, fmt, path, origin, ...)`):
   plannedHomePosition [lat, lon, AMSL alt], cruiseSpeed, hoverSpeed, firmwareType,
   vehicleType 1 = fixed wing, globalPlanAltitudeMode 1 = relative to home}, geoFence,
   rallyPoints), the format documented in QGC's developer guide ("Plan File Format").
-- "geojson": a FeatureCollection: the track as a LineString and the covering segments as a
-  MultiLineString, coordinates [lon, lat, alt] with alt = origin alt_m + z (RFC 7946).
-- "kml": a KML 2.2 Document with the home point and the track as a LineString, altitudeMode
-  absolute, alt = origin alt_m + z (AMSL, so the track stands where it is flown over any
-  ground; relativeToGround would put a terrain-following z above the terrain twice).
+- "geojson" / "kml": the plan on the map (`sim.gis_export`): the track, the covering segments,
+  home and, with `gis`, the field, holes and obstacles, each a Feature / Placemark with
+  properties; [lon, lat, alt] with alt = origin alt_m + z (AMSL; KML altitudeMode absolute, so
+  the track stands where it is flown over any ground), rings by RFC 7946's right-hand rule.
 
 Camera triggering: the trigger distance is `trigger_distance_m`, else the plan's
 `camera.trigger_distance_m` (or a legacy top-level `trigger_distance_m`). As QGroundControl's
@@ -67,7 +66,6 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Literal
-from xml.sax.saxutils import escape
 
 import numpy as np
 
@@ -82,6 +80,7 @@ from sim.export_waypoints import (
 from sim.flight.mission.params import ArduPlaneParams
 from sim.geo.fence import XY, exclusions_xy, inclusion_xy, lat_lon_ring
 from sim.geo.geodesy import Origin, check_origin, enu_to_geodetic
+from sim.gis_export import GisScene, GisTrack, geojson_dict, kml_text
 from sim.log.mavlink_io import (
     MAV_CMD_DO_SET_CAM_TRIGG_DIST,
     MAV_CMD_NAV_WAYPOINT,
@@ -324,71 +323,6 @@ def qgc_plan_dict(
     }
 
 
-def geojson_dict(mission: MavMission, plan_doc: Mapping[str, Any], origin: Origin) -> dict:
-    wp = mission.waypoints
-    alt0 = check_origin(origin)[2]
-    track = [
-        [round(float(lo), 9), round(float(la), 9), round(alt0 + float(z), 3)]
-        for la, lo, z in zip(mission.lat_deg, mission.lon_deg, wp.z_m, strict=True)
-    ]
-    segs = []
-    for s in plan_doc.get("segments") or []:
-        (a, b) = (s["start"], s["end"])
-        la, lo, _ = enu_to_geodetic([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], origin)
-        segs.append(
-            [
-                [round(float(lo[i]), 9), round(float(la[i]), 9), round(alt0 + [a, b][i][2], 3)]
-                for i in (0, 1)
-            ]
-        )
-    feats = [
-        {
-            "type": "Feature",
-            "properties": {"name": "planned track", "altitude": "origin alt + z (m)"},
-            "geometry": {"type": "LineString", "coordinates": track},
-        }
-    ]
-    if segs:
-        feats.append(
-            {
-                "type": "Feature",
-                "properties": {"name": "covering segments"},
-                "geometry": {"type": "MultiLineString", "coordinates": segs},
-            }
-        )
-    hl, ho, ha = mission.home
-    feats.append(
-        {
-            "type": "Feature",
-            "properties": {"name": "home"},
-            "geometry": {"type": "Point", "coordinates": [ho, hl, ha]},
-        }
-    )
-    return {"type": "FeatureCollection", "features": feats}
-
-
-def kml_text(mission: MavMission, name: str = "skysweep plan") -> str:
-    wp = mission.waypoints
-    coords = " ".join(
-        f"{lo:.9f},{la:.9f},{mission.datum_alt_m + z:.3f}"
-        for la, lo, z in zip(mission.lat_deg, mission.lon_deg, wp.z_m, strict=True)
-    )
-    hl, ho, ha = mission.home
-    return (
-        '<?xml version="1.0" encoding="UTF-8"?>\n'
-        '<kml xmlns="http://www.opengis.net/kml/2.2">\n'
-        f"<Document><name>{escape(name)}</name>\n"
-        '<Style id="track"><LineStyle><color>ffff8000</color><width>3</width></LineStyle>'
-        "</Style>\n"
-        "<Placemark><name>home</name><Point><altitudeMode>absolute</altitudeMode>"
-        f"<coordinates>{ho:.9f},{hl:.9f},{ha:.3f}</coordinates></Point></Placemark>\n"
-        "<Placemark><name>planned track</name><styleUrl>#track</styleUrl><LineString>"
-        "<altitudeMode>absolute</altitudeMode>"
-        f"<coordinates>{coords}</coordinates></LineString></Placemark>\n"
-        "</Document>\n</kml>\n"
-    )
-
-
 def track_xy(plan_doc: Mapping[str, Any]) -> np.ndarray:
     """The plan's ground track: its `trajectory` samples, or the trajectory sampled 1 m apart
     when the document has none."""
@@ -447,11 +381,13 @@ def export_plan(
     fence: Fence | None = None,
     nav_params: ArduPlaneParams | None = None,
     param_comment_lines: Sequence[str] = (),
+    gis: GisScene | None = None,
 ) -> MavMission:
     """Write the plan as `fmt` ("wpl", "plan", "geojson", "kml") to `path` (atomically), and
     for "wpl" and "plan" with `nav_params` the .param file beside it (`param_path`). A .plan
     gets the geofence of `fence` (default: the ground track grown by 20 m) and a rally point
-    at home.
+    at home; "geojson" and "kml" get the field, holes and obstacles of `gis`
+    (`sim.gis_export`).
 
     Returns the MavMission that was written (home, items, waypoints, notes).
     """
@@ -487,10 +423,21 @@ def export_plan(
         )
         mission = replace(mission, notes=(*mission.notes, *notes))
         text = json.dumps(doc, indent=2) + "\n"
-    elif fmt == "geojson":
-        text = json.dumps(geojson_dict(mission, plan_doc, origin), separators=(",", ":")) + "\n"
     else:
-        text = kml_text(mission)
+        wp = mission.waypoints
+        track = GisTrack(mission.lat_deg, mission.lon_deg, wp.z_m, mission.home, origin[2])
+        if fmt == "geojson":
+            doc = geojson_dict(track, plan_doc, origin, gis)
+            text = json.dumps(doc, separators=(",", ":")) + "\n"
+        else:
+            text = kml_text(track, plan_doc, origin, gis)
+        if origin[2] == 0.0:
+            note = (
+                "the origin's altitude is 0 m AMSL: the map's altitudes are the plan's z above "
+                "sea level, under the ground of any higher field; give the scenario an "
+                "origin.alt_m (its ground's AMSL height)"
+            )
+            mission = replace(mission, notes=(*mission.notes, note))
     if fmt in ("wpl", "plan") and nav_params is not None:
         # the .param first: a mission is never left without the parameters it was meant for
         write_param_file(param_path(path), nav_params.as_mapping(), param_comment_lines)

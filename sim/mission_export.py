@@ -12,6 +12,9 @@ keeps the plan's promises when flown as ArduPlane's AUTO mode flies it).
   passes only; with none, a warning and no commands.
 - Geofence (`sim.export.Fence`): the field, the obstacles around it, the barns and keep-out
   zones in it, grown by the horizontal clearance; without a scenario only the track's fence.
+- GIS (GeoJSON, KML; `sim.gis_export.GisScene`): the field, its holes (keep-out zones, barns
+  with their heights, the rest plain holes), the obstacles with their heights, the clearances
+  and the terrain; without a scenario only the plan.
 - Parameters: `sim.flight.mission.params.exported_params` for the scenario's aircraft (the
   harness's own cruise, stall and trim-throttle numbers, `sim.flight.autopilot.x8.params_for`),
   ArduPlaneParams' defaults without a scenario (said in the file's header).
@@ -28,6 +31,7 @@ from sim.errors import UserError
 from sim.export import Fence, param_path, plan_origin, plan_trigger_distance_m
 from sim.flight.mission.params import ArduPlaneParams, exported_params
 from sim.geo.geodesy import Origin
+from sim.gis_export import GisScene, Zone
 from sim.pipeline import all_obstacles, trigger_of
 from sim.scenario.model import Scenario
 
@@ -161,3 +165,36 @@ def export_params(
         f"AIRSPEED_CRUISE, AIRSPEED_MIN, TRIM_THROTTLE: {airframe}",
     ]
     return exported_params(*nums), comments
+
+
+def export_gis(scn: Scenario | None, fmt: str) -> GisScene | None:
+    """The field, holes and obstacles a GeoJSON or KML export shows (None without a scenario,
+    and for a mission format)."""
+    if scn is None or fmt not in ("geojson", "kml"):
+        return None
+    m = scn.mission
+
+    def hole_kind(keep_out: bool, height_m: float) -> str:
+        return "keep-out zone" if keep_out else ("barn" if height_m > 0 else "hole")
+
+    holes = tuple(
+        Zone(
+            h.polygon_xy,
+            h.name or f"hole {i}",
+            hole_kind(h.keep_out, h.height_m),
+            0.0 if h.keep_out else h.height_m,
+        )
+        for i, h in enumerate(m.holes)
+    )
+    obstacles = tuple(
+        Zone(ob.polygon_xy, ob.name or f"obstacle {i}", "obstacle", ob.height_m)
+        for i, ob in enumerate(m.obstacles)
+    )
+    return GisScene(
+        field_xy=m.field_xy,
+        holes=holes,
+        obstacles=obstacles,
+        clearance_h_m=m.options.clearance_h_m,
+        clearance_v_m=m.options.clearance_v_m,
+        terrain=m.terrain,
+    )

@@ -46,7 +46,7 @@ SIM_LAYERS: tuple[tuple[str, ...], ...] = (
     ("sim.log",),
     ("sim.flight",),
     ("sim.scenario", "sim.evaluate"),
-    ("sim.report", "sim.export", "sim.export_waypoints"),
+    ("sim.report", "sim.export", "sim.export_waypoints", "sim.gis_export"),
     ("sim.pipeline", "sim.mission_export", "sim.attached_scenario"),
     ("sim.mission_mode",),
     ("sim.regression",),

@@ -1,0 +1,285 @@
+"""A plan on the map: GeoJSON (RFC 7946) and KML 2.2 of the field, its holes, the obstacles,
+the planned path, the covering segments and home (issue 23; `sim.export.export_plan` writes
+them, docs/export.md).
+
+Every item is a Feature (a KML Placemark) with properties (KML: ExtendedData) naming what it
+is (`kind`: "field", "hole", "keep-out zone", "barn", "obstacle", "planned path", "covering
+segments", "home") and, for obstacles and barns, their `height_m` above the ground, the AMSL
+altitude of their top `top_amsl_m` and the planner's clearances `clearance_h_m` /
+`clearance_v_m`.
+
+- Coordinates: [lon, lat] or [lon, lat, alt] (RFC 7946 section 3.1.1; KML the same order),
+  through `sim.geo.geodesy.enu_to_geodetic` around the plan's origin.
+- Rings: closed (first position = last); exteriors counter-clockwise, holes clockwise (RFC 7946
+  section 3.1.6, the right-hand rule; KML's reference asks the same of outer boundaries). The
+  field is one Polygon with its holes as interior rings, and each hole is a Feature of its own.
+- Altitudes: the plan's z is above the ENU datum, the origin's AMSL altitude, so the path,
+  segments and home are at origin alt + z (AMSL; KML `altitudeMode` absolute: relativeToGround
+  would add a terrain a second time). Field and holes lie on the ground (GeoJSON: two
+  positions; KML: clampToGround). An obstacle's top is origin alt + ground + height, the ground
+  the highest under its footprint on a terrain (as the planner lifts over it), 0 on flat
+  ground; in KML it is a Polygon extruded from the ground to that top (`extrude` 1, absolute).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+from xml.sax.saxutils import escape
+
+import numpy as np
+from shapely.geometry import Polygon
+from shapely.geometry.polygon import orient
+
+from planner.geometry.terrain import Terrain
+from sim.geo.geodesy import Origin, check_origin, enu_to_geodetic
+
+XY = Sequence[Sequence[float]]
+
+
+@dataclass(frozen=True)
+class Zone:
+    """A hole or obstacle footprint (ENU metres) with its name, kind ("hole", "keep-out zone",
+    "barn", "obstacle") and height above the ground (0: none)."""
+
+    polygon_xy: XY
+    name: str
+    kind: str
+    height_m: float = 0.0
+
+
+@dataclass(frozen=True)
+class GisScene:
+    """What the map shows besides the plan: the field, its holes (barns and keep-out zones
+    included), the obstacles around it, the planner's clearances and the terrain."""
+
+    field_xy: XY | None = None
+    holes: tuple[Zone, ...] = ()
+    obstacles: tuple[Zone, ...] = ()
+    clearance_h_m: float = 0.0
+    clearance_v_m: float = 0.0
+    terrain: Terrain | None = None
+
+
+@dataclass(frozen=True)
+class GisTrack:
+    """The planned path's waypoints (lat, lon, z above the datum), home (lat, lon, AMSL alt)
+    and the datum's AMSL altitude (the origin's)."""
+
+    lat_deg: np.ndarray
+    lon_deg: np.ndarray
+    z_m: np.ndarray
+    home: tuple[float, float, float]
+    datum_alt_m: float
+
+
+def ring_lonlat(xy: XY, origin: Origin, clockwise: bool = False) -> list[list[float]]:
+    """A closed ring [[lon, lat], ...] of an ENU polygon, counter-clockwise (or clockwise)."""
+    ring = orient(Polygon(np.asarray(xy, dtype=float)), sign=-1.0 if clockwise else 1.0)
+    pts = np.asarray(ring.exterior.coords, dtype=float)
+    lat, lon, _ = enu_to_geodetic(pts[:, 0], pts[:, 1], np.zeros(len(pts)), origin)
+    out = [[round(float(a), 9), round(float(b), 9)] for a, b in zip(lon, lat, strict=True)]
+    out[-1] = list(out[0])
+    return out
+
+
+def zone_properties(z: Zone, scene: GisScene, origin: Origin) -> dict[str, Any]:
+    """A hole's or obstacle's properties; with a height, its top's AMSL altitude and the
+    clearances."""
+    props: dict[str, Any] = {"kind": z.kind, "name": z.name}
+    if z.height_m > 0.0:
+        ground = 0.0 if scene.terrain is None else scene.terrain.max_under_m(z.polygon_xy)
+        props.update(
+            height_m=float(z.height_m),
+            top_amsl_m=round(origin[2] + ground + float(z.height_m), 3),
+            clearance_h_m=float(scene.clearance_h_m),
+            clearance_v_m=float(scene.clearance_v_m),
+        )
+    return props
+
+
+def feature(geometry: dict[str, Any], **props: Any) -> dict[str, Any]:
+    return {"type": "Feature", "properties": props, "geometry": geometry}
+
+
+def scene_features(scene: GisScene, origin: Origin) -> list[dict[str, Any]]:
+    """The field (holes as interior rings), each hole and each obstacle as GeoJSON Features."""
+    feats = []
+    if scene.field_xy is not None:
+        rings = [ring_lonlat(scene.field_xy, origin)]
+        rings += [ring_lonlat(h.polygon_xy, origin, clockwise=True) for h in scene.holes]
+        feats.append(feature({"type": "Polygon", "coordinates": rings}, kind="field", name="field"))
+    for z in (*scene.holes, *scene.obstacles):
+        geom = {"type": "Polygon", "coordinates": [ring_lonlat(z.polygon_xy, origin)]}
+        feats.append(feature(geom, **zone_properties(z, scene, origin)))
+    return feats
+
+
+def segment_lines(plan_doc: Mapping[str, Any], origin: Origin) -> list[list[list[float]]]:
+    """The covering segments as [[lon, lat, AMSL alt], [..]] pairs."""
+    out = []
+    for s in plan_doc.get("segments") or []:
+        a, b = s["start"], s["end"]
+        la, lo, _ = enu_to_geodetic([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], origin)
+        alt = (origin[2] + float(a[2]), origin[2] + float(b[2]))
+        out.append(
+            [[round(float(lo[i]), 9), round(float(la[i]), 9), round(alt[i], 3)] for i in (0, 1)]
+        )
+    return out
+
+
+def geojson_dict(
+    track: GisTrack, plan_doc: Mapping[str, Any], origin: Origin, scene: GisScene | None = None
+) -> dict[str, Any]:
+    """The FeatureCollection of the plan (see the module docstring): the planned path first,
+    then the covering segments, home, and with `scene` the field, holes and obstacles."""
+    origin = check_origin(origin)
+    alt0 = track.datum_alt_m
+    path = [
+        [round(float(lo), 9), round(float(la), 9), round(alt0 + float(z), 3)]
+        for la, lo, z in zip(track.lat_deg, track.lon_deg, track.z_m, strict=True)
+    ]
+    feats = [
+        feature(
+            {"type": "LineString", "coordinates": path},
+            kind="planned path",
+            name="planned track",
+            altitude="origin alt + z (m AMSL)",
+        )
+    ]
+    segs = segment_lines(plan_doc, origin)
+    if segs:
+        feats.append(
+            feature(
+                {"type": "MultiLineString", "coordinates": segs},
+                kind="covering segments",
+                name="covering segments",
+                count=len(segs),
+            )
+        )
+    hl, ho, ha = track.home
+    feats.append(feature({"type": "Point", "coordinates": [ho, hl, ha]}, kind="home", name="home"))
+    if scene is not None:
+        feats += scene_features(scene, origin)
+    return {"type": "FeatureCollection", "features": feats}
+
+
+def kml_coords(positions: Sequence[Sequence[float]]) -> str:
+    return " ".join(
+        f"{p[0]:.9f},{p[1]:.9f}" + (f",{p[2]:.3f}" if len(p) > 2 else "") for p in positions
+    )
+
+
+def extended_data(props: Mapping[str, Any]) -> str:
+    data = "".join(
+        f'<Data name="{escape(str(k))}"><value>{escape(str(v))}</value></Data>'
+        for k, v in props.items()
+    )
+    return f"<ExtendedData>{data}</ExtendedData>"
+
+
+def kml_polygon(rings: list[list[list[float]]], top_m: float | None = None) -> str:
+    """A KML Polygon of [lon, lat] rings (outer first), on the ground, or extruded up to the
+    AMSL altitude `top_m`."""
+
+    def ring(r: list[list[float]]) -> str:
+        pts = r if top_m is None else [[*p, top_m] for p in r]
+        return f"<LinearRing><coordinates>{kml_coords(pts)}</coordinates></LinearRing>"
+
+    mode = (
+        "<altitudeMode>clampToGround</altitudeMode>"
+        if top_m is None
+        else "<extrude>1</extrude><altitudeMode>absolute</altitudeMode>"
+    )
+    inner = "".join(f"<innerBoundaryIs>{ring(r)}</innerBoundaryIs>" for r in rings[1:])
+    return f"<Polygon>{mode}<outerBoundaryIs>{ring(rings[0])}</outerBoundaryIs>{inner}</Polygon>"
+
+
+def kml_placemark(name: str, style: str, geometry: str, props: Mapping[str, Any]) -> str:
+    return (
+        f"<Placemark><name>{escape(name)}</name><styleUrl>#{style}</styleUrl>"
+        f"{extended_data(props)}{geometry}</Placemark>\n"
+    )
+
+
+KML_STYLES = (
+    '<Style id="track"><LineStyle><color>ffff8000</color><width>3</width></LineStyle></Style>\n'
+    '<Style id="segments"><LineStyle><color>ff00c000</color><width>4</width></LineStyle></Style>\n'
+    '<Style id="home"><IconStyle><scale>1.2</scale></IconStyle></Style>\n'
+    '<Style id="field"><LineStyle><color>ff00ffff</color><width>2</width></LineStyle>'
+    "<PolyStyle><color>4000ffff</color></PolyStyle></Style>\n"
+    '<Style id="hole"><LineStyle><color>ffff0000</color><width>2</width></LineStyle>'
+    "<PolyStyle><color>60ff0000</color></PolyStyle></Style>\n"
+    '<Style id="obstacle"><LineStyle><color>ff0000ff</color><width>2</width></LineStyle>'
+    "<PolyStyle><color>a00000ff</color></PolyStyle></Style>\n"
+)
+
+
+def kml_scene(scene: GisScene, origin: Origin) -> str:
+    """The field, holes and obstacles as KML Placemarks (see the module docstring)."""
+    out = []
+    for f in scene_features(scene, origin):
+        props = f["properties"]
+        top = props.get("top_amsl_m")
+        style = "obstacle" if top is not None else ("field" if props["kind"] == "field" else "hole")
+        geom = kml_polygon(f["geometry"]["coordinates"], top)
+        out.append(kml_placemark(props["name"] or props["kind"], style, geom, props))
+    return "".join(out)
+
+
+def kml_text(
+    track: GisTrack,
+    plan_doc: Mapping[str, Any] | None = None,
+    origin: Origin | None = None,
+    scene: GisScene | None = None,
+    name: str = "skysweep plan",
+) -> str:
+    """The KML 2.2 document of the plan: home, the planned path, the covering segments (with
+    `plan_doc` and `origin`) and with `scene` the field, holes and extruded obstacles."""
+    alt0 = track.datum_alt_m
+    path = [
+        (float(lo), float(la), alt0 + float(z))
+        for la, lo, z in zip(track.lat_deg, track.lon_deg, track.z_m, strict=True)
+    ]
+    hl, ho, ha = track.home
+    parts = [
+        '<?xml version="1.0" encoding="UTF-8"?>\n',
+        '<kml xmlns="http://www.opengis.net/kml/2.2">\n',
+        f"<Document><name>{escape(name)}</name>\n",
+        KML_STYLES,
+        kml_placemark(
+            "home",
+            "home",
+            "<Point><altitudeMode>absolute</altitudeMode>"
+            f"<coordinates>{ho:.9f},{hl:.9f},{ha:.3f}</coordinates></Point>",
+            {"kind": "home"},
+        ),
+        kml_placemark(
+            "planned track",
+            "track",
+            "<LineString><altitudeMode>absolute</altitudeMode>"
+            f"<coordinates>{kml_coords(path)}</coordinates></LineString>",
+            {"kind": "planned path", "altitude": "origin alt + z (m AMSL)"},
+        ),
+    ]
+    if plan_doc is not None and origin is not None:
+        segs = segment_lines(plan_doc, check_origin(origin))
+        if segs:
+            lines = "".join(
+                "<LineString><altitudeMode>absolute</altitudeMode>"
+                f"<coordinates>{kml_coords(s)}</coordinates></LineString>"
+                for s in segs
+            )
+            parts.append(
+                kml_placemark(
+                    "covering segments",
+                    "segments",
+                    f"<MultiGeometry>{lines}</MultiGeometry>",
+                    {"kind": "covering segments", "count": len(segs)},
+                )
+            )
+    if scene is not None and origin is not None:
+        parts.append(kml_scene(scene, check_origin(origin)))
+    parts.append("</Document>\n</kml>\n")
+    return "".join(parts)
