@@ -47,6 +47,14 @@ def test_mcap_uses_foxglove_schemas_and_evaluates_alone(run_dir, capsys):
     line = capsys.readouterr().out
     flown = json.loads((run_dir / "metrics.json").read_text())["flown"]["coverage"]
     assert f"coverage {100 * flown:.2f} %" in line
+    # the scenario attached to the MCAP, without --scenario: the same figures
+    assert main(["evaluate", str(run_dir / "flight.mcap")]) == 0
+    assert capsys.readouterr().out == line
+    # another scenario: refused in one line naming both digests, unless --force
+    other = str(ROOT / "scenarios/demo.yaml")
+    assert main(["evaluate", str(run_dir / "flight.mcap"), "--scenario", other]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.count("sha256") == 2
 
 
 def test_export_wpl_reads_back_with_pymavlink(run_dir, tmp_path):
@@ -83,7 +91,11 @@ def test_evaluate_rejects_a_log_of_another_place(run_dir, tmp_path, capsys):
     )
     other = tmp_path / "other.yaml"
     other.write_text(text)
-    assert main(["evaluate", str(run_dir / "flight.mcap"), "--scenario", str(other)]) == 2
+    args = ["evaluate", str(run_dir / "flight.mcap"), "--scenario", str(other)]
+    assert main(args) == 2
+    assert "sha256" in capsys.readouterr().err
+    # forced past the digest check, the field the flight never saw is still refused
+    assert main([*args, "--force"]) == 2
     err = capsys.readouterr().err
     assert "overlap" in err and "\n" not in err.strip()
 
@@ -117,7 +129,11 @@ def test_a_camera_on_the_passes_evaluates_at_the_stations_of_the_plan_flown(tmp_
         assert main(["evaluate", str(out / name), "--scenario", str(scn)]) == 0
         got = float(capsys.readouterr().out.split("coverage ")[1].split(" %")[0])
         assert got == pytest.approx(100 * flown, abs=0.2 if name.endswith("tlog") else 0.005)
-    # the same flight with the camera on its timer covers differently
-    assert main(["evaluate", str(out / "flight.mcap"), "--scenario", SCN]) == 0
+    # without --scenario: the attached scenario and plan, the same stations
+    assert main(["evaluate", str(out / "flight.mcap")]) == 0
+    got = float(capsys.readouterr().out.split("coverage ")[1].split(" %")[0])
+    assert got == pytest.approx(100 * flown, abs=0.005)
+    # the same flight with the camera on its timer (another scenario: --force) covers differently
+    assert main(["evaluate", str(out / "flight.mcap"), "--scenario", SCN, "--force"]) == 0
     timer = float(capsys.readouterr().out.split("coverage ")[1].split(" %")[0])
     assert abs(timer - 100 * flown) > 0.01
