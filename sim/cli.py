@@ -445,7 +445,8 @@ def _add_evaluate_and_export(sub) -> None:
     p = sub.add_parser(
         "evaluate",
         help="coverage of a recorded flight",
-        description="Compute the flown coverage of a recorded flight log against a scenario.",
+        description="Compute the flown coverage of a recorded flight log against a scenario: "
+        "--scenario, else the scenario (and plan) attached to an MCAP of skysweep fly/run.",
     )
     p.add_argument(
         "log", help="flight log: .mcap (skysweep fly/run), .npz, MAVLink .tlog, ArduPilot .bin"
