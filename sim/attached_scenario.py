@@ -38,16 +38,21 @@ class Attached:
     plan_doc: dict[str, Any] | None = None
 
 
-def read_attached(log_path: Path) -> Attached:
+def read_attached(log_path: Path, strict: bool = False) -> Attached:
     """The scenario and plan attached to an MCAP flight log; an empty `Attached` for any other
-    log, or an MCAP that cannot be read (`load_flight_log` says why)."""
+    log, or for a missing or unreadable file (`load_flight_log` says why later), which
+    `strict` refuses at once instead."""
+    if strict and not log_path.is_file():
+        raise UserError(f"{log_path}: no such flight log file")
     if log_path.suffix.lower() != ".mcap" or not log_path.is_file():
         return Attached()
     from sim.log.mcap.flight import read_flight_mcap_info
 
     try:
         info = read_flight_mcap_info(log_path)
-    except ValueError:
+    except ValueError as e:
+        if strict:
+            raise UserError(str(e)) from None
         return Attached()
     raw_scn = info.attachments.get("scenario.yaml")
     raw_plan = info.attachments.get("plan.json")
@@ -89,7 +94,7 @@ def evaluation_scenario(
 ) -> tuple[Scenario, Attached]:
     """The scenario to evaluate `log_path` against (see the module docstring), and what the
     log carries."""
-    att = read_attached(log_path)
+    att = read_attached(log_path, strict=scenario_path is None)
     if scenario_path is None:
         return attached_scenario(log_path, att), att
     scn = load_scenario(scenario_path)

@@ -98,3 +98,12 @@ def test_attached_scenario_files_are_read_next_to_its_recorded_path(tmp_path, ca
     rc, out, err = evaluate(capsys, str(bare))
     assert rc == 2 and out == "" and err.count("\n") == 1
     assert "fields-pond-barn.geojson" in err and "--scenario" in err
+
+
+def test_a_missing_or_broken_log_is_named_without_a_scenario(tmp_path, capsys):
+    rc, _, err = evaluate(capsys, str(tmp_path / "none.mcap"))
+    assert rc == 2 and "no such flight log file" in err and err.count("\n") == 1
+    broken = tmp_path / "broken.mcap"
+    broken.write_bytes(b"not an mcap")
+    rc, _, err = evaluate(capsys, str(broken))
+    assert rc == 2 and "not a readable MCAP file" in err and err.count("\n") == 1
