@@ -69,7 +69,12 @@ def test_internal_error_exits_4_with_the_traceback_in_the_output_folder(
 def test_internal_error_without_an_output_folder_goes_to_a_temporary_file(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    import sim.attached_scenario
+
+    # evaluate loads the scenario through sim.attached_scenario, which holds its own name for
+    # the loader once imported (whichever test imported it first)
     monkeypatch.setattr(sim.scenario, "load_scenario", _boom)
+    monkeypatch.setattr(sim.attached_scenario, "load_scenario", _boom)
     assert main(["evaluate", str(tmp_path / "f.mcap"), "--scenario", str(DEMO)]) == 4
     line = _err_line(capsys)
     m = re.fullmatch(
