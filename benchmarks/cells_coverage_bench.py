@@ -25,8 +25,9 @@ from shapely.geometry import LineString, Polygon
 
 from planner.geometry import segments as segmod
 from planner.geometry.decompose import decompose
+from planner.geometry.random_fields import random_field
 from planner.methods.cells import cell_directions, region_of
-from planner.mission import Airframe, Hole, Mission
+from planner.mission import Airframe, Mission
 
 W = 30.0
 AF = Airframe(40.0, math.radians(30), math.radians(30))
@@ -36,31 +37,6 @@ def ell_field(a_m: float) -> tuple[tuple[float, float], ...]:
     """An a x a square less its north-east quadrant."""
     h = a_m / 2.0
     return ((0.0, 0.0), (a_m, 0.0), (a_m, h), (h, h), (h, a_m), (0.0, a_m))
-
-
-def star_field(seed: int):
-    rng = np.random.default_rng(seed)
-    k = int(rng.integers(5, 12))
-    r_m = float(rng.uniform(80.0, 210.0))
-    ang = np.sort(rng.uniform(0.0, 2 * math.pi, k))
-    rad = r_m * rng.uniform(0.4, 1.0, k)
-    field = Polygon(np.column_stack([rad * np.cos(ang), rad * np.sin(ang)]))
-    field = field if field.is_valid else field.convex_hull
-    holes = []
-    inner = field.buffer(-1.5 * W)
-    for _ in range(int(rng.integers(0, 3))):
-        if inner.is_empty:
-            break
-        x0, y0, x1, y1 = inner.bounds
-        c = rng.uniform((x0, y0), (x1, y1))
-        n = int(rng.integers(3, 5))
-        a = np.sort(rng.uniform(0.0, 2 * math.pi, n))
-        h = Polygon(c + np.column_stack([np.cos(a), np.sin(a)]) * rng.uniform(15.0, 45.0, (n, 1)))
-        apart = all(h.distance(Polygon(o.polygon_xy)) > W for o in holes)
-        if h.is_valid and inner.contains(h) and apart:
-            holes.append(Hole(tuple(map(tuple, np.asarray(h.exterior.coords)[:-1])), 30.0))
-    ext = np.asarray(shapely.geometry.polygon.orient(field, 1.0).exterior.coords)[:-1]
-    return tuple(map(tuple, ext)), tuple(holes)
 
 
 def uncovered(cell, yaw: float) -> tuple[float, int]:
@@ -100,7 +76,7 @@ def main() -> None:
     ap.add_argument("--fields", type=int, default=200)
     args = ap.parse_args()
     ell = [(f"L {a:.0f} m", ell_field(a), ()) for a in np.arange(400.0, 701.0, 25.0)]
-    rnd = [(f"seed {s}", *star_field(s)) for s in range(args.fields)]
+    rnd = [(f"seed {s}", *random_field(s, W)) for s in range(args.fields)]
     print(
         f"{'fields':22s} {'split':>5s} {'uncovered m2':>13s} {'share':>8s} {'passes':>7s}  "
         "worst cell"

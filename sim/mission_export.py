@@ -133,6 +133,23 @@ def export_fence(scn: Scenario | None, margin_m: float) -> tuple[Fence, list[str
     return fence, []
 
 
+def nav_params_for(scn: Scenario) -> ArduPlaneParams:
+    """The parameters the scenario's mission is exported and verified with: `exported_params`
+    for its aircraft (the harness's cruise, stall and trim-throttle numbers,
+    `sim.flight.autopilot.x8.params_for`, and its climb and dive limits)."""
+    from sim.flight.autopilot.x8 import params_for
+
+    af = scn.mission.airframe
+    ap = params_for(af)
+    return exported_params(
+        af.cruise_airspeed_mps,
+        ap.stall_airspeed_mps,
+        ap.tecs.throttle_cruise_norm,
+        af.max_climb_rad,
+        af.max_dive_rad,
+    )
+
+
 def export_params(
     doc: dict[str, Any],
     scn: Scenario | None,
@@ -142,29 +159,21 @@ def export_params(
 ) -> tuple[ArduPlaneParams, list[str]]:
     """The ArduPlane parameters written beside the mission, and the .param's header lines."""
     if scn is not None:
-        from sim.flight.autopilot.x8 import params_for
-
-        ap = params_for(scn.mission.airframe)
         airframe = f"the aircraft of {scenario_path}"
-        af = scn.mission.airframe
-        nums = (
-            ap.cruise_airspeed_mps,
-            ap.stall_airspeed_mps,
-            ap.tecs.throttle_cruise_norm,
-            af.max_climb_rad,
-            af.max_dive_rad,
-        )
+        params = nav_params_for(scn)
     else:
         d = ArduPlaneParams()
         airframe = "no --scenario: ArduPlaneParams' defaults, not this aircraft's numbers"
-        nums = (d.airspeed_cruise_mps, d.airspeed_min_mps / 1.2, d.trim_throttle_pct / 100.0)
+        params = exported_params(
+            d.airspeed_cruise_mps, d.airspeed_min_mps / 1.2, d.trim_throttle_pct / 100.0
+        )
     comments = [
         f"ArduPlane parameters for {Path(output).name}, written by skysweep export",
         f"plan: {plan}; scenario sha256: {doc.get('scenario_sha256') or 'unknown'}",
         f"verified with skysweep fly --mission {output} --params {param_path(output)}",
         f"AIRSPEED_CRUISE, AIRSPEED_MIN, TRIM_THROTTLE: {airframe}",
     ]
-    return exported_params(*nums), comments
+    return params, comments
 
 
 def export_gis(scn: Scenario | None, fmt: str) -> GisScene | None:

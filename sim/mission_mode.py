@@ -39,8 +39,9 @@ from sim.flight.autopilot.path_manager import PathManager
 from sim.flight.mission.autopilot import MissionAutopilot
 from sim.flight.mission.executor import LocalItem, check_mission
 from sim.flight.mission.items import local_items, mission_length_m, mission_path
-from sim.flight.mission.params import ArduPlaneParams, exported_params
+from sim.flight.mission.params import ArduPlaneParams
 from sim.log.flightlog import FlightLog
+from sim.mission_export import nav_params_for
 from sim.pipeline import Flight, fly_trajectory
 from sim.scenario import Scenario
 
@@ -61,21 +62,6 @@ def mission_turn_radius_m(airframe: Airframe, nav: ArduPlaneParams) -> float:
     r = v * v / (G_MPS2 * math.tan(bank))
     r = math.ceil(r / MISSION_RADIUS_STEP_M - 1e-9) * MISSION_RADIUS_STEP_M
     return max(airframe.turn_radius_m, r)
-
-
-def nav_params_for(scn: Scenario) -> ArduPlaneParams:
-    """The parameters the scenario's mission is exported and verified with."""
-    from sim.flight.autopilot.x8 import params_for
-
-    af = scn.mission.airframe
-    ap = params_for(af)
-    return exported_params(
-        af.cruise_airspeed_mps,
-        ap.stall_airspeed_mps,
-        ap.tecs.throttle_cruise_norm,
-        af.max_climb_rad,
-        af.max_dive_rad,
-    )
 
 
 def mission_scenario(scn: Scenario, nav: ArduPlaneParams) -> Scenario:

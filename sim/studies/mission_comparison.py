@@ -70,7 +70,8 @@ def _mission_flight(scn, p, items, nav, settings):
 
 def _exported(scn, p, tmp: Path, name: str):
     from sim.log.plan_io import plan_to_dict
-    from sim.mission_mode import export_mission_files, nav_params_for, read_mission_items
+    from sim.mission_export import nav_params_for
+    from sim.mission_mode import export_mission_files, read_mission_items
     from sim.pipeline import plan_json_extras
 
     out = tmp / name
@@ -86,7 +87,8 @@ def _exported(scn, p, tmp: Path, name: str):
 
 def study_scenario(path: str) -> tuple[dict, str]:
     """The four flights of one scenario (module docstring) and the .param text."""
-    from sim.mission_mode import coverage_report, mission_scenario, nav_params_for
+    from sim.mission_export import nav_params_for
+    from sim.mission_mode import coverage_report, mission_scenario
     from sim.pipeline import coverage_settings, fly_trajectory, make_plan
     from sim.scenario import load_scenario
 

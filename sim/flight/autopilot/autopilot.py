@@ -269,22 +269,13 @@ class Autopilot:
         """One guidance step to control surfaces, without the detail records of `update` (the
         flight loop's per-step call; the path point is left in `self.point`)."""
         self._guidance(dt_s, state)
-        ail, elev, rud = self.inner.command(
+        return self.inner.controls(
             dt_s,
             self.l1.bank_cmd_rad,
             self.tecs.pitch_cmd_rad,
-            state.roll_rad,
-            state.pitch_rad,
-            state.p_radps,
-            state.q_radps,
-            state.r_radps,
+            self.tecs.throttle_norm,
+            state,
             self.airspeed_used_mps,
-        )
-        return Controls(
-            aileron_norm=ail,
-            elevator_norm=elev,
-            rudder_norm=rud,
-            throttle_norm=self.tecs.throttle_norm,
         )
 
     def update(self, dt_s: float, state: AircraftState) -> AutopilotOutput:

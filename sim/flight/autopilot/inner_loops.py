@@ -25,6 +25,7 @@ import math
 from dataclasses import dataclass, field
 
 from planner.constants import G_MPS2
+from sim.flight.plant import AircraftState, Controls
 
 
 @dataclass(frozen=True)
@@ -131,6 +132,32 @@ class InnerLoops:
         )
         return InnerLoopOutput(
             aileron_norm=ail, elevator_norm=elev, rudder_norm=rud, q_cmd_radps=self.q_cmd_radps
+        )
+
+    def controls(
+        self,
+        dt_s: float,
+        roll_cmd_rad: float,
+        pitch_cmd_rad: float,
+        throttle_norm: float,
+        state: AircraftState,
+        airspeed_mps: float,
+    ) -> Controls:
+        """One step from the aircraft's `state` to the plant's `Controls` (the throttle passed
+        through): the call of both autopilots' per-step `controls`."""
+        ail, elev, rud = self.command(
+            dt_s,
+            roll_cmd_rad,
+            pitch_cmd_rad,
+            state.roll_rad,
+            state.pitch_rad,
+            state.p_radps,
+            state.q_radps,
+            state.r_radps,
+            airspeed_mps,
+        )
+        return Controls(
+            aileron_norm=ail, elevator_norm=elev, rudder_norm=rud, throttle_norm=throttle_norm
         )
 
     def command(

@@ -175,20 +175,11 @@ class MissionAutopilot:
             self.airspeed_cmd_mps,
         )
         self.point = self._path_point()
-        ail, elev, rud = self.inner.command(
+        return self.inner.controls(
             dt_s,
             self.bank_cmd_rad,
             self.tecs.pitch_cmd_rad,
-            state.roll_rad,
-            state.pitch_rad,
-            state.p_radps,
-            state.q_radps,
-            state.r_radps,
+            self.tecs.throttle_norm,
+            state,
             state.airspeed_mps,
-        )
-        return Controls(
-            aileron_norm=ail,
-            elevator_norm=elev,
-            rudder_norm=rud,
-            throttle_norm=self.tecs.throttle_norm,
         )

@@ -40,41 +40,13 @@ import shapely
 from shapely.geometry import LineString, Polygon
 
 from planner.geometry.decompose import Cell, decompose
+from planner.geometry.random_fields import random_field
 from planner.geometry.segments import make_segments_monotone
 from planner.methods.cells import cell_directions, plan_cells_detailed, region_of
-from planner.mission import Airframe, Hole, Mission, PlannerOptions
+from planner.mission import Airframe, Mission, PlannerOptions
 
 AF = Airframe(40.0, math.radians(30), math.radians(30))
 W = 30.0
-
-
-def random_field(seed: int) -> tuple[tuple[tuple[float, float], ...], tuple[Hole, ...]]:
-    """A star-shaped, generally non-convex field of 5 to 11 vertices and 160 to 420 m across,
-    with zero to two barns (triangles or quadrilaterals, tall enough to block) inside it."""
-    rng = np.random.default_rng(seed)
-    k = int(rng.integers(5, 12))
-    r_m = float(rng.uniform(80.0, 210.0))
-    ang = np.sort(rng.uniform(0.0, 2 * math.pi, k))
-    rad = r_m * rng.uniform(0.4, 1.0, k)
-    xy = np.column_stack([rad * np.cos(ang), rad * np.sin(ang)])
-    field = Polygon(xy)
-    if not field.is_valid:
-        field = field.convex_hull
-    holes: list[Hole] = []
-    inner = field.buffer(-1.5 * W)
-    for _ in range(int(rng.integers(0, 3))):
-        if inner.is_empty:
-            break
-        x0, y0, x1, y1 = inner.bounds
-        c = rng.uniform((x0, y0), (x1, y1))
-        n = int(rng.integers(3, 5))
-        a = np.sort(rng.uniform(0.0, 2 * math.pi, n))
-        h = Polygon(c + np.column_stack([np.cos(a), np.sin(a)]) * rng.uniform(15.0, 45.0, (n, 1)))
-        apart = all(h.distance(Polygon(o.polygon_xy)) > W for o in holes)
-        if h.is_valid and inner.contains(h) and apart:
-            holes.append(Hole(tuple(map(tuple, np.asarray(h.exterior.coords)[:-1])), 30.0))
-    ext = np.asarray(shapely.geometry.polygon.orient(field, 1.0).exterior.coords)[:-1]
-    return tuple(map(tuple, ext)), tuple(holes)
 
 
 def mission_of(field, holes, **opts) -> Mission:
@@ -156,7 +128,7 @@ def test_every_cell_direction_is_within_the_sliver_bound(block):
     may take: the cell's uncovered area is within its sliver bound."""
     worst = 0.0
     for seed in range(50 * block, 50 * block + 50):
-        field, holes = random_field(seed)
+        field, holes = random_field(seed, W)
         m = mission_of(field, holes)
         (x0, y0), (x1, y1) = field[0], field[1]
         yaws = [0.0, float(np.mod(math.atan2(y1 - y0, x1 - x0), math.pi))]
@@ -175,7 +147,7 @@ def test_planned_plans_are_within_the_sliver_bound():
     no more of the field than the sliver bounds of its cells and directions, plus what
     the climbs lose (eq. 4.7) and 0.1 % for the samples."""
     for seed in range(12):
-        field, holes = random_field(seed)
+        field, holes = random_field(seed, W)
         m = mission_of(field, holes)
         res = plan_cells_detailed(m, refine_budget=0)
         region = region_of(m, res.decomposition_yaw_rad)
