@@ -106,7 +106,7 @@ def _cmd_fly_mission(args: argparse.Namespace) -> int:
     from sim.flight.mission.items import mission_path
     from sim.mission_mode import mission_summary
 
-    fm = flight_metrics(mission_path(items), flight, obstacle_field(scn))
+    fm = flight_metrics(mission_path(items, nav), flight, obstacle_field(scn))
     write_metrics(
         out / "metrics.json",
         {

@@ -124,7 +124,7 @@ def fly_mission(
     from sim.flight.autopilot.x8 import params_for
 
     ap = MissionAutopilot(items, nav, params_for(scn.mission.airframe))
-    path = start if start is not None else mission_path(items)
+    path = start if start is not None else mission_path(items, nav)
     length = max(path.length_m, mission_length_m(items, nav))
     flight = fly_trajectory(scn, path, progress=progress, autopilot=ap, length_m=length)
     return flight, ap

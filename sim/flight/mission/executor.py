@@ -24,13 +24,17 @@ beyond the waypoint along the leg and only the finish line completes it.
 Altitude (Plane::setup_glide_slope in AUTO): above 20 m, or when descending, the target slides
 linearly from the leg's start altitude to the target's with the along-leg proportion (clamped
 to [0, 1]); otherwise the target's altitude at once.
-Loiters: NAV_LOITER_UNLIM (17) never completes; NAV_LOITER_TURNS (18) after param1 full turns
-counted from the moment the circle is reached; NAV_LOITER_TIME (19) after param1 seconds on the
-circle; NAV_LOITER_TO_ALT (31) once within 5 m of its altitude. Radius: param3 (param2 for 31),
-0 meaning WP_LOITER_RAD; the sign of the radius gives the direction (negative: counter-clockwise),
-also WP_LOITER_RAD's. Param4 (xtrack/heading) > 0: after the condition, the loiter goes on until
-the ground course is within 10 degrees of the bearing to the next waypoint (plus 10 degrees per
-full turn already flown), Plane::verify_loiter_heading.
+Loiters (Plane::do_loiter_* and verify_loiter_*, ModeLoiter::isHeadingLinedUp): the angle
+flown about the centre is counted from the moment the circle is reached. NAV_LOITER_UNLIM (17)
+never completes; NAV_LOITER_TURNS (18) once more than param1 turns (0 allowed: at once) are
+flown; NAV_LOITER_TIME (19) param1 seconds after the circle is reached; NAV_LOITER_TO_ALT (31)
+once within 5 m of its altitude. Radius: param3 (param2 for 31; NAV_LOITER_TIME always
+WP_LOITER_RAD), 0 meaning WP_LOITER_RAD; the sign gives the direction (negative:
+counter-clockwise), also WP_LOITER_RAD's. After that condition every loiter (17 excepted) goes on
+until the ground course is within 10 degrees of the bearing to the next NAV item's position,
+plus 10 degrees per full turn flown since the condition was met; it leaves at once when there is
+no next NAV item or its position lies within 1.05 |WP_LOITER_RAD| of the centre. The leg after a
+loiter starts where the aircraft left the circle when param4 (xtrack) > 0, else at the centre.
 DO commands modelled: DO_CHANGE_SPEED (178; speed type 0 airspeed, -2 back to cruise),
 DO_SET_CAM_TRIGG_DIST (206), DO_DIGICAM_CONTROL (203, param5 = 1: one photo). NAV_RETURN_TO_LAUNCH
 ends the flight (as completion), NAV_TAKEOFF is taken as complete (the flight starts airborne).
@@ -80,6 +84,8 @@ NAV_ID_MAX = 99
 GLIDE_SLOPE_MIN_ALT_M = 20.0
 LOITER_ALT_TOLERANCE_M = 5.0
 LOITER_HEADING_TOL_RAD = math.radians(10.0)
+LOITER_NEXT_INSIDE_FACTOR = 1.05  # next position within this many WP_LOITER_RAD: leave at once
+LOITERS_WITH_EXIT = frozenset({NAV_LOITER_TURNS, NAV_LOITER_TIME, NAV_LOITER_TO_ALT})
 
 
 @dataclass(frozen=True)
@@ -128,6 +134,32 @@ def _wrap_pi(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
+LOITER_SUM_MIN_RAD = math.radians(0.01)  # ArduPlane counts the loiter angle in centidegrees
+TURNS_RADIUS_BYTE_MAX = 255  # NAV_LOITER_TURNS stores its radius in one byte, x10 above 255 m
+
+
+def loiter_turns(it: LocalItem) -> float:
+    """NAV_LOITER_TURNS's turns: param1, 0 to 255 (AP_Mission stores it in one byte)."""
+    return float(min(TURNS_RADIUS_BYTE_MAX, max(0, int(it.params[0]))))
+
+
+def loiter_radius_param(it: LocalItem) -> float:
+    """The signed radius a loiter item flies (0: WP_LOITER_RAD): param2 of NAV_LOITER_TO_ALT,
+    param3 of NAV_LOITER_TURNS / UNLIM (whole metres, in steps of 10 m above 255 m, as AP_Mission
+    stores it), none for NAV_LOITER_TIME (ArduPlane flies it at WP_LOITER_RAD)."""
+    if it.command == NAV_LOITER_TIME:
+        return 0.0
+    if it.command == NAV_LOITER_TO_ALT:
+        return float(it.params[1])
+    r = abs(it.params[2])
+    stored = (
+        float(int(r))
+        if r <= TURNS_RADIUS_BYTE_MAX
+        else 10.0 * min(TURNS_RADIUS_BYTE_MAX, int(r * 0.1))
+    )
+    return math.copysign(stored, it.params[2]) if stored else 0.0
+
+
 @dataclass(frozen=True)
 class NavTarget:
     """What the executor asks of the laws this update: `kind` "leg" (fly from `a_xy` to `b_xy`)
@@ -172,6 +204,7 @@ class MissionExecutor:
         self.loiter_last_bearing: float | None = None
         self.loiter_reached_t_s: float | None = None
         self.loiter_condition_met = False
+        self.loiter_heading_sum0_rad = 0.0
         self.leg_along_m = 0.0
         self.done_m = 0.0
         self.target: NavTarget | None = None
@@ -222,6 +255,7 @@ class MissionExecutor:
         self.loiter_last_bearing = None
         self.loiter_reached_t_s = None
         self.loiter_condition_met = False
+        self.loiter_heading_sum0_rad = 0.0
         nxt = self._next_nav(self.nav_index)
         self.turn_angle_deg = 90.0
         if nxt is not None and nxt.command == NAV_WAYPOINT and it.command == NAV_WAYPOINT:
@@ -235,8 +269,9 @@ class MissionExecutor:
         self.done_m += math.hypot(b[0] - a[0], b[1] - a[1])
         d = math.hypot(pos[0] - it.x_m, pos[1] - it.y_m)
         self._event(t_s, "nav_complete", f"item {it.seq} (command {it.command}) at {d:.1f} m")
-        if it.command in (NAV_LOITER_TURNS, NAV_LOITER_TIME, NAV_LOITER_TO_ALT):
-            self.crosstrack_next = False
+        if it.command in LOITERS_WITH_EXIT and it.params[3] > 0.0:
+            # xtrack: the next leg starts where the aircraft leaves the circle
+            self.next_xyz = pos
         self._advance(t_s, self.nav_index + 1, pos)
 
     # ------------------------------------------------------------------ DO commands
@@ -346,7 +381,7 @@ class MissionExecutor:
 
     def _loiter(self, t_s: float, it: LocalItem, pos, vx, vy, yaw) -> bool:
         p = self.params
-        r_raw = it.params[1] if it.command == NAV_LOITER_TO_ALT else it.params[2]
+        r_raw = loiter_radius_param(it)
         radius = abs(r_raw) if r_raw != 0.0 else abs(p.wp_loiter_rad_m)
         sign = r_raw if r_raw != 0.0 else p.wp_loiter_rad_m
         direction = -1 if sign < 0.0 else 1
@@ -369,26 +404,30 @@ class MissionExecutor:
             self.loiter_condition_met = self._loiter_condition(t_s, it, pos)
             if not self.loiter_condition_met:
                 return False
-        if it.params[3] <= 0.0:
-            return True
+            self.loiter_heading_sum0_rad = self.loiter_sum_rad
         return self._heading_to_next(it, pos, vx, vy)
 
     def _loiter_condition(self, t_s: float, it: LocalItem, pos) -> bool:
-        if it.command == NAV_LOITER_UNLIM:
+        if it.command == NAV_LOITER_UNLIM or self.loiter_reached_t_s is None:
             return False
-        if it.command == NAV_LOITER_TURNS:
-            turns = max(1.0, float(int(it.params[0])))
-            return self.loiter_sum_rad >= 2.0 * math.pi * turns
+        if self.loiter_sum_rad <= LOITER_SUM_MIN_RAD:  # ArduPlane: sum_cd > 1
+            return False
+        if it.command == NAV_LOITER_TURNS:  # and on the circle now (reached_loiter_target)
+            return self.l1.on_circle and self.loiter_sum_rad > 2.0 * math.pi * loiter_turns(it)
         if it.command == NAV_LOITER_TIME:
-            t0 = self.loiter_reached_t_s
-            return t0 is not None and t_s - t0 >= it.params[0]
+            return t_s - self.loiter_reached_t_s >= it.params[0]
         return abs(pos[2] - it.z_m) <= LOITER_ALT_TOLERANCE_M  # NAV_LOITER_TO_ALT
 
     def _heading_to_next(self, it: LocalItem, pos, vx: float, vy: float) -> bool:
         nxt = self._next_nav(self.nav_index)
-        if nxt is None or nxt.command != NAV_WAYPOINT:
+        if nxt is None or nxt.command in (NAV_RETURN_TO_LAUNCH, NAV_TAKEOFF):
+            return True
+        inside = LOITER_NEXT_INSIDE_FACTOR * abs(self.params.wp_loiter_rad_m)
+        if math.hypot(nxt.x_m - it.x_m, nxt.y_m - it.y_m) < inside:
             return True
         course = math.atan2(vy, vx)
         err = abs(_wrap_pi(_bearing(pos[0], pos[1], nxt.x_m, nxt.y_m) - course))
-        tol = LOITER_HEADING_TOL_RAD * (1.0 + math.floor(abs(self.loiter_sum_rad) / (2 * math.pi)))
-        return err <= tol
+        turns_since = math.floor(
+            abs(self.loiter_sum_rad - self.loiter_heading_sum0_rad) / (2 * math.pi)
+        )
+        return err <= LOITER_HEADING_TOL_RAD * (1.0 + turns_since)

@@ -13,12 +13,14 @@ from sim.flight.mission.executor import (
     DO_CHANGE_SPEED,
     DO_JUMP,
     DO_SET_CAM_TRIGG_DIST,
+    NAV_LOITER_TO_ALT,
     NAV_LOITER_TURNS,
     NAV_WAYPOINT,
     LocalItem,
     MissionExecutor,
     check_mission,
 )
+from sim.flight.mission.items import mission_path
 from sim.flight.mission.params import ArduPlaneParams
 
 L1_M = 0.75 * 20.0 * 17.0 / math.pi  # 81.169 m at 17 m/s
@@ -169,3 +171,78 @@ def test_camera_distance_trigger_and_roll_limit():
     assert len(cam.photos) == 2
     with pytest.raises(ValueError):
         cam.set_trigger_distance(-1.0, False, 1.0, 0.0, 0.0)
+
+
+def fly_circle_cw(ex, radius_m=60.0, z=50.0, t_max=60.0):
+    """Fly the clockwise circle about the origin from its top, at 17 m/s, until the executor
+    leaves its NAV item; returns the time it left and the event list."""
+    t, start = 0.0, ex.nav_index
+    w = 17.0 / radius_m
+    while ex.nav_index == start and not ex.finished and t < t_max:
+        th = math.pi / 2.0 - w * t
+        x, y = radius_m * math.cos(th), radius_m * math.sin(th)
+        v = (17.0 * math.sin(th), -17.0 * math.cos(th))
+        step(ex, t, x, y, z, v=v)
+        t += 0.1
+    return t - 0.1
+
+
+def loiter_to_alt(seq, xtrack: float) -> LocalItem:
+    # heading required 0 here on purpose: ArduPlane's plane code exits on the heading anyway
+    return LocalItem(seq, NAV_LOITER_TO_ALT, (0.0, 60.0, 0.0, xtrack), 0.0, 0.0, 50.0)
+
+
+def test_loiter_leaves_when_the_course_points_at_the_next_waypoint():
+    # clockwise from the top of a 60 m circle; the next waypoint 500 m west of the bottom point:
+    # the course lines up within 10 degrees at about 10.1 degrees before the bottom (the
+    # bearing to the far point is 0.1 degrees off the tangent there), i.e. after
+    # (180 - 10.1) / (17 / 60 rad/s in degrees) = 10.47 s; ArduPlane's plane code checks the
+    # heading whatever param1 says (Plane::verify_loiter_heading)
+    ex = executor([loiter_to_alt(1, 1.0), wp(2, -500.0, -60.0)])
+    ex.start(0.0, 0.0, 60.0, 50.0)
+    t = fly_circle_cw(ex)
+    assert 10.35 <= t <= 10.65
+    # xtrack 1: the leg to the waypoint starts where the aircraft left the circle
+    th = math.pi / 2.0 - 17.0 / 60.0 * t
+    assert ex.prev_xyz[:2] == pytest.approx((60.0 * math.cos(th), 60.0 * math.sin(th)))
+
+
+def test_loiter_without_xtrack_starts_the_next_leg_at_the_centre():
+    ex = executor([loiter_to_alt(1, 0.0), wp(2, -500.0, -60.0)])
+    ex.start(0.0, 0.0, 60.0, 50.0)
+    t = fly_circle_cw(ex)
+    assert 10.35 <= t <= 10.65
+    assert ex.prev_xyz[:2] == (0.0, 0.0)
+
+
+def test_loiter_leaves_at_once_when_the_next_point_is_inside_1_05_wp_loiter_rad():
+    # the next waypoint 62 m from the centre: within 1.05 x WP_LOITER_RAD (60 m) = 63 m
+    ex = executor([loiter_to_alt(1, 1.0), wp(2, -62.0, 0.0)])
+    ex.start(0.0, 0.0, 60.0, 50.0)
+    assert fly_circle_cw(ex) <= 0.25  # reached, condition met, out
+    ex = executor([loiter_to_alt(1, 1.0), wp(2, -64.0, 0.0)], wp_loiter_rad_m=60.0)
+    ex.start(0.0, 0.0, 60.0, 50.0)
+    assert fly_circle_cw(ex) > 5.0  # 64 m: outside, so it waits for the heading
+
+
+def test_loiter_turns_zero_means_leave_on_the_heading_not_after_a_turn():
+    ex = executor(
+        [
+            LocalItem(1, NAV_LOITER_TURNS, (0.0, 0.0, 60.0, 1.0), 0.0, 0.0, 50.0),
+            wp(2, -500.0, -60.0),
+        ]
+    )
+    ex.start(0.0, 0.0, 60.0, 50.0)
+    assert 10.35 <= fly_circle_cw(ex) <= 10.65
+
+
+def test_mission_path_flies_a_loiter_from_tangent_to_tangent():
+    items = [wp(1, -200.0, 60.0), loiter_to_alt(2, 1.0), wp(3, -500.0, -60.0)]
+    path = mission_path(items)
+    # east along y = 60 to the circle's top, half the clockwise circle, west along y = -60
+    assert path.length_m == pytest.approx(200.0 + math.pi * 60.0 + 500.0)
+    arc = path.primitives[1]
+    assert (arc.x0_m, arc.y0_m) == pytest.approx((0.0, 60.0), abs=1e-9)
+    assert arc.curvature_1pm == pytest.approx(-1.0 / 60.0)
+    assert path.primitives[2].x0_m == pytest.approx(0.0, abs=1e-9)
+    assert path.primitives[2].y0_m == pytest.approx(-60.0)
