@@ -96,7 +96,7 @@ from sim.log.plan_io import trajectory_from_dict
 Format = Literal["wpl", "plan", "geojson", "kml"]
 FORMATS: tuple[str, ...] = ("wpl", "plan", "geojson", "kml")
 MAV_TYPE_FIXED_WING = 1
-MAV_AUTOPILOT_PX4 = 12
+MAV_AUTOPILOT_ARDUPILOTMEGA = 3  # the missions are verified as ArduPlane flies them
 
 
 def plan_origin(plan_doc: Mapping[str, Any]) -> Origin | None:
@@ -312,7 +312,7 @@ def qgc_plan_dict(
         "groundStation": "skysweep",
         "mission": {
             "cruiseSpeed": float(cruise_speed_mps),
-            "firmwareType": MAV_AUTOPILOT_PX4,
+            "firmwareType": MAV_AUTOPILOT_ARDUPILOTMEGA,
             "globalPlanAltitudeMode": 1,
             "hoverSpeed": 5,
             "items": items,

@@ -188,6 +188,7 @@ def test_qgc_plan_structure(tmp_path):
                 "vehicleType", "version"):  # fmt: skip
         assert key in ms, key
     assert ms["version"] == 2 and ms["vehicleType"] == 1 and ms["cruiseSpeed"] == 18
+    assert ms["firmwareType"] == 3  # MAV_AUTOPILOT_ARDUPILOTMEGA: QGC loads it for ArduPilot
     assert ms["globalPlanAltitudeMode"] == 1
     home = ms["plannedHomePosition"]
     assert len(home) == 3 and home == pytest.approx(list(mission.home))
