@@ -74,6 +74,7 @@ from sim.atomic import write_text
 from sim.evaluate.trigger import PassStations
 from sim.export_waypoints import (
     ARC_INSET_M,
+    TurnOffsets,
     Waypoints,
     check_item_count,
     plan_waypoints,
@@ -200,6 +201,7 @@ def build_mission(
     turn_trigger_distance_m: float | None = None,
     camera_in_turns: bool = False,
     arc_inset_m: float = 0.0,
+    offsets: TurnOffsets | None = None,
 ) -> MavMission:
     """The mission of a plan, around `origin` (default: the plan's own, `plan_origin`);
     `terrain` (the scenario's) gives the ground height under home. With `stations` (a camera
@@ -214,9 +216,11 @@ def build_mission(
         if trigger_distance_m is not None:
             raise ValueError("give either trigger_distance_m or stations, not both")
         cams = station_commands(stations, turn_trigger_distance_m)
-        wp = plan_waypoints(plan_doc, max_deviation_m, [c[0] for c in cams], arc_inset_m)
+        wp = plan_waypoints(
+            plan_doc, max_deviation_m, [c[0] for c in cams], arc_inset_m, offsets=offsets
+        )
     else:
-        wp = plan_waypoints(plan_doc, max_deviation_m, (), arc_inset_m)
+        wp = plan_waypoints(plan_doc, max_deviation_m, (), arc_inset_m, offsets=offsets)
     if trigger_distance_m is None:
         trigger_distance_m = plan_trigger_distance_m(plan_doc)
     if trigger_distance_m is not None:
@@ -384,12 +388,14 @@ def export_plan(
     nav_params: ArduPlaneParams | None = None,
     param_comment_lines: Sequence[str] = (),
     gis: GisScene | None = None,
+    offsets: TurnOffsets | None = None,
 ) -> MavMission:
     """Write the plan as `fmt` ("wpl", "plan", "geojson", "kml") to `path` (atomically), and
     for "wpl" and "plan" with `nav_params` the .param file beside it (`param_path`). A .plan
     gets the geofence of `fence` (default: the ground track grown by 20 m) and a rally point
     at home; "geojson" and "kml" get the field, holes and obstacles of `gis`
-    (`sim.gis_export`).
+    (`sim.gis_export`). `offsets` (a mission only) moves the waypoints inside the maneuvers
+    sideways (`sim.export_waypoints.TurnOffsets`, learned by `sim.mission_mode.fly_learned`).
 
     Returns the MavMission that was written (home, items, waypoints, notes).
     """
@@ -413,6 +419,7 @@ def export_plan(
         camera_in_turns=camera_in_turns,
         # a mission to fly is pre-compensated for ArduPlane's navigation; a map keeps the plan
         arc_inset_m=ARC_INSET_M if fmt in ("wpl", "plan") else 0.0,
+        offsets=offsets if fmt in ("wpl", "plan") else None,
     )
     if fmt == "wpl":
         text = wpl_text(mission.home, mission.items)

@@ -150,16 +150,49 @@ def inset_long_turns(
     return x, y
 
 
+@dataclass(frozen=True)
+class TurnOffsets:
+    """Lateral offsets of a mission's waypoints inside the maneuvers (+ left of the plan), as a
+    function of the distance along the plan: samples (s_m, left_m), linear between. Learned by
+    flying the mission (`sim.mission_mode.fly_learned`); the passes are never moved."""
+
+    s_m: np.ndarray
+    left_m: np.ndarray
+
+    @property
+    def max_abs_m(self) -> float:
+        return float(np.max(np.abs(self.left_m))) if self.left_m.size else 0.0
+
+
+def maneuver_interior(traj, s_m: np.ndarray) -> np.ndarray:
+    """Which of the distances `s_m` lie inside a maneuver: in a maneuver primitive's (start,
+    end] and at no end of a covering pass (the passes' waypoints stay on the plan)."""
+    s = np.asarray(s_m, dtype=float)
+    starts = traj.s_start_m
+    idx = np.clip(np.searchsorted(starts, s, side="left") - 1, 0, len(traj.primitives) - 1)
+    kinds = np.array([traj.primitives[i].kind == "maneuver" for i in idx], dtype=bool)
+    runs = traj.cover_runs()
+    ends = np.asarray([starts[i] for i, _j, _k in runs] + [starts[j + 1] for _i, j, _k in runs])
+    if ends.size:
+        e = np.sort(ends)
+        k = np.searchsorted(e, s)
+        lo, hi = e[np.clip(k - 1, 0, e.size - 1)], e[np.clip(k, 0, e.size - 1)]
+        kinds &= np.minimum(np.abs(s - lo), np.abs(s - hi)) > 1e-6
+    return kinds & (s > 1e-6) & (s < traj.length_m - 1e-6)
+
+
 def plan_waypoints(
     plan_doc: Mapping[str, Any],
     max_deviation_m: float = 2.0,
     extra_s_m: Sequence[float] = (),
     arc_inset_m: float = 0.0,
+    offsets: TurnOffsets | None = None,
 ) -> Waypoints:
     """Waypoints of the plan, dense enough on arcs (see the module docstring), plus one at
     each distance along it in `extra_s_m` (the camera's stations); `arc_inset_m` > 0 (a mission
     to fly, `ARC_INSET_M`) moves those inside long turns towards the centre (`inset_long_turns`;
-    the map exports keep the planned track)."""
+    the map exports keep the planned track); `offsets` moves the waypoints inside the
+    maneuvers sideways (`TurnOffsets`)."""
     if not (math.isfinite(max_deviation_m) and max_deviation_m > 0.0):
         raise ValueError(f"max_deviation_m must be positive, got {max_deviation_m}")
     traj = trajectory_from_dict(plan_doc)
@@ -196,6 +229,10 @@ def plan_waypoints(
     s = s[keep]
     smp = traj.sample_at(s)
     x, y = inset_long_turns(traj, runs, s, smp.x_m, smp.y_m, smp.yaw_rad, arc_inset_m)
+    if offsets is not None and offsets.s_m.size:
+        left = np.interp(s, offsets.s_m, offsets.left_m) * maneuver_interior(traj, s)
+        x = x - left * np.sin(smp.yaw_rad)
+        y = y + left * np.cos(smp.yaw_rad)
     on, off = [], []
     for i, j, index in traj.cover_runs():
         on.append((int(np.argmin(np.abs(s - starts[i]))), index))

@@ -414,3 +414,31 @@ def test_a_mission_moves_waypoints_inside_long_turns_towards_the_centre():
         else:
             assert np.allclose(d[inside], 0.0)  # a short turn keeps its chords
     assert d.max() == pytest.approx(ARC_INSET_M)
+
+
+def test_learned_offsets_move_the_maneuvers_waypoints_sideways_and_never_the_passes():
+    from sim.export_waypoints import TurnOffsets, maneuver_interior
+
+    doc = make_plan_doc()
+    traj = trajectory_from_dict(doc)
+    plain = plan_waypoints(doc, max_deviation_m=0.5)
+    grid = np.arange(0.0, traj.length_m + 1.0, 1.0)
+    offsets = TurnOffsets(grid, np.full(grid.shape, 1.5))  # 1.5 m to the left everywhere
+    moved = plan_waypoints(doc, max_deviation_m=0.5, offsets=offsets)
+    assert np.array_equal(plain.s_m, moved.s_m)
+    inside = maneuver_interior(traj, plain.s_m)
+    d = np.hypot(moved.x_m - plain.x_m, moved.y_m - plain.y_m)
+    assert np.allclose(d[inside], 1.5) and np.allclose(d[~inside], 0.0)
+    # the passes' ends (s = 0, 200, 200 + 30 pi, 400 + 30 pi) stay; the U-turn's chords move
+    # towards its (left) centre, the right quarter turn's away from its centre
+    ends = [0.0, 200.0, 200.0 + math.pi * R_M, 400.0 + math.pi * R_M]
+    assert not inside[np.isin(np.round(plain.s_m, 6), np.round(ends, 6))].any()
+    u = (plain.s_m > 200.0 + 1e-6) & (plain.s_m < 200.0 + math.pi * R_M - 1e-6)
+    c = traj.primitives[2].center_xy()
+    r = np.hypot(moved.x_m[u] - c[0], moved.y_m[u] - c[1])
+    assert u.sum() >= 3 and np.allclose(r, R_M - 1.5, atol=1e-6)
+    q0 = 400.0 + math.pi * R_M
+    q = (plain.s_m > q0 + 1e-6) & (plain.s_m <= q0 + 0.5 * math.pi * R_M + 1e-6)
+    c = traj.primitives[4].center_xy()
+    r = np.hypot(moved.x_m[q] - c[0], moved.y_m[q] - c[1])
+    assert q.sum() >= 2 and np.allclose(r, R_M + 1.5, atol=1e-6)
