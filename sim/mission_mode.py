@@ -2,12 +2,13 @@
 harness's own flight of the same plan (issue 19).
 
 `run_mission_mode(scn, outdir)`: plan (with the mission radius and run-in below), export the
-plan as a QGroundControl `.plan` with camera commands and its `.param` file, read that file
-back, fly it in JSBSim under `sim.flight.mission` (ArduPlane's L1 waypoint navigation, AP_Mission,
-AP_Camera's distance trigger; `sim.flight.mission.params.exported_params`), fly the same plan
-under the harness's path follower, and evaluate both: coverage from the photos the mission's
-commands took (mission) and from the scenario's camera (harness), the largest distance from the
-planned path, the clearance to the obstacles.
+plan as a QGroundControl `.plan` with camera commands and its `.param` file (its turns learned,
+below), read that file back, fly it in JSBSim under `sim.flight.mission` (ArduPlane's L1
+waypoint navigation, AP_Mission, AP_Camera's distance trigger;
+`sim.flight.mission.params.exported_params`), fly the same plan under the harness's path
+follower, and evaluate both: coverage from the photos the mission's commands took (mission) and
+from the scenario's camera (harness), the largest distance from the planned path, the clearance
+to the obstacles.
 
 Why the plan changes in mission mode (measured in reports/mission.md): ArduPlane's L1 law has no
 curvature feed-forward and its roll follows a 0.5 s lag (RLL2SRV_TCONST), so an arc needs bank in
@@ -16,6 +17,21 @@ is `MISSION_BANK_RESERVE_DEG` below ROLL_LIMIT_DEG, R = V^2 / (g tan(ROLL_LIMIT 
 up to 5 m (55 m for the X8 at 17 m/s and 45 degrees), never below the aircraft's own radius; and
 with a run-in of at least `MISSION_RUN_IN_M` before and after every pass, so that each pass
 starts with the aircraft converged on its line (1.6 L1 at NAVL1_PERIOD 6 s).
+
+Learned turns (`fly_learned`): flown on the plan's chords, ArduPlane's navigation still lags
+each turn's entry and settles outside it (5.9 m from the demo's plan where the harness stays
+within 1.9 m: the roll lag and the airframe's slip, which no ArduPlane parameter removes;
+docs/mission.md has the alternatives measured). The turns repeat, so the export learns from its
+own flights, as iterative learning control does for a repeated trajectory (Bristow, Tharayil and
+Alleyne, "A survey of iterative learning control", IEEE Control Systems 26(3), 2006: the
+Q-filtered update u_{j+1}(k) = Q(u_j(k) + L e_j(k + 1))): after each flight, every waypoint
+inside a maneuver moves sideways by -LEARN_GAIN times the cross-track error the flight had
+LEARN_AHEAD_M (about a second at cruise, measured best of 8, 12 and 16 m) further along the plan
+(L = -LEARN_GAIN, the look-ahead as the time shift, Q the clip to +-LEARN_MAX_OFFSET_M); the
+passes never move. Of the first export and LEARN_FLIGHTS learned ones, the flight that stays out
+of every clearance volume, completes and strays least is kept, and its mission is the one
+written. The offsets are learned on this model of the airframe: they pre-compensate its lag, a
+real airframe's is checked with `skysweep fly --mission`.
 """
 
 from __future__ import annotations
@@ -35,6 +51,7 @@ from planner.mission import Airframe
 from sim.atomic import write_text
 from sim.errors import UserError
 from sim.evaluate import Trigger
+from sim.export_waypoints import TurnOffsets, maneuver_interior
 from sim.flight.autopilot.path_manager import PathManager
 from sim.flight.mission.autopilot import MissionAutopilot
 from sim.flight.mission.executor import LocalItem, check_mission
@@ -189,16 +206,26 @@ def coverage_report(scn: Scenario, p, flight: Flight, trigger: Trigger | None, s
     return CoverageReport(scn.name, scn.seed, p, planned, metrics, flown)
 
 
-def export_mission_files(scn: Scenario, p, plan_doc: dict, out: Path, nav: ArduPlaneParams) -> Path:
+def export_mission_files(
+    scn: Scenario,
+    p,
+    plan_doc: dict,
+    out: Path,
+    nav: ArduPlaneParams,
+    offsets: TurnOffsets | None = None,
+    *,
+    quiet: bool = False,
+) -> Path:
     """Write `out`/mission.plan and mission.param as `skysweep export --scenario` writes them
-    (the same camera commands, geofence and rally point, `sim.mission_export`); returns the
-    mission's path."""
+    (the same camera commands, geofence and rally point, `sim.mission_export`), with the
+    maneuvers' waypoints moved by `offsets`; returns the mission's path. `quiet`: no warning
+    line (a learning flight's export repeats the first one's)."""
     from sim.export import export_plan
     from sim.mission_export import FENCE_MARGIN_M, export_camera, export_fence
 
     path = out / "mission.plan"
     camera, no_camera = export_camera(path, plan_doc, scn, None)
-    if no_camera is not None:
+    if no_camera is not None and not quiet:
         warn([no_camera])
     fence, _ = export_fence(scn, FENCE_MARGIN_M)
     try:
@@ -211,11 +238,113 @@ def export_mission_files(scn: Scenario, p, plan_doc: dict, out: Path, nav: ArduP
             terrain=scn.mission.terrain,
             fence=fence,
             nav_params=nav,
+            offsets=offsets,
             **camera,
         )
     except ValueError as e:
         raise UserError(f"{scn.path or scn.name}: export: {e}") from None
     return path
+
+
+LEARN_FLIGHTS = 3  # flights that learn the turns' offsets, after the first
+LEARN_GAIN = 0.5  # of the flown cross-track error taken off the offsets per flight
+LEARN_AHEAD_M = 16.0  # a waypoint's offset learns from the error this far past it
+LEARN_MAX_OFFSET_M = 5.0
+LEARN_STEP_M = 1.0
+
+
+def next_offsets(traj: Trajectory, log: FlightLog, offsets: TurnOffsets | None) -> TurnOffsets:
+    """One learning step (module docstring): the maneuvers' offsets less LEARN_GAIN times the
+    cross-track error the flight `log` (columns relative to `traj`) had LEARN_AHEAD_M further
+    along the plan, within +-LEARN_MAX_OFFSET_M; the passes keep 0."""
+    grid = np.arange(0.0, traj.length_m + 0.5 * LEARN_STEP_M, LEARN_STEP_M)
+    prev = np.zeros_like(grid) if offsets is None else np.interp(grid, offsets.s_m, offsets.left_m)
+    s_al = np.asarray(log.along_track_m, dtype=float)
+    xt = np.asarray(log.xtrack_m, dtype=float)
+    if s_al.size < 2:
+        return TurnOffsets(grid, prev)
+    order = np.argsort(s_al, kind="stable")
+    err = np.interp(grid + LEARN_AHEAD_M, s_al[order], xt[order])
+    left = prev - LEARN_GAIN * err * maneuver_interior(traj, grid)
+    return TurnOffsets(grid, np.clip(left, -LEARN_MAX_OFFSET_M, LEARN_MAX_OFFSET_M))
+
+
+@dataclasses.dataclass(frozen=True)
+class LearnedMission:
+    """The mission chosen by `fly_learned`: its file (`path`, with its .param beside it), items
+    and parameters as read back, its flight (path columns relative to the plan) and autopilot,
+    the offsets it was exported with, and one record per flight flown (`history`: flight,
+    status, xtrack_max_m, min_clearance_m, max_offset_m) with the index `chosen`."""
+
+    path: Path
+    items: tuple[LocalItem, ...]
+    nav: ArduPlaneParams
+    flight: Flight
+    autopilot: MissionAutopilot
+    offsets: TurnOffsets | None
+    history: tuple[dict[str, Any], ...]
+    chosen: int
+    warnings: tuple[str, ...]
+
+
+def fly_learned(
+    scn: Scenario,
+    p,
+    plan_doc: dict,
+    outdir: Path,
+    nav: ArduPlaneParams,
+    *,
+    flights: int = LEARN_FLIGHTS,
+    progress: bool = True,
+) -> LearnedMission:
+    """Export and fly the mission, then `flights` times more with the offsets learned from the
+    flight before (`next_offsets`); keep the flight that stays out of every clearance volume,
+    completes, and strays least from the plan (ties: the earlier), and leave its mission in
+    `outdir`. An interrupted flight ends the learning and is returned as chosen."""
+    from sim.evaluate.metrics import measure_flight
+    from sim.pipeline import obstacle_field
+
+    traj = p.trajectory
+    clearance = scn.mission.options.clearance_h_m
+    offsets: TurnOffsets | None = None
+    best: LearnedMission | None = None
+    best_key: tuple = ()
+    history: list[dict[str, Any]] = []
+    warnings: tuple[str, ...] = ()
+    for j in range(flights + 1):
+        path = export_mission_files(scn, p, plan_doc, outdir, nav, offsets, quiet=j > 0)
+        items, nav_flown, warn_lines = read_mission_items(path, scn)
+        warnings = warnings or tuple(warn_lines)
+        flight, ap = fly_mission(scn, items, nav_flown, traj, progress=progress)
+        flight = Flight(relative_to_plan(flight.log, traj), *dataclasses.astuple(flight)[1:])
+        fm = measure_flight(traj, flight.log, flight.status, flight.reason, obstacle_field(scn))
+        rec = {
+            "flight": j,
+            "status": flight.status,
+            "xtrack_max_m": round(float(fm.xtrack_max_m or 0.0), 3),
+            "min_clearance_m": fm.min_clearance_m,
+            "max_offset_m": round(0.0 if offsets is None else offsets.max_abs_m, 3),
+        }
+        history.append(rec)
+        here = LearnedMission(path, items, nav_flown, flight, ap, offsets, (), j, warnings)
+        if flight.status == "interrupted":
+            return dataclasses.replace(here, history=tuple(history))
+        inside = fm.min_clearance_m is not None and fm.min_clearance_m < clearance
+        key = (inside, flight.status != "completed", rec["xtrack_max_m"])
+        if best is None or key < best_key:
+            best, best_key = here, key
+        if progress:
+            print(
+                f"mission flight {j + 1}/{flights + 1}: largest distance from the plan "
+                f"{rec['xtrack_max_m']:.1f} m (offsets up to {rec['max_offset_m']:.1f} m)",
+                file=sys.stderr,
+            )
+        if j < flights:
+            offsets = next_offsets(traj, flight.log, offsets)
+    assert best is not None
+    if best.chosen != flights:  # the file on disk is the last flight's: write the chosen one
+        export_mission_files(scn, p, plan_doc, outdir, nav, best.offsets, quiet=True)
+    return dataclasses.replace(best, history=tuple(history))
 
 
 def run_mission_mode(
@@ -246,16 +375,16 @@ def run_mission_mode(
         "mode": "mission",
     }
     write_text(outdir / "plan.json", json.dumps(plan_doc, separators=(",", ":")) + "\n")
-    mission_path_ = export_mission_files(scn_m, p, plan_doc, outdir, nav)
-    items, nav_flown, warnings = read_mission_items(mission_path_, scn_m)
-    warn(warnings)
+    learned = fly_learned(scn_m, p, plan_doc, outdir, nav, progress=progress)
+    warn(list(learned.warnings))
+    flight, ap, items, nav_flown = learned.flight, learned.autopilot, learned.items, learned.nav
+    if flight.status == "interrupted":
+        write_flight_log(outdir / "flight.mcap", scn_m, flight.log, plan_doc)
+        raise KeyboardInterrupt
     harness = fly_trajectory(scn_m, p.trajectory, progress=progress)
-    flight, ap = fly_mission(scn_m, items, nav_flown, p.trajectory, progress=progress)
-    flight = Flight(relative_to_plan(flight.log, p.trajectory), *dataclasses.astuple(flight)[1:])
-    for name, fl in (("harness.mcap", harness), ("flight.mcap", flight)):
-        if fl.status == "interrupted":
-            write_flight_log(outdir / name, scn_m, fl.log, plan_doc)
-            raise KeyboardInterrupt
+    if harness.status == "interrupted":
+        write_flight_log(outdir / "harness.mcap", scn_m, harness.log, plan_doc)
+        raise KeyboardInterrupt
     settings = coverage_settings(scn_m)
     run_h = coverage_report(scn_m, p, harness, None, settings)
     run_m = coverage_report(scn_m, p, flight, photo_trigger(flight.log), settings)
@@ -266,6 +395,13 @@ def run_mission_mode(
     metrics["mode"] = "mission"
     metrics["harness"] = run_h.metrics()["flown"]
     metrics["mission"] = mission_summary(ap, items, nav_flown)
+    metrics["mission"]["learning"] = {
+        "flights": list(learned.history),
+        "chosen": learned.chosen,
+        "gain": LEARN_GAIN,
+        "ahead_m": LEARN_AHEAD_M,
+        "max_offset_m": LEARN_MAX_OFFSET_M,
+    }
     metrics["mission"]["turn_radius_m"] = scn_m.mission.airframe.turn_radius_m
     metrics["mission"]["run_in_m"] = scn_m.mission.options.run_in_m
     if report:

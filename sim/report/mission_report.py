@@ -130,6 +130,19 @@ def comparison_markdown(metrics: Mapping[str, Any]) -> str:
             f"Navigation flown: {shown}; planned with a {mi.get('turn_radius_m', 0):g} m "
             f"turn radius and a {mi.get('run_in_m', 0):g} m run-in.",
         ]
+    learning = mi.get("learning") or {}
+    if learning.get("flights"):
+        chosen = learning.get("chosen")
+        flights = ", ".join(
+            f"{f['xtrack_max_m']:.1f} m" + (" (kept)" if f["flight"] == chosen else "")
+            for f in learning["flights"]
+        )
+        lines += [
+            "",
+            "Learned turns (docs/mission.md): the maneuvers' waypoints offset from the error of "
+            f"the flight before; largest distance from the plan per flight: {flights}. "
+            "mission.plan is the kept flight's.",
+        ]
     lines += [
         "",
         f"![Both tracks over the plan]({COMPARE_PNG})",

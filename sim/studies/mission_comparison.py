@@ -4,11 +4,14 @@ For each scenario (demo, demo-crosswind, demo-obstacles and the headland scenari
 flies, in JSBSim, with the scenario's wind:
 - "harness": the mission-mode plan (`sim.mission_mode.mission_scenario`: the mission radius and
   run-in) under the harness's path follower, the scenario's camera;
-- "mission": that plan exported (`skysweep export`'s code: mission.plan and mission.param), read
-  back from the file and flown by `sim.flight.mission` (ArduPlane's L1 waypoint navigation,
-  AP_Mission, AP_Camera) with the exported .param; coverage from the photos its commands took;
-- "mission, ArduPlane nav defaults": the same file with NAVL1_PERIOD 20 s and WP_RADIUS 90 m
-  (what a pilot who ignores the .param gets), the rest of the .param kept;
+- "mission": that plan exported as `skysweep run --mode mission` exports it (mission.plan and
+  mission.param, the turns' waypoints offset as learned from its own flights,
+  `sim.mission_mode.fly_learned`), read back from the file and flown by `sim.flight.mission`
+  (ArduPlane's L1 waypoint navigation, AP_Mission, AP_Camera) with the exported .param;
+  coverage from the photos its commands took;
+- "mission, before learning": the first export, without offsets (`skysweep export`'s file);
+- "mission, ArduPlane nav defaults": the learned file with NAVL1_PERIOD 20 s and WP_RADIUS
+  90 m (what a pilot who ignores the .param gets), the rest of the .param kept;
 - "mission of the scenario's own plan": the plan at the aircraft's own radius and run-in,
   exported and flown with the exported .param (why mission mode plans with a larger radius).
 Per flight: status, flown coverage, the largest distance from the planned path (the log walked
@@ -39,6 +42,7 @@ SCENARIOS = (
 KINDS = (
     "harness",
     "mission",
+    "mission, before learning",
     "mission, ArduPlane nav defaults",
     "mission of the scenario's own plan",
 )
@@ -68,6 +72,13 @@ def _mission_flight(scn, p, items, nav, settings):
     return _row(run, len(ap.photos))
 
 
+def _row_of(scn, p, flight, ap, settings):
+    from sim.mission_mode import coverage_report, photo_trigger
+
+    run = coverage_report(scn, p, flight, photo_trigger(flight.log), settings)
+    return _row(run, len(ap.photos))
+
+
 def _exported(scn, p, tmp: Path, name: str):
     from sim.log.plan_io import plan_to_dict
     from sim.mission_export import nav_params_for
@@ -87,9 +98,10 @@ def _exported(scn, p, tmp: Path, name: str):
 
 def study_scenario(path: str) -> tuple[dict, str]:
     """The four flights of one scenario (module docstring) and the .param text."""
+    from sim.log.plan_io import plan_to_dict
     from sim.mission_export import nav_params_for
-    from sim.mission_mode import coverage_report, mission_scenario
-    from sim.pipeline import coverage_settings, fly_trajectory, make_plan
+    from sim.mission_mode import coverage_report, fly_learned, mission_scenario
+    from sim.pipeline import coverage_settings, fly_trajectory, make_plan, plan_json_extras
     from sim.scenario import load_scenario
 
     scn = load_scenario(path)
@@ -102,9 +114,17 @@ def study_scenario(path: str) -> tuple[dict, str]:
         h = fly_trajectory(scn_m, p.trajectory, progress=False)
         rows["harness"] = _row(coverage_report(scn_m, p, h, None, settings), None)
         items, nav, param_text = _exported(scn_m, p, tmp, "mission")
-        rows["mission"] = _mission_flight(scn_m, p, items, nav, settings)
-        nav_d = dataclasses.replace(nav, navl1_period_s=20.0, wp_radius_m=90.0)
-        rows["mission, ArduPlane nav defaults"] = _mission_flight(scn_m, p, items, nav_d, settings)
+        rows["mission, before learning"] = _mission_flight(scn_m, p, items, nav, settings)
+        (tmp / "learned").mkdir()
+        doc = plan_to_dict(p, **plan_json_extras(scn_m))
+        learned = fly_learned(scn_m, p, doc, tmp / "learned", nav_params_for(scn), progress=False)
+        rows["mission"] = _row_of(scn_m, p, learned.flight, learned.autopilot, settings)
+        rows["learning"] = list(learned.history)
+        rows["chosen"] = learned.chosen
+        nav_d = dataclasses.replace(learned.nav, navl1_period_s=20.0, wp_radius_m=90.0)
+        rows["mission, ArduPlane nav defaults"] = _mission_flight(
+            scn_m, p, learned.items, nav_d, settings
+        )
         p0 = make_plan(scn)
         items0, nav0, _ = _exported(scn, p0, tmp, "own")
         rows["mission of the scenario's own plan"] = _mission_flight(
@@ -135,8 +155,11 @@ def render(results: dict[str, dict], param_text: str) -> str:
         "wind. *harness*: the harness's path follower on the mission-mode plan; *mission*: "
         "that plan exported as `mission.plan` + `mission.param`, read back and flown by "
         "`sim.flight.mission` (ArduPlane 4.5's L1 waypoint navigation, AP_Mission, AP_Camera; "
-        "coverage from the photos its commands took); *ArduPlane nav defaults*: the same "
-        "mission with NAVL1_PERIOD 20 s and WP_RADIUS 90 m; *own plan*: the scenario's plan "
+        "coverage from the photos its commands took), its turns' waypoints offset as learned "
+        "from its own flights (`skysweep run --mode mission`); *before learning*: the first "
+        "export, without offsets (what `skysweep export` writes); *ArduPlane nav defaults*: "
+        "the learned mission with NAVL1_PERIOD 20 s and WP_RADIUS 90 m; *own plan*: the "
+        "scenario's plan "
         "at the aircraft's own radius, exported and flown with the exported .param.",
         "",
     ]
@@ -173,6 +196,15 @@ def render(results: dict[str, dict], param_text: str) -> str:
             verdict = f" Clearance asked: {c:g} m horizontally; " + (
                 f"inside it: {'; '.join(inside)}." if inside else "no flight inside it."
             )
+        hist = ", ".join(
+            f"{f['xtrack_max_m']:.1f} m" + (" (kept)" if f["flight"] == r["chosen"] else "")
+            for f in r["learning"]
+        )
+        lines += [
+            "",
+            f"Learning flights (largest distance from the plan, offsets learned from the "
+            f"flight before): {hist}.",
+        ]
         lines += [
             "",
             f"Mission against harness: coverage {'–' if dc is None else f'{100 * dc:+.2f} pp'}, "
