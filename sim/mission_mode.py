@@ -16,7 +16,7 @@ reserve for the law's corrections. The mission is planned with the turn radius w
 is `MISSION_BANK_RESERVE_DEG` below ROLL_LIMIT_DEG, R = V^2 / (g tan(ROLL_LIMIT - 15 deg)) rounded
 up to 5 m (55 m for the X8 at 17 m/s and 45 degrees), never below the aircraft's own radius; and
 with a run-in of at least `MISSION_RUN_IN_M` before and after every pass, so that each pass
-starts with the aircraft converged on its line (1.6 L1 at NAVL1_PERIOD 6 s).
+starts with the aircraft converged on its line (1.2 L1 at NAVL1_PERIOD 6 s, NAVL1_DAMPING 1).
 
 Learned turns (`fly_learned`): flown on the plan's chords, ArduPlane's navigation still lags
 each turn's entry and settles outside it (5.9 m from the demo's plan where the harness stays

@@ -10,8 +10,8 @@ flies, in JSBSim, with the scenario's wind:
   (ArduPlane's L1 waypoint navigation, AP_Mission, AP_Camera) with the exported .param;
   coverage from the photos its commands took;
 - "mission, before learning": the first export, without offsets (`skysweep export`'s file);
-- "mission, ArduPlane nav defaults": the learned file with NAVL1_PERIOD 20 s and WP_RADIUS
-  90 m (what a pilot who ignores the .param gets), the rest of the .param kept;
+- "mission, ArduPlane nav defaults": the learned file with NAVL1_PERIOD 20 s, NAVL1_DAMPING 0.75
+  and WP_RADIUS 90 m (what a pilot who ignores the .param gets), the rest of the .param kept;
 - "mission of the scenario's own plan": the plan at the aircraft's own radius and run-in,
   exported and flown with the exported .param (why mission mode plans with a larger radius).
 Per flight: status, flown coverage, the largest distance from the planned path (the log walked
@@ -121,7 +121,9 @@ def study_scenario(path: str) -> tuple[dict, str]:
         rows["mission"] = _row_of(scn_m, p, learned.flight, learned.autopilot, settings)
         rows["learning"] = list(learned.history)
         rows["chosen"] = learned.chosen
-        nav_d = dataclasses.replace(learned.nav, navl1_period_s=20.0, wp_radius_m=90.0)
+        nav_d = dataclasses.replace(
+            learned.nav, navl1_period_s=20.0, navl1_damping=0.75, wp_radius_m=90.0
+        )
         rows["mission, ArduPlane nav defaults"] = _mission_flight(
             scn_m, p, learned.items, nav_d, settings
         )
@@ -158,7 +160,8 @@ def render(results: dict[str, dict], param_text: str) -> str:
         "coverage from the photos its commands took), its turns' waypoints offset as learned "
         "from its own flights (`skysweep run --mode mission`); *before learning*: the first "
         "export, without offsets (what `skysweep export` writes); *ArduPlane nav defaults*: "
-        "the learned mission with NAVL1_PERIOD 20 s and WP_RADIUS 90 m; *own plan*: the "
+        "the learned mission with NAVL1_PERIOD 20 s, NAVL1_DAMPING 0.75 and WP_RADIUS 90 m; "
+        "*own plan*: the "
         "scenario's plan "
         "at the aircraft's own radius, exported and flown with the exported .param.",
         "",

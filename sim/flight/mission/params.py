@@ -143,12 +143,15 @@ FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in fields(ArduPlaneParams))
 
 
 # The navigation tuning the exported missions are verified with (reports/mission.md measures
-# it against ArduPlane's defaults): a short L1 period, so that L1 = 0.75 x 6 x 17 / pi = 24 m at
+# it against ArduPlane's defaults): a short L1 period, so that L1 = 1.0 x 6 x 17 / pi = 32 m at
 # the X8's 17 m/s is below the planned turn radius and the chords of an arc are followed
 # rather than cut; WP_RADIUS above that L1, so that every waypoint switches at ArduPlane's
 # turn distance (L1 scaled by the turn angle, a lead into each chord); the roll limit and the
 # roll controller's time constant at ArduPlane's defaults.
 EXPORT_NAVL1_PERIOD_S = 6.0
+# 1.0, the top of ArduPilot's documented range (0.6 to 1.0): at 0.75 the X8 left each turn
+# with a roll oscillation of about 3 s that lasted the whole of a 300 m pass (docs/mission.md)
+EXPORT_NAVL1_DAMPING = 1.0
 EXPORT_WP_RADIUS_M = 40.0
 EXPORT_TECS_TIME_CONST_S = 3.0  # the X8's own TECS tuning (sim.flight.autopilot.x8)
 
@@ -160,17 +163,18 @@ def exported_params(
     climb_max_rad: float = math.radians(30.0),
     dive_max_rad: float = math.radians(30.0),
 ) -> ArduPlaneParams:
-    """The parameters an exported mission is verified with, for an airframe: ArduPlane's
-    defaults with the airframe's speeds and trim, NAVL1_PERIOD 6 s, WP_RADIUS 40 m,
-    TECS_TIME_CONST 3 s (the X8's tuning), and climb
-    and sink rate limits that allow the plan's climb and dive angles at cruise speed
-    (TECS_CLMB_MAX = V sin(climb) rounded up to 0.1 m/s: ArduPlane's default 5 m/s would cut a
-    30 degree climb over an obstacle to 17 degrees), the pitch limits 10 degrees beyond them."""
+    """The parameters an exported mission is verified with, for an airframe: ArduPlane's defaults
+    with the airframe's speeds and trim, NAVL1_PERIOD 6 s, NAVL1_DAMPING 1.0, WP_RADIUS 40
+    m, TECS_TIME_CONST 3 s (the X8's tuning), and climb and sink rate limits that allow the
+    plan's climb and dive angles at cruise speed (TECS_CLMB_MAX = V sin(climb) rounded up to
+    0.1 m/s: ArduPlane's default 5 m/s would cut a 30 degree climb over an obstacle to 17
+    degrees), the pitch limits 10 degrees beyond them."""
     base = ArduPlaneParams.for_airframe(cruise_airspeed_mps, stall_airspeed_mps, trim_throttle_norm)
     v = cruise_airspeed_mps
     return replace(
         base,
         navl1_period_s=EXPORT_NAVL1_PERIOD_S,
+        navl1_damping=EXPORT_NAVL1_DAMPING,
         wp_radius_m=EXPORT_WP_RADIUS_M,
         tecs_time_const_s=EXPORT_TECS_TIME_CONST_S,
         tecs_clmb_max_mps=math.ceil(10.0 * v * math.sin(climb_max_rad)) / 10.0,
