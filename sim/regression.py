@@ -10,12 +10,14 @@ written; review its diff.
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 from typing import Any
 
 from sim.atomic import write_text
 from sim.errors import UserError
+from sim.inputs import read_bounded
 from sim.pipeline import expect_failures, run_scenario
 from sim.scenario import load_scenario
 
@@ -24,16 +26,49 @@ XTRACK_GROWTH = 0.20
 BASELINE_SCHEMA = "skysweep.baseline/1"
 
 
+BASELINE_KEYS = ("flown_coverage", "xtrack_rms_m", "planned_coverage")
+MAX_BASELINE_BYTES = 10_000_000
+
+
 def read_baseline(path: Path) -> dict[str, dict[str, float]]:
+    """The baseline's scenarios: name -> {`BASELINE_KEYS`: a finite number or null}; a file
+    that is not such a document is a `UserError` naming the file and the entry."""
     if not path.exists():
         return {}
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as e:
+        doc = json.loads(
+            read_bounded(path, MAX_BASELINE_BYTES, "baseline").decode("utf-8"),
+            parse_constant=_refuse_constant,
+        )
+    except (UnicodeDecodeError, ValueError) as e:
         raise UserError(f"{path}: not a readable baseline ({e})") from None
-    if doc.get("schema") != BASELINE_SCHEMA or not isinstance(doc.get("scenarios"), dict):
+    if not isinstance(doc, dict) or doc.get("schema") != BASELINE_SCHEMA:
         raise UserError(f"{path}: not a {BASELINE_SCHEMA} baseline")
-    return doc["scenarios"]
+    scenarios = doc.get("scenarios")
+    if not isinstance(scenarios, dict):
+        raise UserError(f"{path}: scenarios: not a mapping of scenario names")
+    for name, entry in scenarios.items():
+        if not isinstance(entry, dict):
+            raise UserError(
+                f"{path}: scenarios.{name}: not a mapping of {', '.join(BASELINE_KEYS)}"
+            )
+        for key, value in entry.items():
+            if key not in BASELINE_KEYS:
+                raise UserError(f"{path}: scenarios.{name}.{key}: unknown key")
+            ok = value is None or (
+                isinstance(value, (int, float))
+                and not isinstance(value, bool)
+                and math.isfinite(value)
+            )
+            if not ok:
+                raise UserError(
+                    f"{path}: scenarios.{name}.{key}: {value!r} is not a finite number or null"
+                )
+    return scenarios
+
+
+def _refuse_constant(name: str) -> float:
+    raise ValueError(f"{name} is not a number JSON allows")
 
 
 def compare(name: str, metrics: dict[str, Any], base: dict[str, float] | None) -> list[str]:

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from sim.geo.geodesy import Origin, enu_to_geodetic, geodetic_to_enu
+from sim.inputs import InputFileError, read_bounded
 
 __all__ = [
     "GeoPolygon",
@@ -201,11 +202,12 @@ def _kml_polygons(root: ET.Element, what: str) -> list[GeoPolygon]:
 def read_polygons(path: Path) -> list[GeoPolygon]:
     """The polygons of a GeoJSON or KML file (lon/lat degrees); ValueError with one line."""
     what = path.name
-    size = path.stat().st_size
-    if size > MAX_GEO_FILE_BYTES:
-        raise ValueError(f"{what}: {size} bytes, larger than the limit of {MAX_GEO_FILE_BYTES}")
+    try:
+        data = read_bounded(path, MAX_GEO_FILE_BYTES, "GeoJSON or KML file")
+    except InputFileError as e:
+        raise ValueError(f"{what}: {e.problem}") from None
     suffix = path.suffix.lower()
-    text = path.read_text(encoding="utf-8-sig")
+    text = data.decode("utf-8-sig")
     if suffix in (".geojson", ".json"):
         try:
             obj = json.loads(text)

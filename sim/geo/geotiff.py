@@ -24,10 +24,24 @@ import numpy as np
 from planner.geometry.terrain import Terrain
 from sim.geo.geodesy import Origin
 from sim.geo.geoinput import enu_to_lonlat
+from sim.inputs import file_kind_problem
 
 __all__ = ["load_geotiff", "write_geotiff"]
 
 MAX_GRID_NODES = 4_000_000
+# The raster file a scenario may give: its size on disk and its pixels (read whole, as float64).
+MAX_GEOTIFF_BYTES = 512_000_000
+MAX_RASTER_PIXELS = 50_000_000
+
+
+def _check_raster_file(path: Path, name: str) -> None:
+    """A regular file of at most `MAX_GEOTIFF_BYTES` (looked at before rasterio opens it)."""
+    problem = file_kind_problem(path, "GeoTIFF")
+    if problem is not None:
+        raise ValueError(f"{name}: {problem}")
+    size = path.stat().st_size
+    if size > MAX_GEOTIFF_BYTES:
+        raise ValueError(f"{name}: {size} bytes, larger than the limit of {MAX_GEOTIFF_BYTES}")
 
 
 def _sample(band: np.ndarray, col: np.ndarray, row: np.ndarray) -> np.ndarray:
@@ -66,6 +80,7 @@ def load_geotiff(
     from rasterio.warp import transform as warp_transform
 
     name = Path(path).name
+    _check_raster_file(Path(path), name)
     try:
         ds = rasterio.open(path)
     except RasterioIOError as e:
@@ -73,6 +88,11 @@ def load_geotiff(
     with ds:
         if ds.crs is None:
             raise ValueError(f"{name}: the raster has no CRS (georeference it first)")
+        if ds.width * ds.height > MAX_RASTER_PIXELS:
+            raise ValueError(
+                f"{name}: {ds.width} x {ds.height} pixels, more than the limit of "
+                f"{MAX_RASTER_PIXELS} (crop the raster to the field first)"
+            )
         band = ds.read(1, masked=True).astype(float)
         valid = ~np.ma.getmaskarray(band)
         data = np.ma.filled(band, np.nan)

@@ -25,6 +25,7 @@ import yaml
 from yaml import MappingNode, Node, ScalarNode, SequenceNode
 
 from sim.errors import ScenarioError
+from sim.inputs import InputFileError, read_bounded
 
 __all__ = [
     "LOADER",
@@ -318,19 +319,13 @@ def read_string(ctx: Ctx, node: Node, path: str, choices: Sequence[str] | None =
 
 
 def read_text(path: Path, source: str) -> str:
-    """The UTF-8 text of the file at `path` (at most `MAX_FILE_BYTES`, no NUL bytes; a BOM is
-    dropped); errors name `source`."""
+    """The UTF-8 text of the regular file at `path` (at most `MAX_FILE_BYTES`, the bound applied
+    while reading: `sim.inputs.read_bounded`; no NUL bytes; a BOM is dropped); errors name
+    `source`."""
     try:
-        data = path.read_bytes()
-    except IsADirectoryError:
-        raise ScenarioError("is a folder, not a scenario file", source=source) from None
-    except OSError as exc:
-        raise ScenarioError(f"cannot read: {exc.strerror or exc}", source=source) from None
-    if len(data) > MAX_FILE_BYTES:
-        raise ScenarioError(
-            f"file is {len(data)} bytes, larger than the limit of {MAX_FILE_BYTES}",
-            source=source,
-        )
+        data = read_bounded(path, MAX_FILE_BYTES, "scenario file")
+    except InputFileError as exc:
+        raise ScenarioError(exc.problem, source=source) from None
     nul = data.find(b"\x00")
     if nul >= 0:
         raise ScenarioError(
