@@ -11,18 +11,19 @@ sha256 (`scenario_sha256`) and the path it was loaded from (`scenario_path`, abs
 - `--scenario S`: S, unless the log records another scenario sha256: refused, naming both
   digests, unless `force`.
 
+The attached plan is read as strictly as a plan.json file (`sim.log.plan_io.parse_plan_json`).
 Every refusal is a one-line `UserError` (exit 2).
 """
 
 from __future__ import annotations
 
 import hashlib
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from sim.errors import ScenarioError, UserError
+from sim.log.plan_io import parse_plan_json
 from sim.pipeline import scenario_digest
 from sim.scenario import Scenario, load_scenario, parse_scenario
 
@@ -59,9 +60,11 @@ def read_attached(log_path: Path, strict: bool = False) -> Attached:
     meta = info.metadata.get("skysweep", {})
     try:
         text = None if raw_scn is None else raw_scn.decode("utf-8")
-        doc = None if raw_plan is None else json.loads(raw_plan)
-    except (UnicodeDecodeError, ValueError) as e:
+        raw_text = None if raw_plan is None else raw_plan.decode("utf-8")
+    except UnicodeDecodeError as e:
         raise UserError(f"{log_path}: an attachment cannot be read: {e}") from None
+    # the plan is read as strictly as a plan.json file (sim.log.plan_strict)
+    doc = None if raw_text is None else parse_plan_json(raw_text, f"{log_path}[plan.json]")
     sha = meta.get("scenario_sha256")
     if sha is None and text is not None:
         sha = hashlib.sha256(text.encode("utf-8")).hexdigest()

@@ -28,6 +28,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from sim.cli_plans import add_evaluate_and_export
 from sim.errors import UserError, describe_oserror, write_crash_log
 from sim.outdir import OutputFolder
 
@@ -130,7 +131,7 @@ def _cmd_fly(args: argparse.Namespace) -> int:
         return _cmd_fly_mission(args)
     if getattr(args, "params", None):
         raise UserError("--params goes with --mission (the parameters the mission is flown with)")
-    from sim.log.plan_io import plan_to_dict, read_plan_json, trajectory_from_dict, write_plan_json
+    from sim.log.plan_io import plan_to_dict, write_plan_json
     from sim.pipeline import (
         flight_metrics,
         fly_trajectory,
@@ -141,6 +142,7 @@ def _cmd_fly(args: argparse.Namespace) -> int:
         write_flight_log,
         write_metrics,
     )
+    from sim.plan_trust import reusable_plan
     from sim.scenario import load_scenario
 
     scn = load_scenario(args.scenario)
@@ -148,13 +150,11 @@ def _cmd_fly(args: argparse.Namespace) -> int:
     args.output_folder.take(out)
     plan_path = out / "plan.json"
     traj = None
-    doc = None
-    if plan_path.exists():
-        doc = read_plan_json(plan_path)
-        if doc.get("scenario_sha256") == scenario_digest(scn) and doc.get("mode") != "mission":
-            traj = trajectory_from_dict(doc)
-            print(f"flying {plan_path} (planned from this scenario)")
-    if traj is None:
+    reused = reusable_plan(plan_path, scn)
+    if reused is not None:
+        doc, traj = reused
+        print(f"flying {plan_path} (planned from this scenario and the files it reads)")
+    else:
         p = make_plan(scn)
         write_plan_json(p, plan_path, scenario_sha256=scenario_digest(scn), **plan_json_extras(scn))
         doc = plan_to_dict(p, scenario_sha256=scenario_digest(scn), **plan_json_extras(scn))
@@ -259,97 +259,6 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return int(main_sweep(args.rest, sweep_handlers()))
 
 
-def _cmd_evaluate(args: argparse.Namespace) -> int:
-    from sim.attached_scenario import evaluation_scenario
-    from sim.log.load import load_flight_log
-    from sim.pipeline import evaluate_flown
-
-    path = Path(args.log)
-    scn, _ = evaluation_scenario(path, args.scenario, args.force)
-    o = scn.origin
-    try:
-        log = load_flight_log(path, origin=(o.lat_deg, o.lon_deg, o.alt_m))
-    except ValueError as e:
-        raise UserError(f"{path}: {e}") from None
-    trigger = _stations_trigger(scn, path) if scn.trigger_mode == "passes" else None
-    cov = evaluate_flown(scn, log, trigger)
-    print(
-        f"{path}: coverage {100 * cov.coverage:.2f} % of {cov.field_area_m2:.0f} m2, gaps "
-        f"{cov.gap_area_m2:.0f} m2; {cov.n_usable_frames} of {cov.n_frames} frames usable"
-    )
-    return 0
-
-
-def _stations_trigger(scn, log_path: Path):
-    """The trigger of a camera fired on the passes: the stations of the plan the flight flew,
-    from its MCAP's plan.json attachment, else of the scenario planned again (deterministic)."""
-    import json
-
-    from sim.log.plan_io import trajectory_and_wind
-    from sim.pipeline import make_plan, trigger_of
-
-    doc = None
-    if log_path.suffix == ".mcap":
-        from sim.log.mcap.flight import read_flight_mcap_info
-
-        with contextlib.suppress(ValueError):
-            raw = read_flight_mcap_info(log_path).attachments.get("plan.json")
-            doc = json.loads(raw) if raw else None
-    try:
-        if doc is not None:
-            return trigger_of(scn, *trajectory_and_wind(doc))
-        p = make_plan(scn)
-        return trigger_of(scn, p.trajectory, p.wind_enu_mps)
-    except ValueError as e:
-        raise UserError(f"{log_path}: the camera's stations: {e}") from None
-
-
-def _cmd_export(args: argparse.Namespace) -> int:
-    from sim import mission_export as mx
-    from sim.export import export_plan, param_path
-    from sim.log.plan_io import read_plan_json
-    from sim.scenario import load_scenario
-
-    mx.check_export_paths(args.plan, args.output, args.format)
-    doc = read_plan_json(args.plan)
-    scn = load_scenario(args.scenario) if args.scenario else None
-    origin = mx.export_origin(args.plan, doc, scn, args.scenario)
-    mission_fmt = args.format in ("wpl", "plan")
-    camera: dict = {}
-    if mission_fmt:
-        camera, warning = mx.export_camera(args.plan, doc, scn, args.trigger_distance_m)
-        if warning:
-            print(f"skysweep: warning: {warning}", file=sys.stderr)
-    fence, notes = None, []
-    if args.format == "plan":
-        fence, notes = mx.export_fence(scn, args.fence_margin_m)
-    params, comments = None, []
-    if mission_fmt:
-        params, comments = mx.export_params(doc, scn, args.plan, args.scenario, args.output)
-    try:
-        mission = export_plan(
-            doc,
-            args.format,
-            args.output,
-            origin,
-            max_deviation_m=args.max_deviation_m,
-            cruise_speed_mps=17.0 if scn is None else scn.mission.airframe.cruise_airspeed_mps,
-            terrain=None if scn is None else scn.mission.terrain,
-            fence=fence,
-            nav_params=params,
-            param_comment_lines=comments,
-            gis=mx.export_gis(scn, args.format),
-            **camera,
-        )
-    except ValueError as e:
-        raise UserError(f"{args.plan}: {e}") from None
-    for note in (*notes, *mission.notes):
-        print(f"note: {note}")
-    extra = f" and {param_path(args.output)}" if mission_fmt else ""
-    print(f"wrote {args.output} ({args.format}, {len(mission.items)} mission items){extra}")
-    return 0
-
-
 def _scenario_cmd(sub, name: str, help_: str, desc: str, func) -> argparse.ArgumentParser:
     """Add a command that takes a scenario and an output folder."""
     p = sub.add_parser(name, help=help_, description=desc)
@@ -373,7 +282,8 @@ def _add_scenario_commands(sub) -> None:
         (
             "fly",
             "fly the plan in JSBSim",
-            "Plan (or reuse OUTDIR/plan.json when it was planned from this scenario) and fly "
+            "Plan (or reuse OUTDIR/plan.json when it was planned from this scenario and the "
+            "files it reads as they are now, and passes the checks of sim.plan_trust) and fly "
             "it in JSBSim under the L1/TECS autopilot, in the scenario's wind and turbulence. "
             "Writes OUTDIR/flight.mcap (Foxglove) and metrics.json; exits 3 if the flight did "
             "not complete.",
@@ -449,65 +359,6 @@ def _add_check_and_sweep(sub) -> None:
     p.set_defaults(func=_cmd_sweep)
 
 
-def _add_evaluate_and_export(sub) -> None:
-    """evaluate and export."""
-    p = sub.add_parser(
-        "evaluate",
-        help="coverage of a recorded flight",
-        description="Compute the flown coverage of a recorded flight log against a scenario: "
-        "--scenario, else the scenario (and plan) attached to an MCAP of skysweep fly/run.",
-    )
-    p.add_argument(
-        "log", help="flight log: .mcap (skysweep fly/run), .npz, MAVLink .tlog, ArduPilot .bin"
-    )
-    p.add_argument(
-        "--scenario",
-        help="the scenario the flight belongs to (default: the one attached to an MCAP of "
-        "skysweep fly/run); refused when its sha256 is not the one the MCAP records",
-    )
-    p.add_argument(
-        "--force",
-        action="store_true",
-        help="evaluate with --scenario even when the MCAP records another scenario's sha256",
-    )
-    p.set_defaults(func=_cmd_evaluate)
-
-    p = sub.add_parser(
-        "export",
-        help="export a plan as a mission (QGC WPL, QGroundControl .plan, GeoJSON, KML)",
-        description="Export plan.json for ground stations and GIS tools; see docs/export.md. "
-        "Coordinates go through the plan's geodetic origin (or the scenario's, for a plan "
-        "that has none). A wpl or plan mission gets a .param file beside it (same stem), the "
-        "ArduPlane parameters it is to be flown with; a .plan gets a geofence and a rally "
-        "point at home.",
-    )
-    p.add_argument("plan", help="plan.json written by skysweep plan/run")
-    p.add_argument("--format", required=True, choices=["wpl", "plan", "geojson", "kml"])
-    p.add_argument("-o", "--output", required=True, help="file to write")
-    p.add_argument("--scenario", help="the scenario (for the geodetic origin and camera)")
-    p.add_argument(
-        "--max-deviation-m",
-        type=float,
-        default=2.0,
-        help="largest distance between a Dubins arc and its waypoint chords (default 2 m)",
-    )
-    p.add_argument(
-        "--trigger-distance-m",
-        type=float,
-        default=None,
-        help="camera trigger distance on the covering segments (default: the plan's camera, "
-        "else the scenario's; a scenario with camera.trigger_mode passes exports its stations "
-        "on the passes)",
-    )
-    p.add_argument(
-        "--fence-margin-m",
-        type=float,
-        default=20.0,  # sim.mission_export.FENCE_MARGIN_M (not imported: the CLI imports lazily)
-        help=".plan geofence: the margin around the field and the planned track (default 20 m)",
-    )
-    p.set_defaults(func=_cmd_export)
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The `skysweep` argument parser: the commands in the order of `DESCRIPTION`."""
     ap = argparse.ArgumentParser(
@@ -518,7 +369,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_scenario_commands(sub)
     _add_check_and_sweep(sub)
-    _add_evaluate_and_export(sub)
+    add_evaluate_and_export(sub)
     return ap
 
 

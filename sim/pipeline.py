@@ -50,10 +50,12 @@ def scenario_digest(scn: Scenario) -> str:
 
 def plan_json_extras(scn: Scenario) -> dict[str, Any]:
     """The keyword arguments every plan.json of the scenario is written with: its geodetic
-    `origin` and the camera's trigger distance (`Scenario.camera_trigger_distance_m`)."""
+    `origin`, the camera's trigger distance (`Scenario.camera_trigger_distance_m`) and the hash
+    of every file it reads (`Scenario.inputs_record`)."""
     return {
         "origin": scn.origin_lat_lon_alt,
         "camera_trigger_distance_m": scn.camera_trigger_distance_m,
+        "inputs": scn.inputs_record,
     }
 
 

@@ -52,8 +52,10 @@ __all__ = [
     "PlanCheckError",
     "check_mission_trajectory",
     "check_plan",
+    "check_step_m",
     "check_trajectory",
     "require_valid",
+    "require_valid_trajectory",
 ]
 
 DEFAULT_STEP_M = 0.1
@@ -513,20 +515,33 @@ def check_mission_trajectory(
     )
 
 
-def check_plan(plan, step_m: float | None = None) -> PlanCheck:
-    """Check a `planner.result.CoveragePlan` against its own mission.
+def check_step_m(mission: Mission) -> float:
+    """The check's default step: a fifth of the planner's sampling step, at most
+    `DEFAULT_STEP_M`."""
+    return min(DEFAULT_STEP_M, min(mission.options.sample_step_m, 0.5) / 5.0)
 
-    The step defaults to a fifth of the planner's sampling step (at most `DEFAULT_STEP_M`).
-    """
+
+def check_plan(plan, step_m: float | None = None) -> PlanCheck:
+    """Check a `planner.result.CoveragePlan` against its own mission (step: `check_step_m`)."""
     m = plan.mission
-    if step_m is None:
-        step_m = min(DEFAULT_STEP_M, min(m.options.sample_step_m, 0.5) / 5.0)
-    return check_mission_trajectory(m, plan.trajectory, step_m)
+    return check_mission_trajectory(
+        m, plan.trajectory, check_step_m(m) if step_m is None else step_m
+    )
 
 
 def require_valid(plan, where: str = "plan", step_m: float | None = None) -> PlanCheck:
     """`check_plan`, raising `PlanCheckError` (one line: `where` and the first problems)."""
-    res = check_plan(plan, step_m)
+    return require_valid_trajectory(plan.mission, plan.trajectory, where, step_m)
+
+
+def require_valid_trajectory(
+    mission: Mission, traj: Trajectory, where: str = "plan", step_m: float | None = None
+) -> PlanCheck:
+    """`check_mission_trajectory` (step: `check_step_m`), raising `PlanCheckError` (one line:
+    `where` and the first problems): a plan read from a file is checked as a planned one is."""
+    res = check_mission_trajectory(
+        mission, traj, check_step_m(mission) if step_m is None else step_m
+    )
     if not res.ok:
         more = f" (and {len(res.problems) - 2} more)" if len(res.problems) > 2 else ""
         raise PlanCheckError(

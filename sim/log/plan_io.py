@@ -1,7 +1,8 @@
 """plan.json: the planned tour as a versioned JSON document, and its exact reading back.
 
 Format (schema "skysweep.plan/1"), documented in docs/plan-json.md:
-- `schema`, `scenario_sha256` (of the scenario text it was planned from), `origin` (the
+- `schema`, `scenario_sha256` (of the scenario text it was planned from), `inputs` (the hash of
+  the text and of every file the scenario reads, `sim.scenario.provenance`), `origin` (the
   geodetic point of the ENU origin: `lat_deg`, `lon_deg`, `alt_m`; null when unknown), `camera`
   (`trigger_distance_m`: the distance between photos, null when unknown), `direction_deg`
   (yaw of the passes, CCW from east), `spacing_m`, `length_m` (3D),
@@ -31,7 +32,6 @@ import json
 import math
 import os
 from collections.abc import Mapping
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -40,6 +40,8 @@ from planner.curves.trajectory import Primitive, Trajectory
 from planner.result import CoveragePlan
 from sim.atomic import write_text
 from sim.errors import UserError
+from sim.inputs import InputFileError, read_bounded
+from sim.log.plan_strict import MAX_PLAN_BYTES, PlanDocumentError, check_plan_document, loads_plan
 
 SCHEMA = "skysweep.plan/1"
 
@@ -56,15 +58,19 @@ def plan_to_dict(
     *,
     origin: tuple[float, float, float] | None = None,
     camera_trigger_distance_m: float | None = None,
+    inputs: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """The plan.json document of `plan`; `origin` (lat_deg, lon_deg, alt_m) is the geodetic
     point of its ENU origin and `camera_trigger_distance_m` the camera's distance between
-    photos (null when unknown)."""
+    photos (null when unknown); `inputs` the hash of every file it was planned from
+    (`sim.scenario.provenance.inputs_record`; left out when not given)."""
     traj = plan.trajectory
     samples = traj.sample(sample_step_m).xyz()
+    head: dict[str, Any] = {"schema": SCHEMA, "scenario_sha256": scenario_sha256}
+    if inputs is not None:
+        head["inputs"] = dict(inputs)
     return {
-        "schema": SCHEMA,
-        "scenario_sha256": scenario_sha256,
+        **head,
         "origin": _origin(origin),
         "camera": {
             "trigger_distance_m": _finite(camera_trigger_distance_m, "camera_trigger_distance_m")
@@ -204,6 +210,7 @@ def write_plan_json(
     *,
     origin: tuple[float, float, float] | None = None,
     camera_trigger_distance_m: float | None = None,
+    inputs: Mapping[str, Any] | None = None,
 ) -> None:
     """Write `plan_to_dict` of the plan to `path` atomically."""
     doc = plan_to_dict(
@@ -211,18 +218,39 @@ def write_plan_json(
         scenario_sha256=scenario_sha256,
         origin=origin,
         camera_trigger_distance_m=camera_trigger_distance_m,
+        inputs=inputs,
     )
     write_text(path, json.dumps(doc, separators=(",", ":")) + "\n")
 
 
 def read_plan_json(path: str | os.PathLike) -> dict[str, Any]:
-    path = Path(path)
+    """The plan document at `path`, read strictly: a regular file of at most `MAX_PLAN_BYTES`
+    that `parse_plan_json` accepts; `UserError` (one line naming the file and the item)."""
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        data = read_bounded(path, MAX_PLAN_BYTES, "plan.json")
+    except InputFileError as e:
+        raise UserError(f"{path}: not a readable plan.json ({e.problem})") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
         raise UserError(f"{path}: not a readable plan.json ({e})") from None
+    return parse_plan_json(text, str(path))
+
+
+def parse_plan_json(text: str, where: str) -> dict[str, Any]:
+    """The plan document of JSON `text` (named `where` in messages): schema `SCHEMA` and every
+    check of `sim.log.plan_strict.check_plan_document` (finite numbers, known kinds, a
+    continuous track, a monotone profile, sizes within bounds); `UserError` otherwise."""
+    try:
+        doc = loads_plan(text)
+    except (ValueError, RecursionError) as e:
+        raise UserError(f"{where}: not a readable plan.json ({e})") from None
     if not isinstance(doc, dict) or doc.get("schema") != SCHEMA:
-        raise UserError(f"{path}: schema is not {SCHEMA!r}")
+        raise UserError(f"{where}: schema is not {SCHEMA!r}")
+    try:
+        check_plan_document(doc)
+    except PlanDocumentError as e:
+        raise UserError(f"{where}: {e}") from None
     return doc
 
 

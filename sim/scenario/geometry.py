@@ -25,8 +25,10 @@ from shapely.geometry import Polygon
 from shapely.validation import explain_validity
 
 from planner.mission import Hole, Obstacle
+from sim.inputs import InputFileError
 from sim.scenario.keys import AREA_KEYS, HOLE_KEYS, OBSTACLE_KEYS
 from sim.scenario.model import GeoOrigin
+from sim.scenario.provenance import file_sha256
 from sim.scenario.strict_yaml import (
     TAG,
     Ctx,
@@ -199,6 +201,8 @@ class GeoInput:
     def __init__(self, base_dir: Path | None, origin: GeoOrigin) -> None:
         self.base_dir = base_dir
         self.origin = origin
+        # every file read, as the scenario names it, with its SHA-256 (sim.scenario.provenance)
+        self.files: list[tuple[str, str]] = []
 
     def to_enu(self, lonlat: np.ndarray) -> np.ndarray:
         from sim.geo.geoinput import lonlat_to_enu
@@ -220,9 +224,13 @@ class GeoInput:
         from sim.geo.geoinput import resolve_inside
 
         try:
-            return resolve_inside(self.base_dir, name)
+            path = resolve_inside(self.base_dir, name)
+            self.files.append((name, file_sha256(path)))
         except ValueError as e:
             raise ctx.error(node_line(node), m.sub(key), str(e)) from None
+        except InputFileError as e:
+            raise ctx.error(node_line(node), m.sub(key), f"{name}: {e.problem}") from None
+        return path
 
     def polygons(self, ctx: Ctx, m: StrictMap, key: str):
         from sim.geo.geoinput import read_polygons

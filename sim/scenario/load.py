@@ -28,6 +28,7 @@ from sim.scenario.geometry import GeoInput, geo_origin_default, read_field, read
 from sim.scenario.keys import CAMERA_KEYS, CLEARANCE_KEYS, PLANNER_KEYS, TOP_KEYS
 from sim.scenario.limits import read_aircraft
 from sim.scenario.model import TRIGGER_MODES, EvalSpec, Scenario
+from sim.scenario.provenance import file_sha256
 from sim.scenario.sections import (
     check_keys,
     read_camera,
@@ -223,7 +224,15 @@ def parse_scenario(
         expect=expect,
         text=text,
         faults=faults,
+        inputs=tuple(_aircraft_input(aircraft_dir, model) + geo.files),
     )
+
+
+def _aircraft_input(folder: Path | None, model: str | None) -> list[tuple[str, str]]:
+    """The aircraft model's limits.yaml as a provenance entry (`sim.scenario.provenance`)."""
+    if folder is None or model is None:
+        return []
+    return [(f"aircraft/{model}/limits.yaml", file_sha256(folder / "limits.yaml"))]
 
 
 def load_scenario(path: str | Path, *, aircraft_root: Path | None = None) -> Scenario:

@@ -18,6 +18,7 @@ from planner.mission import CameraSpec, Mission
 from sim.flight.faults import FaultSpec
 from sim.flight.loop import default_timeout_s
 from sim.geo.geodesy import DEFAULT_ORIGIN
+from sim.scenario.provenance import inputs_record
 
 __all__ = [
     "DEFAULT_ORIGIN_ALT_M",
@@ -139,6 +140,8 @@ class Scenario:
     expect: dict[str, float] = field(default_factory=dict)
     text: str = ""
     faults: FaultSpec = field(default_factory=FaultSpec)
+    # the files the scenario reads besides its text: (name, sha256), sim.scenario.provenance
+    inputs: tuple[tuple[str, str], ...] = ()
 
     @property
     def origin_lat_lon_alt(self) -> tuple[float, float, float]:
@@ -146,6 +149,12 @@ class Scenario:
         take it."""
         o = self.origin
         return (o.lat_deg, o.lon_deg, o.alt_m)
+
+    @property
+    def inputs_record(self) -> dict:
+        """plan.json's ``inputs``: the hash of the text and every file read
+        (`sim.scenario.provenance.inputs_record`)."""
+        return inputs_record(self.text, self.inputs)
 
     @property
     def camera_trigger_distance_m(self) -> float:

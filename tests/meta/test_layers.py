@@ -42,16 +42,17 @@ PLANNER_LAYERS: tuple[tuple[str, ...], ...] = (
 )
 SIM_LAYERS: tuple[tuple[str, ...], ...] = (
     ("sim", "sim.errors", "sim.atomic", "sim.paths", "sim.progress", "sim.testhooks"),
+    ("sim.inputs",),
     ("sim.geo",),
     ("sim.log",),
     ("sim.flight",),
     ("sim.scenario", "sim.evaluate"),
     ("sim.report", "sim.export", "sim.export_waypoints", "sim.gis_export"),
-    ("sim.pipeline", "sim.mission_export", "sim.attached_scenario"),
+    ("sim.pipeline", "sim.mission_export", "sim.attached_scenario", "sim.plan_trust"),
     ("sim.mission_mode",),
     ("sim.regression",),
     ("sim.studies",),
-    ("sim.cli",),
+    ("sim.cli", "sim.cli_plans"),
 )
 
 # Foreign library -> the one module (or package, ending in ".") of planner/sim that imports it.

@@ -188,6 +188,10 @@ def test_cli_export_refuses_a_plan_without_origin_or_with_another_one(demo_plan,
     moved = tmp_path / "moved.yaml"
     moved.write_text(DEMO.read_text() + "origin:\n  lat_deg: 50.08\n  lon_deg: 14.4178\n")
     rc, _, err = export(demo_plan, tmp_path / "x.waypoints", capsys, "--scenario", str(moved))
+    assert "not planned from" in one_error(rc, err)  # another scenario text (sim.plan_trust)
+    rc, _, err = export(
+        demo_plan, tmp_path / "x.waypoints", capsys, "--scenario", str(moved), "--force"
+    )
     assert "the plan's origin (50.077100000, 14.417800000, 0.000 m) is not the origin of " in (
         one_error(rc, err)
     )
@@ -247,7 +251,8 @@ def test_bad_export_input_in_a_real_process(tmp_path):
     )  # fmt: skip
     assert proc.returncode == 2 and proc.stdout == ""
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
-    assert proc.stderr.startswith(f"skysweep: error: {plan}: the plan records no geodetic origin")
+    # the strict reading comes first (sim.log.plan_strict)
+    assert proc.stderr == f"skysweep: error: {plan}: primitives: missing or empty\n"
 
 
 def test_exported_params_are_the_verified_tuning_with_the_airframes_numbers():

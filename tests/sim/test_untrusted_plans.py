@@ -1,0 +1,282 @@
+"""Plans as untrusted documents (issue 24): the strict reading of plan.json
+(sim.log.plan_strict), provenance over every file the scenario reads
+(sim.scenario.provenance), and the independent check of a plan read from a file
+(sim.plan_trust), through the real CLI; and input files read as regular files of bounded
+size (sim.inputs).
+
+The scenario here reads its field from a GeoJSON file, so that a plan can go stale without its
+YAML changing. Every refusal is exit 2 with one line naming the file and the item.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import threading
+from pathlib import Path
+
+import pytest
+
+from sim.cli import main
+from sim.log import plan_strict
+from sim.log.plan_io import read_plan_json
+from sim.log.plan_strict import PlanDocumentError, check_plan_document
+from sim.plan_trust import reusable_plan
+from sim.scenario import load_scenario
+
+FIELD = {
+    "type": "Feature",
+    "properties": {},
+    "geometry": {
+        "type": "Polygon",
+        "coordinates": [
+            [[14.4178, 50.0771], [14.4220, 50.0771], [14.4220, 50.0798], [14.4178, 50.0798]]
+        ],
+    },
+}
+SCENARIO = """\
+name: from-file
+aircraft: {model: x8, turn_radius_m: 40, max_climb_deg: 30, max_dive_deg: 30}
+origin: {lat_deg: 50.0771, lon_deg: 14.4178}
+area: {file: field.geojson}
+coverage_altitude_m: 20
+camera: {swath_m: 30}
+planner: {direction: 0, runs: 1}
+"""
+
+
+@pytest.fixture(scope="module")
+def planned(tmp_path_factory) -> tuple[Path, Path]:
+    """(scenario path, plan.json path) of the scenario above, planned once."""
+    d = tmp_path_factory.mktemp("planned")
+    (d / "field.geojson").write_text(json.dumps(FIELD))
+    (d / "s.yaml").write_text(SCENARIO)
+    assert main(["plan", str(d / "s.yaml"), "-o", str(d / "out")]) == 0
+    return d / "s.yaml", d / "out" / "plan.json"
+
+
+def _error(rc: int, err: str) -> str:
+    assert rc == 2, err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    return err.removeprefix("skysweep: error: ").rstrip("\n")
+
+
+def _export(plan: Path, out: Path, capsys, *extra: str) -> tuple[int, str]:
+    rc = main(["export", str(plan), "--format", "geojson", "-o", str(out), *extra])
+    return rc, capsys.readouterr().err
+
+
+def _tampered(doc: dict, how: str) -> str:
+    """plan.json text of `doc` edited as `how` says (as a careless script or hand would)."""
+    d = json.loads(json.dumps(doc))
+    p = d["primitives"]
+    if how == "nan":
+        p[3][0] = float("nan")
+    elif how == "infinity_scalar":
+        d["cost_m"] = float("inf")
+    elif how == "unknown_kind":
+        p[2][5] = "teleport"
+    elif how == "moved_10km":
+        p[4][0] += 10_000.0
+    elif how == "negative_length":
+        p[1][3] = -5.0
+    elif how == "altitude_1e308":
+        d["altitude_profile"]["z_m"][0] = 1e308
+    elif how == "index_float":
+        p[0][6] = 1.5
+    text = json.dumps(d)
+    if how == "overflow_literal":  # 1e999 reads as inf in Python's json
+        text = text.replace('"cost_m": ', '"cost_m": 1e999, "x": ', 1)
+    return text
+
+
+TAMPERED = {
+    "nan": "primitive 3: x0_m is NaN",
+    "infinity_scalar": "cost_m is Infinity",
+    "overflow_literal": "cost_m is Infinity",
+    "unknown_kind": "primitive 2: kind 'teleport' is not one of cover, maneuver",
+    "moved_10km": "primitive 4: starts 1e+04 m from the end of primitive 3 (more than 0.01 m: "
+    "the track is not continuous)",
+    "negative_length": "primitive 1: length_m -5 is outside [0, 1e+07]",
+    "altitude_1e308": "altitude_profile.z_m[0]: 1e+308 m is outside +-20000 m",
+    "index_float": "primitive 0: index 1.5 is not an integer >= -1",
+}
+
+
+@pytest.mark.parametrize("how", sorted(TAMPERED))
+def test_export_refuses_a_tampered_plan_naming_the_item(how, planned, tmp_path, capsys) -> None:
+    _, plan = planned
+    bad = tmp_path / "plan.json"
+    bad.write_text(_tampered(json.loads(plan.read_text()), how))
+    out = tmp_path / "track.geojson"
+    rc, err = _export(bad, out, capsys)
+    assert _error(rc, err) == f"{bad}: {TAMPERED[how]}"
+    assert not out.exists()
+
+
+def test_a_profile_whose_knots_go_back_is_refused(planned) -> None:
+    _, plan = planned
+    doc = json.loads(plan.read_text())
+    total = sum(p[3] for p in doc["primitives"])
+    doc["altitude_profile"] = {"s_m": [0.0, 10.0, 5.0, total], "z_m": [20.0] * 4}
+    with pytest.raises(PlanDocumentError, match=r"s_m\[2\]: 5 m comes after 10 m"):
+        check_plan_document(doc)
+    doc["altitude_profile"] = {"s_m": [0.0, total - 1.0], "z_m": [20.0] * 2}
+    with pytest.raises(PlanDocumentError, match=r"spans \[0, .*\] m, not the primitives'"):
+        check_plan_document(doc)
+
+
+def test_the_plans_skysweep_writes_pass_the_strict_reading(planned) -> None:
+    _, plan = planned
+    doc = read_plan_json(plan)
+    assert len(doc["primitives"]) > 10 and doc["inputs"]["files"][1]["path"] == "field.geojson"
+
+
+def test_sizes_beyond_the_limits_are_refused(planned, monkeypatch) -> None:
+    _, plan = planned
+    doc = json.loads(plan.read_text())
+    monkeypatch.setattr(plan_strict, "MAX_PRIMITIVES", len(doc["primitives"]) - 1)
+    with pytest.raises(PlanDocumentError, match="more than the limit of"):
+        check_plan_document(doc)
+
+
+def test_a_plan_flown_in_still_air_keeps_its_own_turn_radius(planned) -> None:
+    _, plan = planned
+    doc = json.loads(plan.read_text())
+    arc = next(i for i, p in enumerate(doc["primitives"]) if p[4] != 0.0)
+    doc["primitives"][arc][4] *= 2.0  # a 20 m turn in a plan of 40 m
+    with pytest.raises(PlanDocumentError, match=f"primitive {arc}: curvature_1pm .* tighter"):
+        check_plan_document(doc)
+
+
+def test_a_structurally_sound_plan_that_climbs_too_steeply_fails_the_check(
+    planned, tmp_path, capsys
+) -> None:
+    scenario, plan = planned
+    doc = json.loads(plan.read_text())
+    total = sum(p[3] for p in doc["primitives"])
+    doc["altitude_profile"] = {"s_m": [0.0, 100.0, 200.0, total], "z_m": [20.0, 120.0, 20.0, 20.0]}
+    bad = tmp_path / "plan.json"
+    bad.write_text(json.dumps(doc))
+    rc, err = _export(bad, tmp_path / "t.geojson", capsys, "--scenario", str(scenario))
+    msg = _error(rc, err)
+    assert msg.startswith(f"{bad}: the plan failed the independent check: ") and "climb" in msg
+
+
+def test_a_plan_whose_field_file_changed_is_refused_by_export_unless_forced(
+    planned, tmp_path, capsys
+) -> None:
+    scenario, plan = planned
+    d = tmp_path / "moved"
+    d.mkdir()
+    wider = json.loads(json.dumps(FIELD))
+    wider["geometry"]["coordinates"][0][1][0] = 14.4230  # the field widened since
+    (d / "field.geojson").write_text(json.dumps(wider))
+    (d / "s.yaml").write_text(scenario.read_text())
+    rc, err = _export(plan, tmp_path / "t.geojson", capsys, "--scenario", str(d / "s.yaml"))
+    assert _error(rc, err) == (
+        f"{plan}: not planned from {d / 's.yaml'} as it is now: field.geojson changed since it "
+        "was planned (plan it again, or pass --force to use it anyway)"
+    )
+    forced = ("--scenario", str(d / "s.yaml"), "--force")
+    rc, _ = _export(plan, tmp_path / "t.geojson", capsys, *forced)
+    assert rc == 0
+    rc, _ = _export(plan, tmp_path / "u.geojson", capsys, "--scenario", str(scenario))
+    assert rc == 0
+
+
+def test_fly_plans_again_when_its_plan_is_stale_and_says_why(planned, tmp_path, capsys) -> None:
+    scenario, plan = planned
+    scn = load_scenario(scenario)
+    got = reusable_plan(plan, scn)
+    assert got is not None and got[0] == json.loads(plan.read_text())
+    old = json.loads(plan.read_text())
+    del old["inputs"]  # planned before plan.json kept the hash of the files
+    (tmp_path / "plan.json").write_text(json.dumps(old))
+    assert reusable_plan(tmp_path / "plan.json", scn) is None
+    out = capsys.readouterr().out
+    assert out == (
+        f"note: planning again: {tmp_path / 'plan.json'} is stale (it records no hash of the "
+        "scenario's files (planned by an older skysweep))\n"
+    )
+    (tmp_path / "plan.json").write_text("{not json")
+    assert reusable_plan(tmp_path / "plan.json", scn) is None
+    assert capsys.readouterr().out.startswith("note: planning again: ")
+
+
+def test_fly_refuses_a_tampered_plan_that_claims_the_current_inputs(
+    planned, tmp_path, capsys
+) -> None:
+    scenario, plan = planned
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "plan.json").write_text(_tampered(json.loads(plan.read_text()), "moved_10km"))
+    rc = main(["fly", str(scenario), "-o", str(out), "-q"])
+    msg = _error(rc, capsys.readouterr().err)
+    assert msg == f"{out / 'plan.json'}: {TAMPERED['moved_10km']}"
+    assert not (out / "flight.mcap").exists()
+
+
+def test_a_fifo_scenario_does_not_block_and_dev_zero_is_not_read_whole(tmp_path, capsys) -> None:
+    fifo = tmp_path / "s.yaml"
+    os.mkfifo(fifo)
+    done: list[int] = []
+    t = threading.Thread(target=lambda: done.append(main(["plan", str(fifo), "-o", "o"])))
+    t.start()
+    t.join(30)  # a bound on a hang, not a timing: it returns at once
+    assert done == [2]
+    assert _error(2, capsys.readouterr().err) == (
+        f"{fifo}: is a FIFO (named pipe), not a regular scenario file"
+    )
+    rc = main(["plan", "/dev/zero", "-o", str(tmp_path / "o")])
+    assert _error(rc, capsys.readouterr().err) == (
+        "/dev/zero: is a character device, not a regular scenario file"
+    )
+    fifo_plan = tmp_path / "plan.json"
+    os.mkfifo(fifo_plan)
+    rc, err = _export(fifo_plan, tmp_path / "t.geojson", capsys)
+    assert _error(rc, err) == (
+        f"{fifo_plan}: not a readable plan.json (is a FIFO (named pipe), not a regular plan.json)"
+    )
+
+
+def test_an_input_over_the_size_limit_is_refused_before_it_is_read(tmp_path, monkeypatch):
+    from sim import inputs
+
+    big = tmp_path / "big"
+    big.write_bytes(b"x" * 101)
+    with pytest.raises(inputs.InputFileError, match="file is 101 bytes, larger than the limit"):
+        inputs.read_bounded(big, 100)
+    assert inputs.read_bounded(big, 101) == b"x" * 101
+
+
+@pytest.mark.parametrize(
+    ("text", "problem"),
+    [
+        ("[]", "not a skysweep.baseline/1 baseline"),
+        ('{"schema": "skysweep.baseline/1", "scenarios": {"a": 3}}', "scenarios.a: not a mapping"),
+        (
+            '{"schema": "skysweep.baseline/1", "scenarios": {"a": {"flown_coverage": "x"}}}',
+            "scenarios.a.flown_coverage: 'x' is not a finite number or null",
+        ),
+        (
+            '{"schema": "skysweep.baseline/1", "scenarios": {"a": {"flown_coverage": NaN}}}',
+            "not a readable baseline (NaN is not a number JSON allows)",
+        ),
+        ("\xff{", "not a readable baseline"),
+    ],
+)
+def test_check_with_a_malformed_baseline_exits_2_before_any_flight(
+    text, problem, planned, tmp_path, capsys
+) -> None:
+    scenario, _ = planned
+    folder = tmp_path / "reg"
+    folder.mkdir()
+    (folder / "field.geojson").write_text(json.dumps(FIELD))
+    (folder / "a.yaml").write_text(scenario.read_text())
+    base = tmp_path / "baseline.json"
+    base.write_bytes(text.encode("latin-1"))
+    rc = main(["check", str(folder), "--baseline", str(base), "-o", str(tmp_path / "o"), "-q"])
+    msg = _error(rc, capsys.readouterr().err)
+    assert msg.startswith(f"{base}: ") and problem in msg
+    assert not (tmp_path / "o").exists()
