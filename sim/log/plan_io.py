@@ -51,6 +51,12 @@ def _r(x: float, nd: int = 6) -> float:
     return 0.0 if v == 0 else v
 
 
+def _r_known(x: float, nd: int = 6) -> float | None:
+    """`_r`, or None (null) for a figure the method did not compute (NaN: the cells method's
+    flight times): plan.json holds finite numbers only (`sim.log.plan_strict`)."""
+    return None if math.isnan(float(x)) else _r(x, nd)
+
+
 def plan_to_dict(
     plan: CoveragePlan,
     sample_step_m: float = 1.0,
@@ -82,7 +88,7 @@ def plan_to_dict(
         "cost_m": _r(plan.cost_m, 3),
         "closed": bool(traj.closed),
         "covered_fraction": _r(plan.covered_fraction),
-        "time_s": _r(plan.time_s, 3),
+        "time_s": _r_known(plan.time_s, 3),
         "wind_enu_mps": [_r(v) for v in plan.wind_enu_mps],
         "turn_radius_m": _r(plan.mission.airframe.turn_radius_m),
         "coverage_alt_m": _r(plan.mission.coverage_alt_m),
@@ -109,7 +115,7 @@ def plan_to_dict(
                 "lifted": m.lifted,
                 "max_alt_m": _r(m.max_alt_m),
                 "cost_m": _r(m.cost_m),
-                "time_s": _r(m.time_s, 3),
+                "time_s": _r_known(m.time_s, 3),
             }
             for m in plan.maneuvers
         ],

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from planner.mission import Airframe
+from sim.scenario.bounds import bounds_of as _b
 from sim.scenario.keys import AIRCRAFT_KEYS
 from sim.scenario.strict_yaml import (
     REQUIRED,
@@ -102,18 +103,29 @@ def read_aircraft(ctx: Ctx, top: StrictMap, root: Path) -> tuple[Airframe, str |
         folder, limits, lsrc = _load_limits(ctx, model, a.line_of("model"), a.sub("model"), root)
     from_model = f"required: the aircraft model {model!r} does not give it" if model else "required"
 
-    def value(key: str, limit_key: str, fallback: Any, **bounds: float) -> float:
+    def value(key: str, limit_key: str, fallback: Any, **bounds: Any) -> float:
         default = limits.get(limit_key, fallback)
         if default is REQUIRED and not a.has(key):
             raise a.missing(key, from_model)
         return a.number(key, default, **bounds)
 
-    radius = value("turn_radius_m", "min_turn_radius_m", REQUIRED, unit="m", gt=0.0)
+    radius = value(
+        "turn_radius_m", "min_turn_radius_m", REQUIRED, unit="m", gt=0.0, **_b("turn_radius_m")
+    )
     climb = value("max_climb_deg", "max_climb_deg", REQUIRED, unit="deg", gt=0.0, lt=90.0)
     dive = value("max_dive_deg", "max_dive_deg", REQUIRED, unit="deg", gt=0.0, lt=90.0)
-    airspeed = value("cruise_airspeed_mps", "cruise_airspeed_mps", 17.0, unit="m/s", gt=0.0)
+    airspeed = value(
+        "cruise_airspeed_mps",
+        "cruise_airspeed_mps",
+        17.0,
+        unit="m/s",
+        gt=0.0,
+        **_b("cruise_airspeed_mps"),
+    )
     bank = value("bank_max_deg", "bank_max_deg", 45.0, unit="deg", gt=0.0, lt=90.0)
-    pull_up = value("pull_up_radius_m", "min_pull_up_radius_m", 0.0, unit="m", ge=0.0)
+    pull_up = value(
+        "pull_up_radius_m", "min_pull_up_radius_m", 0.0, unit="m", ge=0.0, **_b("pull_up_radius_m")
+    )
     pitch0 = value("cruise_pitch_deg", "cruise_pitch_deg", 0.0, unit="deg", gt=-30.0, lt=30.0)
 
     def over(key: str, got: float, lim_key: str, word: str, unit: str) -> None:

@@ -21,11 +21,14 @@ import math
 import re
 from pathlib import Path
 
+import numpy as np
+
 from planner.geometry.obstacles import validate_obstacles
 from planner.mission import Mission, Obstacle, PlannerOptions
 from sim.paths import AIRCRAFT_ROOT
+from sim.scenario.bounds import bounds_of, check_work
 from sim.scenario.geometry import GeoInput, geo_origin_default, read_field, read_obstacles
-from sim.scenario.keys import CAMERA_KEYS, CLEARANCE_KEYS, PLANNER_KEYS, TOP_KEYS
+from sim.scenario.keys import CAMERA_KEYS, CLEARANCE_KEYS, EVAL_KEYS, PLANNER_KEYS, TOP_KEYS
 from sim.scenario.limits import read_aircraft
 from sim.scenario.model import TRIGGER_MODES, EvalSpec, Scenario
 from sim.scenario.provenance import file_sha256
@@ -125,6 +128,40 @@ def _check_obstacles(
         raise ctx.error(line, key, str(e)) from None
 
 
+def _check_work(ctx, top, field_xy, swath_m, airframe, options, evaluation, trigger) -> None:
+    """`sim.scenario.bounds.check_work`, its error at the key to change."""
+    xy = np.asarray(field_xy, dtype=float)
+    interval, distance = trigger
+    spacing = distance if distance is not None else interval * airframe.cruise_airspeed_mps
+    hit = check_work(
+        tuple(float(v) for v in np.ptp(xy, axis=0)),
+        swath_m,
+        airframe.turn_radius_m,
+        options.run_in_m,
+        options.sample_step_m,
+        evaluation.resolution_m,
+        spacing,
+    )
+    if hit is None:
+        return
+    what, message = hit
+    section, keys = {
+        "swath": ("camera", CAMERA_KEYS),
+        "sample_step_m": ("planner", PLANNER_KEYS),
+        "resolution_m": ("evaluation", EVAL_KEYS),
+        "trigger": ("camera", CAMERA_KEYS),
+    }[what]
+    m = top.mapping(section, keys)
+    wanted = {
+        "swath": ("swath_m", "fov_deg"),
+        "trigger": ("trigger_distance_m", "trigger_interval_s"),
+    }.get(what, (what,))
+    key = next((k for k in wanted if m.has(k)), None)
+    if key is None:
+        raise ctx.error(top.key_line(section), section, message)
+    raise ctx.error(m.line_of(key), m.sub(key), message)
+
+
 def _coverage_options(top: StrictMap, options: PlannerOptions, evaluation: EvalSpec):
     """`options` with planner.coverage_band_m and coverage_max_tilt_deg (default: the
     evaluation's band and tilt; a tilt of 0 means no tilt limit)."""
@@ -170,16 +207,18 @@ def parse_scenario(
     origin = read_origin(ctx, top, geo_origin_default(ctx, top, base_dir))
     geo = GeoInput(base_dir, origin)
     field_xy, holes, width, field_line = read_field(ctx, top, geo)
-    alt_m = top.number("coverage_altitude_m", unit="m", gt=0.0)
+    alt_m = top.number("coverage_altitude_m", unit="m", gt=0.0, **bounds_of("coverage_altitude_m"))
     camera, swath_m, interval, distance = read_camera(ctx, top, alt_m)
     trigger_mode = top.mapping("camera", CAMERA_KEYS).string(
         "trigger_mode", "continuous", TRIGGER_MODES
     )
     _check_swath(ctx, top, swath_m, width, field_line)
     clearance = top.mapping("clearance", CLEARANCE_KEYS)
-    clear_h = clearance.number("horizontal_m", 5.0, unit="m", ge=0.0)
-    clear_v = clearance.number("vertical_m", 5.0, unit="m", ge=0.0)
-    margin_v = clearance.number("tracking_margin_m", 2.0, unit="m", ge=0.0)
+    clear_h = clearance.number("horizontal_m", 5.0, unit="m", ge=0.0, **bounds_of("clearance"))
+    clear_v = clearance.number("vertical_m", 5.0, unit="m", ge=0.0, **bounds_of("clearance"))
+    margin_v = clearance.number(
+        "tracking_margin_m", 2.0, unit="m", ge=0.0, **bounds_of("clearance")
+    )
     options = read_planner(ctx, top, seed, clear_h, clear_v, geo)
     options = dataclasses.replace(options, tracking_margin_v_m=margin_v)
     obstacles = read_obstacles(ctx, top, geo)
@@ -193,6 +232,7 @@ def parse_scenario(
     evaluation = read_eval(ctx, top)
     options = _coverage_options(top, options, evaluation)
     expect = read_expect(ctx, top)
+    _check_work(ctx, top, field_xy, swath_m, airframe, options, evaluation, (interval, distance))
     faults = read_faults(ctx, top, airframe.cruise_airspeed_mps)
     terrain = read_terrain(ctx, top, geo, field_xy, airframe, options)
 

@@ -19,6 +19,7 @@ import numpy as np
 
 from planner.mission import PLANNER_METHODS, Airframe, CameraSpec, PlannerOptions
 from sim.flight.faults import AirspeedFault, FaultSpec, GpsFault, GustFault, MotorFault
+from sim.scenario.bounds import MAX_WIND_FRACTION, bounds_of
 from sim.scenario.geometry import MAX_DISTANCE_FROM_ORIGIN_M, GeoInput, read_lonlat
 from sim.scenario.keys import (
     AIRCRAFT_KEYS,
@@ -97,7 +98,7 @@ def read_camera(
             "give either camera.swath_m or camera.fov_deg, not both",
         )
     if c.has("swath_m"):
-        swath = c.number("swath_m", unit="m", gt=0.0)
+        swath = c.number("swath_m", unit="m", gt=0.0, **bounds_of("swath_m"))
         fov_x = 2.0 * math.atan(swath / (2.0 * alt_m * (1.0 - overlap)))
     elif c.has("fov_deg"):
         fov_x = math.radians(c.number("fov_deg", unit="deg", gt=0.0, lt=180.0))
@@ -130,9 +131,13 @@ def read_camera(
     interval: float | None = None
     distance: float | None = None
     if c.has("trigger_distance_m"):
-        distance = c.number("trigger_distance_m", unit="m", gt=0.0)
+        distance = c.number(
+            "trigger_distance_m", unit="m", gt=0.0, **bounds_of("trigger_distance_m")
+        )
     else:
-        interval = c.number("trigger_interval_s", 0.5, unit="s", gt=0.0)
+        interval = c.number(
+            "trigger_interval_s", 0.5, unit="s", gt=0.0, **bounds_of("trigger_interval_s")
+        )
     camera = CameraSpec(
         fov_x_rad=fov_x,
         fov_y_rad=fov_y,
@@ -204,20 +209,24 @@ def read_planner(
     return PlannerOptions(
         direction=direction,
         solver=p.string("solver", "auto", SOLVERS),
-        runs=p.integer("runs", 5, ge=1),
+        runs=p.integer("runs", 5, ge=1, **bounds_of("runs")),
         seed=p.integer("seed", seed, ge=0),
-        time_limit_s=p.number("time_limit_s", 3.0, unit="s", gt=0.0),
+        time_limit_s=p.number("time_limit_s", 3.0, unit="s", gt=0.0, **bounds_of("time_limit_s")),
         home_xy=home,
-        penalty_k=p.number("penalty_k", 1.0, ge=0.0),
+        penalty_k=p.number("penalty_k", 1.0, ge=0.0, **bounds_of("penalty_k")),
         min_coverage=p.number("min_coverage", DEFAULT_MIN_COVERAGE, ge=0.0, le=1.0),
         end_xy=end_xy,
         free_end=free_end,
         clearance_h_m=clear_h,
         clearance_v_m=clear_v,
-        sample_step_m=p.number("sample_step_m", 1.0, unit="m", gt=0.0),
-        run_in_m=p.number("run_in_m", 0.0, unit="m", ge=0.0),
+        sample_step_m=p.number(
+            "sample_step_m", 1.0, unit="m", gt=0.0, **bounds_of("sample_step_m")
+        ),
+        run_in_m=p.number("run_in_m", 0.0, unit="m", ge=0.0, **bounds_of("run_in_m")),
         headlands=p.string("headlands", "auto", ("auto", "never", "always")),
-        headland_margin_m=p.number("headland_margin_m", 5.0, unit="m", ge=0.0),
+        headland_margin_m=p.number(
+            "headland_margin_m", 5.0, unit="m", ge=0.0, **bounds_of("headland_margin_m")
+        ),
         method=p.string("method", "thesis", PLANNER_METHODS),
     )
 
@@ -263,6 +272,14 @@ def read_planner_wind(
 def _wind_speed_from(ctx: Ctx, w: StrictMap, airspeed_mps: float) -> tuple[float, float]:
     """(speed_mps, from_rad) of a wind mapping; a wind at or above the airspeed is an error."""
     speed = w.number("speed_mps", 0.0, unit="m/s", ge=0.0)
+    if airspeed_mps > speed > MAX_WIND_FRACTION * airspeed_mps:
+        raise ctx.error(
+            w.line_of("speed_mps"),
+            w.sub("speed_mps"),
+            f"{fmt_number(speed)} m/s is more than {100 * MAX_WIND_FRACTION:.0f} % of the cruise "
+            f"airspeed {fmt_number(airspeed_mps)} m/s (aircraft.cruise_airspeed_mps): the "
+            "planner's turns in so strong a wind are not flyable",
+        )
     if speed >= airspeed_mps:
         raise ctx.error(
             w.line_of("speed_mps"),
@@ -302,7 +319,7 @@ def read_eval(ctx: Ctx, top: StrictMap) -> EvalSpec:
     """`evaluation:`: the coverage grid, the altitude band and the steepest usable tilt."""
     e = top.mapping("evaluation", EVAL_KEYS)
     return EvalSpec(
-        resolution_m=e.number("resolution_m", 0.5, unit="m", gt=0.0),
+        resolution_m=e.number("resolution_m", 0.5, unit="m", gt=0.0, **bounds_of("resolution_m")),
         altitude_band_m=e.number("altitude_band_m", 2.0, unit="m", gt=0.0),
         max_tilt_rad=math.radians(e.number("max_tilt_deg", 15.0, unit="deg", gt=0.0, lt=90.0)),
     )

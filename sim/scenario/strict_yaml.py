@@ -158,24 +158,28 @@ def check_range(
     ge: float | None = None,
     lt: float | None = None,
     le: float | None = None,
+    limits: tuple[float | None, float | None, str] | None = None,
 ) -> None:
     """Raise the error of `value` at `line`/`path` unless it is > gt, >= ge, < lt and <= le
-    (those given)."""
+    (those given), and within `limits` (lowest, highest, the reason: `sim.scenario.bounds`),
+    whose message ends with the reason."""
     u = f" {unit}" if unit else ""
-    if gt is not None and not value > gt:
-        raise ctx.error(
-            line, path, f"must be greater than {fmt_number(gt)}{u}, got {fmt_number(value)}"
-        )
-    if ge is not None and not value >= ge:
-        raise ctx.error(
-            line, path, f"must be at least {fmt_number(ge)}{u}, got {fmt_number(value)}"
-        )
-    if lt is not None and not value < lt:
-        raise ctx.error(
-            line, path, f"must be less than {fmt_number(lt)}{u}, got {fmt_number(value)}"
-        )
-    if le is not None and not value <= le:
-        raise ctx.error(line, path, f"must be at most {fmt_number(le)}{u}, got {fmt_number(value)}")
+    lo, hi, why = limits if limits is not None else (None, None, "")
+    checks = (
+        (gt, lambda b: value > b, "greater than", ""),
+        (ge, lambda b: value >= b, "at least", ""),
+        (lt, lambda b: value < b, "less than", ""),
+        (le, lambda b: value <= b, "at most", ""),
+        (lo, lambda b: value >= b, "at least", f" ({why})"),
+        (hi, lambda b: value <= b, "at most", f" ({why})"),
+    )
+    for bound, ok, word, reason in checks:
+        if bound is not None and not ok(bound):
+            raise ctx.error(
+                line,
+                path,
+                f"must be {word} {fmt_number(bound)}{u}, got {fmt_number(value)}{reason}",
+            )
 
 
 def read_xy(ctx: Ctx, node: Node, path: str) -> tuple[float, float]:
@@ -260,7 +264,7 @@ class StrictMap:
         return self.ctx.error(self.key_line(key), self.sub(key), f"missing ({why})")
 
     def number(
-        self, key: str, default: Any = REQUIRED, *, unit: str = "", **bounds: float
+        self, key: str, default: Any = REQUIRED, *, unit: str = "", limits=None, **bounds: float
     ) -> float:
         node = self.node(key)
         if node is None:
@@ -268,10 +272,12 @@ class StrictMap:
                 raise self.missing(key)
             return default
         value = read_number(self.ctx, node, self.sub(key))
-        check_range(self.ctx, node_line(node), self.sub(key), value, unit=unit, **bounds)
+        check_range(
+            self.ctx, node_line(node), self.sub(key), value, unit=unit, limits=limits, **bounds
+        )
         return value
 
-    def integer(self, key: str, default: Any = REQUIRED, **bounds: float) -> int:
+    def integer(self, key: str, default: Any = REQUIRED, *, limits=None, **bounds: float) -> int:
         node = self.node(key)
         if node is None:
             if default is REQUIRED:
@@ -282,7 +288,7 @@ class StrictMap:
                 node_line(node), self.sub(key), f"expected an integer, got {describe(node)}"
             )
         value = int(self.ctx.constructor.construct_object(node))
-        check_range(self.ctx, node_line(node), self.sub(key), value, **bounds)
+        check_range(self.ctx, node_line(node), self.sub(key), value, limits=limits, **bounds)
         return value
 
     def string(
