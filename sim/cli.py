@@ -5,25 +5,26 @@ traceback), including a plan that fails the independent check (`sim.evaluate.pla
 any OSError on input or output (`sim.errors.describe_oserror`: the path and the cause) or an
 output folder another run holds (`sim.outdir`); 3 the flight did not complete (crashed,
 stalled, timed out); 4 internal error (a bug: one line on stderr, the traceback in a log file,
-`sim.errors.write_crash_log`); 130 interrupted (SIGINT, or SIGTERM, which the CLI turns into
-the same KeyboardInterrupt so that every output is left whole or absent).
+`sim.errors.write_crash_log`); 130 interrupted (SIGINT or SIGTERM, at any moment: `sim.interrupts`
+turns the first into a KeyboardInterrupt at a safe point, so that every output is left whole or
+absent, and ignores the rest).
 """
 
 from __future__ import annotations
 
-import signal
+import os
+import sys
 
-if __name__ == "__main__":
-    # `python -m sim.cli`: a Ctrl-C before main() has its handling in place (during the
-    # imports) stops the start-up quietly, with the default action (nothing is written yet),
-    # rather than with a traceback; main() puts the KeyboardInterrupt back
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
+from sim import interrupts
+
+if __name__ == "__main__" or os.path.basename(sys.argv[0]) == "skysweep":
+    # the program (`skysweep`, `python -m sim.cli`): SIGINT and SIGTERM are handled from here,
+    # before any other import, to the process's end (sim.interrupts); a library import of
+    # sim.cli leaves them alone, and main() installs them for the command only
+    interrupts.install()
 
 import argparse
-import contextlib
 import math
-import sys
-import threading
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -62,8 +63,10 @@ def _progress_wanted(args: argparse.Namespace) -> bool:
 def _cmd_plan(args: argparse.Namespace) -> int:
     from sim.log.plan_io import write_plan_json
     from sim.pipeline import make_plan, plan_json_extras, scenario_digest
-    from sim.report.figures import plot_plan
+    from sim.report.figures import load_pyplot, plot_plan
     from sim.scenario import load_scenario
+
+    load_pyplot()  # no import left to the interruptible part (sim.interrupts)
 
     scn = load_scenario(args.scenario)
     out = Path(args.output)
@@ -219,7 +222,10 @@ def _print_mission_run(metrics: dict, out: Path) -> None:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from sim.pipeline import run_scenario
+    from sim.report.figures import load_pyplot
     from sim.scenario import load_scenario
+
+    load_pyplot()  # no import left to the interruptible part (sim.interrupts)
 
     scn = load_scenario(args.scenario)
     out = Path(args.output)
@@ -373,38 +379,18 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
-def raise_interrupt(signum: int, frame: object) -> None:
-    """The SIGTERM handler while a command runs: raises KeyboardInterrupt, as SIGINT does, so
-    that a terminated command leaves every output whole or absent (exit 130)."""
-    raise KeyboardInterrupt(f"signal {signum}")
-
-
-@contextlib.contextmanager
-def _sigterm_interrupts():
-    """SIGTERM raises KeyboardInterrupt (as SIGINT does) while the command runs."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    old = signal.getsignal(signal.SIGTERM)
-    try:
-        signal.signal(signal.SIGTERM, raise_interrupt)
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, old)
-
-
 def main(argv: Sequence[str] | None = None) -> int:
-    # the interrupt is caught outside the SIGTERM handler's set-up and restore too: a signal
-    # that lands there (as `signal.signal` returns) must not escape as a traceback
+    # the interrupt is caught outside the handlers' set-up and restore too (sim.interrupts)
+    old: dict = {}
     try:
-        if threading.current_thread() is threading.main_thread() and (
-            signal.getsignal(signal.SIGINT) is signal.SIG_DFL
-        ):
-            signal.signal(signal.SIGINT, signal.default_int_handler)
-        with _sigterm_interrupts():
+        try:
+            old = interrupts.handlers()
+            interrupts.begin()
             return _main(argv)
+        finally:
+            interrupts.end(old)
     except KeyboardInterrupt:
-        print("skysweep: interrupted", file=sys.stderr)
+        print(interrupts.MESSAGE, file=sys.stderr)
         return 130
 
 

@@ -21,6 +21,8 @@ Without ``SKYSWEEP_TEST_PAUSE_AT`` every `pause_at` returns at once (one string 
 and nothing else changes. The points (grep ``pause_at(`` for the calls):
 
 - ``planning``: `sim.pipeline.make_plan`, before the planner runs;
+- ``import-figures``: the import of `sim.report.figures`, at its module level (a signal there
+  lands inside an import: `sim.interrupts` defers it until the import is done);
 - ``plot-plan``: `sim.report.figures.plot_plan`, before the figure is drawn (plan.json is
   already written by ``skysweep plan``);
 - ``flight-row``: `sim.flight.loop.fly`, after each row of the flight log is recorded (``#N``:

@@ -48,8 +48,13 @@ _FIELD_EDGE = "#2f6b1f"
 # Sampling step of the planned trajectory in the figures.
 _PLAN_STEP_M = 1.0
 
+pause_at("import-figures")  # while this module is being imported (tests of sim.interrupts)
 
-def _pyplot():
+
+def load_pyplot():
+    """matplotlib.pyplot on the Agg backend, imported on first use. The commands that draw
+    call it before their interruptible part (`sim.cli`): an import is where a signal must wait
+    (`sim.interrupts`), so none is left to the middle of a run."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -95,7 +100,7 @@ def _draw_field(ax, plan: CoveragePlan) -> None:
 def plot_plan(plan: CoveragePlan, path: str | os.PathLike) -> None:
     """Top view: field, obstacles, covering segments, maneuvers, start, direction arrow."""
     pause_at("plot-plan")
-    plt = _pyplot()
+    plt = load_pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 7.5))
     _draw_field(ax, plan)
     s = plan.trajectory.sample(1.0)

@@ -41,7 +41,15 @@ PLANNER_LAYERS: tuple[tuple[str, ...], ...] = (
     ("planner.plan",),
 )
 SIM_LAYERS: tuple[tuple[str, ...], ...] = (
-    ("sim", "sim.errors", "sim.atomic", "sim.paths", "sim.progress", "sim.testhooks"),
+    (
+        "sim",
+        "sim.errors",
+        "sim.atomic",
+        "sim.paths",
+        "sim.progress",
+        "sim.testhooks",
+        "sim.interrupts",
+    ),
     ("sim.inputs",),
     ("sim.geo",),
     ("sim.log",),

@@ -136,14 +136,16 @@ def test_the_folder_checker_sees_a_torn_file(tmp_path: Path) -> None:
     assert len(problems) == 3, problems
 
 
-@pytest.mark.parametrize("call", [1, 2])
-def test_interrupt_while_the_sigterm_handler_is_set_or_restored_exits_130(
+@pytest.mark.parametrize("call", [1, 6])
+def test_interrupt_while_the_handlers_are_set_or_restored_exits_130(
     monkeypatch, capsys, tmp_path: Path, call: int
 ) -> None:
     """The CI once saw a SIGINT land inside `signal.signal` as main() installed its SIGTERM
-    handler: a traceback and an abort (-6) at shutdown. Call 1 is the set-up, call 2 the
-    restore after the command ran."""
+    handler: a traceback and an abort (-6) at shutdown. Call 1 is the first of the set-up
+    (sim.interrupts.begin; the restore follows), call 6 the last of the restore after the
+    command ran (sim.interrupts.end puts back the caller's three handlers)."""
     import sim.cli as cli
+    from sim import interrupts
 
     real = signal.signal
     calls = []
@@ -155,20 +157,21 @@ def test_interrupt_while_the_sigterm_handler_is_set_or_restored_exits_130(
             raise KeyboardInterrupt
         return out
 
-    monkeypatch.setattr(cli.signal, "signal", flaky)
+    monkeypatch.setattr(interrupts.signal, "signal", flaky)
     rc = cli.main(["plan", str(DEMO), "-o", str(tmp_path / "o")])
+    monkeypatch.undo()
     assert rc == 130
     assert capsys.readouterr().err.strip().splitlines()[-1] == "skysweep: interrupted"
-    assert calls[0] == signal.SIGTERM
-    # the handler the command ran under is not left behind
-    assert signal.getsignal(signal.SIGTERM) is not cli.raise_interrupt
+    assert calls[-3:] == [signal.SIGINT, signal.SIGTERM, signal.SIGALRM]
+    assert len(calls) == (4 if call == 1 else 6)
+    # the caller's handlers are back: a library caller keeps its own
+    assert signal.getsignal(signal.SIGTERM) is not interrupts.on_signal
 
 
-def test_sigint_during_the_cli_imports_stops_quietly() -> None:
-    """Run as a program, sim.cli gives SIGINT its default action from its first line (a Ctrl-C
-    during the imports ends the process quietly: nothing is written yet, no traceback) and
-    main() puts Python's KeyboardInterrupt back before any work; imported as a library it
-    leaves SIGINT alone."""
+def test_the_program_handles_signals_from_its_first_line() -> None:
+    """Run as a program, sim.cli installs sim.interrupts' handler before any other import (a
+    signal during the imports is exit 130 with one line, never a traceback); imported as a
+    library it leaves SIGINT alone."""
     import subprocess
     import sys
 
@@ -177,7 +180,9 @@ def test_sigint_during_the_cli_imports_stops_quietly() -> None:
         "calls = []\n"
         "real = signal.signal\n"
         "def rec(s, h):\n"
-        "    calls.append((s, h))\n"
+        "    if not calls:\n"
+        "        calls.append(sorted(m for m in sys.modules if m.startswith(('sim', 'numpy'))))\n"
+        "    calls.append((s, getattr(h, '__name__', h)))\n"
         "    return real(s, h)\n"
         "signal.signal = rec\n"
         "sys.argv = ['sim.cli', '--help']\n"
@@ -185,12 +190,11 @@ def test_sigint_during_the_cli_imports_stops_quietly() -> None:
         "    runpy.run_module('sim.cli', run_name=sys.argv.pop())\n"
         "except SystemExit:\n"
         "    pass\n"
-        "print([(h is signal.SIG_DFL, h is signal.default_int_handler)\n"
-        "       for s, h in calls if s == signal.SIGINT])\n"
+        "print(calls[:2])\n"
     )
     env = {"PYTHONPATH": str(REPO), "PATH": "/usr/bin:/bin"}
     for run_name, expect in (
-        ("__main__", "[(True, False), (False, True)]"),
+        ("__main__", "[['sim', 'sim.interrupts'], (<Signals.SIGINT: 2>, 'on_signal')]"),
         ("sim.cli", "[]"),
     ):
         r = subprocess.run(
@@ -199,3 +203,42 @@ def test_sigint_during_the_cli_imports_stops_quietly() -> None:
         )  # fmt: skip
         # (the help text comes first when run as the program)
         assert r.stdout.strip().splitlines()[-1] == expect, (run_name, r.stdout, r.stderr)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_signal_inside_an_import_waits_for_it_then_exits_130(tmp_path: Path, sig) -> None:
+    """The issue's abort: a SIGTERM during the lazy matplotlib import ended in "Fatal Python
+    error" (SIGABRT). Paused inside the import of sim.report.figures (sim.testhooks
+    `import-figures`) and signalled there (twice), the real process exits 130 with the one
+    line and writes nothing (that the signal waits for the end of the import is pinned by
+    tests/sim/test_interrupts.py, where it can be seen)."""
+    out, pause = tmp_path / "out", tmp_path / "pause"
+    env = {**cli_env(), **pause_env("import-figures", pause)}
+    proc = subprocess.Popen(
+        cli_command(["plan", str(DEMO), "-o", str(out)]), cwd=REPO, env=env, text=True,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    )  # fmt: skip
+    assert wait_until_paused(proc, pause) == proc.pid
+    proc.send_signal(sig)
+    proc.send_signal(sig)  # a second one, while the first waits: ignored
+    release(pause)
+    _, err = proc.communicate(timeout=300)
+    assert (proc.returncode, err) == (130, "skysweep: interrupted\n")
+    assert not out.exists()
+
+
+def test_a_storm_of_sigterms_exits_130(tmp_path: Path) -> None:
+    """Many SIGTERMs at one pause point (planning): the first raises, the rest are ignored, so
+    the clean-up is never cut short by the default action (exit 143)."""
+    out, pause = tmp_path / "out", tmp_path / "pause"
+    env = {**cli_env(), **pause_env("planning", pause)}
+    proc = subprocess.Popen(
+        cli_command(["plan", str(DEMO), "-o", str(out)]), cwd=REPO, env=env, text=True,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    )  # fmt: skip
+    assert wait_until_paused(proc, pause) == proc.pid
+    for _ in range(50):
+        proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=300)
+    assert (proc.returncode, err) == (130, "skysweep: interrupted\n")
+    assert parse_output_folder(out) == []
