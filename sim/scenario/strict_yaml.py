@@ -404,11 +404,32 @@ def compose_optional(ctx: Ctx, text: str) -> Node | None:
             loader.dispose()
 
 
+# The most values a plain-data tree may expand to, and the deepest it may nest: YAML aliases
+# let a small file name a huge tree (a "billion laughs": 9 aliases of 9 aliases of ...), which
+# expands only here, so the bounds apply while it expands.
+MAX_PLAIN_VALUES = 200_000
+MAX_PLAIN_DEPTH = 50
+
+
 def plain_data(ctx: Ctx, node: Node, path: str) -> Any:
     """Plain data from a node: dict / list / str / int / float / bool / None, strictly.
 
     Duplicate or non-string keys, and types JSON does not have (dates, binary, sets), are
-    errors. An unquoted 1e3 (a string in YAML 1.1) is the number it looks like."""
+    errors. An unquoted 1e3 (a string in YAML 1.1) is the number it looks like. At most
+    `MAX_PLAIN_VALUES` values, nested at most `MAX_PLAIN_DEPTH` deep (aliases included)."""
+    return _plain(ctx, node, path, [MAX_PLAIN_VALUES], 0)
+
+
+def _plain(ctx: Ctx, node: Node, path: str, budget: list[int], depth: int) -> Any:
+    budget[0] -= 1
+    if budget[0] < 0:
+        raise ctx.error(
+            node_line(node),
+            path or None,
+            f"expands to more than {MAX_PLAIN_VALUES} values (YAML aliases of aliases?)",
+        )
+    if depth > MAX_PLAIN_DEPTH:
+        raise ctx.error(node_line(node), path or None, f"nested more than {MAX_PLAIN_DEPTH} deep")
     if isinstance(node, MappingNode):
         out: dict[str, Any] = {}
         lines: dict[str, int] = {}
@@ -422,10 +443,11 @@ def plain_data(ctx: Ctx, node: Node, path: str) -> Any:
                     node_line(knode), sub, f"duplicate key (first at line {lines[key]})"
                 )
             lines[key] = node_line(knode)
-            out[key] = plain_data(ctx, vnode, sub)
+            out[key] = _plain(ctx, vnode, sub, budget, depth + 1)
         return out
     if isinstance(node, SequenceNode):
-        return [plain_data(ctx, item, f"{path}[{i}]") for i, item in enumerate(node.value)]
+        items = enumerate(node.value)
+        return [_plain(ctx, item, f"{path}[{i}]", budget, depth + 1) for i, item in items]
     tag = node.tag.removeprefix(TAG)
     if tag == "str":
         if not node.style and PLAIN_NUMBER.fullmatch(node.value):

@@ -44,6 +44,26 @@ _FUNCS: dict[str, Callable[..., Any]] = {
     "round": round,
     "sqrt": math.sqrt,
 }
+# Bounded cost: an expression is at most MAX_EXPR_CHARS long and MAX_EXPR_NODES nodes (so it
+# parses and evaluates in microseconds), a power is no tower (neither side holds a power) and
+# its exponent at most MAX_EXPONENT, and every integer, given or computed, stays within
+# MAX_INT in magnitude (a power of integers is refused before it is computed when its result
+# would not: |a| ** b needs b log2 |a| bits).
+MAX_EXPR_CHARS = 500
+MAX_EXPR_NODES = 200
+MAX_EXPONENT = 1024
+MAX_INT = 2**63
+
+
+def _power(a: Any, b: Any) -> Any:
+    if abs(b) > MAX_EXPONENT:
+        raise ValueError(f"the exponent {b:g} is larger than {MAX_EXPONENT}")
+    if isinstance(a, int) and isinstance(b, int) and b > 0 and abs(a) > 1:
+        if b * math.log2(abs(a)) > 63:
+            raise ValueError(f"{a} ** {b} is an integer beyond 2**63")
+    return a**b
+
+
 _BINOPS: dict[type, Callable[[Any, Any], Any]] = {
     ast.Add: lambda a, b: a + b,
     ast.Sub: lambda a, b: a - b,
@@ -51,8 +71,15 @@ _BINOPS: dict[type, Callable[[Any, Any], Any]] = {
     ast.Div: lambda a, b: a / b,
     ast.FloorDiv: lambda a, b: a // b,
     ast.Mod: lambda a, b: a % b,
-    ast.Pow: lambda a, b: a**b,
+    ast.Pow: _power,
 }
+
+
+def _bounded(value: Any) -> Any:
+    """`value`, unless it is an integer beyond `MAX_INT` (ValueError)."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > MAX_INT:
+        raise ValueError("an integer beyond 2**63")
+    return value
 
 
 @dataclass(frozen=True)
@@ -68,13 +95,27 @@ class Derived:
 
 def compile_expression(expr: str, names: Iterable[str]) -> ast.Expression:
     """Parse EXPR; ValueError unless it is arithmetic (+ - * / // % **, unary -, parentheses)
-    on numbers, the given variable names and the functions of `_FUNCS`."""
+    on numbers, the given variable names and the functions of `_FUNCS`, of bounded cost (the
+    bounds above `_power`)."""
+    if len(expr) > MAX_EXPR_CHARS:
+        raise ValueError(f"an expression of {len(expr)} characters, more than {MAX_EXPR_CHARS}")
     try:
         tree = ast.parse(expr.strip(), mode="eval")
-    except SyntaxError:
+    except (SyntaxError, RecursionError, MemoryError):
         raise ValueError(f"{expr!r} is not an arithmetic expression") from None
     known = set(names)
-    for node in ast.walk(tree):
+    nodes = list(ast.walk(tree))
+    if len(nodes) > MAX_EXPR_NODES:
+        raise ValueError(f"{expr!r}: more than {MAX_EXPR_NODES} terms")
+    for node in nodes:
+        if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow):
+            inner = [*ast.walk(node.left), *ast.walk(node.right)]
+            if any(isinstance(n, ast.BinOp) and isinstance(n.op, ast.Pow) for n in inner):
+                raise ValueError(f"{expr!r}: a tower of powers (a ** b ** c) is not allowed")
+        if isinstance(node, ast.Constant) and isinstance(node.value, int):
+            if abs(node.value) > MAX_INT:
+                raise ValueError(f"{expr!r}: the integer {node.value:.3g} is beyond 2**63")
+    for node in nodes:
         if isinstance(node, ast.Expression | ast.Load):
             continue
         if isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
@@ -115,9 +156,9 @@ def evaluate(expr: str, env: dict[str, Any]) -> Any:
             v = ev(node.operand)
             return -v if isinstance(node.op, ast.USub) else +v
         if isinstance(node, ast.BinOp):
-            return _BINOPS[type(node.op)](ev(node.left), ev(node.right))
+            return _bounded(_BINOPS[type(node.op)](ev(node.left), ev(node.right)))
         assert isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
-        return _FUNCS[node.func.id](*(ev(a) for a in node.args))
+        return _bounded(_FUNCS[node.func.id](*(ev(a) for a in node.args)))
 
     try:
         value = ev(tree)

@@ -125,3 +125,40 @@ def test_evaluate_arithmetic():
     )
     with pytest.raises(ValueError, match="not finite"):
         evaluate("1e308 * 10", env)
+
+
+@pytest.mark.parametrize(
+    ("expr", "match"),
+    [
+        ("a ** a ** a ** a", "a tower of powers"),
+        ("(a ** a) ** a", "a tower of powers"),
+        ("2 ** 64", "2 \\*\\* 64 is an integer beyond 2\\*\\*63"),
+        ("9 ** 20", "beyond 2\\*\\*63"),
+        ("2.0 ** 5000", "the exponent 5000 is larger than 1024"),
+        ("ceil(1e300)", "an integer beyond 2\\*\\*63"),
+        ("99999999999999999999999", "is beyond 2\\*\\*63"),
+        ("1e308 * 10", "is not finite"),
+        ("(" * 300 + "1" + ")" * 300, "more than 500"),
+        ("+".join(["a"] * 150), "more than 200 terms"),
+    ],
+)
+def test_expressions_have_bounded_cost(expr: str, match: str) -> None:
+    """What made `9 ** 9 ** 9 ** 9` run forever is refused before it is computed."""
+    with pytest.raises(ValueError, match=match):
+        evaluate(expr, {"a": 9})
+    assert evaluate("a ** 2 + 2 ** 62", {"a": 9}) == 81 + 2**62
+
+
+def test_a_tower_in_a_sweep_file_is_bad_input_at_its_line(folder):
+    with pytest.raises(ScenarioError, match=r"s.yaml:5: derived.seed: .*a tower of powers"):
+        _parse(folder, "base: base.yaml\nparameters:\n  $a: [9]\nderived:\n  seed: '=a**a**a'\n")
+
+
+def test_an_alias_bomb_in_a_sweep_file_is_refused_as_it_expands(folder):
+    """A "billion laughs": 9 aliases of 9 aliases, 8 deep (43 million values from 10 lines)."""
+    levels = ["  notes.a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1]"]
+    for prev, name in zip("abcdefg", "bcdefgh", strict=True):
+        levels.append(f"  notes.{name}: &{name} [{', '.join(['*' + prev] * 9)}]")
+    text = "base: base.yaml\nparameters:\n  seed: [1]\nderived:\n" + "\n".join(levels) + "\n"
+    with pytest.raises(ScenarioError, match="expands to more than 200000 values"):
+        _parse(folder, text)
