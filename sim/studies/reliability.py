@@ -13,6 +13,8 @@
 4. Interruptions: real ``python -m sim.cli`` processes sent SIGINT or SIGTERM after a delay while
    they plan, fly or sweep; every file left in the output folder is opened by the reader of its
    kind (`parse_output_folder`).
+5. The second adversarial round (issue 24): one row per class of cases, tried and handled
+   through the real CLI (`sim.studies.adversarial.run_second_round`).
 
 No paper or equation: this is the harness's own quality report.
 """
@@ -32,6 +34,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sim.paths import REPO_ROOT
+from sim.studies.adversarial import CASE_LIMIT_S, ClassRow, run_second_round
 
 REPO = REPO_ROOT
 TABLE = REPO / "tests" / "sim" / "bad_input_messages.tsv"
@@ -299,15 +302,19 @@ def _files_summary(files: tuple[str, ...]) -> str:
 
 
 def reliability_markdown(
-    bad: list[BadInputRow], interrupts: list[InterruptRow], fuzz_md: Path, faults_md: Path
+    bad: list[BadInputRow],
+    interrupts: list[InterruptRow],
+    fuzz_md: Path,
+    faults_md: Path,
+    round2: list[ClassRow] = (),
 ) -> str:
     ok = sum(r.exit_code == 2 and r.expected and r.one_line and r.nothing_written for r in bad)
     lines = [
         "# Reliability",
         "",
-        "Written by `.venv/bin/python -m sim.studies.reliability`. Four parts: bad input through "
-        "the real "
-        "CLI, property-based fuzzing, faults in flight, interruptions of real processes.",
+        "Written by `.venv/bin/python -m sim.studies.reliability`. Five parts: bad input through "
+        "the real CLI, property-based fuzzing, faults in flight, interruptions of real "
+        "processes, and the second adversarial round (issue 24).",
         "",
         "## 1. Bad input",
         "",
@@ -352,7 +359,30 @@ def reliability_markdown(
             f"| {r.command} | {r.signal} after {r.delay_s:g} s | {r.exit_code} | "
             f"{_files_summary(r.files)} | {probs} | `{r.last_line.replace('|', '/')}` |"
         )
-    return "\n".join(lines) + "\n"
+    return "\n".join([*lines, *_round2_lines(round2)]) + "\n"
+
+
+def _round2_lines(rows: list[ClassRow]) -> list[str]:
+    """Part 5: one row per class of `sim.studies.adversarial`."""
+    lines = [
+        "",
+        "## 5. Second round: untrusted plans, absurd numbers, files, sweeps, signals",
+        "",
+        "Each case a real `python -m sim.cli` process (`sim.studies.adversarial`; signals sent "
+        "at pause points, `sim.testhooks`). Handled: the exit code expected (2 bad input, 130 "
+        f"interrupted), one line on stderr, no traceback, within {CASE_LIMIT_S:g} s (and the "
+        "exact message where the table gives one). tests/sim/test_absurd_numbers_cli.py, "
+        "tests/sim/test_untrusted_plans.py, tests/sim/test_interrupts.py, "
+        "tests/sim/test_interrupt_outputs.py and tests/sim/studies/test_sweep_derived.py assert "
+        "the same.",
+        "",
+        "| class | tried | handled | how | first failure |",
+        "|---|---:|---:|---|---|",
+    ]
+    for r in rows:
+        fail = "none" if not r.failure else "**" + r.failure.replace("|", "/")[:200] + "**"
+        lines.append(f"| {r.name} | {r.tried} | {r.handled} | {r.how} | {fail} |")
+    return lines
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -375,10 +405,13 @@ def main(argv: list[str] | None = None) -> int:
         faults_report(REPO / "scenarios" / "faults", faults_md, quiet=True)
     print("interruptions ...", flush=True)
     ints = run_interruptions()
-    write_text(args.output, reliability_markdown(bad, ints, Path(args.fuzz), faults_md))
+    print("second round ...", flush=True)
+    round2 = run_second_round()
+    write_text(args.output, reliability_markdown(bad, ints, Path(args.fuzz), faults_md, round2))
     print(f"wrote {args.output}")
     bad_ok = all(r.exit_code == 2 and r.expected and r.nothing_written for r in bad)
-    return 0 if bad_ok and all(not r.problems for r in ints) else 1
+    round2_ok = all(r.handled == r.tried for r in round2)
+    return 0 if bad_ok and round2_ok and all(not r.problems for r in ints) else 1
 
 
 if __name__ == "__main__":

@@ -23,26 +23,15 @@ from sim.log.plan_io import read_plan_json
 from sim.log.plan_strict import PlanDocumentError, check_plan_document
 from sim.plan_trust import reusable_plan
 from sim.scenario import load_scenario
+from sim.studies.adversarial import (
+    FIELD_FEATURE,
+    FROM_FILE_SCENARIO,
+    TAMPERED,
+    tampered_plan_text,
+)
 
-FIELD = {
-    "type": "Feature",
-    "properties": {},
-    "geometry": {
-        "type": "Polygon",
-        "coordinates": [
-            [[14.4178, 50.0771], [14.4220, 50.0771], [14.4220, 50.0798], [14.4178, 50.0798]]
-        ],
-    },
-}
-SCENARIO = """\
-name: from-file
-aircraft: {model: x8, turn_radius_m: 40, max_climb_deg: 30, max_dive_deg: 30}
-origin: {lat_deg: 50.0771, lon_deg: 14.4178}
-area: {file: field.geojson}
-coverage_altitude_m: 20
-camera: {swath_m: 30}
-planner: {direction: 0, runs: 1}
-"""
+FIELD = FIELD_FEATURE  # shared with the report (sim.studies.adversarial)
+SCENARIO = FROM_FILE_SCENARIO
 
 
 @pytest.fixture(scope="module")
@@ -66,41 +55,7 @@ def _export(plan: Path, out: Path, capsys, *extra: str) -> tuple[int, str]:
     return rc, capsys.readouterr().err
 
 
-def _tampered(doc: dict, how: str) -> str:
-    """plan.json text of `doc` edited as `how` says (as a careless script or hand would)."""
-    d = json.loads(json.dumps(doc))
-    p = d["primitives"]
-    if how == "nan":
-        p[3][0] = float("nan")
-    elif how == "infinity_scalar":
-        d["cost_m"] = float("inf")
-    elif how == "unknown_kind":
-        p[2][5] = "teleport"
-    elif how == "moved_10km":
-        p[4][0] += 10_000.0
-    elif how == "negative_length":
-        p[1][3] = -5.0
-    elif how == "altitude_1e308":
-        d["altitude_profile"]["z_m"][0] = 1e308
-    elif how == "index_float":
-        p[0][6] = 1.5
-    text = json.dumps(d)
-    if how == "overflow_literal":  # 1e999 reads as inf in Python's json
-        text = text.replace('"cost_m": ', '"cost_m": 1e999, "x": ', 1)
-    return text
-
-
-TAMPERED = {
-    "nan": "primitive 3: x0_m is NaN",
-    "infinity_scalar": "cost_m is Infinity",
-    "overflow_literal": "cost_m is Infinity",
-    "unknown_kind": "primitive 2: kind 'teleport' is not one of cover, maneuver",
-    "moved_10km": "primitive 4: starts 1e+04 m from the end of primitive 3 (more than 0.01 m: "
-    "the track is not continuous)",
-    "negative_length": "primitive 1: length_m -5 is outside [0, 1e+07]",
-    "altitude_1e308": "altitude_profile.z_m[0]: 1e+308 m is outside +-20000 m",
-    "index_float": "primitive 0: index 1.5 is not an integer >= -1",
-}
+_tampered = tampered_plan_text  # shared with the report (sim.studies.adversarial)
 
 
 @pytest.mark.parametrize("how", sorted(TAMPERED))
