@@ -235,3 +235,27 @@ def test_check_with_a_malformed_baseline_exits_2_before_any_flight(
     msg = _error(rc, capsys.readouterr().err)
     assert msg.startswith(f"{base}: ") and problem in msg
     assert not (tmp_path / "o").exists()
+
+
+def test_evaluate_reads_the_plan_attached_to_an_mcap_as_strictly(
+    planned, tmp_path, capsys, monkeypatch
+) -> None:
+    """The plan an MCAP carries is read like a plan.json file: a tampered one is exit 2 naming
+    the attachment and the item, before the log is evaluated."""
+    from sim.log.mcap import flight as mcap_flight
+
+    scenario, plan = planned
+    log = tmp_path / "f.mcap"
+    log.write_bytes(b"")  # read_flight_mcap_info is replaced below
+    info = mcap_flight.FlightMcapInfo(
+        metadata={"skysweep": {"scenario_path": str(scenario)}},
+        attachments={
+            "scenario.yaml": scenario.read_bytes(),
+            "plan.json": tampered_plan_text(json.loads(plan.read_text()), "nan").encode(),
+        },
+        topics={},
+        message_counts={},
+    )
+    monkeypatch.setattr(mcap_flight, "read_flight_mcap_info", lambda path: info)
+    rc = main(["evaluate", str(log)])
+    assert _error(rc, capsys.readouterr().err) == f"{log}[plan.json]: {TAMPERED['nan']}"
