@@ -25,6 +25,7 @@ import yaml
 from yaml import MappingNode, Node, ScalarNode, SequenceNode
 
 from sim.errors import ScenarioError
+from sim.inputs import InputFileError, read_bounded
 
 __all__ = [
     "LOADER",
@@ -157,24 +158,28 @@ def check_range(
     ge: float | None = None,
     lt: float | None = None,
     le: float | None = None,
+    limits: tuple[float | None, float | None, str] | None = None,
 ) -> None:
     """Raise the error of `value` at `line`/`path` unless it is > gt, >= ge, < lt and <= le
-    (those given)."""
+    (those given), and within `limits` (lowest, highest, the reason: `sim.scenario.bounds`),
+    whose message ends with the reason."""
     u = f" {unit}" if unit else ""
-    if gt is not None and not value > gt:
-        raise ctx.error(
-            line, path, f"must be greater than {fmt_number(gt)}{u}, got {fmt_number(value)}"
-        )
-    if ge is not None and not value >= ge:
-        raise ctx.error(
-            line, path, f"must be at least {fmt_number(ge)}{u}, got {fmt_number(value)}"
-        )
-    if lt is not None and not value < lt:
-        raise ctx.error(
-            line, path, f"must be less than {fmt_number(lt)}{u}, got {fmt_number(value)}"
-        )
-    if le is not None and not value <= le:
-        raise ctx.error(line, path, f"must be at most {fmt_number(le)}{u}, got {fmt_number(value)}")
+    lo, hi, why = limits if limits is not None else (None, None, "")
+    checks = (
+        (gt, lambda b: value > b, "greater than", ""),
+        (ge, lambda b: value >= b, "at least", ""),
+        (lt, lambda b: value < b, "less than", ""),
+        (le, lambda b: value <= b, "at most", ""),
+        (lo, lambda b: value >= b, "at least", f" ({why})"),
+        (hi, lambda b: value <= b, "at most", f" ({why})"),
+    )
+    for bound, ok, word, reason in checks:
+        if bound is not None and not ok(bound):
+            raise ctx.error(
+                line,
+                path,
+                f"must be {word} {fmt_number(bound)}{u}, got {fmt_number(value)}{reason}",
+            )
 
 
 def read_xy(ctx: Ctx, node: Node, path: str) -> tuple[float, float]:
@@ -259,7 +264,7 @@ class StrictMap:
         return self.ctx.error(self.key_line(key), self.sub(key), f"missing ({why})")
 
     def number(
-        self, key: str, default: Any = REQUIRED, *, unit: str = "", **bounds: float
+        self, key: str, default: Any = REQUIRED, *, unit: str = "", limits=None, **bounds: float
     ) -> float:
         node = self.node(key)
         if node is None:
@@ -267,10 +272,12 @@ class StrictMap:
                 raise self.missing(key)
             return default
         value = read_number(self.ctx, node, self.sub(key))
-        check_range(self.ctx, node_line(node), self.sub(key), value, unit=unit, **bounds)
+        check_range(
+            self.ctx, node_line(node), self.sub(key), value, unit=unit, limits=limits, **bounds
+        )
         return value
 
-    def integer(self, key: str, default: Any = REQUIRED, **bounds: float) -> int:
+    def integer(self, key: str, default: Any = REQUIRED, *, limits=None, **bounds: float) -> int:
         node = self.node(key)
         if node is None:
             if default is REQUIRED:
@@ -281,7 +288,7 @@ class StrictMap:
                 node_line(node), self.sub(key), f"expected an integer, got {describe(node)}"
             )
         value = int(self.ctx.constructor.construct_object(node))
-        check_range(self.ctx, node_line(node), self.sub(key), value, **bounds)
+        check_range(self.ctx, node_line(node), self.sub(key), value, limits=limits, **bounds)
         return value
 
     def string(
@@ -318,19 +325,13 @@ def read_string(ctx: Ctx, node: Node, path: str, choices: Sequence[str] | None =
 
 
 def read_text(path: Path, source: str) -> str:
-    """The UTF-8 text of the file at `path` (at most `MAX_FILE_BYTES`, no NUL bytes; a BOM is
-    dropped); errors name `source`."""
+    """The UTF-8 text of the regular file at `path` (at most `MAX_FILE_BYTES`, the bound applied
+    while reading: `sim.inputs.read_bounded`; no NUL bytes; a BOM is dropped); errors name
+    `source`."""
     try:
-        data = path.read_bytes()
-    except IsADirectoryError:
-        raise ScenarioError("is a folder, not a scenario file", source=source) from None
-    except OSError as exc:
-        raise ScenarioError(f"cannot read: {exc.strerror or exc}", source=source) from None
-    if len(data) > MAX_FILE_BYTES:
-        raise ScenarioError(
-            f"file is {len(data)} bytes, larger than the limit of {MAX_FILE_BYTES}",
-            source=source,
-        )
+        data = read_bounded(path, MAX_FILE_BYTES, "scenario file")
+    except InputFileError as exc:
+        raise ScenarioError(exc.problem, source=source) from None
     nul = data.find(b"\x00")
     if nul >= 0:
         raise ScenarioError(
@@ -403,11 +404,32 @@ def compose_optional(ctx: Ctx, text: str) -> Node | None:
             loader.dispose()
 
 
+# The most values a plain-data tree may expand to, and the deepest it may nest: YAML aliases
+# let a small file name a huge tree (a "billion laughs": 9 aliases of 9 aliases of ...), which
+# expands only here, so the bounds apply while it expands.
+MAX_PLAIN_VALUES = 200_000
+MAX_PLAIN_DEPTH = 50
+
+
 def plain_data(ctx: Ctx, node: Node, path: str) -> Any:
     """Plain data from a node: dict / list / str / int / float / bool / None, strictly.
 
     Duplicate or non-string keys, and types JSON does not have (dates, binary, sets), are
-    errors. An unquoted 1e3 (a string in YAML 1.1) is the number it looks like."""
+    errors. An unquoted 1e3 (a string in YAML 1.1) is the number it looks like. At most
+    `MAX_PLAIN_VALUES` values, nested at most `MAX_PLAIN_DEPTH` deep (aliases included)."""
+    return _plain(ctx, node, path, [MAX_PLAIN_VALUES], 0)
+
+
+def _plain(ctx: Ctx, node: Node, path: str, budget: list[int], depth: int) -> Any:
+    budget[0] -= 1
+    if budget[0] < 0:
+        raise ctx.error(
+            node_line(node),
+            path or None,
+            f"expands to more than {MAX_PLAIN_VALUES} values (YAML aliases of aliases?)",
+        )
+    if depth > MAX_PLAIN_DEPTH:
+        raise ctx.error(node_line(node), path or None, f"nested more than {MAX_PLAIN_DEPTH} deep")
     if isinstance(node, MappingNode):
         out: dict[str, Any] = {}
         lines: dict[str, int] = {}
@@ -421,10 +443,11 @@ def plain_data(ctx: Ctx, node: Node, path: str) -> Any:
                     node_line(knode), sub, f"duplicate key (first at line {lines[key]})"
                 )
             lines[key] = node_line(knode)
-            out[key] = plain_data(ctx, vnode, sub)
+            out[key] = _plain(ctx, vnode, sub, budget, depth + 1)
         return out
     if isinstance(node, SequenceNode):
-        return [plain_data(ctx, item, f"{path}[{i}]") for i, item in enumerate(node.value)]
+        items = enumerate(node.value)
+        return [_plain(ctx, item, f"{path}[{i}]", budget, depth + 1) for i, item in items]
     tag = node.tag.removeprefix(TAG)
     if tag == "str":
         if not node.style and PLAIN_NUMBER.fullmatch(node.value):
