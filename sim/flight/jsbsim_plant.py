@@ -38,12 +38,14 @@ from typing import Literal
 
 import jsbsim
 
-from sim.flight.plant import AircraftState, Controls
+from sim.flight.plant import AircraftState, Controls, state_of
 from sim.geo.geodesy import DEFAULT_ORIGIN, LocalFrame
 from sim.paths import AIRCRAFT_ROOT
 
 FT_M = 0.3048
 KT_MPS = 1852.0 / 3600.0
+_HALF_PI = math.pi / 2.0
+_TWO_PI = 2.0 * math.pi
 
 
 TurbulenceKind = Literal["none", "light", "moderate", "severe"]
@@ -167,9 +169,10 @@ class JSBSimPlant:
         pm = fdm.get_property_manager()
         self._state_nodes = [pm.get_node(name) for name in P_STATE]  # order of P_STATE
         self._state_getters = tuple(n.get_double_value for n in self._state_nodes)
-        self._cmd_nodes = [pm.get_node(name) for name in P_CMD]
-        self._hagl_node = pm.get_node("position/h-agl-ft")
+        self._cmd_setters = tuple(pm.get_node(name).set_double_value for name in P_CMD)
+        self._hagl = pm.get_node("position/h-agl-ft").get_double_value
         self._terrain_node = pm.get_node("position/terrain-elevation-asl-ft")
+        self._terrain = self._terrain_node.get_double_value
         self._terrain_fn: Callable[[float, float], float] | None = None
         self._wind_enu_mps = (0.0, 0.0, 0.0)
         self._turb: tuple[str, float] = ("none", 0.0)
@@ -300,54 +303,65 @@ class JSBSimPlant:
         """
         if int(n_steps) != n_steps or n_steps < 1:
             raise ValueError(f"n_steps must be a positive integer, got {n_steps}")
-        ail, ele, rud, thr = self._cmd_nodes
-        ail.set_double_value(_clip(controls.aileron_norm, -1.0, 1.0))
-        ele.set_double_value(_clip(controls.elevator_norm, -1.0, 1.0))
-        rud.set_double_value(_clip(controls.rudder_norm, -1.0, 1.0))
-        thr.set_double_value(_clip(controls.throttle_norm, 0.0, 1.0))
+        set_ail, set_ele, set_rud, set_thr = self._cmd_setters
+        a = controls.aileron_norm
+        set_ail(-1.0 if a < -1.0 else 1.0 if a > 1.0 else a)
+        a = controls.elevator_norm
+        set_ele(-1.0 if a < -1.0 else 1.0 if a > 1.0 else a)
+        a = controls.rudder_norm
+        set_rud(-1.0 if a < -1.0 else 1.0 if a > 1.0 else a)
+        a = controls.throttle_norm
+        set_thr(0.0 if a < 0.0 else 1.0 if a > 1.0 else a)
         if self._terrain_fn is not None and self._state is not None:
             # the ground under the aircraft, once per guidance step
             g_m = self._ground_m(self._state.x_m, self._state.y_m)
             self._terrain_node.set_double_value(g_m / FT_M)
         run = self._fdm.run
-        hagl = self._hagl_node.get_double_value
+        hagl = self._hagl
         for _ in range(int(n_steps)):
             run()
-            if hagl() <= 0.0:
+            h_ft = hagl()
+            if h_ft <= 0.0:
                 self._crashed = True  # the ground contact of a foam wing is not modelled
                 break
-        state = self._read_state()
+        state = self._read_state(h_ft)  # h-agl is the dearest property to read: read once
         if not math.isfinite(state.z_m):
             self._crashed = True
         return state
 
-    def _read_state(self) -> AircraftState:
-        (t, lat, lon, h_ft, ve, vn, vd, phi, theta, psi, p, q, r, vt, alpha, beta) = [
-            get() for get in self._state_getters
-        ]
+    def _read_state(self, h_agl_ft: float | None = None) -> AircraftState:
+        """The state now; `h_agl_ft`: position/h-agl-ft if already read since the last run."""
+        # One bound getter per property, cached at construction: no name lookups per step, and
+        # the state built without the frozen dataclass's per-field __setattr__ (`state_of`).
+        (gt, glat, glon, gh, gve, gvn, gvd, gphi, gtheta, gpsi, gp, gq, gr, gvt, galpha, gbeta) = (
+            self._state_getters
+        )
+        lat, lon = glat(), glon()
         x, y = self._enu_xy(lat, lon)
-        agl = h_ft * FT_M
-        z = agl + self._terrain_node.get_double_value() * FT_M
-        st = AircraftState(
-            t_s=t - self._t0_s,
-            x_m=x,
-            y_m=y,
-            z_m=z,
-            vx_mps=ve * FT_M,
-            vy_mps=vn * FT_M,
-            vz_mps=-vd * FT_M,
-            roll_rad=phi,
-            pitch_rad=theta,
-            yaw_rad=math.remainder(math.pi / 2.0 - psi, 2.0 * math.pi),
-            p_radps=p,
-            q_radps=q,
-            r_radps=r,
-            airspeed_mps=vt * FT_M,
-            alpha_rad=alpha,
-            beta_rad=beta,
-            lat_deg=lat,
-            lon_deg=lon,
-            alt_agl_m=agl,
+        agl = (gh() if h_agl_ft is None else h_agl_ft) * FT_M
+        z = agl + self._terrain() * FT_M
+        st = state_of(
+            {
+                "t_s": gt() - self._t0_s,
+                "x_m": x,
+                "y_m": y,
+                "z_m": z,
+                "vx_mps": gve() * FT_M,
+                "vy_mps": gvn() * FT_M,
+                "vz_mps": -gvd() * FT_M,
+                "roll_rad": gphi(),
+                "pitch_rad": gtheta(),
+                "yaw_rad": math.remainder(_HALF_PI - gpsi(), _TWO_PI),
+                "p_radps": gp(),
+                "q_radps": gq(),
+                "r_radps": gr(),
+                "airspeed_mps": gvt() * FT_M,
+                "alpha_rad": galpha(),
+                "beta_rad": gbeta(),
+                "lat_deg": lat,
+                "lon_deg": lon,
+                "alt_agl_m": agl,
+            }
         )
         self._state = st
         return st

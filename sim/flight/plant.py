@@ -12,7 +12,7 @@ rolls right), elevator in [-1, 1] (positive is trailing edge down: nose down), r
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Protocol
 
 
@@ -45,6 +45,35 @@ class Controls:
     elevator_norm: float = 0.0
     rudder_norm: float = 0.0
     throttle_norm: float = 0.0
+
+
+STATE_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(AircraftState))
+_new = object.__new__
+
+
+def state_of(values: dict[str, float]) -> AircraftState:
+    """An `AircraftState` from a dict holding every field (`STATE_FIELDS`), equal to the one its
+    constructor builds, in a third of the time: a frozen dataclass's `__init__` sets each of
+    the 19 fields through `object.__setattr__`, a cost paid at every plant step. The values
+    are copied into the instance's `__dict__`, which is where that constructor puts them."""
+    st = _new(AircraftState)
+    st.__dict__.update(values)
+    return st
+
+
+def controls_of(
+    aileron_norm: float, elevator_norm: float, rudder_norm: float, throttle_norm: float
+) -> Controls:
+    """`Controls(aileron_norm, elevator_norm, rudder_norm, throttle_norm)`, built without the
+    frozen dataclass's per-field `object.__setattr__` (the autopilots' per-step call)."""
+    c = _new(Controls)
+    c.__dict__.update(
+        aileron_norm=aileron_norm,
+        elevator_norm=elevator_norm,
+        rudder_norm=rudder_norm,
+        throttle_norm=throttle_norm,
+    )
+    return c
 
 
 class Plant(Protocol):

@@ -25,7 +25,7 @@ import math
 from dataclasses import dataclass, field
 
 from planner.constants import G_MPS2
-from sim.flight.plant import AircraftState, Controls
+from sim.flight.plant import AircraftState, Controls, controls_of
 
 
 @dataclass(frozen=True)
@@ -100,8 +100,7 @@ class InnerLoopOutput:
     q_cmd_radps: float
 
 
-def _clamp(v: float, lo: float, hi: float) -> float:
-    return lo if v < lo else hi if v > hi else v
+_PHI_MAX_RAD = math.radians(80.0)  # the bank the turn compensation uses at most
 
 
 class InnerLoops:
@@ -156,9 +155,7 @@ class InnerLoops:
             state.r_radps,
             airspeed_mps,
         )
-        return Controls(
-            aileron_norm=ail, elevator_norm=elev, rudder_norm=rud, throttle_norm=throttle_norm
-        )
+        return controls_of(ail, elev, rud, throttle_norm)
 
     def command(
         self,
@@ -177,30 +174,36 @@ class InnerLoops:
         if dt_s <= 0.0:
             raise ValueError("dt_s must be positive")
         rp, pp, yp = self.params.roll, self.params.pitch, self.params.yaw
+        # clamps and max written out as conditional expressions: this runs every guidance step.
         # Roll.
         e_phi = roll_cmd_rad - roll_rad
         ail_unc = rp.kp_per_rad * e_phi + self.roll_i_norm - rp.kd_per_radps * p_radps
-        ail = _clamp(ail_unc, -1.0, 1.0)
+        ail = -1.0 if ail_unc < -1.0 else 1.0 if ail_unc > 1.0 else ail_unc
         di = rp.ki_per_rad_s * e_phi * dt_s
         if not ((ail_unc >= 1.0 and di > 0) or (ail_unc <= -1.0 and di < 0)):
-            self.roll_i_norm = _clamp(self.roll_i_norm + di, -rp.i_max_norm, rp.i_max_norm)
+            v, lim = self.roll_i_norm + di, rp.i_max_norm
+            self.roll_i_norm = -lim if v < -lim else lim if v > lim else v
         # Pitch (rate cascade with turn compensation).
-        phi = _clamp(roll_rad, -math.radians(80.0), math.radians(80.0))
-        v = max(airspeed_mps, pp.airspeed_min_mps)
+        phi_max = _PHI_MAX_RAD
+        phi = -phi_max if roll_rad < -phi_max else phi_max if roll_rad > phi_max else roll_rad
+        v = pp.airspeed_min_mps if pp.airspeed_min_mps > airspeed_mps else airspeed_mps
         psi_dot = G_MPS2 * math.tan(phi) / v
         q_turn = pp.turn_compensation * math.cos(pitch_rad) * math.sin(phi) * psi_dot
         q_cmd = math.cos(phi) * (pitch_cmd_rad - pitch_rad) / pp.tau_theta_s + q_turn
-        q_cmd = _clamp(q_cmd, -pp.q_max_radps, pp.q_max_radps)
+        lim = pp.q_max_radps
+        q_cmd = -lim if q_cmd < -lim else lim if q_cmd > lim else q_cmd
         e_q = q_cmd - q_radps
         nose_up = pp.kff_per_radps * q_cmd + pp.kq_per_radps * e_q + self.pitch_i_norm
         elev_unc = pp.elevator_trim_norm - nose_up
-        elev = _clamp(elev_unc, -1.0, 1.0)
+        elev = -1.0 if elev_unc < -1.0 else 1.0 if elev_unc > 1.0 else elev_unc
         dq = pp.ki_per_rad * e_q * dt_s  # + means more nose-up, i.e. more negative elevator
         if not ((elev_unc <= -1.0 and dq > 0) or (elev_unc >= 1.0 and dq < 0)):
-            self.pitch_i_norm = _clamp(self.pitch_i_norm + dq, -pp.i_max_norm, pp.i_max_norm)
+            v, lim = self.pitch_i_norm + dq, pp.i_max_norm
+            self.pitch_i_norm = -lim if v < -lim else lim if v > lim else v
         # Yaw damper: washout r_hp = r - lowpass(r).
         a = dt_s / (yp.washout_tau_s + dt_s)
         self._r_lp_radps += a * (r_radps - self._r_lp_radps)
-        rud = _clamp(yp.kr_per_radps * (r_radps - self._r_lp_radps), -1.0, 1.0)
+        rud = yp.kr_per_radps * (r_radps - self._r_lp_radps)
+        rud = -1.0 if rud < -1.0 else 1.0 if rud > 1.0 else rud
         self.q_cmd_radps = q_cmd
         return ail, elev, rud

@@ -96,8 +96,12 @@ class L1Output:
     eta_rad: float
 
 
+_TAU = 2.0 * math.pi
+_HALF_PI = math.pi / 2
+
+
 def _wrap(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
+    return (a + math.pi) % _TAU - math.pi
 
 
 class L1Controller:
@@ -181,27 +185,40 @@ class L1Controller:
         The parts of the command are kept as attributes (`output()` packs them)."""
         if dt_s <= 0.0:
             raise ValueError("dt_s must be positive")
+        # Written out with conditional expressions for min/max/_wrap (the same numbers: min(a, b)
+        # is `b if b < a else a`, max(a, b) `b if b > a else a`): this runs every guidance step.
         p = self.params
-        vg = max(math.hypot(vx_mps, vy_mps), p.groundspeed_min_mps)
-        l1 = self.l1_distance_m(vg)
+        pi, tau = math.pi, _TAU
+        vg = math.hypot(vx_mps, vy_mps)
+        vg_min = p.groundspeed_min_mps
+        vg = vg_min if vg_min > vg else vg
+        l1 = p.damping * p.period_s * vg / pi  # l1_distance_m(vg), vg already floored
+        l1 = p.l1_min_m if p.l1_min_m > l1 else l1
         course = math.atan2(vy_mps, vx_mps)
-        eta = _wrap(math.atan2(y_ref_m - y_m, x_ref_m - x_m) - course)
+        eta = (math.atan2(y_ref_m - y_m, x_ref_m - x_m) - course + pi) % tau - pi
         dxr, dyr = x_ref_m - x_path_m, y_ref_m - y_path_m
-        eta0 = 0.0 if math.hypot(dxr, dyr) < 1e-6 else _wrap(math.atan2(dyr, dxr) - yaw_path_rad)
-        e = _wrap(eta - eta0)
-        e = max(-math.pi / 2, min(math.pi / 2, e))  # beyond 90 deg: full-rate turn toward path
+        eta0 = (
+            0.0
+            if math.hypot(dxr, dyr) < 1e-6
+            else (math.atan2(dyr, dxr) - yaw_path_rad + pi) % tau - pi
+        )
+        e = (eta - eta0 + pi) % tau - pi
+        # beyond 90 deg: full-rate turn toward path
+        e = e if e < _HALF_PI else _HALF_PI
+        e = e if e > -_HALF_PI else -_HALF_PI
         k_l1 = 4.0 * p.damping * p.damping
         a_l1 = k_l1 * vg * vg / l1 * math.sin(e)
         a_ff = p.ff_gain * vg * vg * curvature_ff_1pm
         # Measured ground-track lateral acceleration (+ left): V_g times the course rate.
         if self._course_prev_rad is not None:
-            self.accel_meas_mps2 = vg * _wrap(course - self._course_prev_rad) / dt_s
+            self.accel_meas_mps2 = vg * ((course - self._course_prev_rad + pi) % tau - pi) / dt_s
             f = dt_s / (p.accel_model_tau_s + dt_s)
             self.accel_model_mps2 += f * (self._accel_cmd_prev_mps2 - self.accel_model_mps2)
         self._course_prev_rad = course
         a_total_pre = a_l1 + a_ff + self.accel_i_mps2
         a_lim = G_MPS2 * math.tan(p.bank_max_rad)
-        saturated = abs(a_total_pre) >= a_lim or abs(self.bank_cmd_rad) >= p.bank_max_rad
+        bank_max = p.bank_max_rad
+        saturated = abs(a_total_pre) >= a_lim or abs(self.bank_cmd_rad) >= bank_max
         if abs(xtrack_m) < p.xtrack_i_band_m:
             # Close on the acceleration the last command asked for (its guidance part) and on
             # the cross-track error.
@@ -211,15 +228,21 @@ class L1Controller:
             ) * dt_s
             # Anti-windup: do not integrate further into a saturated bank.
             if not (saturated and da * a_total_pre > 0.0):
-                self.accel_i_mps2 = max(
-                    -p.accel_i_max_mps2, min(p.accel_i_max_mps2, self.accel_i_mps2 + da)
-                )
+                i_max = p.accel_i_max_mps2
+                acc_i = self.accel_i_mps2 + da
+                acc_i = acc_i if acc_i < i_max else i_max
+                self.accel_i_mps2 = acc_i if acc_i > -i_max else -i_max
         a_cmd = a_l1 + a_ff + self.accel_i_mps2
         self._accel_cmd_prev_mps2 = a_l1 + a_ff
         bank = -math.atan(a_cmd / G_MPS2)
-        bank = max(-p.bank_max_rad, min(p.bank_max_rad, bank))
+        bank = bank if bank < bank_max else bank_max
+        bank = bank if bank > -bank_max else -bank_max
         step = p.bank_rate_max_radps * dt_s
-        bank = max(self.bank_cmd_rad - step, min(self.bank_cmd_rad + step, bank))
+        prev = self.bank_cmd_rad
+        hi = prev + step
+        bank = bank if bank < hi else hi
+        lo = prev - step
+        bank = bank if bank > lo else lo
         self.bank_cmd_rad = bank
         self.accel_cmd_mps2, self.accel_l1_mps2, self.accel_ff_mps2 = a_cmd, a_l1, a_ff
         self.l1_m, self.eta_rad = l1, e

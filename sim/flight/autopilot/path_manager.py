@@ -24,6 +24,8 @@ from dataclasses import dataclass
 from planner.curves.trajectory import Primitive, Trajectory
 
 _K_EPS = 1e-12
+_TAU = 2.0 * math.pi
+_new = object.__new__
 
 
 def wrap_pi(a_rad: float) -> float:
@@ -165,11 +167,14 @@ class PathManager:
 
     def _gamma_at(self, s_m: float) -> float:
         """Flight-path angle of the profile segment containing s (right-continuous)."""
-        i = min(max(bisect_right(self._alt_s, s_m) - 1, 0), len(self._gamma) - 1)
-        return self._gamma[i]
+        gamma = self._gamma
+        i = bisect_right(self._alt_s, s_m) - 1
+        return gamma[0 if i < 0 else i if i < len(gamma) else -1]
 
     def _index_at(self, s_m: float) -> int:
-        return min(max(bisect_right(self._s_start, s_m) - 1, 0), len(self._geom) - 1)
+        i = bisect_right(self._s_start, s_m) - 1
+        last = len(self._geom) - 1
+        return 0 if i < 0 else i if i < last else last
 
     def update(self, x_m: float, y_m: float) -> PathPoint:
         """Project the aircraft, advance past finished primitives, return the path there."""
@@ -189,19 +194,25 @@ class PathManager:
         s_clip = min(max(s_loc, 0.0), g.length)
         s = self._s_start[self.index] + s_clip
         xp, yp, yawp = g.pose(s_clip)
-        return PathPoint(
-            index=self.index,
-            s_m=s,
-            s_local_m=s_loc,
-            xtrack_m=xt,
-            x_path_m=xp,
-            y_path_m=yp,
-            yaw_path_rad=wrap_pi(yawp),
-            curvature_1pm=g.k,
-            alt_cmd_m=self._altitude(s),
-            gamma_cmd_rad=self._gamma_at(min(s, self._length)),
-            finished=self.finished,
+        length = self._length
+        # built as `PathPoint(...)` would, without the frozen dataclass's per-field __setattr__
+        pt = _new(PathPoint)
+        pt.__dict__.update(
+            {
+                "index": self.index,
+                "s_m": s,
+                "s_local_m": s_loc,
+                "xtrack_m": xt,
+                "x_path_m": xp,
+                "y_path_m": yp,
+                "yaw_path_rad": (yawp + math.pi) % _TAU - math.pi,  # wrap_pi
+                "curvature_1pm": g.k,
+                "alt_cmd_m": self._altitude(s),
+                "gamma_cmd_rad": self._gamma_at(length if length < s else s),  # min(s, length)
+                "finished": self.finished,
+            }
         )
+        return pt
 
     def pose_at(self, s_m: float) -> tuple[float, float, float]:
         """(x, y, yaw) at along-track s, wrapping past the end of a closed tour and extending the

@@ -180,8 +180,10 @@ class TECS:
         Demands and errors are kept as attributes (`output()` packs them)."""
         if dt_s <= 0.0:
             raise ValueError("dt_s must be positive")
+        # min/max written as conditional expressions, with the same results (min(a, b) is
+        # `b if b < a else a`, max(a, b) `b if b > a else a`): this runs every guidance step.
         p = self.params
-        v = max(airspeed_mps, 1.0)
+        v = 1.0 if 1.0 > airspeed_mps else airspeed_mps
         # Measured airspeed rate: filtered difference.
         if self._v_prev_mps is not None:
             raw = (airspeed_mps - self._v_prev_mps) / dt_s
@@ -189,21 +191,31 @@ class TECS:
             self.airspeed_rate_mps2 += a * (raw - self.airspeed_rate_mps2)
         self._v_prev_mps = airspeed_mps
         # Demands.
-        hdot_ff = max(groundspeed_mps, 0.0) * math.tan(gamma_cmd_rad)
+        gs = 0.0 if 0.0 > groundspeed_mps else groundspeed_mps
+        hdot_ff = gs * math.tan(gamma_cmd_rad)
         hdot_dem = hdot_ff + (alt_cmd_m - alt_m) / p.time_const_s
-        under = min(max((p.underspeed_mps - airspeed_mps) / p.underspeed_band_mps, 0.0), 1.0)
+        under = (p.underspeed_mps - airspeed_mps) / p.underspeed_band_mps
+        under = 0.0 if 0.0 > under else under
+        under = 1.0 if 1.0 < under else under
         hdot_max = (1.0 - under) * v * math.sin(p.climb_max_rad)
-        hdot_dem = max(-v * math.sin(p.dive_max_rad), min(hdot_max, hdot_dem))
+        hdot_dem = hdot_dem if hdot_dem < hdot_max else hdot_max
+        hdot_min = -v * math.sin(p.dive_max_rad)
+        hdot_dem = hdot_dem if hdot_dem > hdot_min else hdot_min
         vdot_dem = (airspeed_cmd_mps - airspeed_mps) / p.speed_time_const_s
-        vdot_dem = max(-p.speed_rate_max_mps2, min(p.speed_rate_max_mps2, vdot_dem))
+        vdot_max = p.speed_rate_max_mps2
+        vdot_dem = vdot_dem if vdot_dem < vdot_max else vdot_max
+        vdot_dem = vdot_dem if vdot_dem > -vdot_max else -vdot_max
         # Specific energy rates.
         spe_rate_dem, spe_rate = G_MPS2 * hdot_dem, G_MPS2 * alt_rate_mps
         ske_rate_dem, ske_rate = v * vdot_dem, v * self.airspeed_rate_mps2
         ste_rate_dem = spe_rate_dem + ske_rate_dem
         ste_err = ste_rate_dem - (spe_rate + ske_rate)
         weight = p.speed_weight + under * (2.0 - p.speed_weight)
-        w_spe = min(max(2.0 - weight, 0.0), 1.0)
-        w_ske = min(max(weight, 0.0), 1.0)
+        w_spe = 2.0 - weight
+        w_spe = 0.0 if 0.0 > w_spe else w_spe
+        w_spe = 1.0 if 1.0 < w_spe else w_spe
+        w_ske = 0.0 if 0.0 > weight else weight
+        w_ske = 1.0 if 1.0 < w_ske else w_ske
         seb_rate_dem = w_spe * spe_rate_dem - w_ske * ske_rate_dem
         seb_err = seb_rate_dem - (w_spe * spe_rate - w_ske * ske_rate)
         # Throttle.
@@ -213,31 +225,35 @@ class TECS:
             + p.throttle_damping * ste_err / ste_range
             + self.throttle_i_norm
         )
-        thr = min(max(thr_unc, p.throttle_min_norm), p.throttle_max_norm)
+        thr_min, thr_max = p.throttle_min_norm, p.throttle_max_norm
+        thr = thr_min if thr_min > thr_unc else thr_unc
+        thr = thr_max if thr_max < thr else thr
         di = p.throttle_i_gain_1ps * ste_err / ste_range * dt_s
-        if not (
-            (thr_unc >= p.throttle_max_norm and di > 0)
-            or (thr_unc <= p.throttle_min_norm and di < 0)
-        ):
-            self.throttle_i_norm = min(
-                max(self.throttle_i_norm + di, -p.throttle_i_max_norm), p.throttle_i_max_norm
-            )
+        if not ((thr_unc >= thr_max and di > 0) or (thr_unc <= thr_min and di < 0)):
+            i_max = p.throttle_i_max_norm
+            ti = self.throttle_i_norm + di
+            ti = -i_max if -i_max > ti else ti
+            self.throttle_i_norm = i_max if i_max < ti else ti
         # Pitch.
         gv = G_MPS2 * v
         pitch_unc = (
             p.pitch_trim_rad + (seb_rate_dem + p.pitch_damping * seb_err) / gv + self.pitch_i_rad
         )
-        pitch = min(max(pitch_unc, p.pitch_min_rad), p.pitch_max_rad)
+        p_min, p_max = p.pitch_min_rad, p.pitch_max_rad
+        pitch = p_min if p_min > pitch_unc else pitch_unc
+        pitch = p_max if p_max < pitch else pitch
         dpi = p.pitch_i_gain_1ps * seb_err / gv * dt_s
-        if not (
-            (pitch_unc >= p.pitch_max_rad and dpi > 0) or (pitch_unc <= p.pitch_min_rad and dpi < 0)
-        ):
-            self.pitch_i_rad = min(
-                max(self.pitch_i_rad + dpi, -p.pitch_i_max_rad), p.pitch_i_max_rad
-            )
+        if not ((pitch_unc >= p_max and dpi > 0) or (pitch_unc <= p_min and dpi < 0)):
+            i_max = p.pitch_i_max_rad
+            pi_ = self.pitch_i_rad + dpi
+            pi_ = -i_max if -i_max > pi_ else pi_
+            self.pitch_i_rad = i_max if i_max < pi_ else pi_
         if p.pitch_rate_max_radps < math.inf and self._pitch_started:
             step = p.pitch_rate_max_radps * dt_s
-            pitch = max(self.pitch_cmd_rad - step, min(self.pitch_cmd_rad + step, pitch))
+            hi = self.pitch_cmd_rad + step
+            pitch = pitch if pitch < hi else hi
+            lo = self.pitch_cmd_rad - step
+            pitch = pitch if pitch > lo else lo
         self._pitch_started = True
         self.pitch_cmd_rad, self.throttle_norm = pitch, thr
         self.alt_rate_cmd_mps, self.airspeed_rate_cmd_mps2 = hdot_dem, vdot_dem
