@@ -1,44 +1,69 @@
-"""Real-time factor of the JSBSim X8 model (aircraft/x8, Gryte et al. ICUAS 2018) at 120 Hz.
+"""Harness speed (issue 22): the JSBSim X8 (aircraft/x8, Gryte et al. ICUAS 2018) at 120 Hz,
+the closed loop, the flight log, `skysweep run` and the thesis's 5.5 comparison, each target of
+the issue printed as a ratio or a figure. Prints figures, asserts nothing.
 
-Prints figures, asserts nothing. Each measurement is a function returning (name, sim seconds,
-wall seconds); every figure is also given as a fraction of bare stepping measured in the same
-run. The closed loop is `sim.flight.loop.fly` on the demo scenario's plan (scenarios/demo.yaml) with
-`params_for(airframe)`, JSBSim at 120 Hz, guidance at 60 Hz, log at 20 Hz, flown for --sim-s
-simulated seconds (the whole 680 s tour with --sim-s 700).
+Every figure comes from a fresh worker process (this file with ``--worker``), so that a
+reference tree can be measured the same way in the same invocation: ``--ref REV`` exports that
+commit of the repository (``git archive``) to a temporary folder and runs the same workers on
+it, alternating with the working tree's, `--repeat` times each, best of each kept (the machine
+is shared: only figures of one invocation are comparable). Within a worker every speed is also
+given as a fraction of bare stepping measured in the same process.
 
-    .venv/bin/python benchmarks/sim_bench.py [--sim-s 120]
+- bare JSBSim: trimmed controls held, all steps in one `JSBSimPlant.step` call;
+- `JSBSimPlant.step` per 1/120 s: the controls written and the state read every step;
+- the closed loop: `sim.flight.loop.fly` on the demo scenario's plan (scenarios/demo.yaml) with
+  `params_for(airframe)`, JSBSim at 120 Hz, guidance at 60 Hz, log at 20 Hz, flown for --sim-s
+  simulated seconds (the whole tour with --sim-s 720). Target: >= 0.45 of bare;
+- the MCAP log of that flight (`sim.pipeline.write_flight_log`, as every flight is): write time
+  against the flight's own wall time. Target: <= 10 %;
+- `skysweep run scenarios/demo.yaml` end to end in a worker pinned to one core, timed from the
+  worker's start (the interpreter started; imports included). Target: < 3 s;
+- the 5.5 comparison (sim.studies.reference_comparison, 2400 flights) on two workers, from a
+  sample: every --sweep-every-th variant of both sweeps (2 variants x 3 methods x 2 sweeps = 12
+  runs at 200), fresh folders, scaled to 2400 runs. Target: < 45 min. --sweep-every 0 skips it.
+
+    .venv/bin/python benchmarks/sim_bench.py [--sim-s 120] [--ref HEAD] [--repeat 3]
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
+import json
+import os
+import subprocess
+import sys
+import tarfile
+import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
-
-from planner.plan import plan
-from sim.flight.autopilot.x8 import params_for
-from sim.flight.jsbsim_plant import JSBSimPlant
-from sim.flight.loop import fly
-from sim.scenario import load_scenario
 
 RATE_HZ = 120.0
 GUIDANCE_HZ = 60.0
-DEMO = Path(__file__).resolve().parent.parent / "scenarios" / "demo.yaml"
+ROOT = Path(__file__).resolve().parent.parent
+DEMO = ROOT / "scenarios" / "demo.yaml"
+N_COMPARISON_RUNS = 2400  # reports/thesis/5.5.md: 400 variants x 2 settings x 3 methods
 
 
-def bare_stepping(sim_s: float) -> tuple[str, float, float]:
-    """JSBSim alone: trimmed controls held, n_steps per call (one property write set per call)."""
+# ---------------------------------------------------------------------------- worker side
+# (imports inside the functions: the tree measured is the one on the worker's PYTHONPATH)
+
+
+def bare_stepping(sim_s: float) -> dict:
+    from sim.flight.jsbsim_plant import JSBSimPlant
+
     plant = JSBSimPlant(rate_hz=RATE_HZ)
     plant.reset(0.0, 0.0, 300.0, 0.0, 17.0)
     n = round(sim_s * RATE_HZ)
     t0 = time.perf_counter()
     plant.step(plant.trim_controls(), n_steps=n)
-    return "bare JSBSim, one step() call", n / RATE_HZ, time.perf_counter() - t0
+    return {"sim_s": n / RATE_HZ, "wall_s": time.perf_counter() - t0}
 
 
-def plant_per_step(sim_s: float) -> tuple[str, float, float]:
-    """One plant.step per 1/120 s: 4 property writes, 17 reads and the state dataclass."""
+def plant_per_step(sim_s: float) -> dict:
+    from sim.flight.jsbsim_plant import JSBSimPlant
+
     plant = JSBSimPlant(rate_hz=RATE_HZ)
     plant.reset(0.0, 0.0, 300.0, 0.0, 17.0)
     trim = plant.trim_controls()
@@ -46,28 +71,18 @@ def plant_per_step(sim_s: float) -> tuple[str, float, float]:
     t0 = time.perf_counter()
     for _ in range(n):
         plant.step(trim)
-    return "JSBSimPlant.step per 1/120 s", n / RATE_HZ, time.perf_counter() - t0
+    return {"sim_s": n / RATE_HZ, "wall_s": time.perf_counter() - t0}
 
 
-def closed_loop(sim_s: float) -> tuple[str, float, float]:
-    """The autopilot flying the demo plan: path manager, L1, TECS, inner loops, log at 20 Hz."""
-    scn = load_scenario(DEMO)
-    traj = plan(scn.mission).trajectory
-    params = params_for(scn.mission.airframe)
-    plant = JSBSimPlant(rate_hz=RATE_HZ)
-    t0 = time.perf_counter()
-    res = fly(traj, plant, params, guidance_rate_hz=GUIDANCE_HZ, log_rate_hz=20.0, timeout_s=sim_s)
-    wall_s = time.perf_counter() - t0
-    return f"closed loop, demo tour ({res.status})", float(res.log.t_s[-1]), wall_s
-
-
-def logging_overhead(sim_s: float) -> None:
-    """The closed loop again, then its log written to MCAP (sim.pipeline.write_flight_log, as
-    every flight is): write time against the flight's own wall time, and the file size."""
-    import tempfile
-
+def closed_loop_and_log(sim_s: float) -> dict:
+    """The closed loop on the demo plan, then its log written to MCAP."""
+    from planner.plan import plan
+    from sim.flight.autopilot.x8 import params_for
+    from sim.flight.jsbsim_plant import JSBSimPlant
+    from sim.flight.loop import fly
     from sim.log.plan_io import plan_to_dict
     from sim.pipeline import write_flight_log
+    from sim.scenario import load_scenario
 
     scn = load_scenario(DEMO)
     p = plan(scn.mission)
@@ -88,44 +103,182 @@ def logging_overhead(sim_s: float) -> None:
         write_flight_log(path, scn, res.log, plan_to_dict(p))
         log_s = time.perf_counter() - t0
         size = path.stat().st_size
-    print(
-        f"{'MCAP log of that flight':40s} {len(res.log):8d} rows  {log_s:7.3f} s wall  "
-        f"{size / 1e6:6.2f} MB  ({100 * log_s / fly_s:.1f} % of the flight's {fly_s:.2f} s)"
-    )
+    return {
+        "sim_s": float(res.log.t_s[-1]),
+        "wall_s": fly_s,
+        "status": res.status,
+        "rows": len(res.log),
+        "log_s": log_s,
+        "log_mb": size / 1e6,
+    }
 
 
-def reset_cost(sim_s: float) -> tuple[str, float, float]:
-    """Wall time of reset (trim) itself, reported as 'sim seconds' = number of resets."""
+def reset_cost(_sim_s: float) -> dict:
+    from sim.flight.jsbsim_plant import JSBSimPlant
+
     plant = JSBSimPlant(rate_hz=RATE_HZ)
     k = 20
     t0 = time.perf_counter()
     for i in range(k):
         plant.reset(0.0, 0.0, 100.0, 0.1 * i, 16.0 + 0.1 * i)
-    return f"reset (trim), {k} resets", float(k), time.perf_counter() - t0
+    return {"ms_per_reset": 1000.0 * (time.perf_counter() - t0) / k}
 
 
-MEASUREMENTS: list[Callable[[float], tuple[str, float, float]]] = [
-    bare_stepping,
-    plant_per_step,
-    closed_loop,
-]
+def speed_worker(sim_s: float) -> dict:
+    return {
+        "bare": bare_stepping(sim_s),
+        "plant": plant_per_step(sim_s),
+        "loop": closed_loop_and_log(sim_s),
+        "reset": reset_cost(sim_s),
+    }
+
+
+def run_worker(_sim_s: float) -> dict:
+    """`skysweep run scenarios/demo.yaml` in this process, pinned to one core, from here."""
+    t0 = time.perf_counter()
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    from sim.cli import main
+
+    with tempfile.TemporaryDirectory() as d, contextlib.redirect_stdout(io.StringIO()):
+        rc = main(["run", str(DEMO), "-o", str(Path(d) / "demo"), "-q"])
+        timings = json.loads((Path(d) / "demo" / "metrics.json").read_text())["timings_s"]
+    return {"rc": rc, "wall_s": time.perf_counter() - t0, "timings_s": timings}
+
+
+def sweep_worker(every: float) -> dict:
+    """Every `every`-th variant of both 5.5 sweeps, two workers, fresh folders."""
+    import dataclasses
+
+    from sim.studies.reference_comparison import SWEEPS
+    from sim.studies.sweep import load_sweep, run_sweep
+
+    n, wall = 0, 0.0
+    for path in SWEEPS.values():
+        with tempfile.TemporaryDirectory() as d:
+            spec = load_sweep(path, output=d)
+            runs = [r for r in spec.runs if (500 - int(r.override("$a"))) % int(every) == 0]
+            spec = dataclasses.replace(spec, runs=tuple(runs))
+            t0 = time.perf_counter()
+            res = run_sweep(spec, workers=2, progress=False)
+            wall += time.perf_counter() - t0
+            n += res.n_runs
+            if res.n_failed:
+                raise RuntimeError(f"{res.n_failed} runs of {path.name} failed")
+    return {"runs": n, "wall_s": wall}
+
+
+WORKERS = {"speed": speed_worker, "run": run_worker, "sweep": sweep_worker}
+
+
+# ---------------------------------------------------------------------------- driver side
+
+
+def measure(tree: Path, worker: str, arg: float) -> dict:
+    """One worker process on `tree`'s code; its JSON answer."""
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    out = subprocess.run(
+        [sys.executable, str(Path(__file__).resolve()), "--worker", worker, str(arg)],
+        env=env,
+        cwd=tree,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def export_tree(rev: str, into: Path) -> Path:
+    """The files of commit `rev` (git archive), plus the aircraft and scenarios they need."""
+    data = subprocess.run(
+        ["git", "-C", str(ROOT), "archive", "--format=tar", rev],
+        capture_output=True,
+        check=True,
+    ).stdout
+    with tarfile.open(fileobj=io.BytesIO(data)) as tar:
+        tar.extractall(into, filter="data")
+    return into
+
+
+def best(samples: list[dict], key) -> dict:
+    return min(samples, key=key)
+
+
+def rtf(d: dict) -> float:
+    return d["sim_s"] / d["wall_s"]
+
+
+def print_speed(label: str, samples: list[dict]) -> None:
+    bare = best([s["bare"] for s in samples], lambda d: d["wall_s"])
+    plant = best([s["plant"] for s in samples], lambda d: d["wall_s"])
+    loop = best([s["loop"] for s in samples], lambda d: d["wall_s"])
+    log = min(s["loop"]["log_s"] / s["loop"]["wall_s"] for s in samples)
+    reset = min(s["reset"]["ms_per_reset"] for s in samples)
+    base = rtf(bare)
+    print(f"[{label}]")
+    for name, d in (
+        ("bare JSBSim, one step() call", bare),
+        ("JSBSimPlant.step per 1/120 s", plant),
+        (f"closed loop, demo tour ({loop['status']})", loop),
+    ):
+        print(
+            f"  {name:40s} {d['sim_s']:7.1f} s sim {d['wall_s']:7.3f} s wall "
+            f"{rtf(d):7.0f}x real time  ({rtf(d) / base:.2f} of bare)"
+        )
+    print(
+        f"  {'MCAP log of that flight':40s} {loop['rows']:7d} rows {loop['log_s']:7.3f} s wall "
+        f"{loop['log_mb']:6.2f} MB  ({100 * log:.1f} % of the flight's wall time)"
+    )
+    print(f"  {'reset (trim)':40s} {reset:7.1f} ms per reset")
+    print(
+        f"  TARGET closed loop >= 0.45 of bare: {rtf(loop) / base:.2f}; "
+        f"TARGET MCAP log <= 10 % of the flight: {100 * log:.1f} %"
+    )
 
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sim-s", type=float, default=120.0, help="simulated seconds per figure")
+    ap.add_argument("--ref", help="also measure this commit (e.g. HEAD, a branch) the same way")
+    ap.add_argument("--repeat", type=int, default=3, help="worker runs per tree (best kept)")
+    ap.add_argument("--sweep-every", type=int, default=200, help="5.5 sample (0: skip)")
+    ap.add_argument("--worker", nargs=2, metavar=("NAME", "ARG"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
-    results = [m(args.sim_s) for m in MEASUREMENTS]
-    base = results[0][1] / results[0][2]
-    for name, sim_s, wall_s in results:
-        rtf = sim_s / wall_s
-        print(
-            f"{name:40s} {sim_s:8.1f} s sim  {wall_s:7.3f} s wall  "
-            f"{rtf:8.0f}x real time  ({rtf / base:.2f} of bare)"
-        )
-    logging_overhead(args.sim_s)
-    name, k, wall_s = reset_cost(args.sim_s)
-    print(f"{name:40s} {1000.0 * wall_s / k:8.1f} ms per reset")
+    if args.worker:
+        name, arg = args.worker
+        with contextlib.redirect_stdout(sys.stderr):
+            result = WORKERS[name](float(arg))
+        print(json.dumps(result))
+        return
+    with tempfile.TemporaryDirectory(prefix="sim-bench-ref-") as d:
+        trees = {"working tree": ROOT}
+        if args.ref:
+            trees[f"ref {args.ref}"] = export_tree(args.ref, Path(d))
+        print(f"load average before: {os.getloadavg()[0]:.2f}")
+        speed: dict[str, list[dict]] = {k: [] for k in trees}
+        runs: dict[str, list[dict]] = {k: [] for k in trees}
+        for _ in range(max(1, args.repeat)):
+            for label, tree in trees.items():  # alternating: the same machine state for both
+                speed[label].append(measure(tree, "speed", args.sim_s))
+                runs[label].append(measure(tree, "run", 0.0))
+        for label in trees:
+            print_speed(label, speed[label])
+            r = min(runs[label], key=lambda d: d["wall_s"])
+            parts = ", ".join(f"{k} {v:.2f}" for k, v in r["timings_s"].items())
+            print(
+                f"  TARGET skysweep run demo.yaml < 3 s on one core: {r['wall_s']:.2f} s "
+                f"(exit {r['rc']}; {parts}; the rest is imports and files)"
+            )
+        if args.sweep_every > 0:
+            s = measure(ROOT, "sweep", float(args.sweep_every))
+            per_run = s["wall_s"] / s["runs"]
+            print(
+                f"[working tree] 5.5 sample: {s['runs']} runs in {s['wall_s']:.1f} s on 2 "
+                f"workers ({per_run:.2f} s a run)\n  TARGET 5.5 comparison on two workers "
+                f"< 45 min: {N_COMPARISON_RUNS * per_run / 60:.0f} min for "
+                f"{N_COMPARISON_RUNS} runs at that rate"
+            )
+        print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":
