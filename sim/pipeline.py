@@ -456,10 +456,13 @@ def expect_failures(expect: dict[str, float], metrics: dict[str, Any]) -> list[s
 def run_scenario(
     scn: Scenario, outdir: Path, *, report: bool = True, progress: bool = True
 ) -> dict[str, Any]:
-    """Plan, fly, evaluate and report one scenario into `outdir`; returns the metrics."""
+    """Plan, fly, evaluate and report one scenario into `outdir`; returns the metrics.
+
+    `report`: also draw plan.png and write report.md with its figures (`skysweep run`). Sweeps,
+    the regression check and the studies pass False: plan.json, flight.mcap and metrics.json
+    only, since a figure costs about half a second a run and matplotlib's import a second a
+    worker."""
     from sim.log.plan_io import plan_to_dict, write_plan_json
-    from sim.report.figures import plot_plan
-    from sim.report.run_report import write_report
 
     outdir.mkdir(parents=True, exist_ok=True)
     timings: dict[str, float] = {}
@@ -468,7 +471,10 @@ def run_scenario(
     timings["plan"] = time.perf_counter() - t0
     digest = scenario_digest(scn)
     write_plan_json(p, outdir / "plan.json", scenario_sha256=digest, **plan_json_extras(scn))
-    plot_plan(p, outdir / "plan.png")
+    if report:
+        from sim.report.figures import plot_plan
+
+        plot_plan(p, outdir / "plan.png")
     flight = fly_trajectory(scn, p.trajectory, progress=progress)
     timings["fly"] = flight.wall_s
     plan_doc = plan_to_dict(p, scenario_sha256=digest, **plan_json_extras(scn))
@@ -489,6 +495,8 @@ def run_scenario(
     timings["log"] = time.perf_counter() - t0
     metrics = run.metrics()  # the edge: from here on the report is its metrics.json form
     if report:
+        from sim.report.run_report import write_report
+
         t0 = time.perf_counter()
         write_report(
             outdir,

@@ -14,8 +14,8 @@ like the thesis's 5.9-5.11 are drawn into reports/thesis/ and a summary table is
 
 Results go to the sweeps' own output folders (scenarios/thesis/runs/5.5-*/), so a reduced run
 is reused by the full one (run ids do not depend on the subset) and by `skysweep sweep`.
-Each run keeps flight.mcap, plan.json and plan.png in its run folder: about 4.5 MB, some 11 GB
-for the whole comparison.
+Each run keeps flight.mcap, plan.json and metrics.json in its run folder (a sweep's runs draw
+no figures, `sim.pipeline.run_scenario`): about 4.5 MB, some 11 GB for the whole comparison.
 """
 
 from __future__ import annotations

@@ -28,6 +28,13 @@ def test_regression_scenarios_hold_the_baseline(tmp_path, capsys):
     out = capsys.readouterr().out
     assert rc == 0, out
     assert out.count("ok   ") == len(list((ROOT / "scenarios/regression").glob("*.yaml")))
+    # figures only where asked: a check's runs keep their data and draw nothing
+    runs = [d for d in tmp_path.iterdir() if d.is_dir()]
+    assert runs
+    for d in runs:
+        names = {f.name for f in d.iterdir()}
+        assert {"plan.json", "flight.mcap", "metrics.json"} <= names, names
+        assert not any(n.endswith(".png") or n == "report.md" for n in names), names
 
 
 def test_check_fails_when_coverage_falls_below_the_baseline(tmp_path, capsys):
