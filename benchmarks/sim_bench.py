@@ -20,7 +20,9 @@ given as a fraction of bare stepping measured in the same process.
   worker's start (the interpreter started; imports included). Target: < 3 s;
 - the 5.5 comparison (sim.studies.reference_comparison, 2400 flights) on two workers, from a
   sample: every --sweep-every-th variant of both sweeps (2 variants x 3 methods x 2 sweeps = 12
-  runs at 200), fresh folders, scaled to 2400 runs. Target: < 45 min. --sweep-every 0 skips it.
+  runs at 200), fresh folders, scaled to 2400 runs. Target: < 45 min. --sweep-every 0 skips it;
+- --rates 60,40: the whole demo tour at each guidance rate, speed and tracking (not a target:
+  the data for choosing a slower guidance, which changes the flown numbers).
 
     .venv/bin/python benchmarks/sim_bench.py [--sim-s 120] [--ref HEAD] [--repeat 3]
 """
@@ -168,7 +170,35 @@ def sweep_worker(every: float) -> dict:
     return {"runs": n, "wall_s": wall}
 
 
-WORKERS = {"speed": speed_worker, "run": run_worker, "sweep": sweep_worker}
+def rates_worker(guidance_hz: float) -> dict:
+    """The whole demo tour at this guidance rate: speed against bare JSBSim, and tracking."""
+    import numpy as np
+
+    from planner.plan import plan
+    from sim.flight.autopilot.x8 import params_for
+    from sim.flight.jsbsim_plant import JSBSimPlant
+    from sim.flight.loop import fly
+    from sim.scenario import load_scenario
+
+    scn = load_scenario(DEMO)
+    traj = plan(scn.mission).trajectory
+    plant = JSBSimPlant(rate_hz=RATE_HZ)
+    t0 = time.perf_counter()
+    res = fly(traj, plant, params_for(scn.mission.airframe), guidance_rate_hz=guidance_hz)
+    wall_s = time.perf_counter() - t0
+    xt, dz = np.asarray(res.log.xtrack_m), np.asarray(res.log.alt_err_m)
+    bare = bare_stepping(float(res.log.t_s[-1]))
+    return {
+        "status": res.status,
+        "of_bare": float(res.log.t_s[-1]) / wall_s / rtf(bare),
+        "xtrack_rms_m": float(np.sqrt(np.mean(xt**2))),
+        "xtrack_max_m": float(np.abs(xt).max()),
+        "alt_err_rms_m": float(np.sqrt(np.mean(dz**2))),
+        "alt_err_max_m": float(np.abs(dz).max()),
+    }
+
+
+WORKERS = {"speed": speed_worker, "run": run_worker, "sweep": sweep_worker, "rates": rates_worker}
 
 
 # ---------------------------------------------------------------------------- driver side
@@ -200,25 +230,29 @@ def export_tree(rev: str, into: Path) -> Path:
     return into
 
 
-def best(samples: list[dict], key) -> dict:
-    return min(samples, key=key)
-
-
 def rtf(d: dict) -> float:
     return d["sim_s"] / d["wall_s"]
 
 
+def loop_of_bare(sample: dict) -> float:
+    return rtf(sample["loop"]) / rtf(sample["bare"])
+
+
 def print_speed(label: str, samples: list[dict]) -> None:
-    bare = best([s["bare"] for s in samples], lambda d: d["wall_s"])
-    plant = best([s["plant"] for s in samples], lambda d: d["wall_s"])
-    loop = best([s["loop"] for s in samples], lambda d: d["wall_s"])
-    log = min(s["loop"]["log_s"] / s["loop"]["wall_s"] for s in samples)
-    reset = min(s["reset"]["ms_per_reset"] for s in samples)
+    """The median worker run (by closed loop / bare), every figure from that one process, and
+    the range of the closed loop / bare ratio over all of them."""
+    ordered = sorted(samples, key=loop_of_bare)
+    s = ordered[len(ordered) // 2]
+    bare, loop = s["bare"], s["loop"]
     base = rtf(bare)
-    print(f"[{label}]")
+    log = loop["log_s"] / loop["wall_s"]
+    print(
+        f"[{label}] median of {len(samples)} worker runs (closed loop / bare from "
+        f"{loop_of_bare(ordered[0]):.2f} to {loop_of_bare(ordered[-1]):.2f})"
+    )
     for name, d in (
         ("bare JSBSim, one step() call", bare),
-        ("JSBSimPlant.step per 1/120 s", plant),
+        ("JSBSimPlant.step per 1/120 s", s["plant"]),
         (f"closed loop, demo tour ({loop['status']})", loop),
     ):
         print(
@@ -229,7 +263,7 @@ def print_speed(label: str, samples: list[dict]) -> None:
         f"  {'MCAP log of that flight':40s} {loop['rows']:7d} rows {loop['log_s']:7.3f} s wall "
         f"{loop['log_mb']:6.2f} MB  ({100 * log:.1f} % of the flight's wall time)"
     )
-    print(f"  {'reset (trim)':40s} {reset:7.1f} ms per reset")
+    print(f"  {'reset (trim)':40s} {s['reset']['ms_per_reset']:7.1f} ms per reset")
     print(
         f"  TARGET closed loop >= 0.45 of bare: {rtf(loop) / base:.2f}; "
         f"TARGET MCAP log <= 10 % of the flight: {100 * log:.1f} %"
@@ -242,6 +276,12 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--ref", help="also measure this commit (e.g. HEAD, a branch) the same way")
     ap.add_argument("--repeat", type=int, default=3, help="worker runs per tree (best kept)")
     ap.add_argument("--sweep-every", type=int, default=200, help="5.5 sample (0: skip)")
+    ap.add_argument(
+        "--rates",
+        default="",
+        help="also fly the whole demo tour at these guidance rates (Hz, comma-separated; each "
+        "must divide 120): speed and tracking, the trade of a slower guidance",
+    )
     ap.add_argument("--worker", nargs=2, metavar=("NAME", "ARG"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
@@ -263,7 +303,8 @@ def main(argv: list[str] | None = None) -> None:
                 runs[label].append(measure(tree, "run", 0.0))
         for label in trees:
             print_speed(label, speed[label])
-            r = min(runs[label], key=lambda d: d["wall_s"])
+            by_wall = sorted(runs[label], key=lambda d: d["wall_s"])
+            r = by_wall[len(by_wall) // 2]  # the median
             parts = ", ".join(f"{k} {v:.2f}" for k, v in r["timings_s"].items())
             print(
                 f"  TARGET skysweep run demo.yaml < 3 s on one core: {r['wall_s']:.2f} s "
@@ -277,6 +318,14 @@ def main(argv: list[str] | None = None) -> None:
                 f"workers ({per_run:.2f} s a run)\n  TARGET 5.5 comparison on two workers "
                 f"< 45 min: {N_COMPARISON_RUNS * per_run / 60:.0f} min for "
                 f"{N_COMPARISON_RUNS} runs at that rate"
+            )
+        for hz in [float(v) for v in args.rates.split(",") if v.strip()]:
+            r = measure(ROOT, "rates", hz)
+            print(
+                f"[working tree] whole demo tour, guidance at {hz:.0f} Hz ({r['status']}): "
+                f"{r['of_bare']:.2f} of bare; cross-track RMS {r['xtrack_rms_m']:.3f} m, max "
+                f"{r['xtrack_max_m']:.2f} m; altitude error RMS {r['alt_err_rms_m']:.3f} m, "
+                f"max {r['alt_err_max_m']:.2f} m"
             )
         print(f"load average after: {os.getloadavg()[0]:.2f}")
 
