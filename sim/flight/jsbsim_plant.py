@@ -46,6 +46,7 @@ FT_M = 0.3048
 KT_MPS = 1852.0 / 3600.0
 _HALF_PI = math.pi / 2.0
 _TWO_PI = 2.0 * math.pi
+_AGL_SURELY_CLEAR_FT = 30.0
 
 
 TurbulenceKind = Literal["none", "light", "moderate", "severe"]
@@ -109,6 +110,7 @@ P_MISC = (
     "attitude/theta-deg",
     "attitude/psi-deg",
     "position/terrain-elevation-asl-ft",
+    "position/geod-alt-ft",
 )
 PROPERTY_NAMES: tuple[str, ...] = P_IC + P_CMD + P_STATE + P_WIND + P_TURB + P_MISC
 
@@ -173,6 +175,8 @@ class JSBSimPlant:
         self._hagl = pm.get_node("position/h-agl-ft").get_double_value
         self._terrain_node = pm.get_node("position/terrain-elevation-asl-ft")
         self._terrain = self._terrain_node.get_double_value
+        self._geod_alt = pm.get_node("position/geod-alt-ft").get_double_value
+        self._terrain_set_ft = 0.0  # the terrain elevation last given to JSBSim [ft]
         self._terrain_fn: Callable[[float, float], float] | None = None
         self._wind_enu_mps = (0.0, 0.0, 0.0)
         self._turb: tuple[str, float] = ("none", 0.0)
@@ -210,6 +214,7 @@ class JSBSimPlant:
         fdm["ic/lat-geod-deg"] = lat
         fdm["ic/long-gc-deg"] = lon
         fdm["ic/terrain-elevation-ft"] = g_m / FT_M
+        self._terrain_set_ft = g_m / FT_M
         fdm["ic/h-agl-ft"] = (z_m - g_m) / FT_M
         # Order matters: JSBSim's IC recomputes the attitude when beta is set.
         fdm["ic/phi-deg"] = 0.0
@@ -316,15 +321,29 @@ class JSBSimPlant:
             # the ground under the aircraft, once per guidance step
             g_m = self._ground_m(self._state.x_m, self._state.y_m)
             self._terrain_node.set_double_value(g_m / FT_M)
+            self._terrain_set_ft = g_m / FT_M
         run = self._fdm.run
         hagl = self._hagl
-        for _ in range(int(n_steps)):
+        geod_alt = self._geod_alt
+        # h-agl (0.9 us a read) is the geodetic height above the terrain JSBSim was given,
+        # along the same normal: where the cheap geodetic height (0.2 us) is over 30 ft above
+        # that terrain, h-agl cannot be <= 0 and is read only after the last step, for the state.
+        safe_ft = self._terrain_set_ft + _AGL_SURELY_CLEAR_FT
+        for _ in range(int(n_steps) - 1):
+            run()
+            if geod_alt() <= safe_ft and hagl() <= 0.0:
+                self._crashed = True  # the ground contact of a foam wing is not modelled
+                break
+        else:
             run()
             h_ft = hagl()
             if h_ft <= 0.0:
-                self._crashed = True  # the ground contact of a foam wing is not modelled
-                break
-        state = self._read_state(h_ft)  # h-agl is the dearest property to read: read once
+                self._crashed = True
+            return self._state_after_step(h_ft)
+        return self._state_after_step(None)
+
+    def _state_after_step(self, h_agl_ft: float | None) -> AircraftState:
+        state = self._read_state(h_agl_ft)
         if not math.isfinite(state.z_m):
             self._crashed = True
         return state

@@ -123,17 +123,20 @@ class L1Controller:
 
     def l1_distance_m(self, groundspeed_mps: float) -> float:
         p = self.params
-        vg = max(groundspeed_mps, p.groundspeed_min_mps)
-        return max(p.damping * p.period_s * vg / math.pi, p.l1_min_m)
+        vg_min = p.groundspeed_min_mps
+        vg = vg_min if vg_min > groundspeed_mps else groundspeed_mps  # max(vg, vg_min)
+        l1 = p.damping * p.period_s * vg / math.pi
+        return p.l1_min_m if p.l1_min_m > l1 else l1
 
     def reference_offset_m(self, groundspeed_mps: float, xtrack_m: float) -> float:
         """Along-track offset of the reference point: sqrt(L1^2 - xtrack^2), 0 when farther
         than L1 from the path (then the aircraft heads straight at the path)."""
         l1 = self.l1_distance_m(groundspeed_mps)
-        return math.sqrt(max(l1 * l1 - xtrack_m * xtrack_m, 0.0))
+        d2 = l1 * l1 - xtrack_m * xtrack_m
+        return math.sqrt(0.0 if 0.0 > d2 else d2)
 
     def ff_lead_m(self, groundspeed_mps: float) -> float:
-        return self.params.ff_lead_s * max(groundspeed_mps, 0.0)
+        return self.params.ff_lead_s * (0.0 if 0.0 > groundspeed_mps else groundspeed_mps)
 
     def update(self, dt_s: float, inp: L1Input) -> L1Output:
         """One guidance step from a record; `command` with the record's fields."""

@@ -224,7 +224,7 @@ class PathManager:
             xe, ye, yawe = self._geom[-1].pose(self._geom[-1].length)
             ds = s_m - length
             return xe + ds * math.cos(yawe), ye + ds * math.sin(yawe), yawe
-        s_m = max(s_m, 0.0)
+        s_m = 0.0 if 0.0 > s_m else s_m  # max(s_m, 0.0)
         i = self._index_at(s_m)
         return self._geom[i].pose(s_m - self._s_start[i])
 
@@ -232,7 +232,11 @@ class PathManager:
         """(alt_m, gamma_rad) of the altitude profile at along-track s (wrapping a closed tour;
         held at the end value past an open end)."""
         length = self._length
-        s_m = s_m % length if self._closed else min(max(s_m, 0.0), length)
+        if self._closed:
+            s_m = s_m % length
+        else:  # min(max(s_m, 0.0), length)
+            s_m = 0.0 if 0.0 > s_m else s_m
+            s_m = length if length < s_m else s_m
         return self._altitude(s_m), self._gamma_at(s_m)
 
     def curvature_at(self, s_m: float) -> float:
@@ -242,4 +246,4 @@ class PathManager:
             s_m = s_m % length
         elif s_m >= length:
             return 0.0
-        return self._geom[self._index_at(max(s_m, 0.0))].k
+        return self._geom[self._index_at(0.0 if 0.0 > s_m else s_m)].k  # max(s_m, 0.0)
