@@ -5,9 +5,10 @@ the issue printed as a ratio or a figure. Prints figures, asserts nothing.
 Every figure comes from a fresh worker process (this file with ``--worker``), so that a
 reference tree can be measured the same way in the same invocation: ``--ref REV`` exports that
 commit of the repository (``git archive``) to a temporary folder and runs the same workers on
-it, alternating with the working tree's, `--repeat` times each, best of each kept (the machine
-is shared: only figures of one invocation are comparable). Within a worker every speed is also
-given as a fraction of bare stepping measured in the same process.
+it, alternating with the working tree's, `--repeat` times each; each figure is the best of
+those runs, the least disturbed by the machine's other work (it is shared: only figures of one
+invocation are comparable), and speeds are given as fractions of the best bare stepping, with
+the range of closed loop / bare within single worker runs.
 
 - bare JSBSim: trimmed controls held, all steps in one `JSBSimPlant.step` call;
 - `JSBSimPlant.step` per 1/120 s: the controls written and the state read every step;
@@ -239,20 +240,23 @@ def loop_of_bare(sample: dict) -> float:
 
 
 def print_speed(label: str, samples: list[dict]) -> None:
-    """The median worker run (by closed loop / bare), every figure from that one process, and
-    the range of the closed loop / bare ratio over all of them."""
-    ordered = sorted(samples, key=loop_of_bare)
-    s = ordered[len(ordered) // 2]
-    bare, loop = s["bare"], s["loop"]
+    """Each figure the best of the worker runs (the least disturbed by the machine's other
+    work), and the range of the closed loop / bare ratio within single runs."""
+    ratios = sorted(loop_of_bare(s) for s in samples)
+
+    def fastest(key: str) -> dict:
+        return min((s[key] for s in samples), key=lambda d: d["wall_s"])
+
+    bare, plant, loop = fastest("bare"), fastest("plant"), fastest("loop")
     base = rtf(bare)
-    log = loop["log_s"] / loop["wall_s"]
+    log = min(s["loop"]["log_s"] for s in samples) / loop["wall_s"]
     print(
-        f"[{label}] median of {len(samples)} worker runs (closed loop / bare from "
-        f"{loop_of_bare(ordered[0]):.2f} to {loop_of_bare(ordered[-1]):.2f})"
+        f"[{label}] best of {len(samples)} worker runs (closed loop / bare within one run: "
+        f"{ratios[0]:.2f} to {ratios[-1]:.2f})"
     )
     for name, d in (
         ("bare JSBSim, one step() call", bare),
-        ("JSBSimPlant.step per 1/120 s", s["plant"]),
+        ("JSBSimPlant.step per 1/120 s", plant),
         (f"closed loop, demo tour ({loop['status']})", loop),
     ):
         print(
@@ -260,10 +264,12 @@ def print_speed(label: str, samples: list[dict]) -> None:
             f"{rtf(d):7.0f}x real time  ({rtf(d) / base:.2f} of bare)"
         )
     print(
-        f"  {'MCAP log of that flight':40s} {loop['rows']:7d} rows {loop['log_s']:7.3f} s wall "
+        f"  {'MCAP log of that flight':40s} {loop['rows']:7d} rows "
+        f"{min(s['loop']['log_s'] for s in samples):7.3f} s wall "
         f"{loop['log_mb']:6.2f} MB  ({100 * log:.1f} % of the flight's wall time)"
     )
-    print(f"  {'reset (trim)':40s} {s['reset']['ms_per_reset']:7.1f} ms per reset")
+    reset = min(s["reset"]["ms_per_reset"] for s in samples)
+    print(f"  {'reset (trim)':40s} {reset:7.1f} ms per reset")
     print(
         f"  TARGET closed loop >= 0.45 of bare: {rtf(loop) / base:.2f}; "
         f"TARGET MCAP log <= 10 % of the flight: {100 * log:.1f} %"
@@ -303,8 +309,7 @@ def main(argv: list[str] | None = None) -> None:
                 runs[label].append(measure(tree, "run", 0.0))
         for label in trees:
             print_speed(label, speed[label])
-            by_wall = sorted(runs[label], key=lambda d: d["wall_s"])
-            r = by_wall[len(by_wall) // 2]  # the median
+            r = min(runs[label], key=lambda d: d["wall_s"])
             parts = ", ".join(f"{k} {v:.2f}" for k, v in r["timings_s"].items())
             print(
                 f"  TARGET skysweep run demo.yaml < 3 s on one core: {r['wall_s']:.2f} s "

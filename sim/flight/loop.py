@@ -286,10 +286,11 @@ def fly(
         ap.t0_s = t0_s
         low_speed_s = 0.0
         k = 0
+        # the per-step calls, looked up once
+        guide, step, stall_mps = ap.controls, plant.step, params.stall_airspeed_mps
         while True:
             t_s = state.t_s - t0_s
-            controls = ap.controls(dt_g, state if sense is None else sense(state))
-            pt = ap.point
+            controls = guide(dt_g, state if sense is None else sense(state))
             end = _end_condition(state, ap, plant, params, t_s, low_speed_s, timeout_s)
             ended = end is not None
             if ended:
@@ -298,11 +299,11 @@ def fly(
                 rec.add(round(t_s * 1e9), state, ap, controls)
                 pause_at("flight-row")
                 if progress is not None:
-                    progress(t_s, pt.s_m)
+                    progress(t_s, ap.point.s_m)
             if ended:
                 break
-            state = plant.step(controls, n_sub)
-            if state.airspeed_mps < params.stall_airspeed_mps:
+            state = step(controls, n_sub)
+            if state.airspeed_mps < stall_mps:
                 low_speed_s += dt_g
             else:
                 low_speed_s = 0.0

@@ -215,12 +215,13 @@ class Autopilot:
         v_air = self._monitor(dt_s, state)
         self.airspeed_used_mps = v_air
         x, y, vx, vy = state.x_m, state.y_m, state.vx_mps, state.vy_mps
-        path = self.path
+        path, l1, params = self.path, self.l1, self.params
         pt = path.update(x, y)
+        s_m = pt.s_m
         vg = math.hypot(vx, vy)
-        x_ref, y_ref, _ = path.pose_at(pt.s_m + self.l1.reference_offset_m(vg, pt.xtrack_m))
-        kappa_ff = path.curvature_at(pt.s_m + self.l1.ff_lead_m(vg))
-        self.l1.command(
+        x_ref, y_ref, _ = path.pose_at(s_m + l1.reference_offset_m(vg, pt.xtrack_m))
+        kappa_ff = path.curvature_at(s_m + l1.ff_lead_m(vg))
+        l1.command(
             dt_s,
             x,
             y,
@@ -234,17 +235,18 @@ class Autopilot:
             y_ref,
             kappa_ff,
         )
-        alt_cmd, gamma_cmd = path.profile_at(pt.s_m + self.params.profile_lead_s * vg)
-        climb_lead = self.params.climb_lead_s
-        if climb_lead is not None and climb_lead != self.params.profile_lead_s:
-            z_c, g_c = path.profile_at(pt.s_m + climb_lead * vg)
+        lead = params.profile_lead_s
+        alt_cmd, gamma_cmd = path.profile_at(s_m + lead * vg)
+        climb_lead = params.climb_lead_s
+        if climb_lead is not None and climb_lead != lead:
+            z_c, g_c = path.profile_at(s_m + climb_lead * vg)
             if alt_cmd >= z_c:  # not descending ahead: the climb lead
                 alt_cmd, gamma_cmd = z_c, g_c
         self.tecs.command(
             dt_s, state.z_m, state.vz_mps, v_air, vg, alt_cmd, gamma_cmd, self.airspeed_cmd_mps
         )
-        if self.mode == "glide" and state.z_m < self.params.glide.flare_agl_m:
-            g = self.params.glide
+        if self.mode == "glide" and state.z_m < params.glide.flare_agl_m:
+            g = params.glide
             self.tecs.pitch_cmd_rad = g.flare_pitch_rad
             self.l1.bank_cmd_rad = max(
                 -g.flare_bank_rad, min(g.flare_bank_rad, self.l1.bank_cmd_rad)
