@@ -47,6 +47,15 @@ GUIDANCE_HZ = 60.0
 ROOT = Path(__file__).resolve().parent.parent
 DEMO = ROOT / "scenarios" / "demo.yaml"
 N_COMPARISON_RUNS = 2400  # reports/thesis/5.5.md: 400 variants x 2 settings x 3 methods
+CLOCK_VAR = "SIM_BENCH_CLOCK"
+
+
+def clock() -> float:
+    """The worker's clock: its own CPU time (`--clock cpu`, the default: what the machine's
+    other work disturbs least) or the wall clock (`--clock wall`)."""
+    if os.environ.get(CLOCK_VAR, "cpu") == "wall":
+        return time.perf_counter()
+    return time.process_time()
 
 
 # ---------------------------------------------------------------------------- worker side
@@ -59,9 +68,9 @@ def bare_stepping(sim_s: float) -> dict:
     plant = JSBSimPlant(rate_hz=RATE_HZ)
     plant.reset(0.0, 0.0, 300.0, 0.0, 17.0)
     n = round(sim_s * RATE_HZ)
-    t0 = time.perf_counter()
+    t0 = clock()
     plant.step(plant.trim_controls(), n_steps=n)
-    return {"sim_s": n / RATE_HZ, "wall_s": time.perf_counter() - t0}
+    return {"sim_s": n / RATE_HZ, "time_s": clock() - t0}
 
 
 def plant_per_step(sim_s: float) -> dict:
@@ -71,10 +80,10 @@ def plant_per_step(sim_s: float) -> dict:
     plant.reset(0.0, 0.0, 300.0, 0.0, 17.0)
     trim = plant.trim_controls()
     n = round(sim_s * RATE_HZ)
-    t0 = time.perf_counter()
+    t0 = clock()
     for _ in range(n):
         plant.step(trim)
-    return {"sim_s": n / RATE_HZ, "wall_s": time.perf_counter() - t0}
+    return {"sim_s": n / RATE_HZ, "time_s": clock() - t0}
 
 
 def closed_loop_and_log(sim_s: float) -> dict:
@@ -90,7 +99,7 @@ def closed_loop_and_log(sim_s: float) -> dict:
     scn = load_scenario(DEMO)
     p = plan(scn.mission)
     plant = JSBSimPlant(rate_hz=RATE_HZ)
-    t0 = time.perf_counter()
+    t0 = clock()
     res = fly(
         p.trajectory,
         plant,
@@ -99,16 +108,16 @@ def closed_loop_and_log(sim_s: float) -> dict:
         log_rate_hz=20.0,
         timeout_s=sim_s,
     )
-    fly_s = time.perf_counter() - t0
+    fly_s = clock() - t0
     with tempfile.TemporaryDirectory() as d:
         path = Path(d) / "flight.mcap"
-        t0 = time.perf_counter()
+        t0 = clock()
         write_flight_log(path, scn, res.log, plan_to_dict(p))
-        log_s = time.perf_counter() - t0
+        log_s = clock() - t0
         size = path.stat().st_size
     return {
         "sim_s": float(res.log.t_s[-1]),
-        "wall_s": fly_s,
+        "time_s": fly_s,
         "status": res.status,
         "rows": len(res.log),
         "log_s": log_s,
@@ -121,10 +130,10 @@ def reset_cost(_sim_s: float) -> dict:
 
     plant = JSBSimPlant(rate_hz=RATE_HZ)
     k = 20
-    t0 = time.perf_counter()
+    t0 = clock()
     for i in range(k):
         plant.reset(0.0, 0.0, 100.0, 0.1 * i, 16.0 + 0.1 * i)
-    return {"ms_per_reset": 1000.0 * (time.perf_counter() - t0) / k}
+    return {"ms_per_reset": 1000.0 * (clock() - t0) / k}
 
 
 def speed_worker(sim_s: float) -> dict:
@@ -138,7 +147,7 @@ def speed_worker(sim_s: float) -> dict:
 
 def run_worker(_sim_s: float) -> dict:
     """`skysweep run scenarios/demo.yaml` in this process, pinned to one core, from here."""
-    t0 = time.perf_counter()
+    t0 = clock()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     from sim.cli import main
@@ -146,17 +155,22 @@ def run_worker(_sim_s: float) -> dict:
     with tempfile.TemporaryDirectory() as d, contextlib.redirect_stdout(io.StringIO()):
         rc = main(["run", str(DEMO), "-o", str(Path(d) / "demo"), "-q"])
         timings = json.loads((Path(d) / "demo" / "metrics.json").read_text())["timings_s"]
-    return {"rc": rc, "wall_s": time.perf_counter() - t0, "timings_s": timings}
+    return {"rc": rc, "time_s": clock() - t0, "timings_s": timings}
 
 
 def sweep_worker(every: float) -> dict:
     """Every `every`-th variant of both 5.5 sweeps, two workers, fresh folders."""
     import dataclasses
+    import resource
 
     from sim.studies.reference_comparison import SWEEPS
     from sim.studies.sweep import load_sweep, run_sweep
 
-    n, wall = 0, 0.0
+    def children_cpu_s() -> float:
+        ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return ru.ru_utime + ru.ru_stime
+
+    n, wall, cpu0 = 0, 0.0, children_cpu_s()
     for path in SWEEPS.values():
         with tempfile.TemporaryDirectory() as d:
             spec = load_sweep(path, output=d)
@@ -168,7 +182,7 @@ def sweep_worker(every: float) -> dict:
             n += res.n_runs
             if res.n_failed:
                 raise RuntimeError(f"{res.n_failed} runs of {path.name} failed")
-    return {"runs": n, "wall_s": wall}
+    return {"runs": n, "wall_s": wall, "cpu_s": children_cpu_s() - cpu0}
 
 
 def rates_worker(guidance_hz: float) -> dict:
@@ -184,9 +198,9 @@ def rates_worker(guidance_hz: float) -> dict:
     scn = load_scenario(DEMO)
     traj = plan(scn.mission).trajectory
     plant = JSBSimPlant(rate_hz=RATE_HZ)
-    t0 = time.perf_counter()
+    t0 = clock()
     res = fly(traj, plant, params_for(scn.mission.airframe), guidance_rate_hz=guidance_hz)
-    wall_s = time.perf_counter() - t0
+    wall_s = clock() - t0
     xt, dz = np.asarray(res.log.xtrack_m), np.asarray(res.log.alt_err_m)
     bare = bare_stepping(float(res.log.t_s[-1]))
     return {
@@ -205,9 +219,9 @@ WORKERS = {"speed": speed_worker, "run": run_worker, "sweep": sweep_worker, "rat
 # ---------------------------------------------------------------------------- driver side
 
 
-def measure(tree: Path, worker: str, arg: float) -> dict:
-    """One worker process on `tree`'s code; its JSON answer."""
-    env = dict(os.environ, PYTHONPATH=str(tree))
+def measure(tree: Path, worker: str, arg: float, clock_name: str) -> dict:
+    """One worker process on `tree`'s code, timing with `clock_name`; its JSON answer."""
+    env = dict(os.environ, PYTHONPATH=str(tree), **{CLOCK_VAR: clock_name})
     out = subprocess.run(
         [sys.executable, str(Path(__file__).resolve()), "--worker", worker, str(arg)],
         env=env,
@@ -232,24 +246,24 @@ def export_tree(rev: str, into: Path) -> Path:
 
 
 def rtf(d: dict) -> float:
-    return d["sim_s"] / d["wall_s"]
+    return d["sim_s"] / d["time_s"]
 
 
 def loop_of_bare(sample: dict) -> float:
     return rtf(sample["loop"]) / rtf(sample["bare"])
 
 
-def print_speed(label: str, samples: list[dict]) -> None:
+def print_speed(label: str, samples: list[dict], unit: str) -> None:
     """Each figure the best of the worker runs (the least disturbed by the machine's other
     work), and the range of the closed loop / bare ratio within single runs."""
     ratios = sorted(loop_of_bare(s) for s in samples)
 
     def fastest(key: str) -> dict:
-        return min((s[key] for s in samples), key=lambda d: d["wall_s"])
+        return min((s[key] for s in samples), key=lambda d: d["time_s"])
 
     bare, plant, loop = fastest("bare"), fastest("plant"), fastest("loop")
     base = rtf(bare)
-    log = min(s["loop"]["log_s"] for s in samples) / loop["wall_s"]
+    log = min(s["loop"]["log_s"] for s in samples) / loop["time_s"]
     print(
         f"[{label}] best of {len(samples)} worker runs (closed loop / bare within one run: "
         f"{ratios[0]:.2f} to {ratios[-1]:.2f})"
@@ -260,13 +274,13 @@ def print_speed(label: str, samples: list[dict]) -> None:
         (f"closed loop, demo tour ({loop['status']})", loop),
     ):
         print(
-            f"  {name:40s} {d['sim_s']:7.1f} s sim {d['wall_s']:7.3f} s wall "
+            f"  {name:40s} {d['sim_s']:7.1f} s sim {d['time_s']:7.3f} s {unit} "
             f"{rtf(d):7.0f}x real time  ({rtf(d) / base:.2f} of bare)"
         )
     print(
         f"  {'MCAP log of that flight':40s} {loop['rows']:7d} rows "
-        f"{min(s['loop']['log_s'] for s in samples):7.3f} s wall "
-        f"{loop['log_mb']:6.2f} MB  ({100 * log:.1f} % of the flight's wall time)"
+        f"{min(s['loop']['log_s'] for s in samples):7.3f} s {unit} "
+        f"{loop['log_mb']:6.2f} MB  ({100 * log:.1f} % of the flight's {unit} time)"
     )
     reset = min(s["reset"]["ms_per_reset"] for s in samples)
     print(f"  {'reset (trim)':40s} {reset:7.1f} ms per reset")
@@ -282,6 +296,13 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--ref", help="also measure this commit (e.g. HEAD, a branch) the same way")
     ap.add_argument("--repeat", type=int, default=3, help="worker runs per tree (best kept)")
     ap.add_argument("--sweep-every", type=int, default=200, help="5.5 sample (0: skip)")
+    ap.add_argument(
+        "--clock",
+        choices=["cpu", "wall"],
+        default="cpu",
+        help="cpu (default): each worker's own CPU time, what a loaded machine disturbs least "
+        "(the 5.5 sample: its pool's CPU time / 2); wall: elapsed time",
+    )
     ap.add_argument(
         "--rates",
         default="",
@@ -305,27 +326,29 @@ def main(argv: list[str] | None = None) -> None:
         runs: dict[str, list[dict]] = {k: [] for k in trees}
         for _ in range(max(1, args.repeat)):
             for label, tree in trees.items():  # alternating: the same machine state for both
-                speed[label].append(measure(tree, "speed", args.sim_s))
-                runs[label].append(measure(tree, "run", 0.0))
+                speed[label].append(measure(tree, "speed", args.sim_s, args.clock))
+                runs[label].append(measure(tree, "run", 0.0, args.clock))
         for label in trees:
-            print_speed(label, speed[label])
-            r = min(runs[label], key=lambda d: d["wall_s"])
+            print_speed(label, speed[label], args.clock)
+            r = min(runs[label], key=lambda d: d["time_s"])
             parts = ", ".join(f"{k} {v:.2f}" for k, v in r["timings_s"].items())
             print(
-                f"  TARGET skysweep run demo.yaml < 3 s on one core: {r['wall_s']:.2f} s "
-                f"(exit {r['rc']}; {parts}; the rest is imports and files)"
+                f"  TARGET skysweep run demo.yaml < 3 s on one core: {r['time_s']:.2f} s "
+                f"{args.clock} (exit {r['rc']}; its own wall timings: {parts}; the rest is "
+                "imports and files)"
             )
         if args.sweep_every > 0:
-            s = measure(ROOT, "sweep", float(args.sweep_every))
-            per_run = s["wall_s"] / s["runs"]
+            s = measure(ROOT, "sweep", float(args.sweep_every), args.clock)
+            per_run = (s["wall_s"] if args.clock == "wall" else s["cpu_s"] / 2.0) / s["runs"]
             print(
-                f"[working tree] 5.5 sample: {s['runs']} runs in {s['wall_s']:.1f} s on 2 "
-                f"workers ({per_run:.2f} s a run)\n  TARGET 5.5 comparison on two workers "
+                f"[working tree] 5.5 sample: {s['runs']} runs, {s['wall_s']:.1f} s wall on 2 "
+                f"workers, {s['cpu_s']:.1f} s CPU ({per_run:.2f} s a run by the {args.clock} "
+                f"clock)\n  TARGET 5.5 comparison on two workers "
                 f"< 45 min: {N_COMPARISON_RUNS * per_run / 60:.0f} min for "
                 f"{N_COMPARISON_RUNS} runs at that rate"
             )
         for hz in [float(v) for v in args.rates.split(",") if v.strip()]:
-            r = measure(ROOT, "rates", hz)
+            r = measure(ROOT, "rates", hz, args.clock)
             print(
                 f"[working tree] whole demo tour, guidance at {hz:.0f} Hz ({r['status']}): "
                 f"{r['of_bare']:.2f} of bare; cross-track RMS {r['xtrack_rms_m']:.3f} m, max "
