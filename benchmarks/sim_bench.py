@@ -337,11 +337,11 @@ def main(argv: list[str] | None = None) -> None:
                 f"{args.clock} (exit {r['rc']}; its own wall timings: {parts}; the rest is "
                 "imports and files)"
             )
-        if args.sweep_every > 0:
-            s = measure(ROOT, "sweep", float(args.sweep_every), args.clock)
+        for label, tree in trees.items() if args.sweep_every > 0 else ():
+            s = measure(tree, "sweep", float(args.sweep_every), args.clock)
             per_run = (s["wall_s"] if args.clock == "wall" else s["cpu_s"] / 2.0) / s["runs"]
             print(
-                f"[working tree] 5.5 sample: {s['runs']} runs, {s['wall_s']:.1f} s wall on 2 "
+                f"[{label}] 5.5 sample: {s['runs']} runs, {s['wall_s']:.1f} s wall on 2 "
                 f"workers, {s['cpu_s']:.1f} s CPU ({per_run:.2f} s a run by the {args.clock} "
                 f"clock)\n  TARGET 5.5 comparison on two workers "
                 f"< 45 min: {N_COMPARISON_RUNS * per_run / 60:.0f} min for "
