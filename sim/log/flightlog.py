@@ -3,7 +3,8 @@
 Every column has shape (N,) and carries its unit in its name. Frames: ENU metres for position
 (x east, y north, z up, z above the flat ground at 0), yaw counter-clockwise from +x (ENU), roll
 positive right wing down, pitch positive nose up. Time is integer nanoseconds since the flight's
-start, as in MCAP.
+start. A flight MCAP logs it in UTC: `start_time_ns` (the scenario's `start_time`, default
+`DEFAULT_START_TIME`, a fixed instant so the same inputs give the same file) plus `t_ns`.
 
 Saved as a documented `.npz` (`save_npz` / `load_npz`): one array per column, plus `meta_json`,
 a JSON string of the `meta` dict.
@@ -11,6 +12,7 @@ a JSON string of the `meta` dict.
 
 from __future__ import annotations
 
+import datetime as dt
 import json
 import os
 import tempfile
@@ -48,6 +50,31 @@ FLOAT_COLUMNS: tuple[str, ...] = (
     "along_track_m",
 )
 INT_COLUMNS: tuple[str, ...] = ("t_ns", "primitive")
+
+# When a flight starts unless its scenario says (`start_time`): the summer solstice of 2026,
+# 10:00 UTC, a documented fixed instant (logs stay byte-identical run after run).
+DEFAULT_START_TIME = "2026-06-21T10:00:00Z"
+
+
+def start_time_ns(iso: str) -> int:
+    """Nanoseconds since 1970-01-01T00:00:00Z of an ISO-8601 date-time with a time zone
+    ("2026-06-21T10:00:00Z", "2026-06-21T12:00:00+02:00"); ValueError if it is not one."""
+    try:
+        t = dt.datetime.fromisoformat(iso.strip())
+    except ValueError:
+        raise ValueError(
+            f"not an ISO-8601 date-time: {iso!r} (e.g. {DEFAULT_START_TIME!r})"
+        ) from None
+    if t.tzinfo is None:
+        raise ValueError(f"{iso!r} has no time zone (end it with Z for UTC, or +HH:MM)")
+    epoch = dt.datetime(1970, 1, 1, tzinfo=dt.UTC)
+    ns = (t - epoch) // dt.timedelta(microseconds=1) * 1000
+    if not 0 <= ns < 2**62:
+        raise ValueError(f"{iso!r} is before 1970 or too far in the future")
+    return ns
+
+
+DEFAULT_START_TIME_NS = start_time_ns(DEFAULT_START_TIME)
 
 
 @dataclass(frozen=True)

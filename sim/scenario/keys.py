@@ -46,6 +46,7 @@ TOP_KEYS = (
     "expect",
     "faults",
     "terrain",
+    "start_time",
 )
 AIRCRAFT_KEYS = (
     "model",

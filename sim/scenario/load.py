@@ -38,6 +38,7 @@ from sim.scenario.sections import (
     read_planner,
     read_planner_wind,
     read_sim,
+    read_start_time,
     read_terrain,
     read_wind,
 )
@@ -194,6 +195,7 @@ def parse_scenario(
     expect = read_expect(ctx, top)
     faults = read_faults(ctx, top, airframe.cruise_airspeed_mps)
     terrain = read_terrain(ctx, top, geo, field_xy, airframe, options)
+    start_ns = read_start_time(ctx, top)
 
     mission = Mission(
         field_xy=field_xy,
@@ -223,6 +225,7 @@ def parse_scenario(
         expect=expect,
         text=text,
         faults=faults,
+        start_time_ns=start_ns,
     )
 
 

@@ -18,6 +18,7 @@ from planner.mission import CameraSpec, Mission
 from sim.flight.faults import FaultSpec
 from sim.flight.loop import default_timeout_s
 from sim.geo.geodesy import DEFAULT_ORIGIN
+from sim.log.flightlog import DEFAULT_START_TIME_NS
 
 __all__ = [
     "DEFAULT_ORIGIN_ALT_M",
@@ -116,7 +117,9 @@ class Scenario:
     `path` is the file it came from (None for text parsed without a file name); `text` is the
     YAML exactly as read. `expect` holds only the regression thresholds the file gives (keys as
     in the YAML: min_flown_coverage, min_planned_coverage, max_xtrack_rms_m, max_xtrack_max_m,
-    min_clearance_m). Exactly one of `trigger_interval_s` / `trigger_distance_m` is set;
+    min_clearance_m). `start_time_ns`: when the flight starts, ns since 1970 UTC (the file's
+    `start_time`, default `sim.log.flightlog.DEFAULT_START_TIME`). Exactly one of
+    `trigger_interval_s` / `trigger_distance_m` is set;
     `trigger_mode` (`TRIGGER_MODES`) says whether the camera fires on them over the whole
     flight ("continuous", a camera on its own timer) or only on the covering passes, with a
     photo at both ends of each ("passes", `sim.evaluate.pass_stations`).
@@ -139,6 +142,7 @@ class Scenario:
     expect: dict[str, float] = field(default_factory=dict)
     text: str = ""
     faults: FaultSpec = field(default_factory=FaultSpec)
+    start_time_ns: int = DEFAULT_START_TIME_NS  # UTC of the flight's start, for the logs
 
     @property
     def origin_lat_lon_alt(self) -> tuple[float, float, float]:

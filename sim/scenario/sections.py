@@ -19,6 +19,7 @@ import numpy as np
 
 from planner.mission import PLANNER_METHODS, Airframe, CameraSpec, PlannerOptions
 from sim.flight.faults import AirspeedFault, FaultSpec, GpsFault, GustFault, MotorFault
+from sim.log.flightlog import DEFAULT_START_TIME_NS, start_time_ns
 from sim.scenario.geometry import MAX_DISTANCE_FROM_ORIGIN_M, GeoInput, read_lonlat
 from sim.scenario.keys import (
     AIRCRAFT_KEYS,
@@ -57,6 +58,7 @@ from sim.scenario.strict_yaml import (
     SequenceNode,
     StrictMap,
     check_range,
+    describe,
     fmt_number,
     is_null,
     node_line,
@@ -319,6 +321,22 @@ def read_origin(
     lon = o.number("lon_deg", d_lon, unit="deg", ge=-180.0, le=180.0)
     alt = o.number("alt_m", DEFAULT_ORIGIN_ALT_M, unit="m", ge=-500.0, le=10_000.0)
     return GeoOrigin(lat_rad=math.radians(lat), lon_rad=math.radians(lon), alt_m=alt)
+
+
+def read_start_time(ctx: Ctx, top: StrictMap) -> int:
+    """`start_time:` an ISO-8601 date-time with a zone, as ns since 1970 UTC (default
+    `DEFAULT_START_TIME`); quoted or not (YAML reads an unquoted one as a timestamp)."""
+    node = top.node("start_time")
+    if node is None:
+        return DEFAULT_START_TIME_NS
+    if not (isinstance(node, ScalarNode) and node.tag in (TAG + "str", TAG + "timestamp")):
+        raise ctx.error(
+            node_line(node), "start_time", f"expected a date-time, got {describe(node)}"
+        )
+    try:
+        return start_time_ns(node.value)
+    except ValueError as e:
+        raise ctx.error(node_line(node), "start_time", str(e)) from None
 
 
 def read_faults(ctx: Ctx, top: StrictMap, airspeed_mps: float) -> FaultSpec:

@@ -539,3 +539,18 @@ def test_planner_end_is_a_landing_point_or_free() -> None:
         parse_scenario(MINIMAL + "planner:\n  end: [600, 600]\n")
     with pytest.raises(UserError, match="end"):
         parse_scenario(MINIMAL + "planner:\n  end: somewhere\n")
+
+
+def test_start_time_is_utc_nanoseconds_with_a_fixed_default() -> None:
+    from sim.log.flightlog import DEFAULT_START_TIME_NS
+
+    base = "aircraft: {model: x8}\narea: {polygon: [[0, 0], [300, 0], [300, 140], [0, 140]]}\n"
+    base += "coverage_altitude_m: 20\ncamera: {swath_m: 30}\n"
+    assert parse_scenario(base).start_time_ns == DEFAULT_START_TIME_NS == 1_782_036_000 * 10**9
+    # the same instant, unquoted (a YAML timestamp) or quoted, in UTC or in another zone
+    for text in ("2026-06-21T12:00:00+02:00", '"2026-06-21T10:00:00Z"', "2026-06-21 10:00:00Z"):
+        assert parse_scenario(base + f"start_time: {text}\n").start_time_ns == (
+            DEFAULT_START_TIME_NS
+        ), text
+    got = parse_scenario(base + "start_time: 2026-06-21T10:00:00.25Z\n").start_time_ns
+    assert got == DEFAULT_START_TIME_NS + 250_000_000
