@@ -23,7 +23,8 @@ import numpy as np
 from sim.geo.geodesy import DEFAULT_ORIGIN, enu_to_geodetic
 from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
 from sim.log.mavlink_io import read_tlog, write_tlog
-from sim.log.mcap.flight import FlightMcapWriter, read_flight_mcap, write_flight_mcap
+from sim.log.mcap.flight import FlightMcapWriter, write_flight_mcap
+from sim.log.mcap.reading import read_flight_mcap
 
 DURATION_S = 700.0
 RATE_HZ = 20.0

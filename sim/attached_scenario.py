@@ -46,7 +46,7 @@ def read_attached(log_path: Path, strict: bool = False) -> Attached:
         raise UserError(f"{log_path}: no such flight log file")
     if log_path.suffix.lower() != ".mcap" or not log_path.is_file():
         return Attached()
-    from sim.log.mcap.flight import read_flight_mcap_info
+    from sim.log.mcap.reading import read_flight_mcap_info
 
     try:
         info = read_flight_mcap_info(log_path)

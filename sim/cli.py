@@ -290,7 +290,7 @@ def _stations_trigger(scn, log_path: Path):
 
     doc = None
     if log_path.suffix == ".mcap":
-        from sim.log.mcap.flight import read_flight_mcap_info
+        from sim.log.mcap.reading import read_flight_mcap_info
 
         with contextlib.suppress(ValueError):
             raw = read_flight_mcap_info(log_path).attachments.get("plan.json")

@@ -34,6 +34,7 @@ from shapely.geometry.polygon import orient
 
 from planner.geometry.terrain import Terrain
 from sim.geo.geodesy import Origin, check_origin, enu_to_geodetic
+from sim.scenario.model import Scenario
 
 XY = Sequence[Sequence[float]]
 
@@ -72,6 +73,36 @@ class GisTrack:
     z_m: np.ndarray
     home: tuple[float, float, float]
     datum_alt_m: float
+
+
+def scenario_gis_scene(scn: Scenario) -> GisScene:
+    """The field, holes (barns and keep-out zones included) and obstacles of a scenario."""
+    m = scn.mission
+
+    def hole_kind(keep_out: bool, height_m: float) -> str:
+        return "keep-out zone" if keep_out else ("barn" if height_m > 0 else "hole")
+
+    holes = tuple(
+        Zone(
+            h.polygon_xy,
+            h.name or f"hole {i}",
+            hole_kind(h.keep_out, h.height_m),
+            0.0 if h.keep_out else h.height_m,
+        )
+        for i, h in enumerate(m.holes)
+    )
+    obstacles = tuple(
+        Zone(ob.polygon_xy, ob.name or f"obstacle {i}", "obstacle", ob.height_m)
+        for i, ob in enumerate(m.obstacles)
+    )
+    return GisScene(
+        field_xy=m.field_xy,
+        holes=holes,
+        obstacles=obstacles,
+        clearance_h_m=m.options.clearance_h_m,
+        clearance_v_m=m.options.clearance_v_m,
+        terrain=m.terrain,
+    )
 
 
 def ring_lonlat(xy: XY, origin: Origin, clockwise: bool = False) -> list[list[float]]:
@@ -162,6 +193,55 @@ def geojson_dict(
     feats.append(feature({"type": "Point", "coordinates": [ho, hl, ha]}, kind="home", name="home"))
     if scene is not None:
         feats += scene_features(scene, origin)
+    return {"type": "FeatureCollection", "features": feats}
+
+
+def path_feature(xyz: np.ndarray, origin: Origin, kind: str, name: str) -> dict[str, Any]:
+    """A LineString Feature of ENU points (z above the datum) at origin alt + z, AMSL."""
+    p = np.asarray(xyz, dtype=float).reshape(-1, 3)
+    p = p[np.all(np.isfinite(p), axis=1)]
+    lat, lon, _ = enu_to_geodetic(p[:, 0], p[:, 1], p[:, 2], origin)
+    coords = [
+        [round(float(lo), 9), round(float(la), 9), round(origin[2] + float(z), 3)]
+        for la, lo, z in zip(lat, lon, p[:, 2], strict=True)
+    ]
+    geom = {"type": "LineString", "coordinates": coords}
+    return feature(geom, kind=kind, name=name, altitude="origin alt + z (m AMSL)")
+
+
+def gap_features(gaps: Sequence[Polygon], origin: Origin) -> list[dict[str, Any]]:
+    """The coverage gaps (ENU polygons, holes allowed) as Polygon Features on the ground, with
+    their `area_m2`."""
+    out = []
+    for i, g in enumerate(gaps):
+        rings = [ring_lonlat(np.asarray(g.exterior.coords)[:-1], origin)]
+        rings += [
+            ring_lonlat(np.asarray(r.coords)[:-1], origin, clockwise=True) for r in g.interiors
+        ]
+        geom = {"type": "Polygon", "coordinates": rings}
+        out.append(
+            feature(geom, kind="coverage gap", name=f"gap {i}", area_m2=round(float(g.area), 2))
+        )
+    return out
+
+
+def flight_map_geojson(
+    scene: GisScene, plan_doc: Mapping[str, Any] | None, origin: Origin
+) -> dict[str, Any]:
+    """The FeatureCollection a flight MCAP's /geojson shows on Foxglove's Map: the field, holes
+    and obstacles, and with `plan_doc` the planned path and the covering segments."""
+    origin = check_origin(origin)
+    feats = scene_features(scene, origin)
+    if plan_doc is not None:
+        traj = np.asarray(plan_doc.get("trajectory") or [], dtype=float).reshape(-1, 3)
+        if len(traj) >= 2:
+            feats.append(path_feature(traj, origin, "planned path", "planned track"))
+        segs = segment_lines(plan_doc, origin)
+        if segs:
+            geom = {"type": "MultiLineString", "coordinates": segs}
+            feats.append(
+                feature(geom, kind="covering segments", name="covering segments", count=len(segs))
+            )
     return {"type": "FeatureCollection", "features": feats}
 
 

@@ -31,7 +31,7 @@ from sim.errors import UserError
 from sim.export import Fence, param_path, plan_origin, plan_trigger_distance_m
 from sim.flight.mission.params import ArduPlaneParams, exported_params
 from sim.geo.geodesy import Origin
-from sim.gis_export import GisScene, Zone
+from sim.gis_export import GisScene, scenario_gis_scene
 from sim.pipeline import all_obstacles, trigger_of
 from sim.scenario.model import Scenario
 
@@ -181,29 +181,4 @@ def export_gis(scn: Scenario | None, fmt: str) -> GisScene | None:
     and for a mission format)."""
     if scn is None or fmt not in ("geojson", "kml"):
         return None
-    m = scn.mission
-
-    def hole_kind(keep_out: bool, height_m: float) -> str:
-        return "keep-out zone" if keep_out else ("barn" if height_m > 0 else "hole")
-
-    holes = tuple(
-        Zone(
-            h.polygon_xy,
-            h.name or f"hole {i}",
-            hole_kind(h.keep_out, h.height_m),
-            0.0 if h.keep_out else h.height_m,
-        )
-        for i, h in enumerate(m.holes)
-    )
-    obstacles = tuple(
-        Zone(ob.polygon_xy, ob.name or f"obstacle {i}", "obstacle", ob.height_m)
-        for i, ob in enumerate(m.obstacles)
-    )
-    return GisScene(
-        field_xy=m.field_xy,
-        holes=holes,
-        obstacles=obstacles,
-        clearance_h_m=m.options.clearance_h_m,
-        clearance_v_m=m.options.clearance_v_m,
-        terrain=m.terrain,
-    )
+    return scenario_gis_scene(scn)

@@ -260,8 +260,7 @@ def run_mission_mode(
     run_h = coverage_report(scn_m, p, harness, None, settings)
     run_m = coverage_report(scn_m, p, flight, photo_trigger(flight.log), settings)
     for name, fl, run in (("harness.mcap", harness, run_h), ("flight.mcap", flight, run_m)):
-        fp = None if run.flown is None else run.flown.footprints_xy
-        write_flight_log(outdir / name, scn_m, fl.log, plan_doc, fp)
+        write_flight_log(outdir / name, scn_m, fl.log, plan_doc, run.flown)
     metrics = run_m.metrics()
     metrics["mode"] = "mission"
     metrics["harness"] = run_h.metrics()["flown"]

@@ -39,6 +39,7 @@ STALE = (
     "flight.mcap",
     "flight.tlog",
     "harness.mcap",
+    "foxglove-layout.json",
 )
 
 

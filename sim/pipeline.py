@@ -252,28 +252,45 @@ def software_metadata(scn: Scenario) -> dict[str, str]:
     return md
 
 
+LAYOUT_NAME = "foxglove-layout.json"
+
+
 def write_flight_log(
     path: Path,
     scn: Scenario,
     log: FlightLog,
     plan_doc: dict[str, Any] | None,
-    footprints_xy: np.ndarray | None = None,
+    flown: CoverageResult | None = None,
 ) -> None:
-    """The flight as MCAP (Foxglove schemas; lossless FlightLog; written atomically)."""
+    """The flight as MCAP (Foxglove schemas; lossless FlightLog; written atomically): the one
+    writer of `fly`, `run` and `run --mode mission`, so the same flight gives the same file.
+    Log times start at the scenario's `start_time` (UTC); /geojson holds the field, holes,
+    obstacles and plan (`sim.gis_export.flight_map_geojson`). With `flown`, the flight's
+    evaluated coverage (`run`), the final /scene adds the camera footprints and /geojson a
+    second message with the coverage gaps; without (`fly`, which does not evaluate), the file
+    is the same less those two messages. Beside it goes `LAYOUT_NAME`, the Foxglove layout of
+    this scenario (`sim.log.mcap.layout`: the map on its origin, zoomed to its field)."""
+    from sim.gis_export import flight_map_geojson, gap_features, scenario_gis_scene
     from sim.log.mcap.flight import write_flight_mcap
+    from sim.log.mcap.layout import foxglove_layout
 
-    o = scn.origin
+    origin = scn.origin_lat_lon_alt
     write_flight_mcap(
         path,
         log,
         plan_doc=plan_doc,
         field_xy=scn.mission.field_xy,
-        obstacles=scn.mission.obstacles,
-        footprints_xy=footprints_xy,
+        obstacles=all_obstacles(scn),
+        footprints_xy=None if flown is None else flown.footprints_xy,
         scenario_text=scn.text,
         metadata=software_metadata(scn),
-        origin=(o.lat_deg, o.lon_deg, o.alt_m),
+        origin=origin,
+        start_time_ns=scn.start_time_ns,
+        geojson=flight_map_geojson(scenario_gis_scene(scn), plan_doc, origin),
+        geojson_after=() if flown is None else gap_features(flown.gaps, origin),
     )
+    layout = foxglove_layout(origin[:2], scn.mission.field_xy)
+    write_text(path.with_name(LAYOUT_NAME), json.dumps(layout, indent=2) + "\n")
 
 
 def flight_metrics(
@@ -479,13 +496,7 @@ def run_scenario(
     run = evaluate_run(scn, p, flight)
     timings["evaluate"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    write_flight_log(
-        outdir / "flight.mcap",
-        scn,
-        flight.log,
-        plan_doc,
-        None if run.flown is None else run.flown.footprints_xy,
-    )
+    write_flight_log(outdir / "flight.mcap", scn, flight.log, plan_doc, run.flown)
     timings["log"] = time.perf_counter() - t0
     metrics = run.metrics()  # the edge: from here on the report is its metrics.json form
     if report:

@@ -7,7 +7,7 @@ of a `FlightLog`; `load_flight_log` gives one for every supported format, so
 telemetry or DataFlash log alike.
 
 - `.npz`: `FlightLog.load_npz`, exact.
-- `.mcap`: `sim.log.mcap.flight.read_flight_mcap`, exact (the `/telemetry` channel).
+- `.mcap`: `sim.log.mcap.reading.read_flight_mcap`, exact (the `/telemetry` channel).
 - `.tlog` (MAVLink telemetry, QGC / MAVProxy framing): `sim.log.mavlink_io.read_tlog`, at
   GLOBAL_POSITION_INT times and precisions (1e-7 deg, mm, cm/s; ATTITUDE and VFR_HUD
   interpolated).
@@ -84,7 +84,7 @@ def load_flight_log(
     if suffix == ".npz":
         return _load_npz(path)
     if suffix == ".mcap":
-        from sim.log.mcap.flight import read_flight_mcap
+        from sim.log.mcap.reading import read_flight_mcap
 
         return read_flight_mcap(path, allow_truncated=allow_truncated)
     if suffix == ".tlog":

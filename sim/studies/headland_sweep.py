@@ -104,7 +104,7 @@ def fly_row(
     margin_m: float | None = None,
     radius_m: float | None = None,
 ) -> dict:
-    from sim.log.mcap.flight import read_flight_mcap
+    from sim.log.mcap.reading import read_flight_mcap
     from sim.pipeline import run_scenario
 
     scn = scenario(height_m, sides, mode, wind_mps, margin_m, radius_m)

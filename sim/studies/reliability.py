@@ -135,7 +135,7 @@ def parse_output_folder(out: Path) -> list[str]:
             elif name.endswith(".npz"):
                 FlightLog.load_npz(f)
             elif name.endswith(".mcap"):
-                from sim.log.mcap.flight import read_flight_mcap
+                from sim.log.mcap.reading import read_flight_mcap
 
                 read_flight_mcap(f)
             elif name.endswith(".csv"):

@@ -73,7 +73,7 @@ def scenario_text(speed_mps: float, from_deg: float, which: str) -> str:
 def fly_one(args: tuple[float, float, str, str]) -> dict:
     """Plan, fly and evaluate one configuration; returns the figures of the report."""
     from sim.flight.autopilot.x8 import params_for
-    from sim.log.mcap.flight import read_flight_mcap
+    from sim.log.mcap.reading import read_flight_mcap
     from sim.pipeline import run_scenario
     from sim.scenario import parse_scenario
 

@@ -38,10 +38,10 @@ def test_run_writes_every_output(run_dir):
 def test_mcap_uses_foxglove_schemas_and_evaluates_alone(run_dir, capsys):
     with open(run_dir / "flight.mcap", "rb") as f:
         summary = make_reader(f).get_summary()
-    schemas = {s.name for s in summary.schemas.values()}
-    assert schemas and all(n.startswith("foxglove.") for n in schemas), schemas
-    topics = {c.topic for c in summary.channels.values()}
-    assert {"/tf", "/pose", "/gps", "/scene", "/telemetry"} <= topics
+    schema = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+    assert schema.pop("/telemetry") == "skysweep.Telemetry"  # named fields, units in the names
+    assert all(n.startswith("foxglove.") for n in schema.values()), schema
+    assert {"/tf", "/pose", "/gps", "/scene", "/geojson"} <= set(schema)
     capsys.readouterr()
     assert main(["evaluate", str(run_dir / "flight.mcap"), "--scenario", SCN]) == 0
     line = capsys.readouterr().out

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from sim.cli import main
-from sim.log.mcap.flight import read_flight_mcap
+from sim.log.mcap.reading import read_flight_mcap
 
 REPO = Path(__file__).resolve().parents[2]
 

@@ -5,18 +5,22 @@ evaluation flights, 000_1dbc527427ca7ccc ch. 5) are written in MCAP, every chann
 encoding with one of Foxglove's well-known `foxglove.*` schemas (from
 `foxglove-schemas-protobuf`), so Foxglove shows the file with no extension.
 
-Channels (log time = the FlightLog's `t_ns`, nanoseconds since the flight's start): `/tf`,
-`/pose`, `/gps` and `/telemetry`, one message each per log row (`sim.log.mcap.messages`), and
-`/scene`, the 3-D scene at the first log time (`sim.log.mcap.scene`). The Plot panel reads
-`/telemetry` with a filter, e.g. `/telemetry.joints[:]{name=="airspeed_mps"}.position`
-(`.@degrees` for angles). This channel is also the lossless store: doubles and the uint64 log
-time carry every column exactly (`primitive` is an integer below 2^53), so `read_flight_mcap`
-rebuilds the FlightLog bit for bit from it. A foxglove schema that carries named numbers is
-used rather than a custom one because every channel's schema must be a `foxglove.*` schema.
+Channels (log time = UTC: the flight's `start_time_ns`, from the scenario's `start_time`,
+plus the FlightLog's `t_ns`, so Foxglove shows the date and time of day): `/tf`, `/pose`,
+`/gps` and `/telemetry`, one message each per log row (`sim.log.mcap.messages`); `/scene`, the
+3-D scene at the first log time (`sim.log.mcap.scene`); `/geojson` (foxglove.GeoJSON, for the
+Map panel), the caller's FeatureCollection (field, holes, obstacles, planned path) at the first
+log time, and again at close with the features added after evaluation (coverage gaps) when
+there are any. `/telemetry` is `skysweep.Telemetry` (`sim.log.mcap.telemetry`), a schema of our
+own with one named double per column, so the Plot panel reads `/telemetry.airspeed_mps`
+(`.@degrees` for angles). It is also the lossless store: doubles carry every column exactly
+(the integer ones below 2^53), so `sim.log.mcap.reading.read_flight_mcap` rebuilds the
+FlightLog bit for bit from it.
 
 Metadata records: `skysweep` (the caller's `metadata` plus `software_version`, `git_revision`
-when known, and the origin), `skysweep.flightlog` (`format`, `columns`, `n_rows`, `status`
-"complete" or "interrupted: <exception>", `meta_json` = the FlightLog's meta dict as JSON).
+when known, the origin, `start_time_utc` and `start_time_ns`), `skysweep.flightlog`
+(`format`, `columns`, `n_rows`, `status` "complete" or "interrupted: <exception>",
+`meta_json` = the FlightLog's meta dict as JSON).
 Attachments: `scenario.yaml` (the scenario text) and `plan.json` (the plan document).
 
 Encoding (issue 6: logging must cost well under 20 % of the flight's wall time). The four
@@ -26,8 +30,7 @@ the bytes against the protobuf parser), and `sim.log.mcap.container.McapFile` wr
 file itself. Every channel keeps every row (no decimation: the display channels cost little
 once encoded in bulk). Measured by `benchmarks/mcap_bench.py`: ~11 ms per 1000 rows for a whole
 log, 12x the protobuf-object + `mcap.Writer` implementation; a 14 000-row demo flight writes in
-~0.15 s. `read_flight_mcap` reads this writer's /telemetry layout with numpy and any other
-valid encoding with protobuf.
+~0.15 s.
 
 Incremental writing: `FlightMcapWriter` is a context manager; rows go in with `add_sample` (one
 row) or `add_rows` (a chunk); they are buffered and encoded 200 rows (10 s at 20 Hz) at a time,
@@ -38,36 +41,32 @@ flight still leaves a complete, readable file (status "interrupted: ..."). The t
 is `.<name>.<pid>.<random>.partial` beside `path`, its own for each writer (two runs into one
 folder never share one); a `close` that fails (a full disk) removes it. A process killed
 outright leaves it with every chunk finished so far, readable with
-`read_flight_mcap(..., allow_truncated=True)`.
+`read_flight_mcap(..., allow_truncated=True)`. The same inputs give the same bytes.
 """
 
 from __future__ import annotations
 
+import datetime as dt
 import functools
 import json
 import os
 import secrets
-import struct
 import subprocess
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
-from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
+from foxglove_schemas_protobuf.GeoJSON_pb2 import GeoJSON
 from foxglove_schemas_protobuf.LocationFix_pb2 import LocationFix
 from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
-from google.protobuf.message import DecodeError
-from mcap.exceptions import McapError
-from mcap.reader import NonSeekingReader, make_reader
 from mcap_protobuf.schema import build_file_descriptor_set
 
 from planner.mission import Obstacle
 from sim.geo.geodesy import DEFAULT_ORIGIN, Origin, check_origin
-from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
+from sim.log.flightlog import DEFAULT_START_TIME_NS, FLOAT_COLUMNS, FlightLog
 from sim.log.mcap.container import McapFile
 from sim.log.mcap.messages import (
     ALL_COLUMNS,
@@ -78,10 +77,12 @@ from sim.log.mcap.messages import (
     TF_TEMPLATE,
     attitude_quaternion,
 )
+from sim.log.mcap.reading import FORMAT
 from sim.log.mcap.scene import scene_update, triangulate_polygon
+from sim.log.mcap.telemetry import TELEMETRY_SCHEMA, telemetry_descriptor_set
 from sim.log.mcap.wire import encode_rows, single_record
 
-FORMAT = "skysweep.flightlog/1"
+_MAX_T_NS = 2**53  # flight_time_ns is a double: exact below this (104 days)
 
 
 # --------------------------------------------------------------------------- helpers
@@ -126,15 +127,35 @@ def _check_metadata(metadata: Mapping[str, str] | None) -> dict[str, str]:
     return md
 
 
+def _check_geojson(doc: Mapping[str, Any] | None) -> dict[str, Any] | None:
+    """A GeoJSON FeatureCollection (RFC 7946 section 3.3) as a JSON-ready dict, or None."""
+    if doc is None:
+        return None
+    if doc.get("type") != "FeatureCollection" or not isinstance(doc.get("features"), list):
+        raise ValueError("geojson must be a FeatureCollection with a list of features")
+    bad = [
+        i
+        for i, f in enumerate(doc["features"])
+        if not (isinstance(f, Mapping) and f.get("type") == "Feature")
+    ]
+    if bad:
+        raise ValueError(f"geojson features {bad} are not GeoJSON Features")
+    try:
+        return json.loads(json.dumps(doc, allow_nan=False))
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"geojson is not JSON-serialisable: {e}") from None
+
+
 _BATCH_ROWS = 200  # rows are buffered and encoded this many at a time (10 s at 20 Hz)
 
 
 class FlightMcapWriter:
     """Write a flight to MCAP row by row (see the module docstring).
 
-    with FlightMcapWriter(path, plan_doc=doc, field_xy=field, obstacles=obs) as w:
+    with FlightMcapWriter(path, plan_doc=doc, field_xy=field, obstacles=obs, geojson=fc) as w:
         for row in flight: w.add_sample(row)        # or w.add_rows(columns_chunk)
         w.set_footprints(result.footprints_xy)     # optional, any time before close
+        w.add_geojson_features(gap_features)       # optional, any time before close
 
     Rows are buffered and encoded `_BATCH_ROWS` (or a bigger `add_rows` chunk) at a time, then
     reach the file a chunk (`chunk_size` bytes, uncompressed) at a time; `close` writes all.
@@ -151,10 +172,19 @@ class FlightMcapWriter:
         metadata: Mapping[str, str] | None = None,
         log_meta: Mapping[str, Any] | None = None,
         origin: Origin = DEFAULT_ORIGIN,
+        start_time_ns: int = DEFAULT_START_TIME_NS,
+        geojson: Mapping[str, Any] | None = None,
         chunk_size: int = 1 << 20,
     ) -> None:
         self.path = Path(path)
         self.origin = check_origin(origin)
+        if not (isinstance(start_time_ns, int) and 0 <= start_time_ns < 2**62):
+            raise ValueError(
+                f"start_time_ns must be an integer in [0, 2^62), got {start_time_ns!r}"
+            )
+        self.start_time_ns = start_time_ns
+        self._geojson = _check_geojson(geojson)
+        self._geojson_more: list[dict[str, Any]] = []
         self._metadata = _check_metadata(metadata)
         self._log_meta = dict(log_meta or {})
         try:
@@ -196,14 +226,16 @@ class FlightMcapWriter:
                 ("/tf", FrameTransform),
                 ("/pose", PoseInFrame),
                 ("/gps", LocationFix),
-                ("/telemetry", JointStates),
+                ("/telemetry", None),
                 ("/scene", SceneUpdate),
+                ("/geojson", GeoJSON),
             ):
-                sid = self._m.add_schema(
-                    cls.DESCRIPTOR.full_name,
-                    "protobuf",
-                    build_file_descriptor_set(cls).SerializeToString(),
-                )
+                if cls is None:
+                    name, data = TELEMETRY_SCHEMA, telemetry_descriptor_set()
+                else:
+                    name = cls.DESCRIPTOR.full_name
+                    data = build_file_descriptor_set(cls).SerializeToString()
+                sid = self._m.add_schema(name, "protobuf", data)
                 self._ch[topic] = self._m.add_channel(topic, "protobuf", sid)
             if scenario_text is not None:
                 self._m.add_attachment(
@@ -297,6 +329,7 @@ class FlightMcapWriter:
     def _start(self, t0_ns: int) -> None:
         self._t0_ns = t0_ns
         self._write_scene(final=False)
+        self._write_geojson(final=False)
 
     def _samples_to_block(self) -> None:
         if not self._samples:
@@ -324,6 +357,8 @@ class FlightMcapWriter:
         col = {c: j for j, c in enumerate(TELEMETRY_COLUMNS)}
         for a in range(0, t.shape[0], 4096):
             tb, tab = t[a : a + 4096], table[a : a + 4096]
+            if int(tb[-1]) >= _MAX_T_NS:
+                raise ValueError(f"t_ns must be below 2^53 ns (104 days), got {int(tb[-1])}")
             xyz = tab[:, [col["x_m"], col["y_m"], col["z_m"]]]
             q = attitude_quaternion(
                 tab[:, col["roll_rad"]], tab[:, col["pitch_rad"]], tab[:, col["yaw_rad"]]
@@ -333,14 +368,15 @@ class FlightMcapWriter:
                 [tab[:, col["lat_deg"]], tab[:, col["lon_deg"]], self.origin[2] + xyz[:, 2]]
             )
             seq = self._n_rows + np.arange(tb.shape[0])
+            tel = np.column_stack([tb * 1e-9, tb.astype(float), tab])
             blk = encode_rows(
-                tb,
+                tb + self.start_time_ns,
                 seq,
                 [
                     (self._ch["/tf"], TF_TEMPLATE, pose),
                     (self._ch["/pose"], POSE_TEMPLATE, pose),
                     (self._ch["/gps"], FIX_TEMPLATE, fix),
-                    (self._ch["/telemetry"], TELEMETRY_TEMPLATE, tab),
+                    (self._ch["/telemetry"], TELEMETRY_TEMPLATE, tel),
                 ],
             )
             self._m.add_block(blk)
@@ -359,8 +395,28 @@ class FlightMcapWriter:
 
     # closing ------------------------------------------------------------------------------
 
+    def add_geojson_features(self, features: Sequence[Mapping[str, Any]]) -> None:
+        """GeoJSON Features known only after the flight (the coverage gaps): at close, /geojson
+        gets a second message, the FeatureCollection given at open plus these."""
+        more = _check_geojson({"type": "FeatureCollection", "features": list(features)})
+        self._geojson_more += more["features"] if more else []
+
+    def _t0_utc_ns(self) -> int:
+        return self.start_time_ns + (self._t0_ns if self._t0_ns is not None else 0)
+
+    def _write_geojson(self, *, final: bool) -> None:
+        if self._geojson is None and not self._geojson_more:
+            return
+        if final and not self._geojson_more:
+            return  # nothing new since the first message
+        base = self._geojson or {"type": "FeatureCollection", "features": []}
+        doc = {**base, "features": [*base["features"], *(self._geojson_more if final else [])]}
+        text = json.dumps(doc, separators=(",", ":"), allow_nan=False)
+        msg = GeoJSON(geojson=text).SerializeToString()
+        self._m.add_block(single_record(self._ch["/geojson"], self._t0_utc_ns(), int(final), msg))
+
     def _write_scene(self, *, final: bool) -> None:
-        t0 = self._t0_ns if self._t0_ns is not None else 0
+        t0 = self._t0_utc_ns()
         track = np.concatenate(self._track) if (final and self._track) else None
         scene = scene_update(
             t0,
@@ -392,15 +448,21 @@ class FlightMcapWriter:
         """Write the buffered rows and the summary, and rename the file into place."""
         try:
             self._flush_buffer()
+            if self._t0_ns is None:
+                self._write_geojson(final=False)  # no rows: the map still shows the field
             self._write_scene(final=True)
+            self._write_geojson(final=True)
             self._m.flush_chunk()
             lat, lon, alt = self.origin
+            start = dt.datetime.fromtimestamp(self.start_time_ns // 10**9, dt.UTC)
             info = {
                 **self._metadata,
                 "software_version": self._metadata.get("software_version", software_version()),
                 "origin_lat_deg": repr(lat),
                 "origin_lon_deg": repr(lon),
                 "origin_alt_m": repr(alt),
+                "start_time_utc": start.isoformat().replace("+00:00", "Z"),
+                "start_time_ns": str(self.start_time_ns),
             }
             rev = self._metadata.get("git_revision") or git_revision()
             if rev:
@@ -435,8 +497,12 @@ def write_flight_mcap(
     scenario_text: str | None = None,
     metadata: Mapping[str, str] | None = None,
     origin: Origin = DEFAULT_ORIGIN,
+    start_time_ns: int = DEFAULT_START_TIME_NS,
+    geojson: Mapping[str, Any] | None = None,
+    geojson_after: Sequence[Mapping[str, Any]] = (),
 ) -> None:
-    """Write a whole FlightLog as an MCAP file (atomically; see the module docstring)."""
+    """Write a whole FlightLog as an MCAP file (atomically; see the module docstring);
+    `geojson_after`: the Features `add_geojson_features` adds (coverage gaps)."""
     with FlightMcapWriter(
         path,
         plan_doc=plan_doc,
@@ -446,152 +512,9 @@ def write_flight_mcap(
         metadata=metadata,
         log_meta=log.meta,
         origin=origin,
+        start_time_ns=start_time_ns,
+        geojson=geojson,
     ) as w:
         w.add_log(log)
         w.set_footprints(footprints_xy)
-
-
-# --------------------------------------------------------------------------- reading
-
-
-@dataclass(frozen=True)
-class FlightMcapInfo:
-    """What else a flight MCAP holds: metadata records by name, attachments by name, and the
-    schema name of every topic."""
-
-    metadata: dict[str, dict[str, str]]
-    attachments: dict[str, bytes]
-    topics: dict[str, str]
-    message_counts: dict[str, int]
-
-
-def read_flight_mcap_info(path: str | os.PathLike) -> FlightMcapInfo:
-    path = Path(path)
-    try:
-        with open(path, "rb") as f:
-            reader = make_reader(f)
-            summary = reader.get_summary()
-            if summary is None:
-                raise ValueError(f"{path}: MCAP file has no summary (unfinished file?)")
-            metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
-            attachments = {a.name: bytes(a.data) for a in reader.iter_attachments()}
-    except (OSError, McapError) as e:
-        raise ValueError(f"{path}: not a readable MCAP file ({e})") from None
-    topics = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
-    counts = dict.fromkeys(topics, 0)
-    if summary.statistics is not None:
-        for cid, k in summary.statistics.channel_message_counts.items():
-            counts[summary.channels[cid].topic] = int(k)
-    return FlightMcapInfo(metadata, attachments, topics, counts)
-
-
-class _FormatError(Exception):
-    pass
-
-
-def _decode_telemetry(datas: Sequence[bytes]) -> np.ndarray:
-    """(N, len(TELEMETRY_COLUMNS)) values of /telemetry JointStates messages.
-
-    Messages in this writer's layout (the `TELEMETRY_TEMPLATE` fixed part, then only the
-    timestamp) are read with numpy at the known offsets; any other valid encoding (e.g.
-    canonical protobuf, which leaves out zero doubles) is parsed with protobuf.
-    """
-    n, k = len(datas), len(TELEMETRY_TEMPLATE.data)
-    table = np.empty((n, len(TELEMETRY_COLUMNS)), dtype=float)
-    if n == 0:
-        return table
-    lens = np.fromiter(map(len, datas), dtype=np.int64, count=n)
-    head = np.zeros((n, k + 2), dtype=np.uint8)
-    fits = lens >= k + 2
-    if fits.any():
-        joined = b"".join(d[: k + 2] for d, ok in zip(datas, fits.tolist(), strict=True) if ok)
-        head[fits] = np.frombuffer(joined, dtype=np.uint8).reshape(-1, k + 2)
-    tpl = np.frombuffer(TELEMETRY_TEMPLATE.data, dtype=np.uint8)
-    fast = (
-        fits
-        & np.all(
-            head[:, TELEMETRY_TEMPLATE.const_index] == tpl[TELEMETRY_TEMPLATE.const_index], axis=1
-        )
-        & (head[:, k] == TELEMETRY_TEMPLATE.ts_key)
-        & (lens == k + 2 + head[:, k + 1].astype(np.int64))
-    )
-    table[fast] = (
-        head[fast][:, TELEMETRY_TEMPLATE.slot_index].copy().view("<f8").reshape(-1, table.shape[1])
-    )
-    names = list(TELEMETRY_COLUMNS)
-    for i in np.flatnonzero(~fast).tolist():
-        js = JointStates.FromString(datas[i])
-        if [j.name for j in js.joints] != names:
-            raise _FormatError("/telemetry joints are not the FlightLog columns")
-        table[i] = [j.position for j in js.joints]
-    return table
-
-
-def read_flight_mcap(path: str | os.PathLike, *, allow_truncated: bool = False) -> FlightLog:
-    """Rebuild the FlightLog exactly from the `/telemetry` channel of a flight MCAP.
-
-    A file cut short (a killed writer's `.partial`) raises ValueError unless `allow_truncated`,
-    in which case the rows up to the last complete chunk are returned.
-    """
-    path = Path(path)
-    t_list: list[int] = []
-    datas: list[bytes] = []
-    meta: dict = {}
-    try:
-        f = open(path, "rb")
-    except OSError as e:
-        raise ValueError(f"{path}: cannot open ({e})") from None
-    with f:
-        truncated = None
-        try:
-            summary = None
-            try:
-                reader = make_reader(f)
-                summary = reader.get_summary()
-            except (McapError, EOFError, ValueError, struct.error) as e:
-                truncated = e  # no footer: read the records linearly below
-            if summary is not None:
-                it = reader.iter_messages(topics=["/telemetry"], log_time_order=False)
-            else:
-                f.seek(0)
-                it = NonSeekingReader(f, validate_crcs=True).iter_messages(
-                    topics=["/telemetry"], log_time_order=False
-                )
-            for schema, _channel, msg in it:
-                if schema is None or schema.name != "foxglove.JointStates":
-                    raise _FormatError("/telemetry is not foxglove.JointStates")
-                t_list.append(msg.log_time)
-                datas.append(msg.data)
-        except _FormatError as e:
-            raise ValueError(f"{path}: {e}") from None
-        except (McapError, EOFError, OSError, ValueError, KeyError, struct.error) as e:
-            truncated = e
-        try:
-            table = _decode_telemetry(datas)
-        except (_FormatError, DecodeError) as e:
-            raise ValueError(f"{path}: {e}") from None
-        if truncated is not None and not allow_truncated:
-            span = f" (t = {t_list[0] * 1e-9:.2f} .. {t_list[-1] * 1e-9:.2f} s)" if t_list else ""
-            raise ValueError(
-                f"{path}: truncated or corrupt MCAP: read {len(t_list)} telemetry rows{span}, "
-                f"then {type(truncated).__name__}: {truncated}; the rest of the data, the "
-                "summary and the flight metadata are missing; pass allow_truncated=True to keep "
-                "the rows read"
-            )
-        if truncated is None and summary is not None:
-            f.seek(0)
-            for m in make_reader(f).iter_metadata():
-                if m.name == "skysweep.flightlog":
-                    if m.metadata.get("format") != FORMAT:
-                        raise ValueError(f"{path}: flight log format is not {FORMAT!r}")
-                    meta = json.loads(m.metadata.get("meta_json", "{}"))
-    if not t_list:
-        raise ValueError(f"{path}: no /telemetry rows could be read")
-    cols: dict[str, np.ndarray] = {"t_ns": np.asarray(t_list, dtype=np.int64)}
-    for j, name in enumerate(TELEMETRY_COLUMNS):
-        cols[name] = table[:, j]
-    prim = cols["primitive"]
-    if not np.all(np.isfinite(prim)) or np.any(prim != np.round(prim)):
-        raise ValueError(f"{path}: primitive column holds non-integer values")
-    cols["primitive"] = prim.astype(np.int64)
-    return FlightLog.from_columns(cols, meta)
+        w.add_geojson_features(geojson_after)

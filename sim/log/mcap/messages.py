@@ -7,13 +7,14 @@ evaluation flights, 000_1dbc527427ca7ccc ch. 5) go, one message per log row and 
 - `/pose` foxglove.PoseInFrame, the same pose in frame `world`;
 - `/gps` foxglove.LocationFix, latitude/longitude from the log, altitude = origin alt_m + z_m
   (ground is flat at the origin's height);
-- `/telemetry` foxglove.JointStates: one "joint" per FlightLog column (every column but `t_ns`,
-  which is the log time), `name` = the column name, `position` = the value as a double, in the
-  order of `TELEMETRY_COLUMNS`.
+- `/telemetry` skysweep.Telemetry (`sim.log.mcap.telemetry`): one named double field per
+  FlightLog column, the flight time since the start among them.
+
+Every message's timestamp, and its MCAP log time, is UTC: the flight's start time plus `t_ns`.
 
 Each has a fixed layout, so it is encoded from a byte `Template` (`sim.log.mcap.wire`) rather
 than built as a protobuf object: `TF_TEMPLATE`, `POSE_TEMPLATE`, `FIX_TEMPLATE`,
-`TELEMETRY_TEMPLATE`.
+`TELEMETRY_TEMPLATE` (its values: `sim.log.mcap.telemetry.TELEMETRY_FIELDS`, in order).
 
 Frames. World is ENU (x east, y north, z up). The aircraft frame is FLU (x forward, y left wing,
 z up), the ROS / Foxglove body convention. The log's attitude is aviation: roll + right wing
@@ -32,13 +33,12 @@ from __future__ import annotations
 
 import numpy as np
 from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
-from foxglove_schemas_protobuf.JointState_pb2 import JointState
-from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
 from foxglove_schemas_protobuf.LocationFix_pb2 import LocationFix
 from foxglove_schemas_protobuf.Pose_pb2 import Pose
 from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
 
 from sim.log.flightlog import FLOAT_COLUMNS, INT_COLUMNS
+from sim.log.mcap.telemetry import TIMESTAMP_FIELD, field_numbers
 from sim.log.mcap.wire import (
     Template,
     double_field,
@@ -51,7 +51,7 @@ from sim.log.mcap.wire import (
 
 WORLD_FRAME = "world"
 AIRCRAFT_FRAME = "aircraft"
-# Columns carried by /telemetry, in this order (t_ns is the log time).
+# The FlightLog columns but t_ns, in this order (the writer's table; t_ns is the flight time).
 TELEMETRY_COLUMNS: tuple[str, ...] = ("primitive", *FLOAT_COLUMNS)
 ALL_COLUMNS: tuple[str, ...] = (*INT_COLUMNS, *FLOAT_COLUMNS)
 
@@ -126,18 +126,7 @@ FIX_TEMPLATE = Template.of(
     ],
     field_number(LocationFix, "timestamp"),
 )
-# foxglove.JointStates: one JointState {name, position} per telemetry column
+# skysweep.Telemetry: the TELEMETRY_FIELDS doubles, in order
 TELEMETRY_TEMPLATE = Template.of(
-    [
-        p
-        for name in TELEMETRY_COLUMNS
-        for p in message_field(
-            field_number(JointStates, "joints"),
-            [
-                *string_field(field_number(JointState, "name"), name),
-                *double_field(field_number(JointState, "position")),
-            ],
-        )
-    ],
-    field_number(JointStates, "timestamp"),
+    [p for no in field_numbers().values() for p in double_field(no)], TIMESTAMP_FIELD
 )

@@ -13,14 +13,10 @@ from shapely.geometry import Polygon
 
 from planner.mission import Obstacle
 from sim.evaluate.camera import body_to_enu
-from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
-from sim.log.mcap.flight import (
-    FlightMcapWriter,
-    read_flight_mcap,
-    read_flight_mcap_info,
-    write_flight_mcap,
-)
+from sim.log.flightlog import DEFAULT_START_TIME_NS, FLOAT_COLUMNS, FlightLog
+from sim.log.mcap.flight import FlightMcapWriter, write_flight_mcap
 from sim.log.mcap.messages import attitude_quaternion, quaternion_matrix
+from sim.log.mcap.reading import read_flight_mcap, read_flight_mcap_info
 from sim.log.mcap.scene import prism_triangles
 
 FIELD = [(0.0, 0.0), (200.0, 0.0), (200.0, 150.0), (0.0, 150.0)]
@@ -95,20 +91,23 @@ def test_channels_schemas_metadata_attachments(tmp_path):
         "/tf": "foxglove.FrameTransform",
         "/pose": "foxglove.PoseInFrame",
         "/gps": "foxglove.LocationFix",
-        "/telemetry": "foxglove.JointStates",
+        "/telemetry": "skysweep.Telemetry",
         "/scene": "foxglove.SceneUpdate",
+        "/geojson": "foxglove.GeoJSON",
     }
-    assert all(s.startswith("foxglove.") for s in info.topics.values())
     for t in ("/tf", "/pose", "/gps", "/telemetry"):
         assert info.message_counts[t] == 50
     assert info.message_counts["/scene"] == 2  # static part at open, full scene at close
+    assert info.message_counts["/geojson"] == 0  # no GeoJSON given
     md = info.metadata["skysweep"]
     assert md["scenario"] == "demo" and md["seed"] == "3"
     assert md["software_version"]
     assert float(md["origin_alt_m"]) == 500.0
+    assert md["start_time_utc"] == "2026-06-21T10:00:00Z"
+    assert int(md["start_time_ns"]) == DEFAULT_START_TIME_NS == 1_782_036_000 * 10**9
     fl = info.metadata["skysweep.flightlog"]
     assert fl["status"] == "complete" and fl["n_rows"] == "50"
-    assert fl["format"] == "skysweep.flightlog/1"
+    assert fl["format"] == "skysweep.flightlog/2"
     assert info.attachments["scenario.yaml"] == b"name: demo\n"
     assert json.loads(info.attachments["plan.json"]) == PLAN
 
@@ -131,8 +130,9 @@ def test_display_channels_carry_the_pose(tmp_path):
     tel = _decoded(p, "/telemetry")
     i = 13
     t, tf = tfs[i]
-    assert t == int(log.t_ns[i])
-    assert tf.timestamp.seconds * 10**9 + tf.timestamp.nanos == int(log.t_ns[i])
+    utc = DEFAULT_START_TIME_NS + int(log.t_ns[i])
+    assert t == utc
+    assert tf.timestamp.seconds * 10**9 + tf.timestamp.nanos == utc
     assert (tf.parent_frame_id, tf.child_frame_id) == ("world", "aircraft")
     assert (tf.translation.x, tf.translation.y, tf.translation.z) == (
         log.x_m[i],
@@ -145,10 +145,11 @@ def test_display_channels_carry_the_pose(tmp_path):
     fix = gps[i][1]
     assert (fix.latitude, fix.longitude) == (log.lat_deg[i], log.lon_deg[i])
     assert fix.altitude == pytest.approx(500.0 + log.z_m[i])
-    joints = {j.name: j.position for j in tel[i][1].joints}
-    assert joints["airspeed_mps"] == log.airspeed_mps[i]
-    assert joints["primitive"] == log.primitive[i]
-    assert "t_ns" not in joints
+    msg = tel[i][1]
+    assert msg.airspeed_mps == log.airspeed_mps[i] and msg.roll_cmd_rad == log.roll_cmd_rad[i]
+    assert msg.primitive == log.primitive[i]
+    assert msg.flight_time_ns == log.t_ns[i] and msg.flight_time_s == log.t_ns[i] * 1e-9
+    assert msg.timestamp.ToNanoseconds() == utc
 
 
 def test_scene_has_field_obstacles_plan_track_footprints(tmp_path):
@@ -157,7 +158,7 @@ def test_scene_has_field_obstacles_plan_track_footprints(tmp_path):
     p = tmp_path / "f.mcap"
     write_flight_mcap(p, log, plan_doc=PLAN, field_xy=FIELD, obstacles=OBSTACLES, footprints_xy=fp)
     scenes = _decoded(p, "/scene")
-    assert [t for t, _ in scenes] == [int(log.t_ns[0])] * 2
+    assert [t for t, _ in scenes] == [DEFAULT_START_TIME_NS + int(log.t_ns[0])] * 2
     first: SceneUpdate = scenes[0][1]
     final: SceneUpdate = scenes[-1][1]
     ids_first = {e.id for e in first.entities}
@@ -271,7 +272,8 @@ def test_layout_refers_to_written_topics_and_columns():
     import re
     from pathlib import Path
 
-    from sim.log.mcap.messages import AIRCRAFT_FRAME, TELEMETRY_COLUMNS
+    from sim.log.mcap.messages import AIRCRAFT_FRAME
+    from sim.log.mcap.telemetry import TELEMETRY_FIELDS
 
     doc = json.loads((Path(__file__).parents[3] / "foxglove/skysweep-layout.json").read_text())
     cfg = doc["configById"]
@@ -286,8 +288,28 @@ def test_layout_refers_to_written_topics_and_columns():
     paths = [p["value"] for k, v in cfg.items() if k.startswith("Plot!") for p in v["paths"]]
     assert len(paths) >= 12
     for p in paths:
-        m = re.fullmatch(r'/telemetry\.joints\[:\]\{name=="(\w+)"\}\.position(\.@degrees)?', p)
-        assert m and m.group(1) in TELEMETRY_COLUMNS, p
+        m = re.fullmatch(r"/telemetry\.(\w+)(\.@degrees)?", p)
+        assert m and m.group(1) in TELEMETRY_FIELDS, p
+        assert (m.group(2) is not None) == m.group(1).endswith("_rad"), p
+    # the committed layout is the one generated for the demo scenario
+    from sim.log.mcap.layout import foxglove_layout
+    from sim.scenario import load_scenario
+
+    demo = load_scenario(Path(__file__).parents[3] / "scenarios/demo.yaml")
+    assert doc == foxglove_layout(demo.origin_lat_lon_alt[:2], demo.mission.field_xy)
+
+
+def test_map_zoom_fits_the_field():
+    from sim.log.mcap.layout import MAP_FIT_PX, field_extent_m, map_zoom
+
+    assert field_extent_m([(0, 0), (500, 0), (500, 500), (0, 500)]) == 1000.0
+    assert field_extent_m([(-300, -10), (200, 40)]) == 600.0
+    for lat, extent in ((50.0771, 1000.0), (0.0, 250.0), (-33.9, 4000.0), (65.0, 80.0)):
+        z = map_zoom(lat, extent)
+        m_per_px = 156_543.03392 * math.cos(math.radians(lat)) / 2**z
+        assert m_per_px * MAP_FIT_PX >= 1.2 * extent  # fits
+        assert m_per_px / 2 * MAP_FIT_PX < 1.2 * extent or z == 19  # one level more does not
+    assert map_zoom(50.0, 1000.0) == 15 and map_zoom(50.0, 1e7) == 3
 
 
 # ------------------------------------------------------------------ the bulk encoder
@@ -300,8 +322,6 @@ def _raw(path, topic):
 
 def test_hand_encoded_messages_parse_as_the_protobuf_ones(tmp_path):
     from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
-    from foxglove_schemas_protobuf.JointState_pb2 import JointState
-    from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
     from foxglove_schemas_protobuf.LocationFix_pb2 import LocationFix
     from foxglove_schemas_protobuf.Pose_pb2 import Pose
     from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
@@ -309,15 +329,16 @@ def test_hand_encoded_messages_parse_as_the_protobuf_ones(tmp_path):
     from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
     from google.protobuf.timestamp_pb2 import Timestamp
 
-    from sim.log.mcap.messages import TELEMETRY_COLUMNS
+    from sim.log.mcap.telemetry import TELEMETRY_FIELDS, telemetry_class
 
-    # varint edge cases: 0, 1-byte/2-byte boundaries, nanos 999999999, 2**40 ns; and seconds of
-    # 5 bytes (9e18 ns, appended below)
+    Telemetry = telemetry_class()
+    # log times from 1970 (start_time_ns=0): varint edge cases: 0, 1-byte/2-byte boundaries,
+    # nanos 999999999, 2**40 ns; and the largest flight time, 2**53 - 1 ns
     t = np.array(
         [0, 127, 128, 16_383, 16_384, 999_999_999, 10**9, 127 * 10**9 + 1, 128 * 10**9, 2**40],
         dtype=np.int64,
     )
-    t = np.append(t, 9 * 10**18)
+    t = np.append(t, 2**53 - 1)
     log = make_log(len(t), seed=3)
     cols = log.columns()
     cols["t_ns"] = t
@@ -327,7 +348,7 @@ def test_hand_encoded_messages_parse_as_the_protobuf_ones(tmp_path):
     cols["primitive"][3] = -(2**40)
     log = FlightLog.from_columns(cols)
     p = tmp_path / "f.mcap"
-    write_flight_mcap(p, log, origin=(48.0, 11.0, 500.0))
+    write_flight_mcap(p, log, origin=(48.0, 11.0, 500.0), start_time_ns=0)
     q = attitude_quaternion(log.roll_rad, log.pitch_rad, log.yaw_rad)
     raw = {topic: _raw(p, topic) for topic in ("/tf", "/pose", "/gps", "/telemetry")}
     for i, ti in enumerate(t.tolist()):
@@ -352,14 +373,13 @@ def test_hand_encoded_messages_parse_as_the_protobuf_ones(tmp_path):
                 longitude=log.lon_deg[i],
                 altitude=500.0 + log.z_m[i],
             ),
-            "/telemetry": JointStates(
-                timestamp=st,
-                joints=[
-                    JointState(name=c, position=float(getattr(log, c)[i]))
-                    for c in TELEMETRY_COLUMNS
-                ],
+            "/telemetry": Telemetry(
+                flight_time_s=ti * 1e-9,
+                flight_time_ns=float(ti),
+                **{c: float(getattr(log, c)[i]) for c in TELEMETRY_FIELDS[2:]},
             ),
         }
+        want["/telemetry"].timestamp.FromNanoseconds(ti)  # its own pool's Timestamp
         for topic, msg in want.items():
             log_time, data = raw[topic][i]
             assert log_time == ti
@@ -370,6 +390,8 @@ def test_hand_encoded_messages_parse_as_the_protobuf_ones(tmp_path):
                 deterministic=True
             )
     assert_same_log(log, read_flight_mcap(p))
+    with pytest.raises(ValueError, match="2\\^53"):
+        write_flight_mcap(p, FlightLog.from_columns({**cols, "t_ns": t + 1}))
 
 
 def test_varint_columns_match_the_scalar_encoder():
@@ -406,12 +428,13 @@ def test_file_passes_the_mcap_readers_crc_and_index_checks(tmp_path):
         s = r.get_summary()
         assert s.statistics.chunk_count == len(s.chunk_indexes) > 5
         assert s.statistics.message_count == 4 * 700 + 2
-        assert s.statistics.message_start_time == log.t_ns[0]
-        assert s.statistics.message_end_time == log.t_ns[-1]
+        utc = log.t_ns + DEFAULT_START_TIME_NS
+        assert s.statistics.message_start_time == utc[0]
+        assert s.statistics.message_end_time == utc[-1]
         # time-window queries go through the chunk and message indexes
-        a, b = int(log.t_ns[100]), int(log.t_ns[199])
+        a, b = int(utc[100]), int(utc[199])
         window = r.iter_messages(topics=["/gps"], starting_at=a, ending_before=b + 1)
-        assert [m.log_time for _, _, m in window] == log.t_ns[100:200].tolist()
+        assert [m.log_time for _, _, m in window] == utc[100:200].tolist()
         seq = [m.sequence for _, _, m in r.iter_messages(topics=["/tf"])]
         assert seq == list(range(700))
         times = [m.log_time for _, _, m in r.iter_messages(log_time_order=True)]
@@ -442,6 +465,32 @@ def test_file_passes_the_mcap_readers_crc_and_index_checks(tmp_path):
 
 def test_reads_canonical_protobuf_telemetry(tmp_path):
     """A /telemetry written by protobuf itself (zeros left out, timestamp first) reads back."""
+    from mcap.writer import Writer
+
+    from sim.log.mcap.telemetry import TELEMETRY_FIELDS, telemetry_class, telemetry_descriptor_set
+
+    Telemetry = telemetry_class()
+    log = make_log(30)
+    cols = log.columns()
+    cols["x_m"][:10] = 0.0
+    log = FlightLog.from_columns(cols)
+    p = tmp_path / "canon.mcap"
+    with open(p, "wb") as f:
+        w = Writer(f)
+        w.start()
+        sid = w.register_schema("skysweep.Telemetry", "protobuf", telemetry_descriptor_set())
+        ch = w.register_channel("/telemetry", "protobuf", sid)
+        for i, ti in enumerate(log.t_ns.tolist()):
+            m = Telemetry(flight_time_ns=float(ti), **{c: cols[c][i] for c in TELEMETRY_FIELDS[2:]})
+            m.timestamp.FromNanoseconds(ti + 10**18)
+            w.add_message(ch, ti + 10**18, m.SerializeToString(), ti + 10**18)
+        w.finish()
+    assert_same_log(log, read_flight_mcap(p))
+
+
+def test_reads_a_format_1_log(tmp_path):
+    """Logs written before skysweep.Telemetry (/telemetry foxglove.JointStates, one joint per
+    column, log time = t_ns since the start) still read back exactly."""
     from foxglove_schemas_protobuf.JointState_pb2 import JointState
     from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
     from mcap.writer import Writer
@@ -451,9 +500,7 @@ def test_reads_canonical_protobuf_telemetry(tmp_path):
 
     log = make_log(30)
     cols = log.columns()
-    cols["x_m"][:10] = 0.0
-    log = FlightLog.from_columns(cols)
-    p = tmp_path / "canon.mcap"
+    p = tmp_path / "v1.mcap"
     with open(p, "wb") as f:
         w = Writer(f)
         w.start()
@@ -464,8 +511,20 @@ def test_reads_canonical_protobuf_telemetry(tmp_path):
             )
             js.timestamp.FromNanoseconds(ti)
             w.add_message(ch, ti, js.SerializeToString(), ti)
+        w.add_metadata("skysweep.flightlog", {"format": "skysweep.flightlog/1", "meta_json": "{}"})
         w.finish()
     assert_same_log(log, read_flight_mcap(p))
+    # a /telemetry of another schema is refused in one line
+    q = tmp_path / "other.mcap"
+    with open(q, "wb") as f:
+        w = Writer(f)
+        w.start()
+        sid = w.register_schema("foo.Bar", "jsonschema", b"{}")
+        ch = w.register_channel("/telemetry", "json", sid)
+        w.add_message(ch, 0, b"{}", 0)
+        w.finish()
+    with pytest.raises(ValueError, match=r"other\.mcap: /telemetry is foo\.Bar, neither"):
+        read_flight_mcap(q)
 
 
 def test_batched_samples_small_chunks_and_a_killed_writer(tmp_path):
