@@ -29,11 +29,17 @@ from shapely.geometry import Polygon
 from sim.atomic import write_bytes
 from sim.log.flightlog import FlightLog
 from sim.report.markdown import MISSING
-from sim.report.tracks import maneuver_mask, obstacle_top_under_m, true_runs
+from sim.report.tracks import (
+    drawn_obstacles,
+    keep_out_holes,
+    maneuver_mask,
+    obstacle_top_under_m,
+    true_runs,
+)
 from sim.testhooks import pause_at
 
 if TYPE_CHECKING:  # annotations only: the figures need only its shape
-    from planner.mission import Obstacle
+    from planner.mission import Mission, Obstacle
     from planner.result import CoveragePlan
     from sim.evaluate.coverage import CoverageResult
 
@@ -45,6 +51,7 @@ _OBSTACLE = "#8a6d4b"
 _PLANNED = "#d01c8b"
 _FLOWN = "#111111"
 _FIELD_EDGE = "#2f6b1f"
+_KEEP_OUT = "#3c78b4"
 # Sampling step of the planned trajectory in the figures.
 _PLAN_STEP_M = 1.0
 
@@ -78,8 +85,9 @@ def _draw_field(ax, plan: CoveragePlan) -> None:
     ring = np.vstack([xy, xy[:1]])
     ax.fill(ring[:, 0], ring[:, 1], color="#d8ecd0", zorder=0, label="field")
     ax.plot(ring[:, 0], ring[:, 1], color="#4a7f3a", lw=1.2, zorder=1)
-    for i, ob in enumerate(plan.mission.obstacles):
-        o = np.asarray(ob.polygon_xy + ob.polygon_xy[:1])
+    _draw_keep_out(ax, plan.mission, [])
+    for i, ob in enumerate(drawn_obstacles(plan.mission)):
+        o = np.asarray((*ob.polygon_xy, ob.polygon_xy[0]))
         ax.fill(
             o[:, 0],
             o[:, 1],
@@ -90,6 +98,21 @@ def _draw_field(ax, plan: CoveragePlan) -> None:
         )
         c = o[:-1].mean(axis=0)
         ax.annotate(f"{ob.name or 'obstacle'} {ob.height_m:g} m", c, fontsize=7, ha="center")
+
+
+def _draw_keep_out(ax, mission: Mission, handles: list) -> None:
+    """The keep-out holes (a pond): blue, hatched, each labelled with its name."""
+    from matplotlib.patches import Patch
+
+    holes = keep_out_holes(mission)
+    for i, h in enumerate(holes):
+        o = np.asarray((*h.polygon_xy, h.polygon_xy[0]), dtype=float)
+        label = "keep-out zone" if i == 0 else None  # for the plan's ax.legend
+        ax.fill(o[:, 0], o[:, 1], fc="#cfe3f5", ec=_KEEP_OUT, hatch="\\\\", zorder=2, label=label)
+        c = o[:-1].mean(axis=0)
+        ax.annotate(h.name or "keep-out", c, fontsize=7, ha="center", color="#1d4f80", zorder=7)
+    if holes:
+        handles.append(Patch(fc="#cfe3f5", ec=_KEEP_OUT, hatch="\\\\", label="keep-out zone"))
 
 
 def plot_plan(plan: CoveragePlan, path: str | os.PathLike) -> None:
@@ -337,7 +360,8 @@ def plot_top_view(
         ax.fill(ring[:, 0], ring[:, 1], color="#e4f1de", zorder=0)
     ax.plot(ring[:, 0], ring[:, 1], color=_FIELD_EDGE, lw=1.4, zorder=3)
     handles.append(Line2D([], [], color=_FIELD_EDGE, lw=1.4, label="field"))
-    _draw_obstacle_tops(ax, mission.obstacles, handles)
+    _draw_keep_out(ax, mission, handles)
+    _draw_obstacle_tops(ax, drawn_obstacles(mission), handles)
     _draw_tracks(ax, plan, log, field_xy, handles)
 
     ax.set_aspect("equal")
@@ -447,7 +471,8 @@ def plot_altitude_profile(
     opts = mission.options
     near = float(opts.clearance_h_m if near_m is None else near_m)
     smp = plan.trajectory.sample(_PLAN_STEP_M)
-    top = obstacle_top_under_m(smp.x_m, smp.y_m, mission.obstacles, near)
+    obstacles = drawn_obstacles(mission)
+    top = obstacle_top_under_m(smp.x_m, smp.y_m, obstacles, near)
 
     fig = new_figure((10.0, 4.8))
     ax = fig.add_subplot()
@@ -483,10 +508,10 @@ def plot_altitude_profile(
     ax.set_ylim(0.0, 1.12 * float(zmax) + 1.0)
     sub = ""
     if np.any(np.isfinite(top)):
-        sub = _mark_min_clearance(ax, smp, top, log, mission.obstacles, near)
+        sub = _mark_min_clearance(ax, smp, top, log, obstacles, near)
     ax.set_xlabel("along-track position s [m] (horizontal)")
     ax.set_ylabel("altitude above ground [m]")
-    head = "altitude profile: climbs over the obstacles"
+    head = "altitude profile" + (": climbs over the obstacles" if obstacles else "")
     ax.set_title(f"{head}\n{sub}" if sub else head, fontsize=10)
     ax.grid(alpha=0.3)
     fig.legend(loc="outside lower center", ncol=3, fontsize=7)

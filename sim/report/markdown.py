@@ -40,6 +40,9 @@ _ROWS: tuple[tuple[str, str, str | int], ...] = (
     ("min_clearance_m", "min clearance to obstacles [m]", 1),
 )
 _GROUPS = ("segments", "maneuvers")
+# Top-level rows that are not the whole flight's: metrics.json's flown alt_err_rms_m is the
+# covering segments' (`sim.evaluate.metrics`), the altitude the camera needs.
+_TOP_LABELS = {"alt_err_rms_m": "altitude error RMS [m], covering segments only"}
 
 
 def _flatten(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -92,6 +95,8 @@ def format_value(value: Any, fmt: str | int | None = None) -> str:
 
 def _label(key: str) -> tuple[str, str | int | None]:
     group, _, leaf = key.rpartition(".")
+    if not group and leaf in _TOP_LABELS:
+        return _TOP_LABELS[leaf], 2
     for k, label, fmt in _ROWS:
         if k == leaf:
             return (f"{label}, {group}" if group else label), fmt

@@ -3,7 +3,8 @@
 The altitude profile of a run shows the climbs over the surrounding obstacles the thesis's tours
 make (000_1dbc527427ca7ccc, sec. 4.3-4.4): `obstacle_top_under_m` gives, along a track, the
 highest obstacle top within a horizontal distance; `maneuver_mask` and `true_runs` find the
-maneuvers and the covering segments of a plan along its samples or a flight log.
+maneuvers and the covering segments of a plan along its samples or a flight log;
+`drawn_obstacles` and `keep_out_holes` are what the figures draw of a mission's holes.
 """
 
 from __future__ import annotations
@@ -16,9 +17,26 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from planner.mission import Hole, Mission, Obstacle
+
 if TYPE_CHECKING:  # annotations only: only its shape is needed here
-    from planner.mission import Obstacle
     from planner.result import CoveragePlan
+
+
+def drawn_obstacles(mission: Mission) -> tuple[Obstacle, ...]:
+    """The obstacles around the field and the barns inside it (holes with a height, which the
+    tour climbs over or goes around like any obstacle)."""
+    barns = tuple(
+        Obstacle(h.polygon_xy, h.height_m, h.name or "barn")
+        for h in mission.holes
+        if not h.keep_out and h.height_m > 0
+    )
+    return (*mission.obstacles, *barns)
+
+
+def keep_out_holes(mission: Mission) -> tuple[Hole, ...]:
+    """The holes that are not barns: keep-out zones (a pond), never flown over."""
+    return tuple(h for h in mission.holes if h.keep_out or h.height_m <= 0)
 
 
 def obstacle_top_under_m(

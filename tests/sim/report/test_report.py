@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from planner.curves.trajectory import Primitive, Trajectory
-from planner.mission import Airframe, CameraSpec, Mission, Obstacle, PlannerOptions
+from planner.mission import Airframe, CameraSpec, Hole, Mission, Obstacle, PlannerOptions
 from planner.result import CoveragePlan, PlannedManeuver, PlannedSegment, SolverInfo
 from sim.evaluate import CoverageSettings, Trigger, evaluate_log, evaluate_plan
 from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
@@ -197,7 +197,8 @@ def test_write_report_files_figures_and_table(run, tmp_path):
     assert "| cross-track error RMS [m], segments | – | 3.14 |" in text
     assert "| cross-track error RMS [m], maneuvers | – | 0.00 |" in text
     assert "| cross-track error max [m] | – | 6.00 |" in text
-    assert "| altitude error RMS [m] | – | 0.28 |" in text
+    # metrics.json's overall alt_err_rms_m is the covering segments' (sim.evaluate.metrics)
+    assert "| altitude error RMS [m], covering segments only | – | 0.28 |" in text
     assert "| min clearance to obstacles [m] | 7.0 | 6.5 |" in text
     assert "| duration [s] | – | 26.3 |" in text
     assert "| status | – | completed |" in text
@@ -351,3 +352,52 @@ def test_report_on_a_planned_mission(tmp_path):
         flight_status="completed",
     )
     assert f"| length [m] | {p.length_m:.1f} |" in md.read_text(encoding="utf-8")
+
+
+POND = Hole(((60.0, 22.0), (85.0, 22.0), (85.0, 38.0), (60.0, 38.0)), 0.0, True, "pond")
+BARN = Hole(((120.0, 24.0), (132.0, 24.0), (132.0, 36.0), (120.0, 36.0)), 10.0, False, "barn")
+
+
+def _titles(monkeypatch, draw) -> list[str]:
+    """The axes titles and texts of the figure `draw` makes (its saving intercepted)."""
+    seen: list[str] = []
+
+    def keep(fig, path):
+        for ax in fig.axes:
+            seen.append(ax.get_title())
+            seen.extend(t.get_text() for t in ax.texts)
+
+    monkeypatch.setattr(figures, "save_png", keep)
+    draw()
+    return seen
+
+
+def test_holes_and_barns_are_drawn_and_labelled(run, tmp_path, monkeypatch):
+    plan, log, _, flown = run
+    mission = dataclasses.replace(plan.mission, obstacles=(), holes=(POND, BARN))
+    holed = dataclasses.replace(plan, mission=mission)
+    assert tracks.drawn_obstacles(mission) == (Obstacle(BARN.polygon_xy, 10.0, "barn"),)
+    assert tracks.keep_out_holes(mission) == (POND,)
+    figures.plot_plan(holed, tmp_path / "plan.png")
+    figures.plot_top_view(holed, log, flown, tmp_path / "top.png")
+    for name in ("plan.png", "top.png"):
+        img = _png(tmp_path / name)
+        assert _near(img, (0xCF, 0xE3, 0xF5), tol=6) > 150, name  # the pond's fill
+        assert _near(img, (0x8A, 0x6D, 0x4B), tol=30) > 100, name  # the barn's
+    texts = _titles(monkeypatch, lambda: figures.plot_plan(holed, tmp_path / "p.png"))
+    assert "pond" in texts and "barn 10 m" in texts
+    texts = _titles(monkeypatch, lambda: figures.plot_top_view(holed, log, flown, tmp_path / "t"))
+    assert "pond" in texts and "barn 10 m" in texts
+
+
+def test_altitude_title_names_climbs_only_over_obstacles(run, tmp_path, monkeypatch):
+    plan, log, _, _ = run
+    titles = _titles(monkeypatch, lambda: figures.plot_altitude_profile(plan, log, tmp_path / "a"))
+    assert titles[0].startswith("altitude profile: climbs over the obstacles")
+    bare = dataclasses.replace(plan, mission=dataclasses.replace(plan.mission, obstacles=()))
+    titles = _titles(monkeypatch, lambda: figures.plot_altitude_profile(bare, log, tmp_path / "b"))
+    assert titles[0] == "altitude profile"
+    # a barn in the field is an obstacle the tour climbs over
+    barn = dataclasses.replace(bare, mission=dataclasses.replace(bare.mission, holes=(BARN,)))
+    titles = _titles(monkeypatch, lambda: figures.plot_altitude_profile(barn, log, tmp_path / "c"))
+    assert "climbs over the obstacles" in titles[0]
