@@ -216,3 +216,25 @@ def enu_to_geodetic(
         x.ravel(), y.ravel(), z.ravel(), direction=TransformDirection.INVERSE
     )
     return _out(x.shape, lat, lon, alt)
+
+
+@functools.lru_cache(maxsize=16)
+def _to_wgs84(crs: str):
+    from pyproj import CRS, Transformer
+    from pyproj.exceptions import CRSError
+
+    try:
+        src = CRS.from_user_input(crs)
+    except CRSError as e:
+        raise ValueError(f"unknown CRS {crs!r} ({e})") from None
+    return Transformer.from_crs(src, "EPSG:4326", always_xy=True)
+
+
+def crs_to_lonlat(x: np.ndarray, y: np.ndarray, crs: str) -> tuple[np.ndarray, np.ndarray]:
+    """(lon, lat) WGS84 degrees of points (x, y) in `crs` (any CRS PROJ knows: "EPSG:32633",
+    WKT, a PROJ string), axis order x = easting / longitude; ValueError for an unknown CRS."""
+    a, b = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    lon, lat = _to_wgs84(crs).transform(a.ravel(), b.ravel())
+    return np.asarray(lon, dtype=float).reshape(a.shape), np.asarray(lat, dtype=float).reshape(
+        a.shape
+    )

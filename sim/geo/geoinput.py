@@ -16,7 +16,10 @@ in another CRS are reprojected by rasterio itself (`sim.geo.geotiff`).
 
 Files: GeoJSON (`.geojson`, `.json`): a Polygon or MultiPolygon geometry, a Feature or a
 FeatureCollection of them; KML (`.kml`): its `<Polygon>` elements with `<outerBoundaryIs>` and
-`<innerBoundaryIs>` rings. Rings are returned without the repeated closing vertex.
+`<innerBoundaryIs>` rings; KMZ (`.kmz`, a zip archive holding the KML, its root `doc.kml` or
+else its first `.kml`, https://developers.google.com/kml/documentation/kmzarchives); ESRI
+Shapefile (`.shp`) and GeoPackage (`.gpkg`) in any CRS, through GDAL
+(`sim.geo.vector_files`). Rings are returned without the repeated closing vertex.
 """
 
 from __future__ import annotations
@@ -24,12 +27,15 @@ from __future__ import annotations
 import json
 import math
 import xml.etree.ElementTree as ET
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from sim.geo.geodesy import Origin, enu_to_geodetic, geodetic_to_enu
+from sim.geo.vector_files import SUFFIXES as VECTOR_SUFFIXES
+from sim.geo.vector_files import read_vector_polygons
 
 __all__ = [
     "GeoPolygon",
@@ -198,14 +204,60 @@ def _kml_polygons(root: ET.Element, what: str) -> list[GeoPolygon]:
     return out
 
 
+def kmz_text(path: Path) -> str:
+    """The KML text inside a KMZ archive: `doc.kml` at its root, else its first `.kml`."""
+    what = path.name
+    try:
+        with zipfile.ZipFile(path) as z:
+            kmls = [i for i in z.infolist() if i.filename.lower().endswith(".kml")]
+            if not kmls:
+                raise ValueError(f"{what}: a KMZ archive without a .kml file in it")
+            info = next((i for i in kmls if i.filename.lower() == "doc.kml"), kmls[0])
+            if info.file_size > MAX_GEO_FILE_BYTES:
+                raise ValueError(
+                    f"{what}: {info.filename} is {info.file_size} bytes unpacked, larger than "
+                    f"the limit of {MAX_GEO_FILE_BYTES}"
+                )
+            data = z.read(info)
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, NotImplementedError) as e:
+        raise ValueError(f"{what}: not a readable KMZ (zip) archive ({e})") from None
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise ValueError(f"{what}: {info.filename} is not UTF-8 text") from None
+
+
+def _file_text(path: Path, suffix: str) -> str:
+    if suffix == ".kmz":
+        return kmz_text(path)
+    try:
+        return path.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError:
+        raise ValueError(
+            f"{path.name}: not UTF-8 text (a binary file named {suffix}? a KMZ must end in .kmz)"
+        ) from None
+
+
 def read_polygons(path: Path) -> list[GeoPolygon]:
-    """The polygons of a GeoJSON or KML file (lon/lat degrees); ValueError with one line."""
+    """The polygons of a GeoJSON, KML, KMZ, Shapefile or GeoPackage file (lon/lat degrees);
+    ValueError with one line."""
     what = path.name
     size = path.stat().st_size
     if size > MAX_GEO_FILE_BYTES:
         raise ValueError(f"{what}: {size} bytes, larger than the limit of {MAX_GEO_FILE_BYTES}")
     suffix = path.suffix.lower()
-    text = path.read_text(encoding="utf-8-sig")
+    if suffix in VECTOR_SUFFIXES:
+        found = read_vector_polygons(path)
+        out = [
+            GeoPolygon(
+                _ring(e, what), tuple(_ring(h, f"{what} hole {k}") for k, h in enumerate(hs)), n, p
+            )
+            for e, hs, n, p in found
+        ]
+        if not out:
+            raise ValueError(f"{what}: no polygon in the file")
+        return out
+    text = _file_text(path, suffix) if suffix in (".geojson", ".json", ".kml", ".kmz") else ""
     if suffix in (".geojson", ".json"):
         try:
             obj = json.loads(text)
@@ -216,7 +268,7 @@ def read_polygons(path: Path) -> list[GeoPolygon]:
         _check_crs(obj, what)
         out: list[GeoPolygon] = []
         _geojson_polygons(obj, "", {}, out, what)
-    elif suffix == ".kml":
+    elif suffix in (".kml", ".kmz"):
         if "<!ENTITY" in text:
             raise ValueError(f"{what}: KML with entity declarations is refused")
         try:
@@ -225,7 +277,10 @@ def read_polygons(path: Path) -> list[GeoPolygon]:
             raise ValueError(f"{what}: not XML ({e})") from None
         out = _kml_polygons(root, what)
     else:
-        raise ValueError(f"{what}: unknown file type {suffix!r} (expected .geojson, .json, .kml)")
+        raise ValueError(
+            f"{what}: unknown file type {suffix!r} (expected .geojson, .json, .kml, .kmz, .shp, "
+            ".gpkg)"
+        )
     if not out:
         raise ValueError(f"{what}: no polygon in the file")
     return out

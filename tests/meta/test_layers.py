@@ -66,6 +66,7 @@ ONE_IMPORTER: dict[str, str] = {
     "pymavlink": "sim.log.mavlink_io",
     "pyproj": "sim.geo.geodesy",
     "rasterio": "sim.geo.geotiff",
+    "pyogrio": "sim.geo.vector_files",
     "elkai": "planner.routing.solvers.lkh",
     "ortools": "planner.routing.solvers.ortools",
     "hypothesis": "sim.studies.fuzz",
