@@ -181,8 +181,8 @@ def _write_tlog(args: argparse.Namespace, scn, log, out: Path) -> None:
         return
     from sim.log.mavlink_io import write_tlog
 
-    o = scn.origin
-    write_tlog(out / "flight.tlog", log, (o.lat_deg, o.lon_deg, o.alt_m))
+    start_s = scn.start_time_ns / 1e9  # the scenario's start_time, as in the MCAP
+    write_tlog(out / "flight.tlog", log, scn.origin_lat_lon_alt, start_unix_s=start_s)
     print(f"wrote {out / 'flight.tlog'}")
 
 

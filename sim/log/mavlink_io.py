@@ -13,8 +13,10 @@ mission items from a plan.
   with 6. `read_wpl` reads any WPL 110 file back with pymavlink's `mavwp.MAVWPLoader`.
 - `write_tlog` / `read_tlog`: the telemetry log as QGroundControl and MAVProxy write it: every
   MAVLink frame is prefixed by its receive time, an 8-byte big-endian unsigned integer of
-  microseconds since the Unix epoch. Written: HEARTBEAT (1 Hz), GLOBAL_POSITION_INT, ATTITUDE,
-  VFR_HUD (every log row, or at `rate_hz`). `read_tlog` reads it with
+  microseconds since the Unix epoch (the flight's start time, `start_unix_s`, plus the log
+  time). Written: HEARTBEAT, SYS_STATUS and MISSION_CURRENT (1 Hz, MISSION_CURRENT also when
+  the item changes), GLOBAL_POSITION_INT, GPS_RAW_INT, ATTITUDE with body rates, VFR_HUD (every
+  log row, or at `rate_hz`). `read_tlog` reads it with
   `mavutil.mavlink_connection` after checking the framing itself, so a file cut mid-frame is
   reported instead of silently shortened.
 
@@ -23,8 +25,17 @@ counter-clockwise from east): heading psi = pi/2 - yaw; velocity (north, east, d
 (vy, vx, -vz); GLOBAL_POSITION_INT lat/lon in 1e-7 deg, alt (origin alt_m + z_m) and
 relative_alt (z_m, above home on flat ground) in mm, velocities in cm/s, hdg in cdeg;
 ATTITUDE roll/pitch/yaw in float32 radians (roll + right wing down, pitch + nose up, as in the
-log); VFR_HUD airspeed/groundspeed float32 m/s, heading integer degrees, throttle integer percent.
-Those are the precisions a round trip keeps.
+log) and rollspeed/pitchspeed/yawspeed, the body rates p, q, r (FRD, rad/s) from the Euler
+angle rates (`body_rates`: p = phi' - psi' sin theta, q = theta' cos phi + psi' sin phi cos
+theta, r = psi' cos phi cos theta - theta' sin phi; Stevens & Lewis, Aircraft Control and
+Simulation, eq. 1.4-4); VFR_HUD airspeed/groundspeed float32 m/s, heading integer degrees,
+throttle integer percent. GPS_RAW_INT: a 3-D fix with the position of GLOBAL_POSITION_INT, vel
+the groundspeed in cm/s, cog the course over ground atan2(v_east, v_north) in cdeg (65535, unknown,
+below 0.5 m/s), eph/epv 100 (HDOP/VDOP 1.0) and 12 satellites (a simulated receiver: no
+error model). SYS_STATUS: gyro, accelerometer, magnetometer, barometer, airspeed and GPS
+present, enabled and healthy; battery unknown (-1). MISSION_CURRENT seq: the active
+trajectory primitive (`primitive`, 0 before the first), as the mission item of a flight that
+follows a mission. Those are the precisions a round trip keeps.
 """
 
 from __future__ import annotations
@@ -152,6 +163,99 @@ def _rows_at_rate(t_ns: np.ndarray, rate_hz: float) -> np.ndarray:
     return np.asarray(rows)
 
 
+def body_rates(log: FlightLog) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(p, q, r) body rates in rad/s (FRD: roll, pitch, yaw rates) from the log's attitude
+    (module docstring), the Euler rates by central differences over the log time."""
+    phi, theta = log.roll_rad.astype(float), log.pitch_rad.astype(float)
+    psi = np.unwrap(np.pi / 2.0 - log.yaw_rad.astype(float))  # NED heading
+    if len(log) < 2:
+        z = np.zeros(len(log))
+        return z, z.copy(), z.copy()
+    t = log.t_ns.astype(float) * 1e-9
+    dphi, dtheta, dpsi = (np.gradient(np.unwrap(a), t) for a in (phi, theta, psi))
+    p = dphi - dpsi * np.sin(theta)
+    q = dtheta * np.cos(phi) + dpsi * np.sin(phi) * np.cos(theta)
+    r = dpsi * np.cos(phi) * np.cos(theta) - dtheta * np.sin(phi)
+    return p, q, r
+
+
+# SYS_STATUS sensor bits: 3-D gyro, accelerometer, magnetometer, absolute and differential
+# pressure, GPS (MAV_SYS_STATUS_SENSOR)
+_SENSORS = 0x01 | 0x02 | 0x04 | 0x08 | 0x10 | 0x20
+
+
+def _sys_status(ml):
+    return ml.MAVLink_sys_status_message(
+        _SENSORS, _SENSORS, _SENSORS, 0, 65535, -1, -1, 0, 0, 0, 0, 0, 0
+    )
+
+
+def _tlog_columns(log: FlightLog, alt0: float) -> dict[str, np.ndarray]:
+    """The log's columns in the units and integer ranges of the tlog's messages."""
+    psi = _wrap_pi(np.pi / 2.0 - log.yaw_rad)
+    speed = np.hypot(log.vx_mps, log.vy_mps)
+    course = _clip_int(np.degrees(np.arctan2(log.vx_mps, log.vy_mps)) * 100.0, -36000, 36000)
+    p, q, r = body_rates(log)
+    return {
+        "psi": psi,
+        "hdg_cdeg": _clip_int(np.degrees(psi) * 100.0, -(10**9), 10**9) % 36000,
+        "hud_hdg": _clip_int(np.degrees(psi), -(10**6), 10**6) % 360,
+        "lat_e7": _clip_int(log.lat_deg * 1e7, -(2**31), 2**31 - 1),
+        "lon_e7": _clip_int(log.lon_deg * 1e7, -(2**31), 2**31 - 1),
+        "alt_mm": _clip_int((alt0 + log.z_m) * 1000.0, -(2**31), 2**31 - 1),
+        "rel_mm": _clip_int(log.z_m * 1000.0, -(2**31), 2**31 - 1),
+        "vn": _clip_int(log.vy_mps * 100.0, -(2**15), 2**15 - 1),
+        "ve": _clip_int(log.vx_mps * 100.0, -(2**15), 2**15 - 1),
+        "vd": _clip_int(-log.vz_mps * 100.0, -(2**15), 2**15 - 1),
+        "thr": _clip_int(log.throttle_norm * 100.0, 0, 65535),
+        "vel": _clip_int(log.groundspeed_mps * 100.0, 0, 65534),
+        "cog": np.where(speed < 0.5, 65535, course % 36000),
+        "seq": np.maximum(log.primitive, 0).astype(np.int64) & 0xFFFF,
+        "p": p,
+        "q": q,
+        "r": r,
+    }
+
+
+def _row_messages(ml, log: FlightLog, c: dict[str, np.ndarray], i: int, tb: int, tus: int, alt0):
+    """GLOBAL_POSITION_INT, GPS_RAW_INT, ATTITUDE and VFR_HUD of log row i."""
+    tbu = tb & 0xFFFFFFFF
+    lat, lon, alt = int(c["lat_e7"][i]), int(c["lon_e7"][i]), int(c["alt_mm"][i])
+    return [
+        ml.MAVLink_global_position_int_message(
+            tbu,
+            lat,
+            lon,
+            alt,
+            int(c["rel_mm"][i]),
+            int(c["vn"][i]),
+            int(c["ve"][i]),
+            int(c["vd"][i]),
+            int(c["hdg_cdeg"][i]),
+        ),
+        ml.MAVLink_gps_raw_int_message(
+            tus, 3, lat, lon, alt, 100, 100, int(c["vel"][i]), int(c["cog"][i]), 12
+        ),
+        ml.MAVLink_attitude_message(
+            tbu,
+            float(log.roll_rad[i]),
+            float(log.pitch_rad[i]),
+            float(c["psi"][i]),
+            float(c["p"][i]),
+            float(c["q"][i]),
+            float(c["r"][i]),
+        ),
+        ml.MAVLink_vfr_hud_message(
+            float(log.airspeed_mps[i]),
+            float(log.groundspeed_mps[i]),
+            int(c["hud_hdg"][i]),
+            int(c["thr"][i]),
+            float(alt0 + log.z_m[i]),
+            float(log.vz_mps[i]),
+        ),
+    ]
+
+
 def write_tlog(
     path: str | os.PathLike,
     log: FlightLog,
@@ -164,8 +268,8 @@ def write_tlog(
     """Write a FlightLog as a MAVLink .tlog (atomically); returns the number of frames.
 
     Every row is sent unless `rate_hz` is given (then the first row and each row at least
-    1 / rate_hz after the previous one sent). HEARTBEAT goes out at the first row and once a
-    second of log time.
+    1 / rate_hz after the previous one sent). HEARTBEAT and SYS_STATUS go out at the first row
+    and once a second of log time, MISSION_CURRENT then and whenever the primitive changes.
     """
     _lat0, _lon0, alt0 = check_origin(origin)
     n = len(log)
@@ -181,20 +285,11 @@ def write_tlog(
     mav = ml.MAVLink(None, srcSystem=system_id, srcComponent=1)
     start_us = round(start_unix_s * 1e6)
     boot_ms = (t_ns // 1_000_000).astype(np.int64)
-    psi = _wrap_pi(np.pi / 2.0 - log.yaw_rad)
-    hdg_cdeg = _clip_int(np.degrees(psi) * 100.0, -(10**9), 10**9) % 36000
-    hud_hdg = _clip_int(np.degrees(psi), -(10**6), 10**6) % 360
-    lat_e7 = _clip_int(log.lat_deg * 1e7, -(2**31), 2**31 - 1)
-    lon_e7 = _clip_int(log.lon_deg * 1e7, -(2**31), 2**31 - 1)
-    alt_mm = _clip_int((alt0 + log.z_m) * 1000.0, -(2**31), 2**31 - 1)
-    rel_mm = _clip_int(log.z_m * 1000.0, -(2**31), 2**31 - 1)
-    vn = _clip_int(log.vy_mps * 100.0, -(2**15), 2**15 - 1)
-    ve = _clip_int(log.vx_mps * 100.0, -(2**15), 2**15 - 1)
-    vd = _clip_int(-log.vz_mps * 100.0, -(2**15), 2**15 - 1)
-    thr = _clip_int(log.throttle_norm * 100.0, 0, 65535)
+    c = _tlog_columns(log, alt0)
     out = bytearray()
     n_frames = 0
     next_hb_ms = None
+    last_seq = None
 
     def put(t_us: int, msg) -> None:
         nonlocal n_frames
@@ -215,39 +310,14 @@ def write_tlog(
                 3,
             )
             put(tus, hb)
+            put(tus, _sys_status(ml))
             next_hb_ms = tb + 1000
-        tbu = tb & 0xFFFFFFFF
-        put(
-            tus,
-            ml.MAVLink_global_position_int_message(
-                tbu,
-                int(lat_e7[i]),
-                int(lon_e7[i]),
-                int(alt_mm[i]),
-                int(rel_mm[i]),
-                int(vn[i]),
-                int(ve[i]),
-                int(vd[i]),
-                int(hdg_cdeg[i]),
-            ),
-        )
-        put(
-            tus,
-            ml.MAVLink_attitude_message(
-                tbu, float(log.roll_rad[i]), float(log.pitch_rad[i]), float(psi[i]), 0.0, 0.0, 0.0
-            ),
-        )
-        put(
-            tus,
-            ml.MAVLink_vfr_hud_message(
-                float(log.airspeed_mps[i]),
-                float(log.groundspeed_mps[i]),
-                int(hud_hdg[i]),
-                int(thr[i]),
-                float(alt0 + log.z_m[i]),
-                float(log.vz_mps[i]),
-            ),
-        )
+            last_seq = None  # MISSION_CURRENT once a second too
+        if last_seq != int(c["seq"][i]):
+            last_seq = int(c["seq"][i])
+            put(tus, ml.MAVLink_mission_current_message(last_seq))
+        for msg in _row_messages(ml, log, c, i, tb, tus, alt0):
+            put(tus, msg)
     write_bytes(path, bytes(out))
     return n_frames
 

@@ -55,7 +55,8 @@ def test_tlog_framing_is_the_qgc_mavproxy_format(tmp_path):
         plen = data[pos + 9]
         pos += 8 + (8 + plen if data[pos + 8] == 0xFE else 12 + plen)
         k += 1
-    assert pos == len(data) and k == n == 60 * 3 + 2  # 2 heartbeats in 1.2 s
+    # per row 4 messages; HEARTBEAT, SYS_STATUS and MISSION_CURRENT at 0 s and 1 s
+    assert pos == len(data) and k == n == 60 * 4 + 2 * 3
     assert stamps == sorted(stamps)
     # mavutil sees the types and the stamps
     conn = mavutil.mavlink_connection(str(p))
@@ -63,8 +64,16 @@ def test_tlog_framing_is_the_qgc_mavproxy_format(tmp_path):
     while (m := conn.recv_msg()) is not None:
         types.append(m.get_type())
         last_ts = m._timestamp
-    assert types[:4] == ["HEARTBEAT", "GLOBAL_POSITION_INT", "ATTITUDE", "VFR_HUD"]
-    assert types.count("HEARTBEAT") == 2
+    assert types[:7] == [
+        "HEARTBEAT",
+        "SYS_STATUS",
+        "MISSION_CURRENT",
+        "GLOBAL_POSITION_INT",
+        "GPS_RAW_INT",
+        "ATTITUDE",
+        "VFR_HUD",
+    ]
+    assert types.count("HEARTBEAT") == types.count("SYS_STATUS") == 2
     assert last_ts == pytest.approx(DEFAULT_START_UNIX_S + 59 * 0.02, abs=1e-6)
 
 
@@ -157,3 +166,51 @@ def test_bad_tlog_input(tmp_path):
     empty = FlightLog.from_columns({k: v[:0] for k, v in log.columns().items()})
     with pytest.raises(ValueError, match="empty"):
         write_tlog(tmp_path / "x.tlog", empty, ORIGIN)
+
+
+def _all(path):
+    conn = mavutil.mavlink_connection(str(path))
+    out = {}
+    while (m := conn.recv_msg()) is not None:
+        out.setdefault(m.get_type(), []).append(m)
+    return out
+
+
+def test_tlog_body_rates_gps_status_and_mission_item(tmp_path):
+    """Read by pymavlink: ATTITUDE's body rates of a steady banked turn are the turn rate's
+    components in the body frame; GPS_RAW_INT repeats the fix; SYS_STATUS reports healthy
+    sensors; MISSION_CURRENT follows the active primitive."""
+    n, dt = 200, 0.02
+    t = np.arange(n) * dt
+    omega, bank, pitch = 0.25, math.radians(30.0), math.radians(4.0)
+    cols = make_log(n, dt).columns()
+    cols["roll_rad"] = np.full(n, bank)  # right wing down
+    cols["pitch_rad"] = np.full(n, pitch)
+    cols["yaw_rad"] = np.angle(np.exp(1j * (1.0 - omega * t)))  # ENU yaw falls: a right turn
+    cols["primitive"] = np.where(t < 1.5, -1, np.where(t < 2.5, 0, 1)).astype(np.int64)
+    log = FlightLog.from_columns(cols)
+    p = tmp_path / "turn.tlog"
+    write_tlog(p, log, ORIGIN, start_unix_s=1_782_036_000.0)
+    got = _all(p)
+    att = got["ATTITUDE"][50]
+    # NED heading rate +omega: p = -omega sin(theta), q = omega sin(phi) cos(theta), r = omega
+    # cos(phi) cos(theta) (float32 in the message)
+    assert att.rollspeed == pytest.approx(-omega * math.sin(pitch), abs=1e-6)
+    assert att.pitchspeed == pytest.approx(omega * math.sin(bank) * math.cos(pitch), abs=1e-6)
+    assert att.yawspeed == pytest.approx(omega * math.cos(bank) * math.cos(pitch), abs=1e-6)
+    gps = got["GPS_RAW_INT"]
+    gpi = got["GLOBAL_POSITION_INT"]
+    assert len(gps) == len(gpi) == n
+    g, q = gps[10], gpi[10]
+    assert (g.lat, g.lon, g.alt, g.fix_type, g.satellites_visible) == (q.lat, q.lon, q.alt, 3, 12)
+    assert g.time_usec == 1_782_036_000_000_000 + 200_000
+    assert g.vel == round(log.groundspeed_mps[10] * 100)
+    course = math.degrees(math.atan2(log.vx_mps[10], log.vy_mps[10])) % 360
+    assert g.cog == pytest.approx(course * 100, abs=1)
+    st = got["SYS_STATUS"][0]
+    assert st.onboard_control_sensors_health == st.onboard_control_sensors_present == 0x3F
+    assert st.battery_remaining == -1
+    cur = [(round(m._timestamp - 1_782_036_000.0, 2), m.seq) for m in got["MISSION_CURRENT"]]
+    # once a second (0, 1, 2, 3 s) and when the item changes (2.5 s); before the first
+    # primitive (-1) the item is 0
+    assert cur == [(0.0, 0), (1.0, 0), (2.0, 0), (2.5, 1), (3.0, 1)]
