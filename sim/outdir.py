@@ -40,6 +40,8 @@ STALE = (
     "flight.tlog",
     "harness.mcap",
     "foxglove-layout.json",
+    "flight.geojson",
+    "harness.geojson",
 )
 
 

@@ -253,6 +253,7 @@ def software_metadata(scn: Scenario) -> dict[str, str]:
 
 
 LAYOUT_NAME = "foxglove-layout.json"
+TRACK_STEP = 10  # the GeoJSON's flown track keeps one log row in this many (2 Hz at 20 Hz)
 
 
 def write_flight_log(
@@ -268,13 +269,22 @@ def write_flight_log(
     obstacles and plan (`sim.gis_export.flight_map_geojson`). With `flown`, the flight's
     evaluated coverage (`run`), the final /scene adds the camera footprints and /geojson a
     second message with the coverage gaps; without (`fly`, which does not evaluate), the file
-    is the same less those two messages. Beside it goes `LAYOUT_NAME`, the Foxglove layout of
-    this scenario (`sim.log.mcap.layout`: the map on its origin, zoomed to its field)."""
-    from sim.gis_export import flight_map_geojson, gap_features, scenario_gis_scene
+    is the same less those two messages. Beside it go `LAYOUT_NAME`, the Foxglove layout of
+    this scenario (`sim.log.mcap.layout`: the map on its origin, zoomed to its field), and the
+    same map for GIS tools as GeoJSON (`path` with suffix .geojson): the features of /geojson,
+    the gaps included, and the flown track (`TRACK_STEP` rows apart, and the last)."""
+    from sim.gis_export import (
+        flight_map_geojson,
+        gap_features,
+        path_feature,
+        scenario_gis_scene,
+    )
     from sim.log.mcap.flight import write_flight_mcap
     from sim.log.mcap.layout import foxglove_layout
 
     origin = scn.origin_lat_lon_alt
+    doc = flight_map_geojson(scenario_gis_scene(scn), plan_doc, origin)
+    gaps = [] if flown is None else gap_features(flown.gaps, origin)
     write_flight_mcap(
         path,
         log,
@@ -286,11 +296,20 @@ def write_flight_log(
         metadata=software_metadata(scn),
         origin=origin,
         start_time_ns=scn.start_time_ns,
-        geojson=flight_map_geojson(scenario_gis_scene(scn), plan_doc, origin),
-        geojson_after=() if flown is None else gap_features(flown.gaps, origin),
+        geojson=doc,
+        geojson_after=gaps,
     )
     layout = foxglove_layout(origin[:2], scn.mission.field_xy)
     write_text(path.with_name(LAYOUT_NAME), json.dumps(layout, indent=2) + "\n")
+    rows = (
+        np.unique(np.append(np.arange(0, len(log), TRACK_STEP), len(log) - 1)) if len(log) else []
+    )
+    xyz = np.column_stack([log.x_m, log.y_m, log.z_m])[rows]
+    feats = [*doc["features"], *gaps]
+    if len(xyz) >= 2:
+        feats.append(path_feature(xyz, origin, "flown track", "flown track"))
+    text = json.dumps({"type": "FeatureCollection", "features": feats}, allow_nan=False)
+    write_text(path.with_suffix(".geojson"), text + "\n")
 
 
 def flight_metrics(

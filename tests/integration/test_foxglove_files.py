@@ -144,6 +144,25 @@ def test_geojson_field_holes_obstacles_plan_and_gaps(runs):
     assert area == pytest.approx(gaps[0]["properties"]["area_m2"], rel=5e-4)  # > 0: CCW
 
 
+def test_the_run_on_the_map_as_geojson(runs):
+    """flight.geojson: the MCAP's final /geojson features and the flown track."""
+    _, final = _features(runs / "run" / "flight.mcap")
+    doc = json.loads((runs / "run" / "flight.geojson").read_text())
+    assert doc["features"][:-1] == final["features"]
+    track = doc["features"][-1]
+    assert track["properties"]["kind"] == "flown track"
+    pts = np.array(track["geometry"]["coordinates"])
+    with open(runs / "run" / "flight.mcap", "rb") as f:
+        n = make_reader(f).get_summary().statistics.channel_message_counts
+    rows = max(n.values())
+    assert len(pts) == (rows + 9) // 10 + ((rows - 1) % 10 != 0)  # every 10th row, the last
+    assert np.all((np.abs(pts[:, 0] - 15.25) < 0.01) & (np.abs(pts[:, 1] - 49.5) < 0.01))
+    assert np.median(pts[:, 2]) == pytest.approx(420.0, abs=1.0)  # AMSL: origin 400 m + 20 m
+    fly = json.loads((runs / "fly" / "flight.geojson").read_text())
+    kinds = [f["properties"]["kind"] for f in fly["features"]]
+    assert "coverage gap" not in kinds and kinds[-1] == "flown track"
+
+
 def test_fly_and_run_write_the_same_flight(runs):
     _, fly = _messages(runs / "fly" / "flight.mcap")
     _, run = _messages(runs / "run" / "flight.mcap")

@@ -28,9 +28,9 @@ per-row messages are not built as protobuf objects: numpy writes their wire form
 Message records around them for a block of rows at once (`sim.log.mcap.wire`; the tests check
 the bytes against the protobuf parser), and `sim.log.mcap.container.McapFile` writes the MCAP
 file itself. Every channel keeps every row (no decimation: the display channels cost little
-once encoded in bulk). Measured by `benchmarks/mcap_bench.py`: ~11 ms per 1000 rows for a whole
-log, 12x the protobuf-object + `mcap.Writer` implementation; a 14 000-row demo flight writes in
-~0.15 s.
+once encoded in bulk). Measured by `benchmarks/mcap_bench.py`: ~8 ms per 1000 rows for a whole
+log, 10x the protobuf-object + `mcap.Writer` implementation; a 14 000-row demo flight writes in
+~0.11 s.
 
 Incremental writing: `FlightMcapWriter` is a context manager; rows go in with `add_sample` (one
 row) or `add_rows` (a chunk); they are buffered and encoded 200 rows (10 s at 20 Hz) at a time,
