@@ -10,9 +10,10 @@ is `sim.geo.geodesy.enu_to_geodetic(x, y, 0)`, so lon/lat -> ENU -> lon/lat is e
 instead (z of the point at h = 0, 7.8 m at 10 km) would shift points by about 1 cm there.
 
 The same conversion serves the exporters, the MCAP LocationFix and the JSBSim boundary (one
-frame everywhere). GeoJSON is read as RFC 7946 says it is, WGS84 lon/lat (a `crs` member naming
-anything else is refused); KML is WGS84 by its specification (OGC 07-147r2, sec. 6.2); rasters
-in another CRS are reprojected by rasterio itself (`sim.geo.geotiff`).
+frame everywhere). GeoJSON is read as RFC 7946 says it is, WGS84 lon/lat, unless a `crs`
+member (the 2008 GeoJSON specification's) names another CRS: then GDAL reads it and PROJ
+reprojects it (`sim.geo.vector_files`); KML is WGS84 by its specification (OGC 07-147r2, sec.
+6.2); rasters in another CRS are reprojected by rasterio itself (`sim.geo.geotiff`).
 
 Files: GeoJSON (`.geojson`, `.json`): a Polygon or MultiPolygon geometry, a Feature or a
 FeatureCollection of them; KML (`.kml`): its `<Polygon>` elements with `<outerBoundaryIs>` and
@@ -33,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.geo.geodesy import Origin, enu_to_geodetic, geodetic_to_enu
+from sim.geo.geodesy import Origin, crs_to_lonlat, enu_to_geodetic, geodetic_to_enu
 from sim.geo.vector_files import SUFFIXES as VECTOR_SUFFIXES
 from sim.geo.vector_files import read_vector_polygons
 
@@ -160,16 +161,22 @@ def _geojson_polygons(obj: dict, name: str, props: dict, out: list[GeoPolygon], 
         raise ValueError(f"{what}: not a GeoJSON object (type {t!r})")
 
 
-def _check_crs(obj: dict, what: str) -> None:
+def _projected_crs(obj: dict, what: str) -> str | None:
+    """The CRS a GeoJSON's (pre-RFC 7946, 2008) `crs` member names, None for WGS84 lon/lat or
+    none; a `crs` that names nothing is an error."""
     crs = obj.get("crs")
     if crs is None:
-        return
+        return None
     name = str((crs.get("properties") or {}).get("name", "")) if isinstance(crs, dict) else ""
-    if name.lower() not in _WGS84_CRS_NAMES:
-        raise ValueError(
-            f"{what}: GeoJSON in CRS {name or crs!r}; only WGS84 lon/lat (RFC 7946) is read, "
-            "reproject it first"
-        )
+    if not name:
+        raise ValueError(f"{what}: GeoJSON crs member {crs!r} names no CRS")
+    if name.lower() in _WGS84_CRS_NAMES:
+        return None
+    try:
+        crs_to_lonlat(np.zeros(0), np.zeros(0), name)  # GDAL would read an unknown one as lon/lat
+    except ValueError as e:
+        raise ValueError(f"{what}: GeoJSON crs: {e}") from None
+    return name
 
 
 def _kml_polygons(root: ET.Element, what: str) -> list[GeoPolygon]:
@@ -238,6 +245,20 @@ def _file_text(path: Path, suffix: str) -> str:
         ) from None
 
 
+def read_polygons_gdal(path: Path) -> list[GeoPolygon]:
+    """The polygons of a file GDAL reads in any CRS (`sim.geo.vector_files`), lon/lat."""
+    what = path.name
+    out = [
+        GeoPolygon(
+            _ring(e, what), tuple(_ring(h, f"{what} hole {k}") for k, h in enumerate(hs)), n, p
+        )
+        for e, hs, n, p in read_vector_polygons(path)
+    ]
+    if not out:
+        raise ValueError(f"{what}: no polygon in the file")
+    return out
+
+
 def read_polygons(path: Path) -> list[GeoPolygon]:
     """The polygons of a GeoJSON, KML, KMZ, Shapefile or GeoPackage file (lon/lat degrees);
     ValueError with one line."""
@@ -247,16 +268,7 @@ def read_polygons(path: Path) -> list[GeoPolygon]:
         raise ValueError(f"{what}: {size} bytes, larger than the limit of {MAX_GEO_FILE_BYTES}")
     suffix = path.suffix.lower()
     if suffix in VECTOR_SUFFIXES:
-        found = read_vector_polygons(path)
-        out = [
-            GeoPolygon(
-                _ring(e, what), tuple(_ring(h, f"{what} hole {k}") for k, h in enumerate(hs)), n, p
-            )
-            for e, hs, n, p in found
-        ]
-        if not out:
-            raise ValueError(f"{what}: no polygon in the file")
-        return out
+        return read_polygons_gdal(path)
     text = _file_text(path, suffix) if suffix in (".geojson", ".json", ".kml", ".kmz") else ""
     if suffix in (".geojson", ".json"):
         try:
@@ -265,7 +277,8 @@ def read_polygons(path: Path) -> list[GeoPolygon]:
             raise ValueError(f"{what}: not JSON (line {e.lineno}: {e.msg})") from None
         if not isinstance(obj, dict):
             raise ValueError(f"{what}: not a GeoJSON object")
-        _check_crs(obj, what)
+        if _projected_crs(obj, what) is not None:
+            return read_polygons_gdal(path)  # GDAL reads the crs member and PROJ reprojects
         out: list[GeoPolygon] = []
         _geojson_polygons(obj, "", {}, out, what)
     elif suffix in (".kml", ".kmz"):

@@ -1,4 +1,5 @@
-"""Polygons from GIS vector files in any CRS: ESRI Shapefile and OGC GeoPackage, through GDAL.
+"""Polygons from GIS vector files in any CRS: ESRI Shapefile and OGC GeoPackage (and GeoJSON
+whose `crs` member names a projected CRS), through GDAL.
 
 The one importer of pyogrio (GDAL/OGR's vector drivers, https://pyogrio.readthedocs.io): a
 Shapefile (`.shp`, with its `.shx`, `.dbf` and `.prj` beside it) or a GeoPackage (`.gpkg`, OGC
@@ -100,6 +101,6 @@ def read_vector_polygons(path: Path) -> list[Rings]:
         FieldError,
         GeometryError,
     ) as e:
-        kind = "Shapefile" if path.suffix.lower() == ".shp" else "GeoPackage"
+        kind = {".shp": "Shapefile", ".gpkg": "GeoPackage"}.get(path.suffix.lower(), "GIS file")
         raise ValueError(f"{what}: not a readable {kind} ({_first_line(e)})") from None
     return out

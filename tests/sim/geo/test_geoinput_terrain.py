@@ -117,7 +117,7 @@ def test_geojson_field_with_a_hole_and_kml(tmp_path: Path):
 @pytest.mark.parametrize(
     ("case", "needle"),
     [
-        ("crs", "GeoJSON in CRS 'EPSG:32633'; only WGS84 lon/lat (RFC 7946) is read"),
+        ("crs", "f.geojson: GeoJSON crs: unknown CRS 'EPSG:999999'"),
         ("projected", "coordinates are not lon/lat degrees"),
         ("escape", "is outside the scenario's folder"),
         ("absolute", "give a path relative to the scenario's folder"),
@@ -131,7 +131,7 @@ def test_one_line_errors(tmp_path: Path, case: str, needle: str):
     outer = _ll([[0, 0], [600, 0], [600, 400], [0, 400], [0, 0]])
     area = "area:\n  file: f.geojson\n"
     if case == "crs":
-        _geojson(sub, [outer], crs="EPSG:32633")
+        _geojson(sub, [outer], crs="EPSG:999999")  # no such CRS
     elif case == "projected":
         _geojson(sub, [[[450000.0, 5550000.0], [450600.0, 5550000.0], [450600.0, 5550400.0]]])
     elif case == "escape":
@@ -249,3 +249,21 @@ def test_evaluator_on_flat_terrain_matches_the_flat_ground():
     assert c.covered_area_m2 == pytest.approx(a.covered_area_m2, rel=2e-3)
     # the hole is not field: its 800 m^2 are not counted
     assert a.field_area_m2 == pytest.approx(200 * 160 - 800, abs=40)
+
+
+def test_geojson_in_a_projected_crs_is_reprojected(tmp_path: Path):
+    """A GeoJSON whose (2008 specification) `crs` names UTM 33 N gives the field of the same
+    corners in lon/lat; the UTM coordinates come from PROJ (pyproj), the oracle."""
+    from pyproj import Transformer
+
+    outer = _ll([[0, 0], [600, 0], [600, 400], [0, 400], [0, 0]])
+    utm = Transformer.from_crs("EPSG:4326", "EPSG:32633", always_xy=True)
+    ring = [list(utm.transform(lon, lat)) for lon, lat in outer]
+    _geojson(tmp_path, [ring], crs="urn:ogc:def:crs:EPSG::32633")
+    text = _field_text(
+        "area:\n  file: f.geojson\n"
+        f"origin: {{lat_deg: {ORIGIN[0]}, lon_deg: {ORIGIN[1]}, alt_m: 300}}\n"
+    )
+    m = parse_scenario(text, source=str(tmp_path / "s.yaml"), base_dir=tmp_path).mission
+    got = sorted((round(x, 3) + 0.0, round(y, 3) + 0.0) for x, y in m.field_xy)
+    assert got == [(0, 0), (0, 400), (600, 0), (600, 400)]
