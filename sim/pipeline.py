@@ -283,6 +283,7 @@ def write_flight_log(
     from sim.log.mcap.layout import foxglove_layout
 
     origin = scn.origin_lat_lon_alt
+    barns = [h for h in scn.mission.holes if not h.keep_out and h.height_m > 0]  # all_obstacles
     doc = flight_map_geojson(scenario_gis_scene(scn), plan_doc, origin)
     gaps = [] if flown is None else gap_features(flown.gaps, origin)
     write_flight_mcap(
@@ -291,6 +292,7 @@ def write_flight_log(
         plan_doc=plan_doc,
         field_xy=scn.mission.field_xy,
         obstacles=all_obstacles(scn),
+        keep_out=[(h.polygon_xy, h.name) for h in scn.mission.holes if h not in barns],
         footprints_xy=None if flown is None else flown.footprints_xy,
         scenario_text=scn.text,
         metadata=software_metadata(scn),

@@ -168,6 +168,7 @@ class FlightMcapWriter:
         plan_doc: Mapping[str, Any] | None = None,
         field_xy: Sequence[Sequence[float]] | np.ndarray | None = None,
         obstacles: Sequence[Obstacle] = (),
+        keep_out: Sequence[tuple[Sequence[Sequence[float]], str]] = (),
         scenario_text: str | None = None,
         metadata: Mapping[str, str] | None = None,
         log_meta: Mapping[str, Any] | None = None,
@@ -200,6 +201,7 @@ class FlightMcapWriter:
         ):
             raise ValueError(f"field_xy must have shape (N, 2), got {self._field_xy.shape}")
         self._obstacles = tuple(obstacles)
+        self._keep_out = tuple((np.asarray(r, dtype=float).reshape(-1, 2), n) for r, n in keep_out)
         for ob in self._obstacles:
             triangulate_polygon(ob.polygon_xy)  # validate early
         self._footprints: np.ndarray | None = None
@@ -422,6 +424,7 @@ class FlightMcapWriter:
             t0,
             field_xy=self._field_xy,
             obstacles=self._obstacles,
+            keep_out=self._keep_out,
             plan_doc=self._plan_doc,
             track_xyz=track,
             footprints_xy=self._footprints if final else None,
@@ -493,6 +496,7 @@ def write_flight_mcap(
     plan_doc: Mapping[str, Any] | None = None,
     field_xy: Sequence[Sequence[float]] | np.ndarray | None = None,
     obstacles: Sequence[Obstacle] = (),
+    keep_out: Sequence[tuple[Sequence[Sequence[float]], str]] = (),
     footprints_xy: np.ndarray | None = None,
     scenario_text: str | None = None,
     metadata: Mapping[str, str] | None = None,
@@ -508,6 +512,7 @@ def write_flight_mcap(
         plan_doc=plan_doc,
         field_xy=field_xy,
         obstacles=obstacles,
+        keep_out=keep_out,
         scenario_text=scenario_text,
         metadata=metadata,
         log_meta=log.meta,

@@ -2,8 +2,9 @@
 
 `/scene` is one foxglove.SceneUpdate at the first log time of a simulated coverage flight (the
 thesis's evaluation flights, 000_1dbc527427ca7ccc ch. 5): the field polygon (line loop at ground
-level), the obstacles (prisms extruded from their polygon footprint as triangle lists, any
-simple polygon, with a name label), the planned trajectory (`plan_doc["trajectory"]`, line
+level), the keep-out zones in it (blue line loops, labelled), the obstacles (prisms extruded
+from their polygon footprint as triangle lists, any simple polygon, with a name label), the
+planned trajectory (`plan_doc["trajectory"]`, line
 strip) and covering segments (line list), the flown track (line strip), the camera footprints
 of the usable frames (translucent triangles and outlines), and a small aircraft model locked to
 the `aircraft` frame. `sim.log.mcap.flight` writes its static part when the file is opened and
@@ -111,32 +112,52 @@ def _entity(stamp: Timestamp, eid: str, frame: str = WORLD_FRAME, **kw: Any) -> 
     return SceneEntity(timestamp=stamp, frame_id=frame, id=eid, **kw)
 
 
-def _field_entity(stamp: Timestamp, field_xy: np.ndarray) -> SceneEntity:
-    f = np.asarray(field_xy, dtype=float)
-    line = _prim(
+def _ground_loop(ring_xy: np.ndarray, color: Color) -> LinePrimitive:
+    """A closed line just above the ground along an (N, 2) ring."""
+    r = np.asarray(ring_xy, dtype=float)
+    return _prim(
         LinePrimitive,
         type=LinePrimitive.LINE_LOOP,
         thickness=3.0,
         scale_invariant=True,
-        points=np.column_stack([f, np.full(len(f), _GROUND_LIFT_M)]),
-        color=_color(0.1, 0.8, 0.2),
+        points=np.column_stack([r, np.full(len(r), _GROUND_LIFT_M)]),
+        color=color,
     )
-    return _entity(stamp, "field", lines=[line])
+
+
+def _label(xyz: Sequence[float], text: str, color: Color) -> TextPrimitive:
+    x, y, z = (float(v) for v in xyz)
+    return TextPrimitive(
+        pose=Pose(position=Vector3(x=x, y=y, z=z), orientation=Quaternion(w=1.0)),
+        billboard=True,
+        font_size=14.0,
+        scale_invariant=True,
+        color=color,
+        text=text,
+    )
+
+
+def _field_entity(stamp: Timestamp, field_xy: np.ndarray) -> SceneEntity:
+    return _entity(stamp, "field", lines=[_ground_loop(field_xy, _color(0.1, 0.8, 0.2))])
+
+
+def _keep_out_entity(stamp: Timestamp, i: int, ring_xy: np.ndarray, name: str) -> SceneEntity:
+    cx, cy = np.asarray(ring_xy, dtype=float).mean(axis=0)
+    return _entity(
+        stamp,
+        f"keep_out/{i}",
+        lines=[_ground_loop(ring_xy, _color(0.2, 0.45, 0.9))],
+        texts=[_label((cx, cy, 2.0), name or f"keep-out zone {i}", _color(0.6, 0.8, 1.0))],
+    )
 
 
 def _obstacle_entity(stamp: Timestamp, i: int, ob: Obstacle) -> SceneEntity:
     tris = prism_triangles(ob.polygon_xy, ob.height_m).reshape(-1, 3)
     c = np.asarray(ob.polygon_xy, dtype=float).mean(axis=0)
-    label = TextPrimitive(
-        pose=Pose(
-            position=Vector3(x=float(c[0]), y=float(c[1]), z=float(ob.height_m) + 2.0),
-            orientation=Quaternion(w=1.0),
-        ),
-        billboard=True,
-        font_size=14.0,
-        scale_invariant=True,
-        color=_color(1.0, 1.0, 1.0),
-        text=f"{ob.name or f'obstacle {i}'} ({ob.height_m:g} m)",
+    label = _label(
+        (c[0], c[1], float(ob.height_m) + 2.0),
+        f"{ob.name or f'obstacle {i}'} ({ob.height_m:g} m)",
+        _color(1.0, 1.0, 1.0),
     )
     return _entity(
         stamp,
@@ -250,16 +271,20 @@ def scene_update(
     *,
     field_xy: np.ndarray | None,
     obstacles: Sequence[Obstacle],
+    keep_out: Sequence[tuple[np.ndarray, str]] = (),
     plan_doc: Mapping[str, Any] | None,
     track_xyz: np.ndarray | None,
     footprints_xy: np.ndarray | None,
 ) -> SceneUpdate:
     """The /scene message at log time `t_ns` (see the module docstring); a part whose input is
-    None (or too short to draw) is left out, the aircraft model is always there."""
+    None (or too short to draw) is left out, the aircraft model is always there. `keep_out`:
+    (ring (N, 2), name) of each keep-out zone."""
     stamp = _stamp(t_ns)
     ents: list[SceneEntity] = []
     if field_xy is not None and len(field_xy) >= 3:
         ents.append(_field_entity(stamp, field_xy))
+    for i, (ring, name) in enumerate(keep_out):
+        ents.append(_keep_out_entity(stamp, i, ring, name))
     for i, ob in enumerate(obstacles):
         ents.append(_obstacle_entity(stamp, i, ob))
     if plan_doc is not None:

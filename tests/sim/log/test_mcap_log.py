@@ -156,16 +156,34 @@ def test_scene_has_field_obstacles_plan_track_footprints(tmp_path):
     log = make_log(30)
     fp = np.array([[[0, 0], [4, 0], [4, 3], [0, 3]], [[10, 0], [14, 0], [14, 3], [10, 3]]], float)
     p = tmp_path / "f.mcap"
-    write_flight_mcap(p, log, plan_doc=PLAN, field_xy=FIELD, obstacles=OBSTACLES, footprints_xy=fp)
+    pond = [(150.0, 100.0), (180.0, 100.0), (180.0, 130.0)]
+    write_flight_mcap(
+        p,
+        log,
+        plan_doc=PLAN,
+        field_xy=FIELD,
+        obstacles=OBSTACLES,
+        keep_out=[(pond, "pond")],
+        footprints_xy=fp,
+    )
     scenes = _decoded(p, "/scene")
     assert [t for t, _ in scenes] == [DEFAULT_START_TIME_NS + int(log.t_ns[0])] * 2
     first: SceneUpdate = scenes[0][1]
     final: SceneUpdate = scenes[-1][1]
     ids_first = {e.id for e in first.entities}
     ents = {e.id: e for e in final.entities}
-    assert ids_first == {"field", "obstacle/0", "obstacle/1", "plan", "aircraft_model"}
+    assert ids_first == {
+        "field",
+        "keep_out/0",
+        "obstacle/0",
+        "obstacle/1",
+        "plan",
+        "aircraft_model",
+    }
     assert set(ents) == ids_first | {"flown_track", "footprints"}
     assert len(ents["field"].lines[0].points) == 4
+    ko = ents["keep_out/0"]
+    assert [(q.x, q.y) for q in ko.lines[0].points] == pond and ko.texts[0].text == "pond"
     assert len(ents["flown_track"].lines[0].points) == 30
     assert len(ents["plan"].lines[0].points) == 3
     assert len(ents["footprints"].triangles[0].points) == 2 * 2 * 3
