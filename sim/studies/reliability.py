@@ -124,7 +124,7 @@ def parse_output_folder(out: Path) -> list[str]:
                     problems.append(f"{f}: a torn last line")
                 for line in text.splitlines():
                     json.loads(line)
-            elif name.endswith(".json"):
+            elif name.endswith((".json", ".geojson")):
                 json.loads(f.read_text(encoding="utf-8"))
             elif name.endswith(".png"):
                 data = f.read_bytes()
