@@ -363,3 +363,57 @@ def kml_text(
         parts.append(kml_scene(scene, check_origin(origin)))
     parts.append("</Document>\n</kml>\n")
     return "".join(parts)
+
+
+def _kml_line(coords: Sequence[Sequence[float]]) -> str:
+    return (
+        "<LineString><altitudeMode>absolute</altitudeMode>"
+        f"<coordinates>{kml_coords(coords)}</coordinates></LineString>"
+    )
+
+
+_KML_STYLE_OF = {
+    "planned path": "track",
+    "flown track": "flown",
+    "covering segments": "segments",
+    "field": "field",
+    "coverage gap": "gap",
+}
+
+
+def kml_of_geojson(doc: Mapping[str, Any], name: str) -> str:
+    """The KML 2.2 document of a GeoJSON FeatureCollection of `flight_map_geojson`,
+    `gap_features` and `path_feature` features: each a Placemark with its properties as
+    ExtendedData; lines at their absolute (AMSL) altitudes; polygons on the ground, or, with a
+    `top_amsl_m` (obstacles, barns), extruded from the ground to it."""
+    styles = KML_STYLES + (
+        '<Style id="flown"><LineStyle><color>ff111111</color><width>2</width></LineStyle></Style>\n'
+        '<Style id="gap"><LineStyle><color>ff1c1ae4</color><width>1</width></LineStyle>'
+        "<PolyStyle><color>a01c1ae4</color></PolyStyle></Style>\n"
+    )
+    parts = [
+        '<?xml version="1.0" encoding="UTF-8"?>\n',
+        '<kml xmlns="http://www.opengis.net/kml/2.2">\n',
+        f"<Document><name>{escape(name)}</name>\n",
+        styles,
+    ]
+    for f in doc["features"]:
+        props, g = f["properties"], f["geometry"]
+        kind = str(props.get("kind", ""))
+        if g["type"] == "Polygon":
+            top = props.get("top_amsl_m")
+            style = "obstacle" if top is not None else _KML_STYLE_OF.get(kind, "hole")
+            geom = kml_polygon(g["coordinates"], top)
+        elif g["type"] == "LineString":
+            style, geom = _KML_STYLE_OF.get(kind, "track"), _kml_line(g["coordinates"])
+        elif g["type"] == "MultiLineString":
+            lines = "".join(_kml_line(c) for c in g["coordinates"])
+            style, geom = (
+                _KML_STYLE_OF.get(kind, "segments"),
+                f"<MultiGeometry>{lines}</MultiGeometry>",
+            )
+        else:
+            continue
+        parts.append(kml_placemark(str(props.get("name") or kind), style, geom, props))
+    parts.append("</Document>\n</kml>\n")
+    return "".join(parts)

@@ -42,6 +42,8 @@ STALE = (
     "foxglove-layout.json",
     "flight.geojson",
     "harness.geojson",
+    "flight.kml",
+    "harness.kml",
 )
 
 

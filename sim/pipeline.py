@@ -271,11 +271,13 @@ def write_flight_log(
     second message with the coverage gaps; without (`fly`, which does not evaluate), the file
     is the same less those two messages. Beside it go `LAYOUT_NAME`, the Foxglove layout of
     this scenario (`sim.log.mcap.layout`: the map on its origin, zoomed to its field), and the
-    same map for GIS tools as GeoJSON (`path` with suffix .geojson): the features of /geojson,
-    the gaps included, and the flown track (`TRACK_STEP` rows apart, and the last)."""
+    same map for GIS tools as GeoJSON and KML (`path` with suffix .geojson, .kml): the features
+    of /geojson, the gaps included, and the flown track (`TRACK_STEP` rows apart, and the
+    last)."""
     from sim.gis_export import (
         flight_map_geojson,
         gap_features,
+        kml_of_geojson,
         path_feature,
         scenario_gis_scene,
     )
@@ -310,8 +312,9 @@ def write_flight_log(
     feats = [*doc["features"], *gaps]
     if len(xyz) >= 2:
         feats.append(path_feature(xyz, origin, "flown track", "flown track"))
-    text = json.dumps({"type": "FeatureCollection", "features": feats}, allow_nan=False)
-    write_text(path.with_suffix(".geojson"), text + "\n")
+    fc = {"type": "FeatureCollection", "features": feats}
+    write_text(path.with_suffix(".geojson"), json.dumps(fc, allow_nan=False) + "\n")
+    write_text(path.with_suffix(".kml"), kml_of_geojson(fc, f"{scn.name}: {path.stem}"))
 
 
 def flight_metrics(

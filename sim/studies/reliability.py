@@ -30,6 +30,7 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from xml.etree import ElementTree
 
 from sim.paths import REPO_ROOT
 
@@ -144,6 +145,8 @@ def parse_output_folder(out: Path) -> list[str]:
                     problems.append(f"{f}: rows of unequal length")
             elif name.endswith((".yaml", ".yml")):
                 strict_yaml.safe_load(f.read_text(encoding="utf-8"))
+            elif name.endswith(".kml"):
+                ElementTree.fromstring(f.read_bytes())
             elif name.endswith((".md", ".txt", ".log")):
                 f.read_text(encoding="utf-8")
             else:

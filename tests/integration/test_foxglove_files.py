@@ -163,6 +163,24 @@ def test_the_run_on_the_map_as_geojson(runs):
     assert "coverage gap" not in kinds and kinds[-1] == "flown track"
 
 
+def test_the_run_on_the_map_as_kml_read_by_gdal(runs):
+    """flight.kml, read by GDAL's KML driver (pyogrio): a Placemark per GeoJSON feature, with
+    the same kinds; the barn extruded to its top, the flown track at its AMSL altitudes."""
+    import pyogrio
+    import shapely
+
+    doc = json.loads((runs / "run" / "flight.geojson").read_text())
+    meta, _, wkb, cols = pyogrio.raw.read(runs / "run" / "flight.kml")
+    col = dict(zip(meta["fields"], cols, strict=True))
+    geoms = shapely.from_wkb(wkb)
+    assert list(col["kind"]) == [f["properties"]["kind"] for f in doc["features"]]
+    barn = list(col["kind"]).index("barn")
+    assert int(col["extrude"][barn]) == 1
+    assert set(shapely.get_coordinates(geoms[barn], include_z=True)[:, 2]) == {415.0}
+    track = shapely.get_coordinates(geoms[-1], include_z=True)
+    assert col["kind"][-1] == "flown track" and np.median(track[:, 2]) == pytest.approx(420, abs=1)
+
+
 def test_fly_and_run_write_the_same_flight(runs):
     _, fly = _messages(runs / "fly" / "flight.mcap")
     _, run = _messages(runs / "run" / "flight.mcap")

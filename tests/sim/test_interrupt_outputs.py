@@ -100,6 +100,7 @@ def test_interrupted_flight_saves_what_was_flown(tmp_path: Path, sig) -> None:
         "flight.mcap",
         "foxglove-layout.json",
         "flight.geojson",
+        "flight.kml",
     }
     from sim.log.mcap.reading import read_flight_mcap
 
