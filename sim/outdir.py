@@ -39,6 +39,11 @@ STALE = (
     "flight.mcap",
     "flight.tlog",
     "harness.mcap",
+    "foxglove-layout.json",
+    "flight.geojson",
+    "harness.geojson",
+    "flight.kml",
+    "harness.kml",
 )
 
 

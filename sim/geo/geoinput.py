@@ -10,13 +10,17 @@ is `sim.geo.geodesy.enu_to_geodetic(x, y, 0)`, so lon/lat -> ENU -> lon/lat is e
 instead (z of the point at h = 0, 7.8 m at 10 km) would shift points by about 1 cm there.
 
 The same conversion serves the exporters, the MCAP LocationFix and the JSBSim boundary (one
-frame everywhere). GeoJSON is read as RFC 7946 says it is, WGS84 lon/lat (a `crs` member naming
-anything else is refused); KML is WGS84 by its specification (OGC 07-147r2, sec. 6.2); rasters
-in another CRS are reprojected by rasterio itself (`sim.geo.geotiff`).
+frame everywhere). GeoJSON is read as RFC 7946 says it is, WGS84 lon/lat, unless a `crs`
+member (the 2008 GeoJSON specification's) names another CRS: then GDAL reads it and PROJ
+reprojects it (`sim.geo.vector_files`); KML is WGS84 by its specification (OGC 07-147r2, sec.
+6.2); rasters in another CRS are reprojected by rasterio itself (`sim.geo.geotiff`).
 
 Files: GeoJSON (`.geojson`, `.json`): a Polygon or MultiPolygon geometry, a Feature or a
 FeatureCollection of them; KML (`.kml`): its `<Polygon>` elements with `<outerBoundaryIs>` and
-`<innerBoundaryIs>` rings. Rings are returned without the repeated closing vertex.
+`<innerBoundaryIs>` rings; KMZ (`.kmz`, a zip archive holding the KML, its root `doc.kml` or
+else its first `.kml`, https://developers.google.com/kml/documentation/kmzarchives); ESRI
+Shapefile (`.shp`) and GeoPackage (`.gpkg`) in any CRS, through GDAL
+(`sim.geo.vector_files`). Rings are returned without the repeated closing vertex.
 """
 
 from __future__ import annotations
@@ -24,12 +28,15 @@ from __future__ import annotations
 import json
 import math
 import xml.etree.ElementTree as ET
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from sim.geo.geodesy import Origin, enu_to_geodetic, geodetic_to_enu
+from sim.geo.geodesy import Origin, crs_to_lonlat, enu_to_geodetic, geodetic_to_enu
+from sim.geo.vector_files import SUFFIXES as VECTOR_SUFFIXES
+from sim.geo.vector_files import read_vector_polygons
 from sim.inputs import InputFileError, read_bounded
 
 __all__ = [
@@ -155,16 +162,22 @@ def _geojson_polygons(obj: dict, name: str, props: dict, out: list[GeoPolygon], 
         raise ValueError(f"{what}: not a GeoJSON object (type {t!r})")
 
 
-def _check_crs(obj: dict, what: str) -> None:
+def _projected_crs(obj: dict, what: str) -> str | None:
+    """The CRS a GeoJSON's (pre-RFC 7946, 2008) `crs` member names, None for WGS84 lon/lat or
+    none; a `crs` that names nothing is an error."""
     crs = obj.get("crs")
     if crs is None:
-        return
+        return None
     name = str((crs.get("properties") or {}).get("name", "")) if isinstance(crs, dict) else ""
-    if name.lower() not in _WGS84_CRS_NAMES:
-        raise ValueError(
-            f"{what}: GeoJSON in CRS {name or crs!r}; only WGS84 lon/lat (RFC 7946) is read, "
-            "reproject it first"
-        )
+    if not name:
+        raise ValueError(f"{what}: GeoJSON crs member {crs!r} names no CRS")
+    if name.lower() in _WGS84_CRS_NAMES:
+        return None
+    try:
+        crs_to_lonlat(np.zeros(0), np.zeros(0), name)  # GDAL would read an unknown one as lon/lat
+    except ValueError as e:
+        raise ValueError(f"{what}: GeoJSON crs: {e}") from None
+    return name
 
 
 def _kml_polygons(root: ET.Element, what: str) -> list[GeoPolygon]:
@@ -199,15 +212,67 @@ def _kml_polygons(root: ET.Element, what: str) -> list[GeoPolygon]:
     return out
 
 
+def kmz_text(path: Path) -> str:
+    """The KML text inside a KMZ archive: `doc.kml` at its root, else its first `.kml`."""
+    what = path.name
+    try:
+        with zipfile.ZipFile(path) as z:
+            kmls = [i for i in z.infolist() if i.filename.lower().endswith(".kml")]
+            if not kmls:
+                raise ValueError(f"{what}: a KMZ archive without a .kml file in it")
+            info = next((i for i in kmls if i.filename.lower() == "doc.kml"), kmls[0])
+            if info.file_size > MAX_GEO_FILE_BYTES:
+                raise ValueError(
+                    f"{what}: {info.filename} is {info.file_size} bytes unpacked, larger than "
+                    f"the limit of {MAX_GEO_FILE_BYTES}"
+                )
+            data = z.read(info)
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, NotImplementedError) as e:
+        raise ValueError(f"{what}: not a readable KMZ (zip) archive ({e})") from None
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise ValueError(f"{what}: {info.filename} is not UTF-8 text") from None
+
+
+def _file_text(path: Path, suffix: str, data: bytes) -> str:
+    """The text of a GeoJSON or KML file read as `data` (a KMZ: the KML inside it)."""
+    if suffix == ".kmz":
+        return kmz_text(path)
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise ValueError(
+            f"{path.name}: not UTF-8 text (a binary file named {suffix}? a KMZ must end in .kmz)"
+        ) from None
+
+
+def read_polygons_gdal(path: Path) -> list[GeoPolygon]:
+    """The polygons of a file GDAL reads in any CRS (`sim.geo.vector_files`), lon/lat."""
+    what = path.name
+    out = [
+        GeoPolygon(
+            _ring(e, what), tuple(_ring(h, f"{what} hole {k}") for k, h in enumerate(hs)), n, p
+        )
+        for e, hs, n, p in read_vector_polygons(path)
+    ]
+    if not out:
+        raise ValueError(f"{what}: no polygon in the file")
+    return out
+
+
 def read_polygons(path: Path) -> list[GeoPolygon]:
-    """The polygons of a GeoJSON or KML file (lon/lat degrees); ValueError with one line."""
+    """The polygons of a GeoJSON, KML, KMZ, Shapefile or GeoPackage file (lon/lat degrees);
+    ValueError with one line."""
     what = path.name
     try:
         data = read_bounded(path, MAX_GEO_FILE_BYTES, "GeoJSON or KML file")
     except InputFileError as e:
         raise ValueError(f"{what}: {e.problem}") from None
     suffix = path.suffix.lower()
-    text = data.decode("utf-8-sig")
+    if suffix in VECTOR_SUFFIXES:
+        return read_polygons_gdal(path)
+    text = _file_text(path, suffix, data) if suffix in (".geojson", ".json", ".kml", ".kmz") else ""
     if suffix in (".geojson", ".json"):
         try:
             obj = json.loads(text)
@@ -215,10 +280,11 @@ def read_polygons(path: Path) -> list[GeoPolygon]:
             raise ValueError(f"{what}: not JSON (line {e.lineno}: {e.msg})") from None
         if not isinstance(obj, dict):
             raise ValueError(f"{what}: not a GeoJSON object")
-        _check_crs(obj, what)
+        if _projected_crs(obj, what) is not None:
+            return read_polygons_gdal(path)  # GDAL reads the crs member and PROJ reprojects
         out: list[GeoPolygon] = []
         _geojson_polygons(obj, "", {}, out, what)
-    elif suffix == ".kml":
+    elif suffix in (".kml", ".kmz"):
         if "<!ENTITY" in text:
             raise ValueError(f"{what}: KML with entity declarations is refused")
         try:
@@ -227,7 +293,10 @@ def read_polygons(path: Path) -> list[GeoPolygon]:
             raise ValueError(f"{what}: not XML ({e})") from None
         out = _kml_polygons(root, what)
     else:
-        raise ValueError(f"{what}: unknown file type {suffix!r} (expected .geojson, .json, .kml)")
+        raise ValueError(
+            f"{what}: unknown file type {suffix!r} (expected .geojson, .json, .kml, .kmz, .shp, "
+            ".gpkg)"
+        )
     if not out:
         raise ValueError(f"{what}: no polygon in the file")
     return out

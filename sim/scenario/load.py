@@ -42,6 +42,7 @@ from sim.scenario.sections import (
     read_planner,
     read_planner_wind,
     read_sim,
+    read_start_time,
     read_terrain,
     read_wind,
 )
@@ -235,6 +236,7 @@ def parse_scenario(
     _check_work(ctx, top, field_xy, swath_m, airframe, options, evaluation, (interval, distance))
     faults = read_faults(ctx, top, airframe.cruise_airspeed_mps)
     terrain = read_terrain(ctx, top, geo, field_xy, airframe, options)
+    start_ns = read_start_time(ctx, top)
 
     mission = Mission(
         field_xy=field_xy,
@@ -265,6 +267,7 @@ def parse_scenario(
         text=text,
         faults=faults,
         inputs=tuple(_aircraft_input(aircraft_dir, model) + geo.files),
+        start_time_ns=start_ns,
     )
 
 

@@ -32,6 +32,7 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from xml.etree import ElementTree
 
 from sim.paths import REPO_ROOT
 from sim.studies.adversarial import CASE_LIMIT_S, ClassRow, run_second_round
@@ -127,7 +128,7 @@ def parse_output_folder(out: Path) -> list[str]:
                     problems.append(f"{f}: a torn last line")
                 for line in text.splitlines():
                     json.loads(line)
-            elif name.endswith(".json"):
+            elif name.endswith((".json", ".geojson")):
                 json.loads(f.read_text(encoding="utf-8"))
             elif name.endswith(".png"):
                 data = f.read_bytes()
@@ -138,7 +139,7 @@ def parse_output_folder(out: Path) -> list[str]:
             elif name.endswith(".npz"):
                 FlightLog.load_npz(f)
             elif name.endswith(".mcap"):
-                from sim.log.mcap.flight import read_flight_mcap
+                from sim.log.mcap.reading import read_flight_mcap
 
                 read_flight_mcap(f)
             elif name.endswith(".csv"):
@@ -147,6 +148,8 @@ def parse_output_folder(out: Path) -> list[str]:
                     problems.append(f"{f}: rows of unequal length")
             elif name.endswith((".yaml", ".yml")):
                 strict_yaml.safe_load(f.read_text(encoding="utf-8"))
+            elif name.endswith(".kml"):
+                ElementTree.fromstring(f.read_bytes())
             elif name.endswith((".md", ".txt", ".log")):
                 f.read_text(encoding="utf-8")
             else:
