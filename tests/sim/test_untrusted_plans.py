@@ -242,7 +242,7 @@ def test_evaluate_reads_the_plan_attached_to_an_mcap_as_strictly(
 ) -> None:
     """The plan an MCAP carries is read like a plan.json file: a tampered one is exit 2 naming
     the attachment and the item, before the log is evaluated."""
-    from sim.log.mcap import flight as mcap_flight
+    from sim.log.mcap import reading as mcap_flight
 
     scenario, plan = planned
     log = tmp_path / "f.mcap"

@@ -4,7 +4,9 @@ ScenarioError naming line and key; the demo becomes the thesis's table 5.1 Missi
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -283,8 +285,10 @@ def test_any_convex_polygon_in_either_winding_loads_ccw(
     ring = ring[shift % len(ring) :] + ring[: shift % len(ring)]
     text = MINIMAL.replace(
         "[[0, 0], [500, 0], [500, 500], [0, 500]]", str([list(p) for p in ring])
-    ).replace("swath_m: 30", "swath_m: 1")
-    field = parse_scenario(text).mission.field_xy
+    ).replace("swath_m: 30", "swath_m: 1")  # narrower than any such hull (>= 3.5 m)
+    # the winding is what is tested here, not the work such a field asks for (3,000 passes)
+    with mock.patch.dict(os.environ, {"SKYSWEEP_NO_WORK_LIMITS": "1"}):
+        field = parse_scenario(text).mission.field_xy
     assert _signed_area(field) > 0
     assert sorted(field) == sorted((float(x), float(y)) for x, y in ring)
 
