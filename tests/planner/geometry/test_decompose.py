@@ -54,6 +54,10 @@ def _random_region(seed: int, n_outer: int, n_holes: int):
 # corners 1e-13 m off; GEOS then gave their symmetric difference twice the area (the cells now
 # snap to the region's own vertices)
 @example(seed=0, n_outer=3, n_holes=0, yaw=1.3780889214053778)
+# found by the random search: nine correct cells whose cascaded union (shapely.union_all, GEOS
+# 3.14) dropped one 109,334 m2 cell whole, while their pairwise union is the region; so the
+# cover is checked without GEOS's union: inside the region, no overlaps, the region's area
+@example(seed=562, n_outer=13, n_holes=2, yaw=2.375)
 def test_cells_cover_the_region_exactly(seed, n_outer, n_holes, yaw):
     outer, holes = _random_region(seed, n_outer, n_holes)
     # the star generator can make a sliver or a ring through its own centre: the property is
@@ -63,9 +67,15 @@ def test_cells_cover_the_region_exactly(seed, n_outer, n_holes, yaw):
     cells = decompose(region, yaw)
     polys = [c.polygon for c in cells]
     assert all(p.is_valid and not p.interiors for p in polys)
-    union = shapely.union_all(polys)
-    assert union.symmetric_difference(region).area < 1e-6
-    assert abs(sum(p.area for p in polys) - region.area) < 1e-6  # no overlaps
+    assert all(p.difference(region).area < 1e-6 for p in polys)  # inside the region
+    overlap = sum(
+        polys[i].intersection(polys[j]).area
+        for i in range(len(polys))
+        for j in range(i + 1, len(polys))
+    )
+    assert overlap < 1e-6
+    # inside, disjoint and as large as the region: together they are the region
+    assert abs(sum(p.area for p in polys) - region.area) < 1e-6
     for c in cells:
         assert is_monotone(c.polygon_xy, yaw), c.polygon_xy
         # every line along yaw meets the cell in one interval
