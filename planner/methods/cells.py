@@ -410,7 +410,15 @@ def plan_cells_detailed(mission: Mission, refine_budget: int = _MAX_REFINE) -> C
     """Plan a non-convex field with holes; the plan plus the cells and their directions.
 
     `refine_budget`: how many extra GTSP solves may try other directions for the cells (0: each
-    cell keeps the direction of least proxy cost)."""
+    cell keeps the direction of least proxy cost). A planning wind is refused (PlanningError):
+    the cellular planner's maneuvers are still-air Dubins paths, which in a wind turn faster
+    than V / R through the air (the independent check refuses them)."""
+    if any(w := tuple(getattr(mission.options, "wind_enu_mps", (0.0, 0.0)))):
+        raise PlanningError(
+            "fields that are non-convex, have holes or lie on terrain are planned in still air "
+            "only (the cellular planner has no wind-aware turns); this one has a planning wind of "
+            f"{math.hypot(*w):.3g} m/s: set planner.wind: none to fly a still-air plan in that wind"
+        )
     pb = _problem(mission)
     yaws = _decomposition_yaws(mission)
     if len(yaws) > _KEEP_DECOMP and mission.options.direction == "auto":

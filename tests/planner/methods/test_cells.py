@@ -18,6 +18,7 @@ from planner.methods.cells import (
 )
 from planner.mission import Airframe, Hole, Mission, PlannerOptions
 from planner.plan import plan
+from planner.result import PlanningError
 
 AF = Airframe(40.0, math.radians(30), math.radians(30))
 L_FIELD = ((0.0, 0.0), (500.0, 0.0), (500.0, 200.0), (200.0, 200.0), (200.0, 500.0), (0.0, 500.0))
@@ -104,3 +105,11 @@ def test_low_barn_is_flown_over_like_open_ground():
     m = _mission(field=square, holes=(barn,))
     region = region_of(m)
     assert region.area == pytest.approx(500.0 * 420.0)  # not cut out: 5 + 5 m < 20 m
+
+
+def test_a_planning_wind_is_refused_with_what_to_do_instead():
+    # the cellular planner's turns are still-air Dubins paths: in a 5 m/s wind they would turn
+    # faster than V / R through the air, which the independent check refuses
+    with pytest.raises(PlanningError, match=r"planning wind of 5 m/s: set planner.wind: none"):
+        plan(_mission(wind_enu_mps=(5.0, 0.0)))
+    assert plan(_mission(wind_enu_mps=(0.0, 0.0))).covered_fraction > 0.9
