@@ -185,8 +185,38 @@ def _write_tlog(args: argparse.Namespace, scn, log, out: Path) -> None:
     from sim.log.mavlink_io import write_tlog
 
     start_s = scn.start_time_ns / 1e9  # the scenario's start_time, as in the MCAP
-    write_tlog(out / "flight.tlog", log, scn.origin_lat_lon_alt, start_unix_s=start_s)
+    write_tlog(
+        out / "flight.tlog",
+        log,
+        scn.origin_lat_lon_alt,
+        start_unix_s=start_s,
+        photo_times_s=_photo_times_s(scn, log),
+    )
     print(f"wrote {out / 'flight.tlog'}")
+
+
+def _photo_times_s(scn, log) -> tuple[float, ...]:
+    """When the camera fired in a flight: a mission's own photos (log meta "photos"), else the
+    scenario's interval or distance trigger over the whole flight (a camera fired at the
+    passes' stations needs the plan: none then)."""
+    photos = log.meta.get("photos") or []
+    if photos:
+        return tuple(float(p[0]) for p in photos)
+    if scn.trigger_mode == "passes" or len(log) == 0:
+        return ()
+    import numpy as np
+
+    from sim.evaluate.trigger import Trigger, trigger_times
+
+    if scn.trigger_interval_s:
+        trigger = Trigger(interval_s=float(scn.trigger_interval_s))
+    elif scn.trigger_distance_m:
+        trigger = Trigger(distance_m=float(scn.trigger_distance_m))
+    else:
+        return ()
+    steps = np.hypot(np.diff(log.x_m), np.diff(log.y_m))
+    s_m = np.concatenate([[0.0], np.cumsum(steps)])
+    return tuple(float(t) for t in trigger_times(np.asarray(log.t_s), s_m, trigger))
 
 
 def _print_run(metrics: dict, out: Path) -> None:

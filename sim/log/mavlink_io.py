@@ -264,12 +264,16 @@ def write_tlog(
     start_unix_s: float = DEFAULT_START_UNIX_S,
     rate_hz: float | None = None,
     system_id: int = 1,
+    photo_times_s: Sequence[float] = (),
 ) -> int:
     """Write a FlightLog as a MAVLink .tlog (atomically); returns the number of frames.
 
     Every row is sent unless `rate_hz` is given (then the first row and each row at least
     1 / rate_hz after the previous one sent). HEARTBEAT and SYS_STATUS go out at the first row
     and once a second of log time, MISSION_CURRENT then and whenever the primitive changes.
+    `photo_times_s` (seconds of flight time): a CAMERA_FEEDBACK (ArduPilot's, as AP_Camera
+    sends it: image index, position AMSL and above home, attitude) with the first row sent at
+    or after each photo.
     """
     _lat0, _lon0, alt0 = check_origin(origin)
     n = len(log)
@@ -290,6 +294,8 @@ def write_tlog(
     n_frames = 0
     next_hb_ms = None
     last_seq = None
+    photos_ns = np.sort(np.round(np.asarray(photo_times_s, dtype=float) * 1e9).astype(np.int64))
+    k_photo = 0
 
     def put(t_us: int, msg) -> None:
         nonlocal n_frames
@@ -318,8 +324,32 @@ def write_tlog(
             put(tus, ml.MAVLink_mission_current_message(last_seq))
         for msg in _row_messages(ml, log, c, i, tb, tus, alt0):
             put(tus, msg)
+        while k_photo < len(photos_ns) and photos_ns[k_photo] <= t_ns[i]:
+            put(tus, _camera_feedback(ml, log, c, i, tus, k_photo, system_id))
+            k_photo += 1
     write_bytes(path, bytes(out))
     return n_frames
+
+
+def _camera_feedback(
+    ml, log: FlightLog, c: dict[str, np.ndarray], i: int, tus: int, k: int, sys_id
+):
+    """CAMERA_FEEDBACK of photo k (0-based) taken at log row i."""
+    return ml.MAVLink_camera_feedback_message(
+        tus,
+        sys_id,
+        0,
+        k,
+        int(c["lat_e7"][i]),
+        int(c["lon_e7"][i]),
+        float(c["alt_mm"][i]) / 1000.0,
+        float(c["rel_mm"][i]) / 1000.0,
+        math.degrees(float(log.roll_rad[i])),
+        math.degrees(float(log.pitch_rad[i])),
+        math.degrees(float(c["psi"][i])) % 360.0,
+        0.0,
+        ml.CAMERA_FEEDBACK_PHOTO,
+    )
 
 
 def _check_framing(path: Path, data: bytes) -> tuple[int, int | None]:

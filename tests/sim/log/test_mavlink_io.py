@@ -214,3 +214,28 @@ def test_tlog_body_rates_gps_status_and_mission_item(tmp_path):
     # once a second (0, 1, 2, 3 s) and when the item changes (2.5 s); before the first
     # primitive (-1) the item is 0
     assert cur == [(0.0, 0), (1.0, 0), (2.0, 0), (2.5, 1), (3.0, 1)]
+
+
+def test_tlog_camera_feedback_at_each_photo(tmp_path):
+    log = make_log(500)  # 10 s at 50 Hz
+    p = tmp_path / "f.tlog"
+    photos = [0.0, 2.5, 2.51, 7.25]  # two within one 20 ms row: both go out with that row
+    write_tlog(p, log, ORIGIN, photo_times_s=photos)
+    mlog = mavutil.mavlink_connection(str(p))
+    fb = []
+    while (m := mlog.recv_match(type="CAMERA_FEEDBACK")) is not None:
+        fb.append(m)
+    assert [m.img_idx for m in fb] == [0, 1, 2, 3]
+    assert all(m.flags == mavutil.mavlink.CAMERA_FEEDBACK_PHOTO for m in fb)
+    # each at the first row at or after the photo: 0, 2.50, 2.52 and 7.26 s of flight
+    rows = [0, 125, 126, 363]
+    for m, i in zip(fb, rows, strict=True):
+        assert m.time_usec == pytest.approx(DEFAULT_START_UNIX_S * 1e6 + i * 20_000, abs=1)
+        assert m.lat / 1e7 == pytest.approx(log.lat_deg[i], abs=1e-7)
+        assert m.lng / 1e7 == pytest.approx(log.lon_deg[i], abs=1e-7)
+        assert m.alt_rel == pytest.approx(log.z_m[i], abs=1e-3)
+        assert m.alt_msl == pytest.approx(ORIGIN[2] + log.z_m[i], abs=1e-3)
+        assert m.roll == pytest.approx(math.degrees(log.roll_rad[i]), abs=1e-4)
+    assert write_tlog(tmp_path / "g.tlog", log, ORIGIN) == write_tlog(
+        tmp_path / "h.tlog", log, ORIGIN, photo_times_s=photos
+    ) - len(photos)
