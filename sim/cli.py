@@ -90,7 +90,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 def _cmd_fly_mission(args: argparse.Namespace) -> int:
     """fly --mission: the mission file flown as ArduPlane flies it (sim.mission_mode)."""
     from sim.mission_mode import fly_mission, read_mission_items, warn
-    from sim.pipeline import flight_metrics, obstacle_field, write_flight_log, write_metrics
+    from sim.pipeline import flight_metrics, obstacle_field, write_metrics
     from sim.scenario import load_scenario
 
     scn = load_scenario(args.scenario)
@@ -102,11 +102,7 @@ def _cmd_fly_mission(args: argparse.Namespace) -> int:
     args.output_folder.take(out)
     flight, ap = fly_mission(scn, items, nav, progress=_progress_wanted(args))
     out.mkdir(parents=True, exist_ok=True)
-    write_flight_log(out / "flight.mcap", scn, flight.log, None)
-    _write_tlog(args, scn, flight.log, out)
-    if flight.status == "interrupted":
-        print(f"interrupted: wrote what was flown to {out / 'flight.mcap'}", file=sys.stderr)
-        raise KeyboardInterrupt
+    _write_flight_logs(args, scn, flight, out, None)
     from sim.flight.mission.items import mission_path
     from sim.mission_mode import mission_summary
 
@@ -142,7 +138,6 @@ def _cmd_fly(args: argparse.Namespace) -> int:
         obstacle_field,
         plan_json_extras,
         scenario_digest,
-        write_flight_log,
         write_metrics,
     )
     from sim.plan_trust import reusable_plan
@@ -163,11 +158,7 @@ def _cmd_fly(args: argparse.Namespace) -> int:
         doc = plan_to_dict(p, scenario_sha256=scenario_digest(scn), **plan_json_extras(scn))
         traj = p.trajectory
     flight = fly_trajectory(scn, traj, progress=_progress_wanted(args))
-    write_flight_log(out / "flight.mcap", scn, flight.log, doc)
-    _write_tlog(args, scn, flight.log, out)
-    if flight.status == "interrupted":
-        print(f"interrupted: wrote what was flown to {out / 'flight.mcap'}", file=sys.stderr)
-        raise KeyboardInterrupt
+    _write_flight_logs(args, scn, flight, out, doc)
     fm = flight_metrics(traj, flight, obstacle_field(scn))
     write_metrics(out / "metrics.json", {"scenario": scn.name, "flown": fm})
     print(
@@ -177,6 +168,23 @@ def _cmd_fly(args: argparse.Namespace) -> int:
     )
     print(f"wrote {out / 'flight.mcap'} and {out / 'metrics.json'}")
     return 0 if flight.status == "completed" else EXIT_FLIGHT
+
+
+def _write_flight_logs(args: argparse.Namespace, scn, flight, out: Path, doc) -> None:
+    """flight.mcap (and the tlog if asked) of a flight; an interrupted one is written when it
+    logged enough to be read back, said in one line, then the interrupt goes on."""
+    from sim.pipeline import write_flight_log, write_interrupted_log
+
+    if flight.status != "interrupted":
+        write_flight_log(out / "flight.mcap", scn, flight.log, doc)
+        _write_tlog(args, scn, flight.log, out)
+        return
+    if write_interrupted_log(out / "flight.mcap", scn, flight.log, doc):
+        _write_tlog(args, scn, flight.log, out)
+        print(f"interrupted: wrote what was flown to {out / 'flight.mcap'}", file=sys.stderr)
+    else:
+        print("interrupted before the flight logged two rows: no flight.mcap", file=sys.stderr)
+    raise KeyboardInterrupt
 
 
 def _write_tlog(args: argparse.Namespace, scn, log, out: Path) -> None:

@@ -360,6 +360,7 @@ def run_mission_mode(
         plan_json_extras,
         scenario_digest,
         write_flight_log,
+        write_interrupted_log,
         write_metrics,
     )
 
@@ -379,11 +380,11 @@ def run_mission_mode(
     warn(list(learned.warnings))
     flight, ap, items, nav_flown = learned.flight, learned.autopilot, learned.items, learned.nav
     if flight.status == "interrupted":
-        write_flight_log(outdir / "flight.mcap", scn_m, flight.log, plan_doc)
+        write_interrupted_log(outdir / "flight.mcap", scn_m, flight.log, plan_doc)
         raise KeyboardInterrupt
     harness = fly_trajectory(scn_m, p.trajectory, progress=progress)
     if harness.status == "interrupted":
-        write_flight_log(outdir / "harness.mcap", scn_m, harness.log, plan_doc)
+        write_interrupted_log(outdir / "harness.mcap", scn_m, harness.log, plan_doc)
         raise KeyboardInterrupt
     settings = coverage_settings(scn_m)
     run_h = coverage_report(scn_m, p, harness, None, settings)

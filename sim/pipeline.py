@@ -258,6 +258,21 @@ LAYOUT_NAME = "foxglove-layout.json"
 TRACK_STEP = 10  # the GeoJSON's flown track keeps one log row in this many (2 Hz at 20 Hz)
 
 
+MIN_LOG_ROWS = 2  # what `evaluate` needs of a log
+
+
+def write_interrupted_log(
+    path: Path, scn: Scenario, log: FlightLog, plan_doc: dict[str, Any] | None
+) -> bool:
+    """An interrupted flight's MCAP (`write_flight_log`), only when it logged the MIN_LOG_ROWS
+    rows `evaluate` needs: an interrupt before them leaves no file rather than one that cannot
+    be read back. Returns whether it was written."""
+    if len(log) < MIN_LOG_ROWS:
+        return False
+    write_flight_log(path, scn, log, plan_doc)
+    return True
+
+
 def write_flight_log(
     path: Path,
     scn: Scenario,
@@ -522,7 +537,7 @@ def run_scenario(
     timings["fly"] = flight.wall_s
     plan_doc = plan_to_dict(p, scenario_sha256=digest, **plan_json_extras(scn))
     if flight.status == "interrupted":
-        write_flight_log(outdir / "flight.mcap", scn, flight.log, plan_doc)
+        write_interrupted_log(outdir / "flight.mcap", scn, flight.log, plan_doc)
         raise KeyboardInterrupt
     t0 = time.perf_counter()
     run = evaluate_run(scn, p, flight)

@@ -109,6 +109,22 @@ def test_interrupted_flight_saves_what_was_flown(tmp_path: Path, sig) -> None:
     assert len(lg) == 50
 
 
+@pytest.mark.jsbsim
+def test_a_flight_interrupted_at_its_first_row_leaves_no_unreadable_log(tmp_path: Path) -> None:
+    """Signalled when the first row is recorded: one row is less than `evaluate` reads back, so
+    no flight.mcap (nor its maps) is written rather than one that is refused later."""
+    out = tmp_path / "out"
+    from sim.cli import main
+
+    assert main(["plan", str(DEMO), "-o", str(out)]) == 0
+    rc, err = _interrupt(
+        ["fly", str(DEMO), "-o", str(out), "-q"], "flight-row#1", signal.SIGINT, tmp_path
+    )
+    _check_interrupted(rc, err, out)
+    assert "interrupted before the flight logged two rows: no flight.mcap" in err, err
+    assert _files(out) == {"plan.json", "plan.png"}
+
+
 def test_interrupted_sweep_leaves_whole_files(tmp_path: Path) -> None:
     """SIGTERM while the sweep's process is paused after its first row was saved: exit 130,
     that row kept, every file of the runs whole (the worker's run goes on until the pool is
