@@ -57,11 +57,20 @@ def edge_directions_rad(field_xy: np.ndarray) -> np.ndarray:
     xy = np.asarray(field_xy, dtype=float)
     d = np.roll(xy, -1, axis=0) - xy
     yaw = np.mod(np.arctan2(d[:, 1], d[:, 0]), math.pi)
-    out: list[float] = []
-    for a in yaw:
-        if all(min(abs(a - b), math.pi - abs(a - b)) > 1e-9 for b in out):
-            out.append(float(a))
-    return np.array(out)
+    if yaw.size == 0:
+        return yaw
+    # the first edge of each direction (within 1e-9 rad, modulo pi), in edge order: sorted, a
+    # new group starts wherever the gap to the previous direction exceeds the tolerance, and
+    # the last group joins the first across pi
+    order = np.argsort(yaw, kind="stable")
+    ys = yaw[order]
+    group = np.concatenate([[0], np.cumsum(np.diff(ys) > 1e-9)])
+    if group[-1] > 0 and math.pi - ys[-1] + ys[0] <= 1e-9:
+        group[group == group[-1]] = 0
+    first = np.full(int(group.max()) + 1, yaw.size, dtype=np.int64)
+    np.minimum.at(first, group, order)
+    keep = np.sort(first[first < yaw.size])
+    return yaw[keep]
 
 
 def width_m(field_xy: np.ndarray, yaw_rad: float) -> float:

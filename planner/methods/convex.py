@@ -26,6 +26,7 @@ from planner.tour.maneuvers import maneuver_model
 # Directions scanned by the "auto" proxy, and how many of the best are planned in full.
 SCAN_DIRECTIONS = 180
 SCAN_KEEP = 2
+DOMINANT_KEEP = 4  # tied dominant directions planned in full (a round field ties them all)
 
 
 def plan_direction(
@@ -59,18 +60,27 @@ def direction_bound_m(mission: Mission, yaw_rad: float) -> float | None:
 def candidate_directions(mission: Mission) -> list[float]:
     """Directions to plan in full.
 
-    "auto": the thesis's dominant direction (fewest segments over the edge directions, 4.1)
-    plus the best `SCAN_KEEP` of `SCAN_DIRECTIONS` evenly spread directions by the cost of
-    their back-and-forth tour (its length, or in a wind its time), so a field whose best sweep
-    is not along an edge is not missed.
+    "auto": the thesis's dominant direction (fewest segments over the edge directions, 4.1; of
+    more than `DOMINANT_KEEP` tied, as every edge of a round field is, the `DOMINANT_KEEP`
+    whose back-and-forth tour costs least) plus the best `SCAN_KEEP` of `SCAN_DIRECTIONS`
+    evenly spread directions by the cost of their back-and-forth tour (its length, or in a wind
+    its time), so a field whose best sweep is not along an edge is not missed.
     "edges": every edge direction (thesis 4.6). A number: that direction.
     """
     d = mission.options.direction
     xy = mission.field_array()
     if d == "auto":
         dom = dominant_directions_rad(xy, mission.swath_m)
+        model = maneuver_model(mission)
+        if len(dom) > DOMINANT_KEEP:  # a round field: every edge ties; keep the cheapest few
+            if len(dom) > SCAN_DIRECTIONS:  # first one per degree (in edge order) is ranked
+                bins = np.floor(np.asarray(dom) / (math.pi / SCAN_DIRECTIONS)).astype(int)
+                dom = [dom[i] for i in sorted(np.unique(bins, return_index=True)[1].tolist())]
+            cost = model.back_and_forth_costs(np.asarray(dom, dtype=float))
+            keep = sorted(np.argsort(cost, kind="stable")[:DOMINANT_KEEP].tolist())
+            dom = [dom[i] for i in keep]
         scan = np.arange(SCAN_DIRECTIONS) * (math.pi / SCAN_DIRECTIONS)
-        proxy = maneuver_model(mission).back_and_forth_costs(scan)
+        proxy = model.back_and_forth_costs(scan)
         extra = [float(scan[i]) for i in np.argsort(proxy, kind="stable")[:SCAN_KEEP]]
         out = list(dom)
         for a in extra:
