@@ -73,6 +73,39 @@ def edge_directions_rad(field_xy: np.ndarray) -> np.ndarray:
     return yaw[keep]
 
 
+MAX_DIRECTIONS = 24  # `principal_directions_rad`: directions kept of a many-sided polygon
+
+
+def principal_directions_rad(
+    rings, max_n: int = MAX_DIRECTIONS, tol_rad: float = 1e-6
+) -> list[float]:
+    """The distinct edge directions of `rings` (yaw in [0, pi), in order of first appearance,
+    within `tol_rad`); of more than `max_n`, those of the `max_n` one-degree bins holding the
+    most edge length (each bin by its longest edge's direction): a round field's 5,000 edges
+    are 2,500 directions, and each would be a planning run."""
+    yaws, lens = [], []
+    for ring in rings:
+        xy = np.asarray(ring, dtype=float)
+        d = np.roll(xy, -1, axis=0) - xy
+        yaws.append(np.mod(np.arctan2(d[:, 1], d[:, 0]), math.pi))
+        lens.append(np.hypot(d[:, 0], d[:, 1]))
+    yaw, length = np.concatenate(yaws), np.concatenate(lens)
+    firsts = np.sort(np.unique(np.round(yaw / tol_rad), return_index=True)[1])
+    if len(firsts) <= max_n:  # a few: every one (within the tolerance, modulo pi)
+        out: list[float] = []
+        for a in yaw[firsts]:
+            if all(min(abs(a - b), math.pi - abs(a - b)) > tol_rad for b in out):
+                out.append(float(a))
+        return out
+    bins = np.floor(yaw / (math.pi / 180.0)).astype(int) % 180
+    weight = np.bincount(bins, weights=length, minlength=180)
+    top = np.argsort(-weight, kind="stable")[:max_n]
+    order = np.lexsort((-length, bins))  # by bin, the longest edge first
+    ids, first = np.unique(bins[order], return_index=True)
+    rep = dict(zip(ids.tolist(), order[first].tolist(), strict=True))
+    return [float(yaw[i]) for i in sorted(rep[b] for b in top.tolist() if b in rep)]
+
+
 def width_m(field_xy: np.ndarray, yaw_rad: float) -> float:
     """Width of the field across the direction yaw (extent along the normal)."""
     n = np.array([-math.sin(yaw_rad), math.cos(yaw_rad)])

@@ -50,7 +50,7 @@ from planner.curves import dubins
 from planner.curves.trajectory import Primitive, Trajectory
 from planner.geometry.decompose import Cell, decompose, is_monotone
 from planner.geometry.obstacles import ObstacleField
-from planner.geometry.segments import edge_directions_rad, make_segments_monotone
+from planner.geometry.segments import make_segments_monotone, principal_directions_rad
 from planner.methods.keepout import (
     CHECK_STEP_M,
     INFEASIBLE_M,
@@ -268,7 +268,7 @@ def _costs(pb: _Problem, nodes: Nodes, seg_len: np.ndarray) -> _Costs:
 def cell_directions(cell: Cell) -> list[float]:
     """The slice direction first, then the cell's edge directions it is monotone in."""
     out = [cell.yaw_rad]
-    for a in edge_directions_rad(np.asarray(cell.polygon_xy)):
+    for a in principal_directions_rad([cell.polygon_xy]):
         if all(min(abs(a - b), math.pi - abs(a - b)) > 1e-6 for b in out) and is_monotone(
             cell.polygon_xy, float(a)
         ):
@@ -398,12 +398,7 @@ def _decomposition_yaws(mission: Mission) -> list[float]:
         if mission.holes[i].keep_out:
             mrr = Polygon(h).minimum_rotated_rectangle
             rings.append(np.asarray(mrr.exterior.coords)[:-1])
-    dirs: list[float] = []
-    for ring in rings:
-        for a in edge_directions_rad(ring):
-            if all(min(abs(a - b), math.pi - abs(a - b)) > 1e-6 for b in dirs):
-                dirs.append(float(a))
-    return dirs
+    return principal_directions_rad(rings)  # a many-sided field: its main directions only
 
 
 def plan_cells_detailed(mission: Mission, refine_budget: int = _MAX_REFINE) -> CellsResult:

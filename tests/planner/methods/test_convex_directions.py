@@ -47,3 +47,20 @@ def test_a_square_keeps_its_dominant_directions_as_before():
     assert dirs[:2] == [0.0, math.pi / 2.0]  # both edge directions tie and both are planned
     m2 = dataclasses.replace(m, options=dataclasses.replace(m.options, direction="edges"))
     assert convex.candidate_directions(m2) == [0.0, math.pi / 2.0]
+
+
+def test_a_many_sided_field_keeps_the_directions_of_its_longest_edges():
+    from planner.geometry.segments import MAX_DIRECTIONS, principal_directions_rad
+
+    m = round_field(400)
+    # a round field with one long straight side along 30 degrees (the chord of 60 vertices)
+    xy = m.field_array()
+    ring = np.vstack([xy[:340], xy[399:400]])  # drop 59 vertices: one chord of 60 edges
+    dirs = principal_directions_rad([ring])
+    assert len(dirs) == MAX_DIRECTIONS
+    chord = ring[-1] - ring[-2]
+    yaw = math.atan2(chord[1], chord[0]) % math.pi
+    assert min(min(abs(a - yaw), math.pi - abs(a - yaw)) for a in dirs) < 1e-9
+    # a few directions: all of them, as edge_directions_rad gives them
+    square = [(0.0, 0.0), (500.0, 0.0), (500.0, 500.0), (0.0, 500.0)]
+    assert principal_directions_rad([square]) == [0.0, math.pi / 2.0]
