@@ -11,6 +11,7 @@ import json
 import os
 import signal
 import socket
+import threading
 import time
 import traceback
 from typing import Any
@@ -107,16 +108,25 @@ def make_pool(workers: int) -> cf.Executor:
     return cf.ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
 
 
+KILL_WAIT_S = 5.0
+
+
 def kill_pool(pool: cf.Executor) -> None:
     """Stop a process pool now, running calls included (shutdown alone waits for them)."""
     pool.shutdown(wait=False, cancel_futures=True)
     terminate = getattr(pool, "terminate_workers", None)  # Python >= 3.14
     if terminate is not None:
         terminate()
-        return
-    for proc in list((getattr(pool, "_processes", None) or {}).values()):
-        with contextlib.suppress(Exception):
-            proc.terminate()
+    else:
+        for proc in list((getattr(pool, "_processes", None) or {}).values()):
+            with contextlib.suppress(Exception):
+                proc.terminate()
+    # then wait (briefly) for the pool's manager thread to see its workers gone and stop: left
+    # running, it raced concurrent.futures' exit hook, which then printed "Exception ignored
+    # ... Bad file descriptor" after the one-line interrupt message
+    waiter = threading.Thread(target=pool.shutdown, kwargs={"wait": True}, daemon=True)
+    waiter.start()
+    waiter.join(timeout=KILL_WAIT_S)
 
 
 def failed_row(run: RunSpec, error: str) -> dict:
