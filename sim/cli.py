@@ -170,6 +170,17 @@ def _cmd_fly(args: argparse.Namespace) -> int:
     return 0 if flight.status == "completed" else EXIT_FLIGHT
 
 
+def _learn_flights(text: str) -> int:
+    """--learn-flights: a whole number of flights from 0 to 10 (argparse type)."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if not 0 <= n <= 10:
+        raise argparse.ArgumentTypeError(f"a whole number of flights from 0 to 10, got {text!r}")
+    return n
+
+
 def _write_flight_logs(args: argparse.Namespace, scn, flight, out: Path, doc) -> None:
     """flight.mcap (and the tlog if asked) of a flight; an interrupted one is written when it
     logged enough to be read back, said in one line, then the interrupt goes on."""
@@ -265,13 +276,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     load_pyplot()  # no import left to the interruptible part (sim.interrupts)
 
+    if getattr(args, "learn_flights", None) is not None and args.mode != "mission":
+        raise UserError("--learn-flights: the learning flights are mission mode's (--mode mission)")
     scn = load_scenario(args.scenario)
     out = Path(args.output)
     args.output_folder.take(out)
     if getattr(args, "mode", "harness") == "mission":
         from sim.mission_mode import run_mission_mode
 
-        metrics = run_mission_mode(scn, out, progress=_progress_wanted(args))
+        metrics = run_mission_mode(
+            scn, out, progress=_progress_wanted(args), learn_flights=args.learn_flights
+        )
         _print_mission_run(metrics, out)
         return 0 if metrics["flown"]["status"] == "completed" else EXIT_FLIGHT
     metrics = run_scenario(scn, out, progress=_progress_wanted(args))
@@ -362,6 +377,15 @@ def _add_scenario_commands(sub) -> None:
                 help="harness (default): fly the plan with the harness's path follower; "
                 "mission: plan for ArduPlane, export mission.plan and mission.param, fly the "
                 "export as ArduPlane's AUTO mode and the plan with the harness, and report both",
+            )
+            p.add_argument(
+                "--learn-flights",
+                type=_learn_flights,
+                default=None,
+                metavar="N",
+                help="with --mode mission: flights after the first that learn the turns' "
+                "waypoint offsets (0 to 10, default 3; 0: the unlearned export, as `export` "
+                "writes it)",
             )
         p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
         p.add_argument(

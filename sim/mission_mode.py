@@ -348,10 +348,16 @@ def fly_learned(
 
 
 def run_mission_mode(
-    scn: Scenario, outdir: Path, *, report: bool = True, progress: bool = True
+    scn: Scenario,
+    outdir: Path,
+    *,
+    report: bool = True,
+    progress: bool = True,
+    learn_flights: int | None = None,
 ) -> dict[str, Any]:
     """Plan, export, fly the export as ArduPlane and the plan under the harness, evaluate both
-    and report into `outdir`; returns the metrics (module docstring)."""
+    and report into `outdir`; returns the metrics (module docstring). `learn_flights`: the
+    learning flights after the first (default LEARN_FLIGHTS; 0: the unlearned export)."""
     from sim.log.plan_io import plan_to_dict
     from sim.pipeline import (
         clean_metrics,
@@ -376,7 +382,8 @@ def run_mission_mode(
         "mode": "mission",
     }
     write_text(outdir / "plan.json", json.dumps(plan_doc, separators=(",", ":")) + "\n")
-    learned = fly_learned(scn_m, p, plan_doc, outdir, nav, progress=progress)
+    flights = LEARN_FLIGHTS if learn_flights is None else learn_flights
+    learned = fly_learned(scn_m, p, plan_doc, outdir, nav, flights=flights, progress=progress)
     warn(list(learned.warnings))
     flight, ap, items, nav_flown = learned.flight, learned.autopilot, learned.items, learned.nav
     if flight.status == "interrupted":

@@ -88,3 +88,22 @@ def test_the_report_lists_the_learning_flights_and_the_one_kept():
     md = comparison_markdown({"mission": {"learning": {"flights": flights, "chosen": 1}}})
     assert "5.9 m, 3.3 m (kept), 3.6 m" in md
     assert "Learned turns" not in comparison_markdown({"mission": {}})
+
+
+def test_learn_flights_on_the_command_line(tmp_path: Path, capsys) -> None:
+    from sim.cli import main
+
+    out = tmp_path / "o"
+    assert (
+        main(["run", "scenarios/regression/calm.yaml", "--learn-flights", "1", "-o", str(out)]) == 2
+    )
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--learn-flights" in err and "--mode mission" in err
+    args = ["run", "scenarios/regression/calm.yaml", "--mode", "mission", "-q"]
+    assert main([*args, "--learn-flights", "0", "-o", str(out)]) == 0
+    learning = json.loads((out / "metrics.json").read_text())["mission"]["learning"]
+    assert [f["flight"] for f in learning["flights"]] == [0] and learning["chosen"] == 0
+    with pytest.raises(SystemExit) as e:
+        main([*args, "--learn-flights", "11", "-o", str(tmp_path / "p")])
+    assert e.value.code == 2
+    assert "from 0 to 10" in capsys.readouterr().err
