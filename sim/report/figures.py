@@ -479,6 +479,11 @@ def plot_altitude_profile(
     obstacles = drawn_obstacles(mission)
     top = obstacle_top_under_m(smp.x_m, smp.y_m, obstacles, near)
 
+    # over terrain, heights above the ground under the track (z is above the origin's datum)
+    ground = None if mission.terrain is None else mission.terrain.height_m(smp.x_m, smp.y_m)
+    z_plan = smp.z_m if ground is None else smp.z_m - ground
+    z_flown = np.asarray(log.z_m) if ground is None or not len(log) else np.asarray(log.alt_agl_m)
+
     fig = new_figure((10.0, 4.8))
     ax = fig.add_subplot()
     _shade_covering(ax, plan, smp)
@@ -492,12 +497,12 @@ def plot_altitude_profile(
         zorder=2,
         label=f"coverage altitude {mission.coverage_alt_m:g} m",
     )
-    ax.plot(smp.s_m, smp.z_m, color=_PLANNED, lw=1.6, zorder=3, label="planned z(s)")
-    below = smp.z_m < top  # NaN tops compare False
+    ax.plot(smp.s_m, z_plan, color=_PLANNED, lw=1.6, zorder=3, label="planned z(s)")
+    below = z_plan < top  # NaN tops compare False
     if np.any(below):
         ax.plot(
             smp.s_m,
-            np.where(below, smp.z_m, np.nan),
+            np.where(below, z_plan, np.nan),
             color="#e41a1c",
             lw=4.0,
             alpha=0.8,
@@ -505,11 +510,9 @@ def plot_altitude_profile(
             label="planned below an obstacle top",
         )
     if len(log):
-        ax.plot(log.along_track_m, log.z_m, color=_FLOWN, lw=1.0, zorder=4, label="flown z")
+        ax.plot(log.along_track_m, z_flown, color=_FLOWN, lw=1.0, zorder=4, label="flown z")
     ax.set_xlim(0.0, max(plan.trajectory.length_m, 1e-9))
-    zmax = np.nanmax(
-        np.concatenate([smp.z_m, top + opts.clearance_v_m, log.z_m if len(log) else []])
-    )
+    zmax = np.nanmax(np.concatenate([z_plan, top + opts.clearance_v_m, z_flown[: len(log)]]))
     ax.set_ylim(0.0, 1.12 * float(zmax) + 1.0)
     sub = ""
     if np.any(np.isfinite(top)):
@@ -517,6 +520,13 @@ def plot_altitude_profile(
     ax.set_xlabel("along-track position s [m] (horizontal)")
     ax.set_ylabel("altitude above ground [m]")
     head = "altitude profile" + (": climbs over the obstacles" if obstacles else "")
+    if ground is not None:
+        ax.set_ylabel("height above the ground under the track [m]")
+        head += " (over terrain: heights above the ground)"
+        ax_g = ax.twinx()
+        ax_g.fill_between(smp.s_m, float(np.min(ground)), ground, color="#8c6d46", alpha=0.15)
+        ax_g.plot(smp.s_m, ground, color="#8c6d46", lw=0.8, label="ground under the track")
+        ax_g.set_ylabel("ground under the track [m above the origin]", color="#8c6d46")
     ax.set_title(f"{head}\n{sub}" if sub else head, fontsize=10)
     ax.grid(alpha=0.3)
     fig.legend(loc="outside lower center", ncol=3, fontsize=7)

@@ -401,3 +401,32 @@ def test_altitude_title_names_climbs_only_over_obstacles(run, tmp_path, monkeypa
     barn = dataclasses.replace(bare, mission=dataclasses.replace(bare.mission, holes=(BARN,)))
     titles = _titles(monkeypatch, lambda: figures.plot_altitude_profile(barn, log, tmp_path / "c"))
     assert "climbs over the obstacles" in titles[0]
+
+
+def test_altitude_over_terrain_is_height_above_the_ground(tmp_path, monkeypatch):
+    from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
+    from sim.pipeline import make_plan
+    from sim.scenario import load_scenario
+
+    plan = make_plan(load_scenario("scenarios/terrain/hill25-calm.yaml"))
+    cols = {c: np.zeros(0) for c in FLOAT_COLUMNS}
+    cols["t_ns"] = np.zeros(0, dtype=np.int64)
+    cols["primitive"] = np.zeros(0, dtype=np.int64)
+    seen = {}
+
+    def keep(fig, path):
+        seen["labels"] = [ax.get_ylabel() for ax in fig.axes]
+        seen["title"] = fig.axes[0].get_title()
+        seen["lines"] = {ln.get_label(): ln.get_ydata() for ln in fig.axes[0].get_lines()}
+
+    monkeypatch.setattr(figures, "save_png", keep)
+    figures.plot_altitude_profile(plan, FlightLog.from_columns(cols), tmp_path / "a.png")
+    assert seen["labels"] == [
+        "height above the ground under the track [m]",
+        "ground under the track [m above the origin]",
+    ]
+    assert seen["title"].endswith("(over terrain: heights above the ground)")
+    # the passes fly 20 m above the ground: the planned curve sits on the coverage altitude
+    # over the hill (up to 28 m above the origin there), not 20 m above the datum
+    planned = np.asarray(seen["lines"]["planned z(s)"])
+    assert np.median(planned) == pytest.approx(20.0, abs=0.5)
