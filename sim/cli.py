@@ -223,19 +223,11 @@ def _photo_times_s(scn, log) -> tuple[float, ...]:
         return tuple(float(p[0]) for p in photos)
     if scn.trigger_mode == "passes" or len(log) == 0:
         return ()
-    import numpy as np
+    from sim.evaluate.trigger import track_distance_m, trigger_times
+    from sim.pipeline import trigger_of
 
-    from sim.evaluate.trigger import Trigger, trigger_times
-
-    if scn.trigger_interval_s:
-        trigger = Trigger(interval_s=float(scn.trigger_interval_s))
-    elif scn.trigger_distance_m:
-        trigger = Trigger(distance_m=float(scn.trigger_distance_m))
-    else:
-        return ()
-    steps = np.hypot(np.diff(log.x_m), np.diff(log.y_m))
-    s_m = np.concatenate([[0.0], np.cumsum(steps)])
-    return tuple(float(t) for t in trigger_times(np.asarray(log.t_s), s_m, trigger))
+    s_m = track_distance_m(log.x_m, log.y_m)
+    return tuple(float(t) for t in trigger_times(log.t_s, s_m, trigger_of(scn)))
 
 
 def _print_run(metrics: dict, out: Path) -> None:

@@ -57,20 +57,23 @@ def edge_directions_rad(field_xy: np.ndarray) -> np.ndarray:
     xy = np.asarray(field_xy, dtype=float)
     d = np.roll(xy, -1, axis=0) - xy
     yaw = np.mod(np.arctan2(d[:, 1], d[:, 0]), math.pi)
+    return yaw[_first_distinct(yaw, 1e-9)]
+
+
+def _first_distinct(yaw: np.ndarray, tol_rad: float) -> np.ndarray:
+    """Indices, in order, of the first of each direction of `yaw` (in [0, pi)) within
+    `tol_rad`, modulo pi: sorted, a new group starts wherever the gap to the previous direction
+    exceeds the tolerance, and the last group joins the first across pi."""
     if yaw.size == 0:
-        return yaw
-    # the first edge of each direction (within 1e-9 rad, modulo pi), in edge order: sorted, a
-    # new group starts wherever the gap to the previous direction exceeds the tolerance, and
-    # the last group joins the first across pi
+        return np.zeros(0, dtype=np.int64)
     order = np.argsort(yaw, kind="stable")
     ys = yaw[order]
-    group = np.concatenate([[0], np.cumsum(np.diff(ys) > 1e-9)])
-    if group[-1] > 0 and math.pi - ys[-1] + ys[0] <= 1e-9:
+    group = np.concatenate([[0], np.cumsum(np.diff(ys) > tol_rad)])
+    if group[-1] > 0 and math.pi - ys[-1] + ys[0] <= tol_rad:
         group[group == group[-1]] = 0
     first = np.full(int(group.max()) + 1, yaw.size, dtype=np.int64)
     np.minimum.at(first, group, order)
-    keep = np.sort(first[first < yaw.size])
-    return yaw[keep]
+    return np.sort(first[first < yaw.size])
 
 
 MAX_DIRECTIONS = 24  # `principal_directions_rad`: directions kept of a many-sided polygon
@@ -90,13 +93,9 @@ def principal_directions_rad(
         yaws.append(np.mod(np.arctan2(d[:, 1], d[:, 0]), math.pi))
         lens.append(np.hypot(d[:, 0], d[:, 1]))
     yaw, length = np.concatenate(yaws), np.concatenate(lens)
-    firsts = np.sort(np.unique(np.round(yaw / tol_rad), return_index=True)[1])
-    if len(firsts) <= max_n:  # a few: every one (within the tolerance, modulo pi)
-        out: list[float] = []
-        for a in yaw[firsts]:
-            if all(min(abs(a - b), math.pi - abs(a - b)) > tol_rad for b in out):
-                out.append(float(a))
-        return out
+    firsts = _first_distinct(yaw, tol_rad)
+    if len(firsts) <= max_n:  # a few: every one
+        return [float(a) for a in yaw[firsts]]
     bins = np.floor(yaw / (math.pi / 180.0)).astype(int) % 180
     weight = np.bincount(bins, weights=length, minlength=180)
     top = np.argsort(-weight, kind="stable")[:max_n]

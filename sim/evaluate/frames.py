@@ -31,7 +31,7 @@ import numpy as np
 from planner.constants import G_MPS2
 from planner.curves.trajectory import Trajectory, TrajectorySamples
 from planner.curves.trochoid import crab_heading, ground_speed
-from sim.evaluate.trigger import Trigger, station_fires, trigger_times
+from sim.evaluate.trigger import Trigger, station_fires, track_distance_m, trigger_times
 from sim.log.flightlog import FlightLog
 
 # Horizontal sampling step when a whole Trajectory is given to evaluate_plan.
@@ -74,7 +74,7 @@ def _frames_from_track(
     if np.any(np.diff(t_s) <= 0.0):
         raise ValueError("track times must be strictly increasing")
     st = trigger.stations
-    s_m = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x_m), np.diff(y_m)))])
+    s_m = track_distance_m(x_m, y_m)
     if st is None:
         tt = trigger_times(t_s, s_m, trigger)
     else:

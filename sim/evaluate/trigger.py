@@ -107,6 +107,12 @@ class PassStations:
         return int(np.unique(self.pass_id).size)
 
 
+def track_distance_m(x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
+    """Horizontal (ground-projected) distance flown to each sample of a track, from 0: the
+    distance a distance trigger counts."""
+    return np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x_m), np.diff(y_m)))])
+
+
 def trigger_times(t_s: np.ndarray, s_m: np.ndarray, trigger: Trigger) -> np.ndarray:
     """Trigger instants over a track with times t_s (increasing) and horizontal distance s_m;
     given instants (`times_s`) are kept where they fall within the track's time span."""

@@ -41,6 +41,16 @@ def _check_interrupted(rc: int, err: str, out: Path) -> None:
     assert parse_output_folder(out) == []
 
 
+def _plan_paused(out: Path, env: dict, pause: Path) -> subprocess.Popen:
+    """`skysweep plan DEMO -o out` started with `env` and waited for at its pause point."""
+    proc = subprocess.Popen(
+        cli_command(["plan", str(DEMO), "-o", str(out)]), cwd=REPO, env=env, text=True,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    )  # fmt: skip
+    assert wait_until_paused(proc, pause) == proc.pid
+    return proc
+
+
 def _files(out: Path) -> set[str]:
     return {p.name for p in out.iterdir()} if out.exists() else set()
 
@@ -66,11 +76,7 @@ def test_a_released_pause_lets_the_command_finish(tmp_path: Path) -> None:
     """The pause itself changes nothing: let go, the paused command writes what it always does."""
     out, pause = tmp_path / "out", tmp_path / "pause"
     env = {**cli_env(), **pause_env("planning", pause)}
-    proc = subprocess.Popen(
-        cli_command(["plan", str(DEMO), "-o", str(out)]), cwd=REPO, env=env, text=True,
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-    )  # fmt: skip
-    assert wait_until_paused(proc, pause) == proc.pid
+    proc = _plan_paused(out, env, pause)
     assert _files(out) == {LOCK_NAME}  # the run holds the folder (sim.outdir); nothing written
     assert (out / LOCK_NAME).read_text() == f"{proc.pid}\n"
     release(pause)
@@ -237,11 +243,7 @@ def test_a_signal_inside_an_import_waits_for_it_then_exits_130(tmp_path: Path, s
     tests/sim/test_interrupts.py, where it can be seen)."""
     out, pause = tmp_path / "out", tmp_path / "pause"
     env = {**cli_env(), **pause_env("import-figures", pause)}
-    proc = subprocess.Popen(
-        cli_command(["plan", str(DEMO), "-o", str(out)]), cwd=REPO, env=env, text=True,
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-    )  # fmt: skip
-    assert wait_until_paused(proc, pause) == proc.pid
+    proc = _plan_paused(out, env, pause)
     proc.send_signal(sig)
     proc.send_signal(sig)  # a second one, while the first waits: ignored
     release(pause)
@@ -255,11 +257,7 @@ def test_a_storm_of_sigterms_exits_130(tmp_path: Path) -> None:
     the clean-up is never cut short by the default action (exit 143)."""
     out, pause = tmp_path / "out", tmp_path / "pause"
     env = {**cli_env(), **pause_env("planning", pause)}
-    proc = subprocess.Popen(
-        cli_command(["plan", str(DEMO), "-o", str(out)]), cwd=REPO, env=env, text=True,
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-    )  # fmt: skip
-    assert wait_until_paused(proc, pause) == proc.pid
+    proc = _plan_paused(out, env, pause)
     for _ in range(50):
         proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=300)
