@@ -36,6 +36,9 @@ class Airframe:
     # (planner.curves.lift.round_profile);
     # 0 is the thesis's model, where the flight-path angle may jump.
     pull_up_radius_m: float = 0.0
+    # Largest load factor (lift / weight, in g) a turn and a pull-up may combine to
+    # (planner.curves.load_factor); 0 is no limit (the thesis's model).
+    load_factor_max: float = 0.0
     # Body pitch in level cruise (the trim angle of attack); the planned camera frames add it.
     cruise_pitch_rad: float = 0.0
 

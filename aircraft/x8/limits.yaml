@@ -36,6 +36,19 @@ max_dive_deg: 30.0
 # profile corners it overshoots them by 1 to 2 m and enters the clearance volume near obstacles.
 min_pull_up_radius_m: 60.0
 
+# Largest load factor (lift / weight) a planned path may combine from a turn's bank and a pull-up
+# (planner.curves.load_factor, eq. 1). Set by the stall margin: at cruise the airspeed stays at
+# least 1.2 times the stall speed at that load, 17 >= 1.2 * 10.8 * sqrt(n), so n <= 1.72. The model
+# follows a pull-up commanded at this load from level cruise into the 30 deg climb
+# (test_pull_up_at_the_load_factor_limit): the angle of attack peaks at measured.pull_up_alpha_deg
+# against the 9.7 deg C_L peak; JSBSim's own load factor (forces/load-factor) overshoots the
+# command to measured.pull_up_load_factor_peak behind the test's simple hold, where the airspeed is
+# still 1.08 times the stall speed at that load: the margin is what absorbs such overshoots. In steady turns JSBSim's load factor equals eq. 1's within
+# 1 % (1.228 against 1.238 g on the 40 m circle). The 40 m turn with the 60 m pull-up needs
+# 1.66 g at most, so the X8's plans keep their 60 m radius; a tighter turn raises the pull-up radius
+# (sim.scenario.limits).
+load_factor_max: 1.7
+
 # Bank limit for guidance. Load factor 1.56, stall speed in the turn 13.4 m/s (below cruise).
 bank_max_deg: 50.0
 
@@ -49,3 +62,5 @@ measured:
   turn_radius_at_bank_max_m: 30.8   # steady ground radius at 50 deg bank, 17 m/s (45 deg: 35.7)
   sustained_climb_deg: 38.7         # full throttle, airspeed held at 17 m/s
   dive_40m_airspeed_mps: 28.1       # airspeed after 40 m of descent at 30 deg, idle
+  pull_up_alpha_deg: 5.4            # peak alpha, pull-up commanded at load_factor_max
+  pull_up_load_factor_peak: 2.11    # JSBSim's load factor in that pull-up (the hold overshoots)

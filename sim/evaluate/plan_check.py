@@ -22,6 +22,8 @@ knots) and the mission's limits, and checks the four properties the planner prom
    within (1 + 10 %) / R_v. The grid and the tolerance absorb reading the planner's 0.5 m
    arcs at its uneven samples (up to 16 % on a 1 m grid in a wind); a sharp corner of 5 deg
    still reads as a radius of 23 m.
+   With a load-factor limit, the turn and the pull-up together stay within it
+   (`sim.evaluate.load_check`).
 4. Obstacles: no sample, at a step finer than the planner's (default 0.1 m, against the
    planner's 0.5 m), enters an obstacle's clearance volume
    { (x, y, z) : d_h((x, y), footprint) < c_h and z < height + c_v } (thesis 4.3), d_h
@@ -46,6 +48,7 @@ from shapely.geometry import Polygon
 from planner.curves.trajectory import Trajectory
 from planner.mission import Mission, Obstacle
 from sim.errors import UserError
+from sim.evaluate.load_check import LOAD_FACTOR_TOL_G, max_load_factor
 
 __all__ = [
     "PlanCheck",
@@ -100,6 +103,7 @@ class PlanCheck:
     min_alt_m: float
     min_margin_m: float | None
     n_violating_samples: int
+    max_load_factor: float = 1.0
 
     @property
     def ok(self) -> bool:
@@ -231,6 +235,7 @@ def check_trajectory(
     airspeed_mps: float = 17.0,
     wind_enu_mps: tuple[float, float] = (0.0, 0.0),
     pull_up_radius_m: float = 0.0,
+    load_factor_max: float = 0.0,
 ) -> PlanCheck:
     """Check continuity, curvature, climb/dive and obstacle clearance of `traj` (module doc).
 
@@ -238,7 +243,8 @@ def check_trajectory(
     air, as the aircraft flies them: from the ground course at every sample the wind triangle
     gives the ground speed Vg and the air heading; the air heading's turn rate must stay within
     V / R and the ground slope within tan(limit) V / Vg; heading joints of the fitted trochoid
-    arcs may kink by `WIND_HEADING_TOL_RAD`."""
+    arcs may kink by `WIND_HEADING_TOL_RAD`. With `load_factor_max` > 0 the load factor of
+    the turn and the pull-up together (`sim.evaluate.load_check`) stays within it."""
     for name, v in (
         ("turn_radius_m", turn_radius_m),
         ("max_climb_rad", max_climb_rad),
@@ -271,6 +277,14 @@ def check_trajectory(
         pull_up_radius_m,
         problems,
     )
+    n_max_seen = 1.0
+    if np.all(np.isfinite(z)):
+        n_max_seen, nx, ny = max_load_factor(s, x, y, z, airspeed_mps, (wx, wy) if windy else None)
+        if load_factor_max > 0.0 and n_max_seen > load_factor_max + LOAD_FACTOR_TOL_G:
+            problems.append(
+                f"the turn and the pull-up at ({nx:.1f}, {ny:.1f}) need {n_max_seen:.3g} g, above "
+                f"the load-factor limit {load_factor_max:g} g"
+            )
     # 4. obstacles
     margin: float | None = None
     n_bad = 0
@@ -301,6 +315,7 @@ def check_trajectory(
         min_alt_m=min_alt,
         min_margin_m=margin,
         n_violating_samples=n_bad,
+        max_load_factor=n_max_seen,
     )
 
 
@@ -512,6 +527,7 @@ def check_mission_trajectory(
         airspeed_mps=af.cruise_airspeed_mps,
         wind_enu_mps=tuple(getattr(op, "wind_enu_mps", (0.0, 0.0))),
         pull_up_radius_m=af.pull_up_radius_m,
+        load_factor_max=af.load_factor_max,
     )
 
 

@@ -94,6 +94,7 @@ def plan_to_dict(
         "coverage_alt_m": _r(plan.mission.coverage_alt_m),
         "swath_m": _r(plan.mission.swath_m),
         "pull_up_radius_m": _r(plan.mission.airframe.pull_up_radius_m),
+        "load_factor_max": _r(plan.mission.airframe.load_factor_max),
         "coverage_band_m": _r(plan.mission.options.coverage_band_m),
         "segments": [
             {

@@ -57,6 +57,7 @@ AIRCRAFT_KEYS = (
     "bank_max_deg",
     "pull_up_radius_m",
     "cruise_pitch_deg",
+    "load_factor_max",
 )
 CAMERA_KEYS = (
     "swath_m",

@@ -15,6 +15,7 @@ import re
 from pathlib import Path
 from typing import Any
 
+from planner.curves.load_factor import pull_up_radius_within_load_m, stall_margin, turn_load_g
 from planner.mission import Airframe
 from sim.scenario.bounds import bounds_of as _b
 from sim.scenario.keys import AIRCRAFT_KEYS
@@ -28,7 +29,11 @@ from sim.scenario.strict_yaml import (
     read_text,
 )
 
-__all__ = ["LIMIT_KEYS", "read_aircraft"]
+__all__ = ["LIMIT_KEYS", "STALL_MARGIN", "read_aircraft"]
+
+# The airspeed stays at least this many times the stall speed at the load-factor limit
+# (V >= 1.2 V_s sqrt(n_max)), the margin aircraft/x8/limits.yaml's load_factor_max is set by.
+STALL_MARGIN = 1.2
 
 
 # The keys of an aircraft model's limits.yaml (besides `measured:`, informative only).
@@ -41,6 +46,7 @@ LIMIT_KEYS = (
     "stall_speed_mps",
     "min_pull_up_radius_m",
     "cruise_pitch_deg",
+    "load_factor_max",
 )
 _MODEL_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.\-]*")
 
@@ -84,6 +90,7 @@ def _load_limits(
         "stall_speed_mps": {"gt": 0.0},
         "min_pull_up_radius_m": {"ge": 0.0},
         "cruise_pitch_deg": {"gt": -30.0, "lt": 30.0},
+        "load_factor_max": {"gt": 1.0, "le": 10.0},
     }
     for k in LIMIT_KEYS:
         if m.has(k):
@@ -127,6 +134,7 @@ def read_aircraft(ctx: Ctx, top: StrictMap, root: Path) -> tuple[Airframe, str |
         "pull_up_radius_m", "min_pull_up_radius_m", 0.0, unit="m", ge=0.0, **_b("pull_up_radius_m")
     )
     pitch0 = value("cruise_pitch_deg", "cruise_pitch_deg", 0.0, unit="deg", gt=-30.0, lt=30.0)
+    n_max = value("load_factor_max", "load_factor_max", 0.0, unit="g", ge=0.0, le=10.0)
 
     def over(key: str, got: float, lim_key: str, word: str, unit: str) -> None:
         raise ctx.error(
@@ -148,6 +156,10 @@ def read_aircraft(ctx: Ctx, top: StrictMap, root: Path) -> tuple[Airframe, str |
         over("cruise_airspeed_mps", airspeed, "stall_speed_mps", "at or below", "m/s")
     if pull_up > 0.0 and pull_up < limits.get("min_pull_up_radius_m", 0.0):
         over("pull_up_radius_m", pull_up, "min_pull_up_radius_m", "below", "m")
+    if "load_factor_max" in limits and n_max > limits["load_factor_max"]:
+        over("load_factor_max", n_max, "load_factor_max", "above", "g")
+    if n_max > 0.0:
+        pull_up = _pull_up_within_load(ctx, a, limits, airspeed, radius, pull_up, n_max)
     airframe = Airframe(
         turn_radius_m=radius,
         max_climb_rad=math.radians(climb),
@@ -156,5 +168,54 @@ def read_aircraft(ctx: Ctx, top: StrictMap, root: Path) -> tuple[Airframe, str |
         bank_max_rad=math.radians(bank),
         pull_up_radius_m=pull_up,
         cruise_pitch_rad=math.radians(pitch0),
+        load_factor_max=n_max,
     )
     return airframe, model, folder
+
+
+def _pull_up_within_load(
+    ctx: Ctx,
+    a: StrictMap,
+    limits: dict[str, float],
+    airspeed: float,
+    radius: float,
+    pull_up: float,
+    n_max: float,
+) -> float:
+    """The pull-up radius, raised to what a pull-up in the tightest turn needs to stay within
+    `n_max` (`pull_up_radius_within_load_m`) when the scenario did not set it; one line naming
+    the numbers when the turn alone exceeds the limit, when the stall margin at that load is
+    below `STALL_MARGIN`, or when a `pull_up_radius_m` the scenario set is too tight."""
+    named = ("load_factor_max", "turn_radius_m", "cruise_airspeed_mps")
+    key = next((k for k in named if a.has(k)), "model")
+    n_turn = math.hypot(1.0, turn_load_g(airspeed, radius))
+    if n_turn >= n_max:
+        raise ctx.error(
+            a.line_of(key),
+            a.sub(key),
+            f"a level turn of {fmt_number(radius)} m at {fmt_number(airspeed)} m/s needs "
+            f"{n_turn:.3g} g, at or above load_factor_max {fmt_number(n_max)} g",
+        )
+    stall = limits.get("stall_speed_mps")
+    if stall is not None and stall_margin(airspeed, stall, n_max) < STALL_MARGIN:
+        raise ctx.error(
+            a.line_of(key),
+            a.sub(key),
+            f"at load_factor_max {fmt_number(n_max)} g the stall speed is "
+            f"{stall * math.sqrt(n_max):.3g} m/s, less than {STALL_MARGIN:g} times below the "
+            f"{fmt_number(airspeed)} m/s airspeed",
+        )
+    if pull_up == 0.0:
+        return pull_up  # the thesis's sharp profile: no pull-up radius to keep
+    need = math.ceil(pull_up_radius_within_load_m(airspeed, radius, n_max) * 10.0) / 10.0
+    if pull_up >= need:
+        return pull_up
+    if a.has("pull_up_radius_m"):
+        raise ctx.error(
+            a.line_of("pull_up_radius_m"),
+            a.sub("pull_up_radius_m"),
+            f"a pull-up of {fmt_number(pull_up)} m in a {fmt_number(radius)} m turn at "
+            f"{fmt_number(airspeed)} m/s exceeds load_factor_max {fmt_number(n_max)} g: it "
+            f"needs at least {fmt_number(need)} m",
+        )
+    return need

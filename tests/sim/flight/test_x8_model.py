@@ -137,6 +137,34 @@ def test_pull_up_at_min_radius(plant: JSBSimPlant) -> None:
     assert st.airspeed_mps > 0.9 * V_CRUISE
 
 
+def test_pull_up_at_the_load_factor_limit(plant: JSBSimPlant) -> None:
+    """From level cruise, the flight-path angle commanded at the rate that loads the model to
+    limits.yaml's load_factor_max, g (n - cos gamma) / V, up to the climb limit at full
+    throttle: the angle of attack peaks far below the C_L peak; the 1.2 stall margin the limit
+    is set by (V >= 1.2 V_s sqrt(n)) absorbs the simple hold's overshoot of the load."""
+    n_max = float(LIMITS["load_factor_max"])
+    assert V_CRUISE >= 1.2 * LIMITS["stall_speed_mps"] * math.sqrt(n_max)
+    climb = math.radians(LIMITS["max_climb_deg"])
+    st = plant.reset(0.0, 0.0, 100.0, 0.0, V_CRUISE)
+    hold = Hold(plant.trim_controls(), plant.dt_s, gamma_ki=3.0)
+    g_cmd, alpha_max, v_min, n_peak = 0.0, -1.0, V_CRUISE, 0.0
+    while st.t_s < 6.0:
+        rate = 9.80665 * (n_max - math.cos(g_cmd)) / st.airspeed_mps
+        g_cmd = min(g_cmd + rate * plant.dt_s, climb)
+        st = plant.step(hold(st, 0.0, gamma_cmd=g_cmd, throttle=1.0))
+        alpha_max = max(alpha_max, st.alpha_rad)
+        v_min = min(v_min, st.airspeed_mps)
+        n_peak = max(n_peak, plant.get_property("forces/load-factor"))
+    assert _gamma(st) > climb - math.radians(2.0)
+    measured = LIMITS["measured"]
+    assert math.degrees(alpha_max) == pytest.approx(measured["pull_up_alpha_deg"], abs=0.3)
+    assert math.degrees(alpha_max) < 9.7 - 3.0  # C_L peaks at 9.7 deg
+    # the simple hold lags the command and then overshoots it: the peak, not the command
+    assert n_peak == pytest.approx(measured["pull_up_load_factor_peak"], abs=0.1)
+    stall_at_peak = LIMITS["stall_speed_mps"] * math.sqrt(n_peak)
+    assert v_min > 1.05 * stall_at_peak  # 1.08 measured: the overshoot eats most of the margin
+
+
 def test_steady_turn_radius_at_bank_limit(plant: JSBSimPlant) -> None:
     bank = math.radians(LIMITS["bank_max_deg"])
     st = plant.reset(0.0, 0.0, 100.0, 0.0, V_CRUISE)

@@ -40,7 +40,7 @@ min_turn_radius_m: 30
 max_climb_deg: 30
 max_dive_deg: 30
 bank_max_deg: 45
-stall_speed_mps: 11
+stall_speed_mps: 10.8
 """
 
 MINIMAL = """\

@@ -1,0 +1,76 @@
+"""The load factor of a planned path, measured from its samples (part of `sim.evaluate.plan_check`).
+
+Independent of the planner's code: from the sampled positions and altitudes alone, on a 2 m
+grid of horizontal distance flown through the air (the ground distance in still air), it
+measures the air heading's rate psi' = d psi / d sigma and the flight-path angle's rate
+gamma' = d gamma / d flown, and the load factor of a point mass (Stevens, Lewis and Johnson,
+"Aircraft Control and Simulation", 3rd ed., section 2.5):
+
+    n = sqrt((V^2 cos^2(gamma) psi' / g)^2 + (cos(gamma) + V^2 gamma' / g)^2)
+
+In a wind the air heading comes from the wind triangle of each sample interval (ground course,
+ground speed Vg, wind w: air velocity = Vg t - w), so the turn term is the air-relative one the
+aircraft flies, V times its turn rate.
+
+The grid reads the planner's 0.5 m pull-up arcs at uneven samples with up to 10 % error in
+gamma' (see plan_check's vertical-curvature tolerance), which is up to 0.05 g on the X8's
+0.49 g pull-up: `LOAD_FACTOR_TOL_G`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from planner.constants import G_MPS2
+
+__all__ = ["LOAD_FACTOR_TOL_G", "max_load_factor"]
+
+LOAD_FACTOR_TOL_G = 0.05
+GRID_M = 2.0
+
+
+def max_load_factor(
+    s_m: np.ndarray,
+    x_m: np.ndarray,
+    y_m: np.ndarray,
+    z_m: np.ndarray,
+    airspeed_mps: float,
+    wind_enu_mps: tuple[float, float] | None = None,
+) -> tuple[float, float, float]:
+    """The largest load factor along the samples (g), and the (x, y) where it is reached.
+
+    `s_m`: the samples' ground distance along the path (increasing), `z_m` their altitudes;
+    `wind_enu_mps`: the air's velocity, None in still air."""
+    dx, dy, ds = np.diff(x_m), np.diff(y_m), np.diff(s_m)
+    if ds.size < 3:
+        return 1.0, float(x_m[0]), float(y_m[0])
+    chi = np.arctan2(dy, dx)
+    if wind_enu_mps is None:
+        psi, d_sig = chi, ds
+    else:
+        wx, wy = wind_enu_mps
+        tx, ty = np.cos(chi), np.sin(chi)
+        cross = tx * wy - ty * wx
+        vg = wx * tx + wy * ty + np.sqrt(np.maximum(airspeed_mps**2 - cross * cross, 0.0))
+        psi = np.arctan2(vg * ty - wy, vg * tx - wx)
+        d_sig = ds * airspeed_mps / np.maximum(vg, 1e-9)
+    sig = np.concatenate([[0.0], np.cumsum(d_sig)])
+    n_grid = int(sig[-1] // GRID_M) + 1
+    if n_grid < 3:
+        return 1.0, float(x_m[0]), float(y_m[0])
+    u = np.arange(n_grid) * GRID_M
+    dz = np.diff(np.interp(u, sig, z_m))
+    gamma = np.arctan2(dz, GRID_M)
+    flown = np.hypot(GRID_M, dz)
+    gamma_rate = np.diff(gamma) / (0.5 * (flown[:-1] + flown[1:]))
+    # air heading at the grid's interval midpoints, its rate at the interior grid points
+    sig_mid = 0.5 * (sig[1:] + sig[:-1])
+    keep = d_sig > 1e-9
+    psi_u = np.interp(0.5 * (u[1:] + u[:-1]), sig_mid[keep], np.unwrap(psi[keep]))
+    psi_rate = np.diff(psi_u) / GRID_M
+    g = 0.5 * (gamma[1:] + gamma[:-1])
+    v2 = airspeed_mps * airspeed_mps
+    n = np.hypot(v2 * np.cos(g) ** 2 * psi_rate / G_MPS2, np.cos(g) + v2 * gamma_rate / G_MPS2)
+    i = int(np.argmax(n))
+    at = float(u[i + 1])
+    return float(n[i]), float(np.interp(at, sig, x_m)), float(np.interp(at, sig, y_m))
