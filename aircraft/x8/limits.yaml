@@ -11,9 +11,10 @@ cruise_airspeed_mps: 17.0
 # the planned camera frames look along the flight-path angle plus this (test_trimmed_level_...).
 cruise_pitch_deg: 2.25
 
-# Planning turn radius at cruise. In still air a 40 m circle needs about 41 deg of bank in this
-# model (not the 36 deg of V^2/(g tan phi): the flying wing turns with 7 to 10 deg of sideslip,
-# whose side force pushes outward). The steady radius at bank_max_deg is measured below
+# Planning turn radius at cruise. In still air a 40 m circle needs about 39 deg of bank in this
+# model turning right and 38.3 turning left (not the 36 deg of V^2/(g tan phi): the flying wing
+# turns with 3 to 5 deg of sideslip, whose side force pushes outward; the propeller's gyroscopic
+# moment makes the two ways differ a little, test_turns_both_ways_alike). The steady radius at bank_max_deg is measured below
 # (measured.turn_radius_at_bank_max_m, test_steady_turn_radius_at_bank_limit).
 min_turn_radius_m: 40.0
 
@@ -44,7 +45,7 @@ min_pull_up_radius_m: 60.0
 # against the 9.7 deg C_L peak; JSBSim's own load factor (forces/load-factor) overshoots the
 # command to measured.pull_up_load_factor_peak behind the test's simple hold, where the airspeed is
 # still 1.08 times the stall speed at that load: the margin is what absorbs such overshoots. In steady turns JSBSim's load factor equals eq. 1's within
-# 1 % (1.228 against 1.238 g on the 40 m circle). The 40 m turn with the 60 m pull-up needs
+# 1 % (1.229 against 1.236 g on a 40.6 m circle). The 40 m turn with the 60 m pull-up needs
 # 1.66 g at most, so the X8's plans keep their 60 m radius; a tighter turn raises the pull-up radius
 # (sim.scenario.limits).
 load_factor_max: 1.7
@@ -59,7 +60,7 @@ stall_speed_mps: 10.8
 
 # Figures the tests measure and pin (informative, not planner inputs).
 measured:
-  turn_radius_at_bank_max_m: 30.8   # steady ground radius at 50 deg bank, 17 m/s (45 deg: 35.7)
+  turn_radius_at_bank_max_m: 28.4   # steady ground radius at 50 deg right bank, 17 m/s (left: 27.1)
   sustained_climb_deg: 38.7         # full throttle, airspeed held at 17 m/s
   dive_40m_airspeed_mps: 28.1       # airspeed after 40 m of descent at 30 deg, idle
   pull_up_alpha_deg: 5.4            # peak alpha, pull-up commanded at load_factor_max

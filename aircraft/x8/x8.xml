@@ -92,6 +92,21 @@
     </contact>
   </ground_reactions>
 
+  <!-- Propeller gyroscopic moment, corrected [ours]. JSBSim adds the rotor's gyroscopic moment
+       omega_body x H, H = I_p Omega along the body x axis (FGPropeller), with the propeller's
+       I_p = 2.5e-3 kg m2 of engine/x8_prop14.xml: five times the real rotor's 5e-4, raised so
+       that JSBSim's trim converges. These two body moments take the excess Delta I = 2.0e-3 kg m2
+       back out, -(omega x Delta I Omega e_x) = (0, -r, +q) Delta I Omega, so the airframe feels
+       the real rotor's gyroscopic moment while the spin dynamics keep the trim's inertia. -->
+  <external_reactions>
+    <moment name="propeller-gyro-pitch" frame="BODY" unit="LBSFT">
+      <direction> <x> 0.0 </x> <y> 1.0 </y> <z> 0.0 </z> </direction>
+    </moment>
+    <moment name="propeller-gyro-yaw" frame="BODY" unit="LBSFT">
+      <direction> <x> 0.0 </x> <y> 0.0 </y> <z> 1.0 </z> </direction>
+    </moment>
+  </external_reactions>
+
   <!-- Propulsion: one pusher motor [D07, ours] driving a 14 in propeller [APC, ours], on the
        body x axis through the CG (no thrust pitching moment). -->
   <propulsion>
@@ -165,6 +180,37 @@
             </difference>
           </product>
         </function>
+      </fcs_function>
+    </channel>
+    <channel name="PropellerGyro">
+      <!-- Delta I Omega in N m s: 2.0e-3 kg m2 * rpm * 2 pi / 60, over 1.3558179 N m per lbf ft -->
+      <fcs_function name="fcs/propeller-excess-momentum-lbsft-s">
+        <function>
+          <product>
+            <value> 1.544747e-04 </value>
+            <property> propulsion/engine/propeller-rpm </property>
+          </product>
+        </function>
+      </fcs_function>
+      <fcs_function name="fcs/propeller-gyro-pitch-lbsft">
+        <function>
+          <product>
+            <value> -1 </value>
+            <property> velocities/r-rad_sec </property>
+            <property> fcs/propeller-excess-momentum-lbsft-s </property>
+          </product>
+        </function>
+        <output> external_reactions/propeller-gyro-pitch/magnitude-lbsft </output>
+      </fcs_function>
+      <fcs_function name="fcs/propeller-gyro-yaw-lbsft">
+        <function>
+          <product>
+            <value> 1 </value>
+            <property> velocities/q-rad_sec </property>
+            <property> fcs/propeller-excess-momentum-lbsft-s </property>
+          </product>
+        </function>
+        <output> external_reactions/propeller-gyro-yaw/magnitude-lbsft </output>
       </fcs_function>
     </channel>
   </flight_control>

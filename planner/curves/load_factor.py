@@ -13,8 +13,8 @@ track) and curvature k_v in the vertical plane (d gamma per metre flown):
 
 A level coordinated turn of radius R gives n = sqrt(1 + (V^2 / (g R))^2) = 1 / cos(phi); a
 pull-up of radius R_v from level flight n = 1 + V^2 / (g R_v). The JSBSim X8 (aircraft/x8)
-reads eq. 1's figure for its own lift within 1 % in steady turns (1.228 against 1.238 on the
-40 m circle): its extra bank (41 deg, not 36) comes from sideslip, not from more lift.
+reads eq. 1's figure for its own lift within 1 % in steady turns (1.229 against 1.236 g on a
+40.6 m circle): its extra bank (39 deg, not 36) comes from sideslip, not from more lift.
 
 The planner rounds every change of flight-path angle to one pull-up radius
 (`planner.curves.lift.round_profile`) and turns at least on the turn radius R, so a pull-up

@@ -17,7 +17,8 @@
   5e-4 kg m2. It is raised to 2.5e-3 because JSBSim's trim marches the propeller to steady state
   with a 0.5 s time step, which diverges for the lighter rotor on this stiff motor (trim then
   reports "udot doesn't appear to be trimmable"). Cost: the throttle-to-RPM time constant is
-  about 0.45 s instead of 0.1 s.
+  about 0.45 s instead of 0.1 s, and a gyroscopic moment five times the real one, which x8.xml
+  takes back out (its propeller-gyro external moments).
 -->
 <propeller name="x8_prop14">
   <ixx unit="KG*M2"> 2.5e-03 </ixx>

@@ -94,7 +94,10 @@ def plant() -> JSBSimPlant:
     return JSBSimPlant()
 
 
-def test_trimmed_level_flight_holds_altitude_for_60_s(plant: JSBSimPlant) -> None:
+def test_trimmed_level_flight_holds_altitude_for_15_s(plant: JSBSimPlant) -> None:
+    """The trim holds level flight open-loop for 15 s; then the lateral mode, unstable with
+    G18's inertias once the propeller's excess gyroscopic moment is taken out (aircraft/x8/
+    README.md), rolls the wing off: 13 deg after 30 s. Every flight is closed-loop."""
     st0 = plant.reset(0.0, 0.0, 100.0, 0.7, V_CRUISE)
     trim = plant.trim_controls()
     assert 0.3 < trim.throttle_norm < 0.8
@@ -102,7 +105,7 @@ def test_trimmed_level_flight_holds_altitude_for_60_s(plant: JSBSimPlant) -> Non
     assert st0.yaw_rad == pytest.approx(0.7, abs=1e-9)
     assert st0.vx_mps == pytest.approx(V_CRUISE * math.cos(0.7), abs=1e-6)
     zs = []
-    for _ in range(60):
+    for _ in range(15):
         st = plant.step(trim, n_steps=120)
         zs.append(st.z_m)
     assert max(abs(z - 100.0) for z in zs) < 1.0
@@ -111,6 +114,9 @@ def test_trimmed_level_flight_holds_altitude_for_60_s(plant: JSBSimPlant) -> Non
     # level flight: the body pitch is the trim angle of attack (the planned camera frames use it)
     assert math.degrees(st.pitch_rad) == pytest.approx(LIMITS["cruise_pitch_deg"], abs=0.15)
     assert math.degrees(st.alpha_rad) == pytest.approx(LIMITS["cruise_pitch_deg"], abs=0.15)
+    assert abs(math.degrees(st.roll_rad)) < 2.0
+    st = plant.step(trim, n_steps=120 * 15)
+    assert abs(math.degrees(st.roll_rad)) > 5.0
 
 
 def test_pull_up_at_min_radius(plant: JSBSimPlant) -> None:
@@ -183,6 +189,37 @@ def test_steady_turn_radius_at_bank_limit(plant: JSBSimPlant) -> None:
     # The planning radius leaves bank to spare; the measured radius matches limits.yaml.
     assert radius_m < 0.9 * LIMITS["min_turn_radius_m"]
     assert radius_m == pytest.approx(LIMITS["measured"]["turn_radius_at_bank_max_m"], abs=1.0)
+
+
+def _steady_turn(plant: JSBSimPlant, bank_rad: float) -> tuple[float, float, float]:
+    """Ground radius, mean sideslip (deg) and mean elevator command of a steady level turn at
+    `bank_rad`, held by the simple holds for 25 s (the last 13 s measured)."""
+    st = plant.reset(0.0, 0.0, 100.0, 0.0, V_CRUISE)
+    hold = Hold(plant.trim_controls(), plant.dt_s)
+    xy, beta, ele = [], [], []
+    for k in range(120 * 25):
+        c = hold(st, bank_rad, h_cmd=100.0, v_cmd=V_CRUISE)
+        st = plant.step(c)
+        if k >= 120 * 12:
+            xy.append((st.x_m, st.y_m))
+            beta.append(plant.get_property("aero/beta-deg"))
+            ele.append(c.elevator_norm)
+    return _circle_radius(np.array(xy)), float(np.mean(beta)), float(np.mean(ele))
+
+
+def test_turns_both_ways_alike(plant: JSBSimPlant) -> None:
+    """Left and right turns at the same bank fly alike (issue 20's turn asymmetry). With the
+    propeller's full 2.5e-3 kg m2 gyroscopic moment (engine/x8_prop14.xml, five times the real
+    rotor's) the 41 deg right turn flew a 40.4 m circle with 7.2 deg of sideslip and the left one
+    34.2 m with 0.4 deg, the elevator 0.24 apart; the model takes the excess back out
+    (x8.xml's propeller-gyro moments), leaving the real rotor's effect: 38.0 / 36.8 m,
+    4.8 / 3.4 deg, 0.05 apart."""
+    r_right, b_right, e_right = _steady_turn(plant, math.radians(41.0))
+    r_left, b_left, e_left = _steady_turn(plant, math.radians(-41.0))
+    assert abs(r_right - r_left) < 2.0
+    assert b_right > 0.0 > b_left  # the flying wing slips outward, both ways
+    assert abs(abs(b_right) - abs(b_left)) < 2.0
+    assert abs(e_right - e_left) < 0.08
 
 
 def test_sustained_climb_at_full_throttle_exceeds_max_climb(plant: JSBSimPlant) -> None:
