@@ -3,7 +3,8 @@
 The thesis (000_1dbc527427ca7ccc, ch. 3, eq. 3.1 and sec. 5.3) counts a part of the field as
 covered when the UAV passed over it within the cover radius. Here a ground cell counts as seen
 by a frame when its centre is inside the frame's footprint (`sim.evaluate.camera`) and the line
-of sight from the camera to it does not pass through an obstacle prism below the prism's top.
+of sight from the camera to it does not pass through an obstacle prism below the prism's top
+nor, over terrain, below the ground itself (a hill hides the slope behind it).
 
 Raster: cells of `resolution_m` over the field's bounding box; cell (j, i) has its centre at
 (x0 + (i + 1/2) r, y0 + (j + 1/2) r), `count[j, i]` is the number of usable frames that saw it.
@@ -118,13 +119,16 @@ def occluded(
 
 @dataclass(frozen=True, eq=False)
 class _Rays:
-    """Terrain mode: cell-centre ground heights (ny, nx), camera-to-ENU rotations (K, 3, 3) and
-    the tangents of the half fields of view (along track, across track)."""
+    """Terrain mode: cell-centre ground heights (ny, nx), camera-to-ENU rotations (K, 3, 3),
+    the tangents of the half fields of view (along track, across track), the terrain and a
+    bound on its steepest gradient (`terrain_gradient_bound`)."""
 
     ground: np.ndarray
     rot: np.ndarray
     tan_along: float
     tan_across: float
+    terrain: Terrain
+    gradient_bound: float
 
 
 def rasterise(
@@ -140,8 +144,9 @@ def rasterise(
     With `rays` (terrain), fp only bounds the windows (K, M, 2), and a cell is seen when the
     ray from the camera to its ground point (x, y, g(x, y)) lies inside the view pyramid:
     in camera coordinates d = C^T (P - C_pos), |d_x / d_z| <= tan(fov_y / 2) and
-    |d_y / d_z| <= tan(fov_x / 2), d_z > 0 (exact ray casting of the pinhole; the terrain does
-    not hide itself: no hill occludes a valley behind it)."""
+    |d_y / d_z| <= tan(fov_x / 2), d_z > 0 (exact ray casting of the pinhole), and the terrain
+    does not rise above the ray anywhere between (`_hide_behind_terrain`: a hill hides the
+    ground behind it)."""
     nx, ny, r = grid.nx, grid.ny, grid.r
     counts = np.zeros(nx * ny, dtype=np.int64)
     if fp.shape[0] == 0:
@@ -188,6 +193,7 @@ def rasterise(
             _inside_footprints(inside, fp[idx], xc, yc)
         else:
             _inside_views(inside, rays, rot[idx], cam[idx], ii, jj, xc, yc, grid)
+            _hide_behind_terrain(inside, rays, cam[idx], ii, jj, grid)
         _hide_occluded(inside, obs, idx, cam, ii, jj, grid, rays)
         flat = jj[:, :, None] * nx + ii[:, None, :]
         counts += np.bincount(flat[inside], minlength=nx * ny)
@@ -251,6 +257,57 @@ def _inside_views(
     inside &= czv > 0.0
     inside &= np.abs(cxv) <= rays.tan_along * czv
     inside &= np.abs(cyv) <= rays.tan_across * czv
+
+
+def terrain_gradient_bound(terrain: Terrain) -> float:
+    """An upper bound of |grad z| of the bilinear terrain anywhere: inside a grid cell dz/dx is
+    a convex combination of the two x-edge slopes (and dz/dy of the y-edge ones), so
+    |grad z| <= hypot(max |x-edge slope|, max |y-edge slope|)."""
+    z = terrain.z_m
+    sx = float(np.max(np.abs(np.diff(z, axis=1)))) / terrain.dx_m
+    sy = float(np.max(np.abs(np.diff(z, axis=0)))) / terrain.dy_m
+    return math.hypot(sx, sy)
+
+
+def _hide_behind_terrain(
+    inside: np.ndarray,
+    rays: _Rays,
+    c3: np.ndarray,
+    ii: np.ndarray,
+    jj: np.ndarray,
+    grid: RasterGrid,
+) -> None:
+    """Clear in `inside` (k, H, W) the cells whose line of sight from the camera c3 (k, 3) to
+    their ground point passes below the terrain (self-occlusion).
+
+    Screen (exact): going from the ground point P toward the camera, the line rises
+    (z_C - z_P) / D per horizontal metre (D the horizontal distance) and the terrain at most
+    `gradient_bound`, so a line steeper than that is never below the ground. The others are
+    marched at a quarter of a raster cell from P to the camera, against the bilinear terrain."""
+    f, jw, iw = np.nonzero(inside)
+    if f.size == 0:
+        return
+    r = grid.r
+    px = grid.x0 + (ii[f, iw] + 0.5) * r
+    py = grid.y0 + (jj[f, jw] + 0.5) * r
+    pz = rays.ground[jj[f, jw], ii[f, iw]]
+    cam = c3[f]
+    d = np.hypot(cam[:, 0] - px, cam[:, 1] - py)
+    cand = np.flatnonzero(cam[:, 2] - pz < rays.gradient_bound * d)
+    step = 0.25 * r
+    for a in range(0, cand.size, 4096):
+        sel = cand[a : a + 4096]
+        n = int(np.ceil(float(d[sel].max()) / step))
+        if n < 2:
+            continue
+        u = np.arange(1, n)[None, :] * (step / np.maximum(d[sel], 1e-9))[:, None]  # (m, n-1)
+        u = np.minimum(u, 1.0)
+        lx = px[sel, None] + u * (cam[sel, 0, None] - px[sel, None])
+        ly = py[sel, None] + u * (cam[sel, 1, None] - py[sel, None])
+        lz = pz[sel, None] + u * (cam[sel, 2, None] - pz[sel, None])
+        below = np.any((u < 1.0) & (rays.terrain.height_m(lx, ly) > lz + 1e-6), axis=1)
+        hid = sel[below]
+        inside[f[hid], jw[hid], iw[hid]] = False
 
 
 def _hide_occluded(
@@ -338,5 +395,12 @@ def rasterise_on_terrain(
         dataclasses.replace(ob, height_m=ob.height_m + terrain.max_under_m(ob.polygon_xy))
         for ob in obstacles
     ]
-    rays = _Rays(ground, rot, math.tan(camera.fov_y_rad / 2.0), math.tan(camera.fov_x_rad / 2.0))
+    rays = _Rays(
+        ground,
+        rot,
+        math.tan(camera.fov_y_rad / 2.0),
+        math.tan(camera.fov_x_rad / 2.0),
+        terrain,
+        terrain_gradient_bound(terrain),
+    )
     return rasterise(win, cam, lifted, grid, rays)

@@ -267,3 +267,43 @@ def test_geojson_in_a_projected_crs_is_reprojected(tmp_path: Path):
     m = parse_scenario(text, source=str(tmp_path / "s.yaml"), base_dir=tmp_path).mission
     got = sorted((round(x, 3) + 0.0, round(y, 3) + 0.0) for x, y in m.field_xy)
     assert got == [(0, 0), (0, 400), (600, 0), (600, 400)]
+
+
+def _walled_flight(tilt_roll_deg: float, wall_m: float):
+    """A camera 20 m over flat ground flying east along y = 0, with a 2 m wide wall of
+    `wall_m` along y = +-20..22 m; the camera looks sideways by `tilt_roll_deg` with a
+    20 x 20 deg field of view. Returns the covered area (m^2) and the covered cells' |y|."""
+    from planner.curves.trajectory import Primitive, Trajectory
+    from planner.mission import CameraSpec
+    from sim.evaluate import CoverageSettings, Trigger, evaluate_plan
+
+    cam = CameraSpec(math.radians(20), math.radians(20), tilt_roll_rad=math.radians(tilt_roll_deg))
+    xs = np.arange(-100.0, 301.0)
+    ys = np.arange(-100.0, 101.0)
+    z = np.where((np.abs(ys) >= 20.0) & (np.abs(ys) <= 22.0), wall_m, 0.0)[:, None]
+    ground = Terrain(-100.0, -100.0, 1.0, 1.0, np.repeat(z, xs.size, axis=1))
+    traj = Trajectory(
+        (Primitive(-50.0, 0.0, 0.0, 300.0, 0.0, "cover", 0),), np.array([0.0, 300.0]),
+        np.full(2, 20.0),
+    )  # fmt: skip
+    field = ((0.0, -90.0), (200.0, -90.0), (200.0, 90.0), (0.0, 90.0))
+    res = evaluate_plan(
+        traj, 17.0, field, cam, Trigger(interval_s=0.5),
+        CoverageSettings(20.0, resolution_m=0.5, terrain=ground),
+    )  # fmt: skip
+    return res.covered_area_m2
+
+
+def test_a_hill_hides_the_ground_behind_it():
+    """Looking sideways 60 deg from the vertical, the rays fall 20 to 40 deg below the horizon
+    and meet the flat ground 23.8 to 55 m out: behind a 15 m wall at 20..22 m, whose top the
+    line from the camera (20 m up) clears only 84 m out. Without the wall that strip
+    (31 m x 200 m, about 6200 m^2) is seen; with it only the wall's near slope (the bilinear
+    ramp from 19 to 20 m, a metre wide) is. Looking straight down, the wall hides nothing."""
+    open_ground = _walled_flight(60.0, 0.0)
+    walled = _walled_flight(60.0, 15.0)
+    assert open_ground == pytest.approx(31.2 * 200.0, rel=0.05)
+    assert walled < 0.05 * open_ground
+    # straight down (rays at least 80 deg below the horizon, the wall at most 15 m per metre)
+    # the screen lets every ray through unmarched or marched clear: same area as open ground
+    assert _walled_flight(0.0, 15.0) == pytest.approx(_walled_flight(0.0, 0.0), rel=1e-9)
