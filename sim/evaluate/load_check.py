@@ -36,11 +36,14 @@ def max_load_factor(
     z_m: np.ndarray,
     airspeed_mps: float,
     wind_enu_mps: tuple[float, float] | None = None,
+    with_pull_ups: bool = True,
 ) -> tuple[float, float, float]:
     """The largest load factor along the samples (g), and the (x, y) where it is reached.
 
     `s_m`: the samples' ground distance along the path (increasing), `z_m` their altitudes;
-    `wind_enu_mps`: the air's velocity, None in still air."""
+    `wind_enu_mps`: the air's velocity, None in still air. `with_pull_ups` False leaves the
+    pull-up term out (gamma' = 0): a profile with sharp corners (the thesis's, no pull-up
+    radius) has an unbounded one at every corner, and only its turns can be checked."""
     dx, dy, ds = np.diff(x_m), np.diff(y_m), np.diff(s_m)
     if ds.size < 3:
         return 1.0, float(x_m[0]), float(y_m[0])
@@ -63,6 +66,8 @@ def max_load_factor(
     gamma = np.arctan2(dz, GRID_M)
     flown = np.hypot(GRID_M, dz)
     gamma_rate = np.diff(gamma) / (0.5 * (flown[:-1] + flown[1:]))
+    if not with_pull_ups:
+        gamma_rate = np.zeros_like(gamma_rate)
     # air heading at the grid's interval midpoints, its rate at the interior grid points
     sig_mid = 0.5 * (sig[1:] + sig[:-1])
     keep = d_sig > 1e-9

@@ -244,7 +244,8 @@ def check_trajectory(
     gives the ground speed Vg and the air heading; the air heading's turn rate must stay within
     V / R and the ground slope within tan(limit) V / Vg; heading joints of the fitted trochoid
     arcs may kink by `WIND_HEADING_TOL_RAD`. With `load_factor_max` > 0 the load factor of
-    the turn and the pull-up together (`sim.evaluate.load_check`) stays within it."""
+    the turn and the pull-up together (`sim.evaluate.load_check`; the turn alone without a
+    pull-up radius, where the thesis's profile has corners) stays within it."""
     for name, v in (
         ("turn_radius_m", turn_radius_m),
         ("max_climb_rad", max_climb_rad),
@@ -279,7 +280,9 @@ def check_trajectory(
     )
     n_max_seen = 1.0
     if np.all(np.isfinite(z)):
-        n_max_seen, nx, ny = max_load_factor(s, x, y, z, airspeed_mps, (wx, wy) if windy else None)
+        n_max_seen, nx, ny = max_load_factor(
+            s, x, y, z, airspeed_mps, (wx, wy) if windy else None, pull_up_radius_m > 0.0
+        )
         if load_factor_max > 0.0 and n_max_seen > load_factor_max + LOAD_FACTOR_TOL_G:
             problems.append(
                 f"the turn and the pull-up at ({nx:.1f}, {ny:.1f}) need {n_max_seen:.3g} g, above "

@@ -122,3 +122,21 @@ def test_the_check_refuses_a_pull_up_in_a_turn_above_the_limit() -> None:
     # the same pull-up on a straight line is within 1.6 g, and no limit means no check
     assert _check(_pull_up_in(0.0, 60.0), 1.6).ok
     assert _check(_pull_up_in(1.0 / 40.0, 60.0), 0.0).ok
+
+
+def test_a_sharp_profile_is_checked_for_its_turns_alone() -> None:
+    """The thesis's profile (no pull-up radius) climbs from a corner: its pull-up term is
+    unbounded there, so the check measures the turn alone (the level 40 m turn's 1.242 g)."""
+    prims = _pull_up_in(1.0 / 40.0, 60.0).primitives
+    sharp = Trajectory(prims, np.array([0.0, 100.0, 400.0]), np.array([50.0, 50.0, 223.2]))
+    res = check_trajectory(
+        sharp,
+        turn_radius_m=40.0,
+        max_climb_rad=math.radians(30.0),
+        max_dive_rad=math.radians(30.0),
+        airspeed_mps=17.0,
+        pull_up_radius_m=0.0,
+        load_factor_max=1.7,
+    )
+    assert res.ok
+    assert res.max_load_factor == pytest.approx(math.hypot(1.0, 0.73675), abs=1e-3)
