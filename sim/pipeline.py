@@ -546,6 +546,8 @@ def run_scenario(
     write_flight_log(outdir / "flight.mcap", scn, flight.log, plan_doc, run.flown)
     timings["log"] = time.perf_counter() - t0
     metrics = run.metrics()  # the edge: from here on the report is its metrics.json form
+    if scn.mission.terrain is not None:
+        metrics["terrain_vertical_datum"] = scn.mission.terrain.vertical_datum
     if report:
         from sim.report.run_report import write_report
 

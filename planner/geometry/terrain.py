@@ -35,6 +35,9 @@ class Terrain:
     dx_m: float
     dy_m: float
     z_m: np.ndarray  # (ny, nx)
+    # What the heights are measured from, as the source states it (descriptive: plan.json and
+    # the report carry it); z is relative to the origin's altitude in that datum.
+    vertical_datum: str = ""
 
     def __post_init__(self) -> None:
         z = np.asarray(self.z_m, dtype=float)

@@ -17,6 +17,7 @@ ValueError. Nodes of the margin outside the raster take the nearest valid edge v
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -98,6 +99,7 @@ def load_geotiff(
         data = np.ma.filled(band, np.nan)
         inv = ~ds.transform
         crs = ds.crs
+        datum = vertical_datum(Path(path), crs.to_wkt())
         geographic = bool(crs.is_geographic)
         res = ds.res
     field = np.asarray(field_xy, dtype=float)
@@ -161,7 +163,30 @@ def load_geotiff(
         filled = np.where(np.isnan(filled), np.nanmean(data), filled)
     col, row = to_pixels(gx, gy)
     z = _sample(filled, col, row) - float(origin[2])
-    return Terrain(x0_m=float(x0), y0_m=float(y0), dx_m=float(step_m), dy_m=float(step_m), z_m=z)
+    return Terrain(
+        x0_m=float(x0),
+        y0_m=float(y0),
+        dx_m=float(step_m),
+        dy_m=float(step_m),
+        z_m=z,
+        vertical_datum=datum,
+    )
+
+
+_VERTICAL_CRS = re.compile(r'\b(?:VERTCRS|VERT_CS|VERTICALCRS)\s*\[\s*"([^"]+)"')
+
+
+def vertical_datum(path: Path, crs_wkt: str) -> str:
+    """The vertical datum of an elevation raster as it states it: the vertical part of a
+    compound CRS (WKT VERTCRS / VERT_CS), else the EGM96 geoid for an SRTM `.hgt` tile (NASA
+    and USGS distribute SRTM heights above EGM96), else that the raster does not state one.
+    """
+    m = _VERTICAL_CRS.search(crs_wkt)
+    if m is not None:
+        return m.group(1)
+    if Path(path).suffix.lower() == ".hgt":
+        return "EGM96 geoid (SRTM)"
+    return "not stated by the raster (heights read in the datum of origin.alt_m)"
 
 
 def write_geotiff(

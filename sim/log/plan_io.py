@@ -96,6 +96,9 @@ def plan_to_dict(
         "pull_up_radius_m": _r(plan.mission.airframe.pull_up_radius_m),
         "load_factor_max": _r(plan.mission.airframe.load_factor_max),
         "coverage_band_m": _r(plan.mission.options.coverage_band_m),
+        "terrain_vertical_datum": (
+            None if plan.mission.terrain is None else plan.mission.terrain.vertical_datum
+        ),
         "segments": [
             {
                 "index": s.index,

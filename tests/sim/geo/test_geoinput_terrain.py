@@ -307,3 +307,21 @@ def test_a_hill_hides_the_ground_behind_it():
     # straight down (rays at least 80 deg below the horizon, the wall at most 15 m per metre)
     # the screen lets every ray through unmarched or marched clear: same area as open ground
     assert _walled_flight(0.0, 15.0) == pytest.approx(_walled_flight(0.0, 0.0), rel=1e-9)
+
+
+def test_the_vertical_datum_is_the_rasters_own(tmp_path: Path):
+    from sim.geo.geotiff import vertical_datum
+
+    wkt1 = (
+        'COMPD_CS["WGS 84 + EGM96 height",GEOGCS["WGS 84",DATUM["WGS_1984"]],'
+        'VERT_CS["EGM96 height",VERT_DATUM["EGM96 geoid",2005]]]'
+    )
+    wkt2 = 'COMPOUNDCRS["NAD83 + NAVD88",GEOGCRS["NAD83"],VERTCRS["NAVD88 height",VDATUM["x"]]]'
+    assert vertical_datum(Path("dem.tif"), wkt1) == "EGM96 height"
+    assert vertical_datum(Path("dem.tif"), wkt2) == "NAVD88 height"
+    assert vertical_datum(Path("N50E014.HGT"), 'GEOGCS["WGS 84"]') == "EGM96 geoid (SRTM)"
+    tif = tmp_path / "slope.tif"
+    _write_slope_and_hill(tif)
+    field = np.array([[0, 0], [500, 0], [500, 500], [0, 500]], dtype=float)
+    t = load_geotiff(tif, ORIGIN, field, margin_m=200.0)
+    assert t.vertical_datum.startswith("not stated by the raster")
