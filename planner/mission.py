@@ -38,6 +38,9 @@ class Airframe:
     pull_up_radius_m: float = 0.0
     # Body pitch in level cruise (the trim angle of attack); the planned camera frames add it.
     cruise_pitch_rad: float = 0.0
+    # The fastest roll the planner may ask for: the sharpness of the continuous-curvature turns
+    # (`PlannerOptions.turns`, planner.curves.ccturns.sharpness_1pm2); the X8's measured limit.
+    roll_rate_max_rad_s: float = math.radians(45.0)
 
 
 @dataclass(frozen=True)
@@ -90,6 +93,8 @@ class Hole:
 Direction = Literal["auto", "edges"] | float
 # PlannerOptions.method: the proposed method (chapter 4) or the reference of 2.5 / 5.5.
 PLANNER_METHODS = ("thesis", "reference", "reference_loops")
+# PlannerOptions.turns: Dubins's turns (curvature jumps, the thesis) or continuous-curvature ones.
+TURN_MODELS = ("dubins", "continuous")
 
 
 @dataclass(frozen=True)
@@ -137,6 +142,9 @@ class PlannerOptions:
     home_xy); None: back at home. free_end: the tour ends at the exit of its last pass (an open
     tour for comparison with planners that report one); without home_xy it starts free too, at
     its first pass (`has_depot`, `planner.tour.nodes.depot_ends`).
+    turns: "dubins" (the thesis: arcs entered and left with a step of curvature) or
+    "continuous" (every change of curvature a clothoid at the sharpness of the airframe's roll
+    rate, planner.curves.ccturns; still air, the thesis's method on a convex field).
     """
 
     direction: Direction = "auto"
@@ -160,6 +168,7 @@ class PlannerOptions:
     min_coverage: float | None = None
     end_xy: tuple[float, float] | None = None
     free_end: bool = False
+    turns: str = "dubins"
 
     @property
     def has_depot(self) -> bool:

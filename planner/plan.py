@@ -32,6 +32,8 @@ def plan(mission: Mission) -> CoveragePlan:
     o = mission.options
     if o.end_xy is not None and o.home_xy is None:
         raise PlanningError("planner.end is a landing point after a take-off from planner.home")
+    if o.turns == "continuous":
+        check_continuous(mission)
     if mission.options.method != "thesis":
         if o.end_xy is not None or o.free_end:
             raise PlanningError(f"planner.end is not planned by the {o.method} method")
@@ -40,6 +42,28 @@ def plan(mission: Mission) -> CoveragePlan:
         except ValueError as e:
             raise PlanningError(str(e)) from None
     return plan_for_coverage(mission, plan_method)
+
+
+def check_continuous(mission: Mission) -> None:
+    """PlanningError unless continuous-curvature turns are planned for this mission: still air,
+    the thesis's method, a convex field without holes or terrain, no headland turns."""
+    o = mission.options
+    if o.method != "thesis":
+        raise PlanningError(f"planner.turns: continuous is not planned by the {o.method} method")
+    if any(v != 0.0 for v in o.wind_enu_mps):
+        raise PlanningError(
+            "planner.turns: continuous plans in still air only for now (give planner.wind: none "
+            "or planner.turns: dubins)"
+        )
+    if not mission.is_simple_convex():
+        raise PlanningError(
+            "planner.turns: continuous plans convex fields without holes or terrain only for now"
+        )
+    if mission.obstacles and o.headlands != "never":
+        raise PlanningError(
+            "planner.turns: continuous does not plan headland turns yet (give planner.headlands: "
+            "never)"
+        )
 
 
 def plan_method(mission: Mission) -> CoveragePlan:

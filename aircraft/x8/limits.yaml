@@ -39,6 +39,14 @@ min_pull_up_radius_m: 60.0
 # Bank limit for guidance. Load factor 1.56, stall speed in the turn 13.4 m/s (below cruise).
 bank_max_deg: 50.0
 
+# Roll rate the planner may ask for: the sharpness of continuous-curvature turns
+# (planner.turns: continuous; sigma = g roll_rate / V^3, planner.curves.ccturns). With the
+# autopilot's inner roll loop (sim.flight.autopilot.x8) a step from level to 40 deg of bank takes
+# 0.45 s to the right and 0.63 s to the left (mean 89 and 63 deg/s; the model's own roll/yaw
+# asymmetry, issue 20); the limit keeps 30 % below the slower, and below the guidance's 60 deg/s
+# bank-command rate limit (test_roll_rate_from_level_to_40_deg).
+roll_rate_max_deg_s: 45.0
+
 # 1 g stall speed: the slowest airspeed at which JSBSim trims level flight on the
 # attached-flow branch (alpha <= 9.5 deg, C_L peak at 9.7 deg), found by bisection to 0.05 m/s
 # (test_stall_speed_is_the_slowest_level_trim); 10.77 m/s with the trim thrust.
@@ -49,3 +57,4 @@ measured:
   turn_radius_at_bank_max_m: 30.8   # steady ground radius at 50 deg bank, 17 m/s (45 deg: 35.7)
   sustained_climb_deg: 38.7         # full throttle, airspeed held at 17 m/s
   dive_40m_airspeed_mps: 28.1       # airspeed after 40 m of descent at 30 deg, idle
+  roll_rate_0_40_deg_s: 63.2        # mean roll rate, level to 40 deg, the slower (left) way

@@ -1,7 +1,10 @@
-"""Trajectory: a chain of constant-curvature ground primitives with an altitude profile.
+"""Trajectory: a chain of ground primitives (lines, arcs, clothoids) with an altitude profile.
 
-A primitive is a straight line (curvature 0) or a circular arc (signed curvature, + is a left,
-counter-clockwise turn), parameterised by horizontal arc length s. A helix is an arc whose sweep
+A primitive is a straight line (curvature 0), a circular arc (signed curvature, + is a left,
+counter-clockwise turn) or a clothoid, whose curvature changes linearly from its start value at
+`sharpness_1pm2` per metre (the ramps of continuous-curvature turns, `planner.curves.ccturns`;
+positions by the Fresnel integrals of `planner.curves.clothoid`), parameterised by horizontal
+arc length s. A helix is an arc whose sweep
 may exceed 2 pi, with the altitude profile climbing along it. The altitude is one piecewise-linear
 function z(s) over the whole trajectory, so climbs can start inside a covering segment (thesis
 4.4) and cross primitive boundaries freely.
@@ -17,12 +20,15 @@ from typing import Literal
 
 import numpy as np
 
+from planner.curves.clothoid import clothoid_xy
+
 PrimitiveKind = Literal["cover", "maneuver"]
 
 
 @dataclass(frozen=True)
 class Primitive:
-    """One constant-curvature piece of ground track.
+    """One piece of ground track: curvature `curvature_1pm` at its start, changing at
+    `sharpness_1pm2` per metre along it (0: a line or an arc, the default).
 
     kind "cover" is (part of) covering segment `index`; "maneuver" belongs to maneuver `index`
     (the maneuver that follows covering segment `index` in flying order).
@@ -35,11 +41,24 @@ class Primitive:
     curvature_1pm: float
     kind: PrimitiveKind
     index: int
+    sharpness_1pm2: float = 0.0
+
+    def curvature_at(self, s_m: np.ndarray | float) -> np.ndarray:
+        """Signed curvature at distance s from the start (vectorised)."""
+        return self.curvature_1pm + self.sharpness_1pm2 * np.asarray(s_m, dtype=float)
+
+    @property
+    def end_curvature_1pm(self) -> float:
+        return float(self.curvature_1pm + self.sharpness_1pm2 * self.length_m)
 
     def pose_at(self, s_m: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(x, y, yaw) at horizontal distance s from the primitive's start (vectorised)."""
         s = np.asarray(s_m, dtype=float)
         k = self.curvature_1pm
+        sig = self.sharpness_1pm2
+        if sig != 0.0:
+            dx, dy = clothoid_xy(self.yaw0_rad, k, sig, s)
+            return self.x0_m + dx, self.y0_m + dy, self.yaw0_rad + s * (k + 0.5 * sig * s)
         yaw = self.yaw0_rad + k * s
         if abs(k) < 1e-12:
             x = self.x0_m + s * np.cos(self.yaw0_rad)
@@ -54,9 +73,9 @@ class Primitive:
         return float(x), float(y), float(yaw)
 
     def center_xy(self) -> tuple[float, float] | None:
-        """Turn centre of an arc, None for a line."""
+        """Turn centre of an arc, None for a line or a clothoid."""
         k = self.curvature_1pm
-        if abs(k) < 1e-12:
+        if abs(k) < 1e-12 or self.sharpness_1pm2 != 0.0:
             return None
         return (
             self.x0_m - np.sin(self.yaw0_rad) / k,
@@ -124,12 +143,12 @@ class Trajectory:
         return np.clip(i, 0, len(self.primitives) - 1)
 
     def _params(self) -> tuple[np.ndarray, ...]:
-        """Per-primitive (x0, y0, yaw0, curvature) arrays, cached."""
+        """Per-primitive (x0, y0, yaw0, curvature, sharpness) arrays, cached."""
         cached = self.__dict__.get("_param_cache")
         if cached is None:
             cached = tuple(
                 np.array([getattr(p, a) for p in self.primitives], dtype=float)
-                for a in ("x0_m", "y0_m", "yaw0_rad", "curvature_1pm")
+                for a in ("x0_m", "y0_m", "yaw0_rad", "curvature_1pm", "sharpness_1pm2")
             )
             object.__setattr__(self, "_param_cache", cached)
         return cached
@@ -137,13 +156,21 @@ class Trajectory:
     def sample_at(self, s_m: np.ndarray) -> TrajectorySamples:
         s = np.clip(np.asarray(s_m, dtype=float), 0.0, self.length_m)
         idx = self.primitive_index_at(s)
-        x0, y0, yaw0, kk = (a[idx] for a in self._params())
+        x0, y0, yaw0, kk, ss = (a[idx] for a in self._params())
         u = s - self.s_start_m[idx]
         yaw = yaw0 + kk * u
         straight = np.abs(kk) < 1e-12
         k_safe = np.where(straight, 1.0, kk)
         x = np.where(straight, x0 + u * np.cos(yaw0), x0 + (np.sin(yaw) - np.sin(yaw0)) / k_safe)
         y = np.where(straight, y0 + u * np.sin(yaw0), y0 - (np.cos(yaw) - np.cos(yaw0)) / k_safe)
+        spiral = np.flatnonzero(ss != 0.0)
+        if spiral.size:  # clothoids: Fresnel positions, linear curvature (lines and arcs as above)
+            us, sg = u[spiral], ss[spiral]
+            dx, dy = clothoid_xy(yaw0[spiral], kk[spiral], sg, us)
+            x[spiral] = x0[spiral] + dx
+            y[spiral] = y0[spiral] + dy
+            yaw[spiral] += 0.5 * sg * us * us
+            kk = kk + ss * u
         return TrajectorySamples(
             s_m=s,
             x_m=x,

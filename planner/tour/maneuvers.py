@@ -4,7 +4,9 @@ The tour kernel (`planner.tour.build`) and the convex method ask the model of th
 (`maneuver_model`) for the maneuvers' costs, their flown primitives, the altitude profile and
 the plan's cost, instead of branching on the wind:
 
-- `StillAir`: shortest Dubins paths (thesis 4.2, `planner.tour.still_air`), costs are lengths,
+- `StillAir`: shortest Dubins paths (thesis 4.2, `planner.tour.still_air`), or continuous-
+  curvature ones with `PlannerOptions.turns` "continuous" (`planner.curves.ccturns`), costs
+  are lengths,
   the plan's cost is the 3D length plus k times the coverage lost (thesis eq. 4.7).
 - `SteadyWind`: minimum-time paths planned air-relative, whose ground tracks are trochoids
   (McGee and Hedrick 2005; Techy and Woolsey 2009; `planner.tour.wind`), costs are times as
@@ -80,7 +82,12 @@ class StillAir:
         m = self.mission
         depot = depot_ends(m) if m.options.has_depot else None
         return still_air.cost_matrix_2d(
-            seg, m.airframe.turn_radius_m, m.options.home_xy, m.options.run_in_m, depot=depot
+            seg,
+            m.airframe.turn_radius_m,
+            m.options.home_xy,
+            m.options.run_in_m,
+            depot=depot,
+            sigma_1pm2=still_air.turn_sharpness(m),
         )
 
     def obstacle_costs(self, seg, cost, obst, nodes, refine):
@@ -90,8 +97,9 @@ class StillAir:
 
     def primitives(self, nodes, a_pose, b_pose, run_out, run_in, index, word):
         r = self.mission.airframe.turn_radius_m
+        sigma = still_air.turn_sharpness(self.mission)
         return still_air.maneuver_primitives(
-            nodes, a_pose, b_pose, r, run_out, run_in, index, word=word
+            nodes, a_pose, b_pose, r, run_out, run_in, index, word=word, sigma_1pm2=sigma
         )
 
     def tour_profile(self, flat, obst):

@@ -2,7 +2,11 @@
 
 A maneuver from a segment's exit to the next one's entry is the run-out straight, the shortest
 Dubins path of the airframe's turning radius (Dubins 1957; thesis 3.3, 4.2), and the run-in
-straight. `cost_matrix_2d` gives the lengths between all node exits and entries at once
+straight. With `PlannerOptions.turns` "continuous" the path is the shortest continuous-curvature
+one instead (`planner.curves.ccturns`, at the sharpness `turn_sharpness` of the airframe's roll
+rate); every function takes it as `sigma_1pm2` (None: Dubins).
+
+`cost_matrix_2d` gives the lengths between all node exits and entries at once
 (vectorised, `planner.curves.dubins.lengths_matrix`), `maneuver_primitives` the flown
 primitives of one, `back_and_forth_length_2d` the quick length of a back-and-forth tour that
 ranks sweep directions (thesis 4.1). The steady-wind analogues are in `planner.tour.wind`.
@@ -16,11 +20,26 @@ import math
 
 import numpy as np
 
-from planner.curves import dubins
+from planner.curves import ccturns, dubins
 from planner.curves.trajectory import Primitive
 from planner.geometry.segments import Segments, make_segments
 from planner.mission import Mission
 from planner.tour.nodes import HOME_HEADINGS, Nodes, segment_nodes
+
+
+def turn_sharpness(mission: Mission) -> float | None:
+    """The sharpness (1/m^2) of the mission's continuous-curvature turns; None for Dubins."""
+    if mission.options.turns != "continuous":
+        return None
+    af = mission.airframe
+    return ccturns.sharpness_1pm2(af.cruise_airspeed_mps, af.roll_rate_max_rad_s)
+
+
+def lengths_matrix(start_xy, start_yaw, end_xy, end_yaw, radius_m, sigma_1pm2=None):
+    """`dubins.lengths_matrix`, or `ccturns.lengths_matrix` at sharpness `sigma_1pm2`."""
+    if sigma_1pm2 is None:
+        return dubins.lengths_matrix(start_xy, start_yaw, end_xy, end_yaw, radius_m)
+    return ccturns.lengths_matrix(start_xy, start_yaw, end_xy, end_yaw, radius_m, sigma_1pm2)
 
 
 def cost_matrix_2d(
@@ -30,6 +49,7 @@ def cost_matrix_2d(
     run_m: float = 0.0,
     *,
     depot: tuple | None = None,
+    sigma_1pm2: float | None = None,
 ):
     """Maneuver lengths between all node exits and entries: (cost (N, N), home headings).
 
@@ -41,8 +61,8 @@ def cost_matrix_2d(
     costs nothing (the tour begins or ends at the pass itself).
     """
     nodes = segment_nodes(seg, run_m)
-    cost, _ = dubins.lengths_matrix(
-        nodes.man_exit_xy, nodes.exit_yaw, nodes.man_entry_xy, nodes.entry_yaw, radius_m
+    cost, _ = lengths_matrix(
+        nodes.man_exit_xy, nodes.exit_yaw, nodes.man_entry_xy, nodes.entry_yaw, radius_m, sigma_1pm2
     )
     cost = cost + 2.0 * run_m
     start, arrive = depot if depot is not None else (home_xy, home_xy)
@@ -56,12 +76,14 @@ def cost_matrix_2d(
     in_h = np.zeros(m, dtype=np.int64)
     if start is not None:
         hxy = np.repeat(np.asarray(start, dtype=float)[None, :], HOME_HEADINGS, axis=0)
-        out_c, _ = dubins.lengths_matrix(hxy, hs, nodes.man_entry_xy, nodes.entry_yaw, radius_m)
+        out_c, _ = lengths_matrix(
+            hxy, hs, nodes.man_entry_xy, nodes.entry_yaw, radius_m, sigma_1pm2
+        )
         full[m, :m] = out_c.min(axis=0) + run_m
         out_h = out_c.argmin(axis=0)
     if arrive is not None:
         hxy = np.repeat(np.asarray(arrive, dtype=float)[None, :], HOME_HEADINGS, axis=0)
-        in_c, _ = dubins.lengths_matrix(nodes.man_exit_xy, nodes.exit_yaw, hxy, hs, radius_m)
+        in_c, _ = lengths_matrix(nodes.man_exit_xy, nodes.exit_yaw, hxy, hs, radius_m, sigma_1pm2)
         full[:m, m] = in_c.min(axis=1) + run_m
         in_h = in_c.argmin(axis=1)
     return full, (out_h, in_h)
@@ -76,6 +98,7 @@ def maneuver_primitives(
     run_in: bool,
     index: int,
     word: str | None = None,
+    sigma_1pm2: float | None = None,
 ) -> tuple[str, list[Primitive]]:
     """Run-out straight, Dubins path, run-in straight from pose a (an exit) to pose b (an entry).
 
@@ -90,7 +113,12 @@ def maneuver_primitives(
     if run_in and run > 0:
         bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
     path = None
-    if word is not None:  # headland: a given word (planner.methods.headland)
+    if sigma_1pm2 is not None:
+        if word is not None:
+            path = ccturns.path_of_word(ax, ay, ayaw, bx, by, byaw, r, sigma_1pm2, word)
+        if path is None:
+            path = ccturns.shortest_path(ax, ay, ayaw, bx, by, byaw, r, sigma_1pm2)
+    elif word is not None:  # headland: a given word (planner.methods.headland)
         path = dubins.path_of_word(ax, ay, ayaw, bx, by, byaw, r, word)
     if path is None:
         path = dubins.shortest_path(ax, ay, ayaw, bx, by, byaw, r)
@@ -106,15 +134,15 @@ def back_and_forth_length_2d(mission: Mission, yaw_rad: float) -> float:
     nodes = segment_nodes(seg)
     n = seg.n
     best = math.inf
+    sigma = turn_sharpness(mission)
     for first in (0, 1):
         v = 2 * np.arange(n) + (first + np.arange(n)) % 2
         w = np.roll(v, -1)
-        turns = dubins.lengths_pairwise(
-            nodes.exit_xy[v],
-            nodes.exit_yaw[v],
-            nodes.entry_xy[w],
-            nodes.entry_yaw[w],
-            mission.airframe.turn_radius_m,
-        )
+        ends = (nodes.exit_xy[v], nodes.exit_yaw[v], nodes.entry_xy[w], nodes.entry_yaw[w])
+        r = mission.airframe.turn_radius_m
+        if sigma is None:
+            turns = dubins.lengths_pairwise(*ends, r)
+        else:
+            turns = ccturns.lengths_pairwise(*ends, r, sigma)
         best = min(best, float(turns.sum()))
     return float(seg.lengths_m.sum()) + best

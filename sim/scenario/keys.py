@@ -87,6 +87,7 @@ PLANNER_KEYS = (
     "headlands",
     "headland_margin_m",
     "method",
+    "turns",
     "wind",
 )
 PLANNER_WIND_KEYS = ("speed_mps", "from_deg")

@@ -41,6 +41,7 @@ LIMIT_KEYS = (
     "stall_speed_mps",
     "min_pull_up_radius_m",
     "cruise_pitch_deg",
+    "roll_rate_max_deg_s",
 )
 _MODEL_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.\-]*")
 
@@ -84,6 +85,7 @@ def _load_limits(
         "stall_speed_mps": {"gt": 0.0},
         "min_pull_up_radius_m": {"ge": 0.0},
         "cruise_pitch_deg": {"gt": -30.0, "lt": 30.0},
+        "roll_rate_max_deg_s": {"gt": 0.0, "le": 720.0},
     }
     for k in LIMIT_KEYS:
         if m.has(k):
@@ -148,6 +150,9 @@ def read_aircraft(ctx: Ctx, top: StrictMap, root: Path) -> tuple[Airframe, str |
         over("cruise_airspeed_mps", airspeed, "stall_speed_mps", "at or below", "m/s")
     if pull_up > 0.0 and pull_up < limits.get("min_pull_up_radius_m", 0.0):
         over("pull_up_radius_m", pull_up, "min_pull_up_radius_m", "below", "m")
+    # the roll rate is the model's (not overridable): the sharpness of continuous-curvature turns
+    roll_rate = limits.get("roll_rate_max_deg_s")
+    extra = {} if roll_rate is None else {"roll_rate_max_rad_s": math.radians(roll_rate)}
     airframe = Airframe(
         turn_radius_m=radius,
         max_climb_rad=math.radians(climb),
@@ -156,5 +161,6 @@ def read_aircraft(ctx: Ctx, top: StrictMap, root: Path) -> tuple[Airframe, str |
         bank_max_rad=math.radians(bank),
         pull_up_radius_m=pull_up,
         cruise_pitch_rad=math.radians(pitch0),
+        **extra,
     )
     return airframe, model, folder

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from planner.mission import PLANNER_METHODS, Airframe, CameraSpec, PlannerOptions
+from planner.mission import PLANNER_METHODS, TURN_MODELS, Airframe, CameraSpec, PlannerOptions
 from sim.flight.faults import AirspeedFault, FaultSpec, GpsFault, GustFault, MotorFault
 from sim.log.flightlog import DEFAULT_START_TIME_NS, start_time_ns
 from sim.scenario.bounds import MAX_WIND_FRACTION, bounds_of
@@ -230,6 +230,7 @@ def read_planner(
             "headland_margin_m", 5.0, unit="m", ge=0.0, **bounds_of("headland_margin_m")
         ),
         method=p.string("method", "thesis", PLANNER_METHODS),
+        turns=p.string("turns", "dubins", TURN_MODELS),
     )
 
 

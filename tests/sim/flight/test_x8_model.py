@@ -3,7 +3,9 @@
 Each figure the planner uses (aircraft/x8/limits.yaml) is measured here from the model itself,
 with simple proportional-integral holds written in this file (no autopilot of the project):
 level-flight trim, steady-turn radius at the bank limit, sustained climb angle, 30 deg dive,
-stall speed; plus the wind sign convention, property names and turbulence determinism.
+stall speed; plus the wind sign convention, property names and turbulence determinism. The roll
+rate is the one figure measured with the project's inner roll loop (sim.flight.autopilot.x8),
+the loop that flies it.
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ import numpy as np
 import pytest
 import yaml
 
+from sim.flight.autopilot.inner_loops import InnerLoops
+from sim.flight.autopilot.x8 import X8_PARAMS
 from sim.flight.jsbsim_plant import PROPERTY_NAMES, JSBSimPlant, TrimError
 from sim.flight.plant import AircraftState, Controls
 
@@ -155,6 +159,40 @@ def test_steady_turn_radius_at_bank_limit(plant: JSBSimPlant) -> None:
     # The planning radius leaves bank to spare; the measured radius matches limits.yaml.
     assert radius_m < 0.9 * LIMITS["min_turn_radius_m"]
     assert radius_m == pytest.approx(LIMITS["measured"]["turn_radius_at_bank_max_m"], abs=1.0)
+
+
+def _time_to_bank_s(plant: JSBSimPlant, bank_rad: float) -> float:
+    """Seconds from level cruise to `bank_rad` (signed) with the autopilot's inner roll loop
+    given a step command to it (pitch held level)."""
+    st = plant.reset(0.0, 0.0, 100.0, 0.0, V_CRUISE)
+    trim = plant.trim_controls()
+    inner = InnerLoops(X8_PARAMS.inner)
+    for _ in range(120 * 3):
+        ail, ele, rud = inner.command(
+            plant.dt_s,
+            bank_rad,
+            math.radians(LIMITS["cruise_pitch_deg"]),
+            st.roll_rad,
+            st.pitch_rad,
+            st.p_radps,
+            st.q_radps,
+            st.r_radps,
+            st.airspeed_mps,
+        )
+        st = plant.step(Controls(ail, ele, rud, trim.throttle_norm))
+        if math.copysign(1.0, bank_rad) * st.roll_rad >= abs(bank_rad):
+            return st.t_s
+    raise AssertionError(f"never reached {math.degrees(bank_rad):.0f} deg of bank in 3 s")
+
+
+def test_roll_rate_from_level_to_40_deg(plant: JSBSimPlant) -> None:
+    """The mean roll rate from level to 40 deg of bank, both ways: the slower keeps 30 % above
+    the planner's roll_rate_max_deg_s (the sharpness of continuous-curvature turns)."""
+    rates = [40.0 / _time_to_bank_s(plant, math.radians(s * 40.0)) for s in (1.0, -1.0)]
+    slower = min(rates)
+    assert slower == pytest.approx(LIMITS["measured"]["roll_rate_0_40_deg_s"], abs=3.0)
+    assert LIMITS["roll_rate_max_deg_s"] <= 0.72 * slower
+    assert max(rates) > slower  # right rolls faster than left (the asymmetry of issue 20)
 
 
 def test_sustained_climb_at_full_throttle_exceeds_max_climb(plant: JSBSimPlant) -> None:
