@@ -93,23 +93,37 @@ def profile_knots_s(alt_s_m: np.ndarray, alt_z_m: np.ndarray, tol_m: float) -> n
 CURVE_RUN_KAPPA_RATIO = 1.25  # consecutive arcs within this ratio of curvature are one curve
 
 
+def peak_curvature(p) -> float:
+    """A primitive's signed curvature of largest magnitude: an arc's own, a clothoid's (a ramp
+    of a continuous-curvature turn) at whichever end it is larger."""
+    k0 = p.curvature_1pm
+    k1 = k0 + p.sharpness_1pm2 * p.length_m
+    return k1 if abs(k1) > abs(k0) else k0
+
+
+def turn_rad(p) -> float:
+    """How far a primitive turns, |int k ds| (a clothoid's curvature is linear along it)."""
+    return abs(p.length_m * (p.curvature_1pm + 0.5 * p.sharpness_1pm2 * p.length_m))
+
+
 def curve_runs(primitives) -> list[tuple[int, int]]:
     """(first, last) indices of the runs of consecutive arcs that turn the same way with
     curvatures within `CURVE_RUN_KAPPA_RATIO` of each other: one arc, or a trochoidal turn that
-    the wind planner (planner.curves.trochoid) splits into arcs of 2 m. A run is chorded as one
+    the wind planner (planner.curves.trochoid) splits into arcs of 2 m, or a continuous-curvature
+    turn (its ramps count with their `peak_curvature`). A run is chorded as one
     curve, so a waypoint is not put at each piece's start (legs of 2 m, shorter than one
     navigation update of the autopilot)."""
     runs: list[tuple[int, int]] = []
     n = len(primitives)
     i = 0
     while i < n:
-        k = primitives[i].curvature_1pm
+        k = peak_curvature(primitives[i])
         if abs(k) <= 1e-12 or primitives[i].length_m <= 0.0:
             i += 1
             continue
         j = i
         while j + 1 < n:
-            k1, k2 = primitives[j].curvature_1pm, primitives[j + 1].curvature_1pm
+            k1, k2 = peak_curvature(primitives[j]), peak_curvature(primitives[j + 1])
             if k1 * k2 <= 0.0 or max(abs(k1), abs(k2)) > CURVE_RUN_KAPPA_RATIO * min(
                 abs(k1), abs(k2)
             ):
@@ -118,6 +132,38 @@ def curve_runs(primitives) -> list[tuple[int, int]]:
         runs.append((i, j))
         i = j + 1
     return runs
+
+
+RAMP_GRID_M = 0.1  # where a continuous-curvature turn's chords are measured
+
+
+def ramp_run_s(traj, i: int, j: int, max_deviation_m: float) -> np.ndarray:
+    """Chord ends along a run of primitives with clothoids (a continuous-curvature turn): at
+    equal steps of psi(s) = int sqrt(|k|) ds, so that a chord of length h where the curvature
+    is k deviates about h^2 k / 8, the arc's rule wherever k is (on an arc: equal angles, as
+    `arc_step_rad`). That rule is approximate (15 % short where a ramp starts, where the chord
+    of y = sigma s^3 / 6 lies; more for long chords): the chords are measured on a
+    `RAMP_GRID_M` grid and their number raised by a quarter until none deviates more."""
+    ps = traj.primitives[i : j + 1]
+    s0 = float(traj.s_start_m[i])
+    s1 = float(traj.s_start_m[j] + ps[-1].length_m)
+    grid = np.linspace(s0, s1, max(2, math.ceil((s1 - s0) / RAMP_GRID_M) + 1))
+    smp = traj.sample_at(grid)
+    root = np.sqrt(np.abs(smp.curvature_1pm))
+    psi = np.concatenate([[0.0], np.cumsum(0.5 * (root[1:] + root[:-1]) * np.diff(grid))])
+    k_max = max(abs(peak_curvature(p)) for p in ps)
+    step = arc_step_rad(1.0 / k_max, max_deviation_m) / math.sqrt(k_max)
+    n = max(math.ceil(psi[-1] / step - 1e-9), 1)
+    while True:
+        ends = np.interp(np.linspace(0.0, psi[-1], n + 1), psi, grid)
+        ex, ey = np.interp(ends, grid, smp.x_m), np.interp(ends, grid, smp.y_m)
+        c = np.clip(np.searchsorted(ends, grid, side="right") - 1, 0, n - 1)  # chord of each
+        dx, dy = ex[c + 1] - ex[c], ey[c + 1] - ey[c]
+        ln = np.maximum(np.hypot(dx, dy), 1e-12)
+        dev = np.abs((smp.x_m - ex[c]) * dy - (smp.y_m - ey[c]) * dx) / ln
+        if float(dev.max()) <= max_deviation_m or n > 100_000:
+            return ends
+        n = math.ceil(1.25 * n)
 
 
 ARC_INSET_M = 2.0  # waypoints inside a long turn move this far towards its centre
@@ -141,10 +187,10 @@ def inset_long_turns(
     starts = traj.s_start_m
     for i, j in runs:
         ps = traj.primitives[i : j + 1]
-        if sum(p.length_m * abs(p.curvature_1pm) for p in ps) < ARC_INSET_MIN_TURN_RAD:
+        if sum(turn_rad(p) for p in ps) < ARC_INSET_MIN_TURN_RAD:
             continue
         m = (s_m > starts[i] + 1e-6) & (s_m < starts[j] + ps[-1].length_m - 1e-6)
-        left = math.copysign(inset_m, ps[0].curvature_1pm)  # the centre is on this side
+        left = math.copysign(inset_m, peak_curvature(ps[0]))  # the centre is on this side
         x[m] -= left * np.sin(yaw_rad[m])
         y[m] += left * np.cos(yaw_rad[m])
     return x, y
@@ -199,19 +245,27 @@ def plan_waypoints(
     starts = traj.s_start_m
     runs = curve_runs(traj.primitives)
     chords = {}
+    ramps = {}
     for i, j in runs:
         ps = traj.primitives[i : j + 1]
-        k_max = max(abs(p.curvature_1pm) for p in ps)
-        turn = sum(p.length_m * abs(p.curvature_1pm) for p in ps)
+        if any(p.sharpness_1pm2 != 0.0 for p in ps):
+            ramps[(i, j)] = ramp_run_s(traj, i, j, max_deviation_m)
+            chords[(i, j)] = ramps[(i, j)].size - 1
+            continue
+        k_max = max(abs(peak_curvature(p)) for p in ps)
+        turn = sum(turn_rad(p) for p in ps)
         chords[(i, j)] = max(math.ceil(turn / arc_step_rad(1.0 / k_max, max_deviation_m) - 1e-9), 1)
     check_item_count(sum(chords.values()), "chords on the arcs alone")
     interior = {m for i, j in runs for m in range(i + 1, j + 1)}
     pieces = [np.asarray([starts[m] for m in range(len(starts)) if m not in interior])]
     for (i, j), n in chords.items():
+        if (i, j) in ramps:
+            pieces.append(ramps[(i, j)])
+            continue
         # equal turn angles along the run (one arc: equal chords)
         ps = traj.primitives[i : j + 1]
         s_k = np.concatenate([[0.0], np.cumsum([p.length_m for p in ps])]) + starts[i]
-        phi = np.concatenate([[0.0], np.cumsum([p.length_m * abs(p.curvature_1pm) for p in ps])])
+        phi = np.concatenate([[0.0], np.cumsum([turn_rad(p) for p in ps])])
         pieces.append(np.interp(np.linspace(0.0, phi[-1], n + 1), phi, s_k))
     knots = profile_knots_s(traj.alt_s_m, traj.alt_z_m, ALT_TOLERANCE_M)
     knots = knots[(knots > 0.0) & (knots < traj.length_m)]

@@ -39,7 +39,8 @@ def checked_trajectory(doc: dict[str, Any], scn: Scenario | None, where: str) ->
     except ValueError as e:
         raise UserError(f"{where}: {e}") from None
     if scn is not None and scn.mission.options.method == "thesis":
-        require_valid_trajectory(scn.mission, traj, where)
+        turns = doc.get("turns", "dubins")
+        require_valid_trajectory(scn.mission, traj, where, turns=str(turns))
     return traj
 
 

@@ -13,7 +13,10 @@ knots) and the mission's limits, and checks the four properties the planner prom
 2. Curvature: |k| <= 1 / R for every primitive (the Dubins car of the thesis, section 2.2,
    Dubins 1957), and the Menger curvature 4 A / (a b c) of every three consecutive samples
    (the circle through them) does not exceed 1 / R either: this sees heading kinks and
-   mis-stated curvatures the declared numbers would hide.
+   mis-stated curvatures the declared numbers would hide. Clothoids (the ramps of
+   continuous-curvature turns) are integrated by the check's own rule
+   (`sim.evaluate.curvature_check`); for plans of continuous turns (`turns`), the curvature is
+   continuous and changes within the roll-rate bound (there too).
 3. Climb and dive: every slope of the altitude profile, atan(dz / ds), lies within
    [-max_dive, +max_climb] (the Dubins airplane's flight-path limits, Owen et al. 2014; thesis
    4.3, eqs. 4.1-4.6), the profile covers [0, length] and stays above the ground. With a
@@ -46,6 +49,7 @@ from shapely.geometry import Polygon
 from planner.curves.trajectory import Trajectory
 from planner.mission import Mission, Obstacle
 from sim.errors import UserError
+from sim.evaluate.curvature_check import check_continuity, clothoid_ends, rate_limit_1pm2
 
 __all__ = [
     "PlanCheck",
@@ -100,6 +104,9 @@ class PlanCheck:
     min_alt_m: float
     min_margin_m: float | None
     n_violating_samples: int
+    # continuous turns only (else 0): the largest curvature step at a joint, sampled rate
+    max_curvature_step_1pm: float = 0.0
+    max_curvature_rate_1pm2: float = 0.0
 
     @property
     def ok(self) -> bool:
@@ -110,17 +117,22 @@ def _wrap(a: np.ndarray) -> np.ndarray:
     return (a + np.pi) % (2.0 * np.pi) - np.pi
 
 
-def _ends(x0, y0, p0, k, L) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """End poses of primitives (vectorised); the arc formula for |k| > 0, the line otherwise."""
+def _ends(x0, y0, p0, k, L, sig=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """End poses of primitives (vectorised); the arc formula for |k| > 0, the line otherwise,
+    clothoids (sharpness `sig` != 0) by `curvature_check.clothoid_ends`."""
     p1 = p0 + k * L
     line = np.abs(k) < 1e-12
     ks = np.where(line, 1.0, k)
     x1 = np.where(line, x0 + L * np.cos(p0), x0 + (np.sin(p1) - np.sin(p0)) / ks)
     y1 = np.where(line, y0 + L * np.sin(p0), y0 - (np.cos(p1) - np.cos(p0)) / ks)
+    spiral = np.flatnonzero(sig != 0.0) if sig is not None else np.zeros(0, dtype=np.int64)
+    if spiral.size:
+        i = spiral
+        x1[i], y1[i], p1[i] = clothoid_ends(x0[i], y0[i], p0[i], k[i], sig[i], L[i])
     return x1, y1, p1
 
 
-def _samples(x0, y0, p0, k, L, step_m: float):
+def _samples(x0, y0, p0, k, L, step_m: float, sig):
     """Points every <= step_m along every primitive (both ends included), own formulas."""
     n = np.maximum(1, np.ceil(L / step_m).astype(np.int64))
     owner = np.repeat(np.arange(len(L)), n)
@@ -131,7 +143,7 @@ def _samples(x0, y0, p0, k, L, step_m: float):
     owner = np.concatenate([owner, [len(L) - 1]])
     u = np.concatenate([u, [L[-1]]])
     kk, pp = k[owner], p0[owner]
-    x, y, _ = _ends(x0[owner], y0[owner], pp, kk, u)
+    x, y, _ = _ends(x0[owner], y0[owner], pp, kk, u, sig[owner])
     s = np.concatenate([[0.0], np.cumsum(L)])[owner] + u
     return s, x, y
 
@@ -231,6 +243,7 @@ def check_trajectory(
     airspeed_mps: float = 17.0,
     wind_enu_mps: tuple[float, float] = (0.0, 0.0),
     pull_up_radius_m: float = 0.0,
+    curvature_rate_max_1pm2: float | None = None,
 ) -> PlanCheck:
     """Check continuity, curvature, climb/dive and obstacle clearance of `traj` (module doc).
 
@@ -238,7 +251,10 @@ def check_trajectory(
     air, as the aircraft flies them: from the ground course at every sample the wind triangle
     gives the ground speed Vg and the air heading; the air heading's turn rate must stay within
     V / R and the ground slope within tan(limit) V / Vg; heading joints of the fitted trochoid
-    arcs may kink by `WIND_HEADING_TOL_RAD`."""
+    arcs may kink by `WIND_HEADING_TOL_RAD`. With `curvature_rate_max_1pm2` (a plan of
+    continuous turns), the curvature must be continuous and change no faster than that
+    (`curvature_check.check_continuity`); None (Dubins turns, whose steps are by design): not
+    checked."""
     for name, v in (
         ("turn_radius_m", turn_radius_m),
         ("max_climb_rad", max_climb_rad),
@@ -259,6 +275,11 @@ def check_trajectory(
     s, x, y, max_k, max_mk, vg_int = _check_curvature(
         a, turn_radius_m, step_m, scale, airspeed_mps, (wx, wy) if windy else None, problems
     )
+    k_step = k_rate = 0.0
+    if curvature_rate_max_1pm2 is not None:
+        k_step, k_rate = check_continuity(
+            a, traj.closed, s, x, y, curvature_rate_max_1pm2, problems
+        )
     # 3. climb and dive
     z, max_climb, max_dive, max_kv, min_alt = _check_profile(
         traj,
@@ -301,14 +322,18 @@ def check_trajectory(
         min_alt_m=min_alt,
         min_margin_m=margin,
         n_violating_samples=n_bad,
+        max_curvature_step_1pm=k_step,
+        max_curvature_rate_1pm2=k_rate,
     )
 
 
 def _primitive_table(traj: Trajectory, problems: list[str]) -> np.ndarray:
-    """The primitives as rows (x0_m, y0_m, yaw0_rad, length_m, curvature_1pm); a non-finite
-    number (then zeroed) or a negative length (then 0) is a problem."""
+    """The primitives as rows (x0_m, y0_m, yaw0_rad, length_m, curvature_1pm, sharpness_1pm2);
+    a non-finite number (then zeroed) or a negative length (then 0) is a problem."""
     prims = traj.primitives
-    a = np.array([[p.x0_m, p.y0_m, p.yaw0_rad, p.length_m, p.curvature_1pm] for p in prims])
+    a = np.array(
+        [[p.x0_m, p.y0_m, p.yaw0_rad, p.length_m, p.curvature_1pm, p.sharpness_1pm2] for p in prims]
+    )
     if not np.all(np.isfinite(a)):
         i = int(np.flatnonzero(~np.all(np.isfinite(a), axis=1))[0])
         problems.append(f"primitive {i} has a non-finite number")
@@ -325,8 +350,8 @@ def _check_continuity(
 ) -> tuple[float, float, float]:
     """Check 1 (module doc): the largest position gap and heading jump between consecutive
     primitives, and the trajectory's scale (m) the position tolerance is relative to."""
-    x0, y0, p0, L, k = a.T
-    x1, y1, p1 = _ends(x0, y0, p0, k, L)
+    x0, y0, p0, L, k, sig = a.T
+    x1, y1, p1 = _ends(x0, y0, p0, k, L, sig)
     if closed:
         nx, ny, npsi = np.roll(x0, -1), np.roll(y0, -1), np.roll(p0, -1)
         idx = np.arange(len(a))
@@ -366,9 +391,9 @@ def _check_curvature(
     `wind`, the air-relative turn rate instead of the samples' curvature. Returns the samples
     (s, x, y), the largest declared and sampled curvature, and the ground speed of each sample
     interval in a wind (else None)."""
-    x0, y0, p0, L, k = a.T
+    x0, y0, p0, L, k, sig = a.T
     kmax_allowed = (1.0 / turn_radius_m) * (1.0 + CURVATURE_REL_TOL)
-    kabs = np.abs(k)
+    kabs = np.maximum(np.abs(k), np.abs(k + sig * L))  # a clothoid's largest is at an end
     max_k = float(kabs.max())
     if max_k > kmax_allowed and wind is None:
         i = int(np.argmax(kabs))
@@ -376,7 +401,7 @@ def _check_curvature(
             f"primitive {i} turns on a radius of {1.0 / max_k:.4g} m, tighter than the "
             f"turn radius {turn_radius_m:g} m"
         )
-    s, x, y = _samples(x0, y0, p0, k, L, step_m)
+    s, x, y = _samples(x0, y0, p0, k, L, step_m, sig)
     keep = np.concatenate([[True], np.diff(s) > 1e-9])
     s, x, y = s[keep], x[keep], y[keep]
     mk = _menger(x, y)
@@ -496,10 +521,15 @@ def _air_turn_rates(
 
 
 def check_mission_trajectory(
-    mission: Mission, traj: Trajectory, step_m: float = DEFAULT_STEP_M
+    mission: Mission, traj: Trajectory, step_m: float = DEFAULT_STEP_M, turns: str | None = None
 ) -> PlanCheck:
-    """`check_trajectory` with the limits, obstacles and clearances of `mission`."""
+    """`check_trajectory` with the limits, obstacles and clearances of `mission`; the plan's
+    `turns` (default: the mission's) "continuous" checks the curvature's continuity."""
     af, op = mission.airframe, mission.options
+    turns = op.turns if turns is None else turns
+    rate = None
+    if turns == "continuous":
+        rate = rate_limit_1pm2(af.cruise_airspeed_mps, af.roll_rate_max_rad_s)
     return check_trajectory(
         traj,
         turn_radius_m=af.turn_radius_m,
@@ -512,6 +542,7 @@ def check_mission_trajectory(
         airspeed_mps=af.cruise_airspeed_mps,
         wind_enu_mps=tuple(getattr(op, "wind_enu_mps", (0.0, 0.0))),
         pull_up_radius_m=af.pull_up_radius_m,
+        curvature_rate_max_1pm2=rate,
     )
 
 
@@ -535,12 +566,17 @@ def require_valid(plan, where: str = "plan", step_m: float | None = None) -> Pla
 
 
 def require_valid_trajectory(
-    mission: Mission, traj: Trajectory, where: str = "plan", step_m: float | None = None
+    mission: Mission,
+    traj: Trajectory,
+    where: str = "plan",
+    step_m: float | None = None,
+    turns: str | None = None,
 ) -> PlanCheck:
-    """`check_mission_trajectory` (step: `check_step_m`), raising `PlanCheckError` (one line:
-    `where` and the first problems): a plan read from a file is checked as a planned one is."""
+    """`check_mission_trajectory` (step: `check_step_m`; `turns`: the plan's), raising
+    `PlanCheckError` (one line: `where` and the first problems): a plan read from a file is
+    checked as a planned one is."""
     res = check_mission_trajectory(
-        mission, traj, check_step_m(mission) if step_m is None else step_m
+        mission, traj, check_step_m(mission) if step_m is None else step_m, turns
     )
     if not res.ok:
         more = f" (and {len(res.problems) - 2} more)" if len(res.problems) > 2 else ""

@@ -19,7 +19,9 @@ Format (schema "skysweep.plan/1"), documented in docs/plan-json.md:
   "outside", `depth_m`, `n_passes`, `obstacle_top_m`) and `options` (every assignment planned:
   `inside_edges`, `length_m`, `cost_m`, `uncovered_area_m2`), see planner.methods.headland;
 - `solver`: name, runs, seed, cost and the back-and-forth cost, which one was kept;
-- `primitives` (exact geometry: x0, y0, yaw0, length, curvature, kind, index) and
+- `turns` (only in plans of continuous-curvature turns: "continuous"; absent is "dubins");
+- `primitives` (exact geometry: x0, y0, yaw0, length, curvature, kind, index, and with
+  continuous turns the curvature's change per metre, sharpness) and
   `altitude_profile` (knots s_m, z_m), from which `read_trajectory` rebuilds the Trajectory;
 - `trajectory`: [x, y, z] samples at most 1 m apart along the whole tour (closing on itself when
   the tour is closed).
@@ -75,6 +77,8 @@ def plan_to_dict(
     head: dict[str, Any] = {"schema": SCHEMA, "scenario_sha256": scenario_sha256}
     if inputs is not None:
         head["inputs"] = dict(inputs)
+    continuous = plan.mission.options.turns == "continuous"
+    turns: dict[str, Any] = {"turns": "continuous"} if continuous else {}
     return {
         **head,
         "origin": _origin(origin),
@@ -95,6 +99,7 @@ def plan_to_dict(
         "swath_m": _r(plan.mission.swath_m),
         "pull_up_radius_m": _r(plan.mission.airframe.pull_up_radius_m),
         "coverage_band_m": _r(plan.mission.options.coverage_band_m),
+        **turns,
         "segments": [
             {
                 "index": s.index,
@@ -147,6 +152,7 @@ def plan_to_dict(
                 _r(p.curvature_1pm, 12),
                 p.kind,
                 p.index,
+                *([_r(p.sharpness_1pm2, 15)] if continuous else []),
             ]
             for p in traj.primitives
         ],
@@ -265,8 +271,17 @@ def trajectory_from_dict(doc: Mapping[str, Any]) -> Trajectory:
     ValueError, naming what is missing, for a document that lacks them."""
     try:
         prims = tuple(
-            Primitive(float(x), float(y), float(yaw), float(ln), float(k), str(kind), int(i))
-            for x, y, yaw, ln, k, kind, i in doc["primitives"]
+            Primitive(
+                float(x),
+                float(y),
+                float(yaw),
+                float(ln),
+                float(k),
+                str(kind),
+                int(i),
+                float(rest[0]) if rest else 0.0,
+            )
+            for x, y, yaw, ln, k, kind, i, *rest in doc["primitives"]
         )
         prof = doc["altitude_profile"]
         s_m = np.asarray(prof["s_m"], dtype=float)

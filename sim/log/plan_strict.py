@@ -9,12 +9,15 @@ naming the file and the item (``runs/demo/plan.json: primitive 12: x0_m is NaN``
   `MAX_TRAJECTORY_SAMPLES`; the file itself is at most `MAX_PLAN_BYTES`, read with the bound
   applied: `sim.inputs.read_bounded`);
 - a primitive that is not ``[x0_m, y0_m, yaw0_rad, length_m, curvature_1pm, kind, index]``
-  with a known `kind` (`KINDS`), an integer `index` >= -1, a length in [0, `MAX_LENGTH_M`],
-  a start within `MAX_COORD_M` of the origin and, in still air, a curvature within the plan's
-  own ``1 / turn_radius_m`` (in a planning wind the ground track of a turn is tighter than the
+  (plans of continuous-curvature turns, ``"turns": "continuous"``, add ``sharpness_1pm2``,
+  the curvature's change per metre, as an eighth item) with a known `kind` (`KINDS`), an
+  integer `index` >= -1, a length in [0, `MAX_LENGTH_M`], a start within `MAX_COORD_M` of the
+  origin and, in still air, a curvature (at both ends) within the plan's own
+  ``1 / turn_radius_m`` (in a planning wind the ground track of a turn is tighter than the
   air's: the independent check measures it, `sim.evaluate.plan_check`);
 - a gap between consecutive primitives: the end of one (the constant-curvature end pose of
-  `planner.curves.trajectory.Primitive.end_pose`) more than `CONTINUITY_TOL_M` from the start
+  `planner.curves.trajectory.Primitive.end_pose`, a clothoid's by
+  `planner.curves.clothoid.clothoid_xy`) more than `CONTINUITY_TOL_M` from the start
   of the next (the heading is the independent check's: the reference methods' sharp corners
   keep the position and turn on the spot, by design);
 - an altitude profile whose knots `s_m` decrease, do not start at 0 or end at the primitives'
@@ -35,6 +38,8 @@ from typing import Any
 
 import numpy as np
 
+from planner.curves.clothoid import clothoid_xy
+
 __all__ = [
     "CONTINUITY_TOL_M",
     "KINDS",
@@ -52,6 +57,7 @@ __all__ = [
 
 KINDS = ("cover", "maneuver")
 PRIMITIVE_FIELDS = ("x0_m", "y0_m", "yaw0_rad", "length_m", "curvature_1pm", "kind", "index")
+TURNS = ("dubins", "continuous")
 MAX_PLAN_BYTES = 200_000_000
 MAX_PRIMITIVES = 1_000_000
 MAX_PROFILE_KNOTS = 5_000_000
@@ -114,7 +120,10 @@ def check_plan_document(doc: Any) -> None:
         raise PlanDocumentError(
             f"primitives: {len(prims)} of them, more than the limit of {MAX_PRIMITIVES}"
         )
-    table = _primitive_table(prims)
+    turns = doc.get("turns", "dubins")
+    if turns not in TURNS:
+        raise PlanDocumentError(f"turns: {turns!r} is not one of {', '.join(TURNS)}")
+    table = _primitive_table(prims, 8 if turns == "continuous" else 7)
     radius = doc.get("turn_radius_m")
     wind = doc.get("wind_enu_mps") or (0.0, 0.0)
     still = isinstance(wind, list | tuple) and all(v == 0 for v in wind)
@@ -125,12 +134,22 @@ def check_plan_document(doc: Any) -> None:
     _check_samples(doc.get("trajectory"))
 
 
-def _primitive_table(prims: list) -> np.ndarray:
-    """The primitives' numbers as rows (x0, y0, yaw0, length, curvature), every item checked."""
+def _primitive_table(prims: list, n_fields: int = 7) -> np.ndarray:
+    """The primitives' numbers as rows (x0, y0, yaw0, length, curvature, sharpness), every item
+    checked; `n_fields` 8: each has its sharpness as the eighth item (else it is 0)."""
     rows = []
+    names = PRIMITIVE_FIELDS + (("sharpness_1pm2",) if n_fields == 8 else ())
     for i, p in enumerate(prims):
-        if not isinstance(p, list) or len(p) != len(PRIMITIVE_FIELDS):
-            raise PlanDocumentError(f"primitive {i}: not a list of {', '.join(PRIMITIVE_FIELDS)}")
+        if not isinstance(p, list) or len(p) != n_fields:
+            raise PlanDocumentError(f"primitive {i}: not a list of {', '.join(names)}")
+        sharp = 0.0
+        if n_fields == 8:
+            bad = _bad_number(p[7])
+            if bad or isinstance(p[7], bool) or not isinstance(p[7], (int, float)):
+                raise PlanDocumentError(
+                    f"primitive {i}: sharpness_1pm2 {bad or f'is {p[7]!r}, not a number'}"
+                )
+            sharp = float(p[7])
         for name, v in zip(PRIMITIVE_FIELDS[:5], p[:5], strict=True):
             bad = _bad_number(v)
             if bad or isinstance(v, bool) or not isinstance(v, (int, float)):
@@ -152,29 +171,34 @@ def _primitive_table(prims: list) -> np.ndarray:
                 f"primitive {i}: starts at ({x0:g}, {y0:g}) m, more than {MAX_COORD_M:g} m "
                 "from the origin"
             )
-        rows.append([float(v) for v in p[:5]])
+        rows.append([*(float(v) for v in p[:5]), sharp])
     return np.array(rows, dtype=float)
 
 
 def _check_curvature(a: np.ndarray, radius_m: float) -> None:
-    k = np.abs(a[:, 4])
+    k = np.maximum(np.abs(a[:, 4]), np.abs(a[:, 4] + a[:, 5] * a[:, 3]))  # both ends
     over = k > (1.0 + _CURVATURE_REL_TOL) / radius_m
     if np.any(over):
         i = int(np.flatnonzero(over)[0])
         raise PlanDocumentError(
-            f"primitive {i}: curvature_1pm {a[i, 4]:g} is a turn of radius {1.0 / k[i]:.4g} m, "
+            f"primitive {i}: curvature_1pm {k[i]:g} is a turn of radius {1.0 / k[i]:.4g} m, "
             f"tighter than the plan's turn_radius_m {radius_m:g}"
         )
 
 
 def _check_continuity(a: np.ndarray) -> float:
     """Each primitive starts where the previous one ends; the total length."""
-    x0, y0, p0, length, k = a.T
+    x0, y0, p0, length, k, sig = a.T
     p1 = p0 + k * length
     straight = np.abs(k) < 1e-12
     ks = np.where(straight, 1.0, k)
     x1 = np.where(straight, x0 + length * np.cos(p0), x0 + (np.sin(p1) - np.sin(p0)) / ks)
     y1 = np.where(straight, y0 + length * np.sin(p0), y0 - (np.cos(p1) - np.cos(p0)) / ks)
+    spiral = np.flatnonzero(sig != 0.0)
+    if spiral.size:
+        i = spiral
+        dx, dy = clothoid_xy(p0[i], k[i], sig[i], length[i])
+        x1[i], y1[i] = x0[i] + dx, y0[i] + dy
     gap = np.hypot(x0[1:] - x1[:-1], y0[1:] - y1[:-1])
     if gap.size and float(gap.max()) > CONTINUITY_TOL_M:
         i = int(np.argmax(gap))

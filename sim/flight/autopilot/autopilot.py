@@ -122,7 +122,12 @@ class Autopilot:
     ) -> None:
         self.params = params
         self.path = PathManager(trajectory)
-        self.l1 = L1Controller(params.l1)
+        l1p = params.l1
+        if l1p.ff_lead_ramp_s is not None and any(
+            p.sharpness_1pm2 != 0.0 for p in trajectory.primitives
+        ):  # continuous curvature: the feed-forward follows the ramps, lagged by the roll only
+            l1p = replace(l1p, ff_lead_s=l1p.ff_lead_ramp_s)
+        self.l1 = L1Controller(l1p)
         self.tecs = TECS(params.tecs)
         self.inner = InnerLoops(params.inner)
         self.point: PathPoint | None = None

@@ -34,6 +34,9 @@ class L1Params:
     """period_s [s], damping [-]: L1 loop dynamics (L1 = damping period V_g / pi);
     l1_min_m [m]: floor on L1; ff_gain [-]: 1 = full V_g^2 kappa feed-forward, 0 = none;
     ff_lead_s [s]: the curvature is read this far ahead (at the ground speed);
+    ff_lead_ramp_s [s] (None: ff_lead_s): the lead instead on a trajectory whose curvature is
+    continuous (continuous-curvature turns, their clothoid ramps: `Autopilot` picks it): the
+    roll loop's lag only, as the bank need not lead a step;
     xtrack_i_gain_1ps3 [(m/s^2)/(m s)]: cross-track integral gain; xtrack_i_band_m [m]: integrate
     only inside this band; accel_i_max_mps2 [m/s^2]: integrator clamp;
     bank_max_rad [rad], bank_rate_max_radps [rad/s]: limits on the bank command;
@@ -44,6 +47,7 @@ class L1Params:
     l1_min_m: float = 8.0
     ff_gain: float = 1.0
     ff_lead_s: float = 0.6
+    ff_lead_ramp_s: float | None = None
     accel_i_gain_1ps: float = 1.0
     accel_model_tau_s: float = 0.4
     xtrack_i_gain_1ps3: float = 0.0

@@ -1,11 +1,13 @@
 """Path manager: where the aircraft is along a planned trajectory, and what the path asks there.
 
-Walks the constant-curvature primitives of a `planner.curves.trajectory.Trajectory` by along-track
-position: the aircraft is projected onto the current primitive (orthogonal projection onto the
-line, radial projection onto the arc, as in Park, Deyst and How 2004, "A new nonlinear guidance
-logic for trajectory tracking", AIAA GNC, sec. III, where the path is described relative to the
-closest point), and the manager advances to the next primitive once the projection passes the
-current primitive's end. Only the current and the next primitive are ever candidates, so a closed
+Walks the primitives of a `planner.curves.trajectory.Trajectory` by along-track position: the
+aircraft is projected onto the current primitive (orthogonal projection onto the line, radial
+projection onto the arc, as in Park, Deyst and How 2004, "A new nonlinear guidance logic for
+trajectory tracking", AIAA GNC, sec. III, where the path is described relative to the closest
+point; onto a clothoid, the ramp of a continuous-curvature turn, by Newton's method on the
+along-track error from the last estimate, its positions by `planner.curves.clothoid`), and the
+manager advances to the next primitive once the projection passes the current primitive's end.
+Only the current and the next primitive are ever candidates, so a closed
 tour that passes near itself is never short-cut.
 
 Arc projection is continuous: the angle about the centre is unwrapped against the previous
@@ -21,6 +23,7 @@ import math
 from bisect import bisect_right
 from dataclasses import dataclass
 
+from planner.curves.clothoid import clothoid_xy_scalar
 from planner.curves.trajectory import Primitive, Trajectory
 
 _K_EPS = 1e-12
@@ -64,8 +67,11 @@ def project_onto_primitive(
     """(s_local_m, xtrack_m) of point (x, y) on the primitive's (extended) line or circle.
 
     For an arc, the answer is the along-track position closest to `s_guess_m` whose radial
-    projection is the point (the angle is unwrapped about the guess).
+    projection is the point (the angle is unwrapped about the guess). For a clothoid, the foot
+    of the perpendicular nearest the guess (`_Geom`'s Newton iteration).
     """
+    if prim.sharpness_1pm2 != 0.0:
+        return _Geom(prim).project(x_m, y_m, s_guess_m)
     k = prim.curvature_1pm
     if abs(k) < _K_EPS:
         c, s = math.cos(prim.yaw0_rad), math.sin(prim.yaw0_rad)
@@ -85,13 +91,14 @@ def project_onto_primitive(
 class _Geom:
     """One primitive as plain floats (the per-step maths stays in Python scalars, no numpy)."""
 
-    __slots__ = ("c0", "cx", "cy", "k", "length", "s0", "x0", "y0", "yaw0")
+    __slots__ = ("c0", "cx", "cy", "k", "length", "s0", "sig", "x0", "y0", "yaw0")
 
     def __init__(self, prim: Primitive) -> None:
         self.x0, self.y0, self.yaw0 = float(prim.x0_m), float(prim.y0_m), float(prim.yaw0_rad)
         self.c0, self.s0 = math.cos(self.yaw0), math.sin(self.yaw0)
         self.length, self.k = float(prim.length_m), float(prim.curvature_1pm)
-        if abs(self.k) < _K_EPS:
+        self.sig = float(prim.sharpness_1pm2)
+        if abs(self.k) < _K_EPS or self.sig != 0.0:
             self.cx = self.cy = 0.0
         else:
             self.cx, self.cy = self.x0 - self.s0 / self.k, self.y0 + self.c0 / self.k
@@ -99,6 +106,9 @@ class _Geom:
     def pose(self, s_m: float) -> tuple[float, float, float]:
         """(x, y, yaw) at distance s from the start: `Primitive.pose_at` in scalars."""
         k = self.k
+        if self.sig != 0.0:
+            dx, dy = clothoid_xy_scalar(self.yaw0, k, self.sig, s_m)
+            return self.x0 + dx, self.y0 + dy, self.yaw0 + s_m * (k + 0.5 * self.sig * s_m)
         yaw = self.yaw0 + k * s_m
         if abs(k) < _K_EPS:
             return self.x0 + s_m * self.c0, self.y0 + s_m * self.s0, yaw
@@ -107,6 +117,8 @@ class _Geom:
     def project(self, x_m: float, y_m: float, s_guess_m: float) -> tuple[float, float]:
         """`project_onto_primitive` in scalars."""
         k = self.k
+        if self.sig != 0.0:
+            return self._project_clothoid(x_m, y_m, s_guess_m)
         if abs(k) < _K_EPS:
             dx, dy = x_m - self.x0, y_m - self.y0
             return dx * self.c0 + dy * self.s0, self.c0 * dy - self.s0 * dx
@@ -115,6 +127,28 @@ class _Geom:
         th_guess = math.atan2(yg - self.cy, xg - self.cx)
         s_local = s_guess_m + wrap_pi(math.atan2(dy, dx) - th_guess) / k
         return s_local, 1.0 / k - math.copysign(math.hypot(dx, dy), k)
+
+    def curvature(self, s_m: float) -> float:
+        return self.k + self.sig * s_m
+
+    def _project_clothoid(self, x_m: float, y_m: float, s_guess_m: float) -> tuple[float, float]:
+        """Newton's method on the along-track error e(s) = (p - c(s)) . t(s), whose derivative
+        is -(1 - k(s) d), d the signed lateral offset; from the guess, clamped to one length
+        beyond either end."""
+        s = min(max(s_guess_m, -self.length), 2.0 * self.length)
+        lat = 0.0
+        for _ in range(12):
+            px, py, yaw = self.pose(s)
+            c, sn = math.cos(yaw), math.sin(yaw)
+            dx, dy = x_m - px, y_m - py
+            along = dx * c + dy * sn
+            lat = c * dy - sn * dx
+            d = 1.0 - (self.k + self.sig * s) * lat
+            step = along / (d if d > 0.2 else 0.2)
+            s += step
+            if abs(step) < 1e-7:
+                break
+        return s, lat
 
 
 class PathManager:
@@ -206,7 +240,7 @@ class PathManager:
                 "x_path_m": xp,
                 "y_path_m": yp,
                 "yaw_path_rad": (yawp + math.pi) % _TAU - math.pi,  # wrap_pi
-                "curvature_1pm": g.k,
+                "curvature_1pm": g.k + g.sig * s_clip,
                 "alt_cmd_m": self._altitude(s),
                 "gamma_cmd_rad": self._gamma_at(length if length < s else s),  # min(s, length)
                 "finished": self.finished,
@@ -246,4 +280,7 @@ class PathManager:
             s_m = s_m % length
         elif s_m >= length:
             return 0.0
-        return self._geom[self._index_at(0.0 if 0.0 > s_m else s_m)].k  # max(s_m, 0.0)
+        s_m = 0.0 if 0.0 > s_m else s_m  # max(s_m, 0.0)
+        i = self._index_at(s_m)
+        g = self._geom[i]
+        return g.k + g.sig * (s_m - self._s_start[i])

@@ -41,6 +41,7 @@ X8_PARAMS = AutopilotParams(
         bank_max_rad=math.radians(48.0),
         bank_rate_max_radps=math.radians(60.0),
         ff_lead_s=0.9,
+        ff_lead_ramp_s=0.3,
         accel_model_tau_s=0.5,
     ),
     tecs=TECSParams(

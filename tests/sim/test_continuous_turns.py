@@ -1,0 +1,158 @@
+"""Continuous-curvature turns on the sim side: plan.json (writer, strict reader), the independent
+check's curvature-continuity check, the path manager's clothoid projection, the L1 lead and the
+waypoint export of clothoids."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import LineString
+
+from planner.curves import ccturns
+from planner.curves.trajectory import Primitive, Trajectory
+from planner.mission import Airframe, CameraSpec, Mission, PlannerOptions
+from planner.plan import plan
+from planner.result import PlanningError
+from sim.evaluate.curvature_check import clothoid_ends
+from sim.evaluate.plan_check import check_mission_trajectory
+from sim.export_waypoints import plan_waypoints
+from sim.flight.autopilot.autopilot import Autopilot
+from sim.flight.autopilot.path_manager import PathManager, project_onto_primitive
+from sim.flight.autopilot.x8 import X8_PARAMS
+from sim.log.plan_io import plan_to_dict, trajectory_from_dict
+from sim.log.plan_strict import PlanDocumentError, check_plan_document
+
+SIGMA = ccturns.sharpness_1pm2(17.0, math.radians(45.0))
+
+
+def _mission(turns: str, **opts) -> Mission:
+    cam = CameraSpec(math.radians(79.6111), math.radians(60.0), side_overlap=0.1)
+    return Mission(
+        field_xy=((0.0, 0.0), (240.0, 0.0), (240.0, 150.0), (0.0, 150.0)),
+        airframe=Airframe(40.0, math.radians(30.0), math.radians(30.0)),
+        swath_m=cam.swath_m(20.0),
+        coverage_alt_m=20.0,
+        options=PlannerOptions(runs=1, time_limit_s=0.5, turns=turns, **opts),
+    )
+
+
+@pytest.fixture(scope="module")
+def cc_plan():
+    return plan(_mission("continuous"))
+
+
+@pytest.fixture(scope="module")
+def dubins_plan():
+    return plan(_mission("dubins"))
+
+
+def test_plan_json_carries_the_clothoids_and_reads_back_exactly(cc_plan, dubins_plan) -> None:
+    doc = json.loads(json.dumps(plan_to_dict(cc_plan)))
+    assert doc["turns"] == "continuous"
+    assert all(len(p) == 8 for p in doc["primitives"])
+    assert any(p[7] != 0.0 for p in doc["primitives"])
+    check_plan_document(doc)
+    back = trajectory_from_dict(doc)
+    s = np.linspace(0.0, back.length_m, 3001)
+    a, b = cc_plan.trajectory.sample_at(s), back.sample_at(s)
+    assert np.max(np.hypot(a.x_m - b.x_m, a.y_m - b.y_m)) < 1e-6
+    assert np.max(np.abs(a.curvature_1pm - b.curvature_1pm)) < 1e-9
+    # a Dubins plan's document is as before: no `turns`, seven items per primitive
+    ddoc = plan_to_dict(dubins_plan)
+    assert "turns" not in ddoc and all(len(p) == 7 for p in ddoc["primitives"])
+
+
+def test_strict_reader_refuses_bad_continuous_documents(cc_plan) -> None:
+    doc = json.loads(json.dumps(plan_to_dict(cc_plan)))
+    bad = copy.deepcopy(doc)
+    bad["turns"] = "smooth"
+    with pytest.raises(PlanDocumentError, match="turns: 'smooth' is not one of"):
+        check_plan_document(bad)
+    bad = copy.deepcopy(doc)
+    bad["primitives"][3] = bad["primitives"][3][:7]
+    with pytest.raises(PlanDocumentError, match=r"primitive 3: not a list of .*sharpness_1pm2"):
+        check_plan_document(bad)
+    bad = copy.deepcopy(doc)
+    i = next(j for j, p in enumerate(bad["primitives"]) if p[7] != 0.0)
+    bad["primitives"][i][7] = "steep"
+    with pytest.raises(PlanDocumentError, match=f"primitive {i}: sharpness_1pm2 is 'steep'"):
+        check_plan_document(bad)
+    # a clothoid read as an arc would not end where the next primitive starts
+    bad = copy.deepcopy(doc)
+    bad["primitives"][i][7] = 0.0
+    with pytest.raises(PlanDocumentError, match=f"primitive {i + 1}: starts .* from the end"):
+        check_plan_document(bad)
+
+
+def test_the_check_asks_continuity_of_continuous_plans_only(cc_plan, dubins_plan) -> None:
+    m = cc_plan.mission
+    ok = check_mission_trajectory(m, cc_plan.trajectory, 0.1)
+    assert ok.ok, ok.problems
+    assert ok.max_curvature_step_1pm < 1e-9
+    assert 0.9 * SIGMA < ok.max_curvature_rate_1pm2 < 1.1 * SIGMA  # the ramps, sampled
+    # a Dubins plan is not asked (its steps are by design) ...
+    assert check_mission_trajectory(dubins_plan.mission, dubins_plan.trajectory, 0.1).ok
+    # ... but fails when it claims continuous turns
+    res = check_mission_trajectory(m, dubins_plan.trajectory, 0.1, turns="continuous")
+    assert any(p.startswith("the curvature steps by 0.0") for p in res.problems)
+    assert any("the sampled path's curvature changes at" in p for p in res.problems)
+    # ramps sharper than the roll rate allows
+    slow = dataclasses.replace(m.airframe, roll_rate_max_rad_s=math.radians(30.0))
+    res = check_mission_trajectory(dataclasses.replace(m, airframe=slow), cc_plan.trajectory, 0.1)
+    assert any("faster than the roll-rate bound" in p for p in res.problems)
+
+
+def test_the_checks_clothoid_integration_agrees_with_the_planners() -> None:
+    p = Primitive(3.0, 4.0, 1.1, 20.0, -0.01, "maneuver", 0, sharpness_1pm2=2e-3)
+    x, y, h = clothoid_ends(3.0, 4.0, 1.1, -0.01, 2e-3, np.array([20.0, 7.0]))
+    ex, ey, eh = p.pose_at(np.array([20.0, 7.0]))
+    assert np.allclose(x, ex, atol=1e-9) and np.allclose(y, ey, atol=1e-9)
+    assert np.allclose(h, eh, atol=1e-15)
+
+
+def test_path_manager_projects_onto_a_clothoid() -> None:
+    p = Primitive(0.0, 0.0, 0.3, 16.0, 0.0, "maneuver", 0, sharpness_1pm2=SIGMA)
+    for s_true, lat in ((0.0, 1.5), (6.0, -2.0), (15.0, 3.0), (18.0, 0.5), (-2.0, -1.0)):
+        x, y, h = p.pose_at(s_true)
+        px, py = float(x) - lat * math.sin(h), float(y) + lat * math.cos(h)
+        s_loc, xt = project_onto_primitive(p, px, py, s_guess_m=max(s_true - 3.0, 0.0))
+        assert s_loc == pytest.approx(s_true, abs=1e-6)
+        assert xt == pytest.approx(lat, abs=1e-6)
+    arc = Primitive(*p.end_pose(), 30.0, SIGMA * 16.0, "maneuver", 0)
+    pm = PathManager(Trajectory((p, arc), np.array([0.0, 46.0]), np.array([20.0, 20.0])))
+    for s in (2.0, 8.0, 14.0, 20.0):
+        assert pm.curvature_at(s) == pytest.approx(min(s, 16.0) * SIGMA)
+        x, y, _ = pm.pose_at(s)
+        pt = pm.update(x, y)
+        assert pt.s_m == pytest.approx(s, abs=1e-6) and abs(pt.xtrack_m) < 1e-6
+        assert pt.curvature_1pm == pytest.approx(min(s, 16.0) * SIGMA)
+
+
+def test_the_feed_forward_leads_by_the_roll_lag_on_ramps(cc_plan, dubins_plan) -> None:
+    assert Autopilot(X8_PARAMS, cc_plan.trajectory).l1.params.ff_lead_s == 0.3
+    assert Autopilot(X8_PARAMS, dubins_plan.trajectory).l1.params.ff_lead_s == 0.9
+
+
+@pytest.mark.parametrize("dev", [0.1, 0.5, 2.0])
+def test_waypoints_chord_the_clothoids_within_the_deviation(cc_plan, dev) -> None:
+    doc = json.loads(json.dumps(plan_to_dict(cc_plan)))
+    wp = plan_waypoints(doc, max_deviation_m=dev)
+    smp = trajectory_from_dict(doc).sample(0.05)
+    line = LineString(np.column_stack([wp.x_m, wp.y_m]))
+    d = float(shapely.distance(shapely.points(smp.x_m, smp.y_m), line).max())
+    assert d <= dev + 1e-6
+    # the ramps are chorded with their arcs, not left as one straight leg
+    assert d > 0.3 * dev
+
+
+def test_continuous_turns_refuse_what_they_do_not_plan_yet() -> None:
+    with pytest.raises(PlanningError, match="still air only"):
+        plan(_mission("continuous", wind_enu_mps=(3.0, 0.0)))
+    with pytest.raises(PlanningError, match="not planned by the reference method"):
+        plan(_mission("continuous", method="reference"))
