@@ -6,9 +6,11 @@ w = 12.6 m); 40 m turn radius. Prints figures; it is not a pass/fail test. Targe
 239 segments planned end to end in under 3 s, the cost matrix in under 100 ms; the permissive
 backend within 0.5 % of LKH's total length; with 20 m obstacles on two sides, 239 segments
 planned in under 10 s with all edge directions by the thesis's method (`headlands: never`);
-`headlands: auto` also plans every inside/outside option per blocked side.
+`headlands: auto` also plans every inside/outside option per blocked side. The continuous-
+curvature turns (`turns: continuous`, at the default 45 deg/s roll rate) against Dubins's on
+the same fields, as ratios: cost matrix time, plan time, tour length.
 
-    .venv/bin/python benchmarks/plan_bench.py [--repeat 3] [--skip-obstacles]
+    .venv/bin/python benchmarks/plan_bench.py [--repeat 3] [--skip-obstacles] [--skip-turns]
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from planner.mission import Airframe, Mission, Obstacle, PlannerOptions
 from planner.plan import plan
 from planner.routing.gtsp import GtspProblem, back_and_forth, tour_cost
 from planner.routing.solvers import available, get_solver
-from planner.tour.still_air import cost_matrix_2d
+from planner.tour.still_air import cost_matrix_2d, turn_sharpness
 
 FIELDS = [
     ("500 m square, w=30", 500.0, 30.0),
@@ -56,7 +58,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--skip-obstacles", action="store_true")
+    ap.add_argument("--skip-turns", action="store_true")
     args = ap.parse_args()
+    if not args.skip_turns:
+        turns_table(args.repeat)
     backends = available()
     print(f"backends: {', '.join(backends)}; best of {args.repeat} runs (solves: 1 run)")
     print(
@@ -108,6 +113,33 @@ def main() -> None:
                 f"{label:22s} {mode:>9s} {len(p.segments):5d} {t_plan:7.2f} {p.length_m:10.1f} "
                 f"{100 * p.covered_fraction:7.2f}%"
             )
+
+
+def turns_table(repeat: int) -> None:
+    """Continuous-curvature turns against Dubins's: matrix and plan time, tour length."""
+    print("continuous-curvature turns / Dubins turns (direction 0, default solver)")
+    print(
+        f"{'field':22s} {'segs':>5s} {'matrix x':>9s} {'plan x':>7s} {'dubins m':>10s} "
+        f"{'contin. m':>10s} {'length x':>9s}"
+    )
+    for label, side, w in FIELDS:
+        seg = make_segments(square(side), 0.0, w)
+        plans, times, mats = {}, {}, {}
+        for turns in ("dubins", "continuous"):
+            m = Mission(
+                square(side), AF, w, 20.0, options=PlannerOptions(direction=0.0, turns=turns)
+            )
+            sigma = turn_sharpness(m)
+            mats[turns], _ = best_of(
+                lambda s=seg, sg=sigma: cost_matrix_2d(s, 40.0, None, sigma_1pm2=sg), repeat
+            )
+            times[turns], plans[turns] = best_of(lambda mm=m: plan(mm), 1)
+        d, c = plans["dubins"].length_m, plans["continuous"].length_m
+        print(
+            f"{label:22s} {seg.n:5d} {mats['continuous'] / mats['dubins']:9.2f} "
+            f"{times['continuous'] / times['dubins']:7.2f} {d:10.1f} {c:10.1f} {c / d:9.4f}"
+        )
+    print()
 
 
 if __name__ == "__main__":

@@ -102,8 +102,8 @@ class CCTurn:
         """The straight before and after a turn of deflection theta (0 from 2 delta up): x_Omega
         + y_Omega tan(theta/2) - (X + Y tan(theta/2)), (X, Y) the end of its first clothoid."""
         th = np.asarray(theta, dtype=float)
-        out = np.zeros(th.shape)
-        small = np.flatnonzero(th < 2.0 * self.delta_rad)
+        out = np.where(th == 0.0, self.x_omega_m, 0.0)  # no turn: X = Y = 0
+        small = np.flatnonzero((th > 0.0) & (th < 2.0 * self.delta_rad))
         if small.size:  # only those need the Fresnel integrals
             ts = th.ravel()[small]
             x, y = clothoid_xy(0.0, 0.0, self.sigma_1pm2, self.small_ramp_m(ts))

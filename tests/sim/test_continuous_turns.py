@@ -134,9 +134,13 @@ def test_path_manager_projects_onto_a_clothoid() -> None:
         assert pt.curvature_1pm == pytest.approx(min(s, 16.0) * SIGMA)
 
 
-def test_the_feed_forward_leads_by_the_roll_lag_on_ramps(cc_plan, dubins_plan) -> None:
-    assert Autopilot(X8_PARAMS, cc_plan.trajectory).l1.params.ff_lead_s == 0.3
-    assert Autopilot(X8_PARAMS, dubins_plan.trajectory).l1.params.ff_lead_s == 0.9
+def test_on_ramps_the_feed_forward_leads_less_and_the_integral_expects_less_lag(
+    cc_plan, dubins_plan
+) -> None:
+    ramps = Autopilot(X8_PARAMS, cc_plan.trajectory).l1.params
+    steps = Autopilot(X8_PARAMS, dubins_plan.trajectory).l1.params
+    assert (ramps.ff_lead_s, ramps.accel_model_tau_s) == (0.45, 0.2)
+    assert (steps.ff_lead_s, steps.accel_model_tau_s) == (0.9, 0.5)
 
 
 @pytest.mark.parametrize("dev", [0.1, 0.5, 2.0])

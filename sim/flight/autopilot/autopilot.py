@@ -123,10 +123,8 @@ class Autopilot:
         self.params = params
         self.path = PathManager(trajectory)
         l1p = params.l1
-        if l1p.ff_lead_ramp_s is not None and any(
-            p.sharpness_1pm2 != 0.0 for p in trajectory.primitives
-        ):  # continuous curvature: the feed-forward follows the ramps, lagged by the roll only
-            l1p = replace(l1p, ff_lead_s=l1p.ff_lead_ramp_s)
+        if any(p.sharpness_1pm2 != 0.0 for p in trajectory.primitives):
+            l1p = l1p.for_ramps()  # continuous curvature: follow the ramps, not lead steps
         self.l1 = L1Controller(l1p)
         self.tecs = TECS(params.tecs)
         self.inner = InnerLoops(params.inner)

@@ -24,7 +24,7 @@ wing down, so bank_cmd = -atan(a_cmd / g). Units SI, radians.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from planner.constants import G_MPS2
 
@@ -35,8 +35,11 @@ class L1Params:
     l1_min_m [m]: floor on L1; ff_gain [-]: 1 = full V_g^2 kappa feed-forward, 0 = none;
     ff_lead_s [s]: the curvature is read this far ahead (at the ground speed);
     ff_lead_ramp_s [s] (None: ff_lead_s): the lead instead on a trajectory whose curvature is
-    continuous (continuous-curvature turns, their clothoid ramps: `Autopilot` picks it): the
-    roll loop's lag only, as the bank need not lead a step;
+    continuous (continuous-curvature turns, their clothoid ramps: `Autopilot` picks it,
+    `for_ramps`): the roll loop's lag only, as the bank need not lead a step;
+    accel_i_gain_1ps [1/s], accel_model_tau_s [s]: the integral closes the lateral acceleration
+    measured on the one the last command asked for, lagged by accel_model_tau_s (first order);
+    accel_model_tau_ramp_s [s] (None: accel_model_tau_s): that lag on continuous curvature;
     xtrack_i_gain_1ps3 [(m/s^2)/(m s)]: cross-track integral gain; xtrack_i_band_m [m]: integrate
     only inside this band; accel_i_max_mps2 [m/s^2]: integrator clamp;
     bank_max_rad [rad], bank_rate_max_radps [rad/s]: limits on the bank command;
@@ -50,12 +53,22 @@ class L1Params:
     ff_lead_ramp_s: float | None = None
     accel_i_gain_1ps: float = 1.0
     accel_model_tau_s: float = 0.4
+    accel_model_tau_ramp_s: float | None = None
     xtrack_i_gain_1ps3: float = 0.0
     xtrack_i_band_m: float = 8.0
     accel_i_max_mps2: float = 2.5
     bank_max_rad: float = math.radians(45.0)
     bank_rate_max_radps: float = math.radians(90.0)
     groundspeed_min_mps: float = 3.0
+
+    def for_ramps(self) -> L1Params:
+        """These parameters for a trajectory of continuous curvature (the `_ramp` values)."""
+        lead, tau = self.ff_lead_ramp_s, self.accel_model_tau_ramp_s
+        return replace(
+            self,
+            ff_lead_s=self.ff_lead_s if lead is None else lead,
+            accel_model_tau_s=self.accel_model_tau_s if tau is None else tau,
+        )
 
     def __post_init__(self) -> None:
         if self.period_s <= 0.0 or self.damping <= 0.0:
