@@ -8,6 +8,7 @@ import copy
 import dataclasses
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -27,6 +28,7 @@ from sim.flight.autopilot.path_manager import PathManager, project_onto_primitiv
 from sim.flight.autopilot.x8 import X8_PARAMS
 from sim.log.plan_io import plan_to_dict, trajectory_from_dict
 from sim.log.plan_strict import PlanDocumentError, check_plan_document
+from sim.scenario import load_scenario
 
 SIGMA = ccturns.sharpness_1pm2(17.0, math.radians(45.0))
 
@@ -160,3 +162,18 @@ def test_continuous_turns_refuse_what_they_do_not_plan_yet() -> None:
         plan(_mission("continuous", wind_enu_mps=(3.0, 0.0)))
     with pytest.raises(PlanningError, match="not planned by the reference method"):
         plan(_mission("continuous", method="reference"))
+
+
+def test_the_scenario_key_and_the_models_roll_rate(tmp_path) -> None:
+    text = (Path(__file__).resolve().parents[2] / "scenarios" / "demo.yaml").read_text()
+    path = tmp_path / "cc.yaml"
+    path.write_text(text.replace("  run_in_m: 15\n", "  run_in_m: 15\n  turns: continuous\n"))
+    scn = load_scenario(path)
+    assert scn.mission.options.turns == "continuous"
+    assert scn.mission.airframe.roll_rate_max_rad_s == pytest.approx(math.radians(45.0))
+    assert (
+        load_scenario(
+            Path(__file__).resolve().parents[2] / "scenarios" / "demo.yaml"
+        ).mission.options.turns
+        == "dubins"
+    )
