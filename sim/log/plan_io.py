@@ -143,25 +143,30 @@ def plan_to_dict(
             "back_and_forth_cost_m": _r(plan.solver.back_and_forth_cost_m, 3),
             "chosen": plan.solver.chosen,
         },
-        "primitives": [
-            [
-                _r(p.x0_m, 9),
-                _r(p.y0_m, 9),
-                _r(p.yaw0_rad, 12),
-                _r(p.length_m, 9),
-                _r(p.curvature_1pm, 12),
-                p.kind,
-                p.index,
-                *([_r(p.sharpness_1pm2, 15)] if continuous else []),
-            ]
-            for p in traj.primitives
-        ],
+        "primitives": _primitives(traj, continuous),
         "altitude_profile": {
             "s_m": [_r(v, 6) for v in traj.alt_s_m],
             "z_m": [_r(v, 6) for v in traj.alt_z_m],
         },
         "trajectory": [[_r(v, 3) for v in row] for row in samples],
     }
+
+
+def _primitives(traj: Trajectory, continuous: bool) -> list[list[Any]]:
+    """The primitives' rows; with continuous turns each ends with its sharpness."""
+    return [
+        [
+            _r(p.x0_m, 9),
+            _r(p.y0_m, 9),
+            _r(p.yaw0_rad, 12),
+            _r(p.length_m, 9),
+            _r(p.curvature_1pm, 12),
+            p.kind,
+            p.index,
+            *([_r(p.sharpness_1pm2, 15)] if continuous else []),
+        ]
+        for p in traj.primitives
+    ]
 
 
 def _finite(v: float | None, what: str) -> float | None:
