@@ -53,6 +53,15 @@ load_factor_max: 1.7
 # Bank limit for guidance. Load factor 1.56, stall speed in the turn 13.4 m/s (below cruise).
 bank_max_deg: 50.0
 
+# Roll rate the planner may ask for: the sharpness of continuous-curvature turns
+# (planner.turns: continuous; sigma = g roll_rate / V^3, planner.curves.ccturns). With the
+# autopilot's inner roll loop (sim.flight.autopilot.x8) a step from level to 40 deg of bank takes
+# 0.55 s to the right and 0.575 s to the left (mean 72.7 and 69.6 deg/s; 89 and 63 before the
+# propeller's excess gyroscopic moment was taken out, issue 20); the limit keeps 35 % below the
+# slower, and below the guidance's 60 deg/s bank-command rate limit
+# (test_roll_rate_from_level_to_40_deg).
+roll_rate_max_deg_s: 45.0
+
 # 1 g stall speed: the slowest airspeed at which JSBSim trims level flight on the
 # attached-flow branch (alpha <= 9.5 deg, C_L peak at 9.7 deg), found by bisection to 0.05 m/s
 # (test_stall_speed_is_the_slowest_level_trim); 10.77 m/s with the trim thrust.
@@ -65,3 +74,4 @@ measured:
   dive_40m_airspeed_mps: 28.1       # airspeed after 40 m of descent at 30 deg, idle
   pull_up_alpha_deg: 5.4            # peak alpha, pull-up commanded at load_factor_max
   pull_up_load_factor_peak: 2.11    # JSBSim's load factor in that pull-up (the hold overshoots)
+  roll_rate_0_40_deg_s: 69.6        # mean roll rate, level to 40 deg, the slower (left) way

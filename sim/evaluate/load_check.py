@@ -23,10 +23,47 @@ import numpy as np
 
 from planner.constants import G_MPS2
 
-__all__ = ["LOAD_FACTOR_TOL_G", "max_load_factor"]
+__all__ = [
+    "LOAD_FACTOR_TOL_G",
+    "check_load_factor",
+    "flight_path_on_grid",
+    "max_load_factor",
+    "max_vertical_curvature_1pm",
+]
 
 LOAD_FACTOR_TOL_G = 0.05
 GRID_M = 2.0
+
+
+def flight_path_on_grid(
+    sig_m: np.ndarray, z_m: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """On a `GRID_M` grid u of the distance `sig_m` (increasing, from 0): u, the flight-path
+    angle of each grid interval, and its rate per metre flown at the interior grid points
+    (None for a path under three grid points)."""
+    n_grid = int(sig_m[-1] // GRID_M) + 1
+    if n_grid < 3:
+        return None
+    u = np.arange(n_grid) * GRID_M
+    dz = np.diff(np.interp(u, sig_m, z_m))
+    gamma = np.arctan2(dz, GRID_M)
+    flown = np.hypot(GRID_M, dz)
+    return u, gamma, np.diff(gamma) / (0.5 * (flown[:-1] + flown[1:]))
+
+
+def max_vertical_curvature_1pm(
+    s_m: np.ndarray, z_m: np.ndarray, vg_int: np.ndarray | None, airspeed_mps: float
+) -> float:
+    """Largest change of flight-path angle per metre flown, on the grid of the distance flown
+    through the air (the ground distance when `vg_int`, the ground speed of each sample
+    interval, is None)."""
+    if s_m.size < 3:
+        return 0.0
+    ds = np.diff(s_m)
+    if vg_int is not None:
+        ds = ds * airspeed_mps / np.maximum(vg_int, 1e-9)
+    grid = flight_path_on_grid(np.concatenate([[0.0], np.cumsum(ds)]), z_m)
+    return 0.0 if grid is None else float(np.max(np.abs(grid[2])))
 
 
 def max_load_factor(
@@ -58,14 +95,10 @@ def max_load_factor(
         psi = np.arctan2(vg * ty - wy, vg * tx - wx)
         d_sig = ds * airspeed_mps / np.maximum(vg, 1e-9)
     sig = np.concatenate([[0.0], np.cumsum(d_sig)])
-    n_grid = int(sig[-1] // GRID_M) + 1
-    if n_grid < 3:
+    grid = flight_path_on_grid(sig, z_m)
+    if grid is None:
         return 1.0, float(x_m[0]), float(y_m[0])
-    u = np.arange(n_grid) * GRID_M
-    dz = np.diff(np.interp(u, sig, z_m))
-    gamma = np.arctan2(dz, GRID_M)
-    flown = np.hypot(GRID_M, dz)
-    gamma_rate = np.diff(gamma) / (0.5 * (flown[:-1] + flown[1:]))
+    u, gamma, gamma_rate = grid
     if not with_pull_ups:
         gamma_rate = np.zeros_like(gamma_rate)
     # air heading at the grid's interval midpoints, its rate at the interior grid points
@@ -79,3 +112,30 @@ def max_load_factor(
     i = int(np.argmax(n))
     at = float(u[i + 1])
     return float(n[i]), float(np.interp(at, sig, x_m)), float(np.interp(at, sig, y_m))
+
+
+def check_load_factor(
+    s_m: np.ndarray,
+    x_m: np.ndarray,
+    y_m: np.ndarray,
+    z_m: np.ndarray,
+    airspeed_mps: float,
+    wind_enu_mps: tuple[float, float] | None,
+    pull_up_radius_m: float,
+    load_factor_max: float,
+    problems: list[str],
+) -> float:
+    """`max_load_factor` of the samples (the pull-up term only with a pull-up radius), with a
+    line in `problems` when it exceeds `load_factor_max` (> 0) by more than
+    `LOAD_FACTOR_TOL_G`; 1.0 for a profile that is not finite (already a problem)."""
+    if not np.all(np.isfinite(z_m)):
+        return 1.0
+    n, x, y = max_load_factor(
+        s_m, x_m, y_m, z_m, airspeed_mps, wind_enu_mps, pull_up_radius_m > 0.0
+    )
+    if load_factor_max > 0.0 and n > load_factor_max + LOAD_FACTOR_TOL_G:
+        problems.append(
+            f"the turn and the pull-up at ({x:.1f}, {y:.1f}) need {n:.3g} g, above the "
+            f"load-factor limit {load_factor_max:g} g"
+        )
+    return n

@@ -154,23 +154,21 @@ def load_geotiff(
         raise ValueError(
             f"{name}: no-data pixels under the field (at ENU ({px_[k]:.0f}, {py_[k]:.0f}) m)"
         )
-    # fill no-data outside the field with the nearest valid value along rows, then columns
-    filled = data.copy()
-    if not np.all(valid):
-        idx = np.where(valid, np.arange(w)[None, :], 0)
-        np.maximum.accumulate(idx, axis=1, out=idx)
-        filled = np.take_along_axis(filled, idx, axis=1)
-        filled = np.where(np.isnan(filled), np.nanmean(data), filled)
+    filled = _filled(data, valid)
     col, row = to_pixels(gx, gy)
     z = _sample(filled, col, row) - float(origin[2])
-    return Terrain(
-        x0_m=float(x0),
-        y0_m=float(y0),
-        dx_m=float(step_m),
-        dy_m=float(step_m),
-        z_m=z,
-        vertical_datum=datum,
-    )
+    return Terrain(float(x0), float(y0), float(step_m), float(step_m), z, vertical_datum=datum)
+
+
+def _filled(data: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """No-data pixels (outside the field) filled with the nearest valid value to their left
+    along the row, else the mean of the valid ones."""
+    if np.all(valid):
+        return data.copy()
+    idx = np.where(valid, np.arange(data.shape[1])[None, :], 0)
+    np.maximum.accumulate(idx, axis=1, out=idx)
+    filled = np.take_along_axis(data, idx, axis=1)
+    return np.where(np.isnan(filled), np.nanmean(data), filled)
 
 
 _VERTICAL_CRS = re.compile(r'\b(?:VERTCRS|VERT_CS|VERTICALCRS)\s*\[\s*"([^"]+)"')

@@ -47,6 +47,7 @@ LIMIT_KEYS = (
     "min_pull_up_radius_m",
     "cruise_pitch_deg",
     "load_factor_max",
+    "roll_rate_max_deg_s",
 )
 _MODEL_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.\-]*")
 
@@ -91,6 +92,7 @@ def _load_limits(
         "min_pull_up_radius_m": {"ge": 0.0},
         "cruise_pitch_deg": {"gt": -30.0, "lt": 30.0},
         "load_factor_max": {"gt": 1.0, "le": 10.0},
+        "roll_rate_max_deg_s": {"gt": 0.0, "le": 720.0},
     }
     for k in LIMIT_KEYS:
         if m.has(k):
@@ -160,6 +162,9 @@ def read_aircraft(ctx: Ctx, top: StrictMap, root: Path) -> tuple[Airframe, str |
         over("load_factor_max", n_max, "load_factor_max", "above", "g")
     if n_max > 0.0:
         pull_up = _pull_up_within_load(ctx, a, limits, airspeed, radius, pull_up, n_max)
+    # the roll rate is the model's (not overridable): the sharpness of continuous-curvature turns
+    roll_rate = limits.get("roll_rate_max_deg_s")
+    extra = {} if roll_rate is None else {"roll_rate_max_rad_s": math.radians(roll_rate)}
     airframe = Airframe(
         turn_radius_m=radius,
         max_climb_rad=math.radians(climb),
@@ -169,6 +174,7 @@ def read_aircraft(ctx: Ctx, top: StrictMap, root: Path) -> tuple[Airframe, str |
         pull_up_radius_m=pull_up,
         cruise_pitch_rad=math.radians(pitch0),
         load_factor_max=n_max,
+        **extra,
     )
     return airframe, model, folder
 

@@ -122,7 +122,10 @@ class Autopilot:
     ) -> None:
         self.params = params
         self.path = PathManager(trajectory)
-        self.l1 = L1Controller(params.l1)
+        l1p = params.l1
+        if any(p.sharpness_1pm2 != 0.0 for p in trajectory.primitives):
+            l1p = l1p.for_ramps()  # continuous curvature: follow the ramps, not lead steps
+        self.l1 = L1Controller(l1p)
         self.tecs = TECS(params.tecs)
         self.inner = InnerLoops(params.inner)
         self.point: PathPoint | None = None
