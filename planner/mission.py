@@ -96,8 +96,10 @@ class Hole:
 Direction = Literal["auto", "edges"] | float
 # PlannerOptions.method: the proposed method (chapter 4) or the reference of 2.5 / 5.5.
 PLANNER_METHODS = ("thesis", "reference", "reference_loops")
-# PlannerOptions.turns: Dubins's turns (curvature jumps, the thesis) or continuous-curvature ones.
-TURN_MODELS = ("dubins", "continuous")
+# PlannerOptions.turns: Dubins's turns (curvature jumps, the thesis), continuous-curvature ones,
+# or "auto": continuous where the planner builds them (`planner.plan.continuous_blocker`), else
+# Dubins.
+TURN_MODELS = ("dubins", "continuous", "auto")
 
 
 @dataclass(frozen=True)
@@ -147,7 +149,8 @@ class PlannerOptions:
     its first pass (`has_depot`, `planner.tour.nodes.depot_ends`).
     turns: "dubins" (the thesis: arcs entered and left with a step of curvature) or
     "continuous" (every change of curvature a clothoid at the sharpness of the airframe's roll
-    rate, planner.curves.ccturns; still air, the thesis's method on a convex field).
+    rate, planner.curves.ccturns; still air, the thesis's method on a convex field) or "auto"
+    (continuous where those hold, else Dubins; the plan's mission says which).
     """
 
     direction: Direction = "auto"

@@ -14,6 +14,8 @@ Pure planning: numpy and shapely only (the solver backends import their own libr
 
 from __future__ import annotations
 
+import dataclasses
+
 from planner.methods.cells import plan_cells
 from planner.methods.convex import plan_convex
 from planner.methods.coverage_target import plan_for_coverage
@@ -32,6 +34,10 @@ def plan(mission: Mission) -> CoveragePlan:
     o = mission.options
     if o.end_xy is not None and o.home_xy is None:
         raise PlanningError("planner.end is a landing point after a take-off from planner.home")
+    if o.turns == "auto":
+        turns = "dubins" if continuous_blocker(mission) else "continuous"
+        mission = dataclasses.replace(mission, options=dataclasses.replace(o, turns=turns))
+        o = mission.options
     if o.turns == "continuous":
         check_continuous(mission)
     if mission.options.method != "thesis":
@@ -44,26 +50,34 @@ def plan(mission: Mission) -> CoveragePlan:
     return plan_for_coverage(mission, plan_method)
 
 
-def check_continuous(mission: Mission) -> None:
-    """PlanningError unless continuous-curvature turns are planned for this mission: still air,
-    the thesis's method, a convex field without holes or terrain, no headland turns."""
+def continuous_blocker(mission: Mission) -> str | None:
+    """Why continuous-curvature turns are not planned for this mission (None: they are): they
+    need still air, the thesis's method, a convex field without holes or terrain, and no
+    headland turns."""
     o = mission.options
     if o.method != "thesis":
-        raise PlanningError(f"planner.turns: continuous is not planned by the {o.method} method")
+        return f"planner.turns: continuous is not planned by the {o.method} method"
     if any(v != 0.0 for v in o.wind_enu_mps):
-        raise PlanningError(
+        return (
             "planner.turns: continuous plans in still air only for now (give planner.wind: none "
             "or planner.turns: dubins)"
         )
     if not mission.is_simple_convex():
-        raise PlanningError(
-            "planner.turns: continuous plans convex fields without holes or terrain only for now"
-        )
+        return "planner.turns: continuous plans convex fields without holes or terrain only for now"
     if mission.obstacles and o.headlands != "never":
-        raise PlanningError(
+        return (
             "planner.turns: continuous does not plan headland turns yet (give planner.headlands: "
             "never)"
         )
+    return None
+
+
+def check_continuous(mission: Mission) -> None:
+    """PlanningError unless continuous-curvature turns are planned for this mission
+    (`continuous_blocker`)."""
+    why = continuous_blocker(mission)
+    if why is not None:
+        raise PlanningError(why)
 
 
 def plan_method(mission: Mission) -> CoveragePlan:

@@ -1,10 +1,12 @@
 # The thesis's table 5.1 setup (000_1dbc527427ca7ccc.txt, chapter 5): a 500 m x 500 m square
 # field flown at 20 m with a 40 m turn radius and 30 deg climb/dive limits, calm air.
 # The camera: 79.61 deg across track with 10 % side overlap gives the thesis's 30 m spacing
-# (w = 2 h tan(fov/2) (1 - overlap)), so a pass a metre or two off its line leaves no gap; and a
-# 15 m straight before and after every pass lets the aircraft roll level before the field's
-# edge. Without them (swath_m: 30, run_in_m: 0, the thesis's own pattern) the tour is
-# 11 573.9 m, and the camera, banked at the field's edges, misses about 1.8 % of the field.
+# (w = 2 h tan(fov/2) (1 - overlap)), so a pass a metre or two off its line leaves no gap.
+# The turns are continuous-curvature (planner.turns, default auto): each turn leaves and joins
+# its pass through a clothoid, so the aircraft is level at the field's edge and needs no
+# run-in (run_in_m: 0; with Dubins turns the demo needed 15 m on both ends of every pass, and
+# the thesis's own pattern, swath_m: 30 and Dubins turns, is 11 573.9 m and misses about 1.8 %
+# of the field with the camera banked at the edges).
 name: demo
 seed: 1
 aircraft:
@@ -20,7 +22,7 @@ camera:
   side_overlap: 0.1
 planner:
   direction: auto
-  run_in_m: 15
+  run_in_m: 0
 wind:
   speed_mps: 0
   turbulence: none

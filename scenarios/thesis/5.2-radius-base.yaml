@@ -10,6 +10,7 @@ coverage_altitude_m: 20
 camera:
   swath_m: 30                 # pass spacing
 planner:
+  turns: dubins               # the thesis: arcs entered with a step of curvature
   min_coverage: 0             # the thesis: penalty_k alone trades coverage for path (eq. 4.7)
   direction: 90               # passes along y (side b): the dominant direction
   headlands: never           # the thesis's method: every turn is flown outside the field

@@ -17,6 +17,7 @@ coverage_altitude_m: 20
 camera:
   swath_m: 30
 planner:
+  turns: dubins               # the thesis: arcs entered with a step of curvature
   min_coverage: 0             # the thesis: penalty_k alone trades coverage for path (eq. 4.7)
   direction: auto
   method: thesis

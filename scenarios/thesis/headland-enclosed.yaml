@@ -20,6 +20,7 @@ camera:
                               # planned 98.2 % at every height, where the timer's phase gave
                               # 97.8-98.0 %
 planner:
+  turns: dubins               # the thesis: arcs entered with a step of curvature
   min_coverage: 0             # the thesis: penalty_k alone trades coverage for path (eq. 4.7)
   direction: auto
   headlands: auto

@@ -230,7 +230,7 @@ def read_planner(
             "headland_margin_m", 5.0, unit="m", ge=0.0, **bounds_of("headland_margin_m")
         ),
         method=p.string("method", "thesis", PLANNER_METHODS),
-        turns=p.string("turns", "dubins", TURN_MODELS),
+        turns=p.string("turns", "auto", TURN_MODELS),
     )
 
 

@@ -141,7 +141,7 @@ def test_on_ramps_the_feed_forward_leads_less_and_the_integral_expects_less_lag(
 ) -> None:
     ramps = Autopilot(X8_PARAMS, cc_plan.trajectory).l1.params
     steps = Autopilot(X8_PARAMS, dubins_plan.trajectory).l1.params
-    assert (ramps.ff_lead_s, ramps.accel_model_tau_s) == (0.45, 0.2)
+    assert (ramps.ff_lead_s, ramps.accel_model_tau_s) == (0.3, 0.1)
     assert (steps.ff_lead_s, steps.accel_model_tau_s) == (0.9, 0.5)
 
 
@@ -157,6 +157,16 @@ def test_waypoints_chord_the_clothoids_within_the_deviation(cc_plan, dev) -> Non
     assert d > 0.3 * dev
 
 
+def test_auto_turns_are_continuous_where_planned_and_dubins_elsewhere(cc_plan) -> None:
+    auto = plan(_mission("auto"))
+    assert auto.mission.options.turns == "continuous"
+    assert auto.length_m == pytest.approx(cc_plan.length_m, abs=1e-6)
+    assert any(p.sharpness_1pm2 != 0.0 for p in auto.trajectory.primitives)
+    windy = plan(_mission("auto", wind_enu_mps=(3.0, 0.0)))
+    assert windy.mission.options.turns == "dubins"
+    assert all(p.sharpness_1pm2 == 0.0 for p in windy.trajectory.primitives)
+
+
 def test_continuous_turns_refuse_what_they_do_not_plan_yet() -> None:
     with pytest.raises(PlanningError, match="still air only"):
         plan(_mission("continuous", wind_enu_mps=(3.0, 0.0)))
@@ -167,7 +177,7 @@ def test_continuous_turns_refuse_what_they_do_not_plan_yet() -> None:
 def test_the_scenario_key_and_the_models_roll_rate(tmp_path) -> None:
     text = (Path(__file__).resolve().parents[2] / "scenarios" / "demo.yaml").read_text()
     path = tmp_path / "cc.yaml"
-    path.write_text(text.replace("  run_in_m: 15\n", "  run_in_m: 15\n  turns: continuous\n"))
+    path.write_text(text.replace("  run_in_m: 0\n", "  run_in_m: 0\n  turns: continuous\n"))
     scn = load_scenario(path)
     assert scn.mission.options.turns == "continuous"
     assert scn.mission.airframe.roll_rate_max_rad_s == pytest.approx(math.radians(45.0))
@@ -175,5 +185,5 @@ def test_the_scenario_key_and_the_models_roll_rate(tmp_path) -> None:
         load_scenario(
             Path(__file__).resolve().parents[2] / "scenarios" / "demo.yaml"
         ).mission.options.turns
-        == "dubins"
+        == "auto"
     )

@@ -13,13 +13,16 @@ measured figures are in docs/autopilot.md ("Tuned on the JSBSim X8"). In short:
   bank command rate-limited to 60 deg/s keep the roll overshoot within about 2 degrees
   (10 degrees with the point-mass gains and 90 deg/s).
 - On continuous-curvature turns (clothoid ramps, `planner.turns: continuous`) the curvature
-  feed-forward leads by 0.45 s (the inner loop's time to a 40 degree bank, 0.45 to 0.63 s)
-  instead of 0.9 s, and the acceleration integral expects a 0.2 s lag instead of 0.5 s: on
-  the demo's first five passes (500 m x 180 m) these gave cross-track RMS 0.14 m on the passes
-  and 0.65 m in the maneuvers against 0.38 / 1.06 m with 0.3 s and 0.5 s, 0.34 / 1.13 m with
-  0.6 s and 0.5 s; Dubins turns fly worse with a 0.3 s lag (0.48 / 1.29 m against 0.41 /
-  1.27 m), so their values stay.
-- A 40 m circle at 17 m/s needs about 41 degrees of bank (sideslip); the bank command is
+  feed-forward leads by 0.3 s instead of 0.9 s, and the acceleration integral expects a 0.1 s
+  lag instead of 0.5 s. Measured on the whole calm demo with continuous turns, once the
+  propeller's excess gyroscopic moment was out of the model (aircraft/x8/README.md): cross-track
+  RMS passes / maneuvers and max, run-in 15 m: lead 0.3 s, lag 0.1 s 0.07 / 0.31 m, 1.02 m;
+  0.3 s, 0.2 s 0.07 / 0.34, 1.14 m; 0.25 s 0.10 / 0.36, 1.37 m; 0.35 s 0.05 / 0.38, 1.23 m;
+  0.45 s (tuned before that fix) 0.11 / 0.57, 1.68 m; 0.6 s 0.23 / 0.94, 2.64 m; with no run-in,
+  0.3 s and 0.1 s give 0.09 / 0.31 m, 1.07 m (the demo's plan flown with each pair of
+  `L1Params.for_ramps` values). Dubins turns fly worse with a short lag (0.48 / 1.29 m
+  against 0.41 / 1.27 m with 0.3 s), so their values stay.
+- A 40 m circle at 17 m/s needs about 39 degrees of bank (sideslip); the bank command is
   limited `bank_margin_rad` below the airframe's bank limit, so the transient overshoot stays
   under the limit.
 - TECS feed-forwards come from the model's trim (throttle 0.576, pitch 2.25 deg at 17 m/s) and
@@ -48,8 +51,8 @@ X8_PARAMS = AutopilotParams(
         bank_max_rad=math.radians(48.0),
         bank_rate_max_radps=math.radians(60.0),
         ff_lead_s=0.9,
-        ff_lead_ramp_s=0.45,
-        accel_model_tau_ramp_s=0.2,
+        ff_lead_ramp_s=0.3,
+        accel_model_tau_ramp_s=0.1,
         accel_model_tau_s=0.5,
     ),
     tecs=TECSParams(

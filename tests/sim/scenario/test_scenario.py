@@ -190,7 +190,8 @@ def test_demo_is_the_thesis_table_5_1_mission(aircraft_root: Path) -> None:
     assert isinstance(m, Mission)
     assert m.field_xy == ((0.0, 0.0), (500.0, 0.0), (500.0, 500.0), (0.0, 500.0))
     assert m.swath_m == pytest.approx(30.0, abs=1e-4)  # 79.6111 deg, 10 % side overlap
-    assert m.options.run_in_m == 15.0
+    assert m.options.run_in_m == 0.0  # continuous-curvature turns need no run-in
+    assert m.options.turns == "auto"
     assert m.coverage_alt_m == 20.0
     assert m.airframe.turn_radius_m == 40.0
     assert m.airframe.max_climb_rad == pytest.approx(math.pi / 6, abs=1e-15)
