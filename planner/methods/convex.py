@@ -30,13 +30,22 @@ DOMINANT_KEEP = 4  # tied dominant directions planned in full (a round field tie
 
 
 def plan_direction(
-    mission: Mission, yaw_rad: float, cutoff_m: float = math.inf
+    mission: Mission,
+    yaw_rad: float,
+    cutoff_m: float = math.inf,
+    *,
+    candidates: list | None = None,
+    screen: bool = True,
 ) -> CoveragePlan | None:
     """Plan the tour for one fixed sweep direction; None when a lower bound shows that it cannot
-    cost less than `cutoff_m` (`planner.tour.bound`)."""
+    cost less than `cutoff_m` (`planner.tour.bound`). `candidates`: its headland candidates
+    (`headland_candidates`) when the caller has them; `screen` False plans every headland
+    option."""
     # headland: per blocked side, turn outside or inside, by cost (planner.methods.headland)
     if mission.obstacles:
-        return plan_direction_headlands(mission, yaw_rad, cutoff_m=cutoff_m)
+        return plan_direction_headlands(
+            mission, yaw_rad, cutoff_m=cutoff_m, candidates=candidates, screen=screen
+        )
     seg = make_segments(mission.field_array(), yaw_rad, mission.swath_m)
     lb = tour_lower_bound_m(mission, seg) if math.isfinite(cutoff_m) else None
     if lb is not None and lb > cutoff_m * (1.0 + 1e-9):
@@ -44,11 +53,14 @@ def plan_direction(
     return plan_segments(mission, seg)
 
 
-def direction_bound_m(mission: Mission, yaw_rad: float) -> float | None:
-    """A lower bound on the cost of `plan_direction` (the least of its headland options'), or
-    None in a wind."""
+def direction_bound_m(
+    mission: Mission, yaw_rad: float, candidates: list | None = None
+) -> float | None:
+    """A lower bound on the cost of `plan_direction` (the least of its headland options', from
+    `candidates` when given), or None in a wind."""
     if mission.obstacles:
-        bounds = [c[4] for c in headland_candidates(mission, yaw_rad)]
+        cands = candidates if candidates is not None else headland_candidates(mission, yaw_rad)
+        bounds = [c[4] for c in cands]
     else:
         seg = make_segments(mission.field_array(), yaw_rad, mission.swath_m)
         bounds = [tour_lower_bound_m(mission, seg)]
@@ -96,9 +108,10 @@ def _bound_key(bound: float | None) -> float:
     return -math.inf if bound is None else bound
 
 
-def plan_convex(mission: Mission) -> CoveragePlan:
+def plan_convex(mission: Mission, screen: bool = True) -> CoveragePlan:
     """Plan a simple convex field: every candidate direction, keep the cheapest (thesis 4.1 and
-    4.6). PlanningError when the planning wind is too strong for the airframe."""
+    4.6). PlanningError when the planning wind is too strong for the airframe. `screen` False
+    plans every direction and headland option (the exhaustive search; the same plan)."""
     best: CoveragePlan | None = None
     results: list[DirectionResult] = []
     try:  # refuse bad wind
@@ -109,17 +122,23 @@ def plan_convex(mission: Mission) -> CoveragePlan:
     # screen (issue 21): plan the directions by their lower bounds, skip those that cannot win.
     # Not with headlands "never", the thesis's method, whose every direction's cost is a result
     # (thesis 4.6 and table 5.3: `directions`, which the chapter 5 sweeps record).
-    screen = len(dirs) > 1 and mission.options.headlands != "never"
-    bounds = [direction_bound_m(mission, y) if screen else None for y in dirs]
-    order = sorted(
-        range(len(dirs)), key=lambda i: (-math.inf if bounds[i] is None else bounds[i], i)
-    )
+    by_dir = screen and len(dirs) > 1 and mission.options.headlands != "never"
+    cands = [
+        headland_candidates(mission, y) if by_dir and mission.obstacles else None for y in dirs
+    ]
+    bounds = [
+        direction_bound_m(mission, y, c) if by_dir else None
+        for y, c in zip(dirs, cands, strict=True)
+    ]
+    order = sorted(range(len(dirs)), key=lambda i: (_bound_key(bounds[i]), i))
     planned: dict[int, CoveragePlan] = {}
     cutoff = math.inf
     for i in order:
         if bounds[i] is not None and bounds[i] > cutoff * (1.0 + 1e-9):
             continue
-        p = plan_direction(mission, dirs[i], cutoff if screen else math.inf)
+        p = plan_direction(
+            mission, dirs[i], cutoff if by_dir else math.inf, candidates=cands[i], screen=screen
+        )
         if p is not None:
             planned[i] = p
             cutoff = min(cutoff, p.cost_m)

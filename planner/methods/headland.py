@@ -310,16 +310,15 @@ def headland_segments(
 def uncovered_area_m2(field_xy: np.ndarray, p1_xy: np.ndarray, p2_xy: np.ndarray, w: float):
     """Field area outside every segment's swath rectangle (segment +- w/2 across, flat ends)."""
     field_poly = Polygon(field_xy)
-    rects = []
-    for p, q in zip(p1_xy, p2_xy, strict=True):
-        v = q - p
-        ln = float(np.linalg.norm(v))
-        if ln <= 1e-9:
-            continue
-        n = np.array([-v[1], v[0]]) / ln * (w / 2.0)
-        rects.append(Polygon([tuple(p - n), tuple(q - n), tuple(q + n), tuple(p + n)]))
-    if not rects:
+    p, q = np.asarray(p1_xy, dtype=float), np.asarray(p2_xy, dtype=float)
+    v = q - p
+    ln = np.linalg.norm(v, axis=1)
+    keep = ln > 1e-9
+    if not np.any(keep):
         return float(field_poly.area)
+    p, q, v, ln = p[keep], q[keep], v[keep], ln[keep]
+    n = np.column_stack([-v[:, 1], v[:, 0]]) / ln[:, None] * (w / 2.0)
+    rects = shapely.polygons(np.stack([p - n, q - n, q + n, p + n], axis=1))
     return float(field_poly.difference(shapely.union_all(rects)).area)
 
 

@@ -62,10 +62,13 @@ def assignments(mode: str, blocked: list[int]) -> list[tuple[int, ...]]:
     return [(), tuple(blocked)]
 
 
-def headland_candidates(mission: Mission, yaw_rad: float, margin_m: float | None = None):
+def headland_candidates(
+    mission: Mission, yaw_rad: float, margin_m: float | None = None, bounds: bool = True
+):
     """Per assignment of `plan_direction_headlands`, in its order: (sides inside, the mission
     it is planned in, its segments, the area no pass reaches, a lower bound on its cost or None
-    (`planner.tour.bound.tour_lower_bound_m` plus k area / w)); field-too-small ones left out."""
+    (`planner.tour.bound.tour_lower_bound_m` plus k area / w; None too when not `bounds`));
+    field-too-small ones left out."""
     if margin_m is None:
         margin_m = mission.options.headland_margin_m
     xy = mission.field_array()
@@ -83,7 +86,7 @@ def headland_candidates(mission: Mission, yaw_rad: float, margin_m: float | None
         else:
             seg = make_segments(xy, yaw_rad, w)
         area = uncovered_area_m2(xy, seg.p1_xy, seg.p2_xy, w)
-        lb = tour_lower_bound_m(m_in if inside else mission, seg)
+        lb = tour_lower_bound_m(m_in if inside else mission, seg) if bounds else None
         out.append(
             (
                 inside,
@@ -97,7 +100,13 @@ def headland_candidates(mission: Mission, yaw_rad: float, margin_m: float | None
 
 
 def plan_direction_headlands(
-    mission: Mission, yaw_rad: float, margin_m: float | None = None, cutoff_m: float = math.inf
+    mission: Mission,
+    yaw_rad: float,
+    margin_m: float | None = None,
+    cutoff_m: float = math.inf,
+    *,
+    candidates: list | None = None,
+    screen: bool = True,
 ):
     """Plan one direction, choosing per blocked side between turning outside and inside.
 
@@ -108,6 +117,8 @@ def plan_direction_headlands(
     (`headland_candidates`), and one whose bound exceeds the best cost so far, or `cutoff_m`
     (the best of other directions), is not planned: it cannot win, so the plan is the same;
     `HeadlandInfo.options` lists the planned ones. None when every one is screened out.
+    `candidates`: `headland_candidates(mission, yaw_rad, margin_m)` when the caller has them;
+    `screen` False plans every assignment (the exhaustive search the screen must agree with).
     """
     mode = mission.options.headlands
     if margin_m is None:
@@ -116,24 +127,22 @@ def plan_direction_headlands(
         raise ValueError(f"headlands must be one of {HEADLAND_MODES}, got {mode!r}")
     if not (math.isfinite(margin_m) and margin_m >= 0.0):
         raise ValueError(f"margin_m must be finite and >= 0, got {margin_m!r}")
-    xy = mission.field_array()
-    obst = obstacle_field(mission)
-    blocked = blocked_sides(mission, yaw_rad, obst)
-    tops = tops_near_edges(mission, obst)
+    blocked = blocked_sides(mission, yaw_rad, obstacle_field(mission))
     k = mission.options.penalty_k
     w = mission.swath_m
     wind = wind_plan.planning_wind(mission)
     m_in = mission if wind is None else wind_safe_mission(mission)
     depth = headland_depth_m(m_in, margin_m)
-    cands = headland_candidates(mission, yaw_rad, margin_m)
-    order = sorted(
-        range(len(cands)), key=lambda i: (-math.inf if cands[i][4] is None else cands[i][4], i)
-    )
+    if candidates is None:
+        several = len(assignments(mode, blocked)) > 1 or math.isfinite(cutoff_m)
+        candidates = headland_candidates(mission, yaw_rad, margin_m, bounds=screen and several)
+    cands = candidates
+    order = sorted(range(len(cands)), key=lambda i: (_key(cands[i][4]), i))
     planned: dict[int, tuple] = {}
     best_cost = cutoff_m
     for i in order:
         inside, m_plan, seg, area, lb = cands[i]
-        if lb is not None and lb > best_cost + _SCREEN_TOL * max(1.0, abs(best_cost)):
+        if screen and lb is not None and lb > best_cost + _SCREEN_TOL * max(1.0, abs(best_cost)):
             continue  # cannot beat what is planned already
         if inside:
             # all sides inside: no turn is flown outside, the lift estimates are enough
@@ -168,18 +177,7 @@ def plan_direction_headlands(
         if best is None or cost < best[0] - 1e-9:
             best = (cost, p, inside, seg, area)
     cost, p, inside, seg, area = best
-    a, b = field_edges(xy)
-    sides = tuple(
-        HeadlandSide(
-            edge=e,
-            edge_xy=(tuple(map(float, a[e])), tuple(map(float, b[e]))),
-            choice="inside" if e in inside else "outside",
-            depth_m=depth if e in inside else 0.0,
-            n_passes=int(np.sum(getattr(seg, "headland_edge", np.zeros(0)) == e)),
-            obstacle_top_m=float(tops[e]),
-        )
-        for e in blocked
-    )
+    sides = blocked_side_records(mission, blocked, inside, seg, depth)
     info = HeadlandInfo(
         mode=mode,
         margin_m=float(margin_m),
@@ -188,3 +186,22 @@ def plan_direction_headlands(
         options=tuple(options),
     )
     return dataclasses.replace(p, cost_m=cost, headlands=info)
+
+
+def blocked_side_records(
+    mission: Mission, blocked: list[int], inside: tuple[int, ...], seg, depth_m: float
+) -> tuple[HeadlandSide, ...]:
+    """The `HeadlandSide` of every blocked side of the chosen assignment (`inside`, `seg`)."""
+    a, b = field_edges(mission.field_array())
+    tops = tops_near_edges(mission, obstacle_field(mission))
+    return tuple(
+        HeadlandSide(
+            edge=e,
+            edge_xy=(tuple(map(float, a[e])), tuple(map(float, b[e]))),
+            choice="inside" if e in inside else "outside",
+            depth_m=depth_m if e in inside else 0.0,
+            n_passes=int(np.sum(getattr(seg, "headland_edge", np.zeros(0)) == e)),
+            obstacle_top_m=float(tops[e]),
+        )
+        for e in blocked
+    )

@@ -11,10 +11,20 @@ cluster once, so
     cost >= sum of the segments + max(sum over clusters of its cheapest way out,
                                       sum over clusters of its cheapest way in)
 
-(the assignment relaxation's two halves; Balas and Toth 1985 for the TSP). The bound needs no
-lifting, no solve and no trajectory: one vectorised Dubins matrix. It is a bound only in still
-air: in a wind the costs are times, and downwind a turn can take less time than its air length
-(so `tour_lower_bound_m` returns None there).
+(the assignment relaxation's two halves; Balas and Toth 1985 for the TSP), strengthened by a
+parity cut (issue 21): label every node +1 or -1 (a pass flown along the sweep direction +1,
+against it -1: `labellings`). Around a closed tour the label changes an even number of times,
+so the number of arcs between nodes of the same label has the parity of the number of
+clusters. Between parallel passes a same-label arc keeps the flying direction, so it crosses
+the field: with an odd number of passes one maneuver flies from one end of the field to the
+other (a pass length, about 3 km of the 239-segment benchmark's 4.5 km between this bound and
+its plan without the cut). Per cluster the cheaper of its cheapest same-label and other-label
+arc is taken, and when their count has the wrong parity, the least difference is added
+(`parity_half_m`): exact for that relaxation, and a lower bound under any labelling, so the
+best of a few is kept (passes in other directions, headland passes, and a home take either
+label). The bound needs no lifting, no solve and no trajectory: one vectorised Dubins matrix.
+It is a bound only in still air: in a wind the costs are times, and downwind a turn can take
+less time than its air length (so `tour_lower_bound_m` returns None there).
 
 To it is added k times a lower bound on the coverage lost to climbs over obstacles
 (`lost_lower_bound_m`), which is what makes an option that turns outside over tall obstacles
@@ -47,21 +57,101 @@ def tour_lower_bound_m(mission: Mission, seg: Segments) -> float | None:
     cost, _ = cost_matrix_2d(
         seg, mission.airframe.turn_radius_m, o.home_xy, o.run_in_m, depot=depot
     )
+    turns = turns_lower_bound_m(cost, seg)
+    if turns is None:
+        return float(seg.lengths_m.sum())
+    lost = lost_lower_bound_m(mission, seg)
+    return float(seg.lengths_m.sum()) + turns + o.penalty_k * lost
+
+
+def turns_lower_bound_m(cost: np.ndarray, seg: Segments) -> float | None:
+    """A lower bound on the maneuvers of any tour over the clusters of `cost` (2 nodes per
+    segment of `seg`, then the home, if any): the larger of the two halves of the assignment
+    relaxation with the parity cut (`parity_half_m`) under every labelling of `labellings`;
+    None with fewer than two clusters."""
     n = seg.n
     k = cost.shape[0]
     cluster = np.minimum(np.arange(k) // 2, n)  # node 2n (the home) is cluster n
-    c = np.where(cluster[:, None] == cluster[None, :], np.inf, cost)
     if len(np.unique(cluster)) < 2:
-        return float(seg.lengths_m.sum())
-    out_node, in_node = c.min(axis=1), c.min(axis=0)
-    out_cl = np.full(n + 1, np.inf)
-    in_cl = np.full(n + 1, np.inf)
-    np.minimum.at(out_cl, cluster, out_node)
-    np.minimum.at(in_cl, cluster, in_node)
-    used = np.unique(cluster)
-    turns = max(float(out_cl[used].sum()), float(in_cl[used].sum()))
-    lost = lost_lower_bound_m(mission, seg)
-    return float(seg.lengths_m.sum()) + turns + o.penalty_k * lost
+        return None
+    c = np.where(cluster[:, None] == cluster[None, :], np.inf, cost)
+    labs = np.array(labellings(seg, k))
+    fixed = np.all(labs == labs[0][None, :], axis=0)  # nodes labelled alike in every labelling
+    var = np.flatnonzero(~fixed)
+    best = 0.0
+    for half in (c, c.T):  # arcs leaving each node, then arcs entering it
+        m_fix = {sign: _row_min(half[:, fixed & (labs[0] == sign)]) for sign in (1.0, -1.0)}
+        h_var = half[:, var]
+        for lab in labs:
+            m = {
+                sign: np.minimum(m_fix[sign], _row_min(h_var[:, lab[var] == sign]))
+                for sign in (1.0, -1.0)
+            }
+            same = np.where(lab > 0, m[1.0], m[-1.0])
+            other = np.where(lab > 0, m[-1.0], m[1.0])
+            best = max(best, parity_half_m(same, other, cluster))
+    return best
+
+
+def _row_min(a: np.ndarray) -> np.ndarray:
+    return a.min(axis=1) if a.shape[1] else np.full(a.shape[0], np.inf)
+
+
+def parity_half_m(same: np.ndarray, other: np.ndarray, cluster: np.ndarray) -> float:
+    """The least sum, over the clusters, of one arc at each, given every node's cheapest arc to
+    (or from) a node of its own label, `same`, and of the other label, `other`, and that the
+    number of arcs between nodes of one label has the parity of the number of clusters (see
+    module doc): per cluster the cheaper of its cheapest same-label and other-label arcs, and
+    when their count has the wrong parity, the least difference added (the cheapest cluster to
+    switch)."""
+    n_cl = int(cluster.max()) + 1
+    b = np.full(n_cl, np.inf)
+    d = np.full(n_cl, np.inf)
+    np.minimum.at(b, cluster, same)
+    np.minimum.at(d, cluster, other)
+    total = float(np.minimum(b, d).sum())
+    if int(np.count_nonzero(b < d)) % 2 == n_cl % 2:
+        return total
+    gap = np.abs(b - d)
+    fix = float(np.min(np.where(np.isfinite(gap), gap, np.inf)))
+    return total + fix if math.isfinite(fix) else total
+
+
+def labellings(seg: Segments, k: int) -> list[np.ndarray]:
+    """Labels (+1 / -1 per node of a `k`-node matrix) under which the parity cut is tried.
+
+    A pass flown along the sweep direction is +1, against it -1 (a tour that keeps its
+    direction from one pass to the next crosses the field on the way). Passes in another
+    direction (headland passes, `planner.methods.headland.MixedSegments`) are labelled, both
+    nodes alike, by which end of the field they lie at along the sweep (-1 at the end the +1
+    passes leave from, so that a turn into them is no same-label arc), or the other way, or
+    all +1, or all -1; the home takes either label."""
+    n = seg.n
+    t = np.array([math.cos(seg.yaw_rad), math.sin(seg.yaw_rad)])
+    yaw = np.asarray(getattr(seg, "pass_yaw_rad", np.full(n, seg.yaw_rad)), dtype=float)
+    along = np.cos(yaw - seg.yaw_rad)
+    parallel = np.abs(along) > math.cos(math.radians(30.0))
+    base = np.where(along >= 0.0, 1.0, -1.0)
+    variants = [base]
+    if not np.all(parallel):
+        mid = 0.5 * (seg.p1_xy + seg.p2_xy) @ t
+        centre = float(np.mean(mid[parallel])) if np.any(parallel) else float(np.mean(mid))
+        side = np.where(mid > centre, -1.0, 1.0)
+        for other in (side, -side, np.ones(n), -np.ones(n)):
+            variants.append(np.where(parallel, base, other))
+    out = []
+    for v in variants:
+        lab = np.empty(k)
+        lab[0 : 2 * n : 2] = v
+        lab[1 : 2 * n : 2] = np.where(parallel, -v, v)
+        if k > 2 * n:
+            for home in (1.0, -1.0):
+                lab2 = lab.copy()
+                lab2[2 * n :] = home
+                out.append(lab2)
+        else:
+            out.append(lab)
+    return out
 
 
 def lost_lower_bound_m(mission: Mission, seg: Segments) -> float:
@@ -113,15 +203,20 @@ def _line_losses(xy, t, ok, f, r, grown, floor_m, angle_rad) -> np.ndarray:
     idx = np.flatnonzero(ok)
     if idx.size == 0:
         return out
-    nrm = np.column_stack([-t[idx, 1], t[idx, 0]])
-    mid = xy[idx, None, :] + f[None, :, None] * t[idx, None, :]  # (m, F, 2)
-    a = mid - r * nrm[:, None, :]
-    b = mid + r * nrm[:, None, :]
-    lines = shapely.linestrings(np.stack([a, b], axis=2).reshape(-1, 2, 2))
     tan_a = math.tan(angle_rad)
+    pts = shapely.points(xy[idx])
     for poly, h in grown:
+        # a line inside the polygon has its midpoint, at f < r from the node, inside it too
+        sub = idx[shapely.distance(pts, poly) < r]
+        if sub.size == 0:
+            continue
+        nrm = np.column_stack([-t[sub, 1], t[sub, 0]])
+        mid = xy[sub, None, :] + f[None, :, None] * t[sub, None, :]  # (m, F, 2)
+        a = mid - r * nrm[:, None, :]
+        b = mid + r * nrm[:, None, :]
+        lines = shapely.linestrings(np.stack([a, b], axis=2).reshape(-1, 2, 2))
         shapely.prepare(poly)
-        inside = shapely.within(lines, poly).reshape(len(idx), len(f))
+        inside = shapely.within(lines, poly).reshape(len(sub), len(f))
         gain = np.where(inside, (h - floor_m) / tan_a - f[None, :], 0.0)
-        out[idx] = np.maximum(out[idx], np.max(np.maximum(gain, 0.0), axis=1))
+        out[sub] = np.maximum(out[sub], np.max(np.maximum(gain, 0.0), axis=1))
     return out

@@ -95,11 +95,13 @@ def test_penalty_makes_edges_choose_the_unblocked_direction():
         )
 
     cheap, strict = plan(m(0.0)), plan(m(50.0))
-    assert len(cheap.directions) == 2  # the blocked direction wins: neither is screened out
-    # a direction left out of strict's was screened: its lower bound exceeds the plan's cost
-    for yaw in (0.0, math.pi / 2):
-        if all(abs(d.yaw_rad - yaw) > 1e-9 for d in strict.directions):
-            assert direction_bound_m(m(50.0), yaw) > strict.cost_m
+    assert cheap.yaw_rad == pytest.approx(0.0)  # the blocked direction wins with k = 0
+    assert strict.yaw_rad == pytest.approx(math.pi / 2)
+    # a direction left out of a plan's was screened: its lower bound exceeds the plan's cost
+    for k, p in ((0.0, cheap), (50.0, strict)):
+        for yaw in (0.0, math.pi / 2):
+            if all(abs(d.yaw_rad - yaw) > 1e-9 for d in p.directions):
+                assert direction_bound_m(m(k), yaw) > p.cost_m
     assert strict.covered_fraction == pytest.approx(1.0)
     assert cheap.covered_fraction < 1.0
     assert strict.length_m > cheap.length_m
