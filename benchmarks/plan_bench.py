@@ -2,13 +2,24 @@
 route-solver backends against each other; and the same fields with obstacles.
 
 Fields: 17 segments (500 m square, w = 30 m), 80 and 239 segments (1 km and 3 km squares,
-w = 12.6 m); 40 m turn radius. Prints figures; it is not a pass/fail test. Targets (one core):
-239 segments planned end to end in under 3 s, the cost matrix in under 100 ms; the permissive
-backend within 0.5 % of LKH's total length; with 20 m obstacles on two sides, 239 segments
-planned in under 10 s with all edge directions by the thesis's method (`headlands: never`);
-`headlands: auto` also plans every inside/outside option per blocked side.
+w = 12.6 m); 40 m turn radius. Prints figures; it is not a pass/fail test. Times are CPU
+seconds of this process (`time.process_time`), not wall time: the machine is shared, and a
+loaded machine stretches wall time far more than CPU time. Targets (one core): 239 segments
+planned end to end in under 3 s, the cost matrix in under 100 ms; the permissive backend within
+0.5 % of LKH's total length; with 20 m obstacles on two sides, all edge directions: 239 segments
+in under 10 s by the thesis's method (`headlands: never`), and with `headlands: auto` (every
+inside/outside option per blocked side, screened by lower bounds, issue 21) 239 segments in
+under 5 s and 80 in under 2 s.
 
-    .venv/bin/python benchmarks/plan_bench.py [--repeat 3] [--skip-obstacles]
+The option screen is checked in the same run: every `headlands: auto` field is planned again
+without it (`plan_convex(..., screen=False)`, every direction and option planned in full), and
+the table prints the ratio of the two CPU times and whether the plans are the same (they must
+be: the screen skips only options whose lower bound exceeds a planned cost). The `/plain`
+column is the CPU time over that of the same field's obstacle-free one-direction plan of the
+first table, the reference that scales with the machine: the 5 s and 2 s targets are 5 / 3 and
+2 / 0.45 of it on the machine where the first table's targets hold.
+
+    .venv/bin/python benchmarks/plan_bench.py [--repeat 3] [--skip-obstacles] [--skip-plain]
 """
 
 from __future__ import annotations
@@ -17,7 +28,10 @@ import argparse
 import math
 import time
 
+import numpy as np
+
 from planner.geometry.segments import make_segments
+from planner.methods.convex import plan_convex
 from planner.mission import Airframe, Mission, Obstacle, PlannerOptions
 from planner.plan import plan
 from planner.routing.gtsp import GtspProblem, back_and_forth, tour_cost
@@ -44,28 +58,85 @@ def walls(side: float) -> tuple[Obstacle, ...]:
 
 
 def best_of(fn, repeat: int) -> tuple[float, object]:
+    """The least CPU time (s) of `repeat` runs of fn, and its result."""
     best, out = math.inf, None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         out = fn()
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, time.process_time() - t0)
     return best, out
+
+
+def obstacle_mission(side: float, w: float, mode: str) -> Mission:
+    """The square between two tree lines, every edge direction, headlands `mode`."""
+    return Mission(
+        square(side),
+        AF,
+        w,
+        20.0,
+        obstacles=walls(side),
+        options=PlannerOptions(
+            direction="edges", clearance_h_m=5.0, clearance_v_m=5.0, headlands=mode
+        ),
+    )
+
+
+def same_plan(a, b) -> bool:
+    """The same tour: primitives, altitude profile and cost."""
+    ta, tb = a.trajectory, b.trajectory
+    return (
+        ta.primitives == tb.primitives
+        and bool(np.array_equal(ta.alt_s_m, tb.alt_s_m))
+        and bool(np.array_equal(ta.alt_z_m, tb.alt_z_m))
+        and a.cost_m == b.cost_m
+    )
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--skip-obstacles", action="store_true")
+    ap.add_argument("--skip-plain", action="store_true", help="no backend table (no /plain)")
     args = ap.parse_args()
     backends = available()
-    print(f"backends: {', '.join(backends)}; best of {args.repeat} runs (solves: 1 run)")
+    print(f"backends: {', '.join(backends)}; CPU s, best of {args.repeat} runs (solves: 1 run)")
+    plain: dict[float, float] = {}
+    if not args.skip_plain:
+        plain = backend_table(backends, args.repeat)
+    if args.skip_obstacles:
+        return
+    print("\nwith 20 m obstacles 5 m beyond the west and east sides, direction: edges")
+    print(
+        f"{'field':22s} {'headlands':>9s} {'segs':>5s} {'plan s':>7s} {'length m':>10s} "
+        f"{'covered':>8s} {'planned':>7s} {'all s':>7s} {'/all':>6s} {'same':>5s} {'/plain':>7s}"
+    )
+    for label, side, w in FIELDS:
+        for mode in ("never", "auto"):
+            m = obstacle_mission(side, w, mode)
+            t_plan, p = best_of(lambda mm=m: plan(mm), args.repeat if mode == "auto" else 1)
+            n_opt = len(p.directions) + (len(p.headlands.options) - 1 if p.headlands else 0)
+            row = (
+                f"{label:22s} {mode:>9s} {len(p.segments):5d} {t_plan:7.2f} {p.length_m:10.1f} "
+                f"{100 * p.covered_fraction:7.2f}% {n_opt:7d}"
+            )
+            if mode == "auto":
+                t_all, q = best_of(lambda mm=m: plan_convex(mm, screen=False), 1)
+                row += f" {t_all:7.2f} {t_plan / t_all:6.3f} {same_plan(p, q)!s:>5s}"
+                if side in plain:
+                    row += f" {t_plan / plain[side]:7.2f}"
+            print(row, flush=True)
+
+
+def backend_table(backends: list[str], repeat: int) -> dict[float, float]:
+    """The obstacle-free table; returns each field's CPU plan time by the first backend."""
     print(
         f"{'field':22s} {'segs':>5s} {'matrix ms':>10s} {'backend':>8s} {'solve s':>8s} "
         f"{'plan s':>7s} {'length m':>10s} {'b&f m':>10s} {'/b&f':>7s} {'/lkh':>7s}"
     )
+    plain: dict[float, float] = {}
     for label, side, w in FIELDS:
         seg = make_segments(square(side), 0.0, w)
-        t_mat, (cost, _) = best_of(lambda s=seg: cost_matrix_2d(s, 40.0, None), args.repeat)
+        t_mat, (cost, _) = best_of(lambda s=seg: cost_matrix_2d(s, 40.0, None), repeat)
         prob = GtspProblem(cost, tuple((2 * i, 2 * i + 1) for i in range(seg.n)))
         _, bf = back_and_forth(prob, seg.n)
         seglen = float(seg.lengths_m.sum())
@@ -77,6 +148,7 @@ def main() -> None:
                 square(side), AF, w, 20.0, options=PlannerOptions(direction=0.0, solver=name)
             )
             t_plan, p = best_of(lambda mm=m: plan(mm), 1)
+            plain.setdefault(side, t_plan)
             total = seglen + tour_cost(prob, tour)
             ref = total if ref is None else ref
             print(
@@ -84,30 +156,7 @@ def main() -> None:
                 f"{t_plan:7.2f} {p.length_m:10.1f} {seglen + bf:10.1f} "
                 f"{p.length_m / (seglen + bf):7.4f} {total / ref:7.4f}"
             )
-    if args.skip_obstacles:
-        return
-    print("\nwith 20 m obstacles 5 m beyond the west and east sides, direction: edges")
-    print(
-        f"{'field':22s} {'headlands':>9s} {'segs':>5s} {'plan s':>7s} {'length m':>10s} "
-        f"{'covered':>8s}"
-    )
-    for label, side, w in FIELDS:
-        for mode in ("never", "auto"):
-            m = Mission(
-                square(side),
-                AF,
-                w,
-                20.0,
-                obstacles=walls(side),
-                options=PlannerOptions(
-                    direction="edges", clearance_h_m=5.0, clearance_v_m=5.0, headlands=mode
-                ),
-            )
-            t_plan, p = best_of(lambda mm=m: plan(mm), 1)
-            print(
-                f"{label:22s} {mode:>9s} {len(p.segments):5d} {t_plan:7.2f} {p.length_m:10.1f} "
-                f"{100 * p.covered_fraction:7.2f}%"
-            )
+    return plain
 
 
 if __name__ == "__main__":
