@@ -60,11 +60,13 @@ def best_nodes_for_order(
     best: tuple[tuple[int, ...], float] = (tuple(int(v) for v in tour), tour_cost(problem, tour))
     if len(layers) < 2:
         return best
+    # the costs between consecutive layers, gathered once for every start node
+    blocks = [c[a[:, None], b[None, :]] for a, b in itertools.pairwise(layers[1:])]
     for s in layers[0]:
         acc = c[s, layers[1]].astype(float)
         back = []
-        for a, b in itertools.pairwise(layers[1:]):
-            step = acc[:, None] + c[np.ix_(a, b)]
+        for block in blocks:
+            step = acc[:, None] + block
             back.append(np.argmin(step, axis=0))
             acc = step.min(axis=0)
         total = acc + c[layers[-1], s]
@@ -79,37 +81,57 @@ def best_nodes_for_order(
     return rotate_to_start(best[0], problem), tour_cost(problem, best[0])
 
 
-def _best_two_opt(c: np.ndarray, t: np.ndarray, r: np.ndarray) -> tuple[float, int, int]:
-    """Best 2-opt move: reverse (and flip) positions i+1 .. j; (gain, i, j)."""
+def _tour_context(c: np.ndarray, t: np.ndarray, r: np.ndarray) -> dict[str, np.ndarray]:
+    """What every move of one pass of the search reads, gathered once: the arcs of the tour
+    twice round (`fwd`, and `back` flown reversed) and their prefix sums, and the costs
+    between the tour's positions, each tiled 2 x 2 so that a cyclic shift is a view:
+    P[i, j] = c[t_i, t_j], AT[i, j] = c[t_j, r(t_i)] (into position i flown reversed) and
+    B[i, j] = c[r(t_i), t_j] (out of position i flown reversed). The same numbers as
+    indexing c pair by pair."""
+    t2 = np.concatenate([t, t])
+    fwd = c[t2[:-1], t2[1:]]
+    back = c[r[t2[1:]], r[t2[:-1]]]
+    rt = r[t]
+    return {
+        "t2": t2,
+        "fwd": fwd,
+        "back": back,
+        "pf": np.concatenate([[0.0], np.cumsum(fwd)]),
+        "pb": np.concatenate([[0.0], np.cumsum(back)]),
+        "P": np.tile(c[t[:, None], t[None, :]], (2, 2)),
+        "AT": np.tile(c[t[None, :], rt[:, None]], (2, 2)),
+        "B": np.tile(c[rt[:, None], t[None, :]], (2, 2)),
+    }
+
+
+def _best_two_opt(c: np.ndarray, t: np.ndarray, r: np.ndarray, ctx) -> tuple[float, int, int]:
+    """Best 2-opt move: reverse (and flip) positions i+1 .. j; (gain, i, j). `ctx`: the
+    `_tour_context` of t."""
     k = len(t)
-    nxt = np.roll(t, -1)
-    fwd = c[t, nxt]  # arc k -> k+1
-    back = c[r[nxt], r[t]]  # the same arc flown reversed
+    fwd = ctx["fwd"][:k]  # arc k -> k+1
+    back = ctx["back"][:k]  # the same arc flown reversed
     pf = np.concatenate([[0.0], np.cumsum(fwd)])
     pb = np.concatenate([[0.0], np.cumsum(back)])
     i = np.arange(k)[:, None]
     j = np.arange(k)[None, :]
     valid = (j > i + 1) & (j - i < k - 1)
-    a, b = t[i], t[(i + 1) % k]
-    e, f = t[j % k], t[(j + 1) % k]
     inner = (pb[j] - pb[i + 1]) - (pf[j] - pf[i + 1])  # arcs i+1 .. j-1, reversed minus forward
-    gain = c[a, b] + c[e, f] - c[a, r[e]] - c[r[b], f] - inner
+    # c[a, b] + c[e, f] - c[a, r[e]] - c[r[b], f] for a, b = t_i, t_i+1 and e, f = t_j, t_j+1
+    a_re = ctx["AT"][:k, :k].T
+    rb_f = ctx["B"][1 : k + 1, 1 : k + 1]
+    gain = fwd[:, None] + fwd[None, :] - a_re - rb_f - inner
     gain = np.where(valid, gain, -np.inf)
     idx = int(np.argmax(gain))
     return float(gain.flat[idx]), idx // k, idx % k
 
 
-def _best_or_opt(c: np.ndarray, t: np.ndarray, r: np.ndarray, length: int):
+def _best_or_opt(c: np.ndarray, t: np.ndarray, r: np.ndarray, length: int, ctx):
     """Best move of the block at positions s .. s+length-1 to between positions p, p+1, as it
-    is or reversed; (gain, s, p, reversed)."""
+    is or reversed; (gain, s, p, reversed). `ctx`: the `_tour_context` of t."""
     k = len(t)
     if k < length + 3:
         return -np.inf, 0, 0, False
-    t2 = np.concatenate([t, t])
-    fwd = c[t2[:-1], t2[1:]]
-    back = c[r[t2[1:]], r[t2[:-1]]]
-    pf = np.concatenate([[0.0], np.cumsum(fwd)])
-    pb = np.concatenate([[0.0], np.cumsum(back)])
+    t2, pf, pb = ctx["t2"], ctx["pf"], ctx["pb"]
     s = np.arange(k)[:, None]
     p = np.arange(k)[None, :]
     first, last = t[s], t2[s + length - 1]
@@ -120,9 +142,12 @@ def _best_or_opt(c: np.ndarray, t: np.ndarray, r: np.ndarray, length: int):
     # p must lie outside the block and not be the position just before it
     off = (p - s) % k
     valid = (off >= length) & (off != k - 1)
-    x, y = t[p], t[(p + 1) % k]
-    keep = removed - (c[x, first] + c[last, y] - c[x, y])
-    flip = removed + inner_f - inner_b - (c[x, r[last]] + c[r[first], y] - c[x, y])
+    xy = ctx["fwd"][None, :k]  # c[x, y] for x, y = t_p, t_p+1
+    a = length - 1
+    # c[x, first] = P[p, s]; c[last, y] = P[s + length - 1, p + 1]
+    keep = removed - (ctx["P"][:k, :k].T + ctx["P"][a : a + k, 1 : k + 1] - xy)
+    # c[x, r[last]] = AT[s + length - 1, p]; c[r[first], y] = B[s, p + 1]
+    flip = removed + inner_f - inner_b - (ctx["AT"][a : a + k, :k] + ctx["B"][:k, 1 : k + 1] - xy)
     out = []
     for g, rev in ((keep, False), (flip, True)):
         g = np.where(valid, g, -np.inf)
@@ -153,10 +178,11 @@ def improve_tour(
     if len(t) >= 4:
         for _ in range(_MAX_PASSES_PER_CLUSTER * len(t)):
             arr = np.asarray(t, dtype=np.int64)
-            g2, i, j = _best_two_opt(c, arr, r)
+            ctx = _tour_context(c, arr, r)
+            g2, i, j = _best_two_opt(c, arr, r, ctx)
             moves = [(g2, "2opt", (i, j))]
             for length in range(1, min(_MAX_BLOCK, len(t) - 3) + 1):
-                g, s, p, rev = _best_or_opt(c, arr, r, length)
+                g, s, p, rev = _best_or_opt(c, arr, r, length, ctx)
                 moves.append((g, "or", (s, p, length, rev)))
             gain, kind, args = max(moves, key=lambda m: m[0])
             if not gain > _GAIN_EPS:
