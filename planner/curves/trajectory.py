@@ -134,7 +134,9 @@ class Trajectory:
             object.__setattr__(self, "_param_cache", cached)
         return cached
 
-    def sample_at(self, s_m: np.ndarray) -> TrajectorySamples:
+    def ground_at(self, s_m: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(s clipped to the track, x, y, yaw, curvature, primitive index) at `s_m`: the
+        ground track only (`sample_at` adds the altitude and flight-path angle)."""
         s = np.clip(np.asarray(s_m, dtype=float), 0.0, self.length_m)
         idx = self.primitive_index_at(s)
         x0, y0, yaw0, kk = (a[idx] for a in self._params())
@@ -144,6 +146,10 @@ class Trajectory:
         k_safe = np.where(straight, 1.0, kk)
         x = np.where(straight, x0 + u * np.cos(yaw0), x0 + (np.sin(yaw) - np.sin(yaw0)) / k_safe)
         y = np.where(straight, y0 + u * np.sin(yaw0), y0 - (np.cos(yaw) - np.cos(yaw0)) / k_safe)
+        return s, x, y, yaw, kk, idx
+
+    def sample_at(self, s_m: np.ndarray) -> TrajectorySamples:
+        s, x, y, yaw, kk, idx = self.ground_at(s_m)
         return TrajectorySamples(
             s_m=s,
             x_m=x,
@@ -176,8 +182,8 @@ class Trajectory:
             i = j + 1
         return out
 
-    def sample(self, step_m: float) -> TrajectorySamples:
-        """Samples no more than `step_m` apart, including both ends and every primitive start."""
+    def sample_s(self, step_m: float) -> np.ndarray:
+        """Track positions no more than `step_m` apart, both ends and every primitive start."""
         if step_m <= 0:
             raise ValueError("step_m must be positive")
         pieces = []
@@ -185,4 +191,8 @@ class Trajectory:
             n = max(1, int(np.ceil(p.length_m / step_m)))
             pieces.append(self.s_start_m[i] + np.linspace(0.0, p.length_m, n, endpoint=False))
         pieces.append(np.array([self.length_m]))
-        return self.sample_at(np.concatenate(pieces))
+        return np.concatenate(pieces)
+
+    def sample(self, step_m: float) -> TrajectorySamples:
+        """Samples no more than `step_m` apart, including both ends and every primitive start."""
+        return self.sample_at(self.sample_s(step_m))

@@ -46,12 +46,11 @@ def tour_profile(
     dropped.
     """
     step = min(mission.options.sample_step_m, PROFILE_STEP_M)
-    smp = flat.sample(step)
-    s = smp.s_m
+    s, x, y, _, _, prim = flat.ground_at(flat.sample_s(step))  # the altitude is to be found
     keep = np.concatenate([[True], np.diff(s) > 1e-9])
     s = s[keep]
-    z_req = np.maximum(obst.required_alt_m(smp.x_m[keep], smp.y_m[keep]), mission.coverage_alt_m)
-    z_req = connection_requirement(flat, smp.primitive[keep], z_req)
+    z_req = np.maximum(obst.required_alt_m(x[keep], y[keep]), mission.coverage_alt_m)
+    z_req = connection_requirement(flat, prim.astype(np.int64)[keep], z_req)
     z = tour_lowest_profile(s, z_req, flat.closed, mission.airframe)
     return drop_straight_knots(s, z)
 
@@ -67,10 +66,10 @@ def tour_lowest_profile(
     if closed:
         lap, rlap = x[-1] - x[0], rx[-1] - rx[0]
         x3 = np.concatenate([x[:-1] - lap, x[:-1], x + lap])
-        r3 = np.concatenate([rx[:-1] - rlap, rx[:-1], rx + rlap])
         z3 = np.concatenate([z_req[:-1], z_req[:-1], z_req])
         zz = lowest_profile(x3, z3, af.max_climb_rad, af.max_dive_rad)
         if af.pull_up_radius_m > 0.0:
+            r3 = np.concatenate([rx[:-1] - rlap, rx[:-1], rx + rlap])
             zz = round_profile(r3, zz, af.pull_up_radius_m, af.max_climb_rad, af.max_dive_rad)
         n = len(x) - 1
         return zz[n : 2 * n + 1]
