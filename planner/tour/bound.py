@@ -214,9 +214,18 @@ def _line_losses(xy, t, ok, f, r, grown, floor_m, angle_rad) -> np.ndarray:
         mid = xy[sub, None, :] + f[None, :, None] * t[sub, None, :]  # (m, F, 2)
         a = mid - r * nrm[:, None, :]
         b = mid + r * nrm[:, None, :]
-        lines = shapely.linestrings(np.stack([a, b], axis=2).reshape(-1, 2, 2))
         shapely.prepare(poly)
-        inside = shapely.within(lines, poly).reshape(len(sub), len(f))
+        if poly.area >= poly.convex_hull.area * (1.0 - 1e-12):
+            # convex: a segment whose two ends are inside the polygon is inside it (both ends
+            # strictly inside: where one lies on the boundary the line counts as outside,
+            # which only lowers the bound)
+            a2, b2 = a.reshape(-1, 2), b.reshape(-1, 2)
+            inside = shapely.contains_xy(poly, a2[:, 0], a2[:, 1])
+            inside &= shapely.contains_xy(poly, b2[:, 0], b2[:, 1])
+            inside = inside.reshape(len(sub), len(f))
+        else:
+            lines = shapely.linestrings(np.stack([a, b], axis=2).reshape(-1, 2, 2))
+            inside = shapely.within(lines, poly).reshape(len(sub), len(f))
         gain = np.where(inside, (h - floor_m) / tan_a - f[None, :], 0.0)
         out[sub] = np.maximum(out[sub], np.max(np.maximum(gain, 0.0), axis=1))
     return out
