@@ -103,15 +103,24 @@ def _check_profile(s_m: np.ndarray, z_req_m: np.ndarray) -> tuple[np.ndarray, np
 
 
 def lowest_profile(
-    s_m: np.ndarray, z_req_m: np.ndarray, max_climb_rad: float, max_dive_rad: float
+    s_m: np.ndarray,
+    z_req_m: np.ndarray,
+    max_climb_rad: float,
+    max_dive_rad: float,
+    *,
+    check: bool = True,
 ) -> np.ndarray:
     """The lowest z >= z_req whose slope is within +tan(climb) / -tan(dive) in s (exact, O(n)).
 
     s_m (n,) strictly increasing, not necessarily uniform. z_req_m (n,) or a batch (..., n) of
     requirement profiles over the same s; the result has the shape of z_req_m. Climbing happens
-    ahead of a tall sample, diving after it (s is the direction of travel).
+    ahead of a tall sample, diving after it (s is the direction of travel). `check` False
+    skips the input checks (a caller that built s and z_req so: the tour's million samples).
     """
-    s, r = _check_profile(s_m, z_req_m)
+    if check:
+        s, r = _check_profile(s_m, z_req_m)
+    else:
+        s, r = np.asarray(s_m, dtype=float), np.asarray(z_req_m, dtype=float)
     tc, td = _check_angles(max_climb_rad, max_dive_rad)
     return _lowest(s, r, tc, td)
 

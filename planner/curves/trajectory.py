@@ -139,13 +139,17 @@ class Trajectory:
         ground track only (`sample_at` adds the altitude and flight-path angle)."""
         s = np.clip(np.asarray(s_m, dtype=float), 0.0, self.length_m)
         idx = self.primitive_index_at(s)
-        x0, y0, yaw0, kk = (a[idx] for a in self._params())
+        px0, py0, pyaw0, pk = self._params()
+        x0, y0, kk = px0[idx], py0[idx], pk[idx]
+        cos0, sin0 = np.cos(pyaw0)[idx], np.sin(pyaw0)[idx]  # per primitive, then per sample
         u = s - self.s_start_m[idx]
-        yaw = yaw0 + kk * u
-        straight = np.abs(kk) < 1e-12
-        k_safe = np.where(straight, 1.0, kk)
-        x = np.where(straight, x0 + u * np.cos(yaw0), x0 + (np.sin(yaw) - np.sin(yaw0)) / k_safe)
-        y = np.where(straight, y0 + u * np.sin(yaw0), y0 - (np.cos(yaw) - np.cos(yaw0)) / k_safe)
+        yaw = pyaw0[idx] + kk * u
+        x = x0 + u * cos0  # straight; the arcs below
+        y = y0 + u * sin0
+        arc = np.flatnonzero(np.abs(kk) >= 1e-12)
+        ya, ka = yaw[arc], kk[arc]
+        x[arc] = x0[arc] + (np.sin(ya) - sin0[arc]) / ka
+        y[arc] = y0[arc] - (np.cos(ya) - cos0[arc]) / ka
         return s, x, y, yaw, kk, idx
 
     def sample_at(self, s_m: np.ndarray) -> TrajectorySamples:

@@ -51,29 +51,36 @@ def tour_profile(
     s = s[keep]
     z_req = np.maximum(obst.required_alt_m(x[keep], y[keep]), mission.coverage_alt_m)
     z_req = connection_requirement(flat, prim.astype(np.int64)[keep], z_req)
-    z = tour_lowest_profile(s, z_req, flat.closed, mission.airframe)
+    # s strictly increasing (samples kept 1e-9 apart), z_req finite: no checks over millions
+    z = tour_lowest_profile(s, z_req, flat.closed, mission.airframe, check=False)
     return drop_straight_knots(s, z)
 
 
 def tour_lowest_profile(
-    x: np.ndarray, z_req: np.ndarray, closed: bool, af, round_x: np.ndarray | None = None
+    x: np.ndarray,
+    z_req: np.ndarray,
+    closed: bool,
+    af,
+    round_x: np.ndarray | None = None,
+    check: bool = True,
 ) -> np.ndarray:
     """`lowest_profile` along a tour parameterised by x (increasing), rounded to the airframe's
     pull-up radius (`round_profile`) when it has one, over `round_x` (another increasing
     parameter of the same samples, e.g. the true air distance; default x); a closed tour is
-    solved over three laps and the middle one kept, so the profile is periodic."""
+    solved over three laps and the middle one kept, so the profile is periodic. `check` False
+    skips `lowest_profile`'s input checks (x built strictly increasing, z_req finite)."""
     rx = x if round_x is None else round_x
     if closed:
         lap, rlap = x[-1] - x[0], rx[-1] - rx[0]
         x3 = np.concatenate([x[:-1] - lap, x[:-1], x + lap])
         z3 = np.concatenate([z_req[:-1], z_req[:-1], z_req])
-        zz = lowest_profile(x3, z3, af.max_climb_rad, af.max_dive_rad)
+        zz = lowest_profile(x3, z3, af.max_climb_rad, af.max_dive_rad, check=check)
         if af.pull_up_radius_m > 0.0:
             r3 = np.concatenate([rx[:-1] - rlap, rx[:-1], rx + rlap])
             zz = round_profile(r3, zz, af.pull_up_radius_m, af.max_climb_rad, af.max_dive_rad)
         n = len(x) - 1
         return zz[n : 2 * n + 1]
-    z = lowest_profile(x, z_req, af.max_climb_rad, af.max_dive_rad)
+    z = lowest_profile(x, z_req, af.max_climb_rad, af.max_dive_rad, check=check)
     if af.pull_up_radius_m > 0.0:
         z = round_profile(rx, z, af.pull_up_radius_m, af.max_climb_rad, af.max_dive_rad)
     return z
