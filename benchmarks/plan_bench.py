@@ -13,11 +13,11 @@ under 5 s and 80 in under 2 s.
 
 The option screen is checked in the same run: every `headlands: auto` field is planned again
 without it (`plan_convex(..., screen=False)`, every direction and option planned in full), and
-the table prints the ratio of the two CPU times and whether the plans are the same (they must
-be: the screen skips only options whose lower bound exceeds a planned cost). The `/plain`
-column is the CPU time over that of the same field's obstacle-free one-direction plan of the
-first table, the reference that scales with the machine: the 5 s and 2 s targets are 5 / 3 and
-2 / 0.45 of it on the machine where the first table's targets hold.
+the table prints that CPU time, the ratio of the two and whether the plans are the same (they
+must be: the screen skips only options whose lower bound exceeds a cost already planned).
+`/plain` is the CPU time over that of the same field's obstacle-free one-direction plan in the
+first table, measured in the same process, so it holds on a loaded machine too: the 239-segment
+targets, 5 s with obstacles and 3 s without, are a ratio of 1.67.
 
     .venv/bin/python benchmarks/plan_bench.py [--repeat 3] [--skip-obstacles] [--skip-plain]
 """

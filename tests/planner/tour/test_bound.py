@@ -121,7 +121,7 @@ def test_the_parity_cut_prices_the_crossing_an_odd_count_of_passes_needs():
     assert lb <= best + 1e-6
 
 
-@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("seed", range(8))
 def test_the_bound_is_below_every_options_cost_on_random_fields(seed):
     """Seeded random quadrilaterals with tall tree lines beside two random sides, random k,
     with or without a home: every headland option's bound is below its planned cost."""
