@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from shapely.geometry import MultiPoint
+from shapely.geometry.polygon import orient
 
 from planner.geometry.segments import Segments, edge_directions_rad
 from planner.methods.convex import plan_convex
@@ -123,17 +125,15 @@ def test_the_parity_cut_prices_the_crossing_an_odd_count_of_passes_needs():
 
 @pytest.mark.parametrize("seed", range(8))
 def test_the_bound_is_below_every_options_cost_on_random_fields(seed):
-    """Seeded random quadrilaterals with tall tree lines beside two random sides, random k,
+    """Seeded random convex fields with tall tree lines beside two random sides, random k,
     with or without a home: every headland option's bound is below its planned cost."""
     rng = np.random.default_rng(100 + seed)
-    ang = np.sort(rng.uniform(0.0, 2 * math.pi, 4))
-    rad = rng.uniform(150.0, 260.0, 4)
-    field = tuple(
-        (float(r * math.cos(a)), float(r * math.sin(a))) for a, r in zip(ang, rad, strict=True)
-    )
+    hull = orient(MultiPoint(rng.uniform(-250.0, 250.0, (6, 2))).convex_hull, 1.0)
+    field = tuple((float(x), float(y)) for x, y in hull.exterior.coords[:-1])
+    ne = len(field)
     obs = []
-    for e in rng.choice(4, 2, replace=False):
-        a, b = np.array(field[e]), np.array(field[(e + 1) % 4])
+    for e in rng.choice(ne, 2, replace=False):
+        a, b = np.array(field[e]), np.array(field[(e + 1) % ne])
         t = (b - a) / np.linalg.norm(b - a)
         out = np.array([t[1], -t[0]])  # outward: the field is counter-clockwise
         quad = [a - 60 * t + 5 * out, b + 60 * t + 5 * out, b + 60 * t + 35 * out]
@@ -143,7 +143,8 @@ def test_the_bound_is_below_every_options_cost_on_random_fields(seed):
     home = (0.0, 0.0) if seed % 2 else None
     o = PlannerOptions(runs=1, time_limit_s=1.0, penalty_k=k, home_xy=home)
     m = Mission(field, AF, 30.0, 20.0, obstacles=tuple(obs), options=o)
-    yaw = float(edge_directions_rad(np.array(field))[seed % 4 % len(field)])
+    dirs = edge_directions_rad(np.array(field))
+    yaw = float(dirs[seed % len(dirs)])
     for inside, m_plan, seg, area, lb in headland_candidates(m, yaw):
         exact = len(inside) < 2
         refine = None
