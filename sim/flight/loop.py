@@ -149,56 +149,73 @@ _COLUMNS = (*INT_COLUMNS, *FLOAT_COLUMNS)
 
 
 class LogRecorder:
-    """The flight log's rows, recorded during `fly`. A row is built whole, then stored with one
-    `list.append`: a
-    KeyboardInterrupt (Ctrl-C, or SIGTERM through the CLI's handler) is raised between
-    bytecodes, never inside that C call, so wherever it lands the rows stay whole and the
-    columns of equal length. (Appending column by column left a row half-written when the
-    signal came between two appends, and the interrupted flight's log could not be saved.)"""
+    """The flight log's rows, recorded during `fly` into a preallocated (capacity, 28) float
+    array, in `_COLUMNS` order (t_ns and primitive too: integers are exact in a double below
+    2^53, 104 days of nanoseconds). A row is built whole as a tuple, then stored with one
+    array assignment (a single C call) before the row count moves on: a KeyboardInterrupt
+    (Ctrl-C, or SIGTERM through the CLI's handler) is raised between bytecodes, never inside
+    that call, so wherever it lands the rows counted are whole and the columns of equal
+    length. (Appending column by column left a row half-written when the signal came between
+    two appends, and the interrupted flight's log could not be saved.) A full buffer is copied
+    into one twice its size, which replaces it in one assignment."""
 
-    def __init__(self) -> None:
-        self.rows: list[dict] = []
+    def __init__(self, capacity: int = 1024) -> None:
+        """`capacity`: rows of room (`fly` gives a flight's to its timeout, within 65536;
+        the pages of the buffer are untouched until written)."""
+        self._buf = np.empty((max(int(capacity), 1), len(_COLUMNS)), dtype=float)
+        self._n = 0
 
     def add(self, t_ns: int, st: AircraftState, ap: Guidance, c: Controls) -> None:
         """Record one row at flight time `t_ns` [ns]: the true state `st`, the autopilot's path
         point and commands, and the controls `c` sent to the plant."""
         pt = ap.point
-        row = {
-            "t_ns": t_ns,
+        n = self._n
+        if n == self._buf.shape[0]:
+            bigger = np.empty((2 * n, len(_COLUMNS)), dtype=float)
+            bigger[:n] = self._buf
+            self._buf = bigger
+        self._buf[n] = (
+            t_ns,
             # in glide mode: the mission primitive flown when the glide began
-            "primitive": pt.index if ap.mode == "mission" else ap.mission_primitive,
-            "x_m": st.x_m,
-            "y_m": st.y_m,
-            "z_m": st.z_m,
-            "lat_deg": st.lat_deg,
-            "lon_deg": st.lon_deg,
-            "alt_agl_m": st.alt_agl_m,
-            "roll_rad": st.roll_rad,
-            "pitch_rad": st.pitch_rad,
-            "yaw_rad": st.yaw_rad,
-            "airspeed_mps": st.airspeed_mps,
-            "groundspeed_mps": math.hypot(st.vx_mps, st.vy_mps),
-            "vx_mps": st.vx_mps,
-            "vy_mps": st.vy_mps,
-            "vz_mps": st.vz_mps,
-            "throttle_norm": c.throttle_norm,
-            "aileron_norm": c.aileron_norm,
-            "elevator_norm": c.elevator_norm,
-            "rudder_norm": c.rudder_norm,
-            "xtrack_m": pt.xtrack_m,
-            "alt_err_m": st.z_m - pt.alt_cmd_m,
-            "alt_cmd_m": pt.alt_cmd_m,
-            "roll_cmd_rad": ap.bank_cmd_rad,
-            "pitch_cmd_rad": ap.pitch_cmd_rad,
-            "yaw_cmd_rad": pt.yaw_path_rad,
-            "airspeed_cmd_mps": ap.airspeed_cmd_mps,
-            "along_track_m": pt.s_m,
-        }
-        self.rows.append(row)
+            pt.index if ap.mode == "mission" else ap.mission_primitive,
+            st.x_m,
+            st.y_m,
+            st.z_m,
+            st.lat_deg,
+            st.lon_deg,
+            st.alt_agl_m,
+            st.roll_rad,
+            st.pitch_rad,
+            st.yaw_rad,
+            st.airspeed_mps,
+            math.hypot(st.vx_mps, st.vy_mps),
+            st.vx_mps,
+            st.vy_mps,
+            st.vz_mps,
+            c.throttle_norm,
+            c.aileron_norm,
+            c.elevator_norm,
+            c.rudder_norm,
+            pt.xtrack_m,
+            st.z_m - pt.alt_cmd_m,
+            pt.alt_cmd_m,
+            ap.bank_cmd_rad,
+            ap.pitch_cmd_rad,
+            pt.yaw_path_rad,
+            ap.airspeed_cmd_mps,
+            pt.s_m,
+        )
+        self._n = n + 1
+
+    def __len__(self) -> int:
+        return self._n
 
     def log(self, meta: dict) -> FlightLog:
         """The rows recorded so far as a `FlightLog` (columns `FLOAT_COLUMNS`, `INT_COLUMNS`)."""
-        cols = {n: np.asarray([r[n] for r in self.rows]) for n in _COLUMNS}
+        table = self._buf[: self._n].T.copy()  # one contiguous column per row of the copy
+        cols = {name: table[j] for j, name in enumerate(_COLUMNS)}
+        for name in INT_COLUMNS:
+            cols[name] = cols[name].astype(np.int64)
         return FlightLog.from_columns(cols, meta)
 
 
@@ -257,7 +274,7 @@ def fly(
     dt_g = n_sub * plant.dt_s
     log_every = max(1, round(guidance_rate_hz / log_rate_hz))
     ap: Guidance = Autopilot(params, trajectory, obstacles) if autopilot is None else autopilot
-    rec = LogRecorder()
+    rec = LogRecorder(min(int(timeout_s / (dt_g * log_every)) + 2, 1 << 16))  # to the timeout
     meta = {
         "guidance_rate_hz": 1.0 / dt_g,
         "log_rate_hz": 1.0 / (dt_g * log_every),

@@ -296,16 +296,21 @@ def _interrupt_at_opcode(k: int, code):
     return tracer, seen
 
 
-def test_an_interrupt_anywhere_in_a_log_row_leaves_the_log_whole():
+@pytest.mark.parametrize("capacity", [None, 4])
+def test_an_interrupt_anywhere_in_a_log_row_leaves_the_log_whole(capacity):
     """A SIGINT/SIGTERM lands between any two bytecodes; wherever it lands while a log row is
     being recorded, the flight returns "interrupted" with columns of equal length (the CLI
-    then saves them). Column-by-column appends failed this at the opcodes between appends."""
+    then saves them). Column-by-column appends failed this at the opcodes between appends.
+    capacity 4: the fifth row is the one that grows the recorder's buffer."""
     import sys
 
     from sim.flight.loop import LogRecorder
 
-    real_add = LogRecorder.add
+    real_add, real_init = LogRecorder.add, LogRecorder.__init__
     code = real_add.__code__
+
+    def init(self, cap=1024):
+        real_init(self, cap if capacity is None else capacity)
 
     def fly_tracing_the_fifth_row(k: int):
         """Fly, tracing the fifth call to add with an interrupt at its k-th opcode."""
@@ -322,21 +327,24 @@ def test_an_interrupt_anywhere_in_a_log_row_leaves_the_log_whole():
             finally:
                 sys.settrace(None)
 
-        LogRecorder.add = add
+        LogRecorder.add, LogRecorder.__init__ = add, init
         try:
             res = fly(racetrack(straight_m=60.0), PointMassPlant(), AutopilotParams())
         finally:
-            LogRecorder.add = real_add
+            LogRecorder.add, LogRecorder.__init__ = real_add, real_init
         return res, traced["seen"][0]
 
-    res, per_row = fly_tracing_the_fifth_row(10**9)
-    assert res.status == "completed" and 30 < per_row < 1000
+    whole, per_row = fly_tracing_the_fifth_row(10**9)
+    assert whole.status == "completed" and 30 < per_row < 1000
     for k in range(1, per_row + 1, 2):
         res, _ = fly_tracing_the_fifth_row(k)
         assert res.status == "interrupted", (k, res.reason)
         assert len(res.log) in (4, 5), k
         lengths = {len(c) for c in res.log.columns().values()}
         assert lengths == {len(res.log)}, k
+        # the rows kept are the uninterrupted flight's first rows, value for value
+        for name, col in res.log.columns().items():
+            assert np.array_equal(col, whole.log.columns()[name][: len(res.log)]), (k, name)
 
 
 def test_log_columns_are_the_named_quantities():
