@@ -14,6 +14,7 @@ written as an MCAP file that Foxglove shows with no extension, and read back bit
 - `sim.log.mcap.wire`: the protobuf wire format and MCAP Message records, built in bulk;
 - `sim.log.mcap.container`: the chunked, indexed MCAP file.
 
-These modules are the only importers of mcap, mcap_protobuf, foxglove_schemas_protobuf,
-google.protobuf and zstandard in the project.
+These modules are the only importers of mcap, foxglove_schemas_protobuf, google.protobuf and
+zstandard in the project (mcap_protobuf, whose schema builder brings the mcap writer in, is
+the tests' oracle only: `sim.log.mcap.telemetry.descriptor_set` writes the same schemas).
 """

@@ -33,9 +33,10 @@ from mcap.records import (
     Statistics,
     SummaryOffset,
 )
-from mcap.writer import MCAP0_MAGIC
 
 from sim.log.mcap.wire import RecordBlock
+
+MCAP0_MAGIC = b"\x89MCAP0\r\n"  # the file's first and last 8 bytes (https://mcap.dev/spec)
 
 
 class McapFile:

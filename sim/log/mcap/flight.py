@@ -28,9 +28,12 @@ per-row messages are not built as protobuf objects: numpy writes their wire form
 Message records around them for a block of rows at once (`sim.log.mcap.wire`; the tests check
 the bytes against the protobuf parser), and `sim.log.mcap.container.McapFile` writes the MCAP
 file itself. Every channel keeps every row (no decimation: the display channels cost little
-once encoded in bulk). Measured by `benchmarks/mcap_bench.py`: ~8 ms per 1000 rows for a whole
-log, 10x the protobuf-object + `mcap.Writer` implementation; a 14 000-row demo flight writes in
-~0.11 s.
+once encoded in bulk). What is sent twice is encoded once: the static /scene entities (field,
+obstacles, plan) at open, re-sent at close before the track and footprints
+(`sim.log.mcap.scene.scene_update_bytes`), and each /geojson feature, joined into the compact
+JSON of the collection (`_collection_json`, the text json.dumps gives). Measured by
+`benchmarks/mcap_bench.py`: ~8 ms per 1000 rows for a whole log, 10x the protobuf-object +
+`mcap.Writer` implementation; a 14 000-row demo flight writes in ~0.11 s.
 
 Incremental writing: `FlightMcapWriter` is a context manager; rows go in with `add_sample` (one
 row) or `add_rows` (a chunk); they are buffered and encoded 200 rows (10 s at 20 Hz) at a time,
@@ -62,7 +65,6 @@ from foxglove_schemas_protobuf.GeoJSON_pb2 import GeoJSON
 from foxglove_schemas_protobuf.LocationFix_pb2 import LocationFix
 from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
-from mcap_protobuf.schema import build_file_descriptor_set
 
 from planner.mission import Obstacle
 from sim.geo.geodesy import DEFAULT_ORIGIN, Origin, check_origin
@@ -77,9 +79,18 @@ from sim.log.mcap.messages import (
     TF_TEMPLATE,
     attitude_quaternion,
 )
-from sim.log.mcap.reading import FORMAT
-from sim.log.mcap.scene import scene_update, triangulate_polygon
-from sim.log.mcap.telemetry import TELEMETRY_SCHEMA, telemetry_descriptor_set
+from sim.log.mcap.scene import (
+    flight_entities,
+    scene_update_bytes,
+    static_entities,
+    triangulate_polygon,
+)
+from sim.log.mcap.telemetry import (
+    FORMAT,
+    TELEMETRY_SCHEMA,
+    descriptor_set,
+    telemetry_descriptor_set,
+)
 from sim.log.mcap.wire import encode_rows, single_record
 
 _MAX_T_NS = 2**53  # flight_time_ns is a double: exact below this (104 days)
@@ -127,8 +138,24 @@ def _check_metadata(metadata: Mapping[str, str] | None) -> dict[str, str]:
     return md
 
 
-def _check_geojson(doc: Mapping[str, Any] | None) -> dict[str, Any] | None:
-    """A GeoJSON FeatureCollection (RFC 7946 section 3.3) as a JSON-ready dict, or None."""
+def _json(value: Any) -> str:
+    """Compact JSON (no spaces), NaN and infinities refused."""
+    return json.dumps(value, separators=(",", ":"), allow_nan=False)
+
+
+# A FeatureCollection as compact JSON in parts: (key, value) JSON texts of its members in
+# order, the value None for "features"; and the JSON text of each feature.
+GeoJsonParts = tuple[list[tuple[str, str | None]], list[str]]
+_EMPTY_COLLECTION: GeoJsonParts = ([('"type"', '"FeatureCollection"'), ('"features"', None)], [])
+
+
+def _check_geojson(doc: Mapping[str, Any] | None) -> GeoJsonParts | None:
+    """A GeoJSON FeatureCollection (RFC 7946 section 3.3) as compact JSON parts, or None.
+
+    Each feature is encoded once, here; `_collection_json` joins the parts into the text
+    json.dumps gives the whole collection (the same characters: compact JSON is its members'
+    texts joined by commas), so a collection sent twice, or with features added, is not
+    encoded again."""
     if doc is None:
         return None
     if doc.get("type") != "FeatureCollection" or not isinstance(doc.get("features"), list):
@@ -141,9 +168,20 @@ def _check_geojson(doc: Mapping[str, Any] | None) -> dict[str, Any] | None:
     if bad:
         raise ValueError(f"geojson features {bad} are not GeoJSON Features")
     try:
-        return json.loads(json.dumps(doc, allow_nan=False))
+        members: list[tuple[str, str | None]] = [
+            (_json({k: 0})[1:-3], None if k == "features" else _json(v)) for k, v in doc.items()
+        ]
+        return members, [_json(f) for f in doc["features"]]
     except (TypeError, ValueError) as e:
         raise ValueError(f"geojson is not JSON-serialisable: {e}") from None
+
+
+def _collection_json(parts: GeoJsonParts, more: Sequence[str] = ()) -> str:
+    """The compact JSON of a collection from its parts, with the features `more` appended."""
+    members, feats = parts
+    feats_json = "[" + ",".join([*feats, *more]) + "]"
+    body = ",".join(f"{k}:{feats_json if v is None else v}" for k, v in members)
+    return "{" + body + "}"
 
 
 _BATCH_ROWS = 200  # rows are buffered and encoded this many at a time (10 s at 20 Hz)
@@ -185,7 +223,7 @@ class FlightMcapWriter:
             )
         self.start_time_ns = start_time_ns
         self._geojson = _check_geojson(geojson)
-        self._geojson_more: list[dict[str, Any]] = []
+        self._geojson_more: list[str] = []  # compact JSON of each feature
         self._metadata = _check_metadata(metadata)
         self._log_meta = dict(log_meta or {})
         try:
@@ -205,6 +243,7 @@ class FlightMcapWriter:
         for ob in self._obstacles:
             triangulate_polygon(ob.polygon_xy)  # validate early
         self._footprints: np.ndarray | None = None
+        self._static_scene: tuple[int, list[bytes]] | None = None  # (t0, entities)
         self._track: list[np.ndarray] = []
         self._samples: list[tuple] = []  # rows from add_sample, after those in _blocks
         self._blocks: list[tuple[np.ndarray, np.ndarray]] = []  # validated (t_ns, table)
@@ -236,7 +275,7 @@ class FlightMcapWriter:
                     name, data = TELEMETRY_SCHEMA, telemetry_descriptor_set()
                 else:
                     name = cls.DESCRIPTOR.full_name
-                    data = build_file_descriptor_set(cls).SerializeToString()
+                    data = descriptor_set(cls)
                 sid = self._m.add_schema(name, "protobuf", data)
                 self._ch[topic] = self._m.add_channel(topic, "protobuf", sid)
             if scenario_text is not None:
@@ -401,7 +440,7 @@ class FlightMcapWriter:
         """GeoJSON Features known only after the flight (the coverage gaps): at close, /geojson
         gets a second message, the FeatureCollection given at open plus these."""
         more = _check_geojson({"type": "FeatureCollection", "features": list(features)})
-        self._geojson_more += more["features"] if more else []
+        self._geojson_more += more[1] if more else []
 
     def _t0_utc_ns(self) -> int:
         return self.start_time_ns + (self._t0_ns if self._t0_ns is not None else 0)
@@ -411,27 +450,31 @@ class FlightMcapWriter:
             return
         if final and not self._geojson_more:
             return  # nothing new since the first message
-        base = self._geojson or {"type": "FeatureCollection", "features": []}
-        doc = {**base, "features": [*base["features"], *(self._geojson_more if final else [])]}
-        text = json.dumps(doc, separators=(",", ":"), allow_nan=False)
+        text = _collection_json(
+            self._geojson or _EMPTY_COLLECTION, self._geojson_more if final else ()
+        )
         msg = GeoJSON(geojson=text).SerializeToString()
         self._m.add_block(single_record(self._ch["/geojson"], self._t0_utc_ns(), int(final), msg))
 
     def _write_scene(self, *, final: bool) -> None:
+        """/scene: the static entities (encoded once, at the first message), then, in the
+        final message, the flown track and the footprints; the aircraft model in both."""
         t0 = self._t0_utc_ns()
+        if self._static_scene is None or self._static_scene[0] != t0:
+            ents = static_entities(
+                t0,
+                field_xy=self._field_xy,
+                obstacles=self._obstacles,
+                keep_out=self._keep_out,
+                plan_doc=self._plan_doc,
+            )
+            self._static_scene = (t0, ents)
         track = np.concatenate(self._track) if (final and self._track) else None
-        scene = scene_update(
-            t0,
-            field_xy=self._field_xy,
-            obstacles=self._obstacles,
-            keep_out=self._keep_out,
-            plan_doc=self._plan_doc,
-            track_xyz=track,
-            footprints_xy=self._footprints if final else None,
+        more = flight_entities(
+            t0, track_xyz=track, footprints_xy=self._footprints if final else None
         )
-        self._m.add_block(
-            single_record(self._ch["/scene"], t0, int(final), scene.SerializeToString())
-        )
+        scene = scene_update_bytes(self._static_scene[1] + more)
+        self._m.add_block(single_record(self._ch["/scene"], t0, int(final), scene))
 
     def close(self, status: str = "complete") -> None:
         """Finish the file (summary, metadata) and move it into place. Idempotent."""

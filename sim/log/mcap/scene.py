@@ -36,7 +36,14 @@ from shapely.geometry import Polygon
 
 from planner.mission import Obstacle
 from sim.log.mcap.messages import AIRCRAFT_FRAME, WORLD_FRAME
-from sim.log.mcap.wire import Template, double_field, field_number, message_field
+from sim.log.mcap.wire import (
+    Template,
+    double_field,
+    field_key,
+    field_number,
+    message_field,
+    varint,
+)
 
 _GROUND_LIFT_M = 0.05  # draw ground-level lines just above z = 0 so they do not flicker
 
@@ -266,19 +273,17 @@ def _aircraft_entity(stamp: Timestamp) -> SceneEntity:
     )
 
 
-def scene_update(
+def static_entities(
     t_ns: int,
     *,
     field_xy: np.ndarray | None,
     obstacles: Sequence[Obstacle],
     keep_out: Sequence[tuple[np.ndarray, str]] = (),
     plan_doc: Mapping[str, Any] | None,
-    track_xyz: np.ndarray | None,
-    footprints_xy: np.ndarray | None,
-) -> SceneUpdate:
-    """The /scene message at log time `t_ns` (see the module docstring); a part whose input is
-    None (or too short to draw) is left out, the aircraft model is always there. `keep_out`:
-    (ring (N, 2), name) of each keep-out zone."""
+) -> list[bytes]:
+    """The serialized entities of the /scene message at log time `t_ns` known before the
+    flight: field, keep-out zones (ring (N, 2), name), obstacles, plan; a part whose input is
+    None (or too short to draw) is left out."""
     stamp = _stamp(t_ns)
     ents: list[SceneEntity] = []
     if field_xy is not None and len(field_xy) >= 3:
@@ -289,9 +294,27 @@ def scene_update(
         ents.append(_obstacle_entity(stamp, i, ob))
     if plan_doc is not None:
         ents += _plan_entities(stamp, plan_doc)
+    return [e.SerializeToString() for e in ents]
+
+
+def flight_entities(
+    t_ns: int, *, track_xyz: np.ndarray | None, footprints_xy: np.ndarray | None
+) -> list[bytes]:
+    """The serialized entities that follow the static ones: the flown track and the
+    footprints (when given and long enough to draw), and the aircraft model, always there."""
+    stamp = _stamp(t_ns)
+    ents: list[SceneEntity] = []
     if track_xyz is not None and len(track_xyz) >= 2:
         ents.append(_track_entity(stamp, track_xyz))
     if footprints_xy is not None and len(footprints_xy) > 0:
         ents.append(_footprints_entity(stamp, footprints_xy))
     ents.append(_aircraft_entity(stamp))
-    return SceneUpdate(entities=ents)
+    return [e.SerializeToString() for e in ents]
+
+
+def scene_update_bytes(entities: Sequence[bytes]) -> bytes:
+    """The serialized foxglove.SceneUpdate of these serialized entities, in order: each one
+    the `entities` field's key, its length, its bytes (what SerializeToString writes for the
+    message holding them), so an entity encoded once is sent again without encoding."""
+    key = field_key(field_number(SceneUpdate, "entities"), 2)
+    return b"".join(key + varint(len(e)) + e for e in entities)

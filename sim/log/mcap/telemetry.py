@@ -32,6 +32,7 @@ from google.protobuf.timestamp_pb2 import Timestamp
 from sim.log.flightlog import FLOAT_COLUMNS
 
 TELEMETRY_SCHEMA = "skysweep.Telemetry"
+FORMAT = "skysweep.flightlog/2"  # the flight log format of this writer (sim.log.mcap.reading)
 # The double fields of skysweep.Telemetry, field numbers 2, 3, ... in this order.
 TELEMETRY_FIELDS: tuple[str, ...] = ("flight_time_s", "flight_time_ns", "primitive", *FLOAT_COLUMNS)
 TIMESTAMP_FIELD = 1
@@ -79,3 +80,22 @@ def telemetry_class() -> Any:
     for fd in descriptor_pb2.FileDescriptorSet.FromString(telemetry_descriptor_set()).file:
         pool.Add(fd)
     return message_factory.GetMessageClass(pool.FindMessageTypeByName(TELEMETRY_SCHEMA))
+
+
+def descriptor_set(message_class: Any) -> bytes:
+    """The serialized FileDescriptorSet of a protobuf message class (a Schema record's data):
+    its file after its dependencies, depth first, each once -- the order and bytes of
+    `mcap_protobuf.schema.build_file_descriptor_set`, without importing that module (and the
+    mcap writer it brings)."""
+    out = descriptor_pb2.FileDescriptorSet()
+    seen: set[str] = set()
+
+    def add(fd: Any) -> None:
+        for dep in fd.dependencies:
+            if dep.name not in seen:
+                seen.add(dep.name)
+                add(dep)
+        fd.CopyToProto(out.file.add())
+
+    add(message_class.DESCRIPTOR.file)
+    return out.SerializeToString()

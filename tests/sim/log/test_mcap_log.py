@@ -573,3 +573,74 @@ def test_batched_samples_small_chunks_and_a_killed_writer(tmp_path):
         w.add_sample({k: v[0] for k, v in cols.items()})
     with pytest.raises(ValueError, match="chunk_size"):
         FlightMcapWriter(tmp_path / "z.mcap", chunk_size=0)
+
+
+def test_every_channel_decodes_and_the_bulk_parts_are_what_protobuf_and_json_write(tmp_path):
+    """A full file (every channel, scene with track and footprints, /geojson sent twice) read
+    with the official reader and the mcap_protobuf decoder: every message of every channel
+    decodes with its schema; the schemas are mcap_protobuf's FileDescriptorSets byte for byte;
+    the /scene messages, assembled from entities encoded once, are the bytes protobuf writes
+    for the decoded message; the /geojson texts, assembled from features encoded once, are
+    json.dumps of the collection (given, then with the features added after the flight)."""
+    from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
+    from foxglove_schemas_protobuf.GeoJSON_pb2 import GeoJSON
+    from foxglove_schemas_protobuf.LocationFix_pb2 import LocationFix
+    from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
+    from mcap_protobuf.decoder import DecoderFactory
+    from mcap_protobuf.schema import build_file_descriptor_set
+
+    from sim.log.mcap.telemetry import telemetry_descriptor_set
+
+    log = make_log(120)
+    doc = {
+        "type": "FeatureCollection",
+        "name": "tour: ü",
+        "features": [
+            {"type": "Feature", "properties": {"k": i, "x": 0.1 * i}, "geometry": None}
+            for i in range(3)
+        ],
+        "crs_note": [1.5, None, True],
+    }
+    gaps = [{"type": "Feature", "properties": {"kind": "gap"}, "geometry": None}]
+    fp = np.array([[[0, 0], [4, 0], [4, 3], [0, 3]]], float)
+    p = tmp_path / "f.mcap"
+    write_flight_mcap(
+        p,
+        log,
+        plan_doc=PLAN,
+        field_xy=FIELD,
+        obstacles=OBSTACLES,
+        keep_out=[([(150.0, 100.0), (180.0, 100.0), (180.0, 130.0)], "pond")],
+        footprints_xy=fp,
+        geojson=doc,
+        geojson_after=gaps,
+    )
+    want_schema = {
+        "/tf": build_file_descriptor_set(FrameTransform).SerializeToString(),
+        "/pose": build_file_descriptor_set(PoseInFrame).SerializeToString(),
+        "/gps": build_file_descriptor_set(LocationFix).SerializeToString(),
+        "/telemetry": telemetry_descriptor_set(),
+        "/scene": build_file_descriptor_set(SceneUpdate).SerializeToString(),
+        "/geojson": build_file_descriptor_set(GeoJSON).SerializeToString(),
+    }
+    counts: dict[str, int] = {}
+    with open(p, "rb") as f:
+        r = make_reader(f, decoder_factories=[DecoderFactory()])
+        for schema, channel, msg, decoded in r.iter_decoded_messages(log_time_order=False):
+            assert schema.data == want_schema[channel.topic], channel.topic
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            if channel.topic == "/scene":
+                assert msg.data == decoded.SerializeToString()
+            if channel.topic == "/geojson":
+                feats = doc["features"] + (gaps if msg.sequence == 1 else [])
+                want = json.dumps({**doc, "features": feats}, separators=(",", ":"))
+                assert decoded.geojson == want
+    assert counts == {
+        "/tf": 120,
+        "/pose": 120,
+        "/gps": 120,
+        "/telemetry": 120,
+        "/scene": 2,
+        "/geojson": 2,
+    }
+    assert_same_log(log, read_flight_mcap(p))
