@@ -23,10 +23,10 @@ altitude of their top `top_amsl_m` and the planner's clearances `clearance_h_m` 
 
 from __future__ import annotations
 
+import html
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
-from xml.sax.saxutils import escape
 
 import numpy as np
 from shapely.geometry import Polygon
@@ -103,6 +103,32 @@ def scenario_gis_scene(scn: Scenario) -> GisScene:
         clearance_v_m=m.options.clearance_v_m,
         terrain=m.terrain,
     )
+
+
+def escape(text: str) -> str:
+    """XML character data: &, < and > escaped (xml.sax.saxutils.escape, whose import brings
+    urllib and http; html.escape without quotes is the same replacement)."""
+    return html.escape(text, quote=False)
+
+
+def round_half_even(values: np.ndarray, ndigits: int) -> np.ndarray:
+    """`round(float(v), ndigits)` of every value, in numpy: the same doubles.
+
+    Python's round takes the integer nearest to v 10^n (the exact product; ties to even), then
+    the double nearest to that integer / 10^n. Here the product is a double, within half an
+    ulp of the exact one, so its nearest integer is the same one unless it lies within an ulp
+    of a half; the division by the exact 10^n is correctly rounded. The few values that near a
+    half (or too large for the shortcut) go through Python's round itself."""
+    v = np.asarray(values, dtype=float)
+    scale = 10.0**ndigits
+    with np.errstate(over="ignore", invalid="ignore"):
+        y = v * scale
+        out = np.rint(y) / scale
+        near_half = np.abs(y - np.floor(y) - 0.5) <= 2.0 * np.spacing(np.abs(y))
+        safe = (np.abs(y) < 2.0**52) & ~near_half
+    for i in np.flatnonzero(~safe).tolist():
+        out[i] = round(float(v[i]), ndigits)
+    return out
 
 
 def ring_lonlat(xy: XY, origin: Origin, clockwise: bool = False) -> list[list[float]]:
@@ -201,10 +227,9 @@ def path_feature(xyz: np.ndarray, origin: Origin, kind: str, name: str) -> dict[
     p = np.asarray(xyz, dtype=float).reshape(-1, 3)
     p = p[np.all(np.isfinite(p), axis=1)]
     lat, lon, _ = enu_to_geodetic(p[:, 0], p[:, 1], p[:, 2], origin)
-    coords = [
-        [round(float(lo), 9), round(float(la), 9), round(origin[2] + float(z), 3)]
-        for la, lo, z in zip(lat, lon, p[:, 2], strict=True)
-    ]
+    coords = np.column_stack(
+        [round_half_even(lon, 9), round_half_even(lat, 9), round_half_even(origin[2] + p[:, 2], 3)]
+    ).tolist()
     geom = {"type": "LineString", "coordinates": coords}
     return feature(geom, kind=kind, name=name, altitude="origin alt + z (m AMSL)")
 
