@@ -16,9 +16,15 @@ the range of closed loop / bare within single worker runs.
   `params_for(airframe)`, JSBSim at 120 Hz, guidance at 60 Hz, log at 20 Hz, flown for --sim-s
   simulated seconds (the whole tour with --sim-s 720). Target: >= 0.45 of bare;
 - the MCAP log of that flight (`sim.pipeline.write_flight_log`, as every flight is): write time
-  against the flight's own wall time. Target: <= 10 %;
+  against the flight's own wall time. Target: <= 10 %. Also printed: the same log written
+  again in the process (the imports of the MCAP stack and the git revision paid: what each
+  later flight of a sweep worker pays) and the rows alone (the plan's geometry, the map and the
+  GIS files, a fixed cost of a few 10 ms, left out);
 - `skysweep run scenarios/demo.yaml` end to end in a worker pinned to one core, timed from the
-  worker's start (the interpreter started; imports included). Target: < 3 s;
+  worker's start (the interpreter started; imports included, from bytecode compiled beforehand
+  as an installed package's is: with PYTHONDONTWRITEBYTECODE=1, which this machine sets, every
+  start compiles the project's ~100 modules again, a few tenths of a second; --cold keeps
+  that). Target: < 3 s;
 - the 5.5 comparison (sim.studies.reference_comparison, 2400 flights) on two workers, from a
   sample: every --sweep-every-th variant of both sweeps (2 variants x 3 methods x 2 sweeps = 12
   runs at 200), fresh folders, scaled to 2400 runs. Target: < 45 min. --sweep-every 0 skips it;
@@ -34,6 +40,7 @@ import argparse
 import contextlib
 import io
 import json
+import math
 import os
 import subprocess
 import sys
@@ -109,18 +116,32 @@ def closed_loop_and_log(sim_s: float) -> dict:
         timeout_s=sim_s,
     )
     fly_s = clock() - t0
+    doc = plan_to_dict(p)
     with tempfile.TemporaryDirectory() as d:
         path = Path(d) / "flight.mcap"
         t0 = clock()
-        write_flight_log(path, scn, res.log, plan_to_dict(p))
+        write_flight_log(path, scn, res.log, doc)
         log_s = clock() - t0
         size = path.stat().st_size
+        # the same again: what each later flight of a process (a sweep worker's) pays, the
+        # imports and the git revision done
+        t0 = clock()
+        write_flight_log(Path(d) / "again.mcap", scn, res.log, doc)
+        again_s = clock() - t0
+        # the rows alone: the MCAP of the log without plan, scene geometry, map or GIS files
+        from sim.log.mcap.flight import write_flight_mcap
+
+        t0 = clock()
+        write_flight_mcap(Path(d) / "rows.mcap", res.log)
+        rows_s = clock() - t0
     return {
         "sim_s": float(res.log.t_s[-1]),
         "time_s": fly_s,
         "status": res.status,
         "rows": len(res.log),
         "log_s": log_s,
+        "log_again_s": again_s,
+        "log_rows_s": rows_s,
         "log_mb": size / 1e6,
     }
 
@@ -219,9 +240,30 @@ WORKERS = {"speed": speed_worker, "run": run_worker, "sweep": sweep_worker, "rat
 # ---------------------------------------------------------------------------- driver side
 
 
-def measure(tree: Path, worker: str, arg: float, clock_name: str) -> dict:
-    """One worker process on `tree`'s code, timing with `clock_name`; its JSON answer."""
+def worker_env(tree: Path, clock_name: str, cold: bool) -> dict:
+    """The environment of a worker on `tree`: bytecode read from (and written to) the tree's
+    __pycache__ as in an installed copy, unless `cold` (then the caller's environment decides:
+    PYTHONDONTWRITEBYTECODE=1 compiles every module of the project at every start)."""
     env = dict(os.environ, PYTHONPATH=str(tree), **{CLOCK_VAR: clock_name})
+    if not cold:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
+
+
+def warm_bytecode(tree: Path) -> None:
+    """Compile the tree's modules once (its __pycache__), as installing the package does."""
+    subprocess.run(
+        [sys.executable, "-m", "compileall", "-q", "-j", "0", "planner", "sim"],
+        env=worker_env(tree, "cpu", cold=False),
+        cwd=tree,
+        check=True,
+        capture_output=True,
+    )
+
+
+def measure(tree: Path, worker: str, arg: float, clock_name: str, cold: bool = False) -> dict:
+    """One worker process on `tree`'s code, timing with `clock_name`; its JSON answer."""
+    env = worker_env(tree, clock_name, cold)
     out = subprocess.run(
         [sys.executable, str(Path(__file__).resolve()), "--worker", worker, str(arg)],
         env=env,
@@ -282,6 +324,12 @@ def print_speed(label: str, samples: list[dict], unit: str) -> None:
         f"{min(s['loop']['log_s'] for s in samples):7.3f} s {unit} "
         f"{loop['log_mb']:6.2f} MB  ({100 * log:.1f} % of the flight's {unit} time)"
     )
+    for key, what in (
+        ("log_again_s", "the same log again (a process's later flights)"),
+        ("log_rows_s", "its rows alone (no plan, map, GIS files)"),
+    ):
+        t = min(s["loop"].get(key, math.nan) for s in samples)
+        print(f"    {what:46s} {t:7.3f} s {unit}  ({100 * t / loop['time_s']:.1f} %)")
     reset = min(s["reset"]["ms_per_reset"] for s in samples)
     print(f"  {'reset (trim)':40s} {reset:7.1f} ms per reset")
     print(
@@ -309,6 +357,12 @@ def main(argv: list[str] | None = None) -> None:
         help="also fly the whole demo tour at these guidance rates (Hz, comma-separated; each "
         "must divide 120): speed and tracking, the trade of a slower guidance",
     )
+    ap.add_argument(
+        "--cold",
+        action="store_true",
+        help="no bytecode cache (PYTHONDONTWRITEBYTECODE kept as set): `run` then also compiles "
+        "the project's modules; by default each tree is compiled first, as an install is",
+    )
     ap.add_argument("--worker", nargs=2, metavar=("NAME", "ARG"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
@@ -322,12 +376,14 @@ def main(argv: list[str] | None = None) -> None:
         if args.ref:
             trees[f"ref {args.ref}"] = export_tree(args.ref, Path(d))
         print(f"load average before: {os.getloadavg()[0]:.2f}")
+        for tree in trees.values() if not args.cold else ():
+            warm_bytecode(tree)
         speed: dict[str, list[dict]] = {k: [] for k in trees}
         runs: dict[str, list[dict]] = {k: [] for k in trees}
         for _ in range(max(1, args.repeat)):
             for label, tree in trees.items():  # alternating: the same machine state for both
-                speed[label].append(measure(tree, "speed", args.sim_s, args.clock))
-                runs[label].append(measure(tree, "run", 0.0, args.clock))
+                speed[label].append(measure(tree, "speed", args.sim_s, args.clock, args.cold))
+                runs[label].append(measure(tree, "run", 0.0, args.clock, args.cold))
         for label in trees:
             print_speed(label, speed[label], args.clock)
             r = min(runs[label], key=lambda d: d["time_s"])
@@ -338,7 +394,7 @@ def main(argv: list[str] | None = None) -> None:
                 "imports and files)"
             )
         for label, tree in trees.items() if args.sweep_every > 0 else ():
-            s = measure(tree, "sweep", float(args.sweep_every), args.clock)
+            s = measure(tree, "sweep", float(args.sweep_every), args.clock, args.cold)
             per_run = (s["wall_s"] if args.clock == "wall" else s["cpu_s"] / 2.0) / s["runs"]
             print(
                 f"[{label}] 5.5 sample: {s['runs']} runs, {s['wall_s']:.1f} s wall on 2 "
@@ -348,7 +404,7 @@ def main(argv: list[str] | None = None) -> None:
                 f"{N_COMPARISON_RUNS} runs at that rate"
             )
         for hz in [float(v) for v in args.rates.split(",") if v.strip()]:
-            r = measure(ROOT, "rates", hz, args.clock)
+            r = measure(ROOT, "rates", hz, args.clock, args.cold)
             print(
                 f"[working tree] whole demo tour, guidance at {hz:.0f} Hz ({r['status']}): "
                 f"{r['of_bare']:.2f} of bare; cross-track RMS {r['xtrack_rms_m']:.3f} m, max "
