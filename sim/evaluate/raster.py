@@ -14,6 +14,7 @@ multiples of r^2 and exact to a raster cell.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import math
 from collections.abc import Sequence
@@ -46,9 +47,16 @@ class RasterGrid:
 
 def field_raster(field: Polygon, resolution_m: float) -> tuple[RasterGrid, np.ndarray]:
     """The raster of `resolution_m` cells over the field's bounding box, and which cells have
-    their centre inside the field, (ny, nx) bool."""
+    their centre inside the field, (ny, nx) bool (a copy of its own). Kept for the last few
+    fields: a run rasterises its field for the planned coverage, then for the flown one."""
+    grid, in_field = _field_raster(shapely.to_wkb(field), float(resolution_m))
+    return grid, in_field.copy()
+
+
+@functools.lru_cache(maxsize=4)
+def _field_raster(field_wkb: bytes, r: float) -> tuple[RasterGrid, np.ndarray]:
+    field = shapely.from_wkb(field_wkb)  # WKB keeps every coordinate's double exactly
     xmin, ymin, xmax, ymax = field.bounds
-    r = float(resolution_m)
     grid = RasterGrid(
         x0=xmin,
         y0=ymin,
@@ -59,7 +67,9 @@ def field_raster(field: Polygon, resolution_m: float) -> tuple[RasterGrid, np.nd
     xc = grid.x0 + (np.arange(grid.nx) + 0.5) * r
     yc = grid.y0 + (np.arange(grid.ny) + 0.5) * r
     shapely.prepare(field)
-    return grid, shapely.contains_xy(field, xc[None, :], yc[:, None])
+    in_field = shapely.contains_xy(field, xc[None, :], yc[:, None])
+    in_field.flags.writeable = False
+    return grid, in_field
 
 
 def field_polygon(field_xy, holes_xy: Sequence = ()) -> Polygon:

@@ -402,3 +402,20 @@ def test_trigger_phase_shifts_the_frames_and_phases_spread_them():
         Trigger(interval_s=0.5, phase=1.0)
     with pytest.raises(ValueError, match="at least 1"):
         Trigger(interval_s=0.5).phases(0)
+
+
+def test_field_raster_kept_for_the_next_evaluation_and_each_caller_gets_its_own_mask():
+    """The planned and the flown evaluation of a run rasterise one field: the second gets the
+    first's raster, the same cells as computing it anew, in an array of its own."""
+    from sim.evaluate.raster import field_raster
+
+    field = Polygon([(0, 0), (40.3, 0), (52.0, 31.7), (3.0, 25.0)], [[(10, 5), (20, 5), (15, 12)]])
+    grid, mask = field_raster(field, 0.5)
+    assert (grid.nx, grid.ny) == (104, 64) and 0 < mask.sum() < mask.size
+    xc = grid.x0 + (np.arange(grid.nx) + 0.5) * grid.r
+    yc = grid.y0 + (np.arange(grid.ny) + 0.5) * grid.r
+    want = np.array([[field.contains(Point(x, y)) for x in xc] for y in yc])
+    assert np.array_equal(mask, want)
+    mask[:] = False  # a caller's own array
+    grid2, mask2 = field_raster(Polygon(field.exterior, field.interiors), 0.5)
+    assert grid2 == grid and np.array_equal(mask2, want)
