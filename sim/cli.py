@@ -130,7 +130,7 @@ def _cmd_fly(args: argparse.Namespace) -> int:
         return _cmd_fly_mission(args)
     if getattr(args, "params", None):
         raise UserError("--params goes with --mission (the parameters the mission is flown with)")
-    from sim.log.plan_io import plan_to_dict, write_plan_json
+    from sim.log.plan_io import plan_to_dict, write_plan_doc
     from sim.pipeline import (
         flight_metrics,
         fly_trajectory,
@@ -154,8 +154,8 @@ def _cmd_fly(args: argparse.Namespace) -> int:
         print(f"flying {plan_path} (planned from this scenario and the files it reads)")
     else:
         p = make_plan(scn)
-        write_plan_json(p, plan_path, scenario_sha256=scenario_digest(scn), **plan_json_extras(scn))
         doc = plan_to_dict(p, scenario_sha256=scenario_digest(scn), **plan_json_extras(scn))
+        write_plan_doc(doc, plan_path)
         traj = p.trajectory
     flight = fly_trajectory(scn, traj, progress=_progress_wanted(args))
     _write_flight_logs(args, scn, flight, out, doc)

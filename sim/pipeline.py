@@ -520,7 +520,7 @@ def run_scenario(
     the regression check and the studies pass False: plan.json, flight.mcap and metrics.json
     only, since a figure costs about half a second a run and matplotlib's import a second a
     worker."""
-    from sim.log.plan_io import plan_to_dict, write_plan_json
+    from sim.log.plan_io import plan_to_dict, write_plan_doc
 
     outdir.mkdir(parents=True, exist_ok=True)
     timings: dict[str, float] = {}
@@ -528,14 +528,14 @@ def run_scenario(
     p = make_plan(scn)
     timings["plan"] = time.perf_counter() - t0
     digest = scenario_digest(scn)
-    write_plan_json(p, outdir / "plan.json", scenario_sha256=digest, **plan_json_extras(scn))
+    plan_doc = plan_to_dict(p, scenario_sha256=digest, **plan_json_extras(scn))
+    write_plan_doc(plan_doc, outdir / "plan.json")
     if report:
         from sim.report.figures import plot_plan
 
         plot_plan(p, outdir / "plan.png")
     flight = fly_trajectory(scn, p.trajectory, progress=progress)
     timings["fly"] = flight.wall_s
-    plan_doc = plan_to_dict(p, scenario_sha256=digest, **plan_json_extras(scn))
     if flight.status == "interrupted":
         write_interrupted_log(outdir / "flight.mcap", scn, flight.log, plan_doc)
         raise KeyboardInterrupt

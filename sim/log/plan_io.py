@@ -226,6 +226,12 @@ def write_plan_json(
         camera_trigger_distance_m=camera_trigger_distance_m,
         inputs=inputs,
     )
+    write_plan_doc(doc, path)
+
+
+def write_plan_doc(doc: Mapping[str, Any], path: str | os.PathLike) -> None:
+    """Write a plan document (`plan_to_dict`'s) to `path` atomically, as `write_plan_json`
+    does: for a caller that keeps the document (the flight log attaches it)."""
     write_text(path, json.dumps(doc, separators=(",", ":")) + "\n")
 
 
