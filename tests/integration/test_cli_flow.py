@@ -131,9 +131,12 @@ def test_a_camera_on_the_passes_evaluates_at_the_stations_of_the_plan_flown(tmp_
         assert got == pytest.approx(100 * flown, abs=0.2 if name.endswith("tlog") else 0.005)
     # without --scenario: the attached scenario and plan, the same stations
     assert main(["evaluate", str(out / "flight.mcap")]) == 0
-    got = float(capsys.readouterr().out.split("coverage ")[1].split(" %")[0])
+    line = capsys.readouterr().out
+    got = float(line.split("coverage ")[1].split(" %")[0])
     assert got == pytest.approx(100 * flown, abs=0.005)
-    # the same flight with the camera on its timer (another scenario: --force) covers differently
+    stations = int(line.split(" frames")[0].split(" of ")[-1])
+    # the same flight with the camera on its timer (another scenario: --force) takes other
+    # photos (with continuous turns both cover 99.87 %: the count tells them apart)
     assert main(["evaluate", str(out / "flight.mcap"), "--scenario", SCN, "--force"]) == 0
-    timer = float(capsys.readouterr().out.split("coverage ")[1].split(" %")[0])
-    assert abs(timer - 100 * flown) > 0.01
+    timer = int(capsys.readouterr().out.split(" frames")[0].split(" of ")[-1])
+    assert timer != stations  # 354 photos on the timer against 357 at the stations
