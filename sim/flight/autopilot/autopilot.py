@@ -55,6 +55,10 @@ class AutopilotParams:
     not lower than here (climbs and level flight; descents keep profile_lead_s). On a profile
     rounded to a pull-up radius the full lead starts the climb early, out of the camera's
     altitude band before the plan leaves it (X8: 4.3 m early with 0.5 s, 4.2 m late with 0);
+    "ahead" is the farther of the two reads; curvature_window_m [m] (0: none): TECS is fed the
+    profile's vertical curvature d gamma / ds, its mean over +- this window about the point
+    read (`PathManager.vertical_curvature_at`), for the pull-up feed-forward
+    (`TECSParams.pitch_lead_s`, `alpha_per_g_rad`, `throttle_lead_s`);
     l1, tecs, inner: the nested law parameters; airspeed_monitor, thrust_monitor: the sensor
     cross-check and the motor-failure detector (`sim.flight.autopilot.monitors`); glide: the forced
     landing flown after a motor failure (`sim.flight.autopilot.glide`)."""
@@ -64,6 +68,7 @@ class AutopilotParams:
     stall_hold_s: float = 1.0
     profile_lead_s: float = 0.5
     climb_lead_s: float | None = None
+    curvature_window_m: float = 0.0
     l1: L1Params = field(default_factory=L1Params)
     tecs: TECSParams = field(default_factory=TECSParams)
     inner: InnerLoopParams = field(default_factory=InnerLoopParams)
@@ -74,7 +79,7 @@ class AutopilotParams:
     def __post_init__(self) -> None:
         if self.cruise_airspeed_mps <= 0.0:
             raise ValueError("AutopilotParams cruise_airspeed_mps must be positive")
-        for name in ("profile_lead_s", "climb_lead_s"):
+        for name in ("profile_lead_s", "climb_lead_s", "curvature_window_m"):
             v = getattr(self, name)
             if v is not None and not (math.isfinite(v) and v >= 0.0):
                 raise ValueError(f"AutopilotParams {name} must be finite and >= 0, got {v}")
@@ -240,10 +245,22 @@ class Autopilot:
         climb_lead = params.climb_lead_s
         if climb_lead is not None and climb_lead != lead:
             z_c, g_c = path.profile_at(s_m + climb_lead * vg)
-            if alt_cmd >= z_c:  # not descending ahead: the climb lead
+            z_far = alt_cmd if lead > climb_lead else z_c
+            if z_far >= path.profile_at(s_m)[0]:  # not descending ahead: the climb lead
                 alt_cmd, gamma_cmd = z_c, g_c
+                lead = climb_lead
+        h = params.curvature_window_m
+        kappa_v = path.vertical_curvature_at(s_m + lead * vg, h) if h > 0.0 else 0.0
         self.tecs.command(
-            dt_s, state.z_m, state.vz_mps, v_air, vg, alt_cmd, gamma_cmd, self.airspeed_cmd_mps
+            dt_s,
+            state.z_m,
+            state.vz_mps,
+            v_air,
+            vg,
+            alt_cmd,
+            gamma_cmd,
+            self.airspeed_cmd_mps,
+            kappa_v,
         )
         if self.mode == "glide" and state.z_m < params.glide.flare_agl_m:
             g = params.glide

@@ -239,6 +239,14 @@ class PathManager:
             s_m = length if length < s_m else s_m
         return self._altitude(s_m), self._gamma_at(s_m)
 
+    def vertical_curvature_at(self, s_m: float, half_window_m: float) -> float:
+        """The profile's vertical curvature d gamma / ds [1/m] (+ pulling up) at along-track s:
+        the change of the planned flight-path angle over [s - h, s + h] divided by 2 h (the
+        profile is piecewise linear, so its curvature sits in its knots: this is its mean over
+        the window); wrapping and ends as `profile_at`."""
+        h = half_window_m
+        return (self.profile_at(s_m + h)[1] - self.profile_at(s_m - h)[1]) / (2.0 * h)
+
     def curvature_at(self, s_m: float) -> float:
         """Signed curvature at along-track s (wrapping a closed tour; 0 past an open end)."""
         length = self._length

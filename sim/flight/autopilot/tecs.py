@@ -14,6 +14,21 @@ full-throttle climb) + damping on the STE rate error + integrator; pitch = pitch
 (SEB_rate_dem + damping * SEB_rate_err + integrator) / (g V), limited to [pitch_min, pitch_max].
 Integrators are clamped and frozen while the output they drive is saturated in their direction.
 Underspeed protection as PX4's: below `underspeed_mps` speed takes priority over height.
+
+Flying a planned profile (issue 25; the feed-forward structure of Lambregts's TECS, where the
+flight-path demand and its rate enter both loops ahead of the feedback): the plan gives the
+flight-path angle gamma_plan(s) and its vertical curvature kappa_v = d gamma / ds, so the
+flight-path angle rate it asks is gamma_dot = kappa_v V_g and the normal acceleration
+a_n = V gamma_dot (the pull-up, V^2 kappa_v). The pitch demand leads by `pitch_lead_s` of that
+rate (the pitch loop's and the flight path's lags) and adds the angle of attack of the extra
+load factor, `alpha_per_g_rad` a_n / g; the throttle's energy-rate demand, which holds
+g V_g tan(gamma_plan) through h_dot_dem (V g sin(gamma) per unit weight), adds
+`throttle_lead_s` of its rate (the motor's lag). With a measured `throttle_map`
+(`sim.flight.autopilot.throttle_map`) the feed-forward is the throttle of the demanded steady
+climb at the current airspeed, never below the map's most-drag throttle; where the throttle is
+held at that floor the energy cannot be shed by the motor, and `speed_weight_at_floor` (0 =
+height only) lets the pitch hold the height while the airspeed rises, up to `overspeed_mps`
+(ArduPilot's TECS_SPDWEIGHT, and its rule of flying height-first when the throttle is pinned).
 Units SI, radians.
 """
 
@@ -23,6 +38,7 @@ import math
 from dataclasses import dataclass
 
 from planner.constants import G_MPS2
+from sim.flight.autopilot.throttle_map import ThrottleMap
 
 
 @dataclass(frozen=True)
@@ -43,7 +59,13 @@ class TECSParams:
     demanded airspeed rate; airspeed_rate_tau_s [s]: filter on the measured airspeed rate;
     throttle_min_norm, throttle_max_norm [0..1]; throttle_i_max_norm [-]; pitch_i_max_rad [rad]
     (integrator clamps expressed in output units); pitch_rate_max_radps [rad/s]: rate limit on
-    the pitch command (a pull-up into a climb ramp otherwise overshoots the angle of attack)."""
+    the pitch command (a pull-up into a climb ramp otherwise overshoots the angle of attack);
+    throttle_map: measured steady climb rates (None: PX4's line from the idle sink to the
+    full-throttle climb); pitch_lead_s [s], alpha_per_g_rad [rad per g], throttle_lead_s [s]:
+    the pull-up feed-forwards (module docstring); speed_weight_at_floor [-] (None: speed_weight):
+    the weight while the throttle is at its floor, blended in over floor_band_norm [-] of
+    unclipped throttle below it; overspeed_mps [m/s]: over its last 1 m/s the floor weight
+    gives way to speed_weight again."""
 
     time_const_s: float = 3.0
     speed_time_const_s: float = 2.0
@@ -69,21 +91,34 @@ class TECSParams:
     throttle_i_max_norm: float = 0.4
     pitch_i_max_rad: float = math.radians(10.0)
     pitch_rate_max_radps: float = math.inf
+    throttle_map: ThrottleMap | None = None
+    pitch_lead_s: float = 0.0
+    alpha_per_g_rad: float = 0.0
+    throttle_lead_s: float = 0.0
+    speed_weight_at_floor: float | None = None
+    floor_band_norm: float = 0.05
+    overspeed_mps: float = math.inf
 
     def __post_init__(self) -> None:
         if self.time_const_s <= 0.0 or self.speed_time_const_s <= 0.0:
             raise ValueError("TECSParams time constants must be positive")
         if not self.pitch_min_rad < self.pitch_max_rad:
             raise ValueError("TECSParams pitch_min_rad must be below pitch_max_rad")
-        if not 0.0 <= self.speed_weight <= 2.0:
-            raise ValueError("TECSParams speed_weight must be in [0, 2]")
+        for w in (self.speed_weight, self.speed_weight_at_floor):
+            if w is not None and not 0.0 <= w <= 2.0:
+                raise ValueError(
+                    "TECSParams speed_weight and speed_weight_at_floor must be in [0, 2]"
+                )
+        if not self.floor_band_norm > 0.0:
+            raise ValueError("TECSParams floor_band_norm must be positive")
 
 
 @dataclass(frozen=True)
 class TECSInput:
     """alt_m [m], alt_rate_mps [m/s] (+ up), airspeed_mps [m/s] (true), groundspeed_mps [m/s]
     (horizontal), alt_cmd_m [m], gamma_cmd_rad [rad] (planned flight-path angle, + climbing),
-    airspeed_cmd_mps [m/s]."""
+    airspeed_cmd_mps [m/s]; kappa_v_cmd_1pm [1/m]: the profile's vertical curvature
+    d gamma / ds (+ pulling up)."""
 
     alt_m: float
     alt_rate_mps: float
@@ -92,6 +127,7 @@ class TECSInput:
     alt_cmd_m: float
     gamma_cmd_rad: float
     airspeed_cmd_mps: float
+    kappa_v_cmd_1pm: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -125,9 +161,13 @@ class TECS:
         self._pitch_started = False
         self.alt_rate_cmd_mps = self.airspeed_rate_cmd_mps2 = 0.0
         self.ste_rate_error_m2ps3 = self.seb_rate_error_m2ps3 = 0.0
+        self.throttle_unc_norm = 0.0
+        self._thr_min_norm = 0.0
 
-    def _throttle_ff(self, ste_rate_dem: float) -> float:
+    def _throttle_ff(self, ste_rate_dem: float, airspeed_mps: float) -> float:
         p = self.params
+        if p.throttle_map is not None:
+            return p.throttle_map.throttle_for(ste_rate_dem / G_MPS2, airspeed_mps)
         if ste_rate_dem >= 0.0:
             ste_max = G_MPS2 * p.climb_rate_full_throttle_mps
             return p.throttle_cruise_norm + ste_rate_dem / ste_max * (
@@ -137,6 +177,35 @@ class TECS:
         return p.throttle_cruise_norm + ste_rate_dem / ste_min * (
             p.throttle_cruise_norm - p.throttle_min_norm
         )
+
+    def _filter_airspeed_rate(self, dt_s: float, airspeed_mps: float) -> None:
+        """Measured airspeed rate: filtered difference."""
+        if self._v_prev_mps is not None:
+            raw = (airspeed_mps - self._v_prev_mps) / dt_s
+            a = dt_s / (self.params.airspeed_rate_tau_s + dt_s)
+            self.airspeed_rate_mps2 += a * (raw - self.airspeed_rate_mps2)
+        self._v_prev_mps = airspeed_mps
+
+    def _throttle_min(self, airspeed_mps: float) -> float:
+        """throttle_min_norm, or the map's most-drag throttle where that is higher."""
+        p = self.params
+        if p.throttle_map is None:
+            return p.throttle_min_norm
+        floor = p.throttle_map.floor_norm(airspeed_mps)
+        return floor if floor > p.throttle_min_norm else p.throttle_min_norm
+
+    def _speed_weight(self, airspeed_mps: float) -> float:
+        """speed_weight, blended to speed_weight_at_floor as far as the last step's unclipped
+        throttle was below its floor, and back over the last 1 m/s below overspeed_mps."""
+        p = self.params
+        w_floor = p.speed_weight_at_floor
+        if w_floor is None:
+            return p.speed_weight
+        f = (self._thr_min_norm - self.throttle_unc_norm) / p.floor_band_norm
+        f = 0.0 if 0.0 > f else 1.0 if 1.0 < f else f
+        over = airspeed_mps - p.overspeed_mps + 1.0
+        f *= 1.0 if 0.0 > over else 0.0 if 1.0 < over else 1.0 - over
+        return p.speed_weight + f * (w_floor - p.speed_weight)
 
     def update(self, dt_s: float, inp: TECSInput) -> TECSOutput:
         """One step from a record; `command` with the record's fields."""
@@ -149,6 +218,7 @@ class TECS:
             inp.alt_cmd_m,
             inp.gamma_cmd_rad,
             inp.airspeed_cmd_mps,
+            inp.kappa_v_cmd_1pm,
         )
         return self.output()
 
@@ -174,6 +244,7 @@ class TECS:
         alt_cmd_m: float,
         gamma_cmd_rad: float,
         airspeed_cmd_mps: float,
+        kappa_v_cmd_1pm: float = 0.0,
     ) -> tuple[float, float]:
         """One step (arguments as the fields of `TECSInput`): (pitch_cmd_rad, throttle_norm).
 
@@ -184,15 +255,14 @@ class TECS:
         # `b if b < a else a`, max(a, b) `b if b > a else a`): this runs every guidance step.
         p = self.params
         v = 1.0 if 1.0 > airspeed_mps else airspeed_mps
-        # Measured airspeed rate: filtered difference.
-        if self._v_prev_mps is not None:
-            raw = (airspeed_mps - self._v_prev_mps) / dt_s
-            a = dt_s / (p.airspeed_rate_tau_s + dt_s)
-            self.airspeed_rate_mps2 += a * (raw - self.airspeed_rate_mps2)
-        self._v_prev_mps = airspeed_mps
+        self._filter_airspeed_rate(dt_s, airspeed_mps)
         # Demands.
         gs = 0.0 if 0.0 > groundspeed_mps else groundspeed_mps
         hdot_ff = gs * math.tan(gamma_cmd_rad)
+        # the plan's vertical curvature: flight-path angle rate and normal acceleration
+        gamma_rate = kappa_v_cmd_1pm * gs
+        cg = math.cos(gamma_cmd_rad)
+        hdot_rate_ff = gamma_rate * gs / (cg * cg)  # d/dt (V_g tan gamma), V_g constant
         hdot_dem = hdot_ff + (alt_cmd_m - alt_m) / p.time_const_s
         under = (p.underspeed_mps - airspeed_mps) / p.underspeed_band_mps
         under = 0.0 if 0.0 > under else under
@@ -209,8 +279,10 @@ class TECS:
         spe_rate_dem, spe_rate = G_MPS2 * hdot_dem, G_MPS2 * alt_rate_mps
         ske_rate_dem, ske_rate = v * vdot_dem, v * self.airspeed_rate_mps2
         ste_rate_dem = spe_rate_dem + ske_rate_dem
+        thr_dem = ste_rate_dem + G_MPS2 * p.throttle_lead_s * hdot_rate_ff
         ste_err = ste_rate_dem - (spe_rate + ske_rate)
-        weight = p.speed_weight + under * (2.0 - p.speed_weight)
+        weight = self._speed_weight(airspeed_mps)
+        weight += under * (2.0 - weight)
         w_spe = 2.0 - weight
         w_spe = 0.0 if 0.0 > w_spe else w_spe
         w_spe = 1.0 if 1.0 < w_spe else w_spe
@@ -221,11 +293,12 @@ class TECS:
         # Throttle.
         ste_range = G_MPS2 * (p.climb_rate_full_throttle_mps + p.sink_rate_idle_mps)
         thr_unc = (
-            self._throttle_ff(ste_rate_dem)
+            self._throttle_ff(thr_dem, v)
             + p.throttle_damping * ste_err / ste_range
             + self.throttle_i_norm
         )
-        thr_min, thr_max = p.throttle_min_norm, p.throttle_max_norm
+        thr_min, thr_max = self._throttle_min(v), p.throttle_max_norm
+        self.throttle_unc_norm, self._thr_min_norm = thr_unc, thr_min
         thr = thr_min if thr_min > thr_unc else thr_unc
         thr = thr_max if thr_max < thr else thr
         di = p.throttle_i_gain_1ps * ste_err / ste_range * dt_s
@@ -236,9 +309,8 @@ class TECS:
             self.throttle_i_norm = i_max if i_max < ti else ti
         # Pitch.
         gv = G_MPS2 * v
-        pitch_unc = (
-            p.pitch_trim_rad + (seb_rate_dem + p.pitch_damping * seb_err) / gv + self.pitch_i_rad
-        )
+        pitch_ff = p.pitch_trim_rad + gamma_rate * (p.pitch_lead_s + p.alpha_per_g_rad * v / G_MPS2)
+        pitch_unc = pitch_ff + (seb_rate_dem + p.pitch_damping * seb_err) / gv + self.pitch_i_rad
         p_min, p_max = p.pitch_min_rad, p.pitch_max_rad
         pitch = p_min if p_min > pitch_unc else pitch_unc
         pitch = p_max if p_max < pitch else pitch

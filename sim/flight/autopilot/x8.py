@@ -19,6 +19,14 @@ measured figures are in docs/autopilot.md ("Tuned on the JSBSim X8"). In short:
   its full-throttle climb (38.7 deg sustained at 17 m/s: 10.6 m/s).
 - The pitch limit is above the climb limit by `pitch_margin_rad` (the angle of attack in a
   climb and in a turn), so the flight-path angle, not the pitch, is what limits a planned climb.
+- Profiles over terrain (issue 25, reports/terrain.md): the throttle feed-forward is the
+  model's measured map (`sim.flight.autopilot.x8_thrust`), never below its most-drag throttle
+  (0.35 at 17 m/s: a 2.81 m/s descent; zero throttle gives 1.64 m/s, and the throttles between
+  give more drag, so the line of PX4/ArduPilot from idle to full made the aircraft sink below
+  the plan over every crest and float above it on every descent). Where the throttle is at that
+  floor the pitch holds the height and the airspeed rises (speed weight 0, back to the airspeed
+  above 24 m/s, the map's top). The planned vertical curvature leads the pitch by 0.3 s of its
+  flight-path angle rate; the height error closes in 2 s; the profile is read 0.15 s ahead.
 Units SI, radians.
 """
 
@@ -32,10 +40,12 @@ from sim.flight.autopilot.autopilot import AutopilotParams
 from sim.flight.autopilot.inner_loops import InnerLoopParams, PitchParams, RollParams
 from sim.flight.autopilot.l1 import L1Params
 from sim.flight.autopilot.tecs import TECSParams
+from sim.flight.autopilot.x8_thrust import X8_THROTTLE_MAP
 
 X8_PARAMS = AutopilotParams(
     cruise_airspeed_mps=17.0,
-    profile_lead_s=0.5,
+    profile_lead_s=0.15,
+    curvature_window_m=5.0,
     l1=L1Params(
         period_s=8.5,
         bank_max_rad=math.radians(48.0),
@@ -52,6 +62,11 @@ X8_PARAMS = AutopilotParams(
         throttle_cruise_norm=0.576,
         climb_rate_full_throttle_mps=10.6,
         pitch_rate_max_radps=math.radians(50.0),
+        time_const_s=2.0,
+        throttle_map=X8_THROTTLE_MAP,
+        speed_weight_at_floor=0.0,
+        overspeed_mps=24.0,
+        pitch_lead_s=0.3,
     ),
     inner=InnerLoopParams(
         roll=RollParams(kp_per_rad=6.0, ki_per_rad_s=2.0, kd_per_radps=0.6),

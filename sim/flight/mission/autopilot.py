@@ -55,6 +55,9 @@ def tecs_params(p: ArduPlaneParams, base: TECSParams) -> TECSParams:
         throttle_cruise_norm=p.trim_throttle_pct / 100.0,
         throttle_min_norm=max(0.0, p.thr_min_pct / 100.0),
         throttle_max_norm=p.thr_max_pct / 100.0,
+        # ArduPlane's throttle line from THR_MIN, not the harness's measured map
+        throttle_map=None,
+        speed_weight_at_floor=None,
     )
 
 

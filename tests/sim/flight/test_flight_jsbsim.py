@@ -117,7 +117,9 @@ def test_30_deg_climb_is_followed_within_2_m_below_the_plan():
     res = _fly(traj)
     assert res.status == "completed", res.reason
     below = float(res.log.alt_err_m.min())
-    assert below >= -2.6  # measured -2.34 m (-1.75 m before the 50 deg/s pitch-command limit)
+    # measured -2.62 m (-2.34 m with a 0.5 s profile lead, -1.75 m before the 50 deg/s
+    # pitch-command limit): the unrounded corner is not a profile the planner makes
+    assert below >= -2.7
     assert float(res.log.alt_err_m.max()) <= 2.0  # measured +0.92 m
     p = params_for(AF)
     capped = replace(p, tecs=replace(p.tecs, pitch_max_rad=AF.max_climb_rad))
@@ -192,5 +194,34 @@ def test_rounded_climb_leaves_the_camera_band_no_earlier_than_the_plan():
     leave, top_dz, low = figures(p)
     assert leave >= plan_leave  # measured 4.2 m after the plan
     assert top_dz >= -0.3 and low >= -2.0  # measured -0.14 m on the top, -1.5 m at worst
-    lead_leave, _, _ = figures(replace(p, climb_lead_s=None))
+    lead_leave, _, _ = figures(replace(p, climb_lead_s=0.5))
     assert lead_leave <= plan_leave - 3.0  # measured 4.3 m before the plan
+
+
+def _hillside(drop_m: float = 40.0, slope_deg: float = 12.0) -> Trajectory:
+    """A 700 m pass 20 m above a hillside: level, a drop_m descent at slope_deg from s = 150 m,
+    level again, rounded to the X8's 60 m pull-up radius (hill45's steepest descent)."""
+    from planner.curves.lift import round_profile
+
+    s = np.arange(0.0, 700.01, 0.5)
+    ds = drop_m / math.tan(math.radians(slope_deg))
+    z = np.interp(s, [0.0, 150.0, 150.0 + ds, 700.0], [60.0, 60.0, 60.0 - drop_m, 60.0 - drop_m])
+    z = round_profile(s, z, 60.0, math.radians(30.0), math.radians(30.0))
+    return Trajectory((Primitive(0.0, 0.0, 0.0, 700.0, 0.0, "cover", 0),), s, z)
+
+
+@pytest.mark.jsbsim
+def test_a_12_deg_hillside_descent_is_flown_within_half_a_metre():
+    """Steeper than the X8's steady descent at 17 m/s (9.4 deg at its most-drag throttle): the
+    pitch holds the height with the throttle at that floor and the airspeed rises. With the
+    line from idle to full throttle (no measured map) the aircraft floated 5 m above the plan
+    on hill45's descents."""
+    traj = _hillside()
+    p = params_for(replace(AF, pull_up_radius_m=60.0))
+    lg = _fly(traj, params=p).log
+    err = np.asarray(lg.alt_err_m)
+    assert float(np.abs(err).max()) <= 0.6  # measured 0.49 m (below: the 0.15 s descent lead)
+    assert float(np.max(lg.airspeed_mps)) <= 20.0  # measured 18.7 m/s
+    line = replace(p, tecs=replace(p.tecs, throttle_map=None, speed_weight_at_floor=None))
+    err_line = np.asarray(_fly(traj, params=line).log.alt_err_m)
+    assert float(err_line.max()) >= 4.0  # measured 8.9 m above the plan

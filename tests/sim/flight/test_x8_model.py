@@ -266,3 +266,20 @@ def test_bad_input_raises() -> None:
         p.reset(0.0, 0.0, 0.0, 0.0, V_CRUISE)
     with pytest.raises(ValueError, match="turbulence kind"):
         p.set_turbulence("wild", 3.0)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(("throttle", "airspeed_mps"), [(0.0, 17.0), (0.35, 17.0), (0.8, 19.0)])
+def test_throttle_map_matches_the_model(plant: JSBSimPlant, throttle, airspeed_mps) -> None:
+    """The steady climb rates of sim.flight.autopilot.x8_thrust, re-measured as they were made:
+    straight, the airspeed held on the elevator, averaged over 12 to 20 s."""
+    from sim.flight.autopilot.x8_thrust import AIRSPEEDS_MPS, CLIMB_MPS, THROTTLES_NORM
+
+    st = plant.reset(0.0, 0.0, 400.0, 0.0, airspeed_mps)
+    hold = Hold(plant.trim_controls(), plant.dt_s, theta_ref=st.pitch_rad)
+    vz = []
+    for k in range(120 * 20):
+        st = plant.step(hold(st, 0.0, pitch_for_v=airspeed_mps, throttle=throttle))
+        if k >= 120 * 12:
+            vz.append(st.vz_mps)
+    table = CLIMB_MPS[AIRSPEEDS_MPS.index(airspeed_mps)][THROTTLES_NORM.index(throttle)]
+    assert float(np.mean(vz)) == pytest.approx(table, abs=0.02)

@@ -153,3 +153,16 @@ def test_skips_zero_length_primitive():
 def test_empty_trajectory_raises():
     with pytest.raises(ValueError, match="no primitives"):
         PathManager(Trajectory((), np.array([0.0, 1.0]), np.array([0.0, 0.0])))
+
+
+def test_vertical_curvature_is_the_profiles_over_the_window():
+    """Over the top of a circle of radius 60 m in (s, z), sampled every 0.5 m: -1/60 (pushing
+    over); on a straight climb 0."""
+    r = 60.0
+    s = np.arange(70.0, 130.01, 0.5)
+    z = 50.0 + np.sqrt(r * r - (s - 100.0) ** 2) - r
+    line = Primitive(0.0, 0.0, 0.0, 200.0, 0.0, "cover", 0)
+    pm = PathManager(Trajectory((line,), s, z))
+    assert pm.vertical_curvature_at(100.0, 5.0) == pytest.approx(-1.0 / r, rel=0.01)
+    climb = Trajectory((line,), np.array([0.0, 200.0]), np.array([20.0, 40.0]))
+    assert PathManager(climb).vertical_curvature_at(100.0, 5.0) == 0.0

@@ -188,3 +188,63 @@ def test_invalid_input_raises():
         TECSParams(pitch_min_rad=0.5, pitch_max_rad=0.1)
     with pytest.raises(ValueError, match="speed_weight"):
         TECSParams(speed_weight=3.0)
+
+
+def _step(tecs: TECS, n: int = 1, **kw) -> None:
+    args = (
+        dict(alt_m=50.0, alt_rate_mps=0.0, airspeed_mps=V, groundspeed_mps=V, alt_cmd_m=50.0)
+        | {"gamma_cmd_rad": 0.0, "airspeed_cmd_mps": V}
+        | kw
+    )
+    for _ in range(n):
+        tecs.update(0.02, TECSInput(**args))
+
+
+def test_throttle_map_gives_the_feed_forward_and_never_goes_below_its_floor():
+    from sim.flight.autopilot.x8_thrust import X8_THROTTLE_MAP as MAP
+
+    with_map = TECS(TECSParams(throttle_map=MAP))
+    _step(with_map)
+    assert with_map.throttle_norm == pytest.approx(MAP.throttle_for(0.0, V), abs=1e-9)
+    line = TECS(TECSParams())
+    for t in (with_map, line):  # a dive far below any steady descent
+        _step(t, 50, alt_cmd_m=0.0, gamma_cmd_rad=-0.5)
+    assert with_map.throttle_norm == pytest.approx(MAP.floor_norm(V))
+    assert line.throttle_norm == 0.0
+
+
+def test_vertical_curvature_leads_the_pitch_by_its_flight_path_angle_rate():
+    kappa = 1.0 / 60.0
+    p = TECSParams(pitch_lead_s=0.3, alpha_per_g_rad=0.04)
+    a, b = TECS(p), TECS(p)
+    _step(a)
+    _step(b, kappa_v_cmd_1pm=kappa)
+    gamma_rate = kappa * V
+    assert b.pitch_cmd_rad - a.pitch_cmd_rad == pytest.approx(
+        gamma_rate * (0.3 + 0.04 * V / 9.80665), rel=1e-9
+    )
+    assert b.throttle_norm == a.throttle_norm  # no throttle lead by default
+    c = TECS(replace(p, throttle_lead_s=0.5))
+    _step(c, kappa_v_cmd_1pm=kappa)
+    assert c.throttle_norm > a.throttle_norm
+
+
+def test_height_first_while_the_throttle_is_at_its_floor_up_to_the_overspeed():
+    from sim.flight.autopilot.x8_thrust import X8_THROTTLE_MAP as MAP
+
+    base = TECSParams(throttle_map=MAP, overspeed_mps=24.0)
+    floor_w = replace(base, speed_weight_at_floor=0.0)
+    height_only = replace(base, speed_weight=0.0)
+
+    def pitch(params, airspeed, **kw):
+        t = TECS(params)
+        _step(t, 2, airspeed_mps=airspeed, **kw)
+        return t.pitch_cmd_rad
+
+    descent = {"alt_cmd_m": 30.0, "gamma_cmd_rad": -0.3}  # throttle pinned at the floor
+    assert pitch(floor_w, 19.0, **descent) == pytest.approx(pitch(height_only, 19.0, **descent))
+    assert pitch(floor_w, 19.0, **descent) != pytest.approx(pitch(base, 19.0, **descent))
+    # over the overspeed: the airspeed counts again as with the normal weight
+    assert pitch(floor_w, 25.0, **descent) == pytest.approx(pitch(base, 25.0, **descent))
+    # not at the floor (level): the normal weight
+    assert pitch(floor_w, 18.0) == pytest.approx(pitch(base, 18.0))
