@@ -29,6 +29,11 @@ class PlannedSegment:
     end_xyz: tuple[float, float, float]
     length_m: float
     covered_length_m: float
+    # Over terrain: the stretches of the pass the profile flies above the camera's altitude band
+    # (from_m, to_m along the pass in the flying direction, the largest height above the
+    # coverage altitude there, m): where slopes beyond the climb and dive limits or the
+    # pull-up arcs made the plan leave the band (`planner.methods.terrain_profile`).
+    above_band: tuple[tuple[float, float, float], ...] = ()
 
 
 @dataclass(frozen=True)

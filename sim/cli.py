@@ -64,6 +64,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from sim.log.plan_io import write_plan_json
     from sim.pipeline import make_plan, plan_json_extras, scenario_digest
     from sim.report.figures import load_pyplot, plot_plan
+    from sim.report.markdown import above_band_summary
     from sim.scenario import load_scenario
 
     load_pyplot()  # no import left to the interruptible part (sim.interrupts)
@@ -83,6 +84,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         f"length {p.length_m:.1f} m, {100 * p.covered_fraction:.2f} % of the segments at "
         f"coverage altitude ({p.solver.name}, kept {p.solver.chosen}) in {dt:.2f} s"
     )
+    band = above_band_summary(p)
+    if band is not None:
+        print(band)
     print(f"wrote {out / 'plan.json'} and {out / 'plan.png'}")
     return 0
 

@@ -5,6 +5,8 @@ obstacle's top (its height above the highest ground under it, plus the vertical 
 near it; `planner.tour.profile.tour_lowest_profile` gives the tour's profile within the climb
 and dive limits (thesis 4.3), and the covering length flown above the required coverage
 altitude (or beyond the camera's tilt limit relative to the terrain) is lost (thesis eq. 4.7).
+Each segment says where: `PlannedSegment.above_band`, the stretches along the pass and the
+largest height above the coverage altitude in each (plan.json, `skysweep plan`'s summary).
 Used by `planner.methods.cells`.
 
 Units: metres, ENU.
@@ -77,6 +79,7 @@ def apply_terrain_profile(traj: Trajectory, segs, mans, m: Mission):
     for sg, pi in zip(segs, seg_pos, strict=True):
         sel = smp.primitive[:-1] == pi
         lost = float(np.sum(ds[sel & mid_high]))
+        above = _stretches(smp.s_m - traj.s_start_m[pi], smp.z_m - z_cov, sel & mid_high)
         z_here = smp.z_m[smp.primitive == pi]
         z_start = float(z_here[0]) if z_here.size else sg.start_xyz[2]
         z_end = float(z_here[-1]) if z_here.size else sg.end_xyz[2]
@@ -86,6 +89,7 @@ def apply_terrain_profile(traj: Trajectory, segs, mans, m: Mission):
                 start_xyz=(sg.start_xyz[0], sg.start_xyz[1], z_start),
                 end_xyz=(sg.end_xyz[0], sg.end_xyz[1], z_end),
                 covered_length_m=max(sg.length_m - lost, 0.0),
+                above_band=above,
             )
         )
     out_m = []
@@ -104,3 +108,24 @@ def apply_terrain_profile(traj: Trajectory, segs, mans, m: Mission):
         )
     out_m.extend(mans[len(out_m) :])
     return out_s, out_m
+
+
+def _stretches(
+    u_m: np.ndarray, excess_m: np.ndarray, lost: np.ndarray, join_m: float = 1.0
+) -> tuple[tuple[float, float, float], ...]:
+    """(from_m, to_m, largest excess) of the runs of `lost` sample intervals (interval k is
+    [u_k, u_k+1]), runs less than `join_m` apart joined; rounded to centimetres."""
+    idx = np.flatnonzero(lost)
+    if idx.size == 0:
+        return ()
+    breaks = np.flatnonzero(u_m[idx[1:]] - u_m[idx[:-1] + 1] > join_m)
+    firsts = np.concatenate([[idx[0]], idx[breaks + 1]])
+    lasts = np.concatenate([idx[breaks], [idx[-1]]])
+    return tuple(
+        (
+            round(float(u_m[a]), 2),
+            round(float(u_m[b + 1]), 2),
+            round(float(np.max(excess_m[a : b + 2])), 2),
+        )
+        for a, b in zip(firsts, lasts, strict=True)
+    )

@@ -10,7 +10,8 @@ Format (schema "skysweep.plan/1"), documented in docs/plan-json.md:
   `time_s` (flight time at cruise airspeed in the planning wind), `wind_enu_mps` (the planning
   wind, the air's velocity east/north; with wind `cost_m` is a time as air distance V t);
 - `segments` in flying order: `index` (position across the field), `start` and `end` as
-  [x, y, z] in the flying direction, `length_m`, `covered_length_m`;
+  [x, y, z] in the flying direction, `length_m`, `covered_length_m`, `above_band` (over
+  terrain: [from_m, to_m, excess_m] of every stretch flown above the camera's band);
 - `maneuvers` in flying order: `from_segment`, `to_segment` (-1 is home), `word`, `length_m`
   (2D), `length_3d_m`, `lifted`, `max_alt_m`, `cost_m`, `time_s`;
 - `directions`: every direction tried, with its segment count, length, cost, covered fraction;
@@ -102,6 +103,7 @@ def plan_to_dict(
                 "end": [_r(v) for v in s.end_xyz],
                 "length_m": _r(s.length_m),
                 "covered_length_m": _r(s.covered_length_m),
+                "above_band": [[_r(v) for v in st] for st in s.above_band],
             }
             for s in plan.segments
         ],

@@ -161,3 +161,21 @@ def render_markdown(
         for alt, name in figures:
             out += ["", f"### {alt}", "", f"![{alt}]({name})"]
     return "\n".join(out) + "\n"
+
+
+def above_band_summary(plan) -> str | None:
+    """One line on where a plan over terrain leaves the camera's altitude band
+    (`PlannedSegment.above_band`), or None where it never does."""
+    hit = [(sg, st) for sg in plan.segments for st in sg.above_band]
+    if not hit:
+        return None
+    total = sum(sg.length_m for sg in plan.segments)
+    length = sum(b - a for _, (a, b, _e) in hit)
+    sg, (a, b, e) = max(hit, key=lambda h: h[1][2])
+    n = len({id(s) for s, _ in hit})
+    return (
+        f"above the camera's altitude band on {n} of {len(plan.segments)} passes, "
+        f"{length:.0f} m in all ({100 * length / total:.1f} % of the passes): at most "
+        f"{e:.1f} m above the coverage altitude, on pass {sg.index} from {a:.0f} to {b:.0f} m "
+        "(plan.json: segments' above_band)"
+    )

@@ -1,0 +1,55 @@
+"""Where a plan over terrain leaves the camera's altitude band (planner.methods.terrain_profile:
+`PlannedSegment.above_band`)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from planner.geometry.terrain import Terrain
+from planner.mission import Airframe, Mission, PlannerOptions
+from planner.plan import plan
+
+AF = Airframe(
+    turn_radius_m=40.0,
+    max_climb_rad=math.radians(30.0),
+    max_dive_rad=math.radians(30.0),
+    pull_up_radius_m=60.0,
+)
+FIELD = ((0.0, 0.0), (300.0, 0.0), (300.0, 100.0), (0.0, 100.0))
+
+
+def _plan(step_m: float):
+    """East-west passes over a 10 m grid, flat but for a step_m rise of the ground at x = 150 m
+    (a 45 deg bank: steeper than the 30 deg climb and dive limits when step_m is not small)."""
+    x = np.arange(-300.0, 610.0, 10.0)
+    y = np.arange(-300.0, 410.0, 10.0)
+    z = np.where(x >= 150.0, step_m, 0.0)[None, :].repeat(len(y), axis=0)
+    terrain = Terrain(-300.0, -300.0, 10.0, 10.0, z)
+    opts = PlannerOptions(direction=0.0, coverage_band_m=2.0, min_coverage=0.0)
+    return plan(Mission(FIELD, AF, 30.0, 20.0, options=opts, terrain=terrain))
+
+
+def test_above_band_stretches_are_the_lost_length_at_the_step():
+    p = _plan(10.0)
+    assert any(sg.above_band for sg in p.segments)
+    for sg in p.segments:
+        lost = sg.length_m - sg.covered_length_m
+        assert sum(b - a for a, b, _ in sg.above_band) == pytest.approx(lost, abs=0.6)
+        for a, b, excess in sg.above_band:
+            assert 0.0 <= a < b <= sg.length_m + 1e-6
+            assert excess > 2.0  # above the band, by up to the step's height
+            assert excess <= 10.0 + 0.5
+            # the climb (or the descent, flown the other way) ends where the ground rises:
+            # within one 10 m cell and the 0.5 m profile samples of x = 150 m
+            x_end = sg.start_xyz[0] + (b if sg.end_xyz[0] > sg.start_xyz[0] else -b)
+            x_start = sg.start_xyz[0] + (a if sg.end_xyz[0] > sg.start_xyz[0] else -a)
+            assert min(abs(x_end - 150.0), abs(x_start - 150.0)) <= 10.5
+
+
+def test_gentle_ground_stays_in_the_band_and_says_so():
+    p = _plan(0.5)  # a 0.5 m step: within the 2 m band
+    assert all(sg.above_band == () for sg in p.segments)
+    assert p.covered_fraction == pytest.approx(1.0)
