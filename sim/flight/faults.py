@@ -22,8 +22,9 @@ end of the flight by, the true state the plant returns. Randomness comes only fr
 `wind_turn_check` is the check done before a flight: downwind, at ground speed V + W, a ground
 circle of radius R needs the bank phi = atan((V + W)^2 / (g R)) (a coordinated turn; e.g.
 Beard and McLain 2012, eq. 9.14 with the ground speed). The X8 flying wing turns with sideslip
-and needs 13 % more bank than that in still air (aircraft/x8/limits.yaml: 41 deg, not 36, on a
-40 m circle); the check multiplies by `SIDESLIP_BANK_FACTOR` = 1.2 to be conservative and
+and needs 5 to 7 % more bank than that in still air (aircraft/x8/limits.yaml: 39 deg turning
+right and 38.3 left, not 36.4, on a 40 m circle); the check multiplies by
+`SIDESLIP_BANK_FACTOR` = 1.2 to be conservative and
 compares with the airframe's bank limit.
 """
 

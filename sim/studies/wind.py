@@ -35,7 +35,7 @@ area:
   polygon: [[0, 0], [200, 0], [200, 120], [0, 120]]
 coverage_altitude_m: 20
 camera: {{swath_m: 30}}
-planner: {{direction: 0, wind: {plan_wind}{plan_extra}}}
+planner: {{direction: 0, min_coverage: 0, wind: {plan_wind}{plan_extra}}}
 obstacles:
   - name: trees west
     polygon: [[-35, -60], [-5, -60], [-5, 180], [-35, 180]]
