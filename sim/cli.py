@@ -82,7 +82,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     print(
         f"planned {len(p.segments)} segments at {math.degrees(p.yaw_rad):.1f} deg: "
         f"length {p.length_m:.1f} m, {100 * p.covered_fraction:.2f} % of the segments at "
-        f"coverage altitude ({p.solver.name}, kept {p.solver.chosen}) in {dt:.2f} s"
+        f"coverage altitude, {p.mission.options.turns} turns ({p.solver.name}, kept "
+        f"{p.solver.chosen}) in {dt:.2f} s"
     )
     band = above_band_summary(p)
     if band is not None:
