@@ -1,0 +1,8 @@
+# bad: continuous-curvature turns asked for in a planning wind (not built yet)
+aircraft: {model: x8}
+area:
+  polygon: [[0, 0], [300, 0], [300, 140], [0, 140]]
+coverage_altitude_m: 20
+camera: {swath_m: 30}
+planner: {turns: continuous}
+wind: {speed_mps: 4, from_deg: 0}
