@@ -29,10 +29,24 @@ __all__ = [
     "flight_path_on_grid",
     "max_load_factor",
     "max_vertical_curvature_1pm",
+    "wind_triangle",
 ]
 
 LOAD_FACTOR_TOL_G = 0.05
 GRID_M = 2.0
+
+
+def wind_triangle(
+    course_rad: np.ndarray, airspeed_mps: float, wx_mps: float, wy_mps: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Ground speed and air heading (rad) of flight along the ground courses `course_rad` at
+    `airspeed_mps` in the wind (wx, wy): the air velocity V (cos psi, sin psi) plus the wind is
+    along the course, Vg = w . t + sqrt(V^2 - (t x w)^2)."""
+    tx, ty = np.cos(course_rad), np.sin(course_rad)
+    along = wx_mps * tx + wy_mps * ty
+    cross = tx * wy_mps - ty * wx_mps
+    vg = along + np.sqrt(np.maximum(airspeed_mps * airspeed_mps - cross * cross, 0.0))
+    return vg, np.arctan2(vg * ty - wy_mps, vg * tx - wx_mps)
 
 
 def flight_path_on_grid(
@@ -88,11 +102,7 @@ def max_load_factor(
     if wind_enu_mps is None:
         psi, d_sig = chi, ds
     else:
-        wx, wy = wind_enu_mps
-        tx, ty = np.cos(chi), np.sin(chi)
-        cross = tx * wy - ty * wx
-        vg = wx * tx + wy * ty + np.sqrt(np.maximum(airspeed_mps**2 - cross * cross, 0.0))
-        psi = np.arctan2(vg * ty - wy, vg * tx - wx)
+        vg, psi = wind_triangle(chi, airspeed_mps, *wind_enu_mps)
         d_sig = ds * airspeed_mps / np.maximum(vg, 1e-9)
     sig = np.concatenate([[0.0], np.cumsum(d_sig)])
     grid = flight_path_on_grid(sig, z_m)

@@ -52,7 +52,11 @@ from planner.curves.trajectory import Trajectory
 from planner.mission import Mission, Obstacle
 from sim.errors import UserError
 from sim.evaluate.curvature_check import check_continuity, clothoid_ends, rate_limit_1pm2
-from sim.evaluate.load_check import check_load_factor, max_vertical_curvature_1pm
+from sim.evaluate.load_check import (
+    check_load_factor,
+    max_vertical_curvature_1pm,
+    wind_triangle,
+)
 
 __all__ = [
     "PlanCheck",
@@ -243,10 +247,8 @@ def check_trajectory(
     together stay within it (`load_check.check_load_factor`). `curvature_rate_max_1pm2` (continuous
     turns; None for Dubins, whose steps are by design): the curvature is continuous and changes
     no faster (`curvature_check.check_continuity`)."""
-    _require_positive(
-        turn_radius_m=turn_radius_m, max_climb_rad=max_climb_rad, max_dive_rad=max_dive_rad
-    )
-    _require_positive(step_m=step_m)
+    turn = {"turn_radius_m": turn_radius_m, "max_climb_rad": max_climb_rad}
+    _require_positive(**turn, max_dive_rad=max_dive_rad, step_m=step_m)
     problems: list[str] = []
     if not traj.primitives:
         raise ValueError("the trajectory has no primitives")
@@ -491,13 +493,8 @@ def _air_turn_rates(
     x: np.ndarray, y: np.ndarray, s: np.ndarray, v: float, wx: float, wy: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Ground speed per sample interval, and |air heading rate| (rad/s) between intervals."""
-    dx, dy = np.diff(x), np.diff(y)
-    chi = np.arctan2(dy, dx)
-    tx, ty = np.cos(chi), np.sin(chi)
-    along = wx * tx + wy * ty
-    cross = tx * wy - ty * wx
-    vg = along + np.sqrt(np.maximum(v * v - cross * cross, 0.0))
-    psi = np.unwrap(np.arctan2(vg * ty - wy, vg * tx - wx))
+    vg, psi = wind_triangle(np.arctan2(np.diff(y), np.diff(x)), v, wx, wy)
+    psi = np.unwrap(psi)
     # over a 2 m baseline, so the fitted arcs' joint kinks (< 0.02 deg) do not read as turns
     sm = 0.5 * (s[1:] + s[:-1])
     k = max(1, round(WIND_RATE_BASELINE_M / max(float(np.median(np.diff(s))), 1e-9)))

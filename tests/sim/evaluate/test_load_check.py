@@ -88,14 +88,14 @@ def _pull_up_in(curvature_1pm: float, radius_v_m: float) -> Trajectory:
     return Trajectory((prim,), s, z)
 
 
-def _check(traj: Trajectory, n_max: float):
+def _check(traj: Trajectory, n_max: float, pull_up_radius_m: float = 55.0):
     return check_trajectory(
         traj,
         turn_radius_m=40.0,
         max_climb_rad=math.radians(30.0),
         max_dive_rad=math.radians(30.0),
         airspeed_mps=17.0,
-        pull_up_radius_m=55.0,
+        pull_up_radius_m=pull_up_radius_m,
         load_factor_max=n_max,
     )
 
@@ -129,14 +129,6 @@ def test_a_sharp_profile_is_checked_for_its_turns_alone() -> None:
     unbounded there, so the check measures the turn alone (the level 40 m turn's 1.242 g)."""
     prims = _pull_up_in(1.0 / 40.0, 60.0).primitives
     sharp = Trajectory(prims, np.array([0.0, 100.0, 400.0]), np.array([50.0, 50.0, 223.2]))
-    res = check_trajectory(
-        sharp,
-        turn_radius_m=40.0,
-        max_climb_rad=math.radians(30.0),
-        max_dive_rad=math.radians(30.0),
-        airspeed_mps=17.0,
-        pull_up_radius_m=0.0,
-        load_factor_max=1.7,
-    )
+    res = _check(sharp, 1.7, pull_up_radius_m=0.0)
     assert res.ok
     assert res.max_load_factor == pytest.approx(math.hypot(1.0, 0.73675), abs=1e-3)
