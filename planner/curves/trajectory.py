@@ -160,9 +160,10 @@ class Trajectory:
         idx = self.primitive_index_at(s)
         px0, py0, pyaw0, pk, psg = self._params()
         x0, y0, kk, ss = px0[idx], py0[idx], pk[idx], psg[idx]
+        yaw0 = pyaw0[idx]
         cos0, sin0 = np.cos(pyaw0)[idx], np.sin(pyaw0)[idx]  # per primitive, then per sample
         u = s - self.s_start_m[idx]
-        yaw = pyaw0[idx] + kk * u
+        yaw = yaw0 + kk * u
         x = x0 + u * cos0  # straight; the arcs below
         y = y0 + u * sin0
         arc = np.flatnonzero(np.abs(kk) >= 1e-12)
@@ -172,7 +173,7 @@ class Trajectory:
         spiral = np.flatnonzero(ss != 0.0)
         if spiral.size:  # clothoids: Fresnel positions, linear curvature (lines and arcs as above)
             us, sg = u[spiral], ss[spiral]
-            dx, dy = clothoid_xy(pyaw0[idx][spiral], kk[spiral], sg, us)
+            dx, dy = clothoid_xy(yaw0[spiral], kk[spiral], sg, us)
             x[spiral] = x0[spiral] + dx
             y[spiral] = y0[spiral] + dy
             yaw[spiral] += 0.5 * sg * us * us
