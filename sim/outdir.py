@@ -7,9 +7,10 @@ its input has loaded (bad input leaves no folder behind) and before it writes an
 - the folder is locked: ``fcntl.flock`` on ``path/.skysweep.lock``, non-blocking, the file
   holding the pid of the run that holds it; a second run into the same folder is refused
   (`UserError`, exit 2) with that pid. The lock file is removed when the run ends (an
-  interrupted run too), and so is the folder if this run created it and wrote nothing (a
-  plan that failed its check leaves no folder behind); a run killed outright leaves the lock
-  file, and the next run takes it over (the kernel released the lock with the process);
+  interrupted run too, even inside `take`), and so is the folder if this run created it and
+  wrote nothing (a plan that failed its check leaves no folder behind); a run killed outright
+  leaves the lock file, and the next run takes it over (the kernel released the lock with the
+  process);
 - the results of an earlier run that this run will rewrite (`STALE`) are removed, so an
   interrupted run never leaves the earlier run's metrics beside its own plan.
 """
@@ -112,12 +113,22 @@ class OutputFolder:
         return self
 
     def __exit__(self, *exc: object) -> None:
-        if self.lock is not None and self.folder is not None:
+        if self.folder is None:
+            return
+        if self.lock is not None:
             unlock_folder(self.lock, self.folder)
             self.lock = None
-            if self.created:  # a folder this run made and left empty (bad input) goes too
+        else:
+            # interrupted inside `take`, before the lock was returned: a lock file holding this
+            # run's pid, or an empty one in a folder this run made, is this run's to remove
+            lock_path = self.folder / LOCK_NAME
+            holder = lock_holder(lock_path)
+            if holder == str(os.getpid()) or (self.created and holder == "unknown"):
                 with contextlib.suppress(OSError):
-                    self.folder.rmdir()
+                    lock_path.unlink()
+        if self.created:  # a folder this run made and left empty (bad input) goes too
+            with contextlib.suppress(OSError):
+                self.folder.rmdir()
 
     def take(self, folder: Path) -> None:
         """Create and lock `folder`, and remove the earlier run's results (module docstring)."""
@@ -130,8 +141,10 @@ class OutputFolder:
             )
         if folder.exists() and not folder.is_dir():
             raise UserError(f"{folder}: the output folder is a file, not a folder")
+        # the folder is known before it is made, so that a signal anywhere from here on
+        # (sim.interrupts) leaves no folder of this run's behind (`__exit__`)
         self.created = not folder.exists()
+        self.folder = folder
         folder.mkdir(parents=True, exist_ok=True)
         self.lock = lock_folder(folder)
-        self.folder = folder
         remove_stale(folder)
