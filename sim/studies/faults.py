@@ -8,7 +8,8 @@ scenario of the folder (`sim.pipeline.make_plan`, `fly_trajectory`; faults injec
 bank needed 1.2 atan((V + W)^2 / (g R)) against bank_max), the outcome (completed, or how and
 why the flight ended), the flown coverage (camera footprints, `sim.evaluate`), the worst true
 cross-track error (the logged TRUE position against the primitive the autopilot was on: for a
-line the signed perpendicular, for an arc of curvature k around centre c, 1/k - sign(k)|p - c|;
+line the signed perpendicular, for an arc of curvature k around centre c, 1/k - sign(k)|p - c|,
+for a clothoid the foot of the perpendicular, `project_onto_primitive`;
 a sensor fault does not hide its own error), the least distance to an obstacle prism and
 whether any logged point entered a clearance volume (`planner.geometry.obstacles.ObstacleField`).
 
@@ -31,6 +32,7 @@ import numpy as np
 
 from planner.curves.trajectory import Trajectory
 from sim.atomic import write_text
+from sim.flight.autopilot.path_manager import project_onto_primitive
 from sim.log.flightlog import FlightLog
 from sim.paths import REPO_ROOT
 from sim.scenario import Scenario, load_scenario
@@ -74,7 +76,15 @@ def true_xtrack_m(traj: Trajectory, log: FlightLog) -> np.ndarray:
     d = np.hypot(log.x_m - cx, log.y_m - cy)
     arc = 1.0 / ks - np.copysign(d, ks)
     straight = np.cos(h0) * dy - np.sin(h0) * dx
-    return np.where(line, straight, arc)
+    out = np.where(line, straight, arc)
+    # a clothoid (continuous-curvature turns): the foot of the perpendicular, found from the
+    # logged along-track position as the path manager finds it
+    sharp = np.array([p.sharpness_1pm2 != 0.0 for p in traj.primitives])[i]
+    for r in np.flatnonzero(sharp):
+        prim = traj.primitives[i[r]]
+        guess = float(log.along_track_m[r] - traj.s_start_m[i[r]])
+        out[r] = project_onto_primitive(prim, float(log.x_m[r]), float(log.y_m[r]), guess)[1]
+    return out
 
 
 def _fault_label(scn: Scenario) -> str:
