@@ -149,7 +149,7 @@ class PlannerOptions:
     its first pass (`has_depot`, `planner.tour.nodes.depot_ends`).
     turns: "dubins" (the thesis: arcs entered and left with a step of curvature) or
     "continuous" (every change of curvature a clothoid at the sharpness of the airframe's roll
-    rate, planner.curves.ccturns; still air, the thesis's method on a convex field) or "auto"
+    rate, planner.curves.ccturns; still air, the thesis's method, no headland turns) or "auto"
     (continuous where those hold, else Dubins; the plan's mission says which).
     """
 

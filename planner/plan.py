@@ -52,8 +52,8 @@ def plan(mission: Mission) -> CoveragePlan:
 
 def continuous_blocker(mission: Mission) -> str | None:
     """Why continuous-curvature turns are not planned for this mission (None: they are): they
-    need still air, the thesis's method, a convex field without holes or terrain, and no
-    headland turns."""
+    need still air, the thesis's method and no headland turns (any field: convex, or by the
+    cellular planner with holes, keep-outs and terrain)."""
     o = mission.options
     if o.method != "thesis":
         return f"planner.turns: continuous is not planned by the {o.method} method"
@@ -62,8 +62,6 @@ def continuous_blocker(mission: Mission) -> str | None:
             "planner.turns: continuous plans in still air only for now (give planner.wind: none "
             "or planner.turns: dubins)"
         )
-    if not mission.is_simple_convex():
-        return "planner.turns: continuous plans convex fields without holes or terrain only for now"
     if mission.obstacles and o.headlands != "never":
         return (
             "planner.turns: continuous does not plan headland turns yet (give planner.headlands: "

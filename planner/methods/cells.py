@@ -8,7 +8,8 @@ of its own: the slice direction (always valid) or one of the cell's edge directi
 the cell is monotone too. All segments of all cells are the clusters of one generalized TSP
 (thesis 3.7-3.16, 4.5; two nodes per segment, the two ways of flying it), whose arc costs are
 the maneuvers of the convex planner (thesis 4.2-4.4, `planner.tour`): run-out, shortest Dubins
-path, run-in, lifted over obstacles and barns with the coverage lost priced by eq. 4.7
+path (or continuous-curvature path, `PlannerOptions.turns`, `planner.curves.ccturns`), run-in,
+lifted over obstacles and barns with the coverage lost priced by eq. 4.7
 (`planner.tour.costs.lifted_costs_nodes`). Keep-out zones are infinitely tall obstacles: a
 maneuver that enters one (grown by the horizontal clearance) is replaced by the shortest of the
 other Dubins words that does not (Dubins 1957: the optimum is one of six words, so these are
@@ -46,7 +47,6 @@ import shapely
 from shapely import affinity
 from shapely.geometry import MultiPolygon, Polygon
 
-from planner.curves import dubins
 from planner.curves.trajectory import Primitive, Trajectory
 from planner.geometry.decompose import Cell, decompose, is_monotone
 from planner.geometry.obstacles import ObstacleField
@@ -76,6 +76,7 @@ from planner.tour.nodes import (
     nodes_of_segment_sets,
 )
 from planner.tour.solve import solve_tour
+from planner.tour.still_air import lengths_matrix, lengths_pairwise, turn_sharpness
 
 __all__ = [
     "CellsResult",
@@ -223,10 +224,9 @@ def _costs(pb: _Problem, nodes: Nodes, seg_len: np.ndarray) -> _Costs:
     o = m.options
     r = m.airframe.turn_radius_m
     run = o.run_in_m
-    c2, _ = dubins.lengths_matrix(
-        nodes.man_exit_xy, nodes.exit_yaw, nodes.man_entry_xy, nodes.entry_yaw, r
-    )
-    c2 = c2 + 2.0 * run
+    sigma = turn_sharpness(m)
+    ends = (nodes.man_exit_xy, nodes.exit_yaw, nodes.man_entry_xy, nodes.entry_yaw)
+    c2 = lengths_matrix(*ends, r, sigma)[0] + 2.0 * run
     k = c2.shape[0]
     home = o.home_xy
     home_out = home_in = None
@@ -238,11 +238,11 @@ def _costs(pb: _Problem, nodes: Nodes, seg_len: np.ndarray) -> _Costs:
         in_c = np.zeros((k, HOME_HEADINGS))
         if start is not None:
             hxy = np.repeat(np.asarray(start, dtype=float)[None, :], HOME_HEADINGS, axis=0)
-            out_c, _ = dubins.lengths_matrix(hxy, hs, nodes.man_entry_xy, nodes.entry_yaw, r)
+            out_c, _ = lengths_matrix(hxy, hs, nodes.man_entry_xy, nodes.entry_yaw, r, sigma)
             out_c = out_c + run
         if arrive is not None:
             hxy = np.repeat(np.asarray(arrive, dtype=float)[None, :], HOME_HEADINGS, axis=0)
-            in_c, _ = dubins.lengths_matrix(nodes.man_exit_xy, nodes.exit_yaw, hxy, hs, r)
+            in_c, _ = lengths_matrix(nodes.man_exit_xy, nodes.exit_yaw, hxy, hs, r, sigma)
             in_c = in_c + run
         home_out, home_in = out_c.argmin(axis=0), in_c.argmin(axis=1)
         full = np.zeros((k + 1, k + 1))
@@ -287,13 +287,15 @@ def _cell_proxy(pb: _Problem, cell: Cell, yaw: float) -> float:
     nodes, _ = nodes_of_segment_sets([seg], m.options.run_in_m)
     v = 2 * np.arange(seg.n) + np.arange(seg.n) % 2
     a, b = v[:-1], v[1:]
+    sigma = turn_sharpness(m)
     turns = (
-        dubins.lengths_pairwise(
+        lengths_pairwise(
             nodes.man_exit_xy[a],
             nodes.exit_yaw[a],
             nodes.man_entry_xy[b],
             nodes.entry_yaw[b],
             m.airframe.turn_radius_m,
+            sigma,
         )
         + 2.0 * m.options.run_in_m
     )
@@ -308,6 +310,7 @@ def _cell_proxy(pb: _Problem, cell: Cell, yaw: float) -> float:
         for x, y in ((a[i], b[i]), (a[i] ^ 1, b[i] ^ 1)):
             ap = node_pose(nodes.exit_xy, nodes.exit_yaw, int(x))
             bp = node_pose(nodes.entry_xy, nodes.entry_yaw, int(y))
+            # the Dubins path stands for a CC turn here (a proxy; exact: `keepout_costs`)
             res = path_primitives(ap, bp, r, m.options.run_in_m, True, True, None, 0)
             if res is None or not res[1]:
                 continue
@@ -485,6 +488,7 @@ def _build(pb, segs, nodes: Nodes, tour, costs: _Costs, info, decomp_yaw) -> Cov
     home_node = 2 * n if m.options.has_depot else None
     start, arrive = depot_ends(m)
     z0 = m.coverage_alt_m
+    sigma = turn_sharpness(m)
 
     def cover_poses(v: int):
         return node_pose(nodes.entry_xy, nodes.entry_yaw, v), node_pose(
@@ -503,7 +507,7 @@ def _build(pb, segs, nodes: Nodes, tour, costs: _Costs, info, decomp_yaw) -> Cov
         else:
             b = node_pose(nodes.entry_xy, nodes.entry_yaw, nxt)
         word = costs.words.get((v, nxt))
-        res = path_primitives(a, b, r, run, v != home_node, nxt != home_node, word, from_i)
+        res = path_primitives(a, b, r, run, v != home_node, nxt != home_node, word, from_i, sigma)
         assert res is not None
         return res
 

@@ -4,7 +4,8 @@ A keep-out zone (`Hole.keep_out`) is an infinitely tall obstacle grown by the ho
 clearance. A maneuver between two segments that may enter one (an ellipse bound on its
 length, as for lifted maneuvers, thesis 4.3) is checked by sampling; when the shortest Dubins
 path enters it, it is replaced by the shortest of the other Dubins words that does not (Dubins
-1957: the optimum is one of six words, so these are the candidates), and priced
+1957: the optimum is one of six words, so these are the candidates; with continuous-curvature
+turns the six CC-Dubins words of Fraichard and Scheuer 2004, `planner.curves.ccturns`), and priced
 `INFEASIBLE_M` when none does; the home legs take the shortest home heading that stays out.
 Used by `planner.methods.cells`.
 
@@ -21,6 +22,7 @@ from planner.curves import dubins
 from planner.curves.trajectory import Primitive
 from planner.geometry.obstacles import ObstacleField
 from planner.tour.nodes import HOME_HEADINGS, Nodes, node_pose
+from planner.tour.still_air import turn_path, turn_sharpness
 
 # Cost of a maneuver that cannot avoid a keep-out zone (m): larger than any real tour.
 INFEASIBLE_M = 1e7
@@ -31,9 +33,18 @@ CHECK_STEP_M = 1.0
 
 
 def path_primitives(
-    a_pose, b_pose, r: float, run: float, run_out: bool, run_in: bool, word: str | None, idx: int
+    a_pose,
+    b_pose,
+    r: float,
+    run: float,
+    run_out: bool,
+    run_in: bool,
+    word: str | None,
+    idx: int,
+    sigma_1pm2: float | None = None,
 ) -> tuple[str, list[Primitive]] | None:
-    """Run-out, Dubins path (shortest, or of `word`), run-in; None if the word is infeasible."""
+    """Run-out, Dubins path (shortest, or of `word`; continuous-curvature at sharpness
+    `sigma_1pm2`), run-in; None if the word is infeasible."""
     prims: list[Primitive] = []
     ax, ay, ayaw = a_pose
     bx, by, byaw = b_pose
@@ -42,12 +53,9 @@ def path_primitives(
         ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
     if run_in and run > 0:
         bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
-    if word is None:
-        path = dubins.shortest_path(ax, ay, ayaw, bx, by, byaw, r)
-    else:
-        path = dubins.path_of_word(ax, ay, ayaw, bx, by, byaw, r, word)
-        if path is None:
-            return None
+    path = turn_path((ax, ay, ayaw), (bx, by, byaw), r, word, sigma_1pm2)
+    if path is None:
+        return None
     prims.extend(path.primitives("maneuver", idx))
     if run_in and run > 0:
         prims.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", idx))
@@ -74,7 +82,22 @@ def enters(keepout: ObstacleField, prims: list[Primitive]) -> bool:
     return bool(np.any(keepout.required_alt_m(x, y) > 0.0))
 
 
-def avoiding_maneuver(keepout, a_pose, b_pose, r, run, run_out, run_in, idx):
+def _paths_by_length(ax, ay, ayaw, bx, by, byaw, r: float, sigma_1pm2: float | None) -> list:
+    """The feasible paths of the six words (Dubins, or continuous-curvature at `sigma_1pm2`),
+    shortest first."""
+    if sigma_1pm2 is None:
+        tpq = dubins.word_pieces_scalar(ax, ay, ayaw, bx, by, byaw, r)
+        order = sorted(range(len(tpq)), key=lambda i: sum(tpq[i]))
+        return [
+            dubins.path_from_pieces(i, *tpq[i], ax, ay, ayaw, r)
+            for i in order
+            if math.isfinite(sum(tpq[i]))
+        ]
+    paths = (turn_path((ax, ay, ayaw), (bx, by, byaw), r, w, sigma_1pm2) for w in dubins.WORDS)
+    return sorted((p for p in paths if p is not None), key=lambda p: p.length_m)
+
+
+def avoiding_maneuver(keepout, a_pose, b_pose, r, run, run_out, run_in, idx, sigma_1pm2=None):
     """(word, length) of the shortest maneuver that stays out of the keep-outs, or None."""
     ax, ay, ayaw = a_pose
     bx, by, byaw = b_pose
@@ -82,12 +105,7 @@ def avoiding_maneuver(keepout, a_pose, b_pose, r, run, run_out, run_in, idx):
         ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
     if run_in and run > 0:
         bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
-    tpq = dubins.word_pieces_scalar(ax, ay, ayaw, bx, by, byaw, r)
-    order = sorted(range(len(tpq)), key=lambda i: sum(tpq[i]))
-    for i in order:
-        if not math.isfinite(sum(tpq[i])):
-            break
-        path = dubins.path_from_pieces(i, *tpq[i], ax, ay, ayaw, r)
+    for path in _paths_by_length(ax, ay, ayaw, bx, by, byaw, r, sigma_1pm2):
         prims = list(path.primitives("maneuver", idx))
         if run_out and run > 0:
             prims.insert(0, Primitive(*a_pose, run, 0.0, "maneuver", idx))
@@ -107,6 +125,7 @@ def keepout_costs(pb, nodes: Nodes, c2: np.ndarray, cost: np.ndarray, words) -> 
     m = pb.mission
     r = m.airframe.turn_radius_m
     run = m.options.run_in_m
+    sigma = turn_sharpness(m)
     n = len(nodes.exit_yaw)
     kk = len(ko.obstacles)
     d_exit = np.stack(
@@ -143,11 +162,11 @@ def keepout_costs(pb, nodes: Nodes, c2: np.ndarray, cost: np.ndarray, words) -> 
             bp = node_pose(nodes.entry_xy, nodes.entry_yaw, int(b))
             key = (*(round(v, 6) for v in ap), *(round(v, 6) for v in bp))
             if key not in pb.cache:
-                res = path_primitives(ap, bp, r, run, True, True, None, 0)
+                res = path_primitives(ap, bp, r, run, True, True, None, 0, sigma)
                 if res is not None and not enters(ko, res[1]):
                     pb.cache[key] = "ok"
                 else:
-                    pb.cache[key] = avoiding_maneuver(ko, ap, bp, r, run, True, True, 0)
+                    pb.cache[key] = avoiding_maneuver(ko, ap, bp, r, run, True, True, 0, sigma)
             alt = pb.cache[key]
             if alt == "ok":
                 continue
@@ -167,6 +186,7 @@ def keepout_home(pb, nodes, cost, out_c, in_c, home_out, home_in):
     m = pb.mission
     r = m.airframe.turn_radius_m
     run = m.options.run_in_m
+    sigma = turn_sharpness(m)
     n = len(nodes.exit_yaw)
     hx, hy = m.options.home_xy
     home_out, home_in = home_out.copy(), home_in.copy()
@@ -186,6 +206,7 @@ def keepout_home(pb, nodes, cost, out_c, in_c, home_out, home_in):
                         True,
                         None,
                         0,
+                        sigma,
                     )
                 else:
                     res = path_primitives(
@@ -197,6 +218,7 @@ def keepout_home(pb, nodes, cost, out_c, in_c, home_out, home_in):
                         False,
                         None,
                         0,
+                        sigma,
                     )
                 if not enters(ko, res[1]):
                     ok = int(h)

@@ -42,6 +42,25 @@ def lengths_matrix(start_xy, start_yaw, end_xy, end_yaw, radius_m, sigma_1pm2=No
     return ccturns.lengths_matrix(start_xy, start_yaw, end_xy, end_yaw, radius_m, sigma_1pm2)
 
 
+def lengths_pairwise(start_xy, start_yaw, end_xy, end_yaw, radius_m, sigma_1pm2=None):
+    """`dubins.lengths_pairwise`, or `ccturns.lengths_pairwise` at sharpness `sigma_1pm2`."""
+    if sigma_1pm2 is None:
+        return dubins.lengths_pairwise(start_xy, start_yaw, end_xy, end_yaw, radius_m)
+    return ccturns.lengths_pairwise(start_xy, start_yaw, end_xy, end_yaw, radius_m, sigma_1pm2)
+
+
+def turn_path(a_pose, b_pose, radius_m: float, word: str | None, sigma_1pm2: float | None):
+    """The path from pose a to pose b: the shortest (`word` None) or the one of `word` (None
+    where that word is infeasible), Dubins or continuous-curvature at `sigma_1pm2`."""
+    if sigma_1pm2 is None:
+        if word is None:
+            return dubins.shortest_path(*a_pose, *b_pose, radius_m)
+        return dubins.path_of_word(*a_pose, *b_pose, radius_m, word)
+    if word is None:
+        return ccturns.shortest_path(*a_pose, *b_pose, radius_m, sigma_1pm2)
+    return ccturns.path_of_word(*a_pose, *b_pose, radius_m, sigma_1pm2, word)
+
+
 def cost_matrix_2d(
     seg: Segments,
     radius_m: float,
@@ -112,16 +131,11 @@ def maneuver_primitives(
         ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
     if run_in and run > 0:
         bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
-    path = None
-    if sigma_1pm2 is not None:
-        if word is not None:
-            path = ccturns.path_of_word(ax, ay, ayaw, bx, by, byaw, r, sigma_1pm2, word)
-        if path is None:
-            path = ccturns.shortest_path(ax, ay, ayaw, bx, by, byaw, r, sigma_1pm2)
-    elif word is not None:  # headland: a given word (planner.methods.headland)
-        path = dubins.path_of_word(ax, ay, ayaw, bx, by, byaw, r, word)
+    # a given word (headland turns, planner.methods.headland), else or where it is infeasible
+    # the shortest
+    path = None if word is None else turn_path((ax, ay, ayaw), (bx, by, byaw), r, word, sigma_1pm2)
     if path is None:
-        path = dubins.shortest_path(ax, ay, ayaw, bx, by, byaw, r)
+        path = turn_path((ax, ay, ayaw), (bx, by, byaw), r, None, sigma_1pm2)
     prims.extend(path.primitives("maneuver", index))
     if run_in and run > 0:
         prims.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", index))
@@ -139,10 +153,6 @@ def back_and_forth_length_2d(mission: Mission, yaw_rad: float) -> float:
         v = 2 * np.arange(n) + (first + np.arange(n)) % 2
         w = np.roll(v, -1)
         ends = (nodes.exit_xy[v], nodes.exit_yaw[v], nodes.entry_xy[w], nodes.entry_yaw[w])
-        r = mission.airframe.turn_radius_m
-        if sigma is None:
-            turns = dubins.lengths_pairwise(*ends, r)
-        else:
-            turns = ccturns.lengths_pairwise(*ends, r, sigma)
+        turns = lengths_pairwise(*ends, mission.airframe.turn_radius_m, sigma)
         best = min(best, float(turns.sum()))
     return float(seg.lengths_m.sum()) + best

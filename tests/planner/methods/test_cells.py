@@ -113,3 +113,77 @@ def test_a_planning_wind_is_refused_with_what_to_do_instead():
     with pytest.raises(PlanningError, match=r"planning wind of 5 m/s: set planner.wind: none"):
         plan(_mission(wind_enu_mps=(5.0, 0.0)))
     assert plan(_mission(wind_enu_mps=(0.0, 0.0))).covered_fraction > 0.9
+
+
+def _curvature_steps_1pm(p) -> float:
+    """The largest jump of curvature between consecutive primitives of a plan."""
+    prims = p.trajectory.primitives
+    ends = np.array([q.curvature_1pm + q.sharpness_1pm2 * q.length_m for q in prims[:-1]])
+    starts = np.array([q.curvature_1pm for q in prims[1:]])
+    return float(np.max(np.abs(starts - ends)))
+
+
+@pytest.mark.parametrize("holes", [(), "pond"])
+def test_continuous_turns_on_cells_fields(holes):
+    """Continuous-curvature turns by the cellular planner (`planner.turns: auto` on a
+    non-convex field, a keep-out zone too): no curvature step anywhere, every ramp within the
+    roll-rate sharpness, each maneuver no shorter than the Dubins path between its ends, and
+    the keep-out zone never entered."""
+    from planner.curves import dubins
+    from planner.tour.still_air import turn_sharpness
+
+    field, hl = L_FIELD, ()
+    if holes == "pond":
+        field = ((0.0, 0.0), (500.0, 0.0), (500.0, 420.0), (0.0, 420.0))
+        hl = (
+            Hole(
+                ((200.0, 150.0), (300.0, 170.0), (280.0, 260.0), (190.0, 240.0)),
+                keep_out=True,
+                name="pond",
+            ),
+        )
+    p = plan(_mission(field=field, holes=hl, clearance_h_m=5.0, turns="auto"))
+    dub = plan(_mission(field=field, holes=hl, clearance_h_m=5.0, turns="dubins"))
+    assert (p.mission.options.turns, dub.mission.options.turns) == ("continuous", "dubins")
+    assert _curvature_steps_1pm(p) < 1e-9
+    assert _curvature_steps_1pm(dub) > 0.02  # the Dubins plan steps to 1/40 1/m
+    sigma = turn_sharpness(p.mission)
+    ramps = [q.sharpness_1pm2 for q in p.trajectory.primitives if q.sharpness_1pm2 != 0.0]
+    assert ramps and max(abs(v) for v in ramps) <= sigma * (1 + 1e-9)
+    prims = p.trajectory.primitives
+    for mv in range(len(p.segments)):
+        ps = [q for q in prims if q.kind == "maneuver" and q.index == mv]
+        if not ps:
+            continue
+        a, b = ps[0], ps[-1]
+        bx, by, byaw = (float(v) for v in b.end_pose())
+        d = dubins.shortest_path(a.x0_m, a.y0_m, a.yaw0_rad, bx, by, byaw, 40.0).length_m
+        assert sum(q.length_m for q in ps) >= d - 1e-6
+    if hl:
+        smp = p.trajectory.sample(0.5)
+        dist = Polygon(hl[0].polygon_xy).distance(shapely.points(smp.x_m, smp.y_m))
+        assert float(np.min(dist)) >= 5.0 - 0.05
+
+
+def test_a_continuous_turn_that_enters_a_keep_out_takes_another_word():
+    """`keepout.avoiding_maneuver` with continuous-curvature turns: a zone on the shortest
+    CC path's arc sends the turn round by another word, which stays out and is longer."""
+    from planner.curves import ccturns
+    from planner.geometry.obstacles import Obstacle, ObstacleField
+    from planner.methods.keepout import avoiding_maneuver, enters, path_primitives
+
+    sigma = ccturns.sharpness_1pm2(17.0, math.radians(45.0))
+    a, b = (0.0, 0.0, 0.0), (0.0, 120.0, math.pi)  # a U-turn to the left: LSL is shortest
+    word, prims = path_primitives(a, b, 40.0, 0.0, False, False, None, 0, sigma)
+    assert word == "LSL"
+    x, y, _ = (float(v) for v in prims[len(prims) // 2].pose_at(0.0))
+    zone = ((x - 5, y - 5), (x + 5, y - 5), (x + 5, y + 5), (x - 5, y + 5))
+    ko = ObstacleField((Obstacle(zone, 1.0, "pond"),), 2.0, 0.0)
+    assert enters(ko, prims)
+    alt_word, alt_len = avoiding_maneuver(ko, a, b, 40.0, 0.0, False, False, 0, sigma)
+    assert alt_word != "LSL"
+    _, alt = path_primitives(a, b, 40.0, 0.0, False, False, alt_word, 0, sigma)
+    assert not enters(ko, alt)
+    assert alt_len == pytest.approx(sum(q.length_m for q in alt))
+    assert alt_len > sum(q.length_m for q in prims)
+    assert any(q.sharpness_1pm2 != 0.0 for q in alt)  # still a continuous-curvature path
