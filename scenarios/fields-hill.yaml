@@ -19,7 +19,7 @@ camera:
   side_overlap: 0.1
 planner:
   direction: auto
-  run_in_m: 15
+  run_in_m: 0    # continuous-curvature turns: level at the edge without a run-in
 terrain:
   file: fields-hill.tif
 origin:

@@ -17,7 +17,7 @@ camera:
   side_overlap: 0.1
 planner:
   direction: auto
-  run_in_m: 15
+  run_in_m: 0    # continuous-curvature turns: level at the edge without a run-in
 wind:
   speed_mps: 0
   turbulence: none
