@@ -32,23 +32,9 @@ Prolongation (4.4): `lift_connection` solves the profile over [end of covering s
 are the lost coverage, and `penalty` is eq. 4.7 with the sign that makes it a cost,
 p = k (x_o - x_n) = k * lost.
 
-Vertical transitions (`round_profile`, beyond the thesis): the thesis's profile is piecewise
-linear, so its flight-path angle jumps from 0 to the climb limit at a point, which needs an
-infinite pull-up. A fixed-wing pulls up along an arc of radius R_v = V^2 / (g dn) (dn the load
-factor it may add). Following the decoupled vertical-plane model of Vana, Alves Neto, Faigl and
-Macharet, "Minimal 3D Dubins path with bounded curvature and pitch angle" (ICRA 2020), the
-profile z(s) is made a curve of curvature at most 1/R_v in the (s, z) plane with the same slope
-limits, above the slope-limited profile f, by two morphological operations (Serra 1982) on a
-uniform grid:
-
-    g = f (+) cap      (dilation: every top becomes an arc of radius R_v, up to the slope limits)
-    z = (g (+) k) (-) k,  k(d) = sqrt(R_v^2 - d^2), |d| <= R_v   (closing by a disc from above:
-                                                                  every valley becomes an arc)
-
-cap(d) = -(R_v - sqrt(R_v^2 - d^2)) for -R_v sin(climb) <= d <= R_v sin(dive). Both operations
-only raise the profile and keep the slope limits. The result is one feasible profile, the
-lowest one of this construction; with curvature bounded a pointwise-lowest profile need not
-exist (the set of feasible profiles is not closed under the maximum).
+Vertical transitions (`round_profile`, beyond the thesis, in `planner.curves.pullup`): the
+slope-limited profile is rounded to the pull-up radius, so every change of flight-path angle is
+an arc the aircraft can fly; `lift_connection` rounds a connection's profile the same way.
 
 Connections hold their height (`fill_valleys`, `fill_connection_valleys`): a maneuver that
 crosses a tree line, turns beyond it and crosses back needs no dip between the two crossings, and
@@ -67,6 +53,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.curves.pullup import (
+    ROUND_STEP_M,
+    check_angles,
+    check_profile,
+    nonneg,
+    round_profile,
+    round_uniform,
+    shifted_max,
+    slope_limited,
+)
+
 __all__ = [
     "LiftResult",
     "drop_straight_knots",
@@ -77,29 +74,9 @@ __all__ = [
     "penalty",
     "round_profile",
     "share_above",
+    "shifted_max",
     "thesis_envelope",
 ]
-
-
-def _check_angles(max_climb_rad: float, max_dive_rad: float) -> tuple[float, float]:
-    for name, a in (("max_climb_rad", max_climb_rad), ("max_dive_rad", max_dive_rad)):
-        if not math.isfinite(a) or not 0.0 <= a < math.pi / 2:
-            raise ValueError(f"{name} must be in [0, pi/2), got {a!r}")
-    return math.tan(max_climb_rad), math.tan(max_dive_rad)
-
-
-def _check_profile(s_m: np.ndarray, z_req_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    s = np.asarray(s_m, dtype=float)
-    r = np.asarray(z_req_m, dtype=float)
-    if s.ndim != 1 or s.size == 0:
-        raise ValueError(f"s_m must be a non-empty 1-D array, got shape {s.shape}")
-    if r.shape[-1:] != s.shape:
-        raise ValueError(f"z_req_m must end in the length of s_m ({s.size}), got {r.shape}")
-    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(r))):
-        raise ValueError("s_m and z_req_m must be finite")
-    if s.size > 1 and not np.all(np.diff(s) > 0.0):
-        raise ValueError("s_m must be strictly increasing")
-    return s, r
 
 
 def lowest_profile(
@@ -118,11 +95,11 @@ def lowest_profile(
     skips the input checks (a caller that built s and z_req so: the tour's million samples).
     """
     if check:
-        s, r = _check_profile(s_m, z_req_m)
+        s, r = check_profile(s_m, z_req_m)
     else:
         s, r = np.asarray(s_m, dtype=float), np.asarray(z_req_m, dtype=float)
-    tc, td = _check_angles(max_climb_rad, max_dive_rad)
-    return _lowest(s, r, tc, td)
+    tc, td = check_angles(max_climb_rad, max_dive_rad)
+    return slope_limited(s, r, tc, td)
 
 
 def fill_valleys(z_m: np.ndarray) -> np.ndarray:
@@ -159,20 +136,6 @@ def fill_connection_valleys(z_req_m: np.ndarray, is_cover: np.ndarray, closed: b
     if closed:
         z[-1] = z[0]
     return z
-
-
-def _lowest(s: np.ndarray, r: np.ndarray, tc: float, td: float) -> np.ndarray:
-    """lowest_profile on checked input, with the slopes as tangents."""
-    u = s - s[0]  # smaller magnitudes, less rounding
-    # Forward (dive after each sample): z_i = max_{j<=i} (r_j + td u_j) - td u_i.
-    z = np.maximum.accumulate(r + td * u, axis=-1) - td * u
-    # Backward (climb before each sample): z_i = max_{k>=i} (z_k - tc u_k) + tc u_i.
-    w = z - tc * u
-    z = np.flip(np.maximum.accumulate(np.flip(w, axis=-1), axis=-1), axis=-1) + tc * u
-    # Exact up to rounding from adding and removing the slope terms; snap that rounding back
-    # onto the requirement (so a flat requirement gives a flat profile, bit for bit).
-    eps = 64.0 * np.finfo(float).eps * (np.max(np.abs(r)) + (tc + td) * u[-1])
-    return np.where(np.abs(z - r) <= eps, r, np.maximum(z, r))
 
 
 def _monotone_envelope(s: np.ndarray, r: np.ndarray, t: float) -> np.ndarray:
@@ -221,107 +184,14 @@ def thesis_envelope(
     with tan(dive)). This is a reference implementation with a Python loop over samples (a stack,
     linear time); the planner uses `lowest_profile`.
     """
-    s, r = _check_profile(s_m, z_req_m)
+    s, r = check_profile(s_m, z_req_m)
     if r.ndim != 1:
         raise ValueError("thesis_envelope takes one profile (z_req_m 1-D)")
-    tc, td = _check_angles(max_climb_rad, max_dive_rad)
+    tc, td = check_angles(max_climb_rad, max_dive_rad)
     h = int(np.argmax(r))
     up = _monotone_envelope(s[: h + 1], r[: h + 1], tc)
     down = _monotone_envelope(-s[h:][::-1], r[h:][::-1], td)[::-1]
     return np.concatenate([up, down[1:]])
-
-
-# Grid step of `round_profile` (m): arcs of 30 m radius or more are sampled to < 1 mm sagitta.
-_ROUND_STEP_M = 0.5
-
-
-WINDOW_BUDGET = 1 << 20  # elements of the (rows x window) block of `shifted_max`
-
-
-def shifted_max(
-    f: np.ndarray, offsets: np.ndarray, add: np.ndarray, window_budget: int = WINDOW_BUDGET
-) -> np.ndarray:
-    """out_i = max_k (f[i + offsets_k] + add_k) over the offsets that stay inside f.
-
-    The offsets are consecutive integers (in either order). Short profiles (rows x window
-    within `window_budget`, e.g. one connection's lift) take one sliding window over f padded
-    with -inf; long ones (a tour) one pass per offset, each over the whole array (both give
-    the same result)."""
-    order = np.argsort(offsets)
-    off, a = np.asarray(offsets)[order], np.asarray(add, dtype=float)[order]
-    if off.size == 0 or np.any(np.diff(off) != 1):
-        raise ValueError("offsets must be consecutive integers")
-    n, k0, k1 = len(f), int(off[0]), int(off[-1])
-    if n * off.size <= window_budget:
-        pad_l, pad_r = max(0, -k0), max(0, k1)
-        fp = np.concatenate([np.full(pad_l, -np.inf), f, np.full(pad_r, -np.inf)])
-        rows = np.lib.stride_tricks.sliding_window_view(fp, off.size)[k0 + pad_l :][:n]
-        return np.max(rows + a, axis=1)
-    out = np.full(n, -np.inf)
-    for k, ak in zip(off.tolist(), a.tolist(), strict=True):
-        if abs(k) >= n:
-            continue
-        if k >= 0:
-            np.maximum(out[: n - k], f[k:] + ak, out=out[: n - k])
-        else:
-            np.maximum(out[-k:], f[: n + k] + ak, out=out[-k:])
-    return out
-
-
-def _round_uniform(f: np.ndarray, h: float, radius_m: float, tc: float, td: float) -> np.ndarray:
-    """`round_profile` on a uniform grid of step h (see the module docstring)."""
-    r = radius_m
-    # Beyond both ends the profile goes on along its end slopes, so the ends are not rounded as
-    # if the world stopped there.
-    pad = math.ceil(r / h) + 2
-    n = len(f)
-    if n >= 2:
-        ramp = np.arange(1, pad + 1) * h
-        f = np.concatenate(
-            [f[0] - (f[1] - f[0]) / h * ramp[::-1], f, f[-1] + (f[-1] - f[-2]) / h * ramp]
-        )
-    else:
-        pad = 0
-    k_climb = math.ceil(r * math.sin(math.atan(tc)) / h)
-    k_dive = math.ceil(r * math.sin(math.atan(td)) / h)
-    # cap: a source sample j raises i = j + k (k > 0 after it, the dive side) by cap(k h)
-    k = np.arange(-k_climb, k_dive + 1)
-    cap = -(r - np.sqrt(np.maximum(r * r - (k * h) ** 2, 0.0)))
-    g = np.maximum(shifted_max(f, -k, cap), f)
-    m = np.arange(-math.floor(r / h), math.floor(r / h) + 1)
-    disc = np.sqrt(np.maximum(r * r - (m * h) ** 2, 0.0))
-    centre = shifted_max(g, m, disc)  # lowest disc centre above g at every grid point
-    z = -shifted_max(-centre, m, disc)  # lower envelope of those discs
-    return np.maximum(z, g)[pad : pad + n]
-
-
-def round_profile(
-    s_m: np.ndarray,
-    z_m: np.ndarray,
-    pull_up_radius_m: float,
-    max_climb_rad: float,
-    max_dive_rad: float,
-) -> np.ndarray:
-    """A profile >= z_m (at the same s) whose curvature in the (s, z) plane is at most
-    1 / pull_up_radius_m, with the same climb and dive limits (see the module docstring).
-
-    z_m must already respect the slope limits (e.g. `lowest_profile`'s result); it is linear
-    between its samples. Computed on a uniform grid of 0.5 m and read back at s_m (the chord of
-    an arc of radius R over 0.5 m is below it by 0.5^2 / (8 R), under 1 mm for R >= 30 m).
-    pull_up_radius_m = 0 returns z_m unchanged (the thesis's model, kinks allowed)."""
-    s, z = _check_profile(s_m, z_m)
-    if z.ndim != 1:
-        raise ValueError("round_profile takes one profile (z_m 1-D)")
-    r = _nonneg("pull_up_radius_m", pull_up_radius_m)
-    tc, td = _check_angles(max_climb_rad, max_dive_rad)
-    if r == 0.0 or s.size < 3 or float(np.ptp(z)) == 0.0:
-        return z.copy()
-    n = max(2, math.ceil((s[-1] - s[0]) / _ROUND_STEP_M) + 1)
-    u = np.linspace(s[0], s[-1], n)
-    zu = _round_uniform(np.interp(u, s, z), float(u[1] - u[0]), r, tc, td)
-    out = np.maximum(np.interp(s, u, zu), z)
-    eps = 64.0 * np.finfo(float).eps * float(np.max(np.abs(z)))
-    return np.where(np.abs(out - z) <= eps, z, out)
 
 
 @dataclass(frozen=True, eq=False)
@@ -362,12 +232,6 @@ class LiftResult:
         return self.s_m[m] - self.maneuver_start_s_m, self.z_m[m]
 
 
-def _nonneg(name: str, v: float) -> float:
-    if not math.isfinite(v) or v < 0.0:
-        raise ValueError(f"{name} must be finite and >= 0, got {v!r}")
-    return float(v)
-
-
 def lift_connection(
     exit_len_m: float,
     maneuver_s_m: np.ndarray,
@@ -405,16 +269,16 @@ def lift_connection(
     altitude (the camera's altitude band), not merely above it. coverage_slopes (climb, dive
     tangents, `Mission.coverage_slopes`): length climbing or diving more steeply is lost too.
     """
-    exit_len = _nonneg("exit_len_m", exit_len_m)
-    entry_len = _nonneg("entry_len_m", entry_len_m)
+    exit_len = nonneg("exit_len_m", exit_len_m)
+    entry_len = nonneg("entry_len_m", entry_len_m)
     if not math.isfinite(coverage_alt_m) or coverage_alt_m <= 0.0:
         raise ValueError(f"coverage_alt_m must be finite and > 0, got {coverage_alt_m!r}")
     if step_m is not None and not (math.isfinite(step_m) and step_m > 0.0):
         raise ValueError(f"step_m must be finite and > 0, got {step_m!r}")
-    s_man, r_man = _check_profile(maneuver_s_m, maneuver_z_req_m)
+    s_man, r_man = check_profile(maneuver_s_m, maneuver_z_req_m)
     if r_man.ndim != 1:
         raise ValueError("maneuver_z_req_m must be 1-D")
-    tc, td = _check_angles(max_climb_rad, max_dive_rad)
+    tc, td = check_angles(max_climb_rad, max_dive_rad)
     c = float(coverage_alt_m)
     man_len = float(s_man[-1] - s_man[0])
     s0, s1 = exit_len, exit_len + man_len
@@ -422,7 +286,7 @@ def lift_connection(
 
     s_mid = s_man - s_man[0] + exit_len
     r_mid = fill_valleys(np.maximum(r_man, c))
-    z_mid = _lowest(s_mid, r_mid, tc, td)
+    z_mid = slope_limited(s_mid, r_mid, tc, td)
     # The segments' own requirement (c at every point of A and B) adds tents that are flat at c,
     # so the maneuver part is unchanged by them; A and B carry a single climb (descent) line.
     s_a, z_a, lost_exit, start_excess, ok_a = _climb_on_exit(
@@ -434,7 +298,7 @@ def lift_connection(
     feasible = ok_a and ok_b
     s_all, z_all = _joined(s_a, z_a, s_mid, z_mid, s_b, z_b)
     length_3d = float(np.sum(np.hypot(np.diff(s_mid), np.diff(z_mid))))
-    radius = _nonneg("pull_up_radius_m", pull_up_radius_m)
+    radius = nonneg("pull_up_radius_m", pull_up_radius_m)
     if radius > 0.0 and float(np.max(z_all)) > c + alt_tol_m and total > 0.0:
         s_all, z_all, length_3d, lost_exit, lost_entry, start_excess, end_excess = _rounded(
             s_all, z_all, radius, tc, td, c + alt_tol_m, c, s0, s1, total
@@ -443,7 +307,7 @@ def lift_connection(
     if step_m is not None:
         s_all, z_all = _with_segment_grid(s_all, z_all, step_m, exit_len, entry_len, s0, s1, total)
 
-    band = _nonneg("coverage_band_m", coverage_band_m)
+    band = nonneg("coverage_band_m", coverage_band_m)
     if band > alt_tol_m or coverage_slopes is not None:
         thr = c + max(band, alt_tol_m)
         lost_exit = _length_above(s_all, z_all, thr, 0.0, s0, coverage_slopes)
@@ -511,8 +375,8 @@ def _rounded(s_all, z_all, radius, tc, td, thr, c, s0, s1, total):
     """The connection's profile through `round_profile` (pull-up radius `radius`): its knots,
     the maneuver's 3D length, the lengths of A and B above `thr`, and the excesses at the
     ends."""
-    u = np.linspace(0.0, total, max(2, math.ceil(total / _ROUND_STEP_M) + 1))
-    zu = _round_uniform(np.interp(u, s_all, z_all), float(u[1]), radius, tc, td)
+    u = np.linspace(0.0, total, max(2, math.ceil(total / ROUND_STEP_M) + 1))
+    zu = round_uniform(np.interp(u, s_all, z_all), float(u[1]), radius, tc, td)
     lost_exit = _length_above(u, zu, thr, 0.0, s0)
     lost_entry = _length_above(u, zu, thr, s1, total)
     start_excess = max(float(zu[0]) - c, 0.0) if zu[0] > thr else 0.0
