@@ -30,9 +30,9 @@ Terrain (`Mission.terrain`): the altitude required along the tour is the terrain
 coverage altitude, or an obstacle's top (its height above the highest ground under it, plus
 the vertical clearance) near it; `lowest_profile` gives the tour's profile within the climb and
 dive limits, and the covering length flown above the required coverage altitude is lost. The
-GTSP's arc costs see obstacles at their heights above local ground (the terrain's slope does
-not enter the costs); the final profile is exact over the sampled terrain
-(`planner.methods.terrain_profile`).
+GTSP's arc costs see obstacles at their heights above local ground, and the terrain's climbs
+and the coverage its slopes take (`planner.tour.terrain_costs`, in the GTSP and the direction
+proxy); the final profile is exact over the sampled terrain (`planner.methods.terrain_profile`).
 """
 
 from __future__ import annotations
@@ -52,8 +52,8 @@ from planner.geometry.decompose import Cell, decompose, is_monotone
 from planner.geometry.obstacles import ObstacleField
 from planner.geometry.segments import make_segments_monotone, principal_directions_rad
 from planner.methods.keepout import (
-    CHECK_STEP_M,
     INFEASIBLE_M,
+    check_keepout,
     keepout_costs,
     keepout_home,
     path_primitives,
@@ -76,6 +76,7 @@ from planner.tour.nodes import (
     nodes_of_segment_sets,
 )
 from planner.tour.solve import solve_tour
+from planner.tour.terrain_costs import back_and_forth_terrain_cost, pass_terrain, terrain_cost
 
 __all__ = [
     "CellsResult",
@@ -117,6 +118,7 @@ class _Problem:
     obst_rel: ObstacleField | None  # obstacles and blocking barns, heights above local ground
     obst_abs: ObstacleField | None  # the same with absolute tops (terrain) for the profile
     cache: dict = dataclasses.field(default_factory=dict, compare=False)  # keep-out checks
+    terrain_costs: bool = True  # the terrain in the costs (False: only in the final profile)
 
 
 def blocking_holes(mission: Mission) -> tuple[int, ...]:
@@ -174,7 +176,7 @@ def _shrink_m(mission: Mission) -> float:
     return max(0.0, mission.swath_m / 2.0 - 1.0)
 
 
-def _problem(mission: Mission) -> _Problem:
+def _problem(mission: Mission, terrain_costs: bool = True) -> _Problem:
     o = mission.options
     t = mission.terrain
     ko = [h for h in mission.holes if h.keep_out]
@@ -204,7 +206,8 @@ def _problem(mission: Mission) -> _Problem:
         )
         lifted = tuple(ob for ob in lifted if ob.height_m > 0)
         absf = ObstacleField(lifted, o.clearance_h_m, o.plan_clearance_v_m) if lifted else None
-    return _Problem(mission, keepout, tuple(h.name or "keep-out" for h in ko), rel, absf)
+    names = tuple(h.name or "keep-out" for h in ko)
+    return _Problem(mission, keepout, names, rel, absf, terrain_costs=terrain_costs)
 
 
 # ------------------------------------------------------------------------------- costs
@@ -216,6 +219,7 @@ class _Costs:
     words: dict[tuple[int, int], str]  # maneuvers not flown by the shortest word
     home_out: np.ndarray | None  # heading index leaving home toward each node
     home_in: np.ndarray | None
+    node_m: np.ndarray | None = None  # the GTSP's extra cost of entering each node (terrain)
 
 
 def _costs(pb: _Problem, nodes: Nodes, seg_len: np.ndarray) -> _Costs:
@@ -258,8 +262,11 @@ def _costs(pb: _Problem, nodes: Nodes, seg_len: np.ndarray) -> _Costs:
         cost = keepout_costs(pb, nodes, c2, cost, words)
         if home is not None and o.end_xy is None and not o.free_end:
             home_out, home_in = keepout_home(pb, nodes, cost, out_c, in_c, home_out, home_in)
-        # (legs to a landing point or a free end are judged with the tour: _check_keepout)
-    return _Costs(cost, words, home_out, home_in)
+        # (legs to a landing point or a free end are judged with the tour: check_keepout)
+    if m.terrain is None or not pb.terrain_costs:
+        return _Costs(cost, words, home_out, home_in)
+    extra, node_m = terrain_cost(m, nodes, c2, k)  # climbs into the arcs, passes per node
+    return _Costs(cost + extra, words, home_out, home_in, node_m)
 
 
 # ------------------------------------------------------------------------------- directions
@@ -282,9 +289,10 @@ def _cell_proxy(pb: _Problem, cell: Cell, yaw: float) -> float:
     m = pb.mission
     seg = make_segments_monotone(np.asarray(cell.polygon_xy), yaw, m.swath_m)
     total = float(seg.lengths_m.sum())
-    if seg.n == 1:
-        return total
     nodes, _ = nodes_of_segment_sets([seg], m.options.run_in_m)
+    terrain = m.terrain is not None and pb.terrain_costs
+    if seg.n == 1:
+        return total + (float(pass_terrain(m, nodes, 1).cost_m[0]) if terrain else 0.0)
     v = 2 * np.arange(seg.n) + np.arange(seg.n) % 2
     a, b = v[:-1], v[1:]
     turns = (
@@ -298,6 +306,8 @@ def _cell_proxy(pb: _Problem, cell: Cell, yaw: float) -> float:
         + 2.0 * m.options.run_in_m
     )
     total += float(turns.sum())
+    if terrain:
+        total += back_and_forth_terrain_cost(m, nodes, v, turns)
     if pb.keepout is None and pb.obst_rel is None:
         return total
     af = m.airframe
@@ -344,7 +354,8 @@ def _solve_with(pb: _Problem, cells: tuple[Cell, ...], yaws: list[float], decomp
     clusters = [(2 * i, 2 * i + 1) for i in range(n)]
     if m.options.has_depot:
         clusters.append((2 * n,))
-    problem = GtspProblem(cost=costs.cost, clusters=tuple(clusters))
+    cost = costs.cost if costs.node_m is None else costs.cost + costs.node_m[None, :]
+    problem = GtspProblem(cost=cost, clusters=tuple(clusters))
     tour, info = solve_tour(problem, n, m)
     plan = _build(pb, segs, nodes, tour, costs, info, decomp_yaw)
     return _Solved(plan, tuple(yaws), seg_cell), problem, tour
@@ -401,11 +412,14 @@ def _decomposition_yaws(mission: Mission) -> list[float]:
     return principal_directions_rad(rings)  # a many-sided field: its main directions only
 
 
-def plan_cells_detailed(mission: Mission, refine_budget: int = _MAX_REFINE) -> CellsResult:
+def plan_cells_detailed(
+    mission: Mission, refine_budget: int = _MAX_REFINE, terrain_costs: bool = True
+) -> CellsResult:
     """Plan a non-convex field with holes; the plan plus the cells and their directions.
 
     `refine_budget`: how many extra GTSP solves may try other directions for the cells (0: each
-    cell keeps the direction of least proxy cost). A planning wind is refused (PlanningError):
+    cell keeps the direction of least proxy cost). `terrain_costs` False leaves the terrain out
+    of the costs (only the final profile sees it; for comparison). A planning wind is refused:
     the cellular planner's maneuvers are still-air Dubins paths, which in a wind turn faster
     than V / R through the air (the independent check refuses them)."""
     if any(w := tuple(getattr(mission.options, "wind_enu_mps", (0.0, 0.0)))):
@@ -414,7 +428,7 @@ def plan_cells_detailed(mission: Mission, refine_budget: int = _MAX_REFINE) -> C
             "only (the cellular planner has no wind-aware turns); this one has a planning wind of "
             f"{math.hypot(*w):.3g} m/s: set planner.wind: none to fly a still-air plan in that wind"
         )
-    pb = _problem(mission)
+    pb = _problem(mission, terrain_costs)
     yaws = _decomposition_yaws(mission)
     if len(yaws) > _KEEP_DECOMP and mission.options.direction == "auto":
         proxy = []
@@ -430,13 +444,7 @@ def plan_cells_detailed(mission: Mission, refine_budget: int = _MAX_REFINE) -> C
         total_solves += 1
         p = sol.plan
         results.append(
-            DirectionResult(
-                yaw_rad=y,
-                n_segments=len(p.segments),
-                length_m=p.length_m,
-                cost_m=p.cost_m,
-                covered_fraction=p.covered_fraction,
-            )
+            DirectionResult(y, len(p.segments), p.length_m, p.cost_m, p.covered_fraction)
         )
         if best is None or p.cost_m < best[0].plan.cost_m - 1e-9:
             best = (sol, cells, y, options)
@@ -449,7 +457,7 @@ def plan_cells_detailed(mission: Mission, refine_budget: int = _MAX_REFINE) -> C
             "no tour stays out of the keep-out zones "
             f"({', '.join(pb.keepout_names)}): widen the field around them or reduce turn_radius_m"
         )
-    _check_keepout(pb, sol.plan.trajectory)
+    check_keepout(pb, sol.plan.trajectory)
     plan = dataclasses.replace(sol.plan, directions=tuple(results))
     return CellsResult(plan, cells, sol.yaws, sol.seg_cell, y, total_solves)
 
@@ -457,21 +465,6 @@ def plan_cells_detailed(mission: Mission, refine_budget: int = _MAX_REFINE) -> C
 def plan_cells(mission: Mission) -> CoveragePlan:
     """The coverage plan of a field that is non-convex, has holes, or lies on terrain."""
     return plan_cells_detailed(mission).plan
-
-
-def _check_keepout(pb: _Problem, traj: Trajectory) -> None:
-    if pb.keepout is None:
-        return
-    smp = traj.sample(CHECK_STEP_M)
-    ko = pb.keepout
-    for j, name in enumerate(pb.keepout_names):
-        d = ko.horizontal_distance_m(j, smp.x_m, smp.y_m)
-        worst = float(np.min(d))
-        if worst < ko.clearance_h_m - 0.05:
-            raise PlanningError(
-                f"the tour comes {worst:.1f} m from keep-out zone {name!r} "
-                f"(clearance {ko.clearance_h_m:g} m): no maneuver avoids it"
-            )
 
 
 # ------------------------------------------------------------------------------- the plan
@@ -569,7 +562,7 @@ def fixed_order_plan(result: CellsResult) -> CoveragePlan:
     info = dataclasses.replace(result.plan.solver, name="fixed_order", chosen="fixed_order")
     p = _build(pb, segs, nodes, tuple(tour), costs, info, result.decomposition_yaw_rad)
     try:  # the arcs it is forced through were priced unchecked: judge the tour itself
-        _check_keepout(pb, p.trajectory)
+        check_keepout(pb, p.trajectory)
     except PlanningError:
         return p
     lost = sum(s.length_m - s.covered_length_m for s in p.segments)

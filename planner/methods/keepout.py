@@ -5,8 +5,8 @@ clearance. A maneuver between two segments that may enter one (an ellipse bound 
 length, as for lifted maneuvers, thesis 4.3) is checked by sampling; when the shortest Dubins
 path enters it, it is replaced by the shortest of the other Dubins words that does not (Dubins
 1957: the optimum is one of six words, so these are the candidates), and priced
-`INFEASIBLE_M` when none does; the home legs take the shortest home heading that stays out.
-Used by `planner.methods.cells`.
+`INFEASIBLE_M` when none does; the home legs take the shortest home heading that stays out;
+`check_keepout` judges the finished tour. Used by `planner.methods.cells`.
 
 Units: metres and radians, ENU.
 """
@@ -18,8 +18,9 @@ import math
 import numpy as np
 
 from planner.curves import dubins
-from planner.curves.trajectory import Primitive
+from planner.curves.trajectory import Primitive, Trajectory
 from planner.geometry.obstacles import ObstacleField
+from planner.result import PlanningError
 from planner.tour.nodes import HOME_HEADINGS, Nodes, node_pose
 
 # Cost of a maneuver that cannot avoid a keep-out zone (m): larger than any real tour.
@@ -220,3 +221,20 @@ def tour_cost_infeasible(cost: np.ndarray, tour) -> bool:
     """True when the tour uses a maneuver priced as infeasible (through a keep-out zone)."""
     t = np.asarray(tour, dtype=np.int64)
     return bool(np.any(cost[t, np.roll(t, -1)] >= INFEASIBLE_M))
+
+
+def check_keepout(pb, traj: Trajectory) -> None:
+    """PlanningError when the tour `traj` comes closer to a keep-out zone of `pb` (the
+    cellular planner's problem) than the horizontal clearance (5 cm of slack)."""
+    if pb.keepout is None:
+        return
+    smp = traj.sample(CHECK_STEP_M)
+    ko = pb.keepout
+    for j, name in enumerate(pb.keepout_names):
+        d = ko.horizontal_distance_m(j, smp.x_m, smp.y_m)
+        worst = float(np.min(d))
+        if worst < ko.clearance_h_m - 0.05:
+            raise PlanningError(
+                f"the tour comes {worst:.1f} m from keep-out zone {name!r} "
+                f"(clearance {ko.clearance_h_m:g} m): no maneuver avoids it"
+            )

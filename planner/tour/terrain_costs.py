@@ -1,0 +1,148 @@
+"""What the terrain adds to the tour's costs: climbing, and the coverage lost to the slopes.
+
+The GTSP's arc costs (thesis 3.7-3.16, 4.5) and the direction choice price a maneuver by its
+length plus k times the covering length it makes the segments lose (thesis eq. 4.7). Over
+terrain (`Mission.terrain`) each pass is flown at the coverage altitude above the ground within
+the climb and dive limits, so it costs more than its 2D length:
+
+- the pass itself (`PassTerrain`, computed once per set of segments, i.e. per direction): its
+  profile is the lowest one over ground + coverage altitude within the limits
+  (`planner.curves.lift.lowest_profile`, sampled every `STEP_M`, in the sense it is flown);
+  it costs its 3D length minus its 2D length, plus k times the length flown more than the
+  camera's band above the coverage altitude (or beyond the camera's tilt limit, relative to
+  the ground) - what must leave the band where the ground is steeper than the limits;
+- the maneuver from node a to node b climbs (or descends) from the height where a ends to the
+  height where b starts, dz, over its horizontal length L: at a constant slope when that is
+  within the limits, which costs hypot(L, dz) - L; else at the limit angle gamma over
+  d = |dz| / tan(gamma) > L, of which d - L inside the segments (lost, eq. 4.7), costing
+  d (1/cos(gamma) - 1) + k (d - L).
+
+An estimate for the choices (the pull-up arcs and the ground under the turns are not in it);
+the plan's profile and what it loses are exact (`planner.methods.terrain_profile`). On flat
+ground every term is exactly 0, so the costs, and the plan, are those without terrain.
+
+Units: metres, ENU.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.curves.lift import lowest_profile
+from planner.mission import Mission
+from planner.tour.nodes import Nodes
+
+__all__ = [
+    "STEP_M",
+    "PassTerrain",
+    "back_and_forth_terrain_cost",
+    "maneuver_terrain_cost",
+    "pass_terrain",
+    "terrain_cost",
+]
+
+# Sample step of the passes' profiles in the costs (m).
+STEP_M = 1.0
+
+
+@dataclass(frozen=True)
+class PassTerrain:
+    """Per GTSP node v (its pass flown from entry_xy[v] to exit_xy[v]): the extra cost of the
+    pass over its 2D length (3D length - 2D length + k lost), the length lost, and the
+    profile's height at the pass's entry and exit (ENU z)."""
+
+    cost_m: np.ndarray
+    lost_m: np.ndarray
+    entry_z_m: np.ndarray
+    exit_z_m: np.ndarray
+
+
+def pass_terrain(mission: Mission, nodes: Nodes, n_nodes: int | None = None) -> PassTerrain:
+    """`PassTerrain` of the first `n_nodes` nodes (default: all of them; 2 per segment)."""
+    m = len(nodes.entry_xy) if n_nodes is None else n_nodes
+    t = mission.terrain
+    o = mission.options
+    af = mission.airframe
+    a, b = nodes.entry_xy[:m], nodes.exit_xy[:m]
+    length = np.hypot(*(b - a).T)
+    counts = np.maximum(np.ceil(length / STEP_M).astype(np.int64), 1) + 1
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    idx = np.arange(int(counts.sum())) - np.repeat(starts, counts)
+    frac = idx / np.repeat(counts - 1, counts)
+    xy = np.repeat(a, counts, axis=0) + frac[:, None] * np.repeat(b - a, counts, axis=0)
+    z_req = t.height_m(xy[:, 0], xy[:, 1]) + mission.coverage_alt_m
+    thr = max(o.coverage_band_m, 1e-3)
+    slopes = mission.coverage_slopes()
+    cost, lost = np.zeros(m), np.zeros(m)
+    z_in, z_out = np.empty(m), np.empty(m)
+    for v in range(m):
+        sl = slice(starts[v], starts[v] + counts[v])
+        s = frac[sl] * length[v]
+        r = z_req[sl]
+        if length[v] <= 0.0:
+            z_in[v] = z_out[v] = r[0]
+            continue
+        z = lowest_profile(s, r, af.max_climb_rad, af.max_dive_rad, check=False)
+        ds, dz = np.diff(s), np.diff(z)
+        ex = z - r
+        bad = (ex[:-1] > thr) | (ex[1:] > thr)
+        if slopes is not None:  # beyond the camera's tilt limit, relative to the ground
+            rel = np.diff(ex) / ds
+            bad |= (rel > slopes[0] + 1e-9) | (rel < -slopes[1] - 1e-9)
+        lost[v] = float(np.sum(ds[bad]))
+        cost[v] = float(np.sum(np.hypot(ds, dz)) - np.sum(ds)) + o.penalty_k * lost[v]
+        z_in[v], z_out[v] = z[0], z[-1]
+    return PassTerrain(cost, lost, z_in, z_out)
+
+
+def maneuver_terrain_cost(
+    mission: Mission, exit_z_m: np.ndarray, entry_z_m: np.ndarray, length_m: np.ndarray
+) -> np.ndarray:
+    """The climb's extra cost of maneuvers of horizontal length `length_m` from the heights
+    `exit_z_m` to `entry_z_m` (broadcast; module docstring): 3D length over 2D length, and k
+    times the length of the segments the climb beyond the maneuver takes."""
+    af = mission.airframe
+    dz = np.asarray(entry_z_m, dtype=float) - np.asarray(exit_z_m, dtype=float)
+    length = np.maximum(np.asarray(length_m, dtype=float), 0.0)
+    up = dz > 0.0
+    tan_g = np.where(up, math.tan(af.max_climb_rad), math.tan(af.max_dive_rad))
+    sec_g = np.where(up, 1.0 / math.cos(af.max_climb_rad), 1.0 / math.cos(af.max_dive_rad))
+    need = np.abs(dz) / tan_g
+    fits = need <= length
+    extra = np.where(fits, np.hypot(length, dz) - length, need * (sec_g - 1.0))
+    lost = np.where(fits, 0.0, need - length)
+    return extra + mission.options.penalty_k * lost
+
+
+def terrain_cost(
+    mission: Mission, nodes: Nodes, cost2d: np.ndarray, n_nodes: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """What the terrain adds to a cost matrix over `n_nodes` segment nodes (2 per segment,
+    then an optional home row and column): (per arc a -> b its maneuver's climb,
+    `maneuver_terrain_cost` with the 2D cost as the maneuver's length; per node b the cost of
+    its pass, which the GTSP adds to every arc into b, 0 for the home). Zeros on flat ground,
+    exactly."""
+    pt = pass_terrain(mission, nodes, n_nodes)
+    m = n_nodes
+    arcs = np.zeros_like(cost2d, dtype=float)
+    arcs[:m, :m] = maneuver_terrain_cost(
+        mission, pt.exit_z_m[:, None], pt.entry_z_m[None, :], cost2d[:m, :m]
+    )
+    node = np.zeros(cost2d.shape[1])
+    node[:m] = pt.cost_m
+    return arcs, node
+
+
+def back_and_forth_terrain_cost(
+    mission: Mission, nodes: Nodes, order: np.ndarray, turns_m: np.ndarray
+) -> float:
+    """The terrain's cost of flying the nodes `order` one after the other (a cell's
+    back-and-forth), the maneuvers between them `turns_m` long: every pass's cost and every
+    maneuver's climb."""
+    pt = pass_terrain(mission, nodes)
+    a, b = order[:-1], order[1:]
+    climbs = maneuver_terrain_cost(mission, pt.exit_z_m[a], pt.entry_z_m[b], turns_m)
+    return float(pt.cost_m[order].sum() + climbs.sum())
