@@ -35,6 +35,13 @@ max_dive_deg: 30.0
 # throttle, peaking at 4.4 deg angle of attack (stall 9.7 deg; test_pull_up_at_min_radius), so it
 # could pull tighter; 60 m is what the autopilot follows closely (reports/wind.md): with sharp
 # profile corners it overshoots them by 1 to 2 m and enters the clearance volume near obstacles.
+# It is also the vertical curvature over terrain the X8 follows within the camera's 2 m band: over
+# the steepest profile the planner makes (30 deg dives and climbs, 60 deg changes of flight-path
+# angle through a valley and over a crest, each a 60 m arc), the closed loop (sim.flight.autopilot.x8)
+# stays within measured.profile_follow_error_m of it; with 40 m arcs it leaves the band, by 2.61 m
+# (tests/sim/flight/test_flight_jsbsim.py, test_the_pull_up_radius_is_the_one_the_x8_follows_...).
+# The planner rounds every profile to this radius within the climb and dive limits
+# (planner.curves.pullup), and a scenario may not ask for less (sim.scenario.limits).
 min_pull_up_radius_m: 60.0
 
 # Largest load factor (lift / weight) a planned path may combine from a turn's bank and a pull-up
@@ -75,3 +82,4 @@ measured:
   pull_up_alpha_deg: 5.4            # peak alpha, pull-up commanded at load_factor_max
   pull_up_load_factor_peak: 2.11    # JSBSim's load factor in that pull-up (the hold overshoots)
   roll_rate_0_40_deg_s: 69.6        # mean roll rate, level to 40 deg, the slower (left) way
+  profile_follow_error_m: 1.89      # largest height error over the steepest profile, 60 m arcs

@@ -53,3 +53,40 @@ def test_gentle_ground_stays_in_the_band_and_says_so():
     p = _plan(0.5)  # a 0.5 m step: within the 2 m band
     assert all(sg.above_band == () for sg in p.segments)
     assert p.covered_fraction == pytest.approx(1.0)
+
+
+def test_every_place_a_pass_leaves_the_band_is_in_its_stretches():
+    """A 40 m hill with 39 deg flanks (beyond the 30 deg limits) under east-west passes: read
+    densely along every pass, each point of the plan's profile more than the 2 m band above
+    the ground lies in one of the segment's `above_band` stretches, whose largest excess is
+    the largest there; and the points of the stretches are above the band (to within 0.6 m
+    of their ends: the stretches join runs less than 1 m apart, the profile's samples are
+    0.5 m)."""
+    x = np.arange(-300.0, 610.0, 10.0)
+    y = np.arange(-300.0, 410.0, 10.0)
+    gx, gy = np.meshgrid(x, y)
+    z = 40.0 * np.exp(-((gx - 150.0) ** 2 + (gy - 50.0) ** 2) / (2 * 30.0**2))
+    terrain = Terrain(-300.0, -300.0, 10.0, 10.0, z)
+    opts = PlannerOptions(direction=0.0, coverage_band_m=2.0, min_coverage=0.0)
+    p = plan(Mission(FIELD, AF, 30.0, 20.0, options=opts, terrain=terrain))
+    traj = p.trajectory
+    cover = [i for i, q in enumerate(traj.primitives) if q.kind == "cover"]
+    n_out = 0
+    for sg, pi in zip(p.segments, cover, strict=True):
+        u = np.linspace(0.0, sg.length_m, int(sg.length_m / 0.1) + 1)
+        f = u / sg.length_m
+        px = sg.start_xyz[0] + f * (sg.end_xyz[0] - sg.start_xyz[0])
+        py = sg.start_xyz[1] + f * (sg.end_xyz[1] - sg.start_xyz[1])
+        pz = np.interp(traj.s_start_m[pi] + u, traj.alt_s_m, traj.alt_z_m)
+        excess = pz - (terrain.height_m(px, py) + 20.0)
+        out = excess > 2.0 + 0.02
+        n_out += int(out.sum())
+        inside = np.zeros(u.shape, dtype=bool)
+        for a, b, top in sg.above_band:
+            sel = (u >= a - 0.3) & (u <= b + 0.3)
+            inside |= sel
+            assert float(excess[sel].max()) == pytest.approx(top, abs=0.1)
+            core = (u >= a + 0.6) & (u <= b - 0.6)
+            assert np.all(excess[core] > 2.0 - 0.05)
+        assert not np.any(out & ~inside), f"segment {sg.index}: above the band unreported"
+    assert n_out > 100  # the hill's flanks do leave the band

@@ -225,3 +225,44 @@ def test_a_12_deg_hillside_descent_is_flown_within_half_a_metre():
     line = replace(p, tecs=replace(p.tecs, throttle_map=None, speed_weight_at_floor=None))
     err_line = np.asarray(_fly(traj, params=line).log.alt_err_m)
     assert float(err_line.max()) >= 4.0  # measured 8.9 m above the plan
+
+
+def _steepest_profile(radius_m: float) -> Trajectory:
+    """The steepest profile the planner makes (limits.yaml's 30 deg climb and dive): a 700 m
+    pass level at 60 m, a 30 m dive at 30 deg into a valley, a 30 m climb at 30 deg over a
+    crest, the dive again, level at 30 m; every change of flight-path angle (60 deg through the
+    valley and over the crest) rounded to `radius_m` (`round_profile`)."""
+    from planner.curves.pullup import round_profile
+
+    d = 30.0 / math.tan(math.radians(30.0))
+    xs = [0.0, 150.0, 150.0 + d, 150.0 + 2 * d, 150.0 + 3 * d, 450.0 + 3 * d]
+    s = np.arange(0.0, xs[-1], 0.5)
+    z = np.interp(s, xs, [60.0, 60.0, 30.0, 60.0, 30.0, 30.0])
+    z = round_profile(s, z, radius_m, math.radians(30.0), math.radians(30.0))
+    return Trajectory((Primitive(0.0, 0.0, 0.0, float(s[-1]), 0.0, "cover", 0),), s, z)
+
+
+@pytest.mark.jsbsim
+def test_the_pull_up_radius_is_the_one_the_x8_follows_within_the_band():
+    """The vertical curvature the planner may use (1 / limits.yaml's min_pull_up_radius_m, with
+    its climb and dive limits) is one the X8 follows within the camera's 2 m band
+    (coverage_band_m's default): over `_steepest_profile` the height error stays at
+    measured.profile_follow_error_m; a 40 m radius leaves the band (measured 2.61 m)."""
+    from pathlib import Path
+
+    import yaml
+
+    limits = yaml.safe_load(
+        (Path(__file__).resolve().parents[3] / "aircraft" / "x8" / "limits.yaml").read_text()
+    )
+    radius = float(limits["min_pull_up_radius_m"])
+
+    def worst_error(r: float) -> float:
+        res = _fly(_steepest_profile(r), params=params_for(replace(AF, pull_up_radius_m=r)))
+        assert res.status == "completed", res.reason
+        return float(np.abs(res.log.alt_err_m).max())
+
+    err = worst_error(radius)
+    assert err == pytest.approx(limits["measured"]["profile_follow_error_m"], abs=0.1)
+    assert err < 2.0
+    assert worst_error(40.0) > 2.0
