@@ -4,7 +4,8 @@ The altitude required along the tour is the terrain plus the coverage altitude, 
 obstacle's top (its height above the highest ground under it, plus the vertical clearance)
 near it; `planner.tour.profile.tour_lowest_profile` gives the tour's profile within the climb
 and dive limits (thesis 4.3), and the covering length flown above the required coverage
-altitude (or beyond the camera's tilt limit relative to the terrain) is lost (thesis eq. 4.7).
+altitude (or pitched beyond the camera's tilt limit from straight down, as the evaluator
+counts it: a climb up a slope steeper than tilt - cruise pitch too) is lost (thesis eq. 4.7).
 Each segment says where: `PlannedSegment.above_band`, the stretches along the pass and the
 largest height above the coverage altitude in each (plan.json, `skysweep plan`'s summary).
 Used by `planner.methods.cells`.
@@ -71,9 +72,10 @@ def apply_terrain_profile(traj: Trajectory, segs, mans, m: Mission):
     ds = np.diff(smp.s_m)
     mid_high = high[:-1] | high[1:]
     slopes = m.coverage_slopes()
-    if slopes is not None:  # beyond the camera's tilt limit (relative to the terrain)
-        rel = np.diff(smp.z_m - z_cov) / np.maximum(ds, 1e-12)
-        mid_high |= (rel > slopes[0] + 1e-9) | (rel < -slopes[1] - 1e-9)
+    if slopes is not None:  # pitched beyond the camera's tilt limit (from straight down, as
+        # the evaluator counts it, `sim.evaluate.coverage`): over a slope too
+        slope = np.diff(smp.z_m) / np.maximum(ds, 1e-12)
+        mid_high |= (slope > slopes[0] + 1e-9) | (slope < -slopes[1] - 1e-9)
     seg_pos = [i for i, p in enumerate(traj.primitives) if p.kind == "cover"]
     out_s = []
     for sg, pi in zip(segs, seg_pos, strict=True):

@@ -9,8 +9,9 @@ the climb and dive limits, so it costs more than its 2D length:
   profile is the lowest one over ground + coverage altitude within the limits
   (`planner.curves.lift.lowest_profile`, sampled every `STEP_M`, in the sense it is flown);
   it costs its 3D length minus its 2D length, plus k times the length flown more than the
-  camera's band above the coverage altitude (or beyond the camera's tilt limit, relative to
-  the ground) - what must leave the band where the ground is steeper than the limits;
+  camera's band above the coverage altitude (what must leave the band where the ground is
+  steeper than the limits) or pitched beyond the camera's tilt limit (climbing a slope
+  steeper than tilt - cruise pitch, `Mission.coverage_slopes`);
 - the maneuver from node a to node b climbs (or descends) from the height where a ends to the
   height where b starts, dz, over its horizontal length L: at a constant slope when that is
   within the limits, which costs hypot(L, dz) - L; else at the limit angle gamma over
@@ -89,9 +90,9 @@ def pass_terrain(mission: Mission, nodes: Nodes, n_nodes: int | None = None) -> 
         ds, dz = np.diff(s), np.diff(z)
         ex = z - r
         bad = (ex[:-1] > thr) | (ex[1:] > thr)
-        if slopes is not None:  # beyond the camera's tilt limit, relative to the ground
-            rel = np.diff(ex) / ds
-            bad |= (rel > slopes[0] + 1e-9) | (rel < -slopes[1] - 1e-9)
+        if slopes is not None:  # pitched beyond the camera's tilt limit (a steep slope too)
+            slope = dz / ds
+            bad |= (slope > slopes[0] + 1e-9) | (slope < -slopes[1] - 1e-9)
         lost[v] = float(np.sum(ds[bad]))
         cost[v] = float(np.sum(np.hypot(ds, dz)) - np.sum(ds)) + o.penalty_k * lost[v]
         z_in[v], z_out[v] = z[0], z[-1]

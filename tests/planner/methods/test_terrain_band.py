@@ -3,12 +3,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from planner.geometry.terrain import Terrain
+from planner.methods.cells import plan_cells_detailed
 from planner.mission import Airframe, Mission, PlannerOptions
 from planner.plan import plan
 
@@ -90,3 +92,29 @@ def test_every_place_a_pass_leaves_the_band_is_in_its_stretches():
             assert np.all(excess[core] > 2.0 - 0.05)
         assert not np.any(out & ~inside), f"segment {sg.index}: above the band unreported"
     assert n_out > 100  # the hill's flanks do leave the band
+
+
+def test_climbing_a_slope_steeper_than_the_tilt_limit_is_lost_as_the_evaluator_counts_it():
+    """Ground rising east at 14 deg (within the 30 deg climb limit) under two east-west passes:
+    both follow it in the band, but eastward the camera is pitched 14 + 2.25 deg from straight
+    down, beyond its 15 deg tilt limit (`sim.evaluate.coverage` refuses those frames), westward
+    11.75 deg: the eastward pass is lost. Until issue 25 the planner measured the slope from
+    the ground's (0 deg on a terrain-following pass) and counted it covered."""
+    x = np.arange(-300.0, 710.0, 10.0)
+    y = np.arange(-300.0, 410.0, 10.0)
+    z = (math.tan(math.radians(14.0)) * x)[None, :].repeat(len(y), axis=0)
+    terrain = Terrain(-300.0, -300.0, 10.0, 10.0, z)
+    opts = PlannerOptions(
+        direction=0.0,
+        coverage_band_m=2.0,
+        min_coverage=0.0,
+        coverage_max_tilt_rad=math.radians(15.0),
+    )
+    af = dataclasses.replace(AF, cruise_pitch_rad=math.radians(2.25))
+    field = ((0.0, 0.0), (400.0, 0.0), (400.0, 60.0), (0.0, 60.0))
+    p = plan_cells_detailed(Mission(field, af, 30.0, 20.0, options=opts, terrain=terrain)).plan
+    east = [sg.end_xyz[0] > sg.start_xyz[0] for sg in p.segments]
+    assert len(east) == 2 and any(east) and not all(east)
+    for sg, e in zip(p.segments, east, strict=True):
+        # the climb's first metres, out of the turn, are shallower (the pull-up arc)
+        assert sg.covered_length_m == pytest.approx(0.0 if e else sg.length_m, abs=10.0)
