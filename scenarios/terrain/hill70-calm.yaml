@@ -16,8 +16,9 @@ camera:
 planner:
   direction: auto
   run_in_m: 15
-  # slopes beyond the climb and dive limits leave 10 % above the band:
-  # the default 0.99 is refused with that reason
+  # its climbs steeper than 12.75 deg pitch the camera beyond its 15 deg
+  # tilt limit (8 % of the passes): the default 0.99 is refused with that
+  # reason
   min_coverage: 0.9
 terrain:
   file: hill70.tif

@@ -8,8 +8,8 @@ east, with
 - ridge: a 40 m ridge running north-south through the field (sigma 90 m across it);
 each in calm air and in a 5 m/s wind from the west (across the ridge; planned in still air,
 `planner.wind: none`, since the cellular planner that plans over terrain has no wind-aware
-turns; hill70 with `planner.min_coverage: 0.9`, its slopes leave 10 % of the passes above the
-band). The terrain files are
+turns; hill70 with `planner.min_coverage: 0.9`: its climbs steeper than 12.75 deg pitch the
+camera beyond its 15 deg tilt limit, 8 % of the passes). The terrain files are
 lon/lat GeoTIFFs (EPSG:4326, about 10 m pixels, `sim.geo.geotiff.write_geotiff`) of
 z(x, y) = 300 + 0.01 x + the hills, x and y the ENU metres at the origin.
 
@@ -128,8 +128,9 @@ def make_scenarios(out: Path = SET_DIR) -> list[Path]:
                 )
             if name == "hill70":
                 extra += (
-                    "\n  # slopes beyond the climb and dive limits leave 10 % above the band:"
-                    "\n  # the default 0.99 is refused with that reason\n  min_coverage: 0.9"
+                    "\n  # its climbs steeper than 12.75 deg pitch the camera beyond its 15 deg"
+                    "\n  # tilt limit (8 % of the passes): the default 0.99 is refused with that"
+                    "\n  # reason\n  min_coverage: 0.9"
                 )
             text = SCENARIO.format(
                 planner_extra=extra,
