@@ -134,14 +134,13 @@ def shifted_max(
     return out
 
 
-def tangent_arcs(
-    f: np.ndarray, h: float, radius_m: float, tc: float, td: float, budget: int = WINDOW_BUDGET
-) -> np.ndarray:
+def tangent_arcs(f: np.ndarray, h: float, radius_m: float, tc: float, td: float) -> np.ndarray:
     """g1 of the module docstring: max(f, the arcs a_j), step h. Only the grid points where f
     bends down (by more than 1e-9 in slope) or meets a slope limit are sources: the arc of a
     point on a straight piece within the limits, or where f bends up, lies under f near it, and
     where it would rise above f further on, a bend down in between is a source whose arc is
-    higher there. Sources x offsets within `budget`: one scatter; else one pass per offset."""
+    higher there. The level arcs (phi = 0: at the limits, at tops) are one `shifted_max`; the
+    others one pass per offset over their sources."""
     r = radius_m
     n = len(f)
     sl = np.diff(f) / h
@@ -149,36 +148,33 @@ def tangent_arcs(
     after = np.concatenate([sl, sl[-1:]])  # of the piece starting there
     low, high = np.minimum(before, after), np.maximum(before, after)
     at_limit = (high >= tc * (1.0 - 1e-9)) | (low <= -td * (1.0 - 1e-9))
-    src = np.flatnonzero(at_limit | (before - after > 1e-9))
+    source = at_limit | (before - after > 1e-9)
+    level = source & (at_limit | ((low <= 0.0) & (high >= 0.0)))
+    lo, hi = -r * math.sin(math.atan(tc)), r * math.sin(math.atan(td))
+    # one grid step beyond the limit slopes, so that the discrete envelope reaches the tangent
+    # point (the tents of `round_uniform` restore the limits)
+    lo, hi = lo - h, hi + h
     out = f.copy()
+    if level.any():
+        k = np.arange(math.ceil(lo / h), math.floor(hi / h) + 1)
+        cap = -r + np.sqrt(np.maximum(r * r - (k * h) ** 2, 0.0))
+        np.maximum(out, shifted_max(np.where(level, f, -np.inf), -k, cap), out=out)
+    src = np.flatnonzero(source & ~level)
     if src.size == 0:
         return out
-    phi = np.where(at_limit[src], 0.0, np.arctan(np.clip(0.0, low[src], high[src])))
+    phi = np.arctan(np.clip(0.0, low[src], high[src]))
     cx, cz = r * np.sin(phi), -r * np.cos(phi)  # the disc's centre from the grid point
-    lo, hi = -r * math.sin(math.atan(tc)), r * math.sin(math.atan(td))
-    k_min = math.floor((-r * math.sin(math.atan(td)) + lo) / h) - 1
-    k_max = math.ceil((r * math.sin(math.atan(tc)) + hi) / h) + 1
-    ks = np.arange(k_min, k_max + 1)
     fs = f[src]
-
-    def arc(k, cxs, czs):
-        e = k * h - cxs  # from the centre, horizontally
-        # one grid step beyond the limit slopes, so that the discrete envelope reaches the
-        # tangent point (the tents of `round_uniform` restore the limits)
-        ok = (e >= lo - h) & (e <= hi + h)
-        return np.where(ok, czs + np.sqrt(np.maximum(r * r - e * e, 0.0)), -np.inf)
-
-    if src.size * ks.size <= budget:
-        tgt = src[:, None] + ks[None, :]
-        val = fs[:, None] + arc(ks[None, :], cx[:, None], cz[:, None])
-        keep = (tgt >= 0) & (tgt < n) & np.isfinite(val)
-        np.maximum.at(out, tgt[keep], val[keep])
-        return out
-    for k in ks.tolist():
+    k_min = math.floor((lo - r * math.sin(math.atan(td))) / h)
+    k_max = math.ceil((hi + r * math.sin(math.atan(tc))) / h)
+    for k in range(k_min, k_max + 1):
+        e = k * h - cx  # from the centre, horizontally
         tgt = src + k
-        sel = (tgt >= 0) & (tgt < n)
-        t = tgt[sel]
-        out[t] = np.maximum(out[t], fs[sel] + arc(k, cx[sel], cz[sel]))
+        sel = (tgt >= 0) & (tgt < n) & (e >= lo) & (e <= hi)
+        if not sel.any():
+            continue
+        t, es = tgt[sel], e[sel]
+        out[t] = np.maximum(out[t], fs[sel] + cz[sel] + np.sqrt(np.maximum(r * r - es * es, 0.0)))
     return out
 
 
