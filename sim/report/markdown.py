@@ -164,18 +164,32 @@ def render_markdown(
 
 
 def above_band_summary(plan) -> str | None:
-    """One line on where a plan over terrain leaves the camera's altitude band
-    (`PlannedSegment.above_band`), or None where it never does."""
+    """One line on where a plan over terrain loses its passes (`PlannedSegment.above_band`):
+    above the camera's altitude band (the stretches more than `coverage_band_m` above the
+    coverage altitude, the highest one named), or within it but pitched beyond the camera's
+    tilt limit (the others); None where it never does."""
     hit = [(sg, st) for sg in plan.segments for st in sg.above_band]
     if not hit:
         return None
     total = sum(sg.length_m for sg in plan.segments)
     length = sum(b - a for _, (a, b, _e) in hit)
-    sg, (a, b, e) = max(hit, key=lambda h: h[1][2])
+    band = plan.mission.options.coverage_band_m
+    high = [(sg, st) for sg, st in hit if st[2] > band]
+    parts = []
+    if high:
+        sg, (a, b, e) = max(high, key=lambda h: h[1][2])
+        parts.append(
+            f"{sum(q - p for _, (p, q, _e) in high):.0f} m above the camera's altitude band, "
+            f"at most {e:.1f} m above the coverage altitude, on pass {sg.index} from {a:.0f} "
+            f"to {b:.0f} m"
+        )
+    if len(high) < len(hit):
+        tilted = length - sum(q - p for _, (p, q, _e) in high)
+        parts.append(f"{tilted:.0f} m pitched beyond the camera's tilt limit (within the band)")
     n = len({id(s) for s, _ in hit})
     return (
-        f"above the camera's altitude band on {n} of {len(plan.segments)} passes, "
-        f"{length:.0f} m in all ({100 * length / total:.1f} % of the passes): at most "
-        f"{e:.1f} m above the coverage altitude, on pass {sg.index} from {a:.0f} to {b:.0f} m "
-        "(plan.json: segments' above_band)"
+        f"out of the camera's band or tilt on {n} of {len(plan.segments)} passes, "
+        f"{length:.0f} m in all ({100 * length / total:.1f} % of the passes): "
+        + "; ".join(parts)
+        + " (plan.json: segments' above_band)"
     )
