@@ -36,6 +36,7 @@ from sim.flight.autopilot.tecs import TECS, TECSParams
 from sim.flight.mission.ap_l1 import ApL1, L1Gains, bank_for_accel_rad
 from sim.flight.mission.executor import LocalItem, MissionExecutor
 from sim.flight.mission.params import ArduPlaneParams
+from sim.flight.mission.terrain import TerrainGrid
 from sim.flight.plant import AircraftState, Controls
 
 NAV_RATE_HZ = 10.0
@@ -63,7 +64,9 @@ def tecs_params(p: ArduPlaneParams, base: TECSParams) -> TECSParams:
 
 class MissionAutopilot:
     """Flies `items` (LocalItem) with ArduPlane's laws and `nav_params`; `base` gives the
-    aircraft's own TECS gains and inner loops (`sim.flight.autopilot.x8.params_for`)."""
+    aircraft's own TECS gains and inner loops (`sim.flight.autopilot.x8.params_for`);
+    `terrain` the terrain the vehicle knows, for terrain-relative items
+    (`sim.flight.mission.terrain.vehicle_terrain`)."""
 
     mode = "mission"
 
@@ -74,6 +77,7 @@ class MissionAutopilot:
         base: AutopilotParams,
         *,
         nav_rate_hz: float = NAV_RATE_HZ,
+        terrain: TerrainGrid | None = None,
     ) -> None:
         if not (math.isfinite(nav_rate_hz) and nav_rate_hz > 0.0):
             raise ValueError(f"nav_rate_hz must be positive, got {nav_rate_hz}")
@@ -81,7 +85,7 @@ class MissionAutopilot:
         self.l1 = ApL1(
             L1Gains(nav_params.navl1_period_s, nav_params.navl1_damping, nav_params.navl1_xtrack_i)
         )
-        self.executor = MissionExecutor(items, nav_params, self.l1)
+        self.executor = MissionExecutor(items, nav_params, self.l1, terrain)
         self.tecs = TECS(tecs_params(nav_params, base.tecs))
         self.inner = InnerLoops(base.inner)
         self.nav_dt_s = 1.0 / nav_rate_hz

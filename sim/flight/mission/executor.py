@@ -24,6 +24,13 @@ beyond the waypoint along the leg and only the finish line completes it.
 Altitude (Plane::setup_glide_slope in AUTO): above 20 m, or when descending, the target slides
 linearly from the leg's start altitude to the target's with the along-leg proportion (clamped
 to [0, 1]); otherwise the target's altitude at once.
+Terrain-relative targets (MAV_FRAME_GLOBAL_TERRAIN_ALT, `LocalItem.terrain_alt`; Plane's
+set_target_altitude_location, set_offset_altitude_location, lookahead_adjustment and
+AP_Terrain, `sim.flight.mission.terrain`): the glide slope runs between the heights above the
+terrain (the leg's start: the previous terrain target's height, else the start's height above
+the terrain the vehicle knows), "descending" compares heights above the terrain, and the target
+is the terrain under the aircraft plus that height plus the lookahead. A loiter's terrain
+target is the terrain under the aircraft plus its height.
 Loiters (Plane::do_loiter_* and verify_loiter_*, ModeLoiter::isHeadingLinedUp): the angle
 flown about the centre is counted from the moment the circle is reached. NAV_LOITER_UNLIM (17)
 never completes; NAV_LOITER_TURNS (18) once more than param1 turns (0 allowed: at once) are
@@ -50,6 +57,7 @@ from dataclasses import dataclass
 from sim.flight.mission.ap_l1 import ApL1
 from sim.flight.mission.camera import DistanceCamera
 from sim.flight.mission.params import ArduPlaneParams
+from sim.flight.mission.terrain import TerrainGrid, lookahead_adjustment_m
 
 NAV_WAYPOINT = 16
 NAV_LOITER_UNLIM = 17
@@ -82,6 +90,7 @@ FLIGHT_CHANGING = frozenset({DO_JUMP, NAV_LAND, 84, 85, 92, 93, 94, 112, 113, 11
 # MAV_CMD ids below 100 are NAV commands (MAVLink's numbering).
 NAV_ID_MAX = 99
 GLIDE_SLOPE_MIN_ALT_M = 20.0
+NAV_STEP_S = 0.1  # ArduPlane's navigation update (10 Hz)
 LOITER_ALT_TOLERANCE_M = 5.0
 LOITER_HEADING_TOL_RAD = math.radians(10.0)
 LOITER_NEXT_INSIDE_FACTOR = 1.05  # next position within this many WP_LOITER_RAD: leave at once
@@ -92,7 +101,7 @@ LOITERS_WITH_EXIT = frozenset({NAV_LOITER_TURNS, NAV_LOITER_TIME, NAV_LOITER_TO_
 class LocalItem:
     """A mission item in the local ENU frame: `seq` its number in the file (home is 0),
     `command` the MAV_CMD id, `params` param1..param4, x_m / y_m / z_m the position (z above the
-    ENU datum) for NAV items with a position, else 0."""
+    ENU datum, or above the terrain when `terrain_alt`) for NAV items with a position, else 0."""
 
     seq: int
     command: int
@@ -101,6 +110,7 @@ class LocalItem:
     y_m: float = 0.0
     z_m: float = 0.0
     param5: float = 0.0
+    terrain_alt: bool = False  # z_m is the height above the terrain (MAV_FRAME_GLOBAL_TERRAIN_ALT)
 
     @property
     def is_nav(self) -> bool:
@@ -184,8 +194,19 @@ class MissionExecutor:
     t_s, kind, detail: waypoints reached, DO commands run), `leg_along_m` / `done_m` (the
     distance along the current leg and the planned length of the legs done)."""
 
-    def __init__(self, items: Sequence[LocalItem], params: ArduPlaneParams, l1: ApL1) -> None:
+    def __init__(
+        self,
+        items: Sequence[LocalItem],
+        params: ArduPlaneParams,
+        l1: ApL1,
+        terrain: TerrainGrid | None = None,
+    ) -> None:
         check_mission(items)
+        if terrain is None and any(it.terrain_alt for it in items):
+            raise ValueError("the mission has terrain-relative items and no terrain was given")
+        self.terrain = terrain
+        self.prev_agl_m = 0.0  # the leg's start above the terrain (terrain-relative legs)
+        self.lookahead_m = 0.0
         self.items = tuple(items)
         self.params = params
         self.l1 = l1
@@ -208,6 +229,15 @@ class MissionExecutor:
         self.leg_along_m = 0.0
         self.done_m = 0.0
         self.target: NavTarget | None = None
+        self.next_terrain = False  # the active target is terrain-relative
+
+    def _agl_of(self, xyz: tuple[float, float, float], was_target: bool) -> float:
+        """Height above the terrain of a leg's start: a terrain-relative target's own z, else
+        its z less the terrain under it."""
+        if was_target and self.next_terrain:
+            return xyz[2]
+        assert self.terrain is not None
+        return xyz[2] - float(self.terrain.height_m(xyz[0], xyz[1]))
 
     # ------------------------------------------------------------------ sequencing
 
@@ -249,6 +279,9 @@ class MissionExecutor:
             return
         old_next = self.next_xyz
         self.prev_xyz = old_next if self.crosstrack_next else pos
+        if it.terrain_alt:
+            self.prev_agl_m = self._agl_of(self.prev_xyz, self.crosstrack_next)
+        self.next_terrain = it.terrain_alt
         self.crosstrack_next = True
         self.next_xyz = (it.x_m, it.y_m, it.z_m)
         self.loiter_sum_rad = 0.0
@@ -340,8 +373,12 @@ class MissionExecutor:
             self._do_step(t_s, x_m, y_m)
         return self.target
 
-    def _alt_target(self, pos: tuple[float, float, float]) -> tuple[float, float, float]:
+    def _alt_target(
+        self, pos: tuple[float, float, float], vx: float = 0.0, vy: float = 0.0
+    ) -> tuple[float, float, float]:
         """(altitude target, its slope angle along the leg, proportion) of the glide slope."""
+        if self.next_terrain:
+            return self._terrain_alt_target(pos, vx, vy)
         a, b = self.prev_xyz, self.next_xyz
         dx, dy = b[0] - a[0], b[1] - a[1]
         n2 = dx * dx + dy * dy
@@ -353,6 +390,45 @@ class MissionExecutor:
         gamma = math.atan2(b[2] - a[2], math.sqrt(n2)) if 0.0 < prop < 1.0 else 0.0
         return a[2] + (b[2] - a[2]) * p, gamma, prop
 
+    def _terrain_alt_target(
+        self, pos: tuple[float, float, float], vx: float, vy: float
+    ) -> tuple[float, float, float]:
+        """The terrain-relative target (`sim.flight.mission.terrain`): the glide slope between
+        the leg's heights above the terrain, on the terrain under the aircraft, plus the
+        lookahead; its slope is the demand's along the ground velocity over one navigation
+        update (ArduPlane's TECS takes the rate of its height demand)."""
+        grid = self.terrain
+        assert grid is not None
+        a, b = self.prev_xyz, self.next_xyz
+        dx, dy = b[0] - a[0], b[1] - a[1]
+        n2 = dx * dx + dy * dy
+        prop = 1.0 if n2 < 1e-12 else ((pos[0] - a[0]) * dx + (pos[1] - a[1]) * dy) / n2
+        h = float(grid.height_m(pos[0], pos[1]))
+        a_agl, b_agl = self.prev_agl_m, b[2]
+        glide = (pos[2] > GLIDE_SLOPE_MIN_ALT_M or b_agl < pos[2] - h) and n2 >= 1e-12
+        p = min(1.0, max(0.0, prop)) if glide else 1.0
+        agl = a_agl + (b_agl - a_agl) * p
+        gs = math.hypot(vx, vy)
+        self.lookahead_m = lookahead_adjustment_m(
+            grid,
+            pos[0],
+            pos[1],
+            _bearing(pos[0], pos[1], b[0], b[1]),
+            math.hypot(b[0] - pos[0], b[1] - pos[1]),
+            self.params.terrain_lookahd_m,
+            self.params.tecs_clmb_max_mps,
+            gs,
+            (b_agl - a_agl) if glide else 0.0,
+        )
+        slope = 0.0
+        if gs > 1e-6:
+            step = gs * NAV_STEP_S
+            ahead = float(grid.height_m(pos[0] + vx * NAV_STEP_S, pos[1] + vy * NAV_STEP_S))
+            slope = (ahead - h) / step
+        if glide and 0.0 < prop < 1.0:
+            slope += (b_agl - a_agl) / math.sqrt(n2)
+        return h + agl + self.lookahead_m, math.atan(slope), prop
+
     def _waypoint(self, dt_s, it: LocalItem, pos, vx, vy, yaw) -> bool:
         a, b = self.prev_xyz, self.next_xyz
         accept_m = float(int(it.params[1])) if it.params[1] > 0.0 else 0.0
@@ -362,7 +438,7 @@ class MissionExecutor:
             c = _bearing(a[0], a[1], bx, by)
             bx, by = bx + passby_m * math.cos(c), by + passby_m * math.sin(c)
         self.l1.update_waypoint(dt_s, (a[0], a[1]), (bx, by), pos[0], pos[1], vx, vy, yaw)
-        alt, gamma, prop = self._alt_target(pos)
+        alt, gamma, prop = self._alt_target(pos, vx, vy)
         leg = math.hypot(bx - a[0], by - a[1])
         self.leg_along_m = min(max(prop, 0.0), 1.0) * math.hypot(b[0] - a[0], b[1] - a[1])
         self.target = NavTarget("leg", (a[0], a[1]), (bx, by), alt, gamma, self.airspeed_mps)
@@ -388,8 +464,11 @@ class MissionExecutor:
         radius = max(radius, 1.0)
         c = (it.x_m, it.y_m)
         self.l1.update_loiter(c, radius, direction, pos[0], pos[1], vx, vy, yaw)
+        z = it.z_m
+        if it.terrain_alt and self.terrain is not None:  # above the terrain under the aircraft
+            z += float(self.terrain.height_m(pos[0], pos[1]))
         self.target = NavTarget(
-            "loiter", c, c, it.z_m, 0.0, self.airspeed_mps, radius_m=radius, direction=direction
+            "loiter", c, c, z, 0.0, self.airspeed_mps, radius_m=radius, direction=direction
         )
         if self.l1.on_circle and self.loiter_reached_t_s is None:
             self.loiter_reached_t_s = t_s
@@ -416,7 +495,10 @@ class MissionExecutor:
             return self.l1.on_circle and self.loiter_sum_rad > 2.0 * math.pi * loiter_turns(it)
         if it.command == NAV_LOITER_TIME:
             return t_s - self.loiter_reached_t_s >= it.params[0]
-        return abs(pos[2] - it.z_m) <= LOITER_ALT_TOLERANCE_M  # NAV_LOITER_TO_ALT
+        z = pos[2]
+        if it.terrain_alt and self.terrain is not None:
+            z -= float(self.terrain.height_m(pos[0], pos[1]))
+        return abs(z - it.z_m) <= LOITER_ALT_TOLERANCE_M  # NAV_LOITER_TO_ALT
 
     def _heading_to_next(self, it: LocalItem, pos, vx: float, vy: float) -> bool:
         nxt = self._next_nav(self.nav_index)

@@ -2,7 +2,9 @@
 
 Frames (MAVLink's MAV_FRAME): GLOBAL (0) and GLOBAL_INT (5) give the altitude above mean sea
 level, so z = alt - origin alt; GLOBAL_RELATIVE_ALT (3) and its _INT (6) above home, so
-z = alt + home AMSL - origin alt; MISSION (2) has no position (DO commands). The horizontal
+z = alt + home AMSL - origin alt; GLOBAL_TERRAIN_ALT (10) and its _INT (11) above the terrain
+under the waypoint, so z = alt and `LocalItem.terrain_alt` (the executor adds the terrain the
+vehicle knows); MISSION (2) has no position (DO commands). The horizontal
 position is `sim.geo.geodesy.LocalFrame.enu_xy` of (lat, lon), the same exact map the plant
 and `sim.export` use, so a mission exported from a plan comes back onto the plan's metres.
 
@@ -16,6 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 
@@ -36,6 +39,7 @@ from sim.log.mavlink_io import MissionItem
 
 ABSOLUTE_FRAMES = frozenset({0, 5})
 RELATIVE_FRAMES = frozenset({3, 6})
+TERRAIN_FRAMES = frozenset({10, 11})
 MISSION_FRAME = 2
 NAV_WITHOUT_POSITION = frozenset({20, 22})  # return to launch, takeoff
 
@@ -57,13 +61,16 @@ def local_items(
             z = p[6] - alt0
         elif it.frame in RELATIVE_FRAMES:
             z = p[6] + home_alt_amsl_m - alt0
+        elif it.frame in TERRAIN_FRAMES:
+            z = p[6]
         else:
             raise ValueError(
-                f"mission item {k}: frame {it.frame} is not flown (global AMSL 0/5 or relative "
-                "to home 3/6; terrain-relative frames are not simulated yet)"
+                f"mission item {k}: frame {it.frame} is not flown (global AMSL 0/5, relative "
+                "to home 3/6 or above the terrain 10/11)"
             )
         x, y = frame.enu_xy(p[4], p[5])
-        out.append(LocalItem(k, int(it.command), p[:4], x, y, z, param5=p[4]))
+        terrain = it.frame in TERRAIN_FRAMES
+        out.append(LocalItem(k, int(it.command), p[:4], x, y, z, param5=p[4], terrain_alt=terrain))
     return tuple(out)
 
 
@@ -98,15 +105,28 @@ def circle_tangent_rad(
     return alpha  # unreachable for a point outside the circle
 
 
-def mission_path(items: Sequence[LocalItem], params: ArduPlaneParams | None = None) -> Trajectory:
+def mission_path(
+    items: Sequence[LocalItem], params: ArduPlaneParams | None = None, terrain=None
+) -> Trajectory:
     """The path the NAV items describe as a Trajectory (kind "maneuver", index = the leg's
-    number) with a linear altitude between positions: straight legs between positions, and at
-    a loiter with an exit (NAV_LOITER_TURNS / TIME / TO_ALT) the arc of its circle from where
-    the leg before it touches it to where the tangent to the next position leaves it (its full
-    turns are in `mission_length_m`). `params` gives WP_LOITER_RAD (default ArduPlane's). A
-    single position gives a 1 m line to the east; coincident points are merged."""
+        number) with a linear altitude between positions: straight legs between positions, and at
+        a loiter with an exit (NAV_LOITER_TURNS / TIME / TO_ALT) the arc of its circle from where
+        the leg before it touches it to where the tangent to the next position leaves it (its full
+        turns are in `mission_length_m`). `params` gives WP_LOITER_RAD (default ArduPlane's). A
+        single position gives a 1 m line to the east; coincident points are merged. `terrain` (a
+    `planner.geometry.terrain.Terrain` or the vehicle's grid) puts the terrain-relative positions
+    above it; without it they are refused (ValueError)."""
     params = params or ArduPlaneParams()
     nav = [it for it in items if it.is_nav and it.command not in NAV_WITHOUT_POSITION]
+    if any(it.terrain_alt for it in nav):
+        if terrain is None:
+            raise ValueError("the mission has terrain-relative positions and no terrain")
+        nav = [
+            replace(it, z_m=it.z_m + float(terrain.height_m(it.x_m, it.y_m)), terrain_alt=False)
+            if it.terrain_alt
+            else it
+            for it in nav
+        ]
     if not nav:
         raise ValueError("the mission has no NAV item with a position")
     # the path's vertices: (x, y, z, loiter centre/radius/ccw or None)
@@ -156,7 +176,8 @@ def mission_path(items: Sequence[LocalItem], params: ArduPlaneParams | None = No
 
 def mission_length_m(items: Sequence[LocalItem], params: ArduPlaneParams) -> float:
     """The legs' length plus the loiters' circles (a loiter without an end counts once)."""
-    total = mission_path(items, params).length_m
+    flat = [replace(it, terrain_alt=False) if it.terrain_alt else it for it in items]
+    total = mission_path(flat, params).length_m
     for it in items:
         if it.command in (NAV_LOITER_TURNS, NAV_LOITER_TIME, NAV_LOITER_UNLIM, NAV_LOITER_TO_ALT):
             r_raw = loiter_radius_param(it)

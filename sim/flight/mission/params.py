@@ -6,7 +6,14 @@ ArduPlane's own parameter tables): NAVL1_PERIOD 20 s, NAVL1_DAMPING 0.75, NAVL1_
 WP_RADIUS 90 m, WP_LOITER_RAD 60 m; ROLL_LIMIT_DEG 45, PTCH_LIM_MAX_DEG 20, PTCH_LIM_MIN_DEG
 -25; TECS_CLMB_MAX 5 m/s, TECS_SINK_MIN 2 m/s, TECS_SINK_MAX 5 m/s, TECS_TIME_CONST 5 s,
 TECS_SPDWEIGHT 1; RLL2SRV_TCONST 0.5 s (the roll controller's time constant); CAM_MAX_ROLL 0
-(no limit), CAM1_INTRVAL_MIN 0 s. TECS's damping and integrator gains (TECS_THR_DAMP,
+(no limit), CAM1_INTRVAL_MIN 0 s; AP_Terrain's TERRAIN_ENABLE 1 ("enable terrain data ... stored
+on the SD card ... requested from the ground station"), TERRAIN_SPACING 100 m ("distance between
+terrain grid points"), and ArduPlane's TERRAIN_LOOKAHD 2000 m ("how far ahead the terrain
+following code looks ... will never extend beyond the next waypoint when in AUTO mode") and
+TERRAIN_FOLLOW 0 (a bitmask of the modes that hold height above terrain; "this option does not
+affect mission items, which have a per-waypoint flag", MAV_FRAME_GLOBAL_TERRAIN_ALT). The
+TERRAIN_ ones are written only for a terrain-relative mission (`as_mapping(terrain=True)`).
+TECS's damping and integrator gains (TECS_THR_DAMP,
 TECS_INTEG_GAIN, TECS_PTCH_DAMP) are not here: our TECS normalises its gains differently, so
 a number under those names would claim what was not verified; the X8's own tuning is flown.
 The airframe's own numbers (AIRSPEED_CRUISE, AIRSPEED_MIN,
@@ -51,7 +58,12 @@ PARAM_FIELDS: dict[str, tuple[str, float, float]] = {
     "RLL2SRV_TCONST": ("rll2srv_tconst_s", 0.2, 1.0),
     "CAM_MAX_ROLL": ("cam_max_roll_deg", 0.0, 180.0),
     "CAM1_INTRVAL_MIN": ("cam_interval_min_s", 0.0, 10.0),
+    "TERRAIN_ENABLE": ("terrain_enable", 0.0, 1.0),
+    "TERRAIN_SPACING": ("terrain_spacing_m", 1.0, 1000.0),
+    "TERRAIN_LOOKAHD": ("terrain_lookahd_m", 0.0, 10000.0),
+    "TERRAIN_FOLLOW": ("terrain_follow", 0.0, 8191.0),
 }
+TERRAIN_PARAMS = ("TERRAIN_ENABLE", "TERRAIN_SPACING", "TERRAIN_LOOKAHD", "TERRAIN_FOLLOW")
 
 
 @dataclass(frozen=True)
@@ -83,6 +95,10 @@ class ArduPlaneParams:
     rll2srv_tconst_s: float = 0.5
     cam_max_roll_deg: float = 0.0
     cam_interval_min_s: float = 0.0
+    terrain_enable: float = 1.0
+    terrain_spacing_m: float = 100.0
+    terrain_lookahd_m: float = 2000.0
+    terrain_follow: float = 0.0
 
     def __post_init__(self) -> None:
         for name, (fld, lo, hi) in PARAM_FIELDS.items():
@@ -97,15 +113,24 @@ class ArduPlaneParams:
             )
         if self.thr_min_pct >= self.thr_max_pct:
             raise ValueError("THR_MIN must be below THR_MAX")
+        for name in ("TERRAIN_ENABLE", "TERRAIN_FOLLOW"):
+            if getattr(self, PARAM_FIELDS[name][0]) % 1.0 != 0.0:
+                raise ValueError(f"{name} must be a whole number")
 
     @property
     def navl1_distance_factor_s(self) -> float:
         """L1 distance per metre/second of ground speed: damping * period / pi (AP_L1_Control)."""
         return self.navl1_damping * self.navl1_period_s / math.pi
 
-    def as_mapping(self) -> dict[str, float]:
-        """{ArduPlane name: value}, in PARAM_FIELDS order."""
-        return {name: float(getattr(self, fld)) for name, (fld, _, _) in PARAM_FIELDS.items()}
+    def as_mapping(self, terrain: bool = False) -> dict[str, float]:
+        """{ArduPlane name: value}, in PARAM_FIELDS order; the TERRAIN_ parameters only with
+        `terrain` (a mission with terrain-relative waypoints: the others leave them as the
+        vehicle has them)."""
+        return {
+            name: float(getattr(self, fld))
+            for name, (fld, _, _) in PARAM_FIELDS.items()
+            if terrain or name not in TERRAIN_PARAMS
+        }
 
     @classmethod
     def from_mapping(
@@ -154,6 +179,12 @@ EXPORT_NAVL1_PERIOD_S = 6.0
 EXPORT_NAVL1_DAMPING = 1.0
 EXPORT_WP_RADIUS_M = 40.0
 EXPORT_TECS_TIME_CONST_S = 3.0  # the X8's own TECS tuning (sim.flight.autopilot.x8)
+# AP_Terrain's grid for terrain-relative missions: 30 m, the SRTM1 resolution ArduPilot's docs
+# name ("30 meter data available in the SRTM database"; terrain.ardupilot.org offers 30 m and
+# 100 m grids). At the default 100 m a hill of the terrain set (sigma 140 m) is cut by up to
+# h'' s^2 / 8, about 3 m on the 45 m hill, more than the camera's band.
+EXPORT_TERRAIN_SPACING_M = 30.0
+TERRAIN_TECS_SPDWEIGHT = 0.0  # a survey over terrain: pitch holds the height (`exported_params`)
 
 
 def exported_params(
@@ -162,13 +193,19 @@ def exported_params(
     trim_throttle_norm: float,
     climb_max_rad: float = math.radians(30.0),
     dive_max_rad: float = math.radians(30.0),
+    terrain: bool = False,
 ) -> ArduPlaneParams:
     """The parameters an exported mission is verified with, for an airframe: ArduPlane's defaults
     with the airframe's speeds and trim, NAVL1_PERIOD 6 s, NAVL1_DAMPING 1.0, WP_RADIUS 40
-    m, TECS_TIME_CONST 3 s (the X8's tuning), and climb and sink rate limits that allow the
+    m, TECS_TIME_CONST 3 s (the X8's tuning), TERRAIN_SPACING 30 m (written only with
+    terrain-relative waypoints), and climb and sink rate limits that allow the
     plan's climb and dive angles at cruise speed (TECS_CLMB_MAX = V sin(climb) rounded up to
     0.1 m/s: ArduPlane's default 5 m/s would cut a 30 degree climb over an obstacle to 17
-    degrees), the pitch limits 10 degrees beyond them."""
+    degrees), the pitch limits 10 degrees beyond them. `terrain` (a survey over terrain):
+    TECS_SPDWEIGHT 0, height first (AP_TECS: "setting it to 0.0 will cause the pitch control to
+    control height and ignore speed errors. This will normally improve height accuracy but give
+    larger airspeed errors"): at 1 the X8 at idle descends a 10 degree slope at about 7 degrees
+    and leaves the camera's band on every hill (reports/terrain_mission.md)."""
     base = ArduPlaneParams.for_airframe(cruise_airspeed_mps, stall_airspeed_mps, trim_throttle_norm)
     v = cruise_airspeed_mps
     return replace(
@@ -177,8 +214,10 @@ def exported_params(
         navl1_damping=EXPORT_NAVL1_DAMPING,
         wp_radius_m=EXPORT_WP_RADIUS_M,
         tecs_time_const_s=EXPORT_TECS_TIME_CONST_S,
+        terrain_spacing_m=EXPORT_TERRAIN_SPACING_M,
         tecs_clmb_max_mps=math.ceil(10.0 * v * math.sin(climb_max_rad)) / 10.0,
         tecs_sink_max_mps=math.ceil(10.0 * v * math.sin(dive_max_rad)) / 10.0,
         ptch_lim_max_deg=min(90.0, math.degrees(climb_max_rad) + 10.0),
         ptch_lim_min_deg=max(-90.0, -math.degrees(dive_max_rad) - 10.0),
+        tecs_spdweight=TERRAIN_TECS_SPDWEIGHT if terrain else base.tecs_spdweight,
     )
