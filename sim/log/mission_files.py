@@ -16,12 +16,16 @@ Formats (by content, never by file name):
   or tabs) and QGroundControl's "SYSID COMPID NAME VALUE TYPE" (tab-separated), '#' comments.
 
 Frames: NAV commands (id <= 95, MAV_CMD_NAV_LAST, as ArduPilot's AP_Mission::is_nav_cmd) take
-MAV_FRAME_GLOBAL (0, AMSL), GLOBAL_RELATIVE_ALT (3) or their _INT forms (5, 6); RTL, GUIDED and
-DELAY, which carry no location, also MAV_FRAME_MISSION (2). Other commands (DO_, CONDITION_)
-take 2, or a global frame (Mission Planner writes its altitude frame on every line, and
-DO_SET_ROI / DO_SET_HOME carry a location). Terrain frames (10, 11) are refused: terrain-relative
-missions are not flown yet. A mission holds at most 65,535 items with home (MISSION_COUNT's
-count is a uint16). Every refusal is one `UserError` line naming the file and the item.
+MAV_FRAME_GLOBAL (0, AMSL), GLOBAL_RELATIVE_ALT (3), GLOBAL_TERRAIN_ALT (10, above the terrain
+at the waypoint) or their _INT forms (5, 6, 11); RTL, GUIDED and DELAY, which carry no
+location, also MAV_FRAME_MISSION (2). Other commands (DO_, CONDITION_) take 2, or a global frame
+(Mission Planner writes its altitude frame on every line, and DO_SET_ROI / DO_SET_HOME carry a
+location). A terrain-relative location must be at or above the ground (altitude >= 0), and in a
+.plan its "AltitudeMode", when given, must be QGC's terrain frame (4, AltitudeModeTerrainFrame,
+QGC's QGroundControlQmlGlobal::AltMode) and the other way round: a file that says two things is
+refused. Home is AMSL (frame 0 or 5). A mission holds at most 65,535 items with home
+(MISSION_COUNT's count is a uint16). Every refusal is one `UserError` line naming the file
+and the item.
 """
 
 from __future__ import annotations
@@ -45,8 +49,9 @@ MAX_MISSION_ITEMS = 65_535  # home included: MISSION_COUNT.count is a uint16
 MAX_MISSION_FILE_BYTES = 64 * 1024 * 1024  # a full 65,535-item .plan, indented, is ~35 MB
 MAX_PARAM_FILE_BYTES = 4 * 1024 * 1024
 MAV_CMD_NAV_LAST = 95
-NAV_FRAMES = (0, 3, 5, 6)
 TERRAIN_FRAMES = (10, 11)
+NAV_FRAMES = (0, 3, 5, 6, *TERRAIN_FRAMES)
+QGC_ALT_MODE_TERRAIN_FRAME = 4  # QGroundControlQmlGlobal::AltMode::AltitudeModeTerrainFrame
 NAV_WITHOUT_LOCATION = (20, 92, 93)  # RETURN_TO_LAUNCH, GUIDED_ENABLE, DELAY
 PARAM_NAME = re.compile(r"[A-Za-z0-9_]{1,16}")
 NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(nan|inf|infinity)", re.I)
@@ -107,17 +112,17 @@ def item_problem(command: int, frame: int, params: Sequence[float]) -> str | Non
     """Why the item cannot be flown (see the module docstring), or None."""
     if not all(math.isfinite(v) for v in params):
         return f"non-finite params {[float(v) for v in params]}"
-    if frame in TERRAIN_FRAMES:
-        return (
-            f"frame {frame} is terrain-relative altitude: terrain-relative missions are not "
-            "flown yet (use relative-to-home altitude, frame 3)"
-        )
     if nav_command(command):
         ok = NAV_FRAMES + ((2,) if command in NAV_WITHOUT_LOCATION else ())
         if frame not in ok:
             return f"NAV command {command} in frame {frame} (expected one of {list(ok)})"
         if frame != 2 and not (-90.0 <= params[4] <= 90.0 and -180.0 <= params[5] <= 180.0):
             return f"latitude/longitude ({params[4]}, {params[5]}) out of range"
+        located = command not in NAV_WITHOUT_LOCATION
+        if frame in TERRAIN_FRAMES and located and params[6] < 0.0:
+            return (
+                f"altitude {params[6]:g} m in frame {frame} (above the terrain) is below the ground"
+            )
     elif frame not in (2, *NAV_FRAMES):
         return f"command {command} in frame {frame} (expected 2, MAV_FRAME_MISSION)"
     return None
@@ -215,6 +220,21 @@ def plan_params(where: str, command: int, raw: Any) -> tuple[float, ...]:
     return tuple(out)
 
 
+def plan_alt_mode_problem(it: Mapping[str, Any], frame: int) -> str | None:
+    """Why a .plan item's QGC "AltitudeMode" contradicts its frame (terrain frame only), or
+    None."""
+    mode = it.get("AltitudeMode")
+    if mode is None or not nav_command(int(it.get("command", 0))):
+        return None
+    if (mode == QGC_ALT_MODE_TERRAIN_FRAME) != (frame in TERRAIN_FRAMES):
+        return (
+            f"AltitudeMode {mode!r:.20} and frame {frame} disagree (QGC's terrain frame is "
+            f"AltitudeMode {QGC_ALT_MODE_TERRAIN_FRAME} with frame 10, "
+            "MAV_FRAME_GLOBAL_TERRAIN_ALT)"
+        )
+    return None
+
+
 def plan_item(path: Path, k: int, it: Any) -> MissionItem:
     """mission.items[k], item k + 1 (home is item 0)."""
     where = f"{path}: item {k + 1} (mission.items[{k}])"
@@ -231,7 +251,7 @@ def plan_item(path: Path, k: int, it: Any) -> MissionItem:
     if not (type(command) is int and type(frame) is int and command >= 0 and frame >= 0):
         raise UserError(f"{where}: command and frame must be integers")
     params = plan_params(where, command, it.get("params"))
-    problem = item_problem(command, frame, params)
+    problem = item_problem(command, frame, params) or plan_alt_mode_problem(it, frame)
     if problem is not None:
         raise UserError(f"{where}: {problem}")
     auto = it.get("autoContinue", True)

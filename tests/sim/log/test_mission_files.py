@@ -110,14 +110,17 @@ def test_plan_json_with_nulls_fence_circles_and_both_rally_versions(tmp_path):
 BAD_WPL = {
     "nan param": (wpl(HOME, "1\t0\t3\t16\tnan\t0\t0\t0\t50\t14\t30\t1"), ":3: item 1: non-finite"),
     "11 fields": (wpl(HOME, "1\t0\t3\t16\t0\t0\t0\t50\t14\t30\t1"), ":3: item 1: 11 fields"),
-    "terrain frame": (
-        wpl(HOME, "1\t0\t10\t16\t0\t0\t0\t0\t50\t14\t30\t1"),
-        "item 1: frame 10 is terrain-relative altitude: terrain-relative missions are not "
-        "flown yet",
+    "terrain frame below the ground": (
+        wpl(HOME, "1\t0\t10\t16\t0\t0\t0\t0\t50\t14\t-3\t1"),
+        ":3: item 1: altitude -3 m in frame 10 (above the terrain) is below the ground",
+    ),
+    "home in the terrain frame": (
+        "QGC WPL 110\n0\t1\t10\t16\t0\t0\t0\t0\t50\t14\t0\t1\n" + WP.format(n=1) + "\n",
+        ":2: item 0: home in frame 10 (expected 0, MAV_FRAME_GLOBAL: AMSL)",
     ),
     "nav in frame 2": (
         wpl(HOME, "1\t0\t2\t16\t0\t0\t0\t0\t50\t14\t30\t1"),
-        "item 1: NAV command 16 in frame 2 (expected one of [0, 3, 5, 6])",
+        "item 1: NAV command 16 in frame 2 (expected one of [0, 3, 5, 6, 10, 11])",
     ),
     "do in frame 4": (
         wpl(HOME, WP.format(n=1), "2\t0\t4\t206\t12\t0\t1\t0\t0\t0\t0\t1"),
@@ -131,6 +134,25 @@ BAD_WPL = {
     "WPL 100": ("QGC WPL 100\n", "(first line 'QGC WPL 100')"),
     "empty": ("", "(an empty file)"),
 }
+
+
+def test_terrain_frames_read_back_as_they_were_written(tmp_path):
+    # MAV_FRAME_GLOBAL_TERRAIN_ALT (10) and its _INT form (11) on waypoints; a DO command in
+    # Mission Planner's altitude frame; QGC's terrain frame AltitudeMode 4
+    f = tmp_path / "t.waypoints"
+    f.write_text(
+        wpl(
+            HOME,
+            "1\t0\t10\t16\t0\t0\t0\t0\t50.0772\t14.4179\t20\t1",
+            "2\t0\t10\t206\t12.5\t0\t1\t0\t0\t0\t0\t1",
+            "3\t0\t11\t16\t0\t0\t0\t0\t50.0773\t14.4179\t0\t1",
+        )
+    )
+    m = read_mission_file(f)
+    assert [(it.frame, it.params[6]) for it in m.items] == [(10, 20.0), (10, 0.0), (11, 0.0)]
+    f = tmp_path / "t.plan"
+    f.write_text(json.dumps(plan_doc([simple(frame=10, AltitudeMode=4), simple(frame=10)])))
+    assert [it.frame for it in read_mission_file(f).items] == [10, 10]
 
 
 @pytest.mark.parametrize("case", sorted(BAD_WPL))
@@ -149,7 +171,19 @@ BAD_PLAN = {
     ),
     "no items": (plan_doc([]), "the mission is empty"),
     "null latitude": (plan_doc([simple(params=[0, 0, 0, 0, None, 14, 30])]), "param 5 must be"),
-    "terrain frame": (plan_doc([simple(frame=11)]), "item 1 (mission.items[0]): frame 11"),
+    "terrain frame under another AltitudeMode": (
+        plan_doc([simple(frame=10, AltitudeMode=1)]),
+        "item 1 (mission.items[0]): AltitudeMode 1 and frame 10 disagree (QGC's terrain frame "
+        "is AltitudeMode 4 with frame 10, MAV_FRAME_GLOBAL_TERRAIN_ALT)",
+    ),
+    "terrain AltitudeMode in another frame": (
+        plan_doc([simple(frame=3, AltitudeMode=4)]),
+        "item 1 (mission.items[0]): AltitudeMode 4 and frame 3 disagree",
+    ),
+    "terrain frame below the ground": (
+        plan_doc([simple(frame=10, params=[0, 0, 0, None, 50.0772, 14.4179, -0.5])]),
+        "altitude -0.5 m in frame 10 (above the terrain) is below the ground",
+    ),
     "not a plan": ({"fileType": "GeoJSON"}, 'JSON without fileType "Plan"'),
     "fence of two vertices": (
         plan_doc(
