@@ -77,8 +77,10 @@ def cmd_export(args: argparse.Namespace) -> int:
     if args.format == "plan":
         fence, notes = mx.export_fence(scn, args.fence_margin_m)
     params, comments = None, []
+    alt_mode = mx.export_alt_mode(args.alt, scn, args.scenario)
     if mission_fmt:
         params, comments = mx.export_params(doc, scn, args.plan, args.scenario, args.output)
+        params = mx.with_terrain_spacing(params, args.terrain_spacing_m)
     try:
         mission = export_plan(
             doc,
@@ -92,6 +94,8 @@ def cmd_export(args: argparse.Namespace) -> int:
             nav_params=params,
             param_comment_lines=comments,
             gis=mx.export_gis(scn, args.format),
+            alt_mode=alt_mode,
+            coverage_band_m=None if scn is None else scn.mission.options.coverage_band_m,
             **camera,
         )
     except ValueError as e:
@@ -168,5 +172,24 @@ def add_evaluate_and_export(sub) -> None:
         type=float,
         default=20.0,  # sim.mission_export.FENCE_MARGIN_M (not imported: the CLI imports lazily)
         help=".plan geofence: the margin around the field and the planned track (default 20 m)",
+    )
+    p.add_argument(
+        "--alt",
+        choices=["terrain", "amsl", "home"],
+        default=None,
+        help="the waypoints' altitudes (wpl, plan): terrain = the planned height above the "
+        "ground in MAV_FRAME_GLOBAL_TERRAIN_ALT (frame 10), with TERRAIN_ENABLE, "
+        "TERRAIN_SPACING, TERRAIN_LOOKAHD and TERRAIN_FOLLOW in the .param (the vehicle needs "
+        "terrain data at that spacing, on its SD card or from the ground station); amsl = "
+        "above mean sea level (frame 0), waypoints dense enough that ArduPlane's straight "
+        "altitude legs keep the camera's band; home = relative to home (frame 3). Default: "
+        "terrain when --scenario has a terrain, else home",
+    )
+    p.add_argument(
+        "--terrain-spacing-m",
+        type=float,
+        default=30.0,  # sim.flight.mission.params.EXPORT_TERRAIN_SPACING_M (lazy imports)
+        help="with --alt terrain: TERRAIN_SPACING, the grid of terrain data the vehicle holds "
+        "(default 30 m, SRTM1; ArduPilot's own default is 100 m)",
     )
     p.set_defaults(func=cmd_export)

@@ -73,6 +73,7 @@ from planner.geometry.terrain import Terrain
 from sim.atomic import write_text
 from sim.evaluate.trigger import PassStations
 from sim.export_waypoints import (
+    ALT_TOLERANCE_M,
     ARC_INSET_M,
     TurnOffsets,
     Waypoints,
@@ -96,6 +97,28 @@ from sim.log.plan_io import trajectory_from_dict
 
 Format = Literal["wpl", "plan", "geojson", "kml"]
 FORMATS: tuple[str, ...] = ("wpl", "plan", "geojson", "kml")
+AltMode = Literal["home", "terrain", "amsl"]
+ALT_MODES: tuple[str, ...] = ("home", "terrain", "amsl")
+MAV_FRAME_GLOBAL = 0
+MAV_FRAME_GLOBAL_TERRAIN_ALT = 10
+ALT_FRAMES = {
+    "home": MAV_FRAME_GLOBAL_RELATIVE_ALT,
+    "amsl": MAV_FRAME_GLOBAL,
+    "terrain": MAV_FRAME_GLOBAL_TERRAIN_ALT,
+}
+# QGC's QGroundControlQmlGlobal::AltMode: 1 relative, 2 absolute, 4 terrain frame
+QGC_ALT_MODES = {"home": 1, "amsl": 2, "terrain": 4}
+QGC_ITEM_ALT_MODES = {
+    MAV_FRAME_GLOBAL_RELATIVE_ALT: 1,
+    MAV_FRAME_GLOBAL: 2,
+    MAV_FRAME_GLOBAL_TERRAIN_ALT: 4,
+}
+WHAT_ALT = {
+    "terrain": "above the terrain (MAV_FRAME_GLOBAL_TERRAIN_ALT, frame 10)",
+    "amsl": "above mean sea level (MAV_FRAME_GLOBAL, frame 0)",
+}
+BAND_FRACTION = 0.25  # amsl / terrain: the legs stay within this share of the camera's band
+PROFILE_STEP_M = 1.0  # where the height above the terrain is sampled for its knots
 MAV_TYPE_FIXED_WING = 1
 MAV_AUTOPILOT_ARDUPILOTMEGA = 3  # the missions are verified as ArduPlane flies them
 
@@ -188,6 +211,8 @@ class MavMission:
     lon_deg: np.ndarray
     datum_alt_m: float = 0.0  # AMSL altitude of the plan's z = 0 (the origin's alt_m)
     notes: tuple[str, ...] = ()  # what the export left out, for the user (e.g. fences)
+    alt_mode: str = "home"  # the waypoints' altitude frame (`ALT_FRAMES`)
+    alt_tol_m: float = 0.0  # the altitude knots keep the straight legs this close
 
 
 def build_mission(
@@ -202,25 +227,31 @@ def build_mission(
     camera_in_turns: bool = False,
     arc_inset_m: float = 0.0,
     offsets: TurnOffsets | None = None,
+    alt_mode: AltMode = "home",
+    coverage_band_m: float | None = None,
 ) -> MavMission:
     """The mission of a plan, around `origin` (default: the plan's own, `plan_origin`);
     `terrain` (the scenario's) gives the ground height under home. With `stations` (a camera
     fired on the passes, `sim.evaluate.pass_stations`) the camera commands are those of
-    `station_commands` instead of one trigger distance."""
+    `station_commands` instead of one trigger distance. `alt_mode` (`altitude_knots`): "home"
+    (relative to home, frame 3), "terrain" (above the terrain, frame 10; needs `terrain`) or
+    "amsl" (frame 0); for the last two the knots follow `coverage_band_m`."""
     if origin is None:
         origin = plan_origin(plan_doc)
         if origin is None:
             raise ValueError("the plan has no geodetic origin and none was given")
     origin = check_origin(origin)
+    profile, tol = altitude_knots(plan_doc, alt_mode, terrain, coverage_band_m)
+    knots = {"alt_profile": profile, "alt_tol_m": tol}
     if stations is not None:
         if trigger_distance_m is not None:
             raise ValueError("give either trigger_distance_m or stations, not both")
         cams = station_commands(stations, turn_trigger_distance_m)
         wp = plan_waypoints(
-            plan_doc, max_deviation_m, [c[0] for c in cams], arc_inset_m, offsets=offsets
+            plan_doc, max_deviation_m, [c[0] for c in cams], arc_inset_m, offsets=offsets, **knots
         )
     else:
-        wp = plan_waypoints(plan_doc, max_deviation_m, (), arc_inset_m, offsets=offsets)
+        wp = plan_waypoints(plan_doc, max_deviation_m, (), arc_inset_m, offsets=offsets, **knots)
     if trigger_distance_m is None:
         trigger_distance_m = plan_trigger_distance_m(plan_doc)
     if trigger_distance_m is not None:
@@ -235,17 +266,64 @@ def build_mission(
     h_home = 0.0 if terrain is None else float(terrain.height_m(wp.x_m[0], wp.y_m[0]))
     hlat, hlon, _ = enu_to_geodetic(wp.x_m[0], wp.y_m[0], h_home, origin)
     home = (float(hlat), float(hlon), origin[2] + h_home)
+    if alt_mode == "terrain":
+        assert terrain is not None
+        alt = wp.z_m - terrain.height_m(wp.x_m, wp.y_m)
+    else:
+        alt = wp.z_m + (origin[2] if alt_mode == "amsl" else -h_home)
     items: list[MissionItem] = []
     for k in range(len(wp.s_m)):
         items.append(
             MissionItem(
                 MAV_CMD_NAV_WAYPOINT,
-                MAV_FRAME_GLOBAL_RELATIVE_ALT,
-                (0.0, 0.0, 0.0, 0.0, float(lat[k]), float(lon[k]), float(wp.z_m[k] - h_home)),
+                ALT_FRAMES[alt_mode],  # type: ignore[arg-type]
+                (0.0, 0.0, 0.0, 0.0, float(lat[k]), float(lon[k]), float(alt[k])),
             )
         )
         items.extend(after.get(k, ()))
-    return MavMission(home, tuple(items), wp, np.asarray(lat), np.asarray(lon), origin[2])
+    return MavMission(
+        home,
+        tuple(items),
+        wp,
+        np.asarray(lat),
+        np.asarray(lon),
+        origin[2],
+        alt_mode=alt_mode,
+        alt_tol_m=tol,
+    )
+
+
+def altitude_knots(
+    plan_doc: Mapping[str, Any],
+    alt_mode: str,
+    terrain: Terrain | None,
+    coverage_band_m: float | None,
+) -> tuple[tuple[np.ndarray, np.ndarray] | None, float]:
+    """The profile the waypoints' altitude knots follow and their tolerance, by `alt_mode`:
+    "home" the plan's altitude within `ALT_TOLERANCE_M` (as before the modes); "amsl" the same
+    profile within `BAND_FRACTION` of the camera's band, so that ArduPlane's straight glide
+    slope between two waypoints (Plane::setup_glide_slope) keeps the planned height in the band
+    (Ramer-Douglas-Peucker on (s, z), `profile_knots_s`: the points are chosen by the band, not
+    by a spacing); "terrain" the height above the terrain, sampled every `PROFILE_STEP_M` along
+    the plan, within that same tolerance (ArduPlane slides the height above the terrain
+    linearly between two terrain-frame waypoints)."""
+    if alt_mode not in ALT_MODES:
+        raise ValueError(
+            f"the altitude mode must be one of {', '.join(ALT_MODES)}, got {alt_mode!r}"
+        )
+    if alt_mode == "home":
+        return None, ALT_TOLERANCE_M
+    band = 2.0 if coverage_band_m is None or coverage_band_m <= 0.0 else float(coverage_band_m)
+    tol = BAND_FRACTION * band
+    if alt_mode == "amsl":
+        return None, tol
+    if terrain is None:
+        raise ValueError("terrain-relative waypoints need the scenario's terrain")
+    traj = trajectory_from_dict(plan_doc)
+    grid = np.arange(0.0, traj.length_m, PROFILE_STEP_M)
+    s = np.union1d(np.concatenate([grid, [traj.length_m]]), traj.alt_s_m)
+    smp = traj.sample_at(s)
+    return (s, smp.z_m - terrain.height_m(smp.x_m, smp.y_m)), tol
 
 
 def camera_items(
@@ -308,7 +386,7 @@ def qgc_plan_dict(
         if it.is_nav:
             item["AMSLAltAboveTerrain"] = None
             item["Altitude"] = float(it.params[6])
-            item["AltitudeMode"] = 1  # relative to home
+            item["AltitudeMode"] = QGC_ITEM_ALT_MODES.get(int(it.frame), 1)
         items.append(item)
     return {
         "fileType": "Plan",
@@ -317,7 +395,7 @@ def qgc_plan_dict(
         "mission": {
             "cruiseSpeed": float(cruise_speed_mps),
             "firmwareType": MAV_AUTOPILOT_ARDUPILOTMEGA,
-            "globalPlanAltitudeMode": 1,
+            "globalPlanAltitudeMode": QGC_ALT_MODES.get(mission.alt_mode, 1),
             "hoverSpeed": 5,
             "items": items,
             "plannedHomePosition": [float(v) for v in mission.home],
@@ -366,6 +444,48 @@ def fence_polygons(
     return out, notes
 
 
+def altitude_notes(
+    mission: MavMission, terrain: Terrain | None, origin: Origin, nav: ArduPlaneParams | None
+) -> tuple[str, ...]:
+    """The export summary's lines on the altitudes: the count of waypoints and the tolerance of
+    their knots; for terrain-relative waypoints what the vehicle needs (terrain data at
+    TERRAIN_SPACING) and how far its grid is from the scenario's terrain under them; for AMSL
+    ones the vertical datum they are in."""
+    n = len(mission.waypoints.s_m)
+    notes = list(mission.notes)
+    if mission.alt_mode == "home":
+        return tuple(notes)
+    what = WHAT_ALT[mission.alt_mode]
+    notes.append(
+        f"{n} waypoints {what}, placed so that ArduPlane's straight altitude legs between them "
+        f"stay within {mission.alt_tol_m:g} m of the planned profile"
+    )
+    if mission.alt_mode == "amsl":
+        datum = terrain.vertical_datum if terrain is not None and terrain.vertical_datum else ""
+        notes.append(
+            f"AMSL altitudes are the origin's alt_m ({origin[2]:g} m) + the plan's z"
+            + (f", in the terrain's vertical datum: {datum}" if datum else "")
+        )
+        return tuple(notes)
+    from sim.flight.mission.terrain import vehicle_terrain
+
+    spacing = (nav or ArduPlaneParams()).terrain_spacing_m
+    assert terrain is not None
+    wp = mission.waypoints
+    grid = vehicle_terrain(terrain, spacing, origin)
+    xs = np.interp(np.arange(0.0, wp.s_m[-1], PROFILE_STEP_M), wp.s_m, wp.x_m)
+    ys = np.interp(np.arange(0.0, wp.s_m[-1], PROFILE_STEP_M), wp.s_m, wp.y_m)
+    off = float(np.max(np.abs(grid.height_m(xs, ys) - terrain.height_m(xs, ys)), initial=0.0))
+    notes.append(
+        f"the vehicle needs terrain data at TERRAIN_SPACING {spacing:g} m for the whole "
+        "mission, on its SD card (APM/TERRAIN) or sent by the ground station on request "
+        "(Mission Planner and MAVProxy do, QGroundControl does not), and TERRAIN_ENABLE 1 "
+        f"(in the .param); that grid differs from the scenario's terrain by up to {off:.2f} m "
+        "under the legs"
+    )
+    return tuple(notes)
+
+
 def param_path(path: str | os.PathLike) -> Path:
     """The .param file beside a mission file (same stem)."""
     return Path(path).with_suffix(".param")
@@ -389,6 +509,8 @@ def export_plan(
     param_comment_lines: Sequence[str] = (),
     gis: GisScene | None = None,
     offsets: TurnOffsets | None = None,
+    alt_mode: AltMode = "home",
+    coverage_band_m: float | None = None,
 ) -> MavMission:
     """Write the plan as `fmt` ("wpl", "plan", "geojson", "kml") to `path` (atomically), and
     for "wpl" and "plan" with `nav_params` the .param file beside it (`param_path`). A .plan
@@ -396,6 +518,9 @@ def export_plan(
     at home; "geojson" and "kml" get the field, holes and obstacles of `gis`
     (`sim.gis_export`). `offsets` (a mission only) moves the waypoints inside the maneuvers
     sideways (`sim.export_waypoints.TurnOffsets`, learned by `sim.mission_mode.fly_learned`).
+    `alt_mode` and `coverage_band_m`: the waypoints' altitudes (`build_mission`); "terrain"
+    writes the TERRAIN_ parameters into the .param and says what the vehicle needs
+    (`terrain_notes`).
 
     Returns the MavMission that was written (home, items, waypoints, notes).
     """
@@ -420,12 +545,16 @@ def export_plan(
         # a mission to fly is pre-compensated for ArduPlane's navigation; a map keeps the plan
         arc_inset_m=ARC_INSET_M if fmt in ("wpl", "plan") else 0.0,
         offsets=offsets if fmt in ("wpl", "plan") else None,
+        alt_mode=alt_mode if fmt in ("wpl", "plan") else "home",
+        coverage_band_m=coverage_band_m,
     )
+    if fmt in ("wpl", "plan"):
+        mission = replace(mission, notes=altitude_notes(mission, terrain, origin, nav_params))
     if fmt == "wpl":
         text = wpl_text(mission.home, mission.items)
     elif fmt == "plan":
         polys, notes = fence_polygons(plan_doc, fence or Fence(), origin)
-        first_alt = next(it.params[6] for it in mission.items if it.is_nav)
+        first_alt = float(mission.waypoints.z_m[0]) - (mission.home[2] - mission.datum_alt_m)
         doc = qgc_plan_dict(
             mission,
             cruise_speed_mps=cruise_speed_mps,
@@ -451,6 +580,7 @@ def export_plan(
             mission = replace(mission, notes=(*mission.notes, note))
     if fmt in ("wpl", "plan") and nav_params is not None:
         # the .param first: a mission is never left without the parameters it was meant for
-        write_param_file(param_path(path), nav_params.as_mapping(), param_comment_lines)
+        values = nav_params.as_mapping(terrain=mission.alt_mode == "terrain")
+        write_param_file(param_path(path), values, param_comment_lines)
     write_text(path, text)
     return mission

@@ -233,12 +233,16 @@ def plan_waypoints(
     extra_s_m: Sequence[float] = (),
     arc_inset_m: float = 0.0,
     offsets: TurnOffsets | None = None,
+    alt_profile: tuple[np.ndarray, np.ndarray] | None = None,
+    alt_tol_m: float = ALT_TOLERANCE_M,
 ) -> Waypoints:
     """Waypoints of the plan, dense enough on arcs (see the module docstring), plus one at
     each distance along it in `extra_s_m` (the camera's stations); `arc_inset_m` > 0 (a mission
     to fly, `ARC_INSET_M`) moves those inside long turns towards the centre (`inset_long_turns`;
     the map exports keep the planned track); `offsets` moves the waypoints inside the
-    maneuvers sideways (`TurnOffsets`)."""
+    maneuvers sideways (`TurnOffsets`). The altitude knots keep the straight legs within
+    `alt_tol_m` of the plan's altitude profile, or of `alt_profile` ((s_m, value) samples: the
+    height above the terrain, for terrain-relative waypoints)."""
     if not (math.isfinite(max_deviation_m) and max_deviation_m > 0.0):
         raise ValueError(f"max_deviation_m must be positive, got {max_deviation_m}")
     traj = trajectory_from_dict(plan_doc)
@@ -267,7 +271,10 @@ def plan_waypoints(
         s_k = np.concatenate([[0.0], np.cumsum([p.length_m for p in ps])]) + starts[i]
         phi = np.concatenate([[0.0], np.cumsum([turn_rad(p) for p in ps])])
         pieces.append(np.interp(np.linspace(0.0, phi[-1], n + 1), phi, s_k))
-    knots = profile_knots_s(traj.alt_s_m, traj.alt_z_m, ALT_TOLERANCE_M)
+    if not (math.isfinite(alt_tol_m) and alt_tol_m > 0.0):
+        raise ValueError(f"the altitude tolerance must be positive, got {alt_tol_m}")
+    prof_s, prof_v = (traj.alt_s_m, traj.alt_z_m) if alt_profile is None else alt_profile
+    knots = profile_knots_s(prof_s, prof_v, alt_tol_m)
     knots = knots[(knots > 0.0) & (knots < traj.length_m)]
     base = np.unique(np.concatenate(pieces))
     if base.size and knots.size:  # a knot next to a waypoint adds a leg too short to fly

@@ -15,6 +15,9 @@ keeps the plan's promises when flown as ArduPlane's AUTO mode flies it).
 - GIS (GeoJSON, KML; `sim.gis_export.GisScene`): the field, its holes (keep-out zones, barns
   with their heights, the rest plain holes), the obstacles with their heights, the clearances
   and the terrain; without a scenario only the plan.
+- Altitudes (`export_alt_mode`, --alt): above the terrain when the scenario has a terrain,
+  else relative to home; terrain without a terrain is refused. TERRAIN_SPACING from
+  --terrain-spacing-m (`with_terrain_spacing`).
 - Parameters: `sim.flight.mission.params.exported_params` for the scenario's aircraft (the
   harness's own cruise, stall and trim-throttle numbers, `sim.flight.autopilot.x8.params_for`),
   ArduPlaneParams' defaults without a scenario (said in the file's header).
@@ -24,6 +27,7 @@ Every refusal is a one-line `UserError` (exit 2).
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -136,7 +140,8 @@ def export_fence(scn: Scenario | None, margin_m: float) -> tuple[Fence, list[str
 def nav_params_for(scn: Scenario) -> ArduPlaneParams:
     """The parameters the scenario's mission is exported and verified with: `exported_params`
     for its aircraft (the harness's cruise, stall and trim-throttle numbers,
-    `sim.flight.autopilot.x8.params_for`, and its climb and dive limits)."""
+    `sim.flight.autopilot.x8.params_for`, and its climb and dive limits; over terrain, height
+    first: TECS_SPDWEIGHT 0)."""
     from sim.flight.autopilot.x8 import params_for
 
     af = scn.mission.airframe
@@ -147,6 +152,7 @@ def nav_params_for(scn: Scenario) -> ArduPlaneParams:
         ap.tecs.throttle_cruise_norm,
         af.max_climb_rad,
         af.max_dive_rad,
+        terrain=scn.mission.terrain is not None,
     )
 
 
@@ -174,6 +180,34 @@ def export_params(
         f"AIRSPEED_CRUISE, AIRSPEED_MIN, TRIM_THROTTLE: {airframe}",
     ]
     return params, comments
+
+
+def export_alt_mode(alt: str | None, scn: Scenario | None, scenario_path: str | None) -> str:
+    """--alt, or its default (terrain when the scenario has a terrain, else home); terrain
+    without a terrain to measure the heights from is refused."""
+    has_terrain = scn is not None and scn.mission.terrain is not None
+    if alt is None:
+        return "terrain" if has_terrain else "home"
+    if alt == "terrain" and not has_terrain:
+        where = (
+            f"{scenario_path} has no terrain"
+            if scn is not None
+            else "no --scenario gives the terrain"
+        )
+        raise UserError(
+            f"--alt terrain: {where}; terrain-relative waypoints are heights above a terrain "
+            "(use --alt home or --alt amsl)"
+        )
+    return alt
+
+
+def with_terrain_spacing(params: ArduPlaneParams, spacing_m: float) -> ArduPlaneParams:
+    """`params` with TERRAIN_SPACING `spacing_m` (--terrain-spacing-m); UserError outside
+    ArduPlane's range."""
+    try:
+        return replace(params, terrain_spacing_m=float(spacing_m))
+    except ValueError as e:
+        raise UserError(f"--terrain-spacing-m: {e}") from None
 
 
 def export_gis(scn: Scenario | None, fmt: str) -> GisScene | None:

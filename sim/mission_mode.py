@@ -105,6 +105,7 @@ def read_mission_items(
         ignored = check_mission(items)
     except ValueError as e:
         raise UserError(f"{path}: {e}") from None
+    check_terrain_items(path, items, scn, None, None)
     warnings = []
     if ignored:
         warnings.append(f"{path}: not modelled, ignored: {', '.join(ignored)}")
@@ -122,10 +123,45 @@ def read_mission_items(
         nav, unknown = ArduPlaneParams.from_mapping(values, base=base)
     except ValueError as e:
         raise UserError(f"{params_path}: {e}") from None
+    check_terrain_items(path, items, scn, nav, params_path)
     if unknown:
         shown = ", ".join(unknown[:8]) + (", ..." if len(unknown) > 8 else "")
         warnings.append(f"{params_path}: {len(unknown)} parameters not modelled: {shown}")
     return items, nav, warnings
+
+
+def check_terrain_items(
+    path: Path,
+    items: tuple[LocalItem, ...],
+    scn: Scenario,
+    nav: ArduPlaneParams | None,
+    params_path: Path | None,
+) -> None:
+    """A terrain-relative item (frame 10/11) needs the scenario's terrain to be flown over and,
+    in the parameters it is flown with, TERRAIN_ENABLE 1 (without terrain data ArduPlane cannot
+    hold a height above it; the fallback is not modelled): UserError naming the first."""
+    first = next((it for it in items if it.terrain_alt), None)
+    if first is None:
+        return
+    if scn.mission.terrain is None:
+        raise UserError(
+            f"{path}: item {first.seq} is terrain-relative (MAV_FRAME_GLOBAL_TERRAIN_ALT) and "
+            f"{scn.path or scn.name} has no terrain to fly it over"
+        )
+    if nav is not None and nav.terrain_enable != 1.0:
+        raise UserError(
+            f"{params_path}: TERRAIN_ENABLE is {nav.terrain_enable:g} and {path} has "
+            f"terrain-relative items (item {first.seq}): set TERRAIN_ENABLE 1"
+        )
+
+
+def mission_terrain(scn: Scenario, nav: ArduPlaneParams):
+    """The terrain the vehicle knows (`sim.flight.mission.terrain.vehicle_terrain` at
+    TERRAIN_SPACING), None without a terrain."""
+    from sim.flight.mission.terrain import vehicle_terrain
+
+    t = scn.mission.terrain
+    return None if t is None else vehicle_terrain(t, nav.terrain_spacing_m, scn.origin_lat_lon_alt)
 
 
 def fly_mission(
@@ -140,8 +176,9 @@ def fly_mission(
     the mission's own legs (`mission_path`)."""
     from sim.flight.autopilot.x8 import params_for
 
-    ap = MissionAutopilot(items, nav, params_for(scn.mission.airframe))
-    path = start if start is not None else mission_path(items, nav)
+    grid = mission_terrain(scn, nav) if any(it.terrain_alt for it in items) else None
+    ap = MissionAutopilot(items, nav, params_for(scn.mission.airframe), terrain=grid)
+    path = start if start is not None else mission_path(items, nav, grid)
     length = max(path.length_m, mission_length_m(items, nav))
     flight = fly_trajectory(scn, path, progress=progress, autopilot=ap, length_m=length)
     return flight, ap
@@ -187,7 +224,7 @@ def mission_summary(ap: MissionAutopilot, items, nav: ArduPlaneParams) -> dict[s
         "items": len(items),
         "nav_items": sum(1 for it in items if it.is_nav),
         "photos": len(ap.photos),
-        "params": nav.as_mapping(),
+        "params": nav.as_mapping(terrain=any(it.terrain_alt for it in items)),
     }
 
 
@@ -215,11 +252,13 @@ def export_mission_files(
     offsets: TurnOffsets | None = None,
     *,
     quiet: bool = False,
+    alt_mode: str | None = None,
 ) -> Path:
     """Write `out`/mission.plan and mission.param as `skysweep export --scenario` writes them
     (the same camera commands, geofence and rally point, `sim.mission_export`), with the
     maneuvers' waypoints moved by `offsets`; returns the mission's path. `quiet`: no warning
-    line (a learning flight's export repeats the first one's)."""
+    line (a learning flight's export repeats the first one's). `alt_mode`: the waypoints'
+    altitudes (`sim.export.build_mission`; default `default_alt_mode`, as `skysweep export`)."""
     from sim.export import export_plan
     from sim.mission_export import FENCE_MARGIN_M, export_camera, export_fence
 
@@ -239,11 +278,19 @@ def export_mission_files(
             fence=fence,
             nav_params=nav,
             offsets=offsets,
+            alt_mode=alt_mode or default_alt_mode(scn),
+            coverage_band_m=scn.mission.options.coverage_band_m,
             **camera,
         )
     except ValueError as e:
         raise UserError(f"{scn.path or scn.name}: export: {e}") from None
     return path
+
+
+def default_alt_mode(scn: Scenario) -> str:
+    """The export's altitudes by default: above the terrain when the scenario has one, else
+    relative to home."""
+    return "home" if scn.mission.terrain is None else "terrain"
 
 
 LEARN_FLIGHTS = 3  # flights that learn the turns' offsets, after the first
@@ -296,11 +343,13 @@ def fly_learned(
     *,
     flights: int = LEARN_FLIGHTS,
     progress: bool = True,
+    alt_mode: str | None = None,
 ) -> LearnedMission:
     """Export and fly the mission, then `flights` times more with the offsets learned from the
     flight before (`next_offsets`); keep the flight that stays out of every clearance volume,
     completes, and strays least from the plan (ties: the earlier), and leave its mission in
-    `outdir`. An interrupted flight ends the learning and is returned as chosen."""
+    `outdir`. An interrupted flight ends the learning and is returned as chosen. `alt_mode`:
+    the waypoints' altitudes (`export_mission_files`)."""
     from sim.evaluate.metrics import measure_flight
     from sim.pipeline import obstacle_field
 
@@ -312,7 +361,9 @@ def fly_learned(
     history: list[dict[str, Any]] = []
     warnings: tuple[str, ...] = ()
     for j in range(flights + 1):
-        path = export_mission_files(scn, p, plan_doc, outdir, nav, offsets, quiet=j > 0)
+        path = export_mission_files(
+            scn, p, plan_doc, outdir, nav, offsets, quiet=j > 0, alt_mode=alt_mode
+        )
         items, nav_flown, warn_lines = read_mission_items(path, scn)
         warnings = warnings or tuple(warn_lines)
         flight, ap = fly_mission(scn, items, nav_flown, traj, progress=progress)
@@ -343,7 +394,9 @@ def fly_learned(
             offsets = next_offsets(traj, flight.log, offsets)
     assert best is not None
     if best.chosen != flights:  # the file on disk is the last flight's: write the chosen one
-        export_mission_files(scn, p, plan_doc, outdir, nav, best.offsets, quiet=True)
+        export_mission_files(
+            scn, p, plan_doc, outdir, nav, best.offsets, quiet=True, alt_mode=alt_mode
+        )
     return dataclasses.replace(best, history=tuple(history))
 
 
@@ -354,10 +407,12 @@ def run_mission_mode(
     report: bool = True,
     progress: bool = True,
     learn_flights: int | None = None,
+    alt_mode: str | None = None,
 ) -> dict[str, Any]:
     """Plan, export, fly the export as ArduPlane and the plan under the harness, evaluate both
     and report into `outdir`; returns the metrics (module docstring). `learn_flights`: the
-    learning flights after the first (default LEARN_FLIGHTS; 0: the unlearned export)."""
+    learning flights after the first (default LEARN_FLIGHTS; 0: the unlearned export);
+    `alt_mode` the export's altitudes (default `default_alt_mode`)."""
     from sim.log.plan_io import plan_to_dict
     from sim.pipeline import (
         clean_metrics,
@@ -383,7 +438,9 @@ def run_mission_mode(
     }
     write_text(outdir / "plan.json", json.dumps(plan_doc, separators=(",", ":")) + "\n")
     flights = LEARN_FLIGHTS if learn_flights is None else learn_flights
-    learned = fly_learned(scn_m, p, plan_doc, outdir, nav, flights=flights, progress=progress)
+    learned = fly_learned(
+        scn_m, p, plan_doc, outdir, nav, flights=flights, progress=progress, alt_mode=alt_mode
+    )
     warn(list(learned.warnings))
     flight, ap, items, nav_flown = learned.flight, learned.autopilot, learned.items, learned.nav
     if flight.status == "interrupted":
@@ -411,6 +468,7 @@ def run_mission_mode(
     }
     metrics["mission"]["turn_radius_m"] = scn_m.mission.airframe.turn_radius_m
     metrics["mission"]["run_in_m"] = scn_m.mission.options.run_in_m
+    metrics["mission"]["alt_mode"] = alt_mode or default_alt_mode(scn)
     if report:
         from sim.report.mission_report import write_mission_report
 
