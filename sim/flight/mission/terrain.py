@@ -64,7 +64,7 @@ class TerrainGrid:
         if distance_m <= 0.0 or climb_ratio <= 0.0:
             return 0.0
         s = self.spacing_m
-        n = math.ceil(distance_m / s - 1e-9)
+        n = max(1, math.ceil(distance_m / s - 1e-9))  # AP: one step while distance > 0
         k = np.arange(1, n + 1, dtype=float)
         xs = x_m + k * s * math.cos(bearing_rad)
         ys = y_m + k * s * math.sin(bearing_rad)

@@ -55,3 +55,24 @@ def test_square_mission_flies_its_legs_and_fires_where_told():
     corner = np.hypot(log.x_m - 300.0, log.y_m - 0.0).min()
     assert 2.0 < corner < 0.75 * 6.0 * 17.0 / math.pi + 1.0
     assert math.degrees(np.max(np.abs(log.roll_rad))) < 48.0
+
+
+def test_a_terrain_frame_mission_holds_its_height_over_a_hill():
+    # 20 m above the terrain across the 25 m hill of the terrain set (its crest at x = 300),
+    # flown with the parameters of a survey over terrain (TECS_SPDWEIGHT 0, TERRAIN_SPACING 30)
+    scn = load_scenario("scenarios/terrain/hill25-calm.yaml")
+    nav = exported_params(17.0, 10.0, 0.576, terrain=True)
+    items = tuple(
+        LocalItem(k + 1, NAV_WAYPOINT, (0.0, 0.0, 0.0, 0.0), x, 250.0, 20.0, terrain_alt=True)
+        for k, x in enumerate((-100.0, 150.0, 450.0, 700.0))
+    )
+    flight, ap = fly_mission(scn, items, nav, progress=False)
+    log = flight.log
+    assert flight.status == "completed", flight.reason
+    over = (log.x_m > 50.0) & (log.x_m < 600.0)
+    assert over.sum() > 300
+    rise = float(np.ptp(np.asarray(log.z_m)[over]))
+    assert rise > 20.0  # it climbed over the hill ...
+    agl = np.asarray(log.alt_agl_m)[over]
+    assert np.max(np.abs(agl - 20.0)) < 1.5  # ... 20 m above it, within the camera's band
+    assert ap.executor.lookahead_m == 0.0  # the hill is gentler than half the climb rate

@@ -63,6 +63,8 @@ def test_lookahead_on_a_slope_steeper_than_half_the_climb_rate():
     assert g.lookahead_m(0.0, 0.0, 0.0, 100.0, 0.25) == pytest.approx(5.0, abs=1e-9)
     # AP_Terrain steps while distance > 0: 95 m is still 10 steps
     assert g.lookahead_m(0.0, 0.0, 0.0, 95.0, 0.25) == pytest.approx(5.0, abs=1e-9)
+    # ... and any distance at all is one step: 0.5 m ahead it looks 10 m on
+    assert g.lookahead_m(0.0, 0.0, 0.0, 0.5, 0.25) == pytest.approx(0.5, abs=1e-9)
     # going west the ground falls away; climbing faster than the slope needs nothing
     assert g.lookahead_m(0.0, 0.0, math.pi, 100.0, 0.25) == 0.0
     assert g.lookahead_m(0.0, 0.0, 0.0, 100.0, 0.35) == 0.0
