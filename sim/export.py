@@ -554,7 +554,11 @@ def export_plan(
         text = wpl_text(mission.home, mission.items)
     elif fmt == "plan":
         polys, notes = fence_polygons(plan_doc, fence or Fence(), origin)
-        first_alt = float(mission.waypoints.z_m[0]) - (mission.home[2] - mission.datum_alt_m)
+        first_alt = (  # the rally point: above home whatever the waypoints' frame
+            next(it.params[6] for it in mission.items if it.is_nav)
+            if mission.alt_mode == "home"
+            else float(mission.waypoints.z_m[0]) - (mission.home[2] - mission.datum_alt_m)
+        )
         doc = qgc_plan_dict(
             mission,
             cruise_speed_mps=cruise_speed_mps,

@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from sim.studies.terrain import SET_DIR
+
 MODES = ("home", "terrain", "amsl")
 BEFORE = "home, TECS_SPDWEIGHT 1"  # the export before issue 25's: balanced TECS, home altitudes
 KINDS = (BEFORE, *MODES)
