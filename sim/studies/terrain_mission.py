@@ -158,7 +158,44 @@ def render(results: dict[str, dict], learn_flights: int) -> str:
     lines.append("")
     if refused:
         lines += ["Not planned:", "", *refused, ""]
+    lines += summary(results)
     return "\n".join(lines)
+
+
+def summary(results: dict[str, dict]) -> list[str]:
+    """The findings, computed from the rows: per altitude mode the scenarios that meet every
+    target, the worst altitude error, the waypoints; whether AMSL flew as home did."""
+    flown = {k: v for k, v in results.items() if v.get("status") != "not planned"}
+    if not flown:
+        return []
+    lines = ["## Summary", ""]
+    for kind in KINDS:
+        rs = [(n, v[kind], v["clearance_v_m"]) for n, v in flown.items()]
+        full = [n for n, r, c in rs if verdict(r, c) == "coverage, altitude, clearance"]
+        worst = max(r["alt_err_rms_m"] for _, r, _ in rs)
+        low_v = min(r["airspeed_min_mps"] for _, r, _ in rs)
+        lines.append(
+            f"- {kind}: every target met on {len(full)} of {len(rs)} scenarios; altitude error "
+            f"at most {worst:.2f} m RMS; {sum(r['waypoints'] for _, r, _ in rs)} waypoints in "
+            f"all; lowest airspeed {low_v:.1f} m/s."
+        )
+    same = all(
+        v["amsl"]["waypoints"] == v["home"]["waypoints"]
+        and v["amsl"]["flown"] == v["home"]["flown"]
+        for v in flown.values()
+    )
+    lines += [
+        "",
+        "AMSL against home: "
+        + (
+            "the same waypoints and the same flights on every scenario (a quarter of the 2 m "
+            "band is the home export's own 0.5 m tolerance; the two differ in the frame only)."
+            if same
+            else "they differ on some scenarios (see the table)."
+        ),
+        "",
+    ]
+    return lines
 
 
 def main(argv: list[str] | None = None) -> int:
