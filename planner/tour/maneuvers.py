@@ -110,7 +110,7 @@ class StillAir:
 
     def back_and_forth_costs(self, yaws_rad):
         m = self.mission
-        return np.array([still_air.back_and_forth_length_2d(m, float(a)) for a in yaws_rad])
+        return still_air.back_and_forth_lengths_2d(m, [float(a) for a in yaws_rad])
 
 
 class SteadyWind:

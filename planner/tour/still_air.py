@@ -9,7 +9,8 @@ rate); every function takes it as `sigma_1pm2` (None: Dubins).
 `cost_matrix_2d` gives the lengths between all node exits and entries at once
 (vectorised, `planner.curves.dubins.lengths_matrix`), `maneuver_primitives` the flown
 primitives of one, `back_and_forth_length_2d` the quick length of a back-and-forth tour that
-ranks sweep directions (thesis 4.1). The steady-wind analogues are in `planner.tour.wind`.
+ranks sweep directions (thesis 4.1; `back_and_forth_lengths_2d` for many directions in one
+vectorised call, the same numbers). The steady-wind analogues are in `planner.tour.wind`.
 
 Units: metres and radians, ENU, yaw counter-clockwise from +x.
 """
@@ -130,19 +131,36 @@ def maneuver_primitives(
 
 def back_and_forth_length_2d(mission: Mission, yaw_rad: float) -> float:
     """Quick 2D length of the back-and-forth tour in one direction (segments and turns)."""
-    seg = make_segments(mission.field_array(), yaw_rad, mission.swath_m)
-    nodes = segment_nodes(seg)
-    n = seg.n
-    best = math.inf
+    return float(back_and_forth_lengths_2d(mission, [yaw_rad])[0])
+
+
+def back_and_forth_lengths_2d(mission: Mission, yaws_rad) -> np.ndarray:
+    """`back_and_forth_length_2d` of each direction, the turns of all directions and of both
+    first segments in one vectorised length call (the per-call cost of the continuous-curvature
+    lengths is most of a scan's time); each direction's turns are summed as their own array,
+    so every length equals the one-direction function's."""
+    r = mission.airframe.turn_radius_m
     sigma = turn_sharpness(mission)
-    for first in (0, 1):
-        v = 2 * np.arange(n) + (first + np.arange(n)) % 2
-        w = np.roll(v, -1)
-        ends = (nodes.exit_xy[v], nodes.exit_yaw[v], nodes.entry_xy[w], nodes.entry_yaw[w])
-        r = mission.airframe.turn_radius_m
-        if sigma is None:
-            turns = dubins.lengths_pairwise(*ends, r)
-        else:
-            turns = ccturns.lengths_pairwise(*ends, r, sigma)
-        best = min(best, float(turns.sum()))
-    return float(seg.lengths_m.sum()) + best
+    seg_m: list[float] = []
+    ends: list[tuple[np.ndarray, ...]] = []
+    for yaw in yaws_rad:
+        seg = make_segments(mission.field_array(), float(yaw), mission.swath_m)
+        nodes = segment_nodes(seg)
+        n = seg.n
+        seg_m.append(float(seg.lengths_m.sum()))
+        for first in (0, 1):
+            v = 2 * np.arange(n) + (first + np.arange(n)) % 2
+            w = np.roll(v, -1)
+            ends.append(
+                (nodes.exit_xy[v], nodes.exit_yaw[v], nodes.entry_xy[w], nodes.entry_yaw[w])
+            )
+    if not ends:
+        return np.zeros(0)
+    cols = [np.concatenate([e[k] for e in ends]) for k in range(4)]
+    if sigma is None:
+        turns = dubins.lengths_pairwise(*cols, r)
+    else:
+        turns = ccturns.lengths_pairwise(*cols, r, sigma)
+    stops = np.cumsum([len(e[1]) for e in ends])[:-1]
+    sums = [float(t.sum()) for t in np.split(np.ascontiguousarray(turns), stops)]
+    return np.array([seg_m[i] + min(sums[2 * i], sums[2 * i + 1]) for i in range(len(seg_m))])

@@ -76,3 +76,43 @@ def test_plan_segments_is_the_direction_plan_without_obstacles():
     b = plan_direction(m, 0.0)
     assert a.cost_m == b.cost_m and a.length_m == b.length_m
     assert [s.index for s in a.segments] == [s.index for s in b.segments]
+
+
+def test_back_and_forth_scan_in_one_call_is_each_directions_length():
+    """The batched scan gives each direction what its own segments and turns sum to (a
+    rectangle, so directions differ; both first segments tried, the shorter kept)."""
+    from planner.curves import ccturns, dubins
+    from planner.tour import still_air
+
+    rect = ((0.0, 0.0), (420.0, 0.0), (420.0, 180.0), (0.0, 180.0))
+    yaws = [0.0, 0.4, math.pi / 2, 2.5]
+    for turns in ("dubins", "continuous"):
+        m = Mission(
+            field_xy=rect,
+            swath_m=30.0,
+            coverage_alt_m=100.0,
+            airframe=AF,
+            options=PlannerOptions(turns=turns),
+        )
+        sigma = still_air.turn_sharpness(m)
+        want = []
+        for yaw in yaws:
+            seg = make_segments(m.field_array(), yaw, m.swath_m)
+            nodes = segment_nodes(seg)
+            n = np.arange(seg.n)
+            best = math.inf
+            for first in (0, 1):
+                v = 2 * n + (first + n) % 2
+                w = np.roll(v, -1)
+                ends = (nodes.exit_xy[v], nodes.exit_yaw[v], nodes.entry_xy[w], nodes.entry_yaw[w])
+                t = (
+                    dubins.lengths_pairwise(*ends, 40.0)
+                    if sigma is None
+                    else ccturns.lengths_pairwise(*ends, 40.0, sigma)
+                )
+                best = min(best, float(t.sum()))
+            want.append(float(seg.lengths_m.sum()) + best)
+        got = still_air.back_and_forth_lengths_2d(m, yaws)
+        np.testing.assert_array_equal(got, want)
+        assert len(set(want)) == len(want)  # the directions do differ
+        assert still_air.back_and_forth_length_2d(m, yaws[1]) == want[1]
