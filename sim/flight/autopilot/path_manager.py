@@ -229,6 +229,9 @@ class PathManager:
         s = self._s_start[self.index] + s_clip
         xp, yp, yawp = g.pose(s_clip)
         length = self._length
+        # the profile at s: one bisection short of the end (profile_at(s) is _altitude(s) and
+        # _gamma_at(s) there), both read as they are at the end
+        z, gm = self.profile_at(s) if s < length else (self._altitude(s), self._gamma_at(length))
         # built as `PathPoint(...)` would, without the frozen dataclass's per-field __setattr__
         pt = _new(PathPoint)
         pt.__dict__.update(
@@ -241,8 +244,8 @@ class PathManager:
                 "y_path_m": yp,
                 "yaw_path_rad": (yawp + math.pi) % _TAU - math.pi,  # wrap_pi
                 "curvature_1pm": g.k + g.sig * s_clip,
-                "alt_cmd_m": self._altitude(s),
-                "gamma_cmd_rad": self._gamma_at(length if length < s else s),  # min(s, length)
+                "alt_cmd_m": z,
+                "gamma_cmd_rad": gm,
                 "finished": self.finished,
             }
         )
@@ -262,24 +265,42 @@ class PathManager:
         i = self._index_at(s_m)
         return self._geom[i].pose(s_m - self._s_start[i])
 
-    def profile_at(self, s_m: float) -> tuple[float, float]:
-        """(alt_m, gamma_rad) of the altitude profile at along-track s (wrapping a closed tour;
-        held at the end value past an open end)."""
+    @property
+    def length_m(self) -> float:
+        """The trajectory's length [m]."""
+        return self._length
+
+    def _wrapped(self, s_m: float) -> float:
+        """s wrapped onto a closed tour, clamped to [0, length] on an open one."""
         length = self._length
         if self._closed:
-            s_m = s_m % length
-        else:  # min(max(s_m, 0.0), length)
-            s_m = 0.0 if 0.0 > s_m else s_m
-            s_m = length if length < s_m else s_m
-        return self._altitude(s_m), self._gamma_at(s_m)
+            return s_m % length
+        s_m = 0.0 if 0.0 > s_m else s_m  # min(max(s_m, 0.0), length)
+        return length if length < s_m else s_m
+
+    def profile_at(self, s_m: float) -> tuple[float, float]:
+        """(alt_m, gamma_rad) of the altitude profile at along-track s (wrapping a closed tour;
+        held at the end value past an open end): `_altitude` and `_gamma_at` of the wrapped s,
+        from one bisection."""
+        s_m = self._wrapped(s_m)
+        xs, zs, gamma = self._alt_s, self._alt_z, self._gamma
+        i = bisect_right(xs, s_m) - 1
+        g = gamma[0 if i < 0 else i if i < len(gamma) else -1]
+        if s_m <= xs[0]:
+            return zs[0], g
+        if s_m >= xs[-1]:
+            return zs[-1], g
+        return zs[i] + (s_m - xs[i]) * (zs[i + 1] - zs[i]) / (xs[i + 1] - xs[i]), g
 
     def vertical_curvature_at(self, s_m: float, half_window_m: float) -> float:
         """The profile's vertical curvature d gamma / ds [1/m] (+ pulling up) at along-track s:
         the change of the planned flight-path angle over [s - h, s + h] divided by 2 h (the
         profile is piecewise linear, so its curvature sits in its knots: this is its mean over
-        the window); wrapping and ends as `profile_at`."""
+        the window); wrapping and ends as `profile_at` (its gamma alone)."""
         h = half_window_m
-        return (self.profile_at(s_m + h)[1] - self.profile_at(s_m - h)[1]) / (2.0 * h)
+        return (self._gamma_at(self._wrapped(s_m + h)) - self._gamma_at(self._wrapped(s_m - h))) / (
+            2.0 * h
+        )
 
     def curvature_at(self, s_m: float) -> float:
         """Signed curvature at along-track s (wrapping a closed tour; 0 past an open end)."""

@@ -164,19 +164,24 @@ class TECS:
         self.throttle_unc_norm = 0.0
         self._thr_min_norm = 0.0
 
-    def _throttle_ff(self, ste_rate_dem: float, airspeed_mps: float) -> float:
+    def _throttle_ff_min(self, ste_rate_dem: float, airspeed_mps: float) -> tuple[float, float]:
+        """The throttle feed-forward of this energy-rate demand, and the throttle's floor:
+        throttle_min_norm, or the map's most-drag throttle where that is higher."""
         p = self.params
         if p.throttle_map is not None:
-            return p.throttle_map.throttle_for(ste_rate_dem / G_MPS2, airspeed_mps)
+            ff, floor = p.throttle_map.throttle_and_floor(ste_rate_dem / G_MPS2, airspeed_mps)
+            return ff, floor if floor > p.throttle_min_norm else p.throttle_min_norm
         if ste_rate_dem >= 0.0:
             ste_max = G_MPS2 * p.climb_rate_full_throttle_mps
-            return p.throttle_cruise_norm + ste_rate_dem / ste_max * (
+            ff = p.throttle_cruise_norm + ste_rate_dem / ste_max * (
                 p.throttle_max_norm - p.throttle_cruise_norm
             )
-        ste_min = G_MPS2 * p.sink_rate_idle_mps
-        return p.throttle_cruise_norm + ste_rate_dem / ste_min * (
-            p.throttle_cruise_norm - p.throttle_min_norm
-        )
+        else:
+            ste_min = G_MPS2 * p.sink_rate_idle_mps
+            ff = p.throttle_cruise_norm + ste_rate_dem / ste_min * (
+                p.throttle_cruise_norm - p.throttle_min_norm
+            )
+        return ff, p.throttle_min_norm
 
     def _filter_airspeed_rate(self, dt_s: float, airspeed_mps: float) -> None:
         """Measured airspeed rate: filtered difference."""
@@ -185,14 +190,6 @@ class TECS:
             a = dt_s / (self.params.airspeed_rate_tau_s + dt_s)
             self.airspeed_rate_mps2 += a * (raw - self.airspeed_rate_mps2)
         self._v_prev_mps = airspeed_mps
-
-    def _throttle_min(self, airspeed_mps: float) -> float:
-        """throttle_min_norm, or the map's most-drag throttle where that is higher."""
-        p = self.params
-        if p.throttle_map is None:
-            return p.throttle_min_norm
-        floor = p.throttle_map.floor_norm(airspeed_mps)
-        return floor if floor > p.throttle_min_norm else p.throttle_min_norm
 
     def _speed_weight(self, airspeed_mps: float) -> float:
         """speed_weight, blended to speed_weight_at_floor as far as the last step's unclipped
@@ -292,12 +289,9 @@ class TECS:
         seb_err = seb_rate_dem - (w_spe * spe_rate - w_ske * ske_rate)
         # Throttle.
         ste_range = G_MPS2 * (p.climb_rate_full_throttle_mps + p.sink_rate_idle_mps)
-        thr_unc = (
-            self._throttle_ff(thr_dem, v)
-            + p.throttle_damping * ste_err / ste_range
-            + self.throttle_i_norm
-        )
-        thr_min, thr_max = self._throttle_min(v), p.throttle_max_norm
+        thr_ff, thr_min = self._throttle_ff_min(thr_dem, v)
+        thr_unc = thr_ff + p.throttle_damping * ste_err / ste_range + self.throttle_i_norm
+        thr_max = p.throttle_max_norm
         self.throttle_unc_norm, self._thr_min_norm = thr_unc, thr_min
         thr = thr_min if thr_min > thr_unc else thr_unc
         thr = thr_max if thr_max < thr else thr

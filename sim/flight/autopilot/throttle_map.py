@@ -87,6 +87,15 @@ class ThrottleMap:
         thr_i = _inverse(b[i], climb_mps)
         return thr_i if w == 0.0 else (1.0 - w) * thr_i + w * _inverse(b[j], climb_mps)
 
+    def throttle_and_floor(self, climb_mps: float, airspeed_mps: float) -> tuple[float, float]:
+        """(`throttle_for`, `floor_norm`) at this airspeed, the row weights found once (TECS's
+        per-step call)."""
+        i, j, w = self._row_weights(airspeed_mps)
+        b = self._branches
+        thr_i = _inverse(b[i], climb_mps)
+        thr = thr_i if w == 0.0 else (1.0 - w) * thr_i + w * _inverse(b[j], climb_mps)
+        return thr, (1.0 - w) * b[i][0][0] + w * b[j][0][0]
+
 
 def _inverse(branch: tuple[tuple[float, ...], tuple[float, ...]], climb_mps: float) -> float:
     ts, hs = branch

@@ -166,3 +166,25 @@ def test_vertical_curvature_is_the_profiles_over_the_window():
     assert pm.vertical_curvature_at(100.0, 5.0) == pytest.approx(-1.0 / r, rel=0.01)
     climb = Trajectory((line,), np.array([0.0, 200.0]), np.array([20.0, 40.0]))
     assert PathManager(climb).vertical_curvature_at(100.0, 5.0) == 0.0
+
+
+@pytest.mark.parametrize("closed", [False, True])
+def test_profile_reads_are_the_interpolated_knots_and_their_slopes(closed):
+    """profile_at (one bisection) is np.interp of the knots and the atan of the slope of the
+    segment holding s (right-continuous), wrapped on a closed tour, held past an open end; the
+    path point's profile is the same read."""
+    traj = _chain([(100.0, 0.0), (50.0, 1.0 / 40.0), (100.0, 0.0)], closed=closed)
+    s_k = np.array([0.0, 40.0, 90.0, 90.5, 200.0, traj.length_m])
+    z_k = np.array([50.0, 50.0, 70.0, 70.0, 40.0, 50.0])
+    traj = Trajectory(traj.primitives, s_k, z_k, closed=closed)
+    pm = PathManager(traj)
+    slopes = np.arctan(np.diff(z_k) / np.diff(s_k))
+    for s in (-30.0, 0.0, 20.0, 40.0, 65.0, 90.0, 90.25, 150.0, 249.0, traj.length_m, 300.0):
+        sw = s % traj.length_m if closed else min(max(s, 0.0), traj.length_m)
+        z, g = pm.profile_at(s)
+        assert z == pytest.approx(np.interp(sw, s_k, z_k), abs=1e-12)
+        i = min(max(int(np.searchsorted(s_k, sw, side="right")) - 1, 0), len(slopes) - 1)
+        assert g == pytest.approx(slopes[i], abs=1e-12)
+    pt = pm.update(65.0, 0.0)
+    assert (pt.alt_cmd_m, pt.gamma_cmd_rad) == pm.profile_at(65.0)
+    assert pt.alt_cmd_m == pytest.approx(60.0) and pt.gamma_cmd_rad == pytest.approx(slopes[1])

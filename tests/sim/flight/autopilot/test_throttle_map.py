@@ -50,3 +50,13 @@ def test_x8_map_floor_and_trim():
     # level flight at cruise: the trimmed throttle of aircraft/x8/limits.yaml (0.576)
     assert m.throttle_for(0.0, 17.0) == pytest.approx(0.576, abs=0.005)
     assert m.throttle_for(10.44, 17.0) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("airspeed_mps", [10.0, 15.0, 17.0, 19.3, 24.0, 30.0])
+@pytest.mark.parametrize("climb_mps", [-5.0, -2.0, 0.0, 3.3, 10.44, 20.0])
+def test_throttle_and_floor_is_both_reads(climb_mps, airspeed_mps):
+    m = X8_THROTTLE_MAP
+    assert m.throttle_and_floor(climb_mps, airspeed_mps) == (
+        m.throttle_for(climb_mps, airspeed_mps),
+        m.floor_norm(airspeed_mps),
+    )
