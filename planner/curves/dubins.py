@@ -257,6 +257,34 @@ def word_pieces_scalar(
     return [(float(t[0]), float(p[0]), float(q[0])) for t, p, q in segs]
 
 
+def shortest_paths(x0_m, y0_m, yaw0_rad, x1_m, y1_m, yaw1_rad, radius_m: float) -> list[DubinsPath]:
+    """`shortest_path` of each pair of poses (equal-length sequences), the word pieces of all
+    pairs from one `word_pieces` call: the same elementwise arithmetic as one call per pair, so
+    the same paths (a planner's many candidate maneuvers, without numpy's per-call cost)."""
+    r = check_radius(radius_m)
+    names = ("x0_m", "y0_m", "yaw0_rad", "x1_m", "y1_m", "yaw1_rad")
+    cols = [
+        np.asarray(v, dtype=float).reshape(-1) for v in (x0_m, y0_m, yaw0_rad, x1_m, y1_m, yaw1_rad)
+    ]
+    for name, c in zip(names, cols, strict=True):
+        bad = np.flatnonzero(~np.isfinite(c))
+        if bad.size:
+            check_finite(**{name: float(c[bad[0]])})
+    if cols[0].size == 0:
+        return []
+    x0, y0, th0, x1, y1, th1 = cols
+    segs = [
+        (t.tolist(), p.tolist(), q.tolist())
+        for t, p, q in word_pieces(x0 / r, y0 / r, th0, x1 / r, y1 / r, th1)
+    ]
+    out = []
+    for k, (xa, ya, ya0) in enumerate(zip(x0.tolist(), y0.tolist(), th0.tolist(), strict=True)):
+        pieces = [(t[k], p[k], q[k]) for t, p, q in segs]
+        i = int(np.argmin([t + p + q for t, p, q in pieces]))
+        out.append(path_from_pieces(i, *pieces[i], xa, ya, ya0, r))
+    return out
+
+
 def path_of_word(
     x0_m: float,
     y0_m: float,

@@ -24,7 +24,7 @@ from planner.geometry.segments import Segments
 from planner.mission import Mission
 from planner.tour.nodes import Nodes, segment_nodes
 from planner.tour.profile import dilate
-from planner.tour.still_air import maneuver_primitives, turn_sharpness
+from planner.tour.still_air import shortest_maneuvers, turn_sharpness
 
 # Per segment exit, the cheapest successors whose maneuvers are lifted exactly in the cost
 # matrix; other maneuvers near obstacles get a pessimistic estimate (see lifted_costs).
@@ -159,14 +159,14 @@ def exact_lift_costs(
     spans: list[tuple[float, float]] = []
     s0 = 0.0
     sigma = turn_sharpness(mission)
-    for a, b in pairs:
-        a_pose = (float(nodes.exit_xy[a, 0]), float(nodes.exit_xy[a, 1]), float(nodes.exit_yaw[a]))
-        b_pose = (
-            float(nodes.entry_xy[b, 0]),
-            float(nodes.entry_xy[b, 1]),
-            float(nodes.entry_yaw[b]),
+    poses = [
+        (
+            (float(nodes.exit_xy[a, 0]), float(nodes.exit_xy[a, 1]), float(nodes.exit_yaw[a])),
+            (float(nodes.entry_xy[b, 0]), float(nodes.entry_xy[b, 1]), float(nodes.entry_yaw[b])),
         )
-        _, mp = maneuver_primitives(nodes, a_pose, b_pose, r, True, True, 0, sigma_1pm2=sigma)
+        for a, b in pairs
+    ]
+    for mp in shortest_maneuvers(nodes, poses, r, sigma):
         length = float(sum(q.length_m for q in mp))
         prims.extend(mp)
         spans.append((s0, s0 + length))

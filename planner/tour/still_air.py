@@ -90,6 +90,23 @@ def cost_matrix_2d(
     return full, (out_h, in_h)
 
 
+def _run_ends(nodes: Nodes, a_pose, b_pose, run_out: bool, run_in: bool, index: int):
+    """The maneuver's ends past the run-out and before the run-in straights (ax, ay, ayaw, bx,
+    by, byaw), and those straights' primitives (before, after)."""
+    ax, ay, ayaw = a_pose
+    bx, by, byaw = b_pose
+    run = nodes.run_m
+    before: list[Primitive] = []
+    after: list[Primitive] = []
+    if run_out and run > 0:
+        before.append(Primitive(ax, ay, ayaw, run, 0.0, "maneuver", index))
+        ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
+    if run_in and run > 0:
+        bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
+        after.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", index))
+    return (ax, ay, ayaw, bx, by, byaw), before, after
+
+
 def maneuver_primitives(
     nodes: Nodes,
     a_pose,
@@ -104,29 +121,36 @@ def maneuver_primitives(
     """Run-out straight, Dubins path, run-in straight from pose a (an exit) to pose b (an entry).
 
     Returns (the Dubins word, the primitives, zero-length pieces left out)."""
-    prims: list[Primitive] = []
-    ax, ay, ayaw = a_pose
-    bx, by, byaw = b_pose
-    run = nodes.run_m
-    if run_out and run > 0:
-        prims.append(Primitive(ax, ay, ayaw, run, 0.0, "maneuver", index))
-        ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
-    if run_in and run > 0:
-        bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
+    ends, before, after = _run_ends(nodes, a_pose, b_pose, run_out, run_in, index)
     path = None
     if sigma_1pm2 is not None:
         if word is not None:
-            path = ccturns.path_of_word(ax, ay, ayaw, bx, by, byaw, r, sigma_1pm2, word)
+            path = ccturns.path_of_word(*ends, r, sigma_1pm2, word)
         if path is None:
-            path = ccturns.shortest_path(ax, ay, ayaw, bx, by, byaw, r, sigma_1pm2)
+            path = ccturns.shortest_path(*ends, r, sigma_1pm2)
     elif word is not None:  # headland: a given word (planner.methods.headland)
-        path = dubins.path_of_word(ax, ay, ayaw, bx, by, byaw, r, word)
+        path = dubins.path_of_word(*ends, r, word)
     if path is None:
-        path = dubins.shortest_path(ax, ay, ayaw, bx, by, byaw, r)
-    prims.extend(path.primitives("maneuver", index))
-    if run_in and run > 0:
-        prims.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", index))
-    return path.word, prims
+        path = dubins.shortest_path(*ends, r)
+    return path.word, [*before, *path.primitives("maneuver", index), *after]
+
+
+def shortest_maneuvers(
+    nodes: Nodes, poses, r: float, sigma_1pm2: float | None = None
+) -> list[list[Primitive]]:
+    """`maneuver_primitives` (run-out and run-in straights, the shortest path) of each pair
+    (a_pose, b_pose) of `poses`, index 0: the Dubins paths of all pairs in one vectorised call
+    (`planner.curves.dubins.shortest_paths`, the same paths)."""
+    parts = [_run_ends(nodes, a, b, True, True, 0) for a, b in poses]
+    if sigma_1pm2 is None:
+        cols = list(zip(*(e for e, _, _ in parts), strict=True)) if parts else [()] * 6
+        paths = dubins.shortest_paths(*cols, r)
+    else:
+        paths = [ccturns.shortest_path(*e, r, sigma_1pm2) for e, _, _ in parts]
+    return [
+        [*before, *path.primitives("maneuver", 0), *after]
+        for (_, before, after), path in zip(parts, paths, strict=True)
+    ]
 
 
 def back_and_forth_length_2d(mission: Mission, yaw_rad: float) -> float:

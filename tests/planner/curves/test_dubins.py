@@ -185,3 +185,24 @@ def test_nearly_coincident_poses_take_the_straight_line_not_an_empty_loop():
     path = dubins.shortest_path(-5.960464477539063e-08, 0.0, 0.0, 0.0, 0.0, 0.0, 5.0)
     assert path.length_m == pytest.approx(5.960464477539063e-08, abs=1e-12)
     assert path.length_m >= 5.960464477539063e-08 - 1e-15
+
+
+def test_shortest_paths_of_many_pairs_are_each_pairs_shortest_path():
+    """One vectorised call gives, pair by pair, the path `shortest_path` gives: the same word
+    and the same lengths, bit for bit (poses near each other too, where CCC words win)."""
+    rng = np.random.default_rng(7)
+    n = 300
+    x0, y0 = rng.uniform(-200, 200, n), rng.uniform(-200, 200, n)
+    x1 = np.where(np.arange(n) % 3 == 0, x0 + rng.uniform(-60, 60, n), rng.uniform(-200, 200, n))
+    y1 = np.where(np.arange(n) % 3 == 0, y0 + rng.uniform(-60, 60, n), rng.uniform(-200, 200, n))
+    th0, th1 = rng.uniform(-math.pi, math.pi, n), rng.uniform(-math.pi, math.pi, n)
+    many = dubins.shortest_paths(x0, y0, th0, x1, y1, th1, 40.0)
+    words = set()
+    for k, path in enumerate(many):
+        one = dubins.shortest_path(x0[k], y0[k], th0[k], x1[k], y1[k], th1[k], 40.0)
+        assert path == one
+        words.add(path.word)
+    assert {"RLR", "LRL"} & words and {"LSL", "RSR", "LSR", "RSL"} & words
+    assert dubins.shortest_paths([], [], [], [], [], [], 40.0) == []
+    with pytest.raises(ValueError, match="y1_m must be finite"):
+        dubins.shortest_paths([0.0], [0.0], [0.0], [1.0], [math.nan], [0.0], 40.0)

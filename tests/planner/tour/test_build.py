@@ -116,3 +116,31 @@ def test_back_and_forth_scan_in_one_call_is_each_directions_length():
         np.testing.assert_array_equal(got, want)
         assert len(set(want)) == len(want)  # the directions do differ
         assert still_air.back_and_forth_length_2d(m, yaws[1]) == want[1]
+
+
+def test_shortest_maneuvers_are_each_pairs_maneuver_primitives():
+    """The batched maneuvers (exact lifted costs) are `maneuver_primitives` pair by pair, run-out
+    and run-in straights included, for Dubins and continuous-curvature turns."""
+    from planner.tour import still_air
+
+    seg = make_segments(np.asarray(SQUARE), 0.3, 30.0)
+    nodes = segment_nodes(seg, 15.0)
+    pairs = [
+        (a, b) for a in range(0, 2 * seg.n, 3) for b in range(1, 2 * seg.n, 4) if a // 2 != b // 2
+    ]
+    poses = [
+        (
+            (nodes.exit_xy[a, 0], nodes.exit_xy[a, 1], nodes.exit_yaw[a]),
+            (nodes.entry_xy[b, 0], nodes.entry_xy[b, 1], nodes.entry_yaw[b]),
+        )
+        for a, b in pairs
+    ]
+    for sigma in (None, 0.002):
+        many = still_air.shortest_maneuvers(nodes, poses, 40.0, sigma)
+        assert len(many) == len(pairs) > 10
+        for (a_pose, b_pose), prims in zip(poses, many, strict=True):
+            _, one = still_air.maneuver_primitives(
+                nodes, a_pose, b_pose, 40.0, True, True, 0, sigma_1pm2=sigma
+            )
+            assert prims == one
+            assert prims[0].length_m == 15.0 and prims[-1].length_m == 15.0
