@@ -31,6 +31,8 @@ the range of closed loop / bare within single worker runs.
 - --rates 60,40: the whole demo tour at each guidance rate, speed and tracking (not a target:
   the data for choosing a slower guidance, which changes the flown numbers).
 
+Last, every target of every tree in one table: the figure, the target, and figure / target.
+
     .venv/bin/python benchmarks/sim_bench.py [--sim-s 120] [--ref HEAD] [--repeat 3]
 """
 
@@ -295,9 +297,10 @@ def loop_of_bare(sample: dict) -> float:
     return rtf(sample["loop"]) / rtf(sample["bare"])
 
 
-def print_speed(label: str, samples: list[dict], unit: str) -> None:
+def print_speed(label: str, samples: list[dict], unit: str) -> dict[str, float]:
     """Each figure the best of the worker runs (the least disturbed by the machine's other
-    work), and the range of the closed loop / bare ratio within single runs."""
+    work), and the range of the closed loop / bare ratio within single runs; returns the two
+    target figures (closed loop / bare, log time / flight time)."""
     ratios = sorted(loop_of_bare(s) for s in samples)
 
     def fastest(key: str) -> dict:
@@ -336,6 +339,36 @@ def print_speed(label: str, samples: list[dict], unit: str) -> None:
         f"  TARGET closed loop >= 0.45 of bare: {rtf(loop) / base:.2f}; "
         f"TARGET MCAP log <= 10 % of the flight: {100 * log:.1f} %"
     )
+    return {"loop_of_bare": rtf(loop) / base, "log_share": log}
+
+
+# (key, what, target, "min" (the figure must reach it) or "max" (stay below it), format)
+TARGETS = (
+    ("loop_of_bare", "closed loop / bare JSBSim", 0.45, "min", "{:.2f}"),
+    ("log_share", "MCAP log / flight time", 0.10, "max", "{:.0%}"),
+    ("run_s", "skysweep run demo.yaml [s]", 3.0, "max", "{:.2f}"),
+    ("comparison_min", "5.5 comparison, 2 workers [min]", 45.0, "max", "{:.0f}"),
+)
+
+
+def print_targets(figures: dict[str, dict[str, float]]) -> None:
+    """Every target of issue 22 for every tree measured, as figure, target and their ratio
+    (figure / target: >= 1 meets a "min" target, <= 1 a "max" one)."""
+    print("targets (issue 22), figure / target:")
+    for key, what, target, kind, fmt in TARGETS:
+        cells = []
+        for label, figs in figures.items():
+            if key not in figs:
+                continue
+            v = figs[key]
+            met = v >= target if kind == "min" else v <= target
+            cells.append(
+                f"{label}: {fmt.format(v)} ({v / target:.2f} of the target, "
+                f"{'met' if met else 'NOT met'})"
+            )
+        sign = ">=" if kind == "min" else "<"
+        if cells:
+            print(f"  {what:34s} {sign} {fmt.format(target):5s} " + "; ".join(cells))
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -384,9 +417,11 @@ def main(argv: list[str] | None = None) -> None:
             for label, tree in trees.items():  # alternating: the same machine state for both
                 speed[label].append(measure(tree, "speed", args.sim_s, args.clock, args.cold))
                 runs[label].append(measure(tree, "run", 0.0, args.clock, args.cold))
+        figures: dict[str, dict[str, float]] = {}
         for label in trees:
-            print_speed(label, speed[label], args.clock)
+            figures[label] = print_speed(label, speed[label], args.clock)
             r = min(runs[label], key=lambda d: d["time_s"])
+            figures[label]["run_s"] = r["time_s"]
             parts = ", ".join(f"{k} {v:.2f}" for k, v in r["timings_s"].items())
             print(
                 f"  TARGET skysweep run demo.yaml < 3 s on one core: {r['time_s']:.2f} s "
@@ -396,6 +431,7 @@ def main(argv: list[str] | None = None) -> None:
         for label, tree in trees.items() if args.sweep_every > 0 else ():
             s = measure(tree, "sweep", float(args.sweep_every), args.clock, args.cold)
             per_run = (s["wall_s"] if args.clock == "wall" else s["cpu_s"] / 2.0) / s["runs"]
+            figures[label]["comparison_min"] = N_COMPARISON_RUNS * per_run / 60.0
             print(
                 f"[{label}] 5.5 sample: {s['runs']} runs, {s['wall_s']:.1f} s wall on 2 "
                 f"workers, {s['cpu_s']:.1f} s CPU ({per_run:.2f} s a run by the {args.clock} "
@@ -411,6 +447,7 @@ def main(argv: list[str] | None = None) -> None:
                 f"{r['xtrack_max_m']:.2f} m; altitude error RMS {r['alt_err_rms_m']:.3f} m, "
                 f"max {r['alt_err_max_m']:.2f} m"
             )
+        print_targets(figures)
         print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 
