@@ -303,11 +303,16 @@ def read_wind(ctx: Ctx, top: StrictMap, airspeed_mps: float) -> WindSpec:
     return WindSpec(speed_mps=speed, from_rad=from_rad, turbulence=turbulence)
 
 
+GUIDANCE_MIN_HZ = 20
+"""The slowest guidance rate a scenario may ask (issue 22: 30 Hz flies the regression scenarios
+within the check's tolerances, 4 JSBSim steps per guidance step at 120 Hz)."""
+
+
 def read_sim(ctx: Ctx, top: StrictMap) -> SimSpec:
     """`sim:`: the simulation and guidance rates (the second divides the first), the timeout."""
     s = top.mapping("sim", SIM_KEYS)
     rate = s.integer("rate_hz", 120, ge=100)
-    guidance = s.integer("guidance_rate_hz", 60, ge=50)
+    guidance = s.integer("guidance_rate_hz", 60, ge=GUIDANCE_MIN_HZ)
     if guidance > rate or rate % guidance:
         raise ctx.error(
             s.line_of("guidance_rate_hz"),

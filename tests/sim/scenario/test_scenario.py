@@ -559,3 +559,14 @@ def test_start_time_is_utc_nanoseconds_with_a_fixed_default() -> None:
         ), text
     got = parse_scenario(base + "start_time: 2026-06-21T10:00:00.25Z\n").start_time_ns
     assert got == DEFAULT_START_TIME_NS + 250_000_000
+
+
+def test_guidance_rate_down_to_20_hz_dividing_the_sim_rate() -> None:
+    """A slower guidance (more JSBSim steps per guidance step) may be asked down to 20 Hz."""
+    for hz in (20, 24, 30, 40):
+        scn = parse_scenario(MINIMAL + f"sim:\n  guidance_rate_hz: {hz}\n")
+        assert scn.sim == SimSpec(120, hz, None)
+    with pytest.raises(ScenarioError, match="guidance_rate_hz"):
+        parse_scenario(MINIMAL + "sim:\n  rate_hz: 190\n  guidance_rate_hz: 19\n")
+    with pytest.raises(ScenarioError, match="must divide"):
+        parse_scenario(MINIMAL + "sim:\n  guidance_rate_hz: 25\n")
