@@ -249,10 +249,8 @@ class Autopilot:
         if climb_lead is not None and climb_lead != lead:
             # the profile here is the path point's (the same numbers as profile_at(s_m) short
             # of a closed tour's end), and is the climb lead's read when that lead is 0
-            here = (pt.alt_cmd_m, pt.gamma_cmd_rad) if s_m < path.length_m else None
+            here = (pt.alt_cmd_m, pt.gamma_cmd_rad) if s_m < path.length_m else path.profile_at(s_m)
             s_c = s_m + climb_lead * vg
-            if here is None:
-                here = path.profile_at(s_m)
             z_c, g_c = here if s_c == s_m else path.profile_at(s_c)
             z_far = alt_cmd if lead > climb_lead else z_c
             if z_far >= here[0]:  # not descending ahead: the climb lead
