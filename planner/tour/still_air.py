@@ -9,7 +9,8 @@ rate); every function takes it as `sigma_1pm2` (None: Dubins).
 `cost_matrix_2d` gives the lengths between all node exits and entries at once
 (vectorised, `planner.curves.dubins.lengths_matrix`), `maneuver_primitives` the flown
 primitives of one, `back_and_forth_length_2d` the quick length of a back-and-forth tour that
-ranks sweep directions (thesis 4.1). The steady-wind analogues are in `planner.tour.wind`.
+ranks sweep directions (thesis 4.1; `back_and_forth_lengths_2d` for many directions in one
+vectorised call, the same numbers). The steady-wind analogues are in `planner.tour.wind`.
 
 Units: metres and radians, ENU, yaw counter-clockwise from +x.
 """
@@ -108,6 +109,23 @@ def cost_matrix_2d(
     return full, (out_h, in_h)
 
 
+def _run_ends(nodes: Nodes, a_pose, b_pose, run_out: bool, run_in: bool, index: int):
+    """The maneuver's ends past the run-out and before the run-in straights (ax, ay, ayaw, bx,
+    by, byaw), and those straights' primitives (before, after)."""
+    ax, ay, ayaw = a_pose
+    bx, by, byaw = b_pose
+    run = nodes.run_m
+    before: list[Primitive] = []
+    after: list[Primitive] = []
+    if run_out and run > 0:
+        before.append(Primitive(ax, ay, ayaw, run, 0.0, "maneuver", index))
+        ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
+    if run_in and run > 0:
+        bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
+        after.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", index))
+    return (ax, ay, ayaw, bx, by, byaw), before, after
+
+
 def maneuver_primitives(
     nodes: Nodes,
     a_pose,
@@ -122,37 +140,62 @@ def maneuver_primitives(
     """Run-out straight, Dubins path, run-in straight from pose a (an exit) to pose b (an entry).
 
     Returns (the Dubins word, the primitives, zero-length pieces left out)."""
-    prims: list[Primitive] = []
-    ax, ay, ayaw = a_pose
-    bx, by, byaw = b_pose
-    run = nodes.run_m
-    if run_out and run > 0:
-        prims.append(Primitive(ax, ay, ayaw, run, 0.0, "maneuver", index))
-        ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
-    if run_in and run > 0:
-        bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
+    ends, before, after = _run_ends(nodes, a_pose, b_pose, run_out, run_in, index)
     # a given word (headland turns, planner.methods.headland), else or where it is infeasible
     # the shortest
-    path = None if word is None else turn_path((ax, ay, ayaw), (bx, by, byaw), r, word, sigma_1pm2)
+    path = None if word is None else turn_path(ends[:3], ends[3:], r, word, sigma_1pm2)
     if path is None:
-        path = turn_path((ax, ay, ayaw), (bx, by, byaw), r, None, sigma_1pm2)
-    prims.extend(path.primitives("maneuver", index))
-    if run_in and run > 0:
-        prims.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", index))
-    return path.word, prims
+        path = turn_path(ends[:3], ends[3:], r, None, sigma_1pm2)
+    return path.word, [*before, *path.primitives("maneuver", index), *after]
+
+
+def shortest_maneuvers(
+    nodes: Nodes, poses, r: float, sigma_1pm2: float | None = None
+) -> list[list[Primitive]]:
+    """`maneuver_primitives` (run-out and run-in straights, the shortest path) of each pair
+    (a_pose, b_pose) of `poses`, index 0: the Dubins paths of all pairs in one vectorised call
+    (`planner.curves.dubins.shortest_paths`, the same paths)."""
+    parts = [_run_ends(nodes, a, b, True, True, 0) for a, b in poses]
+    if sigma_1pm2 is None:
+        cols = list(zip(*(e for e, _, _ in parts), strict=True)) if parts else [()] * 6
+        paths = dubins.shortest_paths(*cols, r)
+    else:
+        paths = [ccturns.shortest_path(*e, r, sigma_1pm2) for e, _, _ in parts]
+    return [
+        [*before, *path.primitives("maneuver", 0), *after]
+        for (_, before, after), path in zip(parts, paths, strict=True)
+    ]
 
 
 def back_and_forth_length_2d(mission: Mission, yaw_rad: float) -> float:
     """Quick 2D length of the back-and-forth tour in one direction (segments and turns)."""
-    seg = make_segments(mission.field_array(), yaw_rad, mission.swath_m)
-    nodes = segment_nodes(seg)
-    n = seg.n
-    best = math.inf
+    return float(back_and_forth_lengths_2d(mission, [yaw_rad])[0])
+
+
+def back_and_forth_lengths_2d(mission: Mission, yaws_rad) -> np.ndarray:
+    """`back_and_forth_length_2d` of each direction, the turns of all directions and of both
+    first segments in one vectorised length call (the per-call cost of the continuous-curvature
+    lengths is most of a scan's time); each direction's turns are summed as their own array,
+    so every length equals the one-direction function's."""
+    r = mission.airframe.turn_radius_m
     sigma = turn_sharpness(mission)
-    for first in (0, 1):
-        v = 2 * np.arange(n) + (first + np.arange(n)) % 2
-        w = np.roll(v, -1)
-        ends = (nodes.exit_xy[v], nodes.exit_yaw[v], nodes.entry_xy[w], nodes.entry_yaw[w])
-        turns = lengths_pairwise(*ends, mission.airframe.turn_radius_m, sigma)
-        best = min(best, float(turns.sum()))
-    return float(seg.lengths_m.sum()) + best
+    seg_m: list[float] = []
+    ends: list[tuple[np.ndarray, ...]] = []
+    for yaw in yaws_rad:
+        seg = make_segments(mission.field_array(), float(yaw), mission.swath_m)
+        nodes = segment_nodes(seg)
+        n = seg.n
+        seg_m.append(float(seg.lengths_m.sum()))
+        for first in (0, 1):
+            v = 2 * np.arange(n) + (first + np.arange(n)) % 2
+            w = np.roll(v, -1)
+            ends.append(
+                (nodes.exit_xy[v], nodes.exit_yaw[v], nodes.entry_xy[w], nodes.entry_yaw[w])
+            )
+    if not ends:
+        return np.zeros(0)
+    cols = [np.concatenate([e[k] for e in ends]) for k in range(4)]
+    turns = lengths_pairwise(*cols, r, sigma)
+    stops = np.cumsum([len(e[1]) for e in ends])[:-1]
+    sums = [float(t.sum()) for t in np.split(np.ascontiguousarray(turns), stops)]
+    return np.array([seg_m[i] + min(sums[2 * i], sums[2 * i + 1]) for i in range(len(seg_m))])
