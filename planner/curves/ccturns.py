@@ -137,7 +137,7 @@ def word_turns(
     straight's length in metres for CSC (tangent point to tangent point, as Dubins) and the
     middle turn's deflection for CCC; inf where the word is infeasible. Flat outputs (size of
     the broadcast shape), as `dubins.word_pieces`."""
-    xo, yo, r2 = cc.x_omega_m, cc.y_omega_m, 2.0 * cc.r_omega_m
+    xo, yo = cc.x_omega_m, cc.y_omega_m
     c0, s0, c1, s1 = np.cos(th0), np.sin(th0), np.cos(th1), np.sin(th1)
     # the tangent points of the start and goal lines (x_Omega beyond the turn's ends)
     ax, ay = x0 + xo * c0, y0 + xo * s0
@@ -150,53 +150,76 @@ def word_turns(
         return np.broadcast_to(np.asarray(v, dtype=float), shape).ravel()
 
     h0, h1 = flat(th0), flat(th1)
-    half = 0.5 * math.pi - cc.mu_rad  # a turn ends at position alpha with heading alpha +- half
     for sign in (-1.0, 1.0):  # RLR (outer turns right), LRL
-        cx0 = flat(ax - sign * yo * s0)
-        cy0 = flat(ay + sign * yo * c0)
-        cx1 = flat(bx - sign * yo * s1)
-        cy1 = flat(by + sign * yo * c1)
-        dx, dy = cx1 - cx0, cy1 - cy0
-        d = np.hypot(dx, dy)
-        best = (np.zeros_like(d), np.full_like(d, np.inf), np.zeros_like(d))
-        total = np.full_like(d, np.inf)
-        idx = np.flatnonzero(d <= 2.0 * r2)
-        if idx.size:
-            b = np.arctan2(dy[idx], dx[idx])
-            a = np.arccos(np.clip(d[idx] / (2.0 * r2), -1.0, 1.0))
-            for side in (-1.0, 1.0):
-                am = b + side * a  # bearing from the first centre to the middle one
-                mx, my = cx0[idx] + r2 * np.cos(am), cy0[idx] + r2 * np.sin(am)
-                ha = am + sign * half  # heading where the first turn ends
-                bm = np.arctan2(cy1[idx] - my, cx1[idx] - mx)
-                hb = bm - sign * half  # heading where the middle turn ends
-                t = _mod2pi(sign * (ha - h0[idx]))
-                p = _mod2pi(-sign * (hb - ha))
-                q = _mod2pi(sign * (h1[idx] - hb))
-                tot = cc.turn_length_m(t) + cc.turn_length_m(p) + cc.turn_length_m(q)
-                better = tot < total[idx]
-                j = idx[better]
-                total[j] = tot[better]
-                best[0][j], best[1][j], best[2][j] = t[better], p[better], q[better]
-        out.append(best)
+        out.append(ccc_word(cc, sign, flat(ax), flat(ay), h0, flat(bx), flat(by), h1))
     return out
+
+
+def ccc_word(
+    cc: CCTurn,
+    sign: float,
+    ax: np.ndarray,
+    ay: np.ndarray,
+    h0: np.ndarray,
+    bx: np.ndarray,
+    by: np.ndarray,
+    h1: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The three deflections of the CCC word whose outer turns have `sign` (-1: RLR, +1: LRL)
+    between the tangent points a (x_Omega beyond the start) and b (x_Omega before the goal),
+    1-D arrays of one length, the shorter of the two middle circles; inf where infeasible."""
+    yo, r2 = cc.y_omega_m, 2.0 * cc.r_omega_m
+    half = 0.5 * math.pi - cc.mu_rad  # a turn ends at position alpha with heading alpha +- half
+    s0, c0, s1, c1 = np.sin(h0), np.cos(h0), np.sin(h1), np.cos(h1)
+    cx0 = ax - sign * yo * s0
+    cy0 = ay + sign * yo * c0
+    cx1 = bx - sign * yo * s1
+    cy1 = by + sign * yo * c1
+    dx, dy = cx1 - cx0, cy1 - cy0
+    d = np.hypot(dx, dy)
+    best = (np.zeros_like(d), np.full_like(d, np.inf), np.zeros_like(d))
+    total = np.full_like(d, np.inf)
+    idx = np.flatnonzero(d <= 2.0 * r2)
+    if idx.size:
+        b = np.arctan2(dy[idx], dx[idx])
+        a = np.arccos(np.clip(d[idx] / (2.0 * r2), -1.0, 1.0))
+        for side in (-1.0, 1.0):
+            am = b + side * a  # bearing from the first centre to the middle one
+            mx, my = cx0[idx] + r2 * np.cos(am), cy0[idx] + r2 * np.sin(am)
+            ha = am + sign * half  # heading where the first turn ends
+            bm = np.arctan2(cy1[idx] - my, cx1[idx] - mx)
+            hb = bm - sign * half  # heading where the middle turn ends
+            t = _mod2pi(sign * (ha - h0[idx]))
+            p = _mod2pi(-sign * (hb - ha))
+            q = _mod2pi(sign * (h1[idx] - hb))
+            tot = cc.turn_length_m(t) + cc.turn_length_m(p) + cc.turn_length_m(q)
+            better = tot < total[idx]
+            j = idx[better]
+            total[j] = tot[better]
+            best[0][j], best[1][j], best[2][j] = t[better], p[better], q[better]
+    return best
+
+
+def csc_length(cc: CCTurn, t: np.ndarray, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Length of a CSC word of deflections t, q and tangent-to-tangent straight p (m), from
+    `word_turns`; inf where the straight between the curved parts would be negative."""
+    # the straight between the turns' curved parts; a turn of no deflection has none,
+    # so both its pads join that straight
+    pad_t = cc.pad_m(t) * np.where(t < _NO_TURN_RAD, 2.0, 1.0)
+    pad_q = cc.pad_m(q) * np.where(q < _NO_TURN_RAD, 2.0, 1.0)
+    straight = p - 2.0 * cc.x_omega_m + pad_t + pad_q
+    tot = cc.turn_length_m(t) + cc.turn_length_m(q) + p - 2.0 * cc.x_omega_m
+    return np.where(straight >= -1e-9, tot, np.inf)
+
+
+def ccc_length(cc: CCTurn, t: np.ndarray, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Length of a CCC word of deflections (t, p, q) from `word_turns`."""
+    return cc.turn_length_m(t) + cc.turn_length_m(p) + cc.turn_length_m(q)
 
 
 def word_lengths(cc: CCTurn, turns: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> list:
     """Total length of each word from `word_turns` (inf where infeasible)."""
-    out = []
-    for k, (t, p, q) in enumerate(turns):
-        if k < 4:
-            # the straight between the turns' curved parts; a turn of no deflection has none,
-            # so both its pads join that straight
-            pad_t = cc.pad_m(t) * np.where(t < _NO_TURN_RAD, 2.0, 1.0)
-            pad_q = cc.pad_m(q) * np.where(q < _NO_TURN_RAD, 2.0, 1.0)
-            straight = p - 2.0 * cc.x_omega_m + pad_t + pad_q
-            tot = cc.turn_length_m(t) + cc.turn_length_m(q) + p - 2.0 * cc.x_omega_m
-            out.append(np.where(straight >= -1e-9, tot, np.inf))
-        else:
-            out.append(cc.turn_length_m(t) + cc.turn_length_m(p) + cc.turn_length_m(q))
-    return out
+    return [(csc_length if k < 4 else ccc_length)(cc, *tpq) for k, tpq in enumerate(turns)]
 
 
 def lengths_matrix(

@@ -146,38 +146,56 @@ def solve_word_times(
     """
     n = x0.shape[0]
     out = np.full((len(WORDS), n), np.inf)
-    wx, wy = wn
-    wmag = math.hypot(wx, wy)
-    if wmag < 1e-12:  # a wind below 1e-12 V drifts less than rounding: still air
-        wx = wy = wmag = 0.0
-    dx, dy = x1 - x0, y1 - y0
-    dw = dx * wx + dy * wy
-    d2 = dx * dx + dy * dy
-    a = 1.0 - wmag * wmag
-    tau_e = (-dw + np.sqrt(np.maximum(dw * dw + a * d2, 0.0))) / a
+    wx, wy, wmag = still_below_rounding(wn)
+    tau_e = intercept_times(x0, y0, x1, y1, (wx, wy))
     for k in range(len(WORDS)):
         _first_roots(k, (x0, y0, th0, x1, y1, th1), (wx, wy, wmag), tau_e, resid, out[k])
     return out
+
+
+def still_below_rounding(wn: tuple[float, float]) -> tuple[float, float, float]:
+    """(wn_x, wn_y, |wn|), zeroed below 1e-12 (a wind below 1e-12 V drifts less than rounding:
+    still air)."""
+    wx, wy = wn
+    wmag = math.hypot(wx, wy)
+    if wmag < 1e-12:
+        return 0.0, 0.0, 0.0
+    return wx, wy, wmag
+
+
+def intercept_times(x0, y0, x1, y1, wn: tuple[float, float]) -> np.ndarray:
+    """The straight-line intercept tau_e, |p1 - p0 - wn tau_e| = tau_e: no path of the drift is
+    shorter, so every word's F > 0 before it."""
+    wx, wy = wn
+    dx, dy = x1 - x0, y1 - y0
+    dw = dx * wx + dy * wy
+    d2 = dx * dx + dy * dy
+    wmag = math.hypot(wx, wy)
+    a = 1.0 - wmag * wmag
+    return (-dw + np.sqrt(np.maximum(dw * dw + a * d2, 0.0))) / a
+
+
+def feasibility_window(cdx, cdy, rr: float, w) -> tuple[np.ndarray, np.ndarray]:
+    """The times (t_minus, t_plus) between which the centre difference D0 - wn tau (D0 =
+    (cdx, cdy) at tau = 0) is shorter than rr: a quadratic (inf, -inf where never)."""
+    wx, wy, wmag = w
+    bw = cdx * wx + cdy * wy
+    disc = bw * bw - wmag * wmag * (cdx * cdx + cdy * cdy - rr * rr)
+    sq = np.sqrt(np.maximum(disc, 0.0))
+    t_minus = np.where(disc >= 0.0, (bw - sq) / (wmag * wmag), np.inf)
+    t_plus = np.where(disc >= 0.0, (bw + sq) / (wmag * wmag), -np.inf)
+    return t_minus, t_plus
 
 
 def _feasibility_times(k: int, poses, w) -> tuple[np.ndarray, np.ndarray]:
     """Feasibility of LSR/RSL (centre distance >= 2) and CCC (<= 4) along the drift: the centre
     difference is D0 - wn tau, so the boundary times (t_minus, t_plus) solve a quadratic."""
     word = WORDS[k]
-    wx, wy, wmag = w
     n = poses[0].shape[0]
-    if word not in ("LSL", "RSR") and wmag > 0.0:
+    if word not in ("LSL", "RSR") and w[2] > 0.0:
         cdx, cdy = _centre_diff(k, *poses)
-        rr = 4.0 if word in ("RLR", "LRL") else 2.0
-        bw = cdx * wx + cdy * wy
-        disc = bw * bw - wmag * wmag * (cdx * cdx + cdy * cdy - rr * rr)
-        sq = np.sqrt(np.maximum(disc, 0.0))
-        t_minus = np.where(disc >= 0.0, (bw - sq) / (wmag * wmag), np.inf)
-        t_plus = np.where(disc >= 0.0, (bw + sq) / (wmag * wmag), -np.inf)
-    else:
-        t_minus = np.full(n, np.inf)
-        t_plus = np.full(n, -np.inf)
-    return t_minus, t_plus
+        return feasibility_window(cdx, cdy, 4.0 if word in ("RLR", "LRL") else 2.0, w)
+    return np.full(n, np.inf), np.full(n, -np.inf)
 
 
 def _first_roots(k: int, poses, w, tau_e: np.ndarray, resid: float, out_k: np.ndarray) -> None:
@@ -185,7 +203,6 @@ def _first_roots(k: int, poses, w, tau_e: np.ndarray, resid: float, out_k: np.nd
     `solve_word_times`); poses (x0, y0, th0, x1, y1, th1), w (wn_x, wn_y, |wn|)."""
     x0, y0, th0, x1, y1, th1 = poses
     wx, wy, _ = w
-    n = x0.shape[0]
 
     def feval(idx, tau):
         t, p, q, gap, rate = word_pieces(
@@ -193,10 +210,23 @@ def _first_roots(k: int, poses, w, tau_e: np.ndarray, resid: float, out_k: np.nd
         )
         return t + p + q - tau, gap, rate, t, q
 
+    window = _feasibility_times(k, poses, w)
+    first_roots(feval, window, WORDS[k] in ("RLR", "LRL"), w[2], tau_e, resid, out_k)
+
+
+def first_roots(
+    feval, window, ccc: bool, wmag: float, tau_e: np.ndarray, resid: float, out_k: np.ndarray
+) -> None:
+    """The first root of one word's F for every pair, written into out_k (the march and bracket
+    of `solve_word_times`). feval(idx, tau) -> (F, gap, rate, t, q) of the pairs idx at times
+    tau (F = inf where infeasible; rate bounds how fast the arcs t and q turn per unit of goal
+    displacement); window = (t_minus, t_plus), the feasibility window of the word's centre
+    distance (`feasibility_window`): a CCC word is feasible inside it, LSR / RSL outside."""
+    n = tau_e.shape[0]
     idx = np.arange(n)
     lo = tau_e.copy()
     flo, gap, rate, tlo, qlo = feval(idx, lo)
-    t_minus, t_plus = _feasibility_times(k, poses, w)
+    t_minus, t_plus = window
     st = {
         "idx": idx,
         "lo": lo,
@@ -216,11 +246,10 @@ def _first_roots(k: int, poses, w, tau_e: np.ndarray, resid: float, out_k: np.nd
         "last_side": np.zeros(n, dtype=np.int8),
         "moved": np.zeros(n, dtype=np.int8),
     }
-    ccc = WORDS[k] in ("RLR", "LRL")
     for _ in range(_MAX_ITER):
         if not _settle(st, ccc, resid, out_k):
             break
-        _step(st, feval, w[2], resid)
+        _step(st, feval, wmag, resid)
 
 
 def _settle(st: dict, ccc: bool, resid: float, out_k: np.ndarray) -> bool:
