@@ -52,16 +52,11 @@ def plan(mission: Mission) -> CoveragePlan:
 
 def continuous_blocker(mission: Mission) -> str | None:
     """Why continuous-curvature turns are not planned for this mission (None: they are): they
-    need still air, the thesis's method, a convex field without holes or terrain, and no
-    headland turns."""
+    need the thesis's method, a convex field without holes or terrain, and no headland turns
+    (in still air or a planning wind: `planner.curves.cc_trochoid`)."""
     o = mission.options
     if o.method != "thesis":
         return f"planner.turns: continuous is not planned by the {o.method} method"
-    if any(v != 0.0 for v in o.wind_enu_mps):
-        return (
-            "planner.turns: continuous plans in still air only for now (give planner.wind: none "
-            "or planner.turns: dubins)"
-        )
     if not mission.is_simple_convex():
         return "planner.turns: continuous plans convex fields without holes or terrain only for now"
     if mission.obstacles and o.headlands != "never":

@@ -111,12 +111,14 @@ class CCTurn:
             out.ravel()[small] = np.maximum(pad, 0.0)
         return out
 
-    def turn_length_m(self, theta: np.ndarray) -> np.ndarray:
-        """Length of a CC turn of deflection theta in [0, 2 pi) (its pads included)."""
+    def turn_length_m(self, theta: np.ndarray, pad_m: np.ndarray | None = None) -> np.ndarray:
+        """Length of a CC turn of deflection theta in [0, 2 pi) (its pads included; `pad_m`:
+        `pad_m(theta)` when the caller has it)."""
         th = np.asarray(theta, dtype=float)
         big = th >= 2.0 * self.delta_rad
         long = 2.0 * self.ramp_m + (th - 2.0 * self.delta_rad) / self.kmax_1pm
-        short = 2.0 * self.pad_m(th) + 2.0 * self.small_ramp_m(th)
+        pad = self.pad_m(th) if pad_m is None else pad_m
+        short = 2.0 * pad + 2.0 * self.small_ramp_m(th)
         return np.where(big, long, short)
 
 
@@ -205,10 +207,11 @@ def csc_length(cc: CCTurn, t: np.ndarray, p: np.ndarray, q: np.ndarray) -> np.nd
     `word_turns`; inf where the straight between the curved parts would be negative."""
     # the straight between the turns' curved parts; a turn of no deflection has none,
     # so both its pads join that straight
-    pad_t = cc.pad_m(t) * np.where(t < _NO_TURN_RAD, 2.0, 1.0)
-    pad_q = cc.pad_m(q) * np.where(q < _NO_TURN_RAD, 2.0, 1.0)
+    pt, pq = cc.pad_m(t), cc.pad_m(q)
+    pad_t = pt * np.where(t < _NO_TURN_RAD, 2.0, 1.0)
+    pad_q = pq * np.where(q < _NO_TURN_RAD, 2.0, 1.0)
     straight = p - 2.0 * cc.x_omega_m + pad_t + pad_q
-    tot = cc.turn_length_m(t) + cc.turn_length_m(q) + p - 2.0 * cc.x_omega_m
+    tot = cc.turn_length_m(t, pt) + cc.turn_length_m(q, pq) + p - 2.0 * cc.x_omega_m
     return np.where(straight >= -1e-9, tot, np.inf)
 
 

@@ -152,7 +152,9 @@ def _solve(x0, y0, th0, x1, y1, th1, wn, resid) -> np.ndarray:
     return tau
 
 
-def _prep(start_xy, start_yaw, end_xy, end_yaw, airspeed_mps, radius_m, wind_enu_mps, bank_max_rad):
+def prep_inputs(
+    start_xy, start_yaw, end_xy, end_yaw, airspeed_mps, radius_m, wind_enu_mps, bank_max_rad
+):
     v, r, wx, wy = check_wind(airspeed_mps, radius_m, wind_enu_mps, bank_max_rad)
     arrs = []
     for name, a, nd in (
@@ -191,7 +193,7 @@ def times_matrix(
     (times (N, M) float64 seconds, words (N, M) int8 into `planner.curves.dubins.WORDS`). With zero
     wind the times are the Dubins lengths over V.
     """
-    v, r, w, sxy, syaw, exy, eyaw = _prep(
+    v, r, w, sxy, syaw, exy, eyaw = prep_inputs(
         start_xy,
         start_air_yaw,
         end_xy,
@@ -218,12 +220,12 @@ def times_matrix(
     return (best * (r / v)).reshape(n, m), words.reshape(n, m)
 
 
-def _prep_pairs(
+def prep_pairs(
     name, start_xy, start_air_yaw, end_xy, end_air_yaw, airspeed_mps, radius_m, wind, bank
 ):
-    """`_prep` of N start/end pairs given as (N, 2) / (N,) array-likes; ValueError naming the
+    """`prep_inputs` of N start/end pairs given as (N, 2) / (N,) array-likes; ValueError naming the
     caller `name` when the two sides differ in length."""
-    out = _prep(
+    out = prep_inputs(
         np.asarray(start_xy, dtype=float).reshape(-1, 2),
         np.asarray(start_air_yaw, dtype=float).reshape(-1),
         np.asarray(end_xy, dtype=float).reshape(-1, 2),
@@ -249,7 +251,7 @@ def times_pairwise(
     bank_max_rad: float | None = None,
 ) -> np.ndarray:
     """Minimum times (s) of the pairs start[i] -> end[i], (N,), vectorised (see times_matrix)."""
-    v, r, w, sxy, syaw, exy, eyaw = _prep_pairs(
+    v, r, w, sxy, syaw, exy, eyaw = prep_pairs(
         "times_pairwise",
         start_xy,
         start_air_yaw,
@@ -492,7 +494,7 @@ def shortest_trochoids(
 ) -> list[TrochoidPath | None]:
     """The minimum-time paths of the pairs start[i] -> end[i] (solved together, vectorised);
     None where no word converged. Shapes as in `times_pairwise`."""
-    v, r, w, sxy, syaw, exy, eyaw = _prep_pairs(
+    v, r, w, sxy, syaw, exy, eyaw = prep_pairs(
         "shortest_trochoids",
         start_xy,
         start_air_yaw,

@@ -215,13 +215,27 @@ def _first_roots(k: int, poses, w, tau_e: np.ndarray, resid: float, out_k: np.nd
 
 
 def first_roots(
-    feval, window, ccc: bool, wmag: float, tau_e: np.ndarray, resid: float, out_k: np.ndarray
+    feval,
+    window,
+    ccc: bool,
+    wmag: float,
+    tau_e: np.ndarray,
+    resid: float,
+    out_k: np.ndarray,
+    bisect_stalled: bool = False,
+    probe_step: float | None = None,
 ) -> None:
     """The first root of one word's F for every pair, written into out_k (the march and bracket
     of `solve_word_times`). feval(idx, tau) -> (F, gap, rate, t, q) of the pairs idx at times
     tau (F = inf where infeasible; rate bounds how fast the arcs t and q turn per unit of goal
     displacement); window = (t_minus, t_plus), the feasibility window of the word's centre
-    distance (`feasibility_window`): a CCC word is feasible inside it, LSR / RSL outside."""
+    distance (`feasibility_window`): a CCC word is feasible inside it, LSR / RSL outside.
+    `bisect_stalled`: a bracket whose same end moved twice in a row takes the midpoint instead
+    of the Illinois step (regula falsi crawls when F jumps at the other end: the continuous-
+    curvature words); False (the Dubins words) keeps the plans as they were. `probe_step`
+    (None: drop them): pairs infeasible with no entry time known (F = inf outside the window:
+    the CC words whose turns overlap) step on by this much of tau, as long as the window
+    allows them at all (a CCC word before its window closes)."""
     n = tau_e.shape[0]
     idx = np.arange(n)
     lo = tau_e.copy()
@@ -247,12 +261,14 @@ def first_roots(
         "moved": np.zeros(n, dtype=np.int8),
     }
     for _ in range(_MAX_ITER):
-        if not _settle(st, ccc, resid, out_k):
+        if not _settle(st, ccc, resid, out_k, probe_step):
             break
-        _step(st, feval, wmag, resid)
+        _step(st, feval, wmag, resid, bisect_stalled)
 
 
-def _settle(st: dict, ccc: bool, resid: float, out_k: np.ndarray) -> bool:
+def _settle(
+    st: dict, ccc: bool, resid: float, out_k: np.ndarray, probe_step: float | None = None
+) -> bool:
     """Record the roots found, drop the pairs that are done, jumped or stuck (all state arrays
     are cut to the rest), and set their `entry` and `brk`; False when none is left."""
     lo, flo, hi, idx = st["lo"], st["flo"], st["hi"], st["idx"]
@@ -265,6 +281,9 @@ def _settle(st: dict, ccc: bool, resid: float, out_k: np.ndarray) -> bool:
         entry = np.where(lo < st["t_minus"], st["t_minus"] + 1e-12, np.inf)
     else:
         entry = np.where(lo < st["t_plus"], st["t_plus"] + 1e-12, np.inf)
+    if probe_step is not None:
+        lost = ~np.isfinite(flo) & ~np.isfinite(entry) & (~ccc | (lo < st["t_plus"]))
+        entry = np.where(lost, lo + probe_step, entry)
     stuck = ~np.isfinite(flo) & ~np.isfinite(entry)
     keep = ~(done | jump | stuck)
     if not np.any(keep):
@@ -275,7 +294,7 @@ def _settle(st: dict, ccc: bool, resid: float, out_k: np.ndarray) -> bool:
     return True
 
 
-def _step(st: dict, feval, wmag: float, resid: float) -> None:
+def _step(st: dict, feval, wmag: float, resid: float, bisect_stalled: bool = False) -> None:
     """One marching or bracketing step of every pair left (see `solve_word_times`)."""
     lo, flo, lo_p, flo_p, hi, fhi = (
         st["lo"],
@@ -303,6 +322,8 @@ def _step(st: dict, feval, wmag: float, resid: float) -> None:
     with np.errstate(invalid="ignore"):
         rf_ok = np.isfinite(rf) & (rf > lo) & (rf < hi)
     brack = np.where(rf_ok, rf, mid)
+    if bisect_stalled:
+        brack = np.where(last_side != 0, mid, brack)
     c = np.where(brk, brack, march)
     fc, gc, rc, tc, qc = feval(st["idx"], c)
     # An arc that wrapped down (2 pi -> 0) over a step longer than the safe one may hide

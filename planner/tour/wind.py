@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from planner.curves import trochoid
+from planner.curves import cc_trochoid, trochoid
 from planner.curves.lift import drop_straight_knots
 from planner.curves.trajectory import Primitive, Trajectory
 from planner.geometry.obstacles import ObstacleField
@@ -52,6 +52,7 @@ from planner.tour.profile import (
     maneuver_groups,
     tour_lowest_profile,
 )
+from planner.tour.still_air import turn_sharpness
 
 # Sample step (s, metres of ground) for timing a trajectory.
 _TIME_STEP_M = 0.5
@@ -75,20 +76,53 @@ def check_mission(mission: Mission) -> tuple[float, float, float, float]:
     )
 
 
+def times_matrix(mission: Mission, start_xy, start_air_yaw, end_xy, end_air_yaw) -> np.ndarray:
+    """The maneuvers' minimum times (s) from every start to every end pose (air headings):
+    trochoids of Dubins words, or with `PlannerOptions.turns` "continuous" of CC words
+    (`planner.curves.cc_trochoid`, at `turn_sharpness`)."""
+    v, r, wx, wy = check_mission(mission)
+    sigma = turn_sharpness(mission)
+    ends = (start_xy, start_air_yaw, end_xy, end_air_yaw)
+    if sigma is None:
+        return trochoid.times_matrix(*ends, v, r, (wx, wy))[0]
+    return cc_trochoid.times_matrix(*ends, v, r, sigma, (wx, wy))[0]
+
+
+def times_pairwise(mission: Mission, start_xy, start_air_yaw, end_xy, end_air_yaw) -> np.ndarray:
+    """`times_matrix` of the pairs start[i] -> end[i], (N,)."""
+    v, r, wx, wy = check_mission(mission)
+    sigma = turn_sharpness(mission)
+    ends = (start_xy, start_air_yaw, end_xy, end_air_yaw)
+    if sigma is None:
+        return trochoid.times_pairwise(*ends, v, r, (wx, wy))
+    return cc_trochoid.times_pairwise(*ends, v, r, sigma, (wx, wy))
+
+
+def shortest_paths(mission: Mission, start_xy, start_air_yaw, end_xy, end_air_yaw) -> list:
+    """The minimum-time paths of the pairs (`trochoid.TrochoidPath` or, continuous turns,
+    `cc_trochoid.CCTrochoidPath`; None where none was found)."""
+    v, r, wx, wy = check_mission(mission)
+    sigma = turn_sharpness(mission)
+    ends = (start_xy, start_air_yaw, end_xy, end_air_yaw)
+    if sigma is None:
+        return trochoid.shortest_trochoids(*ends, v, r, (wx, wy))
+    return cc_trochoid.shortest_paths(*ends, v, r, sigma, (wx, wy))
+
+
 def cost_matrix(seg: Segments, mission: Mission, nodes) -> tuple[np.ndarray, tuple | None]:
     """Wind analogue of `planner.tour.still_air.cost_matrix_2d`: air-metres V t of the maneuvers.
 
     `nodes` is `planner.tour.nodes.segment_nodes(seg, run_in_m)`. With a home, node 2n is the home,
     left and reached at the best of the home air headings (returned as in cost_matrix_2d).
     """
-    v, r, wx, wy = check_mission(mission)
+    v, _, wx, wy = check_mission(mission)
     w = (wx, wy)
     run = nodes.run_m
     ex_air = trochoid.crab_heading(nodes.exit_yaw, v, w)
     en_air = trochoid.crab_heading(nodes.entry_yaw, v, w)
     t_out = run / trochoid.ground_speed(nodes.exit_yaw, v, w)  # run-out after each exit
     t_in = run / trochoid.ground_speed(nodes.entry_yaw, v, w)  # run-in before each entry
-    t, _ = trochoid.times_matrix(nodes.man_exit_xy, ex_air, nodes.man_entry_xy, en_air, v, r, w)
+    t = times_matrix(mission, nodes.man_exit_xy, ex_air, nodes.man_entry_xy, en_air)
     cost = v * (t + t_out[:, None] + t_in[None, :])
     if not mission.options.has_depot:
         return cost, None
@@ -101,12 +135,12 @@ def cost_matrix(seg: Segments, mission: Mission, nodes) -> tuple[np.ndarray, tup
     in_h = np.zeros(m, dtype=np.int64)
     if start is not None:
         hxy = np.repeat(np.asarray(start, dtype=float)[None, :], hs.size, axis=0)
-        out_t, _ = trochoid.times_matrix(hxy, hs, nodes.man_entry_xy, en_air, v, r, w)
+        out_t = times_matrix(mission, hxy, hs, nodes.man_entry_xy, en_air)
         full[m, :m] = v * (out_t.min(axis=0) + t_in)
         out_h = out_t.argmin(axis=0)
     if arrive is not None:
         hxy = np.repeat(np.asarray(arrive, dtype=float)[None, :], hs.size, axis=0)
-        in_t, _ = trochoid.times_matrix(nodes.man_exit_xy, ex_air, hxy, hs, v, r, w)
+        in_t = times_matrix(mission, nodes.man_exit_xy, ex_air, hxy, hs)
         full[:m, m] = v * (in_t.min(axis=1) + t_out)
         in_h = in_t.argmin(axis=1)
     return full, (out_h, in_h)
@@ -118,7 +152,7 @@ def maneuver_primitives(
     """Wind analogue of `planner.tour.still_air.maneuver_primitives`: run-out straight, the trochoid
     (dense ground primitives), run-in straight, from exit pose a to entry pose b (ground
     courses). Returns (word, primitives, time_s). A home pose's yaw is an air heading."""
-    v, r, wx, wy = check_mission(mission)
+    v, _, wx, wy = check_mission(mission)
     w = (wx, wy)
     ax, ay, ayaw = a_pose
     bx, by, byaw = b_pose
@@ -133,7 +167,9 @@ def maneuver_primitives(
         time_s += run / float(trochoid.ground_speed(ayaw, v, w))
     if run_in and run > 0:
         bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
-    path = trochoid.shortest_trochoid(ax, ay, a_air, bx, by, b_air, v, r, w)
+    (path,) = shortest_paths(mission, [[ax, ay]], [a_air], [[bx, by]], [b_air])
+    if path is None:
+        raise ValueError("no maneuver path found between the poses in the wind")
     prims.extend(path.ground_primitives("maneuver", index))
     time_s += path.time_s
     if run_in and run > 0:
@@ -183,7 +219,6 @@ def lifted_costs(
     the segment, whatever the ground speed); the `LIFT_CANDIDATES` cheapest successors of every
     exit are lifted exactly over sigma.
     """
-    af = mission.airframe
     v, _, wx, wy = check_mission(mission)
     m = 2 * seg.n
     seg_len = np.repeat(seg.lengths_m, 2)
@@ -197,14 +232,12 @@ def lifted_costs(
         aa = np.array([p[0] for p in pairs])
         bb = np.array([p[1] for p in pairs])
         w = (wx, wy)
-        paths = trochoid.shortest_trochoids(
+        paths = shortest_paths(
+            mission,
             nodes.man_exit_xy[aa],
             trochoid.crab_heading(nodes.exit_yaw[aa], v, w),
             nodes.man_entry_xy[bb],
             trochoid.crab_heading(nodes.entry_yaw[bb], v, w),
-            v,
-            af.turn_radius_m,
-            w,
         )
         for (a, b), path in zip(pairs, paths, strict=True):
             if path is not None:
@@ -212,7 +245,7 @@ def lifted_costs(
     return out
 
 
-def _maneuver_samples(path: trochoid.TrochoidPath, nodes, a: int, b: int, v: float, w, step_m):
+def _maneuver_samples(path, nodes, a: int, b: int, v: float, w, step_m):
     """(s, x, y, course, time_s) of run-out, trochoid and run-in, at most about step_m apart."""
     run = nodes.run_m
     xs, ys, cs, ss = [], [], [], []
@@ -342,7 +375,7 @@ def back_and_forth_costs(mission: Mission, yaws_rad) -> np.ndarray:
     """Wind analogue of `planner.tour.still_air.back_and_forth_length_2d` for many directions at
     once (one vectorised trochoid solve over all their turns): air-metres V t, shape
     (len(yaws),)."""
-    v, r, wx, wy = check_mission(mission)
+    v, _, wx, wy = check_mission(mission)
     w = (wx, wy)
     sx, sy, ex, ey, owner = [], [], [], [], []
     n_dir = len(yaws_rad)
@@ -362,14 +395,12 @@ def back_and_forth_costs(mission: Mission, yaws_rad) -> np.ndarray:
             leg_t[d, first] = float(
                 np.sum(seg.lengths_m / trochoid.ground_speed(nodes.entry_yaw[vv], v, w))
             )
-    turns = trochoid.times_pairwise(
+    turns = times_pairwise(
+        mission,
         np.concatenate(sx),
         trochoid.crab_heading(np.concatenate(sy), v, w),
         np.concatenate(ex),
         trochoid.crab_heading(np.concatenate(ey), v, w),
-        v,
-        r,
-        w,
     )
     per = np.bincount(np.concatenate(owner), weights=turns, minlength=2 * n_dir).reshape(n_dir, 2)
     return v * np.min(per + leg_t, axis=1)

@@ -12,6 +12,19 @@ curvature rate |sigma| is within the roll-rate bound g phidot_max / V^3 (k = g t
 so dk/ds = g sec^2(phi) phidot / V^3 and a roll at phidot_max gives at least that), and the
 sampled path's own curvature (the signed Menger curvature of three samples about a metre
 apart) changes no faster than the bound plus `RATE_REL_TOL` over every 2 m.
+
+In a planning wind (`check_continuity_in_wind`) the roll rate bounds the AIR-relative turn: the
+bank is atan(V psi' / g) with psi' the air heading's rate, so the bound is on the air-frame
+curvature k_a = psi' / V, dk_a / ds_a = (d psi' / dt) / V^2 <= g phidot_max / V^3 (the ground
+curvature of a headwind turn changes up to (V / (V - W))^3 times faster, and may). The joints
+are checked as in still air (the ground curvature is continuous where psi' is); the declared
+numbers through the wind triangle: along a ground track of course chi and curvature kappa the air
+turn rate is psi' = f(chi) kappa, f = Vg dpsi/dchi (Vg, psi from `load_check.wind_triangle`, the
+derivative by central differences), so d psi'/dt = Vg (f'(chi) kappa^2 + f(chi) sigma), taken
+at both ends of every primitive, within the bound plus `WIND_DECLARED_REL_TOL` (a fitted
+clothoid's sharpness is the secant of the exact curvature, about 1 % off it over 2 m); and the
+samples: psi' from the wind triangle of their chords over `_BASE_M`, its rate over 2 m within
+the bound plus `RATE_REL_TOL`.
 """
 
 from __future__ import annotations
@@ -21,10 +34,13 @@ import math
 import numpy as np
 
 from planner.constants import G_MPS2
+from sim.evaluate.load_check import wind_triangle
 
 SIMPSON_STEP_M = 0.05
 JOINT_TOL_1PM = 1e-9
 RATE_REL_TOL = 0.10
+WIND_DECLARED_REL_TOL = 0.03
+_DCHI_RAD = 1e-5  # central-difference step of f(chi)
 _BLOCK = 4096
 _BASE_M = 1.0  # spacing of the samples the Menger curvature is taken over
 
@@ -66,18 +82,9 @@ def _signed_menger(x: np.ndarray, y: np.ndarray) -> np.ndarray:
         return np.where(den > 1e-12, 2.0 * (ax * by - ay * bx) / den, 0.0)
 
 
-def check_continuity(
-    a: np.ndarray,
-    closed: bool,
-    s: np.ndarray,
-    x: np.ndarray,
-    y: np.ndarray,
-    limit_1pm2: float,
-    problems: list[str],
-) -> tuple[float, float]:
-    """The curvature checks of the module doc on primitive rows `a` (x0, y0, yaw0, length,
-    curvature, sharpness) and the samples (s, x, y); returns (the largest curvature step at a
-    joint, the largest sampled curvature rate)."""
+def _joint_steps(a: np.ndarray, closed: bool, problems: list[str]) -> float:
+    """The largest curvature step between consecutive primitives (a problem above
+    `JOINT_TOL_1PM`)."""
     k0, sig, length = a[:, 4], a[:, 5], a[:, 3]
     k1 = k0 + sig * length
     nxt = np.roll(k0, -1) if closed else k0[1:]
@@ -90,6 +97,28 @@ def check_continuity(
             f"the curvature steps by {max_step:.4g} 1/m between primitive {i} and the next "
             "(turns: continuous)"
         )
+    return max_step
+
+
+def check_continuity(
+    a: np.ndarray,
+    closed: bool,
+    s: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    limit_1pm2: float,
+    problems: list[str],
+    wind: tuple[float, float, float] | None = None,
+) -> tuple[float, float]:
+    """The curvature checks of the module doc on primitive rows `a` (x0, y0, yaw0, length,
+    curvature, sharpness) and the samples (s, x, y); returns (the largest curvature step at a
+    joint, the largest sampled curvature rate). `wind` (airspeed, W_x, W_y): a planning wind,
+    the air-relative checks (`check_continuity_in_wind`)."""
+    if wind is not None:
+        v, wx, wy = wind
+        return check_continuity_in_wind(a, closed, s, x, y, v, (wx, wy), limit_1pm2, problems)
+    sig = a[:, 5]
+    max_step = _joint_steps(a, closed, problems)
     over = np.abs(sig) > limit_1pm2 * (1.0 + 1e-6)
     if np.any(over):
         i = int(np.flatnonzero(over)[0])
@@ -113,5 +142,77 @@ def check_continuity(
         problems.append(
             f"the sampled path's curvature changes at {max_rate:.4g} 1/m^2 near "
             f"({xs[j]:.2f}, {ys[j]:.2f}), faster than the roll-rate bound {limit_1pm2:.4g} 1/m^2"
+        )
+    return max_step, max_rate
+
+
+def _air_rate_factor(chi: np.ndarray, v: float, wx: float, wy: float) -> tuple:
+    """(Vg, f, f') at ground courses chi: psi' = f kappa (module doc)."""
+
+    def f_of(c):
+        vg, _ = wind_triangle(c, v, wx, wy)
+        _, pp = wind_triangle(c + _DCHI_RAD, v, wx, wy)
+        _, pm = wind_triangle(c - _DCHI_RAD, v, wx, wy)
+        dpsi = ((pp - pm + np.pi) % (2.0 * np.pi) - np.pi) / (2.0 * _DCHI_RAD)
+        return vg, vg * dpsi
+
+    vg, f = f_of(chi)
+    _, fp = f_of(chi + _DCHI_RAD)
+    _, fm = f_of(chi - _DCHI_RAD)
+    return vg, f, (fp - fm) / (2.0 * _DCHI_RAD)
+
+
+def check_continuity_in_wind(
+    a: np.ndarray,
+    closed: bool,
+    s: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    airspeed_mps: float,
+    wind_enu_mps: tuple[float, float],
+    limit_1pm2: float,
+    problems: list[str],
+) -> tuple[float, float]:
+    """`check_continuity` in a wind (module doc): the bound on the air-frame curvature's rate.
+    Returns (the largest curvature step at a joint, the largest sampled air-frame rate)."""
+    v = airspeed_mps
+    wx, wy = wind_enu_mps
+    max_step = _joint_steps(a, closed, problems)
+    p0, length, k0, sig = a[:, 2], a[:, 3], a[:, 4], a[:, 5]
+    k1 = k0 + sig * length
+    p1 = p0 + length * (k0 + 0.5 * sig * length)
+    worst = 0.0
+    for chi, kap in ((p0, k0), (p1, k1)):
+        vg, f, fd = _air_rate_factor(chi, v, wx, wy)
+        rate = np.abs(vg * (fd * kap * kap + f * sig)) / (v * v)  # d k_a / d s_a
+        over = rate > limit_1pm2 * (1.0 + WIND_DECLARED_REL_TOL)
+        worst = max(worst, float(rate.max()) if rate.size else 0.0)
+        if np.any(over):
+            i = int(np.flatnonzero(over)[0])
+            problems.append(
+                f"primitive {i} changes the air-relative curvature at {rate[i]:.4g} 1/m^2, "
+                f"faster than the roll-rate bound {limit_1pm2:.4g} 1/m^2 (in the wind)"
+            )
+            break
+    if s.size < 7:
+        return max_step, 0.0
+    k = max(1, round(_BASE_M / max(float(np.median(np.diff(s))), 1e-9)))
+    xs, ys, ss = x[::k], y[::k], s[::k]
+    if ss.size < 6:
+        return max_step, 0.0
+    vg, psi = wind_triangle(np.arctan2(np.diff(ys), np.diff(xs)), v, wx, wy)
+    psi = np.unwrap(psi)
+    tm = np.concatenate([[0.0], np.cumsum(np.diff(ss) / np.maximum(vg, 1e-9))])
+    tc = 0.5 * (tm[1:] + tm[:-1])  # time at each chord's middle
+    rate = np.diff(psi) / np.maximum(np.diff(tc), 1e-12)  # psi' between chords
+    tr = 0.5 * (tc[1:] + tc[:-1])
+    drate = np.abs(rate[2:] - rate[:-2]) / np.maximum(tr[2:] - tr[:-2], 1e-12) / (v * v)
+    max_rate = float(drate.max()) if drate.size else 0.0
+    if max_rate > limit_1pm2 * (1.0 + RATE_REL_TOL):
+        j = int(np.argmax(drate)) + 2
+        problems.append(
+            f"the sampled path's air-relative curvature changes at {max_rate:.4g} 1/m^2 near "
+            f"({xs[j]:.2f}, {ys[j]:.2f}), faster than the roll-rate bound {limit_1pm2:.4g} "
+            "1/m^2 (in the wind)"
         )
     return max_step, max_rate

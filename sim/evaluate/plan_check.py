@@ -16,7 +16,8 @@ knots) and the mission's limits, and checks the four properties the planner prom
    mis-stated curvatures the declared numbers would hide. Clothoids (the ramps of
    continuous-curvature turns) are integrated by the check's own rule
    (`sim.evaluate.curvature_check`); for plans of continuous turns (`turns`), the curvature is
-   continuous and changes within the roll-rate bound (there too).
+   continuous and changes within the roll-rate bound (there too; in a wind, the air-relative
+   curvature's rate, which the bank follows: `curvature_check.check_continuity_in_wind`).
 3. Climb and dive: every slope of the altitude profile, atan(dz / ds), lies within
    [-max_dive, +max_climb] (the Dubins airplane's flight-path limits, Owen et al. 2014; thesis
    4.3, eqs. 4.1-4.6), the profile covers [0, length] and stays above the ground. With a
@@ -246,7 +247,7 @@ def check_trajectory(
     arcs may kink by `WIND_HEADING_TOL_RAD`. `load_factor_max` > 0: the turn and the pull-up
     together stay within it (`load_check.check_load_factor`). `curvature_rate_max_1pm2` (continuous
     turns; None for Dubins, whose steps are by design): the curvature is continuous and changes
-    no faster (`curvature_check.check_continuity`)."""
+    no faster (`curvature_check.check_continuity`; in a wind the air-relative curvature)."""
     turn = {"turn_radius_m": turn_radius_m, "max_climb_rad": max_climb_rad}
     _require_positive(**turn, max_dive_rad=max_dive_rad, step_m=step_m)
     problems: list[str] = []
@@ -263,8 +264,9 @@ def check_trajectory(
     )
     k_step = k_rate = 0.0
     if curvature_rate_max_1pm2 is not None:
+        air = (airspeed_mps, wx, wy) if windy else None
         k_step, k_rate = check_continuity(
-            a, traj.closed, s, x, y, curvature_rate_max_1pm2, problems
+            a, traj.closed, s, x, y, curvature_rate_max_1pm2, problems, air
         )
     # 3. climb and dive
     z, max_climb, max_dive, max_kv, min_alt = _check_profile(

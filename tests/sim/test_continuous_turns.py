@@ -162,14 +162,15 @@ def test_auto_turns_are_continuous_where_planned_and_dubins_elsewhere(cc_plan) -
     assert auto.mission.options.turns == "continuous"
     assert auto.length_m == pytest.approx(cc_plan.length_m, abs=1e-6)
     assert any(p.sharpness_1pm2 != 0.0 for p in auto.trajectory.primitives)
+    # in a planning wind too (planner.curves.cc_trochoid); the reference method stays Dubins
     windy = plan(_mission("auto", wind_enu_mps=(3.0, 0.0)))
-    assert windy.mission.options.turns == "dubins"
-    assert all(p.sharpness_1pm2 == 0.0 for p in windy.trajectory.primitives)
+    assert windy.mission.options.turns == "continuous"
+    assert any(p.sharpness_1pm2 != 0.0 for p in windy.trajectory.primitives)
+    ref = plan(_mission("auto", wind_enu_mps=(3.0, 0.0), method="reference"))
+    assert ref.mission.options.turns == "dubins"
 
 
 def test_continuous_turns_refuse_what_they_do_not_plan_yet() -> None:
-    with pytest.raises(PlanningError, match="still air only"):
-        plan(_mission("continuous", wind_enu_mps=(3.0, 0.0)))
     with pytest.raises(PlanningError, match="not planned by the reference method"):
         plan(_mission("continuous", method="reference"))
 
