@@ -497,10 +497,14 @@ class CCTrochoidPath:
         tol_m: float = 1e-3,
         max_step_m: float = 2.0,
         tol_rad: float = 1e-5,
+        tol_rate: float = 0.015,
     ) -> tuple[Primitive, ...]:
         """The ground track as lines and clothoids of continuous curvature (module doc), within
-        tol_m and tol_rad of the exact track at every joint and piece midpoint."""
-        for name, val in (("tol_m", tol_m), ("max_step_m", max_step_m), ("tol_rad", tol_rad)):
+        tol_m and tol_rad of the exact track at every joint and piece midpoint, each piece's
+        sharpness within tol_rate of the exact dkappa_g/ds at its ends, in the air-frame rate
+        it implies, relative to the air-frame sharpness sigma (`fit_clothoids`)."""
+        checks = (("tol_m", tol_m), ("max_step_m", max_step_m), ("tol_rad", tol_rad))
+        for name, val in (*checks, ("tol_rate", tol_rate)):
             if not (math.isfinite(val) and val > 0.0):
                 raise ValueError(f"{name} must be positive, got {val!r}")
         v, w = self.airspeed_mps, math.hypot(*self.wind_enu_mps)
@@ -523,8 +527,8 @@ class CCTrochoidPath:
                 continue
             dt = max_step_m / (v + w)
             for _ in range(30):
-                prims, err_m, err_rad = self.fit_clothoids(t0, dur, dt, kind, index)
-                if err_m <= tol_m and err_rad <= tol_rad:
+                prims, err_m, err_rad, err_rate = self.fit_clothoids(t0, dur, dt, kind, index)
+                if err_m <= tol_m and err_rad <= tol_rad and err_rate <= tol_rate:
                     break
                 dt /= 2.0
             else:  # pragma: no cover - a 2 m step halved 30 times is far below any error
@@ -534,10 +538,12 @@ class CCTrochoidPath:
 
     def fit_clothoids(
         self, t0: float, dur: float, dt: float, kind: PrimitiveKind = "maneuver", index: int = 0
-    ) -> tuple[list[Primitive], float, float]:
+    ) -> tuple[list[Primitive], float, float, float]:
         """The clothoids of one turning air piece [t0, t0 + dur] at time step <= dt (module doc),
-        with their largest position error (m, at the joints and midpoints) and heading error
-        (rad, at the joints) against the exact ground track."""
+        with their largest position error (m, at the joints and midpoints), heading error (rad,
+        at the joints) and sharpness error (the air-frame curvature rate it implies, relative to
+        sigma, at both ends of every clothoid, from one-sided differences of the exact ground
+        curvature) against the exact ground track."""
         n = max(1, math.ceil(dur / dt))
         ts = t0 + np.linspace(0.0, dur, n + 1)
         ts[-1] = t0 + dur
@@ -554,6 +560,20 @@ class CCTrochoidPath:
         lm = self.ground_arc_m(ts[:-1], tm)
         mx, my = clothoid_xy(th[:-1], kap[:-1], sig, lm)
         err_mid = np.hypot(x[:-1] + mx - sm.x_m, y[:-1] + my - sm.y_m)
+        eps = 1e-4 * (ts[1] - ts[0])
+        ka = self.samples_at(ts[:-1] + eps).curvature_1pm
+        kb = self.samples_at(ts[1:] - eps).curvature_1pm
+        da = (ka - kap[:-1]) / (s.groundspeed_mps[:-1] * eps)
+        db = (kap[1:] - kb) / (s.groundspeed_mps[1:] * eps)
+        # in the air-frame rate the roll rate bounds: d k_a / d s_a changes by c dsigma, c =
+        # Vg^3 / (V^2 sqrt(V^2 - W_left^2)) (psi' = Vg dpsi/dchi kappa, dpsi/dchi = Vg /
+        # sqrt(V^2 - W_left^2))
+        v = self.airspeed_mps
+        wx, wy = self.wind_enu_mps
+        w_left = -wx * np.sin(th) + wy * np.cos(th)
+        c = s.groundspeed_mps**3 / (v * v * np.sqrt(v * v - w_left * w_left))
+        err = np.maximum(c[:-1] * np.abs(sig - da), c[1:] * np.abs(sig - db))
+        err_rate = float(np.max(err)) / self.air.turn.sigma_1pm2
         prims = [
             Primitive(
                 float(x[j]),
@@ -567,4 +587,4 @@ class CCTrochoidPath:
             )
             for j in range(n)
         ]
-        return prims, float(max(err_end.max(), err_mid.max())), float(err_rad.max())
+        return prims, float(max(err_end.max(), err_mid.max())), float(err_rad.max()), err_rate

@@ -56,29 +56,40 @@ PLANS = ("aware", "still", "aware-runin")
 _RUNIN_EXTRA = ", run_in_m: 15, penalty_k: 6"
 
 
-def scenario_text(speed_mps: float, from_deg: float, which: str) -> str:
+# The report's turns (`--turns`): "continuous" gives `headlands: never`, so that `planner.turns:
+# auto` plans continuous-curvature turns (the turns fly over the tree lines, as headlands auto
+# plans them on this field: the same Dubins plans either way); "dubins" pins Dubins turns.
+TURNS = {"continuous": ", headlands: never", "dubins": ", turns: dubins", None: ""}
+
+
+def scenario_text(speed_mps: float, from_deg: float, which: str, turns: str | None = None) -> str:
     """The scenario YAML of one flight: `which` is "aware" (planner.wind: scenario), "still"
-    (planner.wind: none) or "aware-runin" (aware, run_in_m 15, penalty_k 6)."""
+    (planner.wind: none) or "aware-runin" (aware, run_in_m 15, penalty_k 6); `turns` (`TURNS`:
+    "continuous", "dubins" or None, the planner's defaults)."""
     if which not in PLANS:
         raise ValueError(f"which must be one of {PLANS}, got {which!r}")
+    if turns not in TURNS:
+        raise ValueError(f"turns must be one of continuous, dubins, got {turns!r}")
     return BASE_YAML.format(
         tag=f"{which}-{speed_mps:g}-{from_deg:g}",
         plan_wind="none" if which == "still" else "scenario",
-        plan_extra=_RUNIN_EXTRA if which == "aware-runin" else "",
+        plan_extra=(_RUNIN_EXTRA if which == "aware-runin" else "") + TURNS[turns],
         speed=speed_mps,
         from_deg=from_deg,
     )
 
 
-def fly_one(args: tuple[float, float, str, str]) -> dict:
-    """Plan, fly and evaluate one configuration; returns the figures of the report."""
+def fly_one(args: tuple) -> dict:
+    """Plan, fly and evaluate one configuration (speed, from_deg, which, workdir[, turns]);
+    returns the figures of the report."""
     from sim.flight.autopilot.x8 import params_for
     from sim.log.mcap.reading import read_flight_mcap
     from sim.pipeline import run_scenario
     from sim.scenario import parse_scenario
 
-    speed, from_deg, which, workdir = args
-    scn = parse_scenario(scenario_text(speed, from_deg, which), source=f"<wind {which}>")
+    speed, from_deg, which, workdir, *rest = args
+    text = scenario_text(speed, from_deg, which, rest[0] if rest else None)
+    scn = parse_scenario(text, source=f"<wind {which}>")
     out = Path(workdir) / f"{which}_{speed:g}_{from_deg:g}"
     t0 = time.perf_counter()
     m = run_scenario(scn, out, report=False, progress=False)
@@ -219,6 +230,22 @@ def _intro_lines(n_flights: int, command: str, wall_s: float) -> list[str]:
         "an obstacle (the plans keep a further 2 m, `clearance.tracking_margin_m`).",
         "",
     ]
+
+
+def _turns_lines(turns: str | None) -> list[str]:
+    """What turns the plans fly (`TURNS`)."""
+    if turns == "continuous":
+        return [
+            "Turns: continuous curvature (`planner.turns: auto`, with `headlands: never`: the",
+            "turns fly over the tree lines, as `headlands: auto` plans them here): every change",
+            "of curvature is a clothoid at the X8's 45 deg/s roll rate, in the air frame in a",
+            "planning wind (`planner.curves.cc_trochoid`), in still air for the still plans",
+            "(`planner.curves.ccturns`); `--turns dubins` gives the Dubins plans.",
+            "",
+        ]
+    if turns == "dubins":
+        return ["Turns: Dubins (`planner.turns: dubins`), curvature steps at every turn.", ""]
+    return []
 
 
 def _calm_lines(calm: dict) -> list[str]:
@@ -366,14 +393,17 @@ def _aware_against_still(by: dict, speeds: list, dirs: list) -> list[str]:
     ]
 
 
-def render(rows: list[dict], command: str, wall_s: float, calm: dict | None = None) -> str:
+def render(
+    rows: list[dict], command: str, wall_s: float, calm: dict | None = None, turns=None
+) -> str:
     """The markdown report from the flights' figures; `calm` is the same field flown in calm
-    air (the reference the winds are compared with), or None."""
+    air (the reference the winds are compared with), or None; `turns` as `scenario_text`."""
     by = {(r["speed"], r["from_deg"], r["which"]): r for r in rows}
     speeds = sorted({r["speed"] for r in rows})
     dirs = sorted({r["from_deg"] for r in rows})
     ref = calm["flown_cov"] if calm is not None else None
     lines = _intro_lines(len(rows), command, wall_s)
+    lines += _turns_lines(turns)
     if calm is not None:
         lines += _calm_lines(calm)
     lines += _flight_table(by, speeds, dirs, ref)
@@ -390,6 +420,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--speeds", type=float, nargs="+", default=[3.0, 5.0, 8.0])
     ap.add_argument("--directions", type=float, nargs="+", default=list(DIRECTIONS_DEG))
     ap.add_argument("--workdir", default=None, help="keep the flights here (default: temporary)")
+    ap.add_argument(
+        "--turns",
+        choices=["continuous", "dubins"],
+        default="continuous",
+        help="the plans' turns (default continuous: clothoid ramps, `planner.curves.cc_trochoid`)",
+    )
     a = ap.parse_args(argv)
     if a.workers < 1:
         ap.error("--workers must be >= 1")
@@ -399,8 +435,8 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="wind_report_") as tmp:
         work = a.workdir or tmp
         os.makedirs(work, exist_ok=True)
-        jobs = [(s, d, w, work) for s in a.speeds for d in a.directions for w in PLANS]
-        jobs.append((0.0, 0.0, "aware", work))  # the calm reference
+        jobs = [(s, d, w, work, a.turns) for s in a.speeds for d in a.directions for w in PLANS]
+        jobs.append((0.0, 0.0, "aware", work, a.turns))  # the calm reference
         if a.workers == 1:
             rows = [fly_one(j) for j in jobs]
         else:
@@ -410,7 +446,7 @@ def main(argv: list[str] | None = None) -> int:
     cmd = ".venv/bin/python -m sim.studies.wind " + " ".join(
         argv if argv is not None else sys.argv[1:]
     )
-    text = render(rows, cmd.strip(), time.perf_counter() - t0, calm)
+    text = render(rows, cmd.strip(), time.perf_counter() - t0, calm, a.turns)
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)
     write_text(a.out, text)
     print(text)
