@@ -9,8 +9,9 @@ the plan's cost, instead of branching on the wind:
   are lengths,
   the plan's cost is the 3D length plus k times the coverage lost (thesis eq. 4.7).
 - `SteadyWind`: minimum-time paths planned air-relative, whose ground tracks are trochoids
-  (McGee and Hedrick 2005; Techy and Woolsey 2009; `planner.tour.wind`), costs are times as
-  air-relative distance V t, climb limits relative to the air.
+  (McGee and Hedrick 2005; Techy and Woolsey 2009; `planner.tour.wind`), of Dubins or, with
+  "continuous", of continuous-curvature words (`planner.curves.cc_trochoid`), costs are times
+  as air-relative distance V t, climb limits relative to the air.
 
 Each method calls exactly the functions the kernel called before, so plans are unchanged.
 """

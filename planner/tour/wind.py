@@ -2,8 +2,11 @@
 
 The maneuvers are minimum-time paths planned in the air-relative frame (McGee and Hedrick 2005;
 Techy and Woolsey 2009; `planner.curves.trochoid`), so every turn is flown at the airframe's
-air-relative
-radius and needs the same bank, whichever way the wind blows; their ground tracks are trochoids.
+air-relative radius and needs the same bank, whichever way the wind blows; their ground tracks
+are trochoids. With `PlannerOptions.turns` "continuous" they are continuous-curvature paths in
+the air frame instead (`planner.curves.cc_trochoid`: clothoid ramps at the sharpness of the
+airframe's roll rate, `still_air.turn_sharpness`; `times_matrix`, `times_pairwise` and
+`shortest_paths` pick the family).
 The covering segments stay straight ground lines, flown crabbed into the wind at the ground speed
 W . e + sqrt(V^2 - W_left^2) along them. The tour kernel calls this module through the
 steady-wind maneuver model (`planner.tour.maneuvers.SteadyWind`) when

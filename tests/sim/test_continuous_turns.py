@@ -110,6 +110,39 @@ def test_the_check_asks_continuity_of_continuous_plans_only(cc_plan, dubins_plan
     assert any("faster than the roll-rate bound" in p for p in res.problems)
 
 
+@pytest.fixture(scope="module")
+def windy_plans():
+    w = (0.0, -8.0)  # 8 m/s from the north, across the passes
+    return plan(_mission("continuous", wind_enu_mps=w)), plan(_mission("dubins", wind_enu_mps=w))
+
+
+def test_in_a_wind_the_check_bounds_the_air_relative_curvature_rate(windy_plans) -> None:
+    cc, dub = windy_plans
+    m = cc.mission
+    ok = check_mission_trajectory(m, cc.trajectory, 0.1)
+    assert ok.ok, ok.problems
+    assert ok.max_curvature_step_1pm < 1e-9
+    assert 0.9 * SIGMA < ok.max_curvature_rate_1pm2 < 1.05 * SIGMA  # the ramps, in the air
+    # on the ground the headwind halves of the turns change their curvature up to
+    # (V / (V - W))^3 = 7 times faster than sigma: the still-air check would refuse them
+    sharp = max(abs(p.sharpness_1pm2) for p in cc.trajectory.primitives)
+    assert sharp > 3.0 * SIGMA
+    still = check_mission_trajectory(
+        dataclasses.replace(m, options=dataclasses.replace(m.options, wind_enu_mps=(0.0, 0.0))),
+        cc.trajectory,
+        0.1,
+    )
+    assert any("faster than the roll-rate bound" in p for p in still.problems)
+    # the Dubins trochoids, claimed continuous: their curvature steps
+    res = check_mission_trajectory(dub.mission, dub.trajectory, 0.1, turns="continuous")
+    assert any(p.startswith("the curvature steps by 0.0") for p in res.problems)
+    assert any("air-relative curvature changes at" in p for p in res.problems)
+    # ramps sharper than a 30 deg/s roll rate allows, in the wind
+    slow = dataclasses.replace(m.airframe, roll_rate_max_rad_s=math.radians(30.0))
+    res = check_mission_trajectory(dataclasses.replace(m, airframe=slow), cc.trajectory, 0.1)
+    assert any("changes the air-relative curvature at" in p for p in res.problems)
+
+
 def test_the_checks_clothoid_integration_agrees_with_the_planners() -> None:
     p = Primitive(3.0, 4.0, 1.1, 20.0, -0.01, "maneuver", 0, sharpness_1pm2=2e-3)
     x, y, h = clothoid_ends(3.0, 4.0, 1.1, -0.01, 2e-3, np.array([20.0, 7.0]))
