@@ -19,7 +19,8 @@ must be: the screen skips only options whose lower bound exceeds a cost already 
 first table, measured in the same process, so it holds on a loaded machine too: the 239-segment
 targets, 5 s with obstacles and 3 s without, are a ratio of 1.67. The continuous-curvature
 turns (`turns: continuous`, at the default 45 deg/s roll rate) against Dubins's on the same
-fields, as ratios: cost matrix time, plan time, tour length.
+fields, as ratios: cost matrix time, plan time, tour length; and in a 5 m/s crosswind (CC
+trochoids against Dubins trochoids, the tour's cost in air-metres V t).
 
     .venv/bin/python benchmarks/plan_bench.py [--repeat 3] [--skip-obstacles] [--skip-plain]
         [--skip-turns]
@@ -39,7 +40,9 @@ from planner.mission import Airframe, Mission, Obstacle, PlannerOptions
 from planner.plan import plan
 from planner.routing.gtsp import GtspProblem, back_and_forth, tour_cost
 from planner.routing.solvers import available, get_solver
+from planner.tour.nodes import segment_nodes
 from planner.tour.still_air import cost_matrix_2d, turn_sharpness
+from planner.tour.wind import cost_matrix as wind_cost_matrix
 
 FIELDS = [
     ("500 m square, w=30", 500.0, 30.0),
@@ -189,7 +192,32 @@ def turns_table(repeat: int) -> None:
             f"{label:22s} {seg.n:5d} {mats['continuous'] / mats['dubins']:9.2f} "
             f"{times['continuous'] / times['dubins']:7.2f} {d:10.1f} {c:10.1f} {c / d:9.4f}"
         )
+    wind_turns_rows(repeat)
     print()
+
+
+def wind_turns_rows(repeat: int, wind=(0.0, -5.0)) -> None:
+    """The same in a 5 m/s planning wind across the passes (CC trochoids, planner.curves.
+    cc_trochoid, against Dubins trochoids): cost matrix (`planner.tour.wind.cost_matrix`) and plan
+    time, and the
+    tour's cost (air-metres V t) in place of its length. The 3 km field is left out (its CC time
+    matrix alone takes minutes)."""
+    for label, side, w in FIELDS[:2]:
+        seg = make_segments(square(side), 0.0, w)
+        nodes = segment_nodes(seg)
+        plans, times, mats = {}, {}, {}
+        for turns in ("dubins", "continuous"):
+            opts = PlannerOptions(direction=0.0, turns=turns, wind_enu_mps=wind)
+            m = Mission(square(side), AF, w, 20.0, options=opts)
+            mats[turns], _ = best_of(
+                lambda mm=m, s=seg, n=nodes: wind_cost_matrix(s, mm, n), repeat
+            )
+            times[turns], plans[turns] = best_of(lambda mm=m: plan(mm), 1)
+        d, c = plans["dubins"].cost_m, plans["continuous"].cost_m
+        print(
+            f"{label + ', 5 m/s wind':22s} {seg.n:5d} {mats['continuous'] / mats['dubins']:9.2f} "
+            f"{times['continuous'] / times['dubins']:7.2f} {d:10.1f} {c:10.1f} {c / d:9.4f}"
+        )
 
 
 if __name__ == "__main__":
