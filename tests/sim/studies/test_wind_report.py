@@ -18,6 +18,18 @@ def test_scenarios_plan_for_the_wind_or_not():
         scenario_text(5.0, 90.0, "other")
 
 
+def test_the_reports_turns():
+    # the default report plans continuous turns: auto with headlands never (turns over the trees)
+    cc = parse_scenario(scenario_text(5.0, 90.0, "aware", "continuous")).mission.options
+    assert (cc.turns, cc.headlands) == ("auto", "never")
+    dub = parse_scenario(scenario_text(5.0, 90.0, "aware", "dubins")).mission.options
+    assert (dub.turns, dub.headlands) == ("dubins", "auto")
+    plain = parse_scenario(scenario_text(5.0, 90.0, "aware")).mission.options
+    assert (plain.turns, plain.headlands) == ("auto", "auto")
+    with pytest.raises(ValueError, match="turns must be one of"):
+        scenario_text(5.0, 90.0, "aware", "smooth")
+
+
 def test_render_summarises_worst_cases():
     rows = []
     for d, cov in ((0.0, 0.95), (90.0, 0.99)):
