@@ -38,12 +38,15 @@ def main() -> None:
     for w in ((0.0, 0.0), (3.0, 0.0), (0.0, -5.0), (-5.7, 5.7)):
         t = best_of(lambda w=w: trochoid.times_matrix(xy, yaw, xy, yaw, 17.0, 40.0, w), 2)
         print(f"trochoid.times_matrix {n}x{n} wind {w}: {t:.3f} s ({t / t_d:.1f} x Dubins)")
-        tc = best_of(
-            lambda w=w: cc_trochoid.times_matrix(xy, yaw, xy, yaw, 17.0, 40.0, sigma, w), 2
-        )
+        # CC in the wind on the first 120 ends (its matrix of 478 takes minutes), against the
+        # Dubins trochoids on the same ends in this run
+        k = 120
+        sub = (xy[:k], yaw[:k], xy[:k], yaw[:k])
+        td = best_of(lambda w=w, e=sub: trochoid.times_matrix(*e, 17.0, 40.0, w), 2)
+        tc = best_of(lambda w=w, e=sub: cc_trochoid.times_matrix(*e, 17.0, 40.0, sigma, w), 2)
         print(
-            f"cc_trochoid.times_matrix {n}x{n} wind {w}: {tc:.3f} s "
-            f"({tc / t:.1f} x the Dubins trochoids)"
+            f"cc_trochoid.times_matrix {k}x{k} wind {w}: {tc:.3f} s "
+            f"({tc / td:.1f} x the Dubins trochoids' {td:.3f} s)"
         )
     small = rng.uniform(-100.0, 100.0, (n, 2))  # every pair close: the hard cases
     t = best_of(lambda: trochoid.times_matrix(small, yaw, small, yaw, 17.0, 40.0, (0, -5)), 2)

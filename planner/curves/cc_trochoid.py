@@ -19,18 +19,19 @@ centres are within 4 R_Omega; a CSC word whose straight would be negative (the C
 is infeasible there, and the march steps through (`_PROBE_TAU`). With zero wind the six words'
 roots are the still-air CC lengths over V (to rounding).
 
-Two more candidates: S L S and S R S (`scs_times`), a straight at the start's air heading, one CC
-turn of the deflection the two headings ask and a straight at the goal's: with the deflection
+Two more candidates: S L S and S R S (`scs_times`), a straight at the start's air heading, one
+CC turn of the deflection the two headings ask and a straight at the goal's: with the deflection
 fixed the position and time conditions are linear in the two straights, so they are solved in
-closed form (feasible where both are >= 0). They are CC paths (flown as a lead straight and
-LSL / RSR with no last turn) that the six words miss where the six words' turns would overlap:
-they give the time-optimal U-turn between passes in many winds (and would shorten a few
-still-air CC paths too: 6 of 400 random pose pairs in the tests). Where no candidate has a root
-from the pose itself (about 1 pair in 1000 random ones), a lead straight of `LEAD_TAUS` R is flown
-first and the six words solved from its end (the first length that gives a root). What the
-family still misses: a U-turn straight across an 8 m/s wind with no along-track offset takes 6.4
-times the Dubins trochoid's time (32.6 s against 5.1 s: the CC turns, wider than R, cannot make
-the pure arc the Dubins path is; a CCC word misses by 0.3 m); with 15 m of offset 1.4 times.
+closed form (feasible where both are >= 0). They are CC paths (flown as a lead straight and LSL
+/ RSR with no last turn) that the six words miss where the six words' turns would overlap: they
+give the time-optimal U-turn between passes in many winds (and would shorten a few still-air CC
+paths too: 6 of 400 random pose pairs in the tests). Where a pair is slow (its best CC time more
+than `SLOW_RATIO` = 1.15 times the Dubins trochoid's, or no root at all: about 1 pair in 1000
+random ones), the six words are also solved after a lead straight at the start's air heading and
+before a trailing one at the goal's, of `STRAIGHT_TAUS` R each, and the fastest is kept: the CC
+turns, wider than R, cannot make the single arc of a Dubins U-turn between adjacent passes
+across the wind, and without them such a U-turn took 4 times as long (5 m/s: 27.2 s against 6.7
+s; with an 11 m trailing straight 8.6 s).
 
 The paths and their ground tracks (clothoids fitted to the exact trochoidal curvature):
 `planner.curves.cc_trochoid_path`.
@@ -51,8 +52,10 @@ from planner.curves.dubins import WORDS
 
 _RESID_M = 1e-6  # a root counts when |L - V T| is below this (metres)
 _TWO_PI = 2.0 * math.pi
-LEAD_TAUS = (0.25, 0.5, 1.0, 2.0)
-"""Lead straights (units of R) tried, in order, before the word where none has a root."""
+STRAIGHT_TAUS = (0.125, 0.25, 0.5, 1.0, 2.0)
+"""Lead and trail straights (units of R) tried where a pair is slow (module doc)."""
+SLOW_RATIO = 1.15
+"""A pair is slow when its best CC time is above this times the Dubins trochoid's (or none)."""
 _PROBE_TAU = 0.1  # step (units of R) through a word's infeasible stretch (its turns overlap)
 _CCC_SIGN = {"RLR": -1.0, "LRL": 1.0}
 _CSC_SIGNS = {"LSL": (1.0, 1.0), "RSR": (-1.0, -1.0), "LSR": (1.0, -1.0), "RSL": (-1.0, 1.0)}
@@ -177,37 +180,50 @@ def scs_times(cc: ccturns.CCTurn, x0, y0, th0, x1, y1, th1, wn):
 
 
 def _solve_pairs(v, r, sigma, w, sxy, syaw, exy, eyaw):
-    """(unit turn, tau (8, N), lead (N,), scs): the normalised times of the six words, each
-    including the lead straight (units of R) flown first where no word has a root from the pose
-    itself (`LEAD_TAUS`, the first that gives a root; 0 elsewhere), then of S L S and S R S
-    (`scs_times`, returned as scs)."""
+    """(unit turn, tau (8, N), lead (N,), trail (N,), scs): the normalised times of the six
+    words, each including its pair's lead or trail straight (units of R; `STRAIGHT_TAUS`, where
+    the pair is slow, module doc), then of S L S and S R S (`scs_times`, returned as scs)."""
     cc = unit_turn(r, sigma)
     wn = (w[0] / v, w[1] / v)
+    resid = _RESID_M / r
     x0, y0, x1, y1 = sxy[:, 0] / r, sxy[:, 1] / r, exy[:, 0] / r, exy[:, 1] / r
-    tau = solve_times(cc, x0, y0, syaw, x1, y1, eyaw, wn, _RESID_M / r)
-    lead = np.zeros(x0.shape[0])
-    for d in LEAD_TAUS:
-        lost = np.flatnonzero(~np.isfinite(tau.min(axis=0)))
-        if lost.size == 0:
-            break
-        # a straight of air length d at the start's air heading, drifting: the ground start
-        # moves by (e(psi0) + wn) d
-        h = syaw[lost]
-        sub = solve_times(
-            cc,
-            x0[lost] + d * (np.cos(h) + wn[0]),
-            y0[lost] + d * (np.sin(h) + wn[1]),
-            h,
-            x1[lost],
-            y1[lost],
-            eyaw[lost],
-            wn,
-            _RESID_M / r,
-        )
-        tau[:, lost] = sub + d
-        lead[lost] = d
+    tau = solve_times(cc, x0, y0, syaw, x1, y1, eyaw, wn, resid)
     scs = scs_times(cc, x0, y0, syaw, x1, y1, eyaw, wn)
-    return cc, np.concatenate([tau, scs[0]]), lead, scs
+    n = x0.shape[0]
+    lead, trail = np.zeros(n), np.zeros(n)
+    best = np.minimum(tau.min(axis=0), scs[0].min(axis=0))
+    ref = trochoid_words.solve_word_times(x0, y0, syaw, x1, y1, eyaw, wn, resid).min(axis=0)
+    slow = np.flatnonzero(~(best <= SLOW_RATIO * ref))  # inf (no root) included
+    if slow.size:
+        # every lead and trail straight of every slow pair in one solve: a lead straight of air
+        # length d at the start's air heading moves the ground start by (e(psi0) + wn) d; a
+        # trailing one at the goal's moves the goal back by (e(psi1) + wn) d
+        ds = np.asarray(STRAIGHT_TAUS)
+        nd, ns = 2 * ds.size, slow.size
+        d_lead = np.concatenate([ds, np.zeros(ds.size)])[:, None] * np.ones(ns)
+        d_trail = np.concatenate([np.zeros(ds.size), ds])[:, None] * np.ones(ns)
+        h0, h1 = np.tile(syaw[slow], (nd, 1)), np.tile(eyaw[slow], (nd, 1))
+        sub = (
+            solve_times(
+                cc,
+                (x0[slow] + d_lead * (np.cos(h0) + wn[0])).ravel(),
+                (y0[slow] + d_lead * (np.sin(h0) + wn[1])).ravel(),
+                h0.ravel(),
+                (x1[slow] - d_trail * (np.cos(h1) + wn[0])).ravel(),
+                (y1[slow] - d_trail * (np.sin(h1) + wn[1])).ravel(),
+                h1.ravel(),
+                wn,
+                resid,
+            ).reshape(len(WORDS), nd, ns)
+            + (d_lead + d_trail)[None]
+        )
+        c = np.argmin(sub.min(axis=0), axis=0)  # the best straight of every slow pair
+        pick = sub[:, c, np.arange(ns)]
+        better = pick.min(axis=0) < best[slow]
+        j = slow[better]
+        tau[:, j] = pick[:, better]
+        lead[j], trail[j] = d_lead[c[better], 0], d_trail[c[better], 0]
+    return cc, np.concatenate([tau, scs[0]]), lead, trail, scs
 
 
 def times_matrix(
@@ -235,7 +251,7 @@ def times_matrix(
     )
     n, m = sxy.shape[0], exy.shape[0]
     ii, jj = np.divmod(np.arange(n * m), m)
-    _, tau, _, _ = _solve_pairs(v, r, sigma_1pm2, w, sxy[ii], syaw[ii], exy[jj], eyaw[jj])
+    _, tau, *_ = _solve_pairs(v, r, sigma_1pm2, w, sxy[ii], syaw[ii], exy[jj], eyaw[jj])
     k = np.argmin(tau, axis=0)
     best = tau[k, np.arange(n * m)]
     words = np.where(k >= 6, k - 6, k).astype(np.int8)  # S L S as LSL, S R S as RSR
@@ -265,7 +281,7 @@ def times_pairwise(
         wind_enu_mps,
         bank_max_rad,
     )
-    _, tau, _, _ = _solve_pairs(v, r, sigma_1pm2, w, sxy, syaw, exy, eyaw)
+    _, tau, *_ = _solve_pairs(v, r, sigma_1pm2, w, sxy, syaw, exy, eyaw)
     return tau.min(axis=0) * (r / v)
 
 
@@ -293,7 +309,7 @@ def shortest_paths(
         wind_enu_mps,
         bank_max_rad,
     )
-    cc, tau, lead, scs = _solve_pairs(v, r, sigma_1pm2, w, sxy, syaw, exy, eyaw)
+    cc, tau, lead, trail, scs = _solve_pairs(v, r, sigma_1pm2, w, sxy, syaw, exy, eyaw)
     turn_m = ccturns.CCTurn.of(r, sigma_1pm2)
     wn = (w[0] / v, w[1] / v)
     out: list[CCTrochoidPath | None] = []
@@ -305,16 +321,18 @@ def shortest_paths(
         h = float(syaw[i])
         if k >= 6:  # S L S / S R S: the lead straight, then LSL / RSR with no last turn
             j = int(k) - 6
-            d = float(scs[1][j, i])
+            d, e = float(scs[1][j, i]), 0.0
             word = WORDS[j]
             pieces = (float(scs[3][j, i]), float(scs[2][j, i]) * r, 0.0)
             length_m = (tt - d) * r
         else:
-            d = float(lead[i])
+            d, e = float(lead[i]), float(trail[i])
             # the word in the air frame of the whole path (air = ground - W t): from the start
-            # plus the lead, to the virtual goal p1 - W T
+            # plus the lead, to the virtual goal p1 - W T less the trail
             ax0, ay0 = sxy[i, 0] / r + d * math.cos(h), sxy[i, 1] / r + d * math.sin(h)
-            gx, gy = exy[i, 0] / r - wn[0] * tt, exy[i, 1] / r - wn[1] * tt
+            h1 = float(eyaw[i])
+            gx = exy[i, 0] / r - wn[0] * tt - e * math.cos(h1)
+            gy = exy[i, 1] / r - wn[1] * tt - e * math.sin(h1)
             length, t, mid, q, _ = word_eval(
                 cc, int(k), *(np.array([c]) for c in (ax0, ay0, h, gx, gy, eyaw[i]))
             )
@@ -325,7 +343,7 @@ def shortest_paths(
         x0 = float(sxy[i, 0]) + d * r * math.cos(h)
         y0 = float(sxy[i, 1]) + d * r * math.sin(h)
         air = ccturns.CCPath(word, pieces, length_m, x0, y0, h, turn_m)
-        out.append(CCTrochoidPath(air, (length_m + d * r) / v, v, w, d * r))
+        out.append(CCTrochoidPath(air, (length_m + (d + e) * r) / v, v, w, d * r, e * r))
     return out
 
 

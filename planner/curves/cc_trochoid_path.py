@@ -49,16 +49,19 @@ _GL_U, _GL_W = 0.5 * (_GL_NODES + 1.0), 0.5 * _GL_WEIGHTS  # on [0, 1]
 
 @dataclass(frozen=True)
 class CCTrochoidPath:
-    """A CC path flown in the air frame at `airspeed_mps`, drifting with `wind_enu_mps`: a
-    straight of `lead_m` (air) at the start's air heading (0 unless no word had a root from the
-    start itself), then `air`, a `ccturns.CCPath` to the virtual goal (in the air frame, anchored
-    at the ground start at t = 0); time_s = (lead_m + air length) / V."""
+    """A CC path flown in the air frame at `airspeed_mps`, drifting with `wind_enu_mps`: a straight
+    of `lead_m` (air) at the start's air heading (0 unless the pair was slow without,
+    `cc_trochoid.STRAIGHT_TAUS`), then `air`, a `ccturns.CCPath` (in the air frame, anchored
+    at the ground start at t = 0), then a straight of `trail_m` at the goal's air heading,
+    to the virtual goal; time_s = (lead_m + air length + trail_m) / V
+    (`cc_trochoid.shortest_paths`)."""
 
     air: ccturns.CCPath
     time_s: float
     airspeed_mps: float
     wind_enu_mps: tuple[float, float]
     lead_m: float = 0.0
+    trail_m: float = 0.0
 
     @property
     def word(self) -> str:
@@ -66,7 +69,7 @@ class CCTrochoidPath:
 
     @property
     def air_length_m(self) -> float:
-        return self.lead_m + self.air.length_m
+        return self.lead_m + self.air.length_m + self.trail_m
 
     @cached_property
     def _table(self) -> np.ndarray:
@@ -78,6 +81,9 @@ class CCTrochoidPath:
             y0 = a.y0_m - self.lead_m * math.sin(a.yaw0_rad)
             lead = Primitive(x0, y0, a.yaw0_rad, self.lead_m, 0.0, "maneuver", 0)
             prims = (lead, *prims)
+        if self.trail_m > 0.0:
+            x1, y1, h1 = prims[-1].end_pose()
+            prims = (*prims, Primitive(x1, y1, h1, self.trail_m, 0.0, "maneuver", 0))
         rows = np.array(
             [
                 [p.x0_m, p.y0_m, p.yaw0_rad, p.length_m, p.curvature_1pm, p.sharpness_1pm2]

@@ -28,8 +28,8 @@ def air_curvature(path: ct.CCTrochoidPath):
     starts = path.lead_m + np.concatenate([[0.0], np.cumsum([p.length_m for p in prims])])
 
     def k(s: float) -> float:
-        if s < path.lead_m:
-            return 0.0
+        if s < path.lead_m or s > starts[-1]:
+            return 0.0  # the lead and trail straights
         i = min(int(np.searchsorted(starts, s, side="right")) - 1, len(prims) - 1)
         return float(prims[i].curvature_at(s - starts[i]))
 
