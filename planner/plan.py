@@ -52,16 +52,12 @@ def plan(mission: Mission) -> CoveragePlan:
 
 def continuous_blocker(mission: Mission) -> str | None:
     """Why continuous-curvature turns are not planned for this mission (None: they are): they
-    need still air, the thesis's method and no headland turns (any field: convex, or by the
-    cellular planner with holes, keep-outs and terrain)."""
+    need the thesis's method and no headland turns; any field (convex, or by the cellular planner
+    with holes, keep-outs and terrain, which plans in still air only) in still air or a planning
+    wind (`planner.curves.cc_trochoid`)."""
     o = mission.options
     if o.method != "thesis":
         return f"planner.turns: continuous is not planned by the {o.method} method"
-    if any(v != 0.0 for v in o.wind_enu_mps):
-        return (
-            "planner.turns: continuous plans in still air only for now (give planner.wind: none "
-            "or planner.turns: dubins)"
-        )
     if mission.obstacles and o.headlands != "never":
         return (
             "planner.turns: continuous does not plan headland turns yet (give planner.headlands: "
