@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 from planner.methods.cells import plan_cells_detailed
+from planner.plan import resolve_turns
 from sim.scenario import load_scenario
 
 
@@ -32,7 +33,7 @@ def main() -> None:
     print("scenario: without -> with terrain costs (pass yaws deg, coverage, 3D length, CPU)")
     total = [0.0, 0.0]
     for path in sorted((root / "scenarios" / "terrain").glob("*-calm.yaml")):
-        m = load_scenario(path).mission
+        m = resolve_turns(load_scenario(path).mission)  # as plan() resolves turns: auto
         rows = []
         for i, tc in enumerate((False, True)):
             t, r = _timed(m, tc)

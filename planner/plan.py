@@ -34,10 +34,8 @@ def plan(mission: Mission) -> CoveragePlan:
     o = mission.options
     if o.end_xy is not None and o.home_xy is None:
         raise PlanningError("planner.end is a landing point after a take-off from planner.home")
-    if o.turns == "auto":
-        turns = "dubins" if continuous_blocker(mission) else "continuous"
-        mission = dataclasses.replace(mission, options=dataclasses.replace(o, turns=turns))
-        o = mission.options
+    mission = resolve_turns(mission)
+    o = mission.options
     if o.turns == "continuous":
         check_continuous(mission)
     if mission.options.method != "thesis":
@@ -48,6 +46,16 @@ def plan(mission: Mission) -> CoveragePlan:
         except ValueError as e:
             raise PlanningError(str(e)) from None
     return plan_for_coverage(mission, plan_method)
+
+
+def resolve_turns(mission: Mission) -> Mission:
+    """The mission with `PlannerOptions.turns` "auto" resolved as `plan` resolves it: continuous
+    where `continuous_blocker` has no objection, else Dubins (other values as they are)."""
+    o = mission.options
+    if o.turns != "auto":
+        return mission
+    turns = "dubins" if continuous_blocker(mission) else "continuous"
+    return dataclasses.replace(mission, options=dataclasses.replace(o, turns=turns))
 
 
 def continuous_blocker(mission: Mission) -> str | None:

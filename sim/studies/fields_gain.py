@@ -26,7 +26,7 @@ from planner.methods.cells import (
     plan_cells_detailed,
     wasted_length_m,
 )
-from planner.plan import plan
+from planner.plan import plan, resolve_turns
 from sim.scenario import load_scenario
 
 SCENARIOS = ("scenarios/fields-l-shape.yaml", "scenarios/fields-pond-barn.yaml")
@@ -54,6 +54,7 @@ def main() -> None:
     cases = [(path, load_scenario(path).mission) for path in SCENARIOS] + [_u_field()]
     for path, m in cases:
         t0 = time.perf_counter()
+        m = resolve_turns(m)  # as plan() resolves planner.turns: auto
         res = plan_cells_detailed(m)
         t_cells = time.perf_counter() - t0
         cells = res.plan
