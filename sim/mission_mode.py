@@ -17,6 +17,11 @@ is `MISSION_BANK_RESERVE_DEG` below ROLL_LIMIT_DEG, R = V^2 / (g tan(ROLL_LIMIT 
 up to 5 m (55 m for the X8 at 17 m/s and 45 degrees), never below the aircraft's own radius; and
 with a run-in of at least `MISSION_RUN_IN_M` before and after every pass, so that each pass
 starts with the aircraft converged on its line (1.2 L1 at NAVL1_PERIOD 6 s, NAVL1_DAMPING 1).
+In a planning wind `planner.turns: auto` plans Dubins trochoids for the mission: ArduPlane's L1
+law flies the waypoints' chords with its own roll whatever the plan's curvature, and on
+demo-crosswind the mission of the continuous-curvature plan flew 99.77 % and strayed 3.3 m (the
+harness 1.0 m), that of the Dubins plan 100.00 % and 2.0 m (harness 2.7 m). In still air the
+continuous turns stay (demo: 99.98 % and 1.6 m against 99.99 % and 1.9 m with Dubins turns).
 
 Learned turns (`fly_learned`): flown on the plan's chords, ArduPlane's navigation still lags
 each turn's entry and settles outside it (5.9 m from the demo's plan where the harness stays
@@ -82,10 +87,13 @@ def mission_turn_radius_m(airframe: Airframe, nav: ArduPlaneParams) -> float:
 
 
 def mission_scenario(scn: Scenario, nav: ArduPlaneParams) -> Scenario:
-    """`scn` with the mission radius and run-in (module docstring)."""
+    """`scn` with the mission radius and run-in, and Dubins turns in a planning wind (module
+    docstring)."""
     m = scn.mission
     af = dataclasses.replace(m.airframe, turn_radius_m=mission_turn_radius_m(m.airframe, nav))
     opts = dataclasses.replace(m.options, run_in_m=max(m.options.run_in_m, MISSION_RUN_IN_M))
+    if opts.turns == "auto" and any(v != 0.0 for v in opts.wind_enu_mps):
+        opts = dataclasses.replace(opts, turns="dubins")
     return dataclasses.replace(scn, mission=dataclasses.replace(m, airframe=af, options=opts))
 
 

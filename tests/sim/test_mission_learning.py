@@ -3,6 +3,7 @@ fly_learned): the learning rule against hand-computed cases, and the loop on a s
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -107,3 +108,30 @@ def test_learn_flights_on_the_command_line(tmp_path: Path, capsys) -> None:
         main([*args, "--learn-flights", "11", "-o", str(tmp_path / "p")])
     assert e.value.code == 2
     assert "from 0 to 10" in capsys.readouterr().err
+
+
+def test_the_mission_plans_dubins_turns_in_a_planning_wind_and_keeps_continuous_in_calm():
+    """mission_scenario: `turns: auto` with a planning wind is planned as Dubins trochoids for
+    ArduPlane (module docstring: measured better there); calm air keeps auto (continuous), and a
+    scenario that names its turns keeps them."""
+    calm = load_scenario("scenarios/demo.yaml")
+    windy = load_scenario("scenarios/demo-crosswind.yaml")
+    assert calm.mission.options.turns == windy.mission.options.turns == "auto"
+    got = {
+        name: mm.mission_scenario(s, nav_params_for(s)).mission.options.turns
+        for name, s in (("calm", calm), ("windy", windy))
+    }
+    assert got == {"calm": "auto", "windy": "dubins"}
+    assert make_plan(mm.mission_scenario(calm, nav_params_for(calm))).mission.options.turns == (
+        "continuous"
+    )
+    pinned = dataclasses.replace(
+        windy,
+        mission=dataclasses.replace(
+            windy.mission,
+            options=dataclasses.replace(windy.mission.options, turns="continuous"),
+        ),
+    )
+    assert mm.mission_scenario(pinned, nav_params_for(pinned)).mission.options.turns == (
+        "continuous"
+    )
