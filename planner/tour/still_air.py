@@ -29,7 +29,16 @@ from planner.tour.nodes import HOME_HEADINGS, Nodes, segment_nodes
 
 
 def turn_sharpness(mission: Mission) -> float | None:
-    """The sharpness (1/m^2) of the mission's continuous-curvature turns; None for Dubins."""
+    """The sharpness (1/m^2) of the mission's continuous-curvature turns; None for Dubins.
+
+    ValueError for "auto": `planner.plan.plan` resolves it (`planner.plan.resolve_turns`) before
+    any method plans, and a method called directly with it would plan Dubins turns where
+    `plan` plans continuous ones."""
+    if mission.options.turns == "auto":
+        raise ValueError(
+            "PlannerOptions.turns 'auto' reached a planning method: resolve it first "
+            "(planner.plan.resolve_turns, as planner.plan.plan does)"
+        )
     if mission.options.turns != "continuous":
         return None
     af = mission.airframe

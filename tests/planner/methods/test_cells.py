@@ -187,3 +187,17 @@ def test_a_continuous_turn_that_enters_a_keep_out_takes_another_word():
     assert alt_len == pytest.approx(sum(q.length_m for q in alt))
     assert alt_len > sum(q.length_m for q in prims)
     assert any(q.sharpness_1pm2 != 0.0 for q in alt)  # still a continuous-curvature path
+
+
+def test_a_method_called_with_turns_auto_says_resolve_it_first():
+    """`turns: auto` is resolved by `planner.plan.plan`; a method called with it directly would
+    plan Dubins turns where plan() plans continuous ones, so it is refused with what to do."""
+    from planner.plan import resolve_turns
+
+    m = _mission(turns="auto")
+    with pytest.raises(ValueError, match="resolve_turns"):
+        plan_cells_detailed(m, refine_budget=0)
+    assert resolve_turns(m).options.turns == "continuous"
+    assert plan_cells_detailed(resolve_turns(m), refine_budget=0).plan.mission.options.turns == (
+        "continuous"
+    )
