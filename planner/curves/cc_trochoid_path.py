@@ -40,7 +40,7 @@ import numpy as np
 from planner.curves import ccturns
 from planner.curves.clothoid import clothoid_xy
 from planner.curves.trajectory import Primitive, PrimitiveKind
-from planner.curves.trochoid import GroundSamples
+from planner.curves.trochoid import GroundSamples, ground_samples
 
 _TWO_PI = 2.0 * math.pi
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(8)
@@ -122,22 +122,8 @@ class CCTrochoidPath:
         """The ground state at times t_s (clipped to [0, time_s]), vectorised."""
         t = np.clip(np.asarray(t_s, dtype=float).reshape(-1), 0.0, self.time_s)
         v = self.airspeed_mps
-        wx, wy = self.wind_enu_mps
         ax, ay, yaw, k = self._air_at(t)
-        gx, gy = v * np.cos(yaw) + wx, v * np.sin(yaw) + wy
-        gs = np.hypot(gx, gy)
-        rate = v * k
-        kappa = v * rate * (v + wx * np.cos(yaw) + wy * np.sin(yaw)) / gs**3
-        return GroundSamples(
-            t_s=t,
-            x_m=ax + wx * t,
-            y_m=ay + wy * t,
-            course_rad=np.arctan2(gy, gx),
-            groundspeed_mps=gs,
-            curvature_1pm=kappa,
-            air_yaw_rad=yaw,
-            air_turn_rate_radps=rate,
-        )
+        return ground_samples(t, ax, ay, yaw, v * k, v, self.wind_enu_mps)
 
     def _piece_times(self) -> list[tuple[float, float, bool]]:
         """(t_start, duration, turning) of every air primitive."""

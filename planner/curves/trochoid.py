@@ -298,6 +298,29 @@ class GroundSamples:
     air_turn_rate_radps: np.ndarray
 
 
+def ground_samples(t_s, ax_m, ay_m, air_yaw_rad, air_turn_rate_radps, v_mps, wind_enu_mps):
+    """The ground state of air-frame states at times t_s (arrays of one shape): the position
+    (air position + W t), course and ground speed of V e(psi) + W, and the ground curvature
+    kappa_g = V psi' (V + W . e(psi)) / |V e(psi) + W|^3 (module docstring)."""
+    wx, wy = wind_enu_mps
+    v, yaw = v_mps, air_yaw_rad
+    gx = v * np.cos(yaw) + wx
+    gy = v * np.sin(yaw) + wy
+    gs = np.hypot(gx, gy)
+    along = v + wx * np.cos(yaw) + wy * np.sin(yaw)  # V + W . e(psi)
+    kappa = v * air_turn_rate_radps * along / gs**3
+    return GroundSamples(
+        t_s=t_s,
+        x_m=ax_m + wx * t_s,
+        y_m=ay_m + wy * t_s,
+        course_rad=np.arctan2(gy, gx),
+        groundspeed_mps=gs,
+        curvature_1pm=kappa,
+        air_yaw_rad=yaw,
+        air_turn_rate_radps=air_turn_rate_radps,
+    )
+
+
 @dataclass(frozen=True)
 class TrochoidPath:
     """The minimum-time path: a Dubins word flown in the air frame, drifting with the wind.
@@ -357,21 +380,7 @@ class TrochoidPath:
                 ax[m] = px + v * (np.sin(yw) - math.sin(pyaw)) / om
                 ay[m] = py - v * (np.cos(yw) - math.cos(pyaw)) / om
             yaw[m], rate[m] = yw, om
-        gx = v * np.cos(yaw) + wx
-        gy = v * np.sin(yaw) + wy
-        gs = np.hypot(gx, gy)
-        along = v + wx * np.cos(yaw) + wy * np.sin(yaw)  # V + W . e(psi)
-        kappa = v * rate * along / gs**3
-        return GroundSamples(
-            t_s=t,
-            x_m=ax + wx * t,
-            y_m=ay + wy * t,
-            course_rad=np.arctan2(gy, gx),
-            groundspeed_mps=gs,
-            curvature_1pm=kappa,
-            air_yaw_rad=yaw,
-            air_turn_rate_radps=rate,
-        )
+        return ground_samples(t, ax, ay, yaw, rate, v, (wx, wy))
 
     def sample(self, dt_s: float) -> GroundSamples:
         """Samples at most dt_s apart, including both ends and every piece start."""

@@ -23,7 +23,7 @@ from planner.curves.trajectory import Primitive, Trajectory
 from planner.geometry.obstacles import ObstacleField
 from planner.result import PlanningError
 from planner.tour.nodes import HOME_HEADINGS, Nodes, node_pose
-from planner.tour.still_air import turn_path, turn_sharpness
+from planner.tour.still_air import run_ends, turn_path, turn_sharpness
 
 # Cost of a maneuver that cannot avoid a keep-out zone (m): larger than any real tour.
 INFEASIBLE_M = 1e7
@@ -46,21 +46,11 @@ def path_primitives(
 ) -> tuple[str, list[Primitive]] | None:
     """Run-out, Dubins path (shortest, or of `word`; continuous-curvature at sharpness
     `sigma_1pm2`), run-in; None if the word is infeasible."""
-    prims: list[Primitive] = []
-    ax, ay, ayaw = a_pose
-    bx, by, byaw = b_pose
-    if run_out and run > 0:
-        prims.append(Primitive(ax, ay, ayaw, run, 0.0, "maneuver", idx))
-        ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
-    if run_in and run > 0:
-        bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
-    path = turn_path((ax, ay, ayaw), (bx, by, byaw), r, word, sigma_1pm2)
+    ends, before, after = run_ends(run, a_pose, b_pose, run_out, run_in, idx)
+    path = turn_path(ends[:3], ends[3:], r, word, sigma_1pm2)
     if path is None:
         return None
-    prims.extend(path.primitives("maneuver", idx))
-    if run_in and run > 0:
-        prims.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", idx))
-    return path.word, prims
+    return path.word, [*before, *path.primitives("maneuver", idx), *after]
 
 
 def sample_xy(prims: list[Primitive], step_m: float) -> tuple[np.ndarray, np.ndarray]:
@@ -100,18 +90,9 @@ def _paths_by_length(ax, ay, ayaw, bx, by, byaw, r: float, sigma_1pm2: float | N
 
 def avoiding_maneuver(keepout, a_pose, b_pose, r, run, run_out, run_in, idx, sigma_1pm2=None):
     """(word, length) of the shortest maneuver that stays out of the keep-outs, or None."""
-    ax, ay, ayaw = a_pose
-    bx, by, byaw = b_pose
-    if run_out and run > 0:
-        ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
-    if run_in and run > 0:
-        bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
-    for path in _paths_by_length(ax, ay, ayaw, bx, by, byaw, r, sigma_1pm2):
-        prims = list(path.primitives("maneuver", idx))
-        if run_out and run > 0:
-            prims.insert(0, Primitive(*a_pose, run, 0.0, "maneuver", idx))
-        if run_in and run > 0:
-            prims.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", idx))
+    ends, before, after = run_ends(run, a_pose, b_pose, run_out, run_in, idx)
+    for path in _paths_by_length(*ends, r, sigma_1pm2):
+        prims = [*before, *path.primitives("maneuver", idx), *after]
         if not enters(keepout, prims):
             return path.word, float(sum(p.length_m for p in prims))
     return None

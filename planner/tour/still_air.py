@@ -118,12 +118,11 @@ def cost_matrix_2d(
     return full, (out_h, in_h)
 
 
-def _run_ends(nodes: Nodes, a_pose, b_pose, run_out: bool, run_in: bool, index: int):
-    """The maneuver's ends past the run-out and before the run-in straights (ax, ay, ayaw, bx,
-    by, byaw), and those straights' primitives (before, after)."""
+def run_ends(run: float, a_pose, b_pose, run_out: bool, run_in: bool, index: int):
+    """The maneuver's ends past the run-out and before the run-in straights of length `run`
+    (ax, ay, ayaw, bx, by, byaw), and those straights' primitives (before, after)."""
     ax, ay, ayaw = a_pose
     bx, by, byaw = b_pose
-    run = nodes.run_m
     before: list[Primitive] = []
     after: list[Primitive] = []
     if run_out and run > 0:
@@ -149,7 +148,7 @@ def maneuver_primitives(
     """Run-out straight, Dubins path, run-in straight from pose a (an exit) to pose b (an entry).
 
     Returns (the Dubins word, the primitives, zero-length pieces left out)."""
-    ends, before, after = _run_ends(nodes, a_pose, b_pose, run_out, run_in, index)
+    ends, before, after = run_ends(nodes.run_m, a_pose, b_pose, run_out, run_in, index)
     # a given word (headland turns, planner.methods.headland), else or where it is infeasible
     # the shortest
     path = None if word is None else turn_path(ends[:3], ends[3:], r, word, sigma_1pm2)
@@ -164,7 +163,7 @@ def shortest_maneuvers(
     """`maneuver_primitives` (run-out and run-in straights, the shortest path) of each pair
     (a_pose, b_pose) of `poses`, index 0: the Dubins paths of all pairs in one vectorised call
     (`planner.curves.dubins.shortest_paths`, the same paths)."""
-    parts = [_run_ends(nodes, a, b, True, True, 0) for a, b in poses]
+    parts = [run_ends(nodes.run_m, a, b, True, True, 0) for a, b in poses]
     if sigma_1pm2 is None:
         cols = list(zip(*(e for e, _, _ in parts), strict=True)) if parts else [()] * 6
         paths = dubins.shortest_paths(*cols, r)

@@ -82,6 +82,16 @@ def _signed_menger(x: np.ndarray, y: np.ndarray) -> np.ndarray:
         return np.where(den > 1e-12, 2.0 * (ax * by - ay * bx) / den, 0.0)
 
 
+def _every_base(s: np.ndarray, x: np.ndarray, y: np.ndarray, least: int):
+    """(x, y, s) of the samples about `_BASE_M` apart, or None when there are fewer than 7
+    samples or fewer than `least` of them."""
+    if s.size < 7:
+        return None
+    k = max(1, round(_BASE_M / max(float(np.median(np.diff(s))), 1e-9)))
+    xs, ys, ss = x[::k], y[::k], s[::k]
+    return None if ss.size < least else (xs, ys, ss)
+
+
 def _joint_steps(a: np.ndarray, closed: bool, problems: list[str]) -> float:
     """The largest curvature step between consecutive primitives (a problem above
     `JOINT_TOL_1PM`)."""
@@ -128,12 +138,10 @@ def check_continuity(
         )
     # on the samples themselves (exact points, about a metre apart): the Menger curvature, and
     # its rate between every other one
-    if s.size < 7:
+    sub = _every_base(s, x, y, 5)
+    if sub is None:
         return max_step, 0.0
-    k = max(1, round(_BASE_M / max(float(np.median(np.diff(s))), 1e-9)))
-    xs, ys, ss = x[::k], y[::k], s[::k]
-    if ss.size < 5:
-        return max_step, 0.0
+    xs, ys, ss = sub
     kap = _signed_menger(xs, ys)
     rate = np.abs(kap[2:] - kap[:-2]) / np.maximum(ss[3:-1] - ss[1:-3], 1e-9)
     max_rate = float(rate.max()) if rate.size else 0.0
@@ -194,12 +202,10 @@ def check_continuity_in_wind(
                 f"faster than the roll-rate bound {limit_1pm2:.4g} 1/m^2 (in the wind)"
             )
             break
-    if s.size < 7:
+    sub = _every_base(s, x, y, 6)
+    if sub is None:
         return max_step, 0.0
-    k = max(1, round(_BASE_M / max(float(np.median(np.diff(s))), 1e-9)))
-    xs, ys, ss = x[::k], y[::k], s[::k]
-    if ss.size < 6:
-        return max_step, 0.0
+    xs, ys, ss = sub
     vg, psi = wind_triangle(np.arctan2(np.diff(ys), np.diff(xs)), v, wx, wy)
     psi = np.unwrap(psi)
     tm = np.concatenate([[0.0], np.cumsum(np.diff(ss) / np.maximum(vg, 1e-9))])
