@@ -13,7 +13,9 @@ the range of closed loop / bare within single worker runs.
 - bare JSBSim: trimmed controls held, all steps in one `JSBSimPlant.step` call;
 - `JSBSimPlant.step` per 1/120 s: the controls written and the state read every step;
 - the closed loop: `sim.flight.loop.fly` on the demo scenario's plan (scenarios/demo.yaml) with
-  `params_for(airframe)`, JSBSim at 120 Hz, guidance at 60 Hz, log at 20 Hz, flown for --sim-s
+  `params_for(airframe)`, JSBSim at 120 Hz, guidance at the scenario's `sim.guidance_rate_hz`
+  (the default: 40 Hz, 60 Hz before issue 22's change; each tree flies its own), log at 20 Hz,
+  flown for --sim-s
   simulated seconds (the whole tour with --sim-s 720). Target: >= 0.45 of bare;
 - the MCAP log of that flight (`sim.pipeline.write_flight_log`, as every flight is): write time
   against the flight's own wall time. Target: <= 10 %. Also printed: the same log written
@@ -52,7 +54,6 @@ import time
 from pathlib import Path
 
 RATE_HZ = 120.0
-GUIDANCE_HZ = 60.0
 ROOT = Path(__file__).resolve().parent.parent
 DEMO = ROOT / "scenarios" / "demo.yaml"
 N_COMPARISON_RUNS = 2400  # reports/thesis/5.5.md: 400 variants x 2 settings x 3 methods
@@ -113,7 +114,7 @@ def closed_loop_and_log(sim_s: float) -> dict:
         p.trajectory,
         plant,
         params_for(scn.mission.airframe),
-        guidance_rate_hz=GUIDANCE_HZ,
+        guidance_rate_hz=float(scn.sim.guidance_rate_hz),
         log_rate_hz=20.0,
         timeout_s=sim_s,
     )

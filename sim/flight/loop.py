@@ -140,7 +140,7 @@ def _end_condition(
             f"{low_speed_s:.2f} s at {t_s:.2f} s"
         )
         return "stalled", reason
-    if t_s >= timeout_s:
+    if t_s >= timeout_s - 1e-9:  # the plant's clock is a sum of steps: 1.99999... is 2 s
         return "timed_out", f"flight time reached timeout_s = {timeout_s:.1f} s"
     return None
 
@@ -237,7 +237,7 @@ def fly(
     plant: Plant,
     params: AutopilotParams,
     *,
-    guidance_rate_hz: float = 60.0,
+    guidance_rate_hz: float = 40.0,
     log_rate_hz: float = 20.0,
     timeout_s: float | None = None,
     progress: Callable[[float, float], None] | None = None,
