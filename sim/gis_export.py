@@ -9,7 +9,9 @@ altitude of their top `top_amsl_m` and the planner's clearances `clearance_h_m` 
 `clearance_v_m`.
 
 - Coordinates: [lon, lat] or [lon, lat, alt] (RFC 7946 section 3.1.1; KML the same order),
-  through `sim.geo.geodesy.enu_to_geodetic` around the plan's origin.
+  through `sim.geo.geodesy.enu_to_geodetic_formulas` around the plan's origin (the exact
+  ECEF formulas, to well under a millimetre of PROJ's `enu_to_geodetic`, without importing
+  pyproj: every flight log writes this map).
 - Rings: closed (first position = last); exteriors counter-clockwise, holes clockwise (RFC 7946
   section 3.1.6, the right-hand rule; KML's reference asks the same of outer boundaries). The
   field is one Polygon with its holes as interior rings, and each hole is a Feature of its own.
@@ -24,8 +26,10 @@ altitude of their top `top_amsl_m` and the planner's clearances `clearance_h_m` 
 from __future__ import annotations
 
 import html
+import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -33,10 +37,12 @@ from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
 
 from planner.geometry.terrain import Terrain
-from sim.geo.geodesy import Origin, check_origin, enu_to_geodetic
+from sim.atomic import write_text
+from sim.geo.geodesy import Origin, check_origin, enu_to_geodetic_formulas
 from sim.scenario.model import Scenario
 
 XY = Sequence[Sequence[float]]
+TRACK_STEP = 10  # the map files' flown track keeps one log row in this many (2 Hz at 20 Hz)
 
 
 @dataclass(frozen=True)
@@ -135,7 +141,7 @@ def ring_lonlat(xy: XY, origin: Origin, clockwise: bool = False) -> list[list[fl
     """A closed ring [[lon, lat], ...] of an ENU polygon, counter-clockwise (or clockwise)."""
     ring = orient(Polygon(np.asarray(xy, dtype=float)), sign=-1.0 if clockwise else 1.0)
     pts = np.asarray(ring.exterior.coords, dtype=float)
-    lat, lon, _ = enu_to_geodetic(pts[:, 0], pts[:, 1], np.zeros(len(pts)), origin)
+    lat, lon, _ = enu_to_geodetic_formulas(pts[:, 0], pts[:, 1], np.zeros(len(pts)), origin)
     out = [[round(float(a), 9), round(float(b), 9)] for a, b in zip(lon, lat, strict=True)]
     out[-1] = list(out[0])
     return out
@@ -178,7 +184,7 @@ def segment_lines(plan_doc: Mapping[str, Any], origin: Origin) -> list[list[list
     out = []
     for s in plan_doc.get("segments") or []:
         a, b = s["start"], s["end"]
-        la, lo, _ = enu_to_geodetic([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], origin)
+        la, lo, _ = enu_to_geodetic_formulas([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], origin)
         alt = (origin[2] + float(a[2]), origin[2] + float(b[2]))
         out.append(
             [[round(float(lo[i]), 9), round(float(la[i]), 9), round(alt[i], 3)] for i in (0, 1)]
@@ -226,7 +232,7 @@ def path_feature(xyz: np.ndarray, origin: Origin, kind: str, name: str) -> dict[
     """A LineString Feature of ENU points (z above the datum) at origin alt + z, AMSL."""
     p = np.asarray(xyz, dtype=float).reshape(-1, 3)
     p = p[np.all(np.isfinite(p), axis=1)]
-    lat, lon, _ = enu_to_geodetic(p[:, 0], p[:, 1], p[:, 2], origin)
+    lat, lon, _ = enu_to_geodetic_formulas(p[:, 0], p[:, 1], p[:, 2], origin)
     coords = np.column_stack(
         [round_half_even(lon, 9), round_half_even(lat, 9), round_half_even(origin[2] + p[:, 2], 3)]
     ).tolist()
@@ -442,3 +448,25 @@ def kml_of_geojson(doc: Mapping[str, Any], name: str) -> str:
         parts.append(kml_placemark(str(props.get("name") or kind), style, geom, props))
     parts.append("</Document>\n</kml>\n")
     return "".join(parts)
+
+
+def write_map_files(
+    path: Path,
+    title: str,
+    log: Any,
+    doc: Mapping[str, Any],
+    gaps: Sequence[Mapping[str, Any]],
+    origin: Origin,
+) -> None:
+    """A flight's map for GIS tools beside its MCAP `path` (suffix .geojson, .kml; written
+    atomically): the features of `doc` (`flight_map_geojson`), the coverage `gaps` and the
+    flown track of the FlightLog `log` (`TRACK_STEP` rows apart, and the last)."""
+    n = len(log)
+    rows = np.unique(np.append(np.arange(0, n, TRACK_STEP), n - 1)) if n else []
+    xyz = np.column_stack([log.x_m, log.y_m, log.z_m])[rows]
+    feats = [*doc["features"], *gaps]
+    if len(xyz) >= 2:
+        feats.append(path_feature(xyz, origin, "flown track", "flown track"))
+    fc = {"type": "FeatureCollection", "features": feats}
+    write_text(path.with_suffix(".geojson"), json.dumps(fc, allow_nan=False) + "\n")
+    write_text(path.with_suffix(".kml"), kml_of_geojson(fc, title))

@@ -7,8 +7,10 @@ height. The conversion is PROJ's (through pyproj), a pipeline of two exact opera
 `+proj=cart` (geodetic -> Earth-centred Earth-fixed) and `+proj=topocentric` (ECEF -> the local
 tangent plane at the origin), inverted for ENU -> geodetic. The same two steps are written out
 here as well (`geodetic_to_ecef`, `ecef_to_geodetic`, `enu_basis`), as the independent check
-the tests compare PROJ with, and as `LocalFrame`, the scalar form the flight loop calls at every
-step (PROJ's per-call cost is tens of microseconds; this is about one):
+the tests compare PROJ with, as `enu_to_geodetic_formulas`, the conversion of the flight log's
+map and GIS files (`sim.gis_export`: a process that writes a log need not import pyproj, a
+tenth of a second), and as `LocalFrame`, the scalar form the flight loop calls at every step
+(PROJ's per-call cost is tens of microseconds; this is about one):
 
 - geodetic -> ECEF: X = (N + h) cos(phi) cos(lam), Y = (N + h) cos(phi) sin(lam),
   Z = (N (1 - e^2) + h) sin(phi), with the prime-vertical radius N = a / sqrt(1 - e^2 sin^2 phi)
@@ -216,6 +218,25 @@ def enu_to_geodetic(
         x.ravel(), y.ravel(), z.ravel(), direction=TransformDirection.INVERSE
     )
     return _out(x.shape, lat, lon, alt)
+
+
+def enu_to_geodetic_formulas(
+    x_m: np.ndarray | float,
+    y_m: np.ndarray | float,
+    z_m: np.ndarray | float,
+    origin: Origin = DEFAULT_ORIGIN,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`enu_to_geodetic` without PROJ: the same two exact steps written out (the module
+    docstring), ENU -> ECEF by the transposed tangent-plane rotation, X = o + R^T (e, n, u)
+    (`enu_basis`), then ECEF -> geodetic by Bowring's iteration (`ecef_to_geodetic`). Agrees
+    with PROJ to well under a millimetre (tests); for the flight log's map and GIS files,
+    whose one conversion is not worth pyproj's import (a tenth of a second a process)."""
+    rot, o = enu_basis(origin)
+    x, y, z = _shaped(x_m, y_m, z_m)
+    ex = o[0] + rot[0, 0] * x + rot[1, 0] * y + rot[2, 0] * z
+    ey = o[1] + rot[0, 1] * x + rot[1, 1] * y + rot[2, 1] * z
+    ez = o[2] + rot[1, 2] * y + rot[2, 2] * z  # rot[0, 2] (east's Z) is 0
+    return ecef_to_geodetic(ex, ey, ez)
 
 
 @functools.lru_cache(maxsize=16)

@@ -162,3 +162,51 @@ def test_local_frame_by_hand_one_arc_minute_north():
     x, y = frame.enu_xy(1.0 / 60.0, 0.0)
     assert abs(x) < 1e-9
     assert y == pytest.approx(1842.9, abs=0.01)
+
+
+@pytest.mark.parametrize(
+    ("origin", "enu"),
+    [
+        # Prague, the default origin: the origin, a field corner, 10 km out and 3 km up
+        (DEFAULT_ORIGIN, [(0.0, 0.0, 0.0), (250.0, -180.0, 35.0), (1e4, 1e4, 3e3)]),
+        # on the equator at the antimeridian: east of the origin crosses lon 180
+        ((0.0, 179.999, 0.0), [(500.0, 0.0, 0.0), (-1e4, 2e3, 120.0)]),
+        # Svalbard and near the pole, where latitude is ill-conditioned for naive formulas
+        ((78.2, 15.6, 40.0), [(5e4, -5e4, 10.0), (0.0, 0.0, -40.0)]),
+        ((89.99, -60.0, 0.0), [(1111.0, 0.0, 100.0), (-3e3, 2e3, 0.0)]),
+        # southern hemisphere, high origin, below the tangent plane
+        ((-33.9, 151.2, 1800.0), [(-2e4, 3e4, -500.0)]),
+    ],
+)
+def test_formulas_agree_with_proj_to_a_millimetre_at_hand_picked_points(origin, enu):
+    """The log's PROJ-free conversion (`enu_to_geodetic_formulas`) lands within 1 mm of PROJ's:
+    the distance between the two geodetic points, compared in ECEF metres."""
+    from sim.geo.geodesy import enu_to_geodetic_formulas, geodetic_to_ecef
+
+    x, y, z = np.array(enu, dtype=float).T
+    lat_p, lon_p, alt_p = enu_to_geodetic(x, y, z, origin)
+    lat_f, lon_f, alt_f = enu_to_geodetic_formulas(x, y, z, origin)
+    assert lat_f.shape == x.shape
+    gap_m = np.hypot.reduce(
+        np.subtract(geodetic_to_ecef(lat_f, lon_f, alt_f), geodetic_to_ecef(lat_p, lon_p, alt_p)),
+        axis=0,
+    )
+    assert float(gap_m.max()) < 1e-3
+    np.testing.assert_allclose(alt_f, alt_p, atol=1e-3)
+    # and the point really is (x, y, z) from the origin: PROJ's forward conversion
+    bx, by, bz = geodetic_to_enu(lat_f, lon_f, alt_f, origin)
+    np.testing.assert_allclose(np.column_stack([bx, by, bz]), np.array(enu), atol=1e-3)
+
+
+def test_formulas_broadcast_like_proj_and_refuse_a_bad_origin():
+    from sim.geo.geodesy import enu_to_geodetic_formulas
+
+    lat, lon, alt = enu_to_geodetic_formulas(np.zeros((2, 3)), 5.0, 0.0, DEFAULT_ORIGIN)
+    assert lat.shape == lon.shape == alt.shape == (2, 3)
+    # 5 m north: the latitude grows by 5 m over the meridian radius M = a (1 - e^2) / W^3
+    # (6.3747e6 m at 50.08 deg, 4.494e-5 deg); the longitude does not move
+    np.testing.assert_allclose(lat - DEFAULT_ORIGIN[0], 4.494e-5, rtol=1e-3)
+    np.testing.assert_allclose(lon, DEFAULT_ORIGIN[1], atol=1e-12)
+    np.testing.assert_allclose(alt, 0.0, atol=1e-5)
+    with pytest.raises(ValueError, match="latitude"):
+        enu_to_geodetic_formulas(0.0, 0.0, 0.0, (91.0, 0.0, 0.0))
