@@ -6,3 +6,5 @@ Layers, lowest first, each importing only from those below it (tests/meta/test_l
 `errors`, `atomic`, `paths`, `progress` < `geo` < `log` < `flight` < `scenario`, `evaluate` <
 `report`, `export` < `pipeline` < `regression` < `studies` < `cli`. See docs/architecture.md.
 """
+
+__version__ = "0.1.0"  # pyproject.toml's [project] version (tests/meta pin that they agree)

@@ -191,11 +191,12 @@ def _write_flight_logs(args: argparse.Namespace, scn, flight, out: Path, doc) ->
     logged enough to be read back, said in one line, then the interrupt goes on."""
     from sim.pipeline import write_flight_log, write_interrupted_log
 
+    maps = bool(getattr(args, "figures", False))
     if flight.status != "interrupted":
-        write_flight_log(out / "flight.mcap", scn, flight.log, doc)
+        write_flight_log(out / "flight.mcap", scn, flight.log, doc, map_files=maps)
         _write_tlog(args, scn, flight.log, out)
         return
-    if write_interrupted_log(out / "flight.mcap", scn, flight.log, doc):
+    if write_interrupted_log(out / "flight.mcap", scn, flight.log, doc, map_files=maps):
         _write_tlog(args, scn, flight.log, out)
         print(f"interrupted: wrote what was flown to {out / 'flight.mcap'}", file=sys.stderr)
     else:
@@ -244,7 +245,8 @@ def _print_run(metrics: dict, out: Path) -> None:
         f"{pl['length_m']:.0f} m, flown {fl['length_m']:.0f} m; cross-track RMS "
         f"{fl['xtrack_rms_m']:.2f} m"
     )
-    print(f"wrote {out}/report.md, metrics.json, plan.json, flight.mcap")
+    figs = ", the figures and map files" if metrics.get("figures") else ""
+    print(f"wrote {out}/report.md, metrics.json, plan.json, flight.mcap{figs}")
 
 
 def _print_mission_run(metrics: dict, out: Path) -> None:
@@ -268,10 +270,13 @@ def _print_mission_run(metrics: dict, out: Path) -> None:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from sim.pipeline import run_scenario
-    from sim.report.figures import load_pyplot
     from sim.scenario import load_scenario
 
-    load_pyplot()  # no import left to the interruptible part (sim.interrupts)
+    figures = bool(getattr(args, "figures", False)) or getattr(args, "mode", "") == "mission"
+    if figures:
+        from sim.report.figures import load_pyplot
+
+        load_pyplot()  # no import left to the interruptible part (sim.interrupts)
 
     if getattr(args, "learn_flights", None) is not None and args.mode != "mission":
         raise UserError("--learn-flights: the learning flights are mission mode's (--mode mission)")
@@ -286,8 +291,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         )
         _print_mission_run(metrics, out)
         return 0 if metrics["flown"]["status"] == "completed" else EXIT_FLIGHT
-    metrics = run_scenario(scn, out, progress=_progress_wanted(args))
-    _print_run(metrics, out)
+    metrics = run_scenario(scn, out, figures=figures, progress=_progress_wanted(args))
+    _print_run({**metrics, "figures": figures}, out)
     if getattr(args, "tlog", False):
         from sim.log.load import load_flight_log
 
@@ -349,7 +354,8 @@ def _add_scenario_commands(sub) -> None:
             "run",
             "plan, fly, evaluate and report",
             "Plan, fly and evaluate the coverage really achieved by the camera; writes "
-            "plan.json, flight.mcap, metrics.json and report.md with figures.",
+            "plan.json, flight.mcap, metrics.json and report.md (with --figures, its figures "
+            "too; `skysweep figures OUTDIR` draws them afterwards).",
             _cmd_run,
         ),
     ):
@@ -385,6 +391,17 @@ def _add_scenario_commands(sub) -> None:
                 "writes it)",
             )
         p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+        p.add_argument(
+            "--figures",
+            action="store_true",
+            help=(
+                "also draw plan.png and the report's figures (top_view.png, altitude.png, "
+                "errors.png; --mode mission draws its own always) and write the flight's map "
+                "for GIS tools (flight.geojson, flight.kml)"
+                if name == "run"
+                else "also write the flight's map for GIS tools (flight.geojson, flight.kml)"
+            ),
+        )
         p.add_argument(
             "--tlog",
             action="store_true",

@@ -27,6 +27,7 @@ from planner.geometry.obstacles import ObstacleField
 from planner.mission import Obstacle
 from planner.plan import plan
 from planner.result import CoveragePlan, PlanningError
+from sim import __version__
 from sim.atomic import write_text
 from sim.errors import UserError
 from sim.evaluate import (
@@ -236,17 +237,11 @@ def fly_trajectory(
 
 def software_metadata(scn: Scenario) -> dict[str, str]:
     """MCAP metadata of a flight: scenario name, sha256 and path, seed, software version."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        ver = version("skysweep")
-    except PackageNotFoundError:
-        ver = "unknown"
     md = {
         "scenario": scn.name,
         "scenario_sha256": scenario_digest(scn),
         "seed": str(scn.seed),
-        "software_version": ver,
+        "software_version": __version__,
     }
     if scn.path is not None:
         # where the attached scenario's relative files are (`sim.attached_scenario`)
@@ -255,21 +250,26 @@ def software_metadata(scn: Scenario) -> dict[str, str]:
 
 
 LAYOUT_NAME = "foxglove-layout.json"
-TRACK_STEP = 10  # the GeoJSON's flown track keeps one log row in this many (2 Hz at 20 Hz)
 
 
 MIN_LOG_ROWS = 2  # what `evaluate` needs of a log
 
 
 def write_interrupted_log(
-    path: Path, scn: Scenario, log: FlightLog, plan_doc: dict[str, Any] | None
+    path: Path,
+    scn: Scenario,
+    log: FlightLog,
+    plan_doc: dict[str, Any] | None,
+    *,
+    map_files: bool = True,
+    plan_json: str | None = None,
 ) -> bool:
-    """An interrupted flight's MCAP (`write_flight_log`), only when it logged the MIN_LOG_ROWS
-    rows `evaluate` needs: an interrupt before them leaves no file rather than one that cannot
-    be read back. Returns whether it was written."""
+    """An interrupted flight's MCAP (`write_flight_log`, with its `map_files` and `plan_json`),
+    only when it logged the MIN_LOG_ROWS rows `evaluate` needs: an interrupt before them
+    leaves no file rather than one that cannot be read back. Returns whether it was written."""
     if len(log) < MIN_LOG_ROWS:
         return False
-    write_flight_log(path, scn, log, plan_doc)
+    write_flight_log(path, scn, log, plan_doc, map_files=map_files, plan_json=plan_json)
     return True
 
 
@@ -279,6 +279,9 @@ def write_flight_log(
     log: FlightLog,
     plan_doc: dict[str, Any] | None,
     flown: CoverageResult | None = None,
+    *,
+    map_files: bool = True,
+    plan_json: str | None = None,
 ) -> None:
     """The flight as MCAP (Foxglove schemas; lossless FlightLog; written atomically): the one
     writer of `fly`, `run` and `run --mode mission`, so the same flight gives the same file.
@@ -289,14 +292,16 @@ def write_flight_log(
     is the same less those two messages. Beside it go `LAYOUT_NAME`, the Foxglove layout of
     this scenario (`sim.log.mcap.layout`: the map on its origin, zoomed to its field), and the
     same map for GIS tools as GeoJSON and KML (`path` with suffix .geojson, .kml): the features
-    of /geojson, the gaps included, and the flown track (`TRACK_STEP` rows apart, and the
-    last)."""
+    of /geojson, the gaps included, and the flown track (`sim.gis_export.write_map_files`),
+    with `map_files` (the most costly part of a log, for a plan of many points: not
+    for sweeps; `run` and `fly` with --figures). `plan_json`: the compact JSON of `plan_doc`,
+    plan.json's text (`sim.log.plan_io.write_plan_doc` returns it), attached as it is rather
+    than encoded again."""
     from sim.gis_export import (
         flight_map_geojson,
         gap_features,
-        kml_of_geojson,
-        path_feature,
         scenario_gis_scene,
+        write_map_files,
     )
     from sim.log.mcap.flight import write_flight_mcap
     from sim.log.mcap.layout import foxglove_layout
@@ -309,6 +314,7 @@ def write_flight_log(
         path,
         log,
         plan_doc=plan_doc,
+        plan_json=plan_json,
         field_xy=scn.mission.field_xy,
         obstacles=all_obstacles(scn),
         keep_out=[(h.polygon_xy, h.name) for h in scn.mission.holes if h not in barns],
@@ -322,16 +328,8 @@ def write_flight_log(
     )
     layout = foxglove_layout(origin[:2], scn.mission.field_xy)
     write_text(path.with_name(LAYOUT_NAME), json.dumps(layout, indent=2) + "\n")
-    rows = (
-        np.unique(np.append(np.arange(0, len(log), TRACK_STEP), len(log) - 1)) if len(log) else []
-    )
-    xyz = np.column_stack([log.x_m, log.y_m, log.z_m])[rows]
-    feats = [*doc["features"], *gaps]
-    if len(xyz) >= 2:
-        feats.append(path_feature(xyz, origin, "flown track", "flown track"))
-    fc = {"type": "FeatureCollection", "features": feats}
-    write_text(path.with_suffix(".geojson"), json.dumps(fc, allow_nan=False) + "\n")
-    write_text(path.with_suffix(".kml"), kml_of_geojson(fc, f"{scn.name}: {path.stem}"))
+    if map_files:
+        write_map_files(path, f"{scn.name}: {path.stem}", log, doc, gaps, origin)
 
 
 def flight_metrics(
@@ -512,14 +510,22 @@ def expect_failures(expect: dict[str, float], metrics: dict[str, Any]) -> list[s
 
 
 def run_scenario(
-    scn: Scenario, outdir: Path, *, report: bool = True, progress: bool = True
+    scn: Scenario,
+    outdir: Path,
+    *,
+    report: bool = True,
+    figures: bool = False,
+    progress: bool = True,
 ) -> dict[str, Any]:
     """Plan, fly, evaluate and report one scenario into `outdir`; returns the metrics.
 
-    `report`: also draw plan.png and write report.md with its figures (`skysweep run`). Sweeps,
-    the regression check and the studies pass False: plan.json, flight.mcap and metrics.json
-    only, since a figure costs about half a second a run and matplotlib's import a second a
-    worker."""
+    `report`: also write report.md (`skysweep run`). `figures` (`run --figures`): also draw
+    plan.png and the report's figures, and write the flight's map files (`write_map_files`);
+    a figure costs about half a second a run and matplotlib's import a second a process, the
+    map files a few 10 ms, so without it a run writes neither, and removes a plan.png it finds
+    (an earlier run's, of a plan this one has replaced). Sweeps, the regression check and the
+    studies pass `report=False` and no figures: plan.json, flight.mcap (with its Foxglove
+    layout) and metrics.json only."""
     from sim.log.plan_io import plan_to_dict, write_plan_doc
 
     outdir.mkdir(parents=True, exist_ok=True)
@@ -529,21 +535,34 @@ def run_scenario(
     timings["plan"] = time.perf_counter() - t0
     digest = scenario_digest(scn)
     plan_doc = plan_to_dict(p, scenario_sha256=digest, **plan_json_extras(scn))
-    write_plan_doc(plan_doc, outdir / "plan.json")
-    if report:
+    plan_json = write_plan_doc(plan_doc, outdir / "plan.json")
+    if figures:
         from sim.report.figures import plot_plan
 
         plot_plan(p, outdir / "plan.png")
+    else:
+        (outdir / "plan.png").unlink(missing_ok=True)
     flight = fly_trajectory(scn, p.trajectory, progress=progress)
     timings["fly"] = flight.wall_s
     if flight.status == "interrupted":
-        write_interrupted_log(outdir / "flight.mcap", scn, flight.log, plan_doc)
+        path = outdir / "flight.mcap"
+        write_interrupted_log(
+            path, scn, flight.log, plan_doc, map_files=figures, plan_json=plan_json
+        )
         raise KeyboardInterrupt
     t0 = time.perf_counter()
     run = evaluate_run(scn, p, flight)
     timings["evaluate"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    write_flight_log(outdir / "flight.mcap", scn, flight.log, plan_doc, run.flown)
+    write_flight_log(
+        outdir / "flight.mcap",
+        scn,
+        flight.log,
+        plan_doc,
+        run.flown,
+        map_files=figures,
+        plan_json=plan_json,
+    )
     timings["log"] = time.perf_counter() - t0
     metrics = run.metrics()  # the edge: from here on the report is its metrics.json form
     if scn.mission.terrain is not None:
@@ -561,6 +580,7 @@ def run_scenario(
             flown_cov=run.flown,
             metrics=clean_metrics(metrics),
             flight_status=flight.status,
+            figures=figures,
         )
         timings["report"] = time.perf_counter() - t0
     metrics["timings_s"] = timings

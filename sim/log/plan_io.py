@@ -246,10 +246,14 @@ def write_plan_json(
     write_plan_doc(doc, path)
 
 
-def write_plan_doc(doc: Mapping[str, Any], path: str | os.PathLike) -> None:
+def write_plan_doc(doc: Mapping[str, Any], path: str | os.PathLike) -> str:
     """Write a plan document (`plan_to_dict`'s) to `path` atomically, as `write_plan_json`
-    does: for a caller that keeps the document (the flight log attaches it)."""
-    write_text(path, json.dumps(doc, separators=(",", ":")) + "\n")
+    does: for a caller that keeps the document (the flight log attaches it); returns its
+    compact JSON, the file's text less the newline (what the log attaches: not encoded
+    twice)."""
+    text = json.dumps(doc, separators=(",", ":"))
+    write_text(path, text + "\n")
+    return text
 
 
 def read_plan_json(path: str | os.PathLike) -> dict[str, Any]:

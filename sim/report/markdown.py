@@ -127,9 +127,11 @@ def render_markdown(
     flight_status: str,
     metrics: Mapping[str, Any],
     figures: Sequence[tuple[str, str]] = (),
+    no_figures: str | None = None,
 ) -> str:
     """The text of report.md: header, planned-against-flown table, timings and other metrics,
-    then the figures (alt text, relative link). `metrics` as described in `write_report`."""
+    then the figures (alt text, relative link), or without any, the line `no_figures` says
+    under the Figures heading. `metrics` as described in `write_report`."""
     if not isinstance(metrics, Mapping):
         raise ValueError(f"metrics must be a dict, got {type(metrics).__name__}")
     for k in ("planned", "flown", "timings_s"):
@@ -160,6 +162,8 @@ def render_markdown(
         out += ["", "## Figures"]
         for alt, name in figures:
             out += ["", f"### {alt}", "", f"![{alt}]({name})"]
+    elif no_figures:
+        out += ["", "## Figures", "", no_figures]
     return "\n".join(out) + "\n"
 
 

@@ -1,11 +1,12 @@
-"""Write the report of a run: report.md next to its three figures.
+"""Write the report of a run: report.md, next to its three figures when they are asked for.
 
 The report puts the planned and the flown run side by side the way the thesis evaluates its
 tours (000_1dbc527427ca7ccc, ch. 5; see `sim.report.markdown` and `sim.report.figures`):
-`write_report` draws the top view, the altitude profile and the path-following errors, fills
-in the metrics the caller did not give from the plan, the log and the coverage results, and
-writes report.md. Every file is written atomically (`sim.atomic`) and the same inputs give the
-same bytes.
+`write_report` draws the top view, the altitude profile and the path-following errors (with
+`figures`: `skysweep run --figures`, `skysweep figures`; a second of matplotlib, so not by
+default), fills in the metrics the caller did not give from the plan, the log and the coverage
+results, and writes report.md. Every file is written atomically (`sim.atomic`) and the same
+inputs give the same bytes.
 """
 
 from __future__ import annotations
@@ -31,6 +32,16 @@ TOP_VIEW_PNG = "top_view.png"
 ALTITUDE_PNG = "altitude.png"
 ERRORS_PNG = "errors.png"
 REPORT_MD = "report.md"
+FIGURES = (
+    ("Top view: flown coverage, gaps and tracks", TOP_VIEW_PNG),
+    ("Altitude profile and obstacle tops", ALTITUDE_PNG),
+    ("Path-following errors", ERRORS_PNG),
+)
+# report.md's Figures section when they were not drawn: how to get them
+NO_FIGURES = (
+    "Not drawn (a second of matplotlib a run): `skysweep figures` on this run's folder draws "
+    "them from its plan.json and flight.mcap, `skysweep run --figures` with the run."
+)
 
 
 def _defaults(
@@ -67,9 +78,11 @@ def write_report(
     flown_cov: CoverageResult | None,
     metrics: Mapping[str, Any],
     flight_status: str,
+    figures: bool = True,
 ) -> Path:
-    """Write the run report into `outdir` (created if missing): top_view.png, altitude.png,
-    errors.png and report.md, and return the path of report.md.
+    """Write the run report into `outdir` (created if missing): report.md, and with `figures`
+    top_view.png, altitude.png and errors.png, which it then links (without, it says how to
+    draw them: `NO_FIGURES`); return the path of report.md.
 
     `metrics` is a nested dict {"planned": {...}, "flown": {...}, "timings_s": {...}, ...}:
     known keys (length_m, coverage as a 0..1 share, gap_area_m2, xtrack_rms_m, xtrack_max_m,
@@ -86,9 +99,12 @@ def write_report(
     if out.exists() and not out.is_dir():
         raise ValueError(f"outdir {str(out)!r} exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
-    plot_top_view(plan, log, flown_cov, out / TOP_VIEW_PNG, planned_cov=planned_cov, title=title)
-    plot_altitude_profile(plan, log, out / ALTITUDE_PNG)
-    plot_errors(log, out / ERRORS_PNG, plan=plan)
+    if figures:
+        plot_top_view(
+            plan, log, flown_cov, out / TOP_VIEW_PNG, planned_cov=planned_cov, title=title
+        )
+        plot_altitude_profile(plan, log, out / ALTITUDE_PNG)
+        plot_errors(log, out / ERRORS_PNG, plan=plan)
 
     d_planned, d_flown = _defaults(plan, log, planned_cov, flown_cov)
     merged = dict(metrics)
@@ -101,11 +117,8 @@ def write_report(
         title=title,
         flight_status=flight_status,
         metrics=merged,
-        figures=(
-            ("Top view: flown coverage, gaps and tracks", TOP_VIEW_PNG),
-            ("Altitude profile and obstacle tops", ALTITUDE_PNG),
-            ("Path-following errors", ERRORS_PNG),
-        ),
+        figures=FIGURES if figures else (),
+        no_figures=None if figures else NO_FIGURES,
     )
     path = out / REPORT_MD
     write_text(path, text)

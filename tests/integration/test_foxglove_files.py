@@ -46,8 +46,9 @@ def runs(tmp_path_factory):
     d = tmp_path_factory.mktemp("foxglove")
     scn = d / "pond-barn.yaml"
     scn.write_text(SCENARIO)
-    assert main(["fly", str(scn), "-o", str(d / "fly"), "-q"]) == 0
-    assert main(["run", str(scn), "-o", str(d / "run"), "-q"]) == 0
+    # --figures: the map files (flight.geojson, flight.kml) too
+    assert main(["fly", str(scn), "-o", str(d / "fly"), "-q", "--figures"]) == 0
+    assert main(["run", str(scn), "-o", str(d / "run"), "-q", "--figures"]) == 0
     return d
 
 

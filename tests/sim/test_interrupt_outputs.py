@@ -100,14 +100,8 @@ def test_interrupted_flight_saves_what_was_flown(tmp_path: Path, sig) -> None:
     rc, err = _interrupt(["fly", str(DEMO), "-o", str(out), "-q"], "flight-row#50", sig, tmp_path)
     _check_interrupted(rc, err, out)
     assert "interrupted: wrote what was flown to" in err, err
-    assert _files(out) == {
-        "plan.json",
-        "plan.png",
-        "flight.mcap",
-        "foxglove-layout.json",
-        "flight.geojson",
-        "flight.kml",
-    }
+    # no map files: `fly` writes them with --figures only
+    assert _files(out) == {"plan.json", "plan.png", "flight.mcap", "foxglove-layout.json"}
     from sim.log.mcap.reading import read_flight_mcap
 
     lg = read_flight_mcap(out / "flight.mcap")

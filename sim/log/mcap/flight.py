@@ -21,7 +21,8 @@ Metadata records: `skysweep` (the caller's `metadata` plus `software_version`, `
 when known, the origin, `start_time_utc` and `start_time_ns`), `skysweep.flightlog`
 (`format`, `columns`, `n_rows`, `status` "complete" or "interrupted: <exception>",
 `meta_json` = the FlightLog's meta dict as JSON).
-Attachments: `scenario.yaml` (the scenario text) and `plan.json` (the plan document).
+Attachments: `scenario.yaml` (the scenario text) and `plan.json` (the plan document as compact
+JSON: the caller's `plan_json` when it has that text, plan.json's, else encoded here).
 
 Encoding (issue 6: logging must cost well under 20 % of the flight's wall time). The four
 per-row messages are not built as protobuf objects: numpy writes their wire format and the MCAP
@@ -50,11 +51,9 @@ outright leaves it with every chunk finished so far, readable with
 from __future__ import annotations
 
 import datetime as dt
-import functools
 import json
 import os
 import secrets
-import subprocess
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -92,39 +91,12 @@ from sim.log.mcap.telemetry import (
     telemetry_descriptor_set,
 )
 from sim.log.mcap.wire import encode_rows, single_record
+from sim.log.provenance import git_revision, software_version
 
 _MAX_T_NS = 2**53  # flight_time_ns is a double: exact below this (104 days)
 
 
 # --------------------------------------------------------------------------- helpers
-
-
-@functools.lru_cache(maxsize=1)
-def software_version() -> str:
-    """The installed skysweep package's version ("0.1.0" when it is not installed)."""
-    try:
-        from importlib.metadata import version
-
-        return version("skysweep")
-    except Exception:
-        return "0.1.0"
-
-
-@functools.lru_cache(maxsize=1)
-def git_revision() -> str | None:
-    """HEAD of the repository this module lives in, None when unknown."""
-    try:
-        out = subprocess.run(
-            ["git", "-C", str(Path(__file__).resolve().parent), "rev-parse", "HEAD"],
-            capture_output=True,
-            text=True,
-            timeout=5,
-            check=False,
-        )
-    except (OSError, subprocess.SubprocessError):
-        return None
-    rev = out.stdout.strip()
-    return rev if out.returncode == 0 and len(rev) == 40 else None
 
 
 # --------------------------------------------------------------------------- writer
@@ -204,6 +176,7 @@ class FlightMcapWriter:
         path: str | os.PathLike,
         *,
         plan_doc: Mapping[str, Any] | None = None,
+        plan_json: str | None = None,
         field_xy: Sequence[Sequence[float]] | np.ndarray | None = None,
         obstacles: Sequence[Obstacle] = (),
         keep_out: Sequence[tuple[Sequence[Sequence[float]], str]] = (),
@@ -283,8 +256,9 @@ class FlightMcapWriter:
                     "scenario.yaml", "application/yaml", scenario_text.encode("utf-8")
                 )
             if self._plan_doc is not None:
-                data = json.dumps(self._plan_doc, separators=(",", ":")).encode("utf-8")
-                self._m.add_attachment("plan.json", "application/json", data)
+                if plan_json is None:
+                    plan_json = json.dumps(self._plan_doc, separators=(",", ":"))
+                self._m.add_attachment("plan.json", "application/json", plan_json.encode("utf-8"))
             self._f.flush()
         except BaseException:
             self._f.close()
@@ -537,6 +511,7 @@ def write_flight_mcap(
     log: FlightLog,
     *,
     plan_doc: Mapping[str, Any] | None = None,
+    plan_json: str | None = None,
     field_xy: Sequence[Sequence[float]] | np.ndarray | None = None,
     obstacles: Sequence[Obstacle] = (),
     keep_out: Sequence[tuple[Sequence[Sequence[float]], str]] = (),
@@ -553,6 +528,7 @@ def write_flight_mcap(
     with FlightMcapWriter(
         path,
         plan_doc=plan_doc,
+        plan_json=plan_json,
         field_xy=field_xy,
         obstacles=obstacles,
         keep_out=keep_out,
