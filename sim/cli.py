@@ -29,6 +29,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from sim.cli_figures import add_figures_command
 from sim.cli_plans import add_evaluate_and_export
 from sim.errors import UserError, describe_oserror, write_crash_log
 from sim.outdir import OutputFolder
@@ -40,6 +41,8 @@ the plans are flyable.
   skysweep plan SCENARIO.yaml -o OUTDIR    plan the tour: OUTDIR/plan.json, plan.png
   skysweep fly SCENARIO.yaml -o OUTDIR     plan (or reuse OUTDIR/plan.json) and fly it in JSBSim
   skysweep run SCENARIO.yaml -o OUTDIR     plan, fly, evaluate coverage, write report.md
+                                           (--figures: with its figures and map files)
+  skysweep figures OUTDIR                  draw a run's figures and map files afterwards
   skysweep check scenarios/regression      fly the regression scenarios against the baseline
   skysweep sweep SWEEP.yaml                run a parameter sweep (docs/sweeps.md)
   skysweep evaluate FLIGHT.mcap --scenario SCENARIO.yaml  coverage of a recorded flight
@@ -450,6 +453,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_scenario_commands(sub)
+    add_figures_command(sub)
     _add_check_and_sweep(sub)
     add_evaluate_and_export(sub)
     return ap

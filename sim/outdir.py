@@ -130,8 +130,9 @@ class OutputFolder:
             with contextlib.suppress(OSError):
                 self.folder.rmdir()
 
-    def take(self, folder: Path) -> None:
-        """Create and lock `folder`, and remove the earlier run's results (module docstring)."""
+    def take(self, folder: Path, *, fresh: bool = True) -> None:
+        """Create and lock `folder`, and remove the earlier run's results (module docstring),
+        unless not `fresh` (`skysweep figures`, which draws from them)."""
         if self.lock is not None:
             raise RuntimeError("an output folder is already taken")
         if folder.is_symlink() and not folder.exists():
@@ -147,4 +148,5 @@ class OutputFolder:
         self.folder = folder
         folder.mkdir(parents=True, exist_ok=True)
         self.lock = lock_folder(folder)
-        remove_stale(folder)
+        if fresh:
+            remove_stale(folder)

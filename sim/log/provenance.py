@@ -3,7 +3,7 @@
 Every flight MCAP records them (`sim.log.mcap.flight`: metadata `software_version`,
 `git_revision`). Both are looked up cheaply, since a sweep writes thousands of logs and a
 short flight's log is dominated by fixed costs (issue 22): the version is the constant
-`sim.__version__` (pyproject.toml's; a test pins that they agree), not `importlib.metadata`,
+`__version__` of `sim` (pyproject.toml's; a test pins that they agree), not `importlib.metadata`,
 whose import alone costs ~25 ms; the revision is read from the repository's own files, as git
 keeps them (git-repository-layout(5): `HEAD`, a loose ref under `refs/`, or a line of
 `packed-refs`; a worktree's `.git` file naming its git directory, whose `commondir` holds the
@@ -20,7 +20,7 @@ from sim import __version__
 
 
 def software_version() -> str:
-    """skysweep's version (`sim.__version__`, pyproject.toml's; a test pins that they agree):
+    """skysweep's version (`__version__` of `sim`, pyproject.toml's; a test pins that they agree):
     a constant, not `importlib.metadata`, whose import alone costs a flight log ~25 ms."""
     return __version__
 

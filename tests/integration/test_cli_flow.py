@@ -1,6 +1,7 @@
 """The user's flow end to end: run -> report, MCAP -> evaluate, plan -> export."""
 
 import json
+import shutil
 from pathlib import Path
 
 import pytest
@@ -21,8 +22,12 @@ def run_dir(tmp_path_factory):
     return out
 
 
+FIGURES = ("plan.png", "top_view.png", "altitude.png", "errors.png")
+MAPS = ("flight.geojson", "flight.kml")
+
+
 def test_run_writes_every_output(run_dir):
-    for name in ("plan.json", "plan.png", "flight.mcap", "metrics.json", "report.md"):
+    for name in ("plan.json", "flight.mcap", "metrics.json", "report.md"):
         assert (run_dir / name).stat().st_size > 0, name
     m = json.loads((run_dir / "metrics.json").read_text())
     for key in ("length_m", "coverage"):
@@ -31,8 +36,46 @@ def test_run_writes_every_output(run_dir):
         assert m["flown"][key] is not None, key
     assert m["flown"]["status"] == "completed"
     assert abs(m["flown"]["coverage"] - m["planned"]["coverage"]) < 0.03
+    # no figures unless asked: none drawn, none linked, report.md says how to draw them
+    assert not [n for n in (*FIGURES, *MAPS) if (run_dir / n).exists()]
     report = (run_dir / "report.md").read_text()
-    assert "top_view.png" in report and "altitude.png" in report
+    assert ".png" not in report and "`skysweep figures`" in report
+
+
+def test_figures_afterwards_are_those_of_run_with_figures(run_dir, tmp_path, capsys):
+    """`skysweep figures RUN_DIR` draws, from the folder, the very files `run --figures`
+    writes (the same bytes: figures, map files, report.md linking the figures), and leaves
+    the flight and its metrics as they were."""
+    later = tmp_path / "later"
+    shutil.copytree(run_dir, later)
+    kept = {n: (later / n).read_bytes() for n in ("flight.mcap", "metrics.json", "plan.json")}
+    assert main(["figures", str(later)]) == 0
+    with_run = tmp_path / "with-run"
+    assert main(["run", SCN, "-o", str(with_run), "-q", "--figures"]) == 0
+    for name in (*FIGURES, *MAPS, "report.md"):
+        assert (later / name).read_bytes() == (with_run / name).read_bytes(), name
+    assert {n: (later / n).read_bytes() for n in kept} == kept
+    report = (later / "report.md").read_text()
+    assert all(f"({n})" in report for n in FIGURES[1:])
+    # a later run without figures removes them (they would describe another flight)
+    assert main(["run", SCN, "-o", str(with_run), "-q"]) == 0
+    assert not [n for n in (*FIGURES, *MAPS) if (with_run / n).exists()]
+
+
+def test_figures_of_a_folder_that_does_not_hold_the_run_are_refused(run_dir, tmp_path, capsys):
+    assert main(["figures", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no flight.mcap here" in err
+    moved = tmp_path / "moved"
+    shutil.copytree(run_dir, moved)
+    doc = json.loads((moved / "plan.json").read_text())
+    doc["trajectory"][5][0] += 1.0  # not the plan the flight carries
+    (moved / "plan.json").write_text(json.dumps(doc))
+    capsys.readouterr()
+    assert main(["figures", str(moved)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "not the plan flight.mcap was flown with" in err
+    assert not (moved / "top_view.png").exists()
 
 
 def test_mcap_uses_foxglove_schemas_and_evaluates_alone(run_dir, capsys):

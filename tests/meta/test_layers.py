@@ -60,7 +60,7 @@ SIM_LAYERS: tuple[tuple[str, ...], ...] = (
     ("sim.mission_mode",),
     ("sim.regression",),
     ("sim.studies",),
-    ("sim.cli", "sim.cli_plans"),
+    ("sim.cli", "sim.cli_plans", "sim.cli_figures"),
 )
 
 # Foreign library -> the one module (or package, ending in ".") of planner/sim that imports it.
