@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Set up the project's virtual environment and run its jobs (stdlib only).
 
-    python3 dev.py demo    set up .venv, then plan, fly and evaluate scenarios/demo.yaml
+    python3 dev.py demo    set up .venv, then plan, fly, evaluate and draw scenarios/demo.yaml
     python3 dev.py test    set up .venv, then ruff check, ruff format --check and the tests
     python3 dev.py bench   set up .venv, then run the benchmarks
 
@@ -50,7 +50,8 @@ def main(argv: list[str]) -> int:
         return 0 if job == "help" else 2
     setup()
     if job == "demo":
-        run(BIN / "skysweep", "run", "scenarios/demo.yaml", "-o", "runs/demo")
+        # --figures: the demo's report shows its pictures (a run draws none unless asked)
+        run(BIN / "skysweep", "run", "scenarios/demo.yaml", "-o", "runs/demo", "--figures")
     elif job == "test":
         run(BIN / "ruff", "check", ".")
         run(BIN / "ruff", "format", "--check", ".")
