@@ -15,16 +15,19 @@ the range of closed loop / bare within single worker runs.
 - the closed loop: `sim.flight.loop.fly` on the demo scenario's plan (scenarios/demo.yaml) with
   `params_for(airframe)`, JSBSim at 120 Hz, guidance at 60 Hz, log at 20 Hz, flown for --sim-s
   simulated seconds (the whole tour with --sim-s 720). Target: >= 0.45 of bare;
-- the MCAP log of that flight (`sim.pipeline.write_flight_log`, as every flight is): write time
-  against the flight's own wall time. Target: <= 10 %. Also printed: the same log written
-  again in the process (the imports of the MCAP stack and the git revision paid: what each
-  later flight of a sweep worker pays) and the rows alone (the plan's geometry, the map and the
-  GIS files, a fixed cost of a few 10 ms, left out);
+- the MCAP log of that flight (`sim.pipeline.write_flight_log`, as `run` and a sweep's runs
+  write it: plan.json written first, not timed, its text attached, no GeoJSON/KML map files;
+  a reference tree without those options writes it as its own `run` did, map files and
+  all): write time against the flight's own wall time. Target: <= 10 %. Also printed: the
+  same log written again in the process (the imports of the MCAP stack and the git revision
+  paid: what each later flight of a sweep worker pays), again with the map files (`run
+  --figures`), and the rows alone (the plan's geometry, the map and the GIS files left out);
 - `skysweep run scenarios/demo.yaml` end to end in a worker pinned to one core, timed from the
   worker's start (the interpreter started; imports included, from bytecode compiled beforehand
   as an installed package's is: with PYTHONDONTWRITEBYTECODE=1, which this machine sets, every
   start compiles the project's ~100 modules again, a few tenths of a second; --cold keeps
-  that). Target: < 3 s;
+  that). Target: < 3 s. Also printed, not a target: `run --figures` (the report's PNGs and
+  the map files; a tree without the option draws them in every `run`);
 - the 5.5 comparison (sim.studies.reference_comparison, 2400 flights) on two workers, from a
   sample: every --sweep-every-th variant of both sweeps (2 variants x 3 methods x 2 sweeps = 12
   runs at 200), fresh folders, scaled to 2400 runs. Target: < 45 min. --sweep-every 0 skips it;
@@ -40,6 +43,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import inspect
 import io
 import json
 import math
@@ -101,7 +105,7 @@ def closed_loop_and_log(sim_s: float) -> dict:
     from sim.flight.autopilot.x8 import params_for
     from sim.flight.jsbsim_plant import JSBSimPlant
     from sim.flight.loop import fly
-    from sim.log.plan_io import plan_to_dict
+    from sim.log.plan_io import plan_to_dict, write_plan_doc
     from sim.pipeline import write_flight_log
     from sim.scenario import load_scenario
 
@@ -119,17 +123,28 @@ def closed_loop_and_log(sim_s: float) -> dict:
     )
     fly_s = clock() - t0
     doc = plan_to_dict(p)
+    # as `run` writes it (and a sweep's run, `run_scenario`): plan.json first (not timed), its
+    # text attached, no map files; a tree without those options writes the log its `run` did
+    params = inspect.signature(write_flight_log).parameters
+    as_run = {"map_files": False} if "map_files" in params else {}
     with tempfile.TemporaryDirectory() as d:
+        text = write_plan_doc(doc, Path(d) / "plan.json")
+        if "plan_json" in params:
+            as_run["plan_json"] = text
         path = Path(d) / "flight.mcap"
         t0 = clock()
-        write_flight_log(path, scn, res.log, doc)
+        write_flight_log(path, scn, res.log, doc, **as_run)
         log_s = clock() - t0
         size = path.stat().st_size
         # the same again: what each later flight of a process (a sweep worker's) pays, the
         # imports and the git revision done
         t0 = clock()
-        write_flight_log(Path(d) / "again.mcap", scn, res.log, doc)
+        write_flight_log(Path(d) / "again.mcap", scn, res.log, doc, **as_run)
         again_s = clock() - t0
+        # with the GeoJSON / KML map files (`run --figures`; every run before issue 22)
+        t0 = clock()
+        write_flight_log(Path(d) / "maps.mcap", scn, res.log, doc, **{**as_run, "map_files": True})
+        maps_s = clock() - t0
         # the rows alone: the MCAP of the log without plan, scene geometry, map or GIS files
         from sim.log.mcap.flight import write_flight_mcap
 
@@ -143,6 +158,7 @@ def closed_loop_and_log(sim_s: float) -> dict:
         "rows": len(res.log),
         "log_s": log_s,
         "log_again_s": again_s,
+        "log_maps_s": maps_s,
         "log_rows_s": rows_s,
         "log_mb": size / 1e6,
     }
@@ -168,15 +184,20 @@ def speed_worker(sim_s: float) -> dict:
     }
 
 
-def run_worker(_sim_s: float) -> dict:
-    """`skysweep run scenarios/demo.yaml` in this process, pinned to one core, from here."""
+def run_worker(figures: float) -> dict:
+    """`skysweep run scenarios/demo.yaml` in this process, pinned to one core, from here; with
+    `figures` 1, `run --figures` (rc 2, no figures, in a tree without that option)."""
     t0 = clock()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     from sim.cli import main
 
+    extra = ["--figures"] if figures else []
     with tempfile.TemporaryDirectory() as d, contextlib.redirect_stdout(io.StringIO()):
-        rc = main(["run", str(DEMO), "-o", str(Path(d) / "demo"), "-q"])
+        try:
+            rc = main(["run", str(DEMO), "-o", str(Path(d) / "demo"), "-q", *extra])
+        except SystemExit as e:  # argparse: an option this tree does not have
+            return {"rc": int(e.code or 0), "time_s": math.nan, "timings_s": {}}
         timings = json.loads((Path(d) / "demo" / "metrics.json").read_text())["timings_s"]
     return {"rc": rc, "time_s": clock() - t0, "timings_s": timings}
 
@@ -329,6 +350,7 @@ def print_speed(label: str, samples: list[dict], unit: str) -> dict[str, float]:
     )
     for key, what in (
         ("log_again_s", "the same log again (a process's later flights)"),
+        ("log_maps_s", "again, with the GeoJSON/KML map files"),
         ("log_rows_s", "its rows alone (no plan, map, GIS files)"),
     ):
         t = min(s["loop"].get(key, math.nan) for s in samples)
@@ -413,10 +435,12 @@ def main(argv: list[str] | None = None) -> None:
             warm_bytecode(tree)
         speed: dict[str, list[dict]] = {k: [] for k in trees}
         runs: dict[str, list[dict]] = {k: [] for k in trees}
+        with_figures: dict[str, list[dict]] = {k: [] for k in trees}
         for _ in range(max(1, args.repeat)):
             for label, tree in trees.items():  # alternating: the same machine state for both
                 speed[label].append(measure(tree, "speed", args.sim_s, args.clock, args.cold))
                 runs[label].append(measure(tree, "run", 0.0, args.clock, args.cold))
+                with_figures[label].append(measure(tree, "run", 1.0, args.clock, args.cold))
         figures: dict[str, dict[str, float]] = {}
         for label in trees:
             figures[label] = print_speed(label, speed[label], args.clock)
@@ -428,6 +452,9 @@ def main(argv: list[str] | None = None) -> None:
                 f"{args.clock} (exit {r['rc']}; its own wall timings: {parts}; the rest is "
                 "imports and files)"
             )
+            f = min(with_figures[label], key=lambda d: d["time_s"])
+            if f["rc"] != 2:
+                print(f"  skysweep run demo.yaml --figures: {f['time_s']:.2f} s {args.clock}")
         for label, tree in trees.items() if args.sweep_every > 0 else ():
             s = measure(tree, "sweep", float(args.sweep_every), args.clock, args.cold)
             per_run = (s["wall_s"] if args.clock == "wall" else s["cpu_s"] / 2.0) / s["runs"]
