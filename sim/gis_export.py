@@ -39,6 +39,7 @@ from shapely.geometry.polygon import orient
 from planner.geometry.terrain import Terrain
 from sim.atomic import write_text
 from sim.geo.geodesy import Origin, check_origin, enu_to_geodetic_formulas
+from sim.log.fixed_json import fixed_point_positions
 from sim.scenario.model import Scenario
 
 XY = Sequence[Sequence[float]]
@@ -228,16 +229,41 @@ def geojson_dict(
     return {"type": "FeatureCollection", "features": feats}
 
 
-def path_feature(xyz: np.ndarray, origin: Origin, kind: str, name: str) -> dict[str, Any]:
-    """A LineString Feature of ENU points (z above the datum) at origin alt + z, AMSL."""
+_PATH_ALTITUDE = "origin alt + z (m AMSL)"
+
+
+def path_positions(xyz: np.ndarray, origin: Origin) -> np.ndarray:
+    """(n, 3) [lon, lat, alt] of the finite ENU points (z above the datum), at origin alt + z
+    AMSL, rounded to 9 decimals of a degree (0.1 mm) and to the millimetre."""
     p = np.asarray(xyz, dtype=float).reshape(-1, 3)
     p = p[np.all(np.isfinite(p), axis=1)]
     lat, lon, _ = enu_to_geodetic_formulas(p[:, 0], p[:, 1], p[:, 2], origin)
-    coords = np.column_stack(
+    return np.column_stack(
         [round_half_even(lon, 9), round_half_even(lat, 9), round_half_even(origin[2] + p[:, 2], 3)]
-    ).tolist()
-    geom = {"type": "LineString", "coordinates": coords}
-    return feature(geom, kind=kind, name=name, altitude="origin alt + z (m AMSL)")
+    )
+
+
+def path_feature(xyz: np.ndarray, origin: Origin, kind: str, name: str) -> dict[str, Any]:
+    """A LineString Feature of ENU points (z above the datum) at origin alt + z, AMSL."""
+    geom = {"type": "LineString", "coordinates": path_positions(xyz, origin).tolist()}
+    return feature(geom, kind=kind, name=name, altitude=_PATH_ALTITUDE)
+
+
+def compact_json(value: Any) -> str:
+    """Compact JSON (no spaces), NaN and infinities refused."""
+    return json.dumps(value, separators=(",", ":"), allow_nan=False)
+
+
+def path_feature_json(xyz: np.ndarray, origin: Origin, kind: str, name: str) -> str:
+    """`path_feature` as compact JSON, its positions written by numpy
+    (`sim.log.fixed_json.fixed_point_positions`: the same numbers, in fixed-point text, a
+    few times faster for the thousands of positions of a planned path)."""
+    props = compact_json({"kind": kind, "name": name, "altitude": _PATH_ALTITUDE})
+    coords = fixed_point_positions(path_positions(xyz, origin), (9, 9, 3))
+    return (
+        f'{{"type":"Feature","properties":{props},'
+        f'"geometry":{{"type":"LineString","coordinates":{coords}}}}}'
+    )
 
 
 def gap_features(gaps: Sequence[Polygon], origin: Origin) -> list[dict[str, Any]]:
@@ -256,6 +282,18 @@ def gap_features(gaps: Sequence[Polygon], origin: Origin) -> list[dict[str, Any]
     return out
 
 
+def _segments_features(plan_doc: Mapping[str, Any], origin: Origin) -> list[dict[str, Any]]:
+    segs = segment_lines(plan_doc, origin)
+    if not segs:
+        return []
+    geom = {"type": "MultiLineString", "coordinates": segs}
+    return [feature(geom, kind="covering segments", name="covering segments", count=len(segs))]
+
+
+def _planned_xyz(plan_doc: Mapping[str, Any]) -> np.ndarray:
+    return np.asarray(plan_doc.get("trajectory") or [], dtype=float).reshape(-1, 3)
+
+
 def flight_map_geojson(
     scene: GisScene, plan_doc: Mapping[str, Any] | None, origin: Origin
 ) -> dict[str, Any]:
@@ -264,16 +302,26 @@ def flight_map_geojson(
     origin = check_origin(origin)
     feats = scene_features(scene, origin)
     if plan_doc is not None:
-        traj = np.asarray(plan_doc.get("trajectory") or [], dtype=float).reshape(-1, 3)
+        traj = _planned_xyz(plan_doc)
         if len(traj) >= 2:
             feats.append(path_feature(traj, origin, "planned path", "planned track"))
-        segs = segment_lines(plan_doc, origin)
-        if segs:
-            geom = {"type": "MultiLineString", "coordinates": segs}
-            feats.append(
-                feature(geom, kind="covering segments", name="covering segments", count=len(segs))
-            )
+        feats += _segments_features(plan_doc, origin)
     return {"type": "FeatureCollection", "features": feats}
+
+
+def flight_map_features_json(
+    scene: GisScene, plan_doc: Mapping[str, Any] | None, origin: Origin
+) -> list[str]:
+    """The features of `flight_map_geojson`, each as compact JSON, the planned path's by
+    `path_feature_json`: what the flight MCAP's /geojson sends (`sim.pipeline`)."""
+    origin = check_origin(origin)
+    texts = [compact_json(f) for f in scene_features(scene, origin)]
+    if plan_doc is not None:
+        traj = _planned_xyz(plan_doc)
+        if len(traj) >= 2:
+            texts.append(path_feature_json(traj, origin, "planned path", "planned track"))
+        texts += [compact_json(f) for f in _segments_features(plan_doc, origin)]
+    return texts
 
 
 def kml_coords(positions: Sequence[Sequence[float]]) -> str:

@@ -298,6 +298,7 @@ def write_flight_log(
     plan.json's text (`sim.log.plan_io.write_plan_doc` returns it), attached as it is rather
     than encoded again."""
     from sim.gis_export import (
+        flight_map_features_json,
         flight_map_geojson,
         gap_features,
         scenario_gis_scene,
@@ -308,7 +309,7 @@ def write_flight_log(
 
     origin = scn.origin_lat_lon_alt
     barns = [h for h in scn.mission.holes if not h.keep_out and h.height_m > 0]  # all_obstacles
-    doc = flight_map_geojson(scenario_gis_scene(scn), plan_doc, origin)
+    scene = scenario_gis_scene(scn)
     gaps = [] if flown is None else gap_features(flown.gaps, origin)
     write_flight_mcap(
         path,
@@ -323,12 +324,13 @@ def write_flight_log(
         metadata=software_metadata(scn),
         origin=origin,
         start_time_ns=scn.start_time_ns,
-        geojson=doc,
+        geojson=flight_map_features_json(scene, plan_doc, origin),
         geojson_after=gaps,
     )
     layout = foxglove_layout(origin[:2], scn.mission.field_xy)
     write_text(path.with_name(LAYOUT_NAME), json.dumps(layout, indent=2) + "\n")
     if map_files:
+        doc = flight_map_geojson(scene, plan_doc, origin)
         write_map_files(path, f"{scn.name}: {path.stem}", log, doc, gaps, origin)
 
 

@@ -11,8 +11,9 @@ plus the FlightLog's `t_ns`, so Foxglove shows the date and time of day): `/tf`,
 3-D scene at the first log time (`sim.log.mcap.scene`); `/geojson` (foxglove.GeoJSON, for the
 Map panel), the caller's FeatureCollection (field, holes, obstacles, planned path) at the first
 log time, and again at close with the features added after evaluation (coverage gaps) when
-there are any. `/telemetry` is `skysweep.Telemetry` (`sim.log.mcap.telemetry`), a schema of our
-own with one named double per column, so the Plot panel reads `/telemetry.airspeed_mps`
+there are any (the caller may give the features' JSON texts instead: `_check_geojson`).
+`/telemetry` is `skysweep.Telemetry` (`sim.log.mcap.telemetry`), a schema of our own with one
+named double per column, so the Plot panel reads `/telemetry.airspeed_mps`
 (`.@degrees` for angles). It is also the lossless store: doubles carry every column exactly
 (the integer ones below 2^53), so `sim.log.mcap.reading.read_flight_mcap` rebuilds the
 FlightLog bit for bit from it.
@@ -121,8 +122,10 @@ GeoJsonParts = tuple[list[tuple[str, str | None]], list[str]]
 _EMPTY_COLLECTION: GeoJsonParts = ([('"type"', '"FeatureCollection"'), ('"features"', None)], [])
 
 
-def _check_geojson(doc: Mapping[str, Any] | None) -> GeoJsonParts | None:
-    """A GeoJSON FeatureCollection (RFC 7946 section 3.3) as compact JSON parts, or None.
+def _check_geojson(doc: Mapping[str, Any] | Sequence[str] | None) -> GeoJsonParts | None:
+    """A GeoJSON FeatureCollection (RFC 7946 section 3.3) as compact JSON parts, or None; or
+    the JSON text of each of its Features, encoded by the caller (`sim.gis_export.
+    flight_map_features_json`, which writes a planned path's positions faster than json).
 
     Each feature is encoded once, here; `_collection_json` joins the parts into the text
     json.dumps gives the whole collection (the same characters: compact JSON is its members'
@@ -130,6 +133,11 @@ def _check_geojson(doc: Mapping[str, Any] | None) -> GeoJsonParts | None:
     encoded again."""
     if doc is None:
         return None
+    if isinstance(doc, list | tuple):
+        bad = [i for i, f in enumerate(doc) if not str(f).startswith('{"type":"Feature",')]
+        if bad:
+            raise ValueError(f"geojson features {bad} are not the JSON of GeoJSON Features")
+        return _EMPTY_COLLECTION[0], list(doc)
     if doc.get("type") != "FeatureCollection" or not isinstance(doc.get("features"), list):
         raise ValueError("geojson must be a FeatureCollection with a list of features")
     bad = [
@@ -185,7 +193,7 @@ class FlightMcapWriter:
         log_meta: Mapping[str, Any] | None = None,
         origin: Origin = DEFAULT_ORIGIN,
         start_time_ns: int = DEFAULT_START_TIME_NS,
-        geojson: Mapping[str, Any] | None = None,
+        geojson: Mapping[str, Any] | Sequence[str] | None = None,
         chunk_size: int = 1 << 20,
     ) -> None:
         self.path = Path(path)
@@ -520,7 +528,7 @@ def write_flight_mcap(
     metadata: Mapping[str, str] | None = None,
     origin: Origin = DEFAULT_ORIGIN,
     start_time_ns: int = DEFAULT_START_TIME_NS,
-    geojson: Mapping[str, Any] | None = None,
+    geojson: Mapping[str, Any] | Sequence[str] | None = None,
     geojson_after: Sequence[Mapping[str, Any]] = (),
 ) -> None:
     """Write a whole FlightLog as an MCAP file (atomically; see the module docstring);
