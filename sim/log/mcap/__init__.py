@@ -12,7 +12,8 @@ written as an MCAP file that Foxglove shows with no extension, and read back bit
   aircraft frames, the attitude quaternion;
 - `sim.log.mcap.scene`: the /scene SceneUpdate (field, obstacles, plan, track, footprints);
 - `sim.log.mcap.wire`: the protobuf wire format and MCAP Message records, built in bulk;
-- `sim.log.mcap.container`: the chunked, indexed MCAP file.
+- `sim.log.mcap.container`: the chunked, indexed MCAP file, its small records serialised by
+  `sim.log.mcap.records`.
 
 These modules are the only importers of mcap, foxglove_schemas_protobuf, google.protobuf and
 zstandard in the project (mcap_protobuf, whose schema builder brings the mcap writer in, is

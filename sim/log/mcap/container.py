@@ -5,7 +5,9 @@ Message Index per chunk, full summary with Chunk / Attachment / Metadata indexes
 Statistics, the layout `mcap.writer.Writer` produces) because that writer's per-message Python
 call was most of the cost of logging a flight (issue 6: logging must cost well under 20 % of the
 flight's wall time). The Message records come ready-made, a block of rows at a time, from
-`sim.log.mcap.wire.encode_rows`. Measured by `benchmarks/mcap_bench.py`.
+`sim.log.mcap.wire.encode_rows`. The small records are serialised by `sim.log.mcap.records`
+(the bytes `mcap.records` writes, without importing it). Measured by
+`benchmarks/mcap_bench.py`.
 """
 
 from __future__ import annotations
@@ -17,23 +19,8 @@ from typing import Any
 
 import numpy as np
 import zstandard
-from mcap.data_stream import RecordBuilder
-from mcap.opcode import Opcode
-from mcap.records import (
-    Attachment,
-    AttachmentIndex,
-    Channel,
-    ChunkIndex,
-    DataEnd,
-    Footer,
-    Header,
-    Metadata,
-    MetadataIndex,
-    Schema,
-    Statistics,
-    SummaryOffset,
-)
 
+from sim.log.mcap import records as rec
 from sim.log.mcap.wire import RecordBlock
 
 MCAP0_MAGIC = b"\x89MCAP0\r\n"  # the file's first and last 8 bytes (https://mcap.dev/spec)
@@ -47,7 +34,7 @@ class McapFile:
     Statistics, Chunk / Attachment / Metadata Indexes, Summary Offsets), Footer, magic -- what
     `mcap.writer.Writer` writes, with the records of a chunk built in bulk (`RecordBlock`)
     instead of one Python call per message. The small records are serialised by
-    `mcap.records`. Each chunk is flushed to the OS when written, so a killed process leaves
+    `sim.log.mcap.records`. Each chunk is flushed to the OS when written, so a killed process leaves
     every finished chunk readable.
     """
 
@@ -55,67 +42,50 @@ class McapFile:
         self._f = f
         self._chunk_size = int(chunk_size)
         self._zstd = zstandard.ZstdCompressor(level=zstd_level)
-        self._schemas: list[Schema] = []
-        self._channels: list[Channel] = []
-        self._chunk_indexes: list[ChunkIndex] = []
-        self._attachment_indexes: list[AttachmentIndex] = []
-        self._metadata_indexes: list[MetadataIndex] = []
+        # the serialised records the summary repeats or indexes
+        self._schemas: list[bytes] = []
+        self._channels: list[bytes] = []
+        self._chunk_indexes: list[bytes] = []
+        self._attachment_indexes: list[bytes] = []
+        self._metadata_indexes: list[bytes] = []
         self._counts: dict[int, int] = {}
         self._t_min: int | None = None
         self._t_max = 0
         self._pending: list[tuple[memoryview, np.ndarray, tuple[int, ...], tuple]] = []
         self._pending_len = 0
-        self._rb = RecordBuilder()
         f.write(MCAP0_MAGIC)
-        self._put(Header(profile="", library=library))
+        self._put(rec.header("", library))
 
-    def _put(self, *records: Any) -> int:
-        """Write records at the end of the file; return the offset of the first."""
+    def _put(self, record: bytes) -> int:
+        """Write a record at the end of the file; return its offset."""
         offset = self._f.tell()
-        for r in records:
-            r.write(self._rb)
-        self._f.write(self._rb.end())
+        self._f.write(record)
         return offset
 
     def add_schema(self, name: str, encoding: str, data: bytes) -> int:
-        s = Schema(id=len(self._schemas) + 1, name=name, encoding=encoding, data=data)
-        self._schemas.append(s)
-        self._put(s)
-        return s.id
+        sid = len(self._schemas) + 1
+        self._schemas.append(rec.schema(sid, name, encoding, data))
+        self._put(self._schemas[-1])
+        return sid
 
     def add_channel(self, topic: str, message_encoding: str, schema_id: int) -> int:
-        c = Channel(
-            id=len(self._channels) + 1,
-            topic=topic,
-            message_encoding=message_encoding,
-            schema_id=schema_id,
-            metadata={},
-        )
-        self._channels.append(c)
-        self._counts[c.id] = 0
-        self._put(c)
-        return c.id
+        cid = len(self._channels) + 1
+        self._channels.append(rec.channel(cid, schema_id, topic, message_encoding, {}))
+        self._counts[cid] = 0
+        self._put(self._channels[-1])
+        return cid
 
     def add_attachment(self, name: str, media_type: str, data: bytes) -> None:
-        a = Attachment(create_time=0, log_time=0, name=name, media_type=media_type, data=data)
-        offset = self._put(a)
+        r = rec.attachment(0, 0, name, media_type, data)
+        offset = self._put(r)
         self._attachment_indexes.append(
-            AttachmentIndex(
-                offset=offset,
-                length=self._f.tell() - offset,
-                create_time=0,
-                log_time=0,
-                data_size=len(data),
-                name=name,
-                media_type=media_type,
-            )
+            rec.attachment_index(offset, len(r), 0, 0, len(data), name, media_type)
         )
 
     def add_metadata(self, name: str, data: Mapping[str, str]) -> None:
-        offset = self._put(Metadata(name=name, metadata=dict(data)))
-        self._metadata_indexes.append(
-            MetadataIndex(offset=offset, length=self._f.tell() - offset, name=name)
-        )
+        r = rec.metadata(name, dict(data))
+        offset = self._put(r)
+        self._metadata_indexes.append(rec.metadata_index(offset, len(r), name))
 
     def add_block(self, blk: RecordBlock) -> None:
         """Queue a block's records, finishing chunks of about `chunk_size` bytes (uncompressed,
@@ -160,7 +130,7 @@ class McapFile:
         body = struct.pack("<QQQI", t0, t1, len(data), zlib.crc32(data))
         body += struct.pack("<I", len(kind)) + kind + struct.pack("<Q", len(comp))
         chunk_start = self._f.tell()
-        self._f.write(struct.pack("<BQ", Opcode.CHUNK, len(body) + len(comp)) + body)
+        self._f.write(struct.pack("<BQ", rec.CHUNK, len(body) + len(comp)) + body)
         self._f.write(comp)
         index_start = self._f.tell()
         index_offsets: dict[int, int] = {}
@@ -171,15 +141,15 @@ class McapFile:
             t = np.concatenate(times[ch])
             o = np.concatenate(offsets[ch])
             pairs = np.column_stack([t, o]).astype("<u8").tobytes()
-            rec = struct.pack("<BQHI", Opcode.MESSAGE_INDEX, 6 + len(pairs), ch, len(pairs)) + pairs
+            r = struct.pack("<BQHI", rec.MESSAGE_INDEX, 6 + len(pairs), ch, len(pairs)) + pairs
             index_offsets[ch] = pos
-            pos += len(rec)
-            out.append(rec)
+            pos += len(r)
+            out.append(r)
             counts[ch] = t.shape[0]
         self._f.write(b"".join(out))
         self._f.flush()
         self._chunk_indexes.append(
-            ChunkIndex(
+            rec.chunk_index(
                 message_start_time=t0,
                 message_end_time=t1,
                 chunk_start_offset=chunk_start,
@@ -199,11 +169,9 @@ class McapFile:
     def finish(self) -> None:
         """Write the last chunk, Data End, the summary and the footer."""
         self.flush_chunk()
-        self._put(DataEnd(data_section_crc=0))
+        self._put(rec.data_end(0))
         summary_start = self._f.tell()
-        rb = RecordBuilder()
-        offsets: list[SummaryOffset] = []
-        stats = Statistics(
+        stats = rec.statistics(
             message_count=sum(self._counts.values()),
             schema_count=len(self._schemas),
             channel_count=len(self._channels),
@@ -214,26 +182,27 @@ class McapFile:
             message_end_time=self._t_max,
             channel_message_counts=dict(self._counts),
         )
+        parts: list[bytes] = []
+        offsets: list[bytes] = []
+        size = 0
         for opcode, group in (
-            (Opcode.SCHEMA, self._schemas),
-            (Opcode.CHANNEL, self._channels),
-            (Opcode.STATISTICS, [stats]),
-            (Opcode.CHUNK_INDEX, self._chunk_indexes),
-            (Opcode.ATTACHMENT_INDEX, self._attachment_indexes),
-            (Opcode.METADATA_INDEX, self._metadata_indexes),
+            (rec.SCHEMA, self._schemas),
+            (rec.CHANNEL, self._channels),
+            (rec.STATISTICS, [stats]),
+            (rec.CHUNK_INDEX, self._chunk_indexes),
+            (rec.ATTACHMENT_INDEX, self._attachment_indexes),
+            (rec.METADATA_INDEX, self._metadata_indexes),
         ):
-            start = rb.count
-            for r in group:
-                r.write(rb)
-            offsets.append(SummaryOffset(opcode, summary_start + start, rb.count - start))
-        summary_offset_start = summary_start + rb.count
-        for so in offsets:
-            so.write(rb)
-        summary = rb.end()
+            length = sum(len(r) for r in group)
+            offsets.append(rec.summary_offset(opcode, summary_start + size, length))
+            parts += group
+            size += length
+        summary_offset_start = summary_start + size
+        summary = b"".join(parts + offsets)
         crc = zlib.crc32(summary)
         crc = zlib.crc32(
-            struct.pack("<BQQQ", Opcode.FOOTER, 20, summary_start, summary_offset_start), crc
+            struct.pack("<BQQQ", rec.FOOTER, 20, summary_start, summary_offset_start), crc
         )
         self._f.write(summary)
-        self._put(Footer(summary_start, summary_offset_start, crc))
+        self._put(rec.footer(summary_start, summary_offset_start, crc))
         self._f.write(MCAP0_MAGIC)

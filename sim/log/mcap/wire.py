@@ -22,7 +22,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from mcap.opcode import Opcode
+
+from sim.log.mcap.records import MESSAGE
 
 _WIRE_VARINT, _WIRE_I64, _WIRE_LEN = 0, 1, 2
 _DOUBLE = object()  # placeholder for an 8-byte little-endian double in a template
@@ -139,7 +140,7 @@ _MSG_HEADER = np.dtype(
     [("op", "u1"), ("len", "<u8"), ("ch", "<u2"), ("seq", "<u4"), ("log", "<u8"), ("pub", "<u8")]
 )
 _MSG_FIXED = _MSG_HEADER.itemsize - 9  # channel id .. publish time, counted in the record length
-_OP_MESSAGE = Opcode.MESSAGE
+_OP_MESSAGE = MESSAGE
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,7 @@
 """What a flight log costs besides its rows (issue 22): the git revision read from the
-repository's files, the version a constant, plan.json's text attached as it is, and no
-pyproj or importlib.metadata imported to write a log."""
+repository's files, the version a constant, plan.json's text attached as it is, the MCAP
+records written by sim.log.mcap.records as mcap writes them, and no mcap package, pyproj or
+importlib.metadata imported to write a log."""
 
 from __future__ import annotations
 
@@ -123,6 +124,116 @@ def test_a_flight_log_imports_neither_pyproj_nor_importlib_metadata(tmp_path):
         cwd=ROOT,
     )
     imported = set(out.stdout.split())
-    assert "mcap" in imported  # the writer's stack is imported here: the check sees imports
-    assert not imported & {"pyproj", "importlib.metadata"}, sorted(imported)
+    # the writer's stack is imported here (the check sees imports), but not the mcap package
+    # (sim.log.mcap.records writes its records), pyproj or importlib.metadata
+    assert {"sim.log.mcap.flight", "zstandard"} <= imported
+    assert not imported & {"mcap", "pyproj", "importlib.metadata"}, sorted(imported)
     assert (tmp_path / "f.geojson").exists()  # write_flight_log's default: the map files too
+
+
+def test_records_are_the_bytes_mcap_writes():
+    """Each record of sim.log.mcap.records against `mcap.records`' own serialisation, with
+    non-ASCII strings, empty and several-entry maps."""
+    from mcap import records as m
+    from mcap.data_stream import RecordBuilder
+
+    from sim.log.mcap import records as r
+
+    def ours_vs(theirs) -> bytes:
+        rb = RecordBuilder()
+        theirs.write(rb)
+        return rb.end()
+
+    meta = {"scenario": "pond ü", "é": "", "seed": "1"}
+    cases = [
+        (r.header("", "skysweep 0.1.0"), m.Header(profile="", library="skysweep 0.1.0")),
+        (r.footer(10, 20, 0xDEADBEEF), m.Footer(10, 20, 0xDEADBEEF)),
+        (
+            r.schema(2, "foxglove.Pose", "protobuf", b"\x00\x01"),
+            m.Schema(id=2, name="foxglove.Pose", encoding="protobuf", data=b"\x00\x01"),
+        ),
+        (
+            r.channel(3, 2, "/tf", "protobuf", {}),
+            m.Channel(id=3, topic="/tf", message_encoding="protobuf", schema_id=2, metadata={}),
+        ),
+        (
+            r.channel(4, 1, "/ü", "protobuf", meta),
+            m.Channel(id=4, topic="/ü", message_encoding="protobuf", schema_id=1, metadata=meta),
+        ),
+        (
+            r.attachment(0, 0, "scenario.yaml", "application/yaml", "ő".encode()),
+            m.Attachment(
+                create_time=0,
+                log_time=0,
+                name="scenario.yaml",
+                media_type="application/yaml",
+                data="ő".encode(),
+            ),
+        ),
+        (
+            r.attachment_index(8, 90, 1, 2, 5, "plan.json", "application/json"),
+            m.AttachmentIndex(
+                offset=8,
+                length=90,
+                log_time=1,
+                create_time=2,
+                data_size=5,
+                name="plan.json",
+                media_type="application/json",
+            ),
+        ),
+        (r.metadata("skysweep", meta), m.Metadata(name="skysweep", metadata=meta)),
+        (r.metadata_index(7, 70, "sk"), m.MetadataIndex(offset=7, length=70, name="sk")),
+        (
+            r.chunk_index(
+                message_start_time=1,
+                message_end_time=2**62,
+                chunk_start_offset=300,
+                chunk_length=4000,
+                message_index_offsets={1: 4300, 2: 4400, 6: 4500},
+                message_index_length=600,
+                compression="zstd",
+                compressed_size=3000,
+                uncompressed_size=9000,
+            ),
+            m.ChunkIndex(
+                message_start_time=1,
+                message_end_time=2**62,
+                chunk_start_offset=300,
+                chunk_length=4000,
+                message_index_offsets={1: 4300, 2: 4400, 6: 4500},
+                message_index_length=600,
+                compression="zstd",
+                compressed_size=3000,
+                uncompressed_size=9000,
+            ),
+        ),
+        (
+            r.statistics(
+                message_count=9603,
+                schema_count=6,
+                channel_count=6,
+                attachment_count=2,
+                metadata_count=2,
+                chunk_count=3,
+                message_start_time=5,
+                message_end_time=6,
+                channel_message_counts={1: 2400, 2: 2400, 5: 2},
+            ),
+            m.Statistics(
+                message_count=9603,
+                schema_count=6,
+                channel_count=6,
+                attachment_count=2,
+                metadata_count=2,
+                chunk_count=3,
+                message_start_time=5,
+                message_end_time=6,
+                channel_message_counts={1: 2400, 2: 2400, 5: 2},
+            ),
+        ),
+        (r.summary_offset(r.SCHEMA, 100, 50), m.SummaryOffset(r.SCHEMA, 100, 50)),
+        (r.data_end(0), m.DataEnd(data_section_crc=0)),
+    ]
+    for ours, theirs in cases:
+        assert ours == ours_vs(theirs), type(theirs).__name__
