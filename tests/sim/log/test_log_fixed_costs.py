@@ -145,6 +145,28 @@ def test_records_are_the_bytes_mcap_writes():
         return rb.end()
 
     meta = {"scenario": "pond ü", "é": "", "seed": "1"}
+    chunk = dict(
+        message_start_time=1,
+        message_end_time=2**62,
+        chunk_start_offset=300,
+        chunk_length=4000,
+        message_index_offsets={1: 4300, 2: 4400, 6: 4500},
+        message_index_length=600,
+        compression="zstd",
+        compressed_size=3000,
+        uncompressed_size=9000,
+    )
+    stats = dict(
+        message_count=9603,
+        schema_count=6,
+        channel_count=6,
+        attachment_count=2,
+        metadata_count=2,
+        chunk_count=3,
+        message_start_time=5,
+        message_end_time=6,
+        channel_message_counts={1: 2400, 2: 2400, 5: 2},
+    )
     cases = [
         (r.header("", "skysweep 0.1.0"), m.Header(profile="", library="skysweep 0.1.0")),
         (r.footer(10, 20, 0xDEADBEEF), m.Footer(10, 20, 0xDEADBEEF)),
@@ -184,54 +206,8 @@ def test_records_are_the_bytes_mcap_writes():
         ),
         (r.metadata("skysweep", meta), m.Metadata(name="skysweep", metadata=meta)),
         (r.metadata_index(7, 70, "sk"), m.MetadataIndex(offset=7, length=70, name="sk")),
-        (
-            r.chunk_index(
-                message_start_time=1,
-                message_end_time=2**62,
-                chunk_start_offset=300,
-                chunk_length=4000,
-                message_index_offsets={1: 4300, 2: 4400, 6: 4500},
-                message_index_length=600,
-                compression="zstd",
-                compressed_size=3000,
-                uncompressed_size=9000,
-            ),
-            m.ChunkIndex(
-                message_start_time=1,
-                message_end_time=2**62,
-                chunk_start_offset=300,
-                chunk_length=4000,
-                message_index_offsets={1: 4300, 2: 4400, 6: 4500},
-                message_index_length=600,
-                compression="zstd",
-                compressed_size=3000,
-                uncompressed_size=9000,
-            ),
-        ),
-        (
-            r.statistics(
-                message_count=9603,
-                schema_count=6,
-                channel_count=6,
-                attachment_count=2,
-                metadata_count=2,
-                chunk_count=3,
-                message_start_time=5,
-                message_end_time=6,
-                channel_message_counts={1: 2400, 2: 2400, 5: 2},
-            ),
-            m.Statistics(
-                message_count=9603,
-                schema_count=6,
-                channel_count=6,
-                attachment_count=2,
-                metadata_count=2,
-                chunk_count=3,
-                message_start_time=5,
-                message_end_time=6,
-                channel_message_counts={1: 2400, 2: 2400, 5: 2},
-            ),
-        ),
+        (r.chunk_index(**chunk), m.ChunkIndex(**chunk)),
+        (r.statistics(**stats), m.Statistics(**stats)),
         (r.summary_offset(r.SCHEMA, 100, 50), m.SummaryOffset(r.SCHEMA, 100, 50)),
         (r.data_end(0), m.DataEnd(data_section_crc=0)),
     ]
