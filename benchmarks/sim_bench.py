@@ -143,7 +143,8 @@ def closed_loop_and_log(sim_s: float) -> dict:
         again_s = clock() - t0
         # with the GeoJSON / KML map files (`run --figures`; every run before issue 22)
         t0 = clock()
-        write_flight_log(Path(d) / "maps.mcap", scn, res.log, doc, **{**as_run, "map_files": True})
+        maps = {**as_run, "map_files": True} if "map_files" in params else {}
+        write_flight_log(Path(d) / "maps.mcap", scn, res.log, doc, **maps)
         maps_s = clock() - t0
         # the rows alone: the MCAP of the log without plan, scene geometry, map or GIS files
         from sim.log.mcap.flight import write_flight_mcap
