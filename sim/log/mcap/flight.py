@@ -11,8 +11,9 @@ plus the FlightLog's `t_ns`, so Foxglove shows the date and time of day): `/tf`,
 3-D scene at the first log time (`sim.log.mcap.scene`); `/geojson` (foxglove.GeoJSON, for the
 Map panel), the caller's FeatureCollection (field, holes, obstacles, planned path) at the first
 log time, and again at close with the features added after evaluation (coverage gaps) when
-there are any. `/telemetry` is `skysweep.Telemetry` (`sim.log.mcap.telemetry`), a schema of our
-own with one named double per column, so the Plot panel reads `/telemetry.airspeed_mps`
+there are any (the caller may give the features' JSON texts instead: `_check_geojson`).
+`/telemetry` is `skysweep.Telemetry` (`sim.log.mcap.telemetry`), a schema of our own with one
+named double per column, so the Plot panel reads `/telemetry.airspeed_mps`
 (`.@degrees` for angles). It is also the lossless store: doubles carry every column exactly
 (the integer ones below 2^53), so `sim.log.mcap.reading.read_flight_mcap` rebuilds the
 FlightLog bit for bit from it.
@@ -21,7 +22,8 @@ Metadata records: `skysweep` (the caller's `metadata` plus `software_version`, `
 when known, the origin, `start_time_utc` and `start_time_ns`), `skysweep.flightlog`
 (`format`, `columns`, `n_rows`, `status` "complete" or "interrupted: <exception>",
 `meta_json` = the FlightLog's meta dict as JSON).
-Attachments: `scenario.yaml` (the scenario text) and `plan.json` (the plan document).
+Attachments: `scenario.yaml` (the scenario text) and `plan.json` (the plan document as compact
+JSON: the caller's `plan_json` when it has that text, plan.json's, else encoded here).
 
 Encoding (issue 6: logging must cost well under 20 % of the flight's wall time). The four
 per-row messages are not built as protobuf objects: numpy writes their wire format and the MCAP
@@ -50,11 +52,9 @@ outright leaves it with every chunk finished so far, readable with
 from __future__ import annotations
 
 import datetime as dt
-import functools
 import json
 import os
 import secrets
-import subprocess
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -92,39 +92,12 @@ from sim.log.mcap.telemetry import (
     telemetry_descriptor_set,
 )
 from sim.log.mcap.wire import encode_rows, single_record
+from sim.log.provenance import git_revision, software_version
 
 _MAX_T_NS = 2**53  # flight_time_ns is a double: exact below this (104 days)
 
 
 # --------------------------------------------------------------------------- helpers
-
-
-@functools.lru_cache(maxsize=1)
-def software_version() -> str:
-    """The installed skysweep package's version ("0.1.0" when it is not installed)."""
-    try:
-        from importlib.metadata import version
-
-        return version("skysweep")
-    except Exception:
-        return "0.1.0"
-
-
-@functools.lru_cache(maxsize=1)
-def git_revision() -> str | None:
-    """HEAD of the repository this module lives in, None when unknown."""
-    try:
-        out = subprocess.run(
-            ["git", "-C", str(Path(__file__).resolve().parent), "rev-parse", "HEAD"],
-            capture_output=True,
-            text=True,
-            timeout=5,
-            check=False,
-        )
-    except (OSError, subprocess.SubprocessError):
-        return None
-    rev = out.stdout.strip()
-    return rev if out.returncode == 0 and len(rev) == 40 else None
 
 
 # --------------------------------------------------------------------------- writer
@@ -149,8 +122,10 @@ GeoJsonParts = tuple[list[tuple[str, str | None]], list[str]]
 _EMPTY_COLLECTION: GeoJsonParts = ([('"type"', '"FeatureCollection"'), ('"features"', None)], [])
 
 
-def _check_geojson(doc: Mapping[str, Any] | None) -> GeoJsonParts | None:
-    """A GeoJSON FeatureCollection (RFC 7946 section 3.3) as compact JSON parts, or None.
+def _check_geojson(doc: Mapping[str, Any] | Sequence[str] | None) -> GeoJsonParts | None:
+    """A GeoJSON FeatureCollection (RFC 7946 section 3.3) as compact JSON parts, or None; or
+    the JSON text of each of its Features, encoded by the caller (`sim.gis_export.
+    flight_map_features_json`, which writes a planned path's positions faster than json).
 
     Each feature is encoded once, here; `_collection_json` joins the parts into the text
     json.dumps gives the whole collection (the same characters: compact JSON is its members'
@@ -158,6 +133,11 @@ def _check_geojson(doc: Mapping[str, Any] | None) -> GeoJsonParts | None:
     encoded again."""
     if doc is None:
         return None
+    if isinstance(doc, list | tuple):
+        bad = [i for i, f in enumerate(doc) if not str(f).startswith('{"type":"Feature",')]
+        if bad:
+            raise ValueError(f"geojson features {bad} are not the JSON of GeoJSON Features")
+        return _EMPTY_COLLECTION[0], list(doc)
     if doc.get("type") != "FeatureCollection" or not isinstance(doc.get("features"), list):
         raise ValueError("geojson must be a FeatureCollection with a list of features")
     bad = [
@@ -204,6 +184,7 @@ class FlightMcapWriter:
         path: str | os.PathLike,
         *,
         plan_doc: Mapping[str, Any] | None = None,
+        plan_json: str | None = None,
         field_xy: Sequence[Sequence[float]] | np.ndarray | None = None,
         obstacles: Sequence[Obstacle] = (),
         keep_out: Sequence[tuple[Sequence[Sequence[float]], str]] = (),
@@ -212,7 +193,7 @@ class FlightMcapWriter:
         log_meta: Mapping[str, Any] | None = None,
         origin: Origin = DEFAULT_ORIGIN,
         start_time_ns: int = DEFAULT_START_TIME_NS,
-        geojson: Mapping[str, Any] | None = None,
+        geojson: Mapping[str, Any] | Sequence[str] | None = None,
         chunk_size: int = 1 << 20,
     ) -> None:
         self.path = Path(path)
@@ -283,8 +264,9 @@ class FlightMcapWriter:
                     "scenario.yaml", "application/yaml", scenario_text.encode("utf-8")
                 )
             if self._plan_doc is not None:
-                data = json.dumps(self._plan_doc, separators=(",", ":")).encode("utf-8")
-                self._m.add_attachment("plan.json", "application/json", data)
+                if plan_json is None:
+                    plan_json = json.dumps(self._plan_doc, separators=(",", ":"))
+                self._m.add_attachment("plan.json", "application/json", plan_json.encode("utf-8"))
             self._f.flush()
         except BaseException:
             self._f.close()
@@ -537,6 +519,7 @@ def write_flight_mcap(
     log: FlightLog,
     *,
     plan_doc: Mapping[str, Any] | None = None,
+    plan_json: str | None = None,
     field_xy: Sequence[Sequence[float]] | np.ndarray | None = None,
     obstacles: Sequence[Obstacle] = (),
     keep_out: Sequence[tuple[Sequence[Sequence[float]], str]] = (),
@@ -545,7 +528,7 @@ def write_flight_mcap(
     metadata: Mapping[str, str] | None = None,
     origin: Origin = DEFAULT_ORIGIN,
     start_time_ns: int = DEFAULT_START_TIME_NS,
-    geojson: Mapping[str, Any] | None = None,
+    geojson: Mapping[str, Any] | Sequence[str] | None = None,
     geojson_after: Sequence[Mapping[str, Any]] = (),
 ) -> None:
     """Write a whole FlightLog as an MCAP file (atomically; see the module docstring);
@@ -553,6 +536,7 @@ def write_flight_mcap(
     with FlightMcapWriter(
         path,
         plan_doc=plan_doc,
+        plan_json=plan_json,
         field_xy=field_xy,
         obstacles=obstacles,
         keep_out=keep_out,
