@@ -118,6 +118,12 @@ def cost_matrix(seg: Segments, mission: Mission, nodes) -> tuple[np.ndarray, tup
     `nodes` is `planner.tour.nodes.segment_nodes(seg, run_in_m)`. With a home, node 2n is the home,
     left and reached at the best of the home air headings (returned as in cost_matrix_2d).
     """
+    return cost_matrix_nodes(mission, nodes)
+
+
+def cost_matrix_nodes(mission: Mission, nodes) -> tuple[np.ndarray, tuple | None]:
+    """`cost_matrix` over given nodes (any directions, e.g. the cells of
+    planner.methods.cells; the home, if any, after them)."""
     v, _, wx, wy = check_mission(mission)
     w = (wx, wy)
     run = nodes.run_m
@@ -222,9 +228,16 @@ def lifted_costs(
     the segment, whatever the ground speed); the `LIFT_CANDIDATES` cheapest successors of every
     exit are lifted exactly over sigma.
     """
+    return lifted_costs_nodes(mission, nodes, np.repeat(seg.lengths_m, 2), cost, obst)
+
+
+def lifted_costs_nodes(
+    mission: Mission, nodes, seg_len: np.ndarray, cost: np.ndarray, obst: ObstacleField
+) -> np.ndarray:
+    """`lifted_costs` over given nodes (2 per segment: 2i, 2i + 1; `seg_len` per node), so
+    nodes of segments in several directions (planner.methods.cells) are lifted the same way."""
     v, _, wx, wy = check_mission(mission)
-    m = 2 * seg.n
-    seg_len = np.repeat(seg.lengths_m, 2)
+    m = len(seg_len)
     c2 = cost[:m, :m]
     reach = c2 * (v + math.hypot(wx, wy)) / v  # ground reach of a maneuver of time c2 / V
     flagged, est = flag_near_obstacles(mission, nodes, obst, c2, reach)
@@ -311,18 +324,51 @@ def tour_profile(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Wind analogue of `planner.tour.profile.tour_profile`: the lowest profile over sigma,
     knots in s."""
-    v, _, wx, wy = check_mission(mission)
     smp = flat.sample(step_m)
     keep = np.concatenate([[True], np.diff(smp.s_m) > 1e-9])
-    s = smp.s_m[keep]
-    sigma = air_distance(s, smp.yaw_rad[keep], v, (wx, wy), conservative=True)
     z_req = np.maximum(obst.required_alt_m(smp.x_m[keep], smp.y_m[keep]), mission.coverage_alt_m)
     z_req = connection_requirement(flat, smp.primitive[keep], z_req)
+    return air_profile(flat, smp.s_m[keep], smp.yaw_rad[keep], z_req, mission)
+
+
+def air_profile(
+    flat: Trajectory, s_m: np.ndarray, yaw_rad: np.ndarray, z_req: np.ndarray, mission: Mission
+) -> tuple[np.ndarray, np.ndarray]:
+    """The lowest profile over the requirement `z_req` at the tour's samples (s_m strictly
+    increasing, their ground courses `yaw_rad`) with the climb limits relative to the air:
+    solved over the conservative sigma, rounded over the true one; knots in s."""
+    v, _, wx, wy = check_mission(mission)
+    sigma = air_distance(s_m, yaw_rad, v, (wx, wy), conservative=True)
     # Slopes over the conservative sigma (the climb limit holds at every point); the pull-up
     # arcs over the true air distance, which is what the aircraft's flight-path angle turns on.
-    sigma_true = air_distance(s, smp.yaw_rad[keep], v, (wx, wy))
+    sigma_true = air_distance(s_m, yaw_rad, v, (wx, wy))
     z = tour_lowest_profile(sigma, z_req, flat.closed, mission.airframe, round_x=sigma_true)
-    return drop_straight_knots(s, z)
+    return drop_straight_knots(s_m, z)
+
+
+def coverage_slopes_along(mission: Mission, course_rad) -> tuple[np.ndarray, np.ndarray] | None:
+    """(climb, dive) ground slopes beyond which a pass flown on the ground course `course_rad`
+    (array) in the planning wind is lost to the camera's tilt limit; None without a limit.
+
+    The pitch follows the AIR-relative flight-path angle: on a ground slope tan(g) flown at
+    ground speed Vg and horizontal airspeed Va_h, tan(gamma_air) = (Vg / Va_h) tan(g). At the
+    limit gamma_air is the still-air limit angle (`Mission.coverage_slopes`: tilt - cruise
+    pitch up, tilt + cruise pitch down), so Va_h = V cos(gamma_air), Vg is the ground speed at
+    that horizontal airspeed, and the ground slope is tan(gamma_air) Va_h / Vg: shallower than
+    still air's when flown downwind, steeper upwind."""
+    slopes = mission.coverage_slopes()
+    if slopes is None:
+        return None
+    v, _, wx, wy = check_mission(mission)
+    out = []
+    for tan_g in slopes:
+        va_h = v * math.cos(math.atan(tan_g))
+        if va_h <= math.hypot(wx, wy):  # too steep to hold any course: beyond any real slope
+            out.append(np.full(np.shape(course_rad), math.inf))
+            continue
+        vg = trochoid.ground_speed(np.asarray(course_rad, dtype=float), va_h, (wx, wy))
+        out.append(tan_g * va_h / vg)
+    return out[0], out[1]
 
 
 def time_along(
@@ -365,10 +411,16 @@ def maneuver_times(
 
 def plan_cost(traj_time_s: float, segs: list, seg_yaw_rad: float, mission: Mission) -> float:
     """CoveragePlan.cost_m in wind: V (time + k sum lost_i / V_ground,i), air-metres."""
+    courses = [seg_yaw_rad + (math.pi if sg.reversed else 0.0) for sg in segs]
+    return plan_cost_courses(traj_time_s, segs, courses, mission)
+
+
+def plan_cost_courses(traj_time_s: float, segs: list, course_rad: list, mission: Mission) -> float:
+    """`plan_cost` of segments flown on the ground courses `course_rad` (one each; segments
+    in several directions, planner.methods.cells)."""
     v, _, wx, wy = check_mission(mission)
     pen = 0.0
-    for sg in segs:
-        yaw = seg_yaw_rad + (math.pi if sg.reversed else 0.0)
+    for sg, yaw in zip(segs, course_rad, strict=True):
         vg = float(trochoid.ground_speed(yaw, v, (wx, wy)))
         pen += (sg.length_m - sg.covered_length_m) / vg
     return v * (traj_time_s + mission.options.penalty_k * pen)
