@@ -51,23 +51,21 @@ from planner.curves.trajectory import Primitive, Trajectory
 from planner.geometry.decompose import Cell, decompose, is_monotone
 from planner.geometry.obstacles import ObstacleField
 from planner.geometry.segments import make_segments_monotone, principal_directions_rad
-from planner.methods.keepout import (
-    INFEASIBLE_M,
-    check_keepout,
-    keepout_costs,
-    keepout_home,
-    path_primitives,
-    sample_xy,
-    tour_cost_infeasible,
+from planner.methods.cells_maneuvers import (
+    CellCosts,
+    cell_proxy,
+    cells_costs,
+    check_wind,
+    connection,
 )
+from planner.methods.keepout import INFEASIBLE_M, check_keepout, tour_cost_infeasible
 from planner.methods.terrain_profile import apply_terrain_profile, terrain_tour_profile
 from planner.mission import Mission, Obstacle
 from planner.result import CoveragePlan, DirectionResult, PlanningError
 from planner.routing.gtsp import GtspProblem
+from planner.tour import wind
 from planner.tour.build import walk_tour
-from planner.tour.costs import lifted_costs_nodes
 from planner.tour.nodes import (
-    HOME_HEADINGS,
     Nodes,
     depot_ends,
     end_pose,
@@ -76,13 +74,12 @@ from planner.tour.nodes import (
     nodes_of_segment_sets,
 )
 from planner.tour.solve import solve_tour
-from planner.tour.still_air import lengths_matrix, lengths_pairwise, turn_sharpness
-from planner.tour.terrain_costs import back_and_forth_terrain_cost, pass_terrain, terrain_cost
 
 __all__ = [
     "CellsResult",
     "blocking_holes",
     "cell_directions",
+    "cell_problem",
     "fixed_order_plan",
     "hull_mission",
     "plan_cells",
@@ -177,7 +174,8 @@ def _shrink_m(mission: Mission) -> float:
     return max(0.0, mission.swath_m / 2.0 - 1.0)
 
 
-def _problem(mission: Mission, terrain_costs: bool = True) -> _Problem:
+def cell_problem(mission: Mission, terrain_costs: bool = True) -> _Problem:
+    """The geometry shared by every GTSP of the mission (keep-outs, obstacles, terrain)."""
     o = mission.options
     t = mission.terrain
     ko = [h for h in mission.holes if h.keep_out]
@@ -211,64 +209,6 @@ def _problem(mission: Mission, terrain_costs: bool = True) -> _Problem:
     return _Problem(mission, keepout, names, rel, absf, terrain_costs=terrain_costs)
 
 
-# ------------------------------------------------------------------------------- costs
-
-
-@dataclass(frozen=True)
-class _Costs:
-    cost: np.ndarray
-    words: dict[tuple[int, int], str]  # maneuvers not flown by the shortest word
-    home_out: np.ndarray | None  # heading index leaving home toward each node
-    home_in: np.ndarray | None
-    node_m: np.ndarray | None = None  # the GTSP's extra cost of entering each node (terrain)
-
-
-def _costs(pb: _Problem, nodes: Nodes, seg_len: np.ndarray) -> _Costs:
-    m = pb.mission
-    o = m.options
-    r = m.airframe.turn_radius_m
-    run = o.run_in_m
-    sigma = turn_sharpness(m)
-    ends = (nodes.man_exit_xy, nodes.exit_yaw, nodes.man_entry_xy, nodes.entry_yaw)
-    c2 = lengths_matrix(*ends, r, sigma)[0] + 2.0 * run
-    k = c2.shape[0]
-    home = o.home_xy
-    home_out = home_in = None
-    out_c = in_c = None
-    if o.has_depot:
-        start, arrive = depot_ends(m)  # None: a free end, priced 0
-        hs = np.arange(HOME_HEADINGS) * (2 * math.pi / HOME_HEADINGS)
-        out_c = np.zeros((HOME_HEADINGS, k))
-        in_c = np.zeros((k, HOME_HEADINGS))
-        if start is not None:
-            hxy = np.repeat(np.asarray(start, dtype=float)[None, :], HOME_HEADINGS, axis=0)
-            out_c, _ = lengths_matrix(hxy, hs, nodes.man_entry_xy, nodes.entry_yaw, r, sigma)
-            out_c = out_c + run
-        if arrive is not None:
-            hxy = np.repeat(np.asarray(arrive, dtype=float)[None, :], HOME_HEADINGS, axis=0)
-            in_c, _ = lengths_matrix(nodes.man_exit_xy, nodes.exit_yaw, hxy, hs, r, sigma)
-            in_c = in_c + run
-        home_out, home_in = out_c.argmin(axis=0), in_c.argmin(axis=1)
-        full = np.zeros((k + 1, k + 1))
-        full[:k, :k] = c2
-        full[k, :k] = out_c.min(axis=0)
-        full[:k, k] = in_c.min(axis=1)
-        c2 = full
-    cost = c2.copy()
-    if pb.obst_rel is not None:
-        cost = lifted_costs_nodes(m, nodes, seg_len, cost, pb.obst_rel)
-    words: dict[tuple[int, int], str] = {}
-    if pb.keepout is not None:
-        cost = keepout_costs(pb, nodes, c2, cost, words)
-        if home is not None and o.end_xy is None and not o.free_end:
-            home_out, home_in = keepout_home(pb, nodes, cost, out_c, in_c, home_out, home_in)
-        # (legs to a landing point or a free end are judged with the tour: check_keepout)
-    if m.terrain is None or not pb.terrain_costs:
-        return _Costs(cost, words, home_out, home_in)
-    extra, node_m = terrain_cost(m, nodes, c2, k)  # climbs into the arcs, passes per node
-    return _Costs(cost + extra, words, home_out, home_in, node_m)
-
-
 # ------------------------------------------------------------------------------- directions
 
 
@@ -281,57 +221,6 @@ def cell_directions(cell: Cell) -> list[float]:
         ):
             out.append(float(a))
     return out
-
-
-def _cell_proxy(pb: _Problem, cell: Cell, yaw: float) -> float:
-    """Back-and-forth length of one cell in one direction, with the turns that enter keep-outs
-    barred and the climbs over obstacles priced as coverage lost (thesis eq. 4.7)."""
-    m = pb.mission
-    seg = make_segments_monotone(np.asarray(cell.polygon_xy), yaw, m.swath_m)
-    total = float(seg.lengths_m.sum())
-    nodes, _ = nodes_of_segment_sets([seg], m.options.run_in_m)
-    terrain = m.terrain is not None and pb.terrain_costs
-    if seg.n == 1:
-        return total + (float(pass_terrain(m, nodes, 1).cost_m[0]) if terrain else 0.0)
-    v = 2 * np.arange(seg.n) + np.arange(seg.n) % 2
-    a, b = v[:-1], v[1:]
-    sigma = turn_sharpness(m)
-    turns = (
-        lengths_pairwise(
-            nodes.man_exit_xy[a],
-            nodes.exit_yaw[a],
-            nodes.man_entry_xy[b],
-            nodes.entry_yaw[b],
-            m.airframe.turn_radius_m,
-            sigma,
-        )
-        + 2.0 * m.options.run_in_m
-    )
-    total += float(turns.sum())
-    if terrain:
-        total += back_and_forth_terrain_cost(m, nodes, v, turns)
-    if pb.keepout is None and pb.obst_rel is None:
-        return total
-    af = m.airframe
-    r = af.turn_radius_m
-    tc, td = math.tan(af.max_climb_rad), math.tan(af.max_dive_rad)
-    for i in range(len(a)):
-        # both senses of the back-and-forth flip every turn; check the turn at each end
-        for x, y in ((a[i], b[i]), (a[i] ^ 1, b[i] ^ 1)):
-            ap = node_pose(nodes.exit_xy, nodes.exit_yaw, int(x))
-            bp = node_pose(nodes.entry_xy, nodes.entry_yaw, int(y))
-            # the Dubins path stands for a CC turn here (a proxy; exact: `keepout_costs`)
-            res = path_primitives(ap, bp, r, m.options.run_in_m, True, True, None, 0)
-            if res is None or not res[1]:
-                continue
-            sx, sy = sample_xy([p for p in res[1] if p.length_m > 0] or res[1], 2.0)
-            if pb.keepout is not None and np.any(pb.keepout.required_alt_m(sx, sy) > 0):
-                total += 0.5 * INFEASIBLE_M / max(seg.n, 1)
-            if pb.obst_rel is not None:
-                dz = float(np.max(pb.obst_rel.required_alt_m(sx, sy))) - m.coverage_alt_m
-                if dz > 0:
-                    total += 0.5 * m.options.penalty_k * (dz / tc + dz / td)
-    return total
 
 
 # ------------------------------------------------------------------------------- solving
@@ -353,7 +242,7 @@ def _solve_with(pb: _Problem, cells: tuple[Cell, ...], yaws: list[float], decomp
     seg_cell = tuple(i for i, s in enumerate(segs) for _ in range(s.n))
     nodes, seg_len = nodes_of_segment_sets(segs, m.options.run_in_m)
     n = len(seg_len) // 2
-    costs = _costs(pb, nodes, seg_len)
+    costs = cells_costs(pb, nodes, seg_len)
     clusters = [(2 * i, 2 * i + 1) for i in range(n)]
     if m.options.has_depot:
         clusters.append((2 * n,))
@@ -370,7 +259,7 @@ def _initial(pb: _Problem, region, decomp_yaw: float):
     options = []
     for c in cells:
         dirs = cell_directions(c)
-        proxy = [_cell_proxy(pb, c, y) for y in dirs]
+        proxy = [cell_proxy(pb, c, y) for y in dirs]
         order = np.argsort(proxy, kind="stable")
         options.append([(dirs[i], proxy[i]) for i in order])
     yaws = [opt[0][0] for opt in options]
@@ -422,22 +311,17 @@ def plan_cells_detailed(
 
     `refine_budget`: how many extra GTSP solves may try other directions for the cells (0: each
     cell keeps the direction of least proxy cost). `terrain_costs` False leaves the terrain out
-    of the costs (only the final profile sees it; for comparison). A planning wind is refused:
-    the cellular planner's maneuvers are still-air Dubins paths, which in a wind turn faster
-    than V / R through the air (the independent check refuses them)."""
-    if any(w := tuple(getattr(mission.options, "wind_enu_mps", (0.0, 0.0)))):
-        raise PlanningError(
-            "fields that are non-convex, have holes or lie on terrain are planned in still air "
-            "only (the cellular planner has no wind-aware turns); this one has a planning wind of "
-            f"{math.hypot(*w):.3g} m/s: set planner.wind: none to fly a still-air plan in that wind"
-        )
-    pb = _problem(mission, terrain_costs)
+    of the costs (only the final profile sees it; for comparison). In a planning wind the
+    maneuvers are trochoids (`planner.methods.cells_maneuvers`); keep-out zones in a wind are a
+    PlanningError (`check_wind`)."""
+    pb = cell_problem(mission, terrain_costs)
+    check_wind(mission, pb.keepout_names)
     yaws = _decomposition_yaws(mission)
     if len(yaws) > _KEEP_DECOMP and mission.options.direction == "auto":
         proxy = []
         for y in yaws:
             cells = decompose(region_of(mission, y), y)
-            proxy.append(sum(min(_cell_proxy(pb, c, d) for d in cell_directions(c)) for c in cells))
+            proxy.append(sum(min(cell_proxy(pb, c, d) for d in cell_directions(c)) for c in cells))
         yaws = [yaws[i] for i in np.argsort(proxy, kind="stable")[:_KEEP_DECOMP]]
     best = None
     results = []
@@ -473,15 +357,12 @@ def plan_cells(mission: Mission) -> CoveragePlan:
 # ------------------------------------------------------------------------------- the plan
 
 
-def _build(pb, segs, nodes: Nodes, tour, costs: _Costs, info, decomp_yaw) -> CoveragePlan:
+def _build(pb, segs, nodes: Nodes, tour, costs: CellCosts, info, decomp_yaw) -> CoveragePlan:
     m = pb.mission
-    r = m.airframe.turn_radius_m
-    run = m.options.run_in_m
     n = len(nodes.exit_yaw) // 2
     home_node = 2 * n if m.options.has_depot else None
     start, arrive = depot_ends(m)
     z0 = m.coverage_alt_m
-    sigma = turn_sharpness(m)
 
     def cover_poses(v: int):
         return node_pose(nodes.entry_xy, nodes.entry_yaw, v), node_pose(
@@ -500,9 +381,7 @@ def _build(pb, segs, nodes: Nodes, tour, costs: _Costs, info, decomp_yaw) -> Cov
         else:
             b = node_pose(nodes.entry_xy, nodes.entry_yaw, nxt)
         word = costs.words.get((v, nxt))
-        res = path_primitives(a, b, r, run, v != home_node, nxt != home_node, word, from_i, sigma)
-        assert res is not None
-        return res
+        return connection(pb, nodes, a, b, v != home_node, nxt != home_node, word, from_i)
 
     prims, out_s, out_m = walk_tour(tour, home_node, cover_poses, connect, costs.cost, z0)
     closed = home_node is None
@@ -516,6 +395,14 @@ def _build(pb, segs, nodes: Nodes, tour, costs: _Costs, info, decomp_yaw) -> Cov
         out_s, out_m = apply_terrain_profile(traj, out_s, out_m, m)
     lost = sum(sg.length_m - sg.covered_length_m for sg in out_s)
     spacing = min((s.spacing_m for s in segs if s.spacing_m > 0), default=0.0)
+    w = wind.planning_wind(m)
+    if w is None:
+        cost, timing = float(traj.length_3d_m + m.options.penalty_k * lost), {}
+    else:  # a time, as air distance V t (planner.tour.wind.plan_cost)
+        out_m, time_s = wind.maneuver_times(traj, out_m, m.airframe.cruise_airspeed_mps, w)
+        courses = [float(nodes.entry_yaw[2 * sg.index + int(sg.reversed)]) for sg in out_s]
+        cost = wind.plan_cost_courses(time_s, out_s, courses, m)
+        timing = {"time_s": time_s, "wind_enu_mps": w}
     return CoveragePlan(
         mission=m,
         yaw_rad=float(decomp_yaw),
@@ -525,10 +412,10 @@ def _build(pb, segs, nodes: Nodes, tour, costs: _Costs, info, decomp_yaw) -> Cov
         trajectory=traj,
         length_m=traj.length_3d_m,
         length_2d_m=traj.length_m,
-        cost_m=float(traj.length_3d_m + m.options.penalty_k * lost)
-        + (INFEASIBLE_M if tour_cost_infeasible(costs.cost, tour) else 0.0),
+        cost_m=cost + (INFEASIBLE_M if tour_cost_infeasible(costs.cost, tour) else 0.0),
         solver=info,
         directions=(),
+        **timing,
     )
 
 
@@ -541,13 +428,13 @@ def fixed_order_plan(result: CellsResult) -> CoveragePlan:
     passes is cheapest to reach from where the last one ended; maneuvers priced as in
     `plan_cells` (lifted, keep-outs avoided)."""
     m = result.plan.mission
-    pb = _problem(m)
+    pb = cell_problem(m)
     segs = [
         make_segments_monotone(np.asarray(c.polygon_xy), y, m.swath_m)
         for c, y in zip(result.cells, result.cell_yaw_rad, strict=True)
     ]
     nodes, seg_len = nodes_of_segment_sets(segs, m.options.run_in_m)
-    costs = _costs(pb, nodes, seg_len)
+    costs = cells_costs(pb, nodes, seg_len)
     n = len(seg_len) // 2
     home = 2 * n if m.options.has_depot else None
     tour: list[int] = [home] if home is not None else []

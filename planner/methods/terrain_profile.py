@@ -24,6 +24,7 @@ from planner.curves.lift import drop_straight_knots
 from planner.curves.trajectory import Trajectory
 from planner.geometry.obstacles import ObstacleField
 from planner.mission import Mission
+from planner.tour import wind
 from planner.tour.profile import (
     ALT_TOL_M,
     PROFILE_STEP_M,
@@ -54,6 +55,8 @@ def terrain_tour_profile(
     if obst_abs is not None:
         z_req = np.maximum(z_req, obst_abs.required_alt_m(x, y))
     z_req = connection_requirement(flat, smp.primitive[keep], z_req)
+    if wind.planning_wind(m) is not None:  # the climb limits relative to the air
+        return wind.air_profile(flat, s, smp.yaw_rad[keep], z_req, m)
     z = tour_lowest_profile(s, z_req, flat.closed, m.airframe)
     return drop_straight_knots(s, z)
 
@@ -71,7 +74,7 @@ def apply_terrain_profile(traj: Trajectory, segs, mans, m: Mission):
     high = smp.z_m > z_cov + max(tol, m.options.coverage_band_m)
     ds = np.diff(smp.s_m)
     mid_high = high[:-1] | high[1:]
-    slopes = m.coverage_slopes()
+    slopes = _tilt_slopes(m, smp)
     if slopes is not None:  # pitched beyond the camera's tilt limit (from straight down, as
         # the evaluator counts it, `sim.evaluate.coverage`): over a slope too
         slope = np.diff(smp.z_m) / np.maximum(ds, 1e-12)
@@ -110,6 +113,17 @@ def apply_terrain_profile(traj: Trajectory, segs, mans, m: Mission):
         )
     out_m.extend(mans[len(out_m) :])
     return out_s, out_m
+
+
+def _tilt_slopes(m: Mission, smp):
+    """The (climb, dive) slopes beyond the camera's tilt limit: the mission's in still air; in
+    a wind per sample interval, on the AIR-relative flight-path angle of the interval's
+    ground course (`planner.tour.wind.coverage_slopes_along`). None without a limit."""
+    if wind.planning_wind(m) is None:
+        return m.coverage_slopes()
+    course = np.asarray(smp.yaw_rad, dtype=float)
+    # an interval's course: its start's (the passes are straight, so one course each)
+    return wind.coverage_slopes_along(m, course[:-1])
 
 
 def _stretches(

@@ -32,8 +32,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.curves import trochoid
 from planner.curves.lift import lowest_profile
 from planner.mission import Mission
+from planner.tour import wind
 from planner.tour.nodes import Nodes
 
 __all__ = [
@@ -76,7 +78,7 @@ def pass_terrain(mission: Mission, nodes: Nodes, n_nodes: int | None = None) -> 
     xy = np.repeat(a, counts, axis=0) + frac[:, None] * np.repeat(b - a, counts, axis=0)
     z_req = t.height_m(xy[:, 0], xy[:, 1]) + mission.coverage_alt_m
     thr = max(o.coverage_band_m, 1e-3)
-    slopes = mission.coverage_slopes()
+    air, slopes = _pass_air(mission, nodes.entry_yaw[:m])
     cost, lost = np.zeros(m), np.zeros(m)
     z_in, z_out = np.empty(m), np.empty(m)
     for v in range(m):
@@ -86,17 +88,35 @@ def pass_terrain(mission: Mission, nodes: Nodes, n_nodes: int | None = None) -> 
         if length[v] <= 0.0:
             z_in[v] = z_out[v] = r[0]
             continue
-        z = lowest_profile(s, r, af.max_climb_rad, af.max_dive_rad, check=False)
-        ds, dz = np.diff(s), np.diff(z)
+        # in a wind, over the air distance (the climb limits relative to the air)
+        x = s if air is None else s * air[v]
+        z = lowest_profile(x, r, af.max_climb_rad, af.max_dive_rad, check=False)
+        dx, dz = np.diff(x), np.diff(z)
         ex = z - r
         bad = (ex[:-1] > thr) | (ex[1:] > thr)
         if slopes is not None:  # pitched beyond the camera's tilt limit (a steep slope too)
-            slope = dz / ds
-            bad |= (slope > slopes[0] + 1e-9) | (slope < -slopes[1] - 1e-9)
-        lost[v] = float(np.sum(ds[bad]))
-        cost[v] = float(np.sum(np.hypot(ds, dz)) - np.sum(ds)) + o.penalty_k * lost[v]
+            slope = dz / np.diff(s)
+            bad |= (slope > slopes[0][v] + 1e-9) | (slope < -slopes[1][v] - 1e-9)
+        lost[v] = float(np.sum(np.diff(s)[bad]))
+        lost_x = lost[v] if air is None else float(np.sum(dx[bad]))
+        cost[v] = float(np.sum(np.hypot(dx, dz)) - np.sum(dx)) + o.penalty_k * lost_x
         z_in[v], z_out[v] = z[0], z[-1]
     return PassTerrain(cost, lost, z_in, z_out)
+
+
+def _pass_air(mission: Mission, course_rad: np.ndarray):
+    """Per pass (ground course): the air distance per ground metre V / V_ground, and the
+    (climb, dive) tilt-limit slopes; in still air (None, the mission's slopes)."""
+    w = wind.planning_wind(mission)
+    if w is None:
+        slopes = mission.coverage_slopes()
+        if slopes is None:
+            return None, None
+        n = len(course_rad)
+        return None, (np.full(n, slopes[0]), np.full(n, slopes[1]))
+    v = mission.airframe.cruise_airspeed_mps
+    air = v / trochoid.ground_speed(course_rad, v, w)
+    return air, wind.coverage_slopes_along(mission, course_rad)
 
 
 def maneuver_terrain_cost(

@@ -18,7 +18,6 @@ from planner.methods.cells import (
 )
 from planner.mission import Airframe, Hole, Mission, PlannerOptions
 from planner.plan import plan
-from planner.result import PlanningError
 
 AF = Airframe(40.0, math.radians(30), math.radians(30))
 L_FIELD = ((0.0, 0.0), (500.0, 0.0), (500.0, 200.0), (200.0, 200.0), (200.0, 500.0), (0.0, 500.0))
@@ -107,12 +106,16 @@ def test_low_barn_is_flown_over_like_open_ground():
     assert region.area == pytest.approx(500.0 * 420.0)  # not cut out: 5 + 5 m < 20 m
 
 
-def test_a_planning_wind_is_refused_with_what_to_do_instead():
-    # the cellular planner's turns are still-air Dubins paths: in a 5 m/s wind they would turn
-    # faster than V / R through the air, which the independent check refuses
-    with pytest.raises(PlanningError, match=r"planning wind of 5 m/s: set planner.wind: none"):
-        plan(_mission(wind_enu_mps=(5.0, 0.0)))
-    assert plan(_mission(wind_enu_mps=(0.0, 0.0))).covered_fraction > 0.9
+def test_a_planning_wind_is_planned_in_that_wind():
+    # until issue 25 the cellular planner refused a planning wind (its turns were still-air
+    # Dubins paths); now plan() plans it with air-relative trochoids (tests/planner/methods/
+    # test_cells_wind.py), timed in that wind, the cost a time V t larger than still air's
+    windy = plan(_mission(wind_enu_mps=(5.0, 0.0)))
+    still = plan(_mission(wind_enu_mps=(0.0, 0.0)))
+    assert windy.wind_enu_mps == (5.0, 0.0) and still.wind_enu_mps == (0.0, 0.0)
+    assert windy.covered_fraction > 0.9 and still.covered_fraction > 0.9
+    assert windy.time_s > still.length_m / AF.cruise_airspeed_mps
+    assert windy.cost_m == pytest.approx(AF.cruise_airspeed_mps * windy.time_s, rel=1e-9)
 
 
 def _curvature_steps_1pm(p) -> float:
