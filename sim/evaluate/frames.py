@@ -13,12 +13,15 @@ with V the cruise airspeed along the 3D path (time advances by the 3D length ove
 
 In a steady wind W (the plan's, `wind_enu_mps`), the planned frames are those of the same ground
 track flown at airspeed V through the moving air (issue 12: covering segments are flown along
-the ground line crabbed into the wind): with t the track's direction and V_h = V cos(gamma) the
-horizontal airspeed, the ground speed is V_g = W.t + sqrt(V_h^2 - (W x t)^2) (the wind triangle),
-time advances by the horizontal length over V_g, the yaw is the air velocity's direction
-(V_g t - W; the crab angle), and the bank is that of the turn rate the air-relative path needs,
-phi = -atan(V_g^2 kappa / (g cos(crab))) (the ground track's lateral acceleration is the part
-of the air-relative one at right angles to the ground velocity).
+the ground line crabbed into the wind): with t the track's direction and V_h = V cos(gamma_air)
+the horizontal airspeed, the ground speed is V_g = W.t + sqrt(V_h^2 - (W x t)^2) (the wind
+triangle), time advances by the horizontal length over V_g, the yaw is the air velocity's
+direction (V_g t - W; the crab angle), and the bank is that of the turn rate the air-relative
+path needs, phi = -atan(V_g^2 kappa / (g cos(crab))) (the ground track's lateral acceleration
+is the part of the air-relative one at right angles to the ground velocity). The pitch follows
+the AIR-relative flight-path angle (issue 25): the ground track's climb tan(gamma) is a vertical
+speed V_g tan(gamma), so tan(gamma_air) = V_g tan(gamma) / V_h, shallower upwind and steeper
+downwind than over the ground (V_h and V_g solved together, `_air_climb`).
 """
 
 from __future__ import annotations
@@ -36,6 +39,8 @@ from sim.log.flightlog import FlightLog
 
 # Horizontal sampling step when a whole Trajectory is given to evaluate_plan.
 _PLAN_STEP_M = 1.0
+# Fixed-point steps of the air-relative flight-path angle in a wind (at most; `_air_climb`).
+_AIR_CLIMB_STEPS = 50
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,6 +130,35 @@ def frames_from_log(log: FlightLog, trigger: Trigger) -> Frames:
     )
 
 
+def _air_climb(v: float, gamma: np.ndarray, yaw: np.ndarray, wx: float, wy: float):
+    """(V_h, V_g, gamma_air) of a ground track of course `yaw` climbing at the ground
+    flight-path angle `gamma`, flown at airspeed v in the wind (module docstring): the vertical
+    speed V_g tan(gamma) and the horizontal airspeed sqrt(v^2 - V_z^2) found together (fixed
+    point, converged to 1e-12 rad within a few steps on slopes a survey flies)."""
+    w_left = wy * np.cos(yaw) - wx * np.sin(yaw)
+    tan_g = np.tan(gamma)
+    gamma_air = gamma
+    for _ in range(_AIR_CLIMB_STEPS):
+        v_h = v * np.cos(gamma_air)
+        if np.any(np.abs(w_left) >= v_h):
+            raise ValueError(
+                f"a wind of {math.hypot(wx, wy):.1f} m/s blows across the path at or above the "
+                f"horizontal airspeed ({float(v_h.min()):.1f} m/s): the path cannot be flown"
+            )
+        vg = ground_speed(yaw, v_h, (wx, wy))
+        if np.any(vg <= 0.0):
+            raise ValueError(
+                f"a wind of {math.hypot(wx, wy):.1f} m/s stops the aircraft on the path"
+            )
+        new = np.arctan(tan_g * vg / v_h)
+        done = float(np.max(np.abs(new - gamma_air), initial=0.0)) < 1e-12
+        gamma_air = new
+        if done:
+            break
+    v_h = v * np.cos(gamma_air)
+    return v_h, ground_speed(yaw, v_h, (wx, wy)), gamma_air
+
+
 def frames_from_plan(
     samples_or_trajectory: TrajectorySamples | Trajectory,
     airspeed_mps: float,
@@ -169,16 +203,8 @@ def frames_from_plan(
         t = np.concatenate([[0.0], np.cumsum(step[keep[1:]])]) / airspeed_mps
         roll = -np.arctan(airspeed_mps**2 * kappa / G_MPS2)
         return _frames_from_track(t, x, y, z, roll, pitch, yaw, trigger, smp.s_m[keep])
-    v_h = airspeed_mps * np.cos(gamma)
-    w_left = wy * np.cos(yaw) - wx * np.sin(yaw)
-    if np.any(np.abs(w_left) >= v_h):
-        raise ValueError(
-            f"a wind of {math.hypot(wx, wy):.1f} m/s blows across the path at or above the "
-            f"horizontal airspeed ({float(v_h.min()):.1f} m/s): the path cannot be flown"
-        )
-    vg = ground_speed(yaw, v_h, (wx, wy))
-    if np.any(vg <= 0.0):
-        raise ValueError(f"a wind of {math.hypot(wx, wy):.1f} m/s stops the aircraft on the path")
+    v_h, vg, gamma_air = _air_climb(airspeed_mps, gamma, yaw, wx, wy)
+    pitch = gamma_air + pitch_trim_rad
     dh = np.hypot(np.diff(x), np.diff(y))
     t = np.concatenate([[0.0], np.cumsum(dh / (0.5 * (vg[1:] + vg[:-1])))])
     head = crab_heading(yaw, v_h, (wx, wy))
