@@ -245,6 +245,28 @@ def test_planned_frames_in_a_wind_crab_and_fly_at_the_ground_speed():
         frames_from_plan(traj, 17.0, trig, 0.0, (-18.0, 0.0))
 
 
+def test_planned_frames_in_a_wind_pitch_on_the_air_relative_climb():
+    """A 10 deg ground climb flown east at 17 m/s (issue 25): the vertical speed is
+    Vg tan(10 deg), so the pitch is the air-relative angle, tan(gamma_air) = Vg tan(10 deg) / V_h
+    with V_h = 17 cos(gamma_air) and Vg = V_h + W: steeper downwind, shallower upwind, the
+    ground's in still air."""
+    g = math.radians(10.0)
+    line = Primitive(0.0, 0.0, 0.0, 300.0, 0.0, "cover", 0)
+    traj = Trajectory((line,), np.array([0.0, 300.0]), np.array([H, H + 300.0 * math.tan(g)]))
+    trig = Trigger(interval_s=0.5)
+    calm = frames_from_plan(traj, 17.0, trig)
+    np.testing.assert_allclose(calm.pitch_rad, g, atol=1e-9)
+    for w, faster in ((5.0, True), (-5.0, False)):
+        fr = frames_from_plan(traj, 17.0, trig, 0.0, (w, 0.0))
+        ga = float(np.median(fr.pitch_rad))
+        v_h = 17.0 * math.cos(ga)
+        assert math.tan(ga) == pytest.approx((v_h + w) * math.tan(g) / v_h, rel=1e-9)
+        assert (ga > g) == faster
+        np.testing.assert_allclose(fr.pitch_rad, ga, atol=1e-9)
+        # the frames are 0.5 s of ground speed apart along the track
+        np.testing.assert_allclose(np.diff(fr.x_m), 0.5 * (v_h + w), rtol=1e-6)
+
+
 def test_planned_climb_reaches_the_tilt_limit_sooner_with_the_cruise_pitch():
     # A 14 deg climb over the middle of a pass: with gamma alone the frames stay under the
     # 15 deg tilt limit; 2.25 deg of cruise pitch puts the climbing frames over it.
