@@ -61,8 +61,8 @@ def resolve_turns(mission: Mission) -> Mission:
 def continuous_blocker(mission: Mission) -> str | None:
     """Why continuous-curvature turns are not planned for this mission (None: they are): they
     need the thesis's method and no headland turns; any field (convex, or by the cellular planner
-    with holes, keep-outs and terrain, which plans in still air only) in still air or a planning
-    wind (`planner.curves.cc_trochoid`)."""
+    with holes, keep-outs and terrain) in still air or a planning wind
+    (`planner.curves.cc_trochoid`; the cellular planner refuses keep-outs in a wind)."""
     o = mission.options
     if o.method != "thesis":
         return f"planner.turns: continuous is not planned by the {o.method} method"

@@ -10,7 +10,11 @@ the cell is monotone too. All segments of all cells are the clusters of one gene
 the maneuvers of the convex planner (thesis 4.2-4.4, `planner.tour`): run-out, shortest Dubins
 path (or continuous-curvature path, `PlannerOptions.turns`, `planner.curves.ccturns`), run-in,
 lifted over obstacles and barns with the coverage lost priced by eq. 4.7
-(`planner.tour.costs.lifted_costs_nodes`). Keep-out zones are infinitely tall obstacles: a
+(`planner.tour.costs.lifted_costs_nodes`); in a planning wind the convex planner's steady-wind
+model instead (air-relative minimum-time maneuvers with trochoidal ground tracks, costs as air
+distance V t, the climb limits and the camera's tilt relative to the air;
+`planner.methods.cells_maneuvers`, `planner.tour.wind`). Keep-out zones are infinitely tall
+obstacles (in still air only: a planning wind with keep-outs is a PlanningError): a
 maneuver that enters one (grown by the horizontal clearance) is replaced by the shortest of the
 other Dubins words that does not (Dubins 1957: the optimum is one of six words, so these are
 the candidates), and is priced `INFEASIBLE_M` when none does (`planner.methods.keepout`).
@@ -53,10 +57,10 @@ from planner.geometry.obstacles import ObstacleField
 from planner.geometry.segments import make_segments_monotone, principal_directions_rad
 from planner.methods.cells_maneuvers import (
     CellCosts,
-    cell_proxy,
+    cell_proxies,
     cells_costs,
     check_wind,
-    connection,
+    connections,
 )
 from planner.methods.keepout import INFEASIBLE_M, check_keepout, tour_cost_infeasible
 from planner.methods.terrain_profile import apply_terrain_profile, terrain_tour_profile
@@ -259,7 +263,7 @@ def _initial(pb: _Problem, region, decomp_yaw: float):
     options = []
     for c in cells:
         dirs = cell_directions(c)
-        proxy = [cell_proxy(pb, c, y) for y in dirs]
+        proxy = cell_proxies(pb, c, dirs)
         order = np.argsort(proxy, kind="stable")
         options.append([(dirs[i], proxy[i]) for i in order])
     yaws = [opt[0][0] for opt in options]
@@ -321,7 +325,7 @@ def plan_cells_detailed(
         proxy = []
         for y in yaws:
             cells = decompose(region_of(mission, y), y)
-            proxy.append(sum(min(cell_proxy(pb, c, d) for d in cell_directions(c)) for c in cells))
+            proxy.append(sum(min(cell_proxies(pb, c, cell_directions(c))) for c in cells))
         yaws = [yaws[i] for i in np.argsort(proxy, kind="stable")[:_KEEP_DECOMP]]
     best = None
     results = []
@@ -369,9 +373,9 @@ def _build(pb, segs, nodes: Nodes, tour, costs: CellCosts, info, decomp_yaw) -> 
             nodes.exit_xy, nodes.exit_yaw, v
         )
 
-    def connect(v: int, nxt: int, from_i: int) -> tuple[str, list[Primitive]]:
+    def ends(v: int, nxt: int):
         if (v == home_node and start is None) or (nxt == home_node and arrive is None):
-            return "", []  # a free end
+            return None  # a free end
         if v == home_node:
             a = home_pose(m, int(costs.home_out[nxt]))
         else:
@@ -380,8 +384,16 @@ def _build(pb, segs, nodes: Nodes, tour, costs: CellCosts, info, decomp_yaw) -> 
             b = end_pose(m, int(costs.home_in[v]))
         else:
             b = node_pose(nodes.entry_xy, nodes.entry_yaw, nxt)
-        word = costs.words.get((v, nxt))
-        return connection(pb, nodes, a, b, v != home_node, nxt != home_node, word, from_i)
+        from_i = -1 if v == home_node else v // 2
+        return a, b, v != home_node, nxt != home_node, costs.words.get((v, nxt)), from_i
+
+    arcs = [(v, tour[(j + 1) % len(tour)]) for j, v in enumerate(tour)]
+    asked = [(arc, e) for arc in arcs if (e := ends(*arc)) is not None]
+    paths = connections(pb, nodes, [q[1] for q in asked])
+    flown = dict(zip([q[0] for q in asked], paths, strict=True))
+
+    def connect(v: int, nxt: int, from_i: int) -> tuple[str, list[Primitive]]:
+        return flown.get((v, nxt), ("", []))
 
     prims, out_s, out_m = walk_tour(tour, home_node, cover_poses, connect, costs.cost, z0)
     closed = home_node is None

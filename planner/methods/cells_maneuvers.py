@@ -14,7 +14,7 @@
   (`check_wind`): their rerouting is still-air geometry.
 
 Either way the costs are lifted over obstacles (thesis 4.3, 4.4, eq. 4.7), and over terrain the
-climbs and the coverage the slopes take are added (`planner.tour.terrain_costs`). `cell_proxy`
+climbs and the coverage the slopes take are added (`planner.tour.terrain_costs`). `cell_proxies`
 is the quick back-and-forth cost of one cell in one direction that ranks its directions (its
 length, or in a wind its time).
 
@@ -47,7 +47,7 @@ from planner.tour.nodes import HOME_HEADINGS, Nodes, depot_ends, node_pose, node
 from planner.tour.still_air import lengths_matrix, lengths_pairwise, turn_sharpness
 from planner.tour.terrain_costs import back_and_forth_terrain_cost, pass_terrain, terrain_cost
 
-__all__ = ["CellCosts", "cell_proxy", "cells_costs", "check_wind", "connection"]
+__all__ = ["CellCosts", "cell_proxies", "cells_costs", "check_wind", "connections"]
 
 
 @dataclass(frozen=True)
@@ -146,20 +146,23 @@ def cells_costs(pb, nodes: Nodes, seg_len: np.ndarray) -> CellCosts:
     return CellCosts(cost + extra, words, home_out, home_in, node_m)
 
 
-def connection(pb, nodes: Nodes, a, b, run_out: bool, run_in: bool, word, from_i: int):
-    """The flown maneuver from exit pose a to entry pose b: (word, primitives). In a wind the
-    minimum-time trochoid (a home pose's yaw is an air heading, as `wind.cost_matrix` prices
-    it), else the Dubins (or CC) path of `word` (None: the shortest)."""
+def connections(pb, nodes: Nodes, maneuvers: list) -> list[tuple[str, list[Primitive]]]:
+    """The flown maneuvers (word, primitives) of each (a_pose, b_pose, run_out, run_in, word,
+    index) of `maneuvers`, from exit pose a to entry pose b. In a wind the minimum-time
+    trochoids, solved together (a home pose's yaw is an air heading, as `wind.cost_matrix`
+    prices it), else the Dubins (or CC) path of `word` (None: the shortest)."""
     m = pb.mission
     if wind.planning_wind(m) is not None:
-        w, prims, _ = wind.maneuver_primitives(m, nodes, a, b, run_out, run_in, from_i)
-        return w, prims
+        flown = wind.maneuvers_primitives(m, nodes, [(*q[:4], q[5]) for q in maneuvers])
+        return [(w, prims) for w, prims, _ in flown]
     r = m.airframe.turn_radius_m
-    res = path_primitives(
-        a, b, r, m.options.run_in_m, run_out, run_in, word, from_i, turn_sharpness(m)
-    )
-    assert res is not None
-    return res
+    sigma = turn_sharpness(m)
+    out = []
+    for a, b, run_out, run_in, word, index in maneuvers:
+        res = path_primitives(a, b, r, m.options.run_in_m, run_out, run_in, word, index, sigma)
+        assert res is not None
+        out.append(res)
+    return out
 
 
 def _turn_samples(pb, nodes: Nodes, x: int, y: int) -> tuple[np.ndarray, np.ndarray] | None:
@@ -180,54 +183,69 @@ def _turn_samples(pb, nodes: Nodes, x: int, y: int) -> tuple[np.ndarray, np.ndar
     return sample_xy([p for p in prims if p.length_m > 0] or prims, 2.0)
 
 
-def _back_and_forth(pb, nodes: Nodes, seg_len_m: np.ndarray, order: np.ndarray):
-    """(cost, turns) of flying the passes `order` one after the other: the passes (their
-    lengths, or in a wind their times V L / V_ground) and the maneuvers between them."""
+def _turns(pb, jobs: list) -> list[np.ndarray]:
+    """The maneuvers' costs between consecutive passes of each (nodes, order) of `jobs` (a
+    back-and-forth: length, or in a wind air distance V t); in a wind all jobs' turns in one
+    trochoid solve."""
     m = pb.mission
-    a, b = order[:-1], order[1:]
-    ends = (nodes.man_exit_xy[a], nodes.exit_yaw[a], nodes.man_entry_xy[b], nodes.entry_yaw[b])
     w = wind.planning_wind(m)
-    if w is None:
-        total = float(seg_len_m.sum())
-        if len(order) == 1:
-            return total, np.zeros(0)
-        turns = (
-            lengths_pairwise(*ends, m.airframe.turn_radius_m, turn_sharpness(m))
-            + 2.0 * m.options.run_in_m
+    ends = []
+    for nodes, order in jobs:
+        a, b = order[:-1], order[1:]
+        ends.append(
+            (nodes.man_exit_xy[a], nodes.exit_yaw[a], nodes.man_entry_xy[b], nodes.entry_yaw[b])
         )
-        return total + float(turns.sum()), turns
+    if w is None:
+        r, sigma = m.airframe.turn_radius_m, turn_sharpness(m)
+        return [
+            lengths_pairwise(*e, r, sigma) + 2.0 * m.options.run_in_m if len(e[1]) else np.zeros(0)
+            for e in ends
+        ]
     v = m.airframe.cruise_airspeed_mps
-    vg = trochoid.ground_speed(nodes.entry_yaw[order], v, w)
-    total = float(np.sum(v * seg_len_m / vg))
-    if len(order) == 1:
-        return total, np.zeros(0)
     run = m.options.run_in_m
-    x0, y0, x1, y1 = ends
+    x0, y0, x1, y1 = (np.concatenate([e[k] for e in ends]) for k in range(4))
+    if x0.shape[0] == 0:
+        return [np.zeros(0) for _ in ends]
     t = wind.times_pairwise(
         m, x0, trochoid.crab_heading(y0, v, w), x1, trochoid.crab_heading(y1, v, w)
     )
     turns = v * (t + run / trochoid.ground_speed(y0, v, w) + run / trochoid.ground_speed(y1, v, w))
-    return total + float(turns.sum()), turns
+    return np.split(turns, np.cumsum([len(e[1]) for e in ends])[:-1])
 
 
-def cell_proxy(pb, cell: Cell, yaw: float) -> float:
-    """Back-and-forth cost of one cell in one direction (its length, or in a wind its time as
-    air distance V t, the better of the two first passes' senses), with the turns that enter
-    keep-outs barred and the climbs over obstacles priced as coverage lost (thesis eq. 4.7)."""
+def cell_proxies(pb, cell: Cell, yaws: list[float]) -> list[float]:
+    """Back-and-forth cost of one cell in each direction of `yaws` (its length, or in a wind its
+    time as air distance V t, the better of the two first passes' senses), with the turns that
+    enter keep-outs barred and the climbs over obstacles priced as coverage lost (thesis
+    eq. 4.7). In a wind every direction's turns in one trochoid solve."""
     m = pb.mission
-    seg = make_segments_monotone(np.asarray(cell.polygon_xy), yaw, m.swath_m)
-    nodes, _ = nodes_of_segment_sets([seg], m.options.run_in_m)
     firsts = (0,) if wind.planning_wind(m) is None else (0, 1)
-    return min(_proxy_from(pb, seg, nodes, f) for f in firsts)
+    jobs = []
+    for yaw in yaws:
+        seg = make_segments_monotone(np.asarray(cell.polygon_xy), yaw, m.swath_m)
+        nodes, _ = nodes_of_segment_sets([seg], m.options.run_in_m)
+        for f in firsts:
+            jobs.append((seg, nodes, 2 * np.arange(seg.n) + (f + np.arange(seg.n)) % 2))
+    turns = _turns(pb, [(nodes, order) for _, nodes, order in jobs])
+    costs = [_proxy_from(pb, *job, t) for job, t in zip(jobs, turns, strict=True)]
+    k = len(firsts)
+    return [min(costs[i * k : (i + 1) * k]) for i in range(len(yaws))]
 
 
-def _proxy_from(pb, seg, nodes: Nodes, first: int) -> float:
+def _proxy_from(pb, seg, nodes: Nodes, v: np.ndarray, turns: np.ndarray) -> float:
+    """`cell_proxies` of the passes flown in the order `v`, the maneuvers between them
+    `turns`."""
     m = pb.mission
     terrain = m.terrain is not None and pb.terrain_costs
-    v = 2 * np.arange(seg.n) + (first + np.arange(seg.n)) % 2
-    total, turns = _back_and_forth(pb, nodes, seg.lengths_m, v)
+    w = wind.planning_wind(m)
+    if w is None:
+        total = float(seg.lengths_m.sum())
+    else:  # the passes' times at their ground speeds
+        va = m.airframe.cruise_airspeed_mps
+        total = float(np.sum(va * seg.lengths_m / trochoid.ground_speed(nodes.entry_yaw[v], va, w)))
     if seg.n == 1:
         return total + (float(pass_terrain(m, nodes, 2).cost_m[v[0]]) if terrain else 0.0)
+    total += float(turns.sum())
     if terrain:
         total += back_and_forth_terrain_cost(m, nodes, v, turns)
     if pb.keepout is None and pb.obst_rel is None:

@@ -8,6 +8,10 @@ altitude (or pitched beyond the camera's tilt limit from straight down, as the e
 counts it: a climb up a slope steeper than tilt - cruise pitch too) is lost (thesis eq. 4.7).
 Each segment says where: `PlannedSegment.above_band`, the stretches along the pass and the
 largest height above the coverage altitude in each (plan.json, `skysweep plan`'s summary).
+In a planning wind the climb limits are relative to the air (the profile over the air distance,
+`planner.tour.wind.air_profile`, as the convex method's steady-wind model lifts over obstacles)
+and the tilt limit is on the air-relative flight-path angle of each pass's course
+(`planner.tour.wind.coverage_slopes_along`: tan(gamma_air) = (V_ground / V_air,h) tan(slope)).
 Used by `planner.methods.cells`.
 
 Units: metres, ENU.

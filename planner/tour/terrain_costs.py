@@ -18,6 +18,14 @@ the climb and dive limits, so it costs more than its 2D length:
   d = |dz| / tan(gamma) > L, of which d - L inside the segments (lost, eq. 4.7), costing
   d (1/cos(gamma) - 1) + k (d - L).
 
+In a planning wind (`PlannerOptions.wind_enu_mps`) the costs are air distances V t, as the
+steady-wind model prices its maneuvers (`planner.tour.wind`): a pass's profile is solved over
+its air distance (V / V_ground per ground metre on its course, so the climb limits are relative
+to the air), costs its 3D air length over its air distance plus k times the air distance lost,
+and the camera's tilt follows the AIR-relative flight-path angle on its course
+(`planner.tour.wind.coverage_slopes_along`); the maneuvers' climbs are priced over their air
+distance (the cost matrix's V t).
+
 An estimate for the choices (the pull-up arcs and the ground under the turns are not in it);
 the plan's profile and what it loses are exact (`planner.methods.terrain_profile`). On flat
 ground every term is exactly 0, so the costs, and the plan, are those without terrain.

@@ -161,30 +161,49 @@ def maneuver_primitives(
     """Wind analogue of `planner.tour.still_air.maneuver_primitives`: run-out straight, the trochoid
     (dense ground primitives), run-in straight, from exit pose a to entry pose b (ground
     courses). Returns (word, primitives, time_s). A home pose's yaw is an air heading."""
+    return maneuvers_primitives(mission, nodes, [(a_pose, b_pose, run_out, run_in, index)])[0]
+
+
+def maneuvers_primitives(
+    mission: Mission, nodes, maneuvers: list
+) -> list[tuple[str, list[Primitive], float]]:
+    """`maneuver_primitives` of each (a_pose, b_pose, run_out, run_in, index) of `maneuvers`,
+    their trochoids solved together (one `shortest_paths` call: a tour's maneuvers at once)."""
     v, _, wx, wy = check_mission(mission)
     w = (wx, wy)
-    ax, ay, ayaw = a_pose
-    bx, by, byaw = b_pose
     run = nodes.run_m
-    prims: list[Primitive] = []
-    time_s = 0.0
-    a_air = float(trochoid.crab_heading(ayaw, v, w)) if run_out else float(ayaw)
-    b_air = float(trochoid.crab_heading(byaw, v, w)) if run_in else float(byaw)
-    if run_out and run > 0:
-        prims.append(Primitive(ax, ay, ayaw, run, 0.0, "maneuver", index))
-        ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
-        time_s += run / float(trochoid.ground_speed(ayaw, v, w))
-    if run_in and run > 0:
-        bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
-    (path,) = shortest_paths(mission, [[ax, ay]], [a_air], [[bx, by]], [b_air])
-    if path is None:
-        raise ValueError("no maneuver path found between the poses in the wind")
-    prims.extend(path.ground_primitives("maneuver", index))
-    time_s += path.time_s
-    if run_in and run > 0:
-        prims.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", index))
-        time_s += run / float(trochoid.ground_speed(byaw, v, w))
-    return path.word, prims, time_s
+    ends = []
+    for (ax, ay, ayaw), (bx, by, byaw), run_out, run_in, _ in maneuvers:
+        a_air = float(trochoid.crab_heading(ayaw, v, w)) if run_out else float(ayaw)
+        b_air = float(trochoid.crab_heading(byaw, v, w)) if run_in else float(byaw)
+        if run_out and run > 0:
+            ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
+        if run_in and run > 0:
+            bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
+        ends.append(((ax, ay), a_air, (bx, by), b_air))
+    if not ends:
+        return []
+    cols = list(zip(*ends, strict=True))
+    paths = shortest_paths(mission, list(cols[0]), list(cols[1]), list(cols[2]), list(cols[3]))
+    out = []
+    for (a_pose, b_pose, run_out, run_in, index), e, path in zip(
+        maneuvers, ends, paths, strict=True
+    ):
+        if path is None:
+            raise ValueError("no maneuver path found between the poses in the wind")
+        prims: list[Primitive] = []
+        time_s = 0.0
+        if run_out and run > 0:
+            prims.append(Primitive(*a_pose, run, 0.0, "maneuver", index))
+            time_s += run / float(trochoid.ground_speed(a_pose[2], v, w))
+        prims.extend(path.ground_primitives("maneuver", index))
+        time_s += path.time_s
+        if run_in and run > 0:
+            (bx, by), byaw = e[2], b_pose[2]
+            prims.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", index))
+            time_s += run / float(trochoid.ground_speed(byaw, v, w))
+        out.append((path.word, prims, time_s))
+    return out
 
 
 def air_distance(
