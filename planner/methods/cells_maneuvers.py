@@ -165,22 +165,29 @@ def connections(pb, nodes: Nodes, maneuvers: list) -> list[tuple[str, list[Primi
     return out
 
 
-def _turn_samples(pb, nodes: Nodes, x: int, y: int) -> tuple[np.ndarray, np.ndarray] | None:
-    """Points along the maneuver from node x's exit to node y's entry (None: no path)."""
+def _turn_samples(pb, nodes: Nodes, pairs: list) -> list:
+    """Points (x, y) along the maneuver from node x's exit to node y's entry of each (x, y) of
+    `pairs` (None: no path); in a wind the trochoids solved together."""
     m = pb.mission
-    ap = node_pose(nodes.exit_xy, nodes.exit_yaw, x)
-    bp = node_pose(nodes.entry_xy, nodes.entry_yaw, y)
+    poses = [
+        (node_pose(nodes.exit_xy, nodes.exit_yaw, x), node_pose(nodes.entry_xy, nodes.entry_yaw, y))
+        for x, y in pairs
+    ]
     if wind.planning_wind(m) is not None:
-        prims: list[Primitive] = wind.maneuver_primitives(m, nodes, ap, bp, True, True, 0)[1]
+        flown = wind.maneuvers_primitives(m, nodes, [(a, b, True, True, 0) for a, b in poses])
+        all_prims = [q[1] for q in flown]
     else:
-        # the Dubins path stands for a CC turn here (a proxy; exact: `keepout_costs`)
-        res = path_primitives(
-            ap, bp, m.airframe.turn_radius_m, m.options.run_in_m, True, True, None, 0
-        )
-        if res is None or not res[1]:
-            return None
-        prims = res[1]
-    return sample_xy([p for p in prims if p.length_m > 0] or prims, 2.0)
+        all_prims = []
+        for ap, bp in poses:
+            # the Dubins path stands for a CC turn here (a proxy; exact: `keepout_costs`)
+            res = path_primitives(
+                ap, bp, m.airframe.turn_radius_m, m.options.run_in_m, True, True, None, 0
+            )
+            all_prims.append(None if res is None or not res[1] else res[1])
+    return [
+        None if prims is None else sample_xy([p for p in prims if p.length_m > 0] or prims, 2.0)
+        for prims in all_prims
+    ]
 
 
 def _turns(pb, jobs: list) -> list[np.ndarray]:
@@ -253,17 +260,16 @@ def _proxy_from(pb, seg, nodes: Nodes, v: np.ndarray, turns: np.ndarray) -> floa
     af = m.airframe
     tc, td = math.tan(af.max_climb_rad), math.tan(af.max_dive_rad)
     a, b = v[:-1], v[1:]
-    for i in range(len(a)):
-        # both senses of the back-and-forth flip every turn; check the turn at each end
-        for x, y in ((a[i], b[i]), (a[i] ^ 1, b[i] ^ 1)):
-            xy = _turn_samples(pb, nodes, int(x), int(y))
-            if xy is None:
-                continue
-            sx, sy = xy
-            if pb.keepout is not None and np.any(pb.keepout.required_alt_m(sx, sy) > 0):
-                total += 0.5 * INFEASIBLE_M / max(seg.n, 1)
-            if pb.obst_rel is not None:
-                dz = float(np.max(pb.obst_rel.required_alt_m(sx, sy))) - m.coverage_alt_m
-                if dz > 0:
-                    total += 0.5 * m.options.penalty_k * (dz / tc + dz / td)
+    # both senses of the back-and-forth flip every turn; check the turn at each end
+    pairs = [q for i in range(len(a)) for q in ((a[i], b[i]), (a[i] ^ 1, b[i] ^ 1))]
+    for xy in _turn_samples(pb, nodes, [(int(x), int(y)) for x, y in pairs]):
+        if xy is None:
+            continue
+        sx, sy = xy
+        if pb.keepout is not None and np.any(pb.keepout.required_alt_m(sx, sy) > 0):
+            total += 0.5 * INFEASIBLE_M / max(seg.n, 1)
+        if pb.obst_rel is not None:
+            dz = float(np.max(pb.obst_rel.required_alt_m(sx, sy))) - m.coverage_alt_m
+            if dz > 0:
+                total += 0.5 * m.options.penalty_k * (dz / tc + dz / td)
     return total

@@ -176,3 +176,17 @@ def test_a_passes_climb_limit_is_relative_to_the_air():
     np.testing.assert_allclose(
         pt.cost_m - pt.lost_m * np.array([17 / 22, 17 / 12]), climb, atol=0.3
     )
+
+
+def test_a_tall_barn_in_a_wind_is_lifted_over_relative_to_the_air():
+    """A 30 m barn (blocking: 30 + 5 m clearance above the 20 m coverage altitude) in a 5 m/s
+    wind: the cells go around it, the maneuvers that cross it are lifted, and the whole
+    profile passes the independent check, whose climbs are air-relative in a wind."""
+    square = ((0.0, 0.0), (300.0, 0.0), (300.0, 240.0), (0.0, 240.0))
+    barn = Hole(((120.0, 90.0), (180.0, 90.0), (180.0, 150.0), (120.0, 150.0)), height_m=30.0)
+    m = _mission(wind=(0.0, 5.0), field=square, holes=(barn,))
+    p = plan_cells_detailed(m, refine_budget=0).plan
+    res = check_plan(p)
+    assert res.ok, res.problems
+    assert any(mn.lifted for mn in p.maneuvers)
+    assert max(mn.max_alt_m for mn in p.maneuvers) >= 30.0 + 5.0 - 1e-6
