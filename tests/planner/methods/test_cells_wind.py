@@ -190,3 +190,15 @@ def test_a_tall_barn_in_a_wind_is_lifted_over_relative_to_the_air():
     assert res.ok, res.problems
     assert any(mn.lifted for mn in p.maneuvers)
     assert max(mn.max_alt_m for mn in p.maneuvers) >= 30.0 + 5.0 - 1e-6
+
+
+def test_home_legs_in_a_wind_leave_and_reach_the_home():
+    m = _mission(wind=(4.0, 3.0), home_xy=(-80.0, -60.0))
+    p = plan_cells_detailed(m, refine_budget=0).plan
+    assert check_plan(p).ok
+    first, last = p.trajectory.primitives[0], p.trajectory.primitives[-1]
+    assert (first.x0_m, first.y0_m) == pytest.approx((-80.0, -60.0), abs=1e-9)
+    x, y, _ = last.pose_at(np.array([last.length_m]))
+    assert (float(x[0]), float(y[0])) == pytest.approx((-80.0, -60.0), abs=0.05)
+    # the home legs are priced (and flown) in the wind: the tour's time is its cost
+    assert p.cost_m == pytest.approx(AF.cruise_airspeed_mps * p.time_s, rel=1e-9)
