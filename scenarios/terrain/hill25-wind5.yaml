@@ -16,9 +16,6 @@ camera:
 planner:
   direction: auto
   run_in_m: 15
-  # the cellular planner (terrain) plans in still air only: a still-air
-  # plan flown in the wind
-  wind: none
 terrain:
   file: hill25.tif
 origin:

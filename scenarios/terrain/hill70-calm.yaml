@@ -16,8 +16,8 @@ camera:
 planner:
   direction: auto
   run_in_m: 15
-  # its climbs steeper than 12.75 deg pitch the camera beyond its 15 deg
-  # tilt limit (8 % of the passes): the default 0.99 is refused with that
+  # its climbs steeper than 12.75 deg pitch (through the air) the camera
+  # beyond its 15 deg tilt limit: the default 0.99 is refused with that
   # reason
   min_coverage: 0.9
 terrain:

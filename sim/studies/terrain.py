@@ -6,10 +6,11 @@ east, with
 - hill25, hill45, hill70: a Gaussian hill of 25, 45 or 70 m (sigma 140 m) at the field's centre,
   hill45 with a second one of 20 m (sigma 80 m) at (470, 390);
 - ridge: a 40 m ridge running north-south through the field (sigma 90 m across it);
-each in calm air and in a 5 m/s wind from the west (across the ridge; planned in still air,
-`planner.wind: none`, since the cellular planner that plans over terrain has no wind-aware
-turns; hill70 with `planner.min_coverage: 0.9`: its climbs steeper than 12.75 deg pitch the
-camera beyond its 15 deg tilt limit, 8 % of the passes). The terrain files are
+each in calm air and in a 5 m/s wind from the west (across the ridge; planned in that wind:
+the cellular planner's air-relative trochoidal turns, climb limits and camera tilt on the
+air-relative flight-path angle, `planner.methods.cells_maneuvers`; hill70 with
+`planner.min_coverage: 0.9`: its climbs steeper than 12.75 deg pitch the camera beyond its
+15 deg tilt limit, in calm air 8 % of the passes' length). The terrain files are
 lon/lat GeoTIFFs (EPSG:4326, about 10 m pixels, `sim.geo.geotiff.write_geotiff`) of
 z(x, y) = 300 + 0.01 x + the hills, x and y the ENU metres at the origin.
 
@@ -121,15 +122,10 @@ def make_scenarios(out: Path = SET_DIR) -> list[Path]:
         write_geotiff(out / f"{name}.tif", z, float(lon_w[0]), float(lat_n[0]), dlon, dlat)
         for wind, speed in WINDS.items():
             extra = ""
-            if speed:
-                extra += (
-                    "\n  # the cellular planner (terrain) plans in still air only: a still-air"
-                    "\n  # plan flown in the wind\n  wind: none"
-                )
             if name == "hill70":
                 extra += (
-                    "\n  # its climbs steeper than 12.75 deg pitch the camera beyond its 15 deg"
-                    "\n  # tilt limit (8 % of the passes): the default 0.99 is refused with that"
+                    "\n  # its climbs steeper than 12.75 deg pitch (through the air) the camera"
+                    "\n  # beyond its 15 deg tilt limit: the default 0.99 is refused with that"
                     "\n  # reason\n  min_coverage: 0.9"
                 )
             text = SCENARIO.format(
