@@ -31,5 +31,9 @@ def test_the_committed_set_is_the_generators(tmp_path: Path) -> None:
     for p in written:
         assert p.read_text() == (terrain.SET_DIR / p.name).read_text(), p.name
     windy = load_scenario(terrain.SET_DIR / "ridge-wind5.yaml")
-    assert windy.mission.options.wind_enu_mps == (0.0, 0.0)  # planned in still air
-    assert windy.wind.speed_mps == 5.0  # flown in the wind
+    # planned in the wind it is flown in (from the west: the air moves east), since issue 25's
+    # wind-aware cellular planner; the calm ones in still air
+    assert windy.mission.options.wind_enu_mps == pytest.approx((5.0, 0.0), abs=1e-9)
+    assert windy.wind.speed_mps == 5.0
+    calm = load_scenario(terrain.SET_DIR / "ridge-calm.yaml")
+    assert calm.mission.options.wind_enu_mps == (0.0, 0.0)
