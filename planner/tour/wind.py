@@ -118,6 +118,12 @@ def cost_matrix(seg: Segments, mission: Mission, nodes) -> tuple[np.ndarray, tup
     `nodes` is `planner.tour.nodes.segment_nodes(seg, run_in_m)`. With a home, node 2n is the home,
     left and reached at the best of the home air headings (returned as in cost_matrix_2d).
     """
+    return cost_matrix_nodes(mission, nodes)
+
+
+def cost_matrix_nodes(mission: Mission, nodes) -> tuple[np.ndarray, tuple | None]:
+    """`cost_matrix` over given nodes (any directions, e.g. the cells of
+    planner.methods.cells; the home, if any, after them)."""
     v, _, wx, wy = check_mission(mission)
     w = (wx, wy)
     run = nodes.run_m
@@ -155,30 +161,49 @@ def maneuver_primitives(
     """Wind analogue of `planner.tour.still_air.maneuver_primitives`: run-out straight, the trochoid
     (dense ground primitives), run-in straight, from exit pose a to entry pose b (ground
     courses). Returns (word, primitives, time_s). A home pose's yaw is an air heading."""
+    return maneuvers_primitives(mission, nodes, [(a_pose, b_pose, run_out, run_in, index)])[0]
+
+
+def maneuvers_primitives(
+    mission: Mission, nodes, maneuvers: list
+) -> list[tuple[str, list[Primitive], float]]:
+    """`maneuver_primitives` of each (a_pose, b_pose, run_out, run_in, index) of `maneuvers`,
+    their trochoids solved together (one `shortest_paths` call: a tour's maneuvers at once)."""
     v, _, wx, wy = check_mission(mission)
     w = (wx, wy)
-    ax, ay, ayaw = a_pose
-    bx, by, byaw = b_pose
     run = nodes.run_m
-    prims: list[Primitive] = []
-    time_s = 0.0
-    a_air = float(trochoid.crab_heading(ayaw, v, w)) if run_out else float(ayaw)
-    b_air = float(trochoid.crab_heading(byaw, v, w)) if run_in else float(byaw)
-    if run_out and run > 0:
-        prims.append(Primitive(ax, ay, ayaw, run, 0.0, "maneuver", index))
-        ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
-        time_s += run / float(trochoid.ground_speed(ayaw, v, w))
-    if run_in and run > 0:
-        bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
-    (path,) = shortest_paths(mission, [[ax, ay]], [a_air], [[bx, by]], [b_air])
-    if path is None:
-        raise ValueError("no maneuver path found between the poses in the wind")
-    prims.extend(path.ground_primitives("maneuver", index))
-    time_s += path.time_s
-    if run_in and run > 0:
-        prims.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", index))
-        time_s += run / float(trochoid.ground_speed(byaw, v, w))
-    return path.word, prims, time_s
+    ends = []
+    for (ax, ay, ayaw), (bx, by, byaw), run_out, run_in, _ in maneuvers:
+        a_air = float(trochoid.crab_heading(ayaw, v, w)) if run_out else float(ayaw)
+        b_air = float(trochoid.crab_heading(byaw, v, w)) if run_in else float(byaw)
+        if run_out and run > 0:
+            ax, ay = ax + run * math.cos(ayaw), ay + run * math.sin(ayaw)
+        if run_in and run > 0:
+            bx, by = bx - run * math.cos(byaw), by - run * math.sin(byaw)
+        ends.append(((ax, ay), a_air, (bx, by), b_air))
+    if not ends:
+        return []
+    cols = list(zip(*ends, strict=True))
+    paths = shortest_paths(mission, list(cols[0]), list(cols[1]), list(cols[2]), list(cols[3]))
+    out = []
+    for (a_pose, b_pose, run_out, run_in, index), e, path in zip(
+        maneuvers, ends, paths, strict=True
+    ):
+        if path is None:
+            raise ValueError("no maneuver path found between the poses in the wind")
+        prims: list[Primitive] = []
+        time_s = 0.0
+        if run_out and run > 0:
+            prims.append(Primitive(*a_pose, run, 0.0, "maneuver", index))
+            time_s += run / float(trochoid.ground_speed(a_pose[2], v, w))
+        prims.extend(path.ground_primitives("maneuver", index))
+        time_s += path.time_s
+        if run_in and run > 0:
+            (bx, by), byaw = e[2], b_pose[2]
+            prims.append(Primitive(bx, by, byaw, run, 0.0, "maneuver", index))
+            time_s += run / float(trochoid.ground_speed(byaw, v, w))
+        out.append((path.word, prims, time_s))
+    return out
 
 
 def air_distance(
@@ -222,9 +247,16 @@ def lifted_costs(
     the segment, whatever the ground speed); the `LIFT_CANDIDATES` cheapest successors of every
     exit are lifted exactly over sigma.
     """
+    return lifted_costs_nodes(mission, nodes, np.repeat(seg.lengths_m, 2), cost, obst)
+
+
+def lifted_costs_nodes(
+    mission: Mission, nodes, seg_len: np.ndarray, cost: np.ndarray, obst: ObstacleField
+) -> np.ndarray:
+    """`lifted_costs` over given nodes (2 per segment: 2i, 2i + 1; `seg_len` per node), so
+    nodes of segments in several directions (planner.methods.cells) are lifted the same way."""
     v, _, wx, wy = check_mission(mission)
-    m = 2 * seg.n
-    seg_len = np.repeat(seg.lengths_m, 2)
+    m = len(seg_len)
     c2 = cost[:m, :m]
     reach = c2 * (v + math.hypot(wx, wy)) / v  # ground reach of a maneuver of time c2 / V
     flagged, est = flag_near_obstacles(mission, nodes, obst, c2, reach)
@@ -311,18 +343,51 @@ def tour_profile(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Wind analogue of `planner.tour.profile.tour_profile`: the lowest profile over sigma,
     knots in s."""
-    v, _, wx, wy = check_mission(mission)
     smp = flat.sample(step_m)
     keep = np.concatenate([[True], np.diff(smp.s_m) > 1e-9])
-    s = smp.s_m[keep]
-    sigma = air_distance(s, smp.yaw_rad[keep], v, (wx, wy), conservative=True)
     z_req = np.maximum(obst.required_alt_m(smp.x_m[keep], smp.y_m[keep]), mission.coverage_alt_m)
     z_req = connection_requirement(flat, smp.primitive[keep], z_req)
+    return air_profile(flat, smp.s_m[keep], smp.yaw_rad[keep], z_req, mission)
+
+
+def air_profile(
+    flat: Trajectory, s_m: np.ndarray, yaw_rad: np.ndarray, z_req: np.ndarray, mission: Mission
+) -> tuple[np.ndarray, np.ndarray]:
+    """The lowest profile over the requirement `z_req` at the tour's samples (s_m strictly
+    increasing, their ground courses `yaw_rad`) with the climb limits relative to the air:
+    solved over the conservative sigma, rounded over the true one; knots in s."""
+    v, _, wx, wy = check_mission(mission)
+    sigma = air_distance(s_m, yaw_rad, v, (wx, wy), conservative=True)
     # Slopes over the conservative sigma (the climb limit holds at every point); the pull-up
     # arcs over the true air distance, which is what the aircraft's flight-path angle turns on.
-    sigma_true = air_distance(s, smp.yaw_rad[keep], v, (wx, wy))
+    sigma_true = air_distance(s_m, yaw_rad, v, (wx, wy))
     z = tour_lowest_profile(sigma, z_req, flat.closed, mission.airframe, round_x=sigma_true)
-    return drop_straight_knots(s, z)
+    return drop_straight_knots(s_m, z)
+
+
+def coverage_slopes_along(mission: Mission, course_rad) -> tuple[np.ndarray, np.ndarray] | None:
+    """(climb, dive) ground slopes beyond which a pass flown on the ground course `course_rad`
+    (array) in the planning wind is lost to the camera's tilt limit; None without a limit.
+
+    The pitch follows the AIR-relative flight-path angle: on a ground slope tan(g) flown at
+    ground speed Vg and horizontal airspeed Va_h, tan(gamma_air) = (Vg / Va_h) tan(g). At the
+    limit gamma_air is the still-air limit angle (`Mission.coverage_slopes`: tilt - cruise
+    pitch up, tilt + cruise pitch down), so Va_h = V cos(gamma_air), Vg is the ground speed at
+    that horizontal airspeed, and the ground slope is tan(gamma_air) Va_h / Vg: shallower than
+    still air's when flown downwind, steeper upwind."""
+    slopes = mission.coverage_slopes()
+    if slopes is None:
+        return None
+    v, _, wx, wy = check_mission(mission)
+    out = []
+    for tan_g in slopes:
+        va_h = v * math.cos(math.atan(tan_g))
+        if va_h <= math.hypot(wx, wy):  # too steep to hold any course: beyond any real slope
+            out.append(np.full(np.shape(course_rad), math.inf))
+            continue
+        vg = trochoid.ground_speed(np.asarray(course_rad, dtype=float), va_h, (wx, wy))
+        out.append(tan_g * va_h / vg)
+    return out[0], out[1]
 
 
 def time_along(
@@ -365,10 +430,16 @@ def maneuver_times(
 
 def plan_cost(traj_time_s: float, segs: list, seg_yaw_rad: float, mission: Mission) -> float:
     """CoveragePlan.cost_m in wind: V (time + k sum lost_i / V_ground,i), air-metres."""
+    courses = [seg_yaw_rad + (math.pi if sg.reversed else 0.0) for sg in segs]
+    return plan_cost_courses(traj_time_s, segs, courses, mission)
+
+
+def plan_cost_courses(traj_time_s: float, segs: list, course_rad: list, mission: Mission) -> float:
+    """`plan_cost` of segments flown on the ground courses `course_rad` (one each; segments
+    in several directions, planner.methods.cells)."""
     v, _, wx, wy = check_mission(mission)
     pen = 0.0
-    for sg in segs:
-        yaw = seg_yaw_rad + (math.pi if sg.reversed else 0.0)
+    for sg, yaw in zip(segs, course_rad, strict=True):
         vg = float(trochoid.ground_speed(yaw, v, (wx, wy)))
         pen += (sg.length_m - sg.covered_length_m) / vg
     return v * (traj_time_s + mission.options.penalty_k * pen)
