@@ -131,7 +131,79 @@
        moved by a servo rate-limited to 10 /s (normalised; about 300 deg/s of surface).
        Full deflection is 30 deg [ours]. The virtual deflections of [G18] follow as
        delta_e = (left + right) / 2 and delta_a = (left - right) / 2, in radians. -->
+  <!-- The autopilot's inner attitude loops [ours], run here at the FDM rate when the harness
+       sets ap/attitude-loops-on (sim.flight.jsbsim_plant.JSBSimPlant.fly_attitude): the laws of
+       sim.flight.autopilot.inner_loops (PX4-style roll PI + rate damping, pitch angle -> rate
+       cascade with turn compensation, washed-out yaw damper; Beard and McLain 2012 sec. 6.1),
+       the same equations and anti-windup, the gains written by the harness from
+       InnerLoopParams. The guidance (L1, TECS) sets ap/roll-cmd-rad, ap/pitch-cmd-rad,
+       ap/airspeed-mps and fcs/throttle-cmd-norm at its own, slower rate (issue 22). The
+       integrators and the washout's low pass read their own last value (Euler steps of
+       simulation/dt, as the Python loops step). Off, the channel does not run and the surfaces
+       are the harness's fcs/*-cmd-norm. -->
   <flight_control name="x8_fcs">
+    <property value="0.0"> ap/attitude-loops-on </property>
+    <property value="0.0"> ap/roll-cmd-rad </property>
+    <property value="0.0"> ap/pitch-cmd-rad </property>
+    <property value="1.0"> ap/airspeed-mps </property>
+    <property value="0.0"> ap/roll-kp-per-rad </property>
+    <property value="0.0"> ap/roll-ki-per-rad-s </property>
+    <property value="0.0"> ap/roll-kd-per-radps </property>
+    <property value="0.0"> ap/roll-i-max-norm </property>
+    <property value="1.0"> ap/pitch-tau-s </property>
+    <property value="0.0"> ap/pitch-q-max-radps </property>
+    <property value="0.0"> ap/pitch-kff-per-radps </property>
+    <property value="0.0"> ap/pitch-kq-per-radps </property>
+    <property value="0.0"> ap/pitch-ki-per-rad </property>
+    <property value="0.0"> ap/pitch-i-max-norm </property>
+    <property value="0.0"> ap/elevator-trim-norm </property>
+    <property value="0.0"> ap/turn-compensation </property>
+    <property value="1.0"> ap/airspeed-min-mps </property>
+    <property value="0.0"> ap/yaw-kr-per-radps </property>
+    <property value="1.0"> ap/yaw-washout-tau-s </property>
+    <channel name="AttitudeLoops" execute="ap/attitude-loops-on">
+      <fcs_function name="ap/aileron-norm">
+        <function>
+          <sum><product><property>ap/roll-kp-per-rad</property><difference><property>ap/roll-cmd-rad</property><property>attitude/phi-rad</property></difference></product><property>ap/roll-i-norm</property><product><value>-1</value><property>ap/roll-kd-per-radps</property><property>velocities/p-rad_sec</property></product></sum>
+        </function>
+        <clipto><min> -1 </min><max> 1 </max></clipto>
+        <output> fcs/aileron-cmd-norm </output>
+      </fcs_function>
+      <fcs_function name="ap/roll-i-norm">
+        <function>
+          <ifthen><or><and><ge><property>ap/aileron-norm</property><value>1</value></ge><gt><product><property>ap/roll-ki-per-rad-s</property><difference><property>ap/roll-cmd-rad</property><property>attitude/phi-rad</property></difference><property>simulation/dt</property></product><value>0</value></gt></and><and><le><property>ap/aileron-norm</property><value>-1</value></le><lt><product><property>ap/roll-ki-per-rad-s</property><difference><property>ap/roll-cmd-rad</property><property>attitude/phi-rad</property></difference><property>simulation/dt</property></product><value>0</value></lt></and></or><property>ap/roll-i-norm</property><max><product><value>-1</value><property>ap/roll-i-max-norm</property></product><min><property>ap/roll-i-max-norm</property><sum><property>ap/roll-i-norm</property><product><property>ap/roll-ki-per-rad-s</property><difference><property>ap/roll-cmd-rad</property><property>attitude/phi-rad</property></difference><property>simulation/dt</property></product></sum></min></max></ifthen>
+        </function>
+      </fcs_function>
+      <fcs_function name="ap/q-cmd-radps">
+        <function>
+          <max><product><value>-1</value><property>ap/pitch-q-max-radps</property></product><min><property>ap/pitch-q-max-radps</property><sum><quotient><product><cos><max><value>-1.3962634015954636</value><min><value>1.3962634015954636</value><property>attitude/phi-rad</property></min></max></cos><difference><property>ap/pitch-cmd-rad</property><property>attitude/theta-rad</property></difference></product><property>ap/pitch-tau-s</property></quotient><product><property>ap/turn-compensation</property><cos><property>attitude/theta-rad</property></cos><sin><max><value>-1.3962634015954636</value><min><value>1.3962634015954636</value><property>attitude/phi-rad</property></min></max></sin><quotient><product><value>9.80665</value><tan><max><value>-1.3962634015954636</value><min><value>1.3962634015954636</value><property>attitude/phi-rad</property></min></max></tan></product><max><property>ap/airspeed-min-mps</property><property>ap/airspeed-mps</property></max></quotient></product></sum></min></max>
+        </function>
+      </fcs_function>
+      <fcs_function name="ap/elevator-norm">
+        <function>
+          <difference><property>ap/elevator-trim-norm</property><sum><product><property>ap/pitch-kff-per-radps</property><property>ap/q-cmd-radps</property></product><product><property>ap/pitch-kq-per-radps</property><difference><property>ap/q-cmd-radps</property><property>velocities/q-rad_sec</property></difference></product><property>ap/pitch-i-norm</property></sum></difference>
+        </function>
+        <clipto><min> -1 </min><max> 1 </max></clipto>
+        <output> fcs/elevator-cmd-norm </output>
+      </fcs_function>
+      <fcs_function name="ap/pitch-i-norm">
+        <function>
+          <ifthen><or><and><le><property>ap/elevator-norm</property><value>-1</value></le><gt><product><property>ap/pitch-ki-per-rad</property><difference><property>ap/q-cmd-radps</property><property>velocities/q-rad_sec</property></difference><property>simulation/dt</property></product><value>0</value></gt></and><and><ge><property>ap/elevator-norm</property><value>1</value></ge><lt><product><property>ap/pitch-ki-per-rad</property><difference><property>ap/q-cmd-radps</property><property>velocities/q-rad_sec</property></difference><property>simulation/dt</property></product><value>0</value></lt></and></or><property>ap/pitch-i-norm</property><max><product><value>-1</value><property>ap/pitch-i-max-norm</property></product><min><property>ap/pitch-i-max-norm</property><sum><property>ap/pitch-i-norm</property><product><property>ap/pitch-ki-per-rad</property><difference><property>ap/q-cmd-radps</property><property>velocities/q-rad_sec</property></difference><property>simulation/dt</property></product></sum></min></max></ifthen>
+        </function>
+      </fcs_function>
+      <fcs_function name="ap/r-lp-radps">
+        <function>
+          <sum><property>ap/r-lp-radps</property><product><quotient><property>simulation/dt</property><sum><property>ap/yaw-washout-tau-s</property><property>simulation/dt</property></sum></quotient><difference><property>velocities/r-rad_sec</property><property>ap/r-lp-radps</property></difference></product></sum>
+        </function>
+      </fcs_function>
+      <fcs_function name="ap/rudder-norm">
+        <function>
+          <product><property>ap/yaw-kr-per-radps</property><difference><property>velocities/r-rad_sec</property><property>ap/r-lp-radps</property></difference></product>
+        </function>
+        <clipto><min> -1 </min><max> 1 </max></clipto>
+        <output> fcs/rudder-cmd-norm </output>
+      </fcs_function>
+    </channel>
     <channel name="Elevons">
       <!-- JSBSim's trim routine moves fcs/pitch-trim-cmd-norm; the plant folds it back into
            the elevator command after trimming, so it is 0 in flight. -->

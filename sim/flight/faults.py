@@ -216,12 +216,32 @@ class FaultyPlant:
         return state
 
     def step(self, controls: Controls, n_steps: int = 1) -> AircraftState:
+        if self._inject():
+            controls = replace(controls, throttle_norm=0.0)
+        return self._stepped(self._plant.step(controls, n_steps))
+
+    def step_attitude(
+        self,
+        bank_cmd_rad: float,
+        pitch_cmd_rad: float,
+        throttle_norm: float,
+        airspeed_mps: float,
+        n_steps: int = 1,
+    ) -> AircraftState:
+        """`step` for a plant that flies the attitude loops itself (the same faults)."""
+        if self._inject():
+            throttle_norm = 0.0
+        state = self._plant.step_attitude(  # type: ignore[attr-defined]
+            bank_cmd_rad, pitch_cmd_rad, throttle_norm, airspeed_mps, n_steps
+        )
+        return self._stepped(state)
+
+    def _inject(self) -> bool:
+        """The motor and gust faults of this step; True when the motor gives no thrust."""
         t = self._t_s  # flight time of the state the controls were computed from
         m = self.faults.motor
         if m is not None and t >= m.fails_at_s:
             self.motor_failed = True
-        if self.motor_failed:
-            controls = replace(controls, throttle_norm=0.0)
         u = self.faults.gust
         if u is not None:
             ge, gn, gu = u.wind_at(t)
@@ -230,7 +250,9 @@ class FaultyPlant:
                 b = self._base
                 self._plant.set_wind(b[0] + ge, b[1] + gn, b[2] + gu)  # type: ignore[attr-defined]
             self._gusting = gusting
-        state = self._plant.step(controls, n_steps)
+        return self.motor_failed
+
+    def _stepped(self, state: AircraftState) -> AircraftState:
         self._t_s = state.t_s - self._t0_s
         return state
 

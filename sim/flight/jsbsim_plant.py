@@ -38,7 +38,7 @@ from typing import Literal
 
 import jsbsim
 
-from sim.flight.plant import AircraftState, Controls, state_of
+from sim.flight.plant import AircraftState, Controls, controls_of, state_of
 from sim.geo.geodesy import DEFAULT_ORIGIN, LocalFrame
 from sim.paths import AIRCRAFT_ROOT
 
@@ -184,6 +184,13 @@ class JSBSimPlant:
         self._crashed = False
         self._t0_s = 0.0
         self._state: AircraftState | None = None
+        self._attitude_gains: dict[str, float] | None = None
+        self._attitude_on = pm.get_node("ap/attitude-loops-on")
+        self._attitude_setters = tuple(
+            pm.get_node(n).set_double_value
+            for n in ("ap/roll-cmd-rad", "ap/pitch-cmd-rad", "ap/airspeed-mps")
+        )
+        self._surface_getters = tuple(pm.get_node(n).get_double_value for n in P_CMD)
 
     # ------------------------------------------------------------------ frames
     def enu_to_geodetic(self, x_m: float, y_m: float) -> tuple[float, float]:
@@ -208,6 +215,7 @@ class JSBSimPlant:
         if not (math.isfinite(airspeed_mps) and airspeed_mps > 0.0):
             raise ValueError(f"airspeed_mps must be positive, got {airspeed_mps}")
         fdm = self._fdm
+        self._attitude_on.set_double_value(0.0)  # the trim sets the surfaces itself
         lat, lon = self.enu_to_geodetic(x_m, y_m)
         fdm["simulation/randomseed"] = self.seed
         fdm["atmosphere/turb-type"] = 0  # trim in calm air; turbulence is switched on after
@@ -256,6 +264,7 @@ class JSBSimPlant:
             raise TrimError("trim left the propeller stopped")
         self._enter_wind()
         self._apply_turbulence()
+        self._start_attitude_loops()
         self._crashed = False
         self._t0_s = fdm["simulation/sim-time-sec"]
         state = self._read_state()
@@ -305,9 +314,13 @@ class JSBSimPlant:
         """Hold `controls` (clipped to their ranges) for n_steps of dt_s; return the state.
 
         Stops early at ground contact (`crashed`); stepping a crashed plant is meaningless.
+        With the attitude loops on (`use_attitude_loops`) the surfaces are theirs: use
+        `step_attitude`.
         """
         if int(n_steps) != n_steps or n_steps < 1:
             raise ValueError(f"n_steps must be a positive integer, got {n_steps}")
+        if self._attitude_gains is not None:
+            raise RuntimeError("the attitude loops fly this plant: step_attitude, not step")
         set_ail, set_ele, set_rud, set_thr = self._cmd_setters
         a = controls.aileron_norm
         set_ail(-1.0 if a < -1.0 else 1.0 if a > 1.0 else a)
@@ -317,6 +330,78 @@ class JSBSimPlant:
         set_rud(-1.0 if a < -1.0 else 1.0 if a > 1.0 else a)
         a = controls.throttle_norm
         set_thr(0.0 if a < 0.0 else 1.0 if a > 1.0 else a)
+        return self._advance(int(n_steps))
+
+    # ------------------------------------------------------------------ attitude loops
+    def use_attitude_loops(self, gains: dict[str, float] | None) -> None:
+        """Fly the inner attitude loops inside JSBSim, at its own rate (the X8's AttitudeLoops
+        channel, aircraft/x8/x8.xml; `gains` from
+        `sim.flight.autopilot.inner_loops.attitude_loop_properties`), from the next `reset`
+        on; None: the surfaces come from `step` (the harness's loops, or none). Kept across
+        resets."""
+        if gains is not None:
+            bad = [k for k, v in gains.items() if not math.isfinite(float(v))]
+            if bad:
+                raise ValueError(f"attitude loop gains must be finite: {bad}")
+            pm = self._fdm.get_property_manager()
+            missing = [k for k in gains if not pm.hasNode(k)]
+            if missing:
+                raise ValueError(
+                    f"the model {self.model!r} has no attitude loop property {missing}"
+                )
+        self._attitude_gains = None if gains is None else {k: float(v) for k, v in gains.items()}
+        if gains is None:
+            self._attitude_on.set_double_value(0.0)
+
+    @property
+    def flies_attitude(self) -> bool:
+        """True when the attitude loops run inside JSBSim (`use_attitude_loops`)."""
+        return self._attitude_gains is not None
+
+    def _start_attitude_loops(self) -> None:
+        """After the trim: the loops' gains, their states zeroed, the trimmed throttle, on."""
+        gains = self._attitude_gains
+        if gains is None:
+            self._attitude_on.set_double_value(0.0)
+            return
+        fdm = self._fdm
+        for k, v in gains.items():
+            fdm[k] = v
+        for k in ("ap/roll-i-norm", "ap/pitch-i-norm", "ap/r-lp-radps"):
+            fdm[k] = 0.0
+        self._attitude_on.set_double_value(1.0)
+
+    def step_attitude(
+        self,
+        bank_cmd_rad: float,
+        pitch_cmd_rad: float,
+        throttle_norm: float,
+        airspeed_mps: float,
+        n_steps: int = 1,
+    ) -> AircraftState:
+        """Hold these attitude demands and the throttle (clipped to [0, 1]) for n_steps of
+        dt_s, the attitude loops flying the surfaces at every step (`use_attitude_loops`);
+        `airspeed_mps` is the one their turn compensation uses. Returns the state."""
+        if self._attitude_gains is None:
+            raise RuntimeError("the attitude loops are off: use_attitude_loops first")
+        if int(n_steps) != n_steps or n_steps < 1:
+            raise ValueError(f"n_steps must be a positive integer, got {n_steps}")
+        set_bank, set_pitch, set_v = self._attitude_setters
+        set_bank(bank_cmd_rad)
+        set_pitch(pitch_cmd_rad)
+        set_v(airspeed_mps)
+        a = throttle_norm
+        self._cmd_setters[3](0.0 if a < 0.0 else 1.0 if a > 1.0 else a)
+        return self._advance(int(n_steps))
+
+    def surfaces(self, throttle_norm: float | None = None) -> Controls:
+        """The surface commands of the last step (the attitude loops' own when they fly) and
+        its throttle, or `throttle_norm` as given."""
+        ail, ele, rud, thr = (g() for g in self._surface_getters)
+        return controls_of(ail, ele, rud, thr if throttle_norm is None else throttle_norm)
+
+    def _advance(self, n_steps: int) -> AircraftState:
+        """Run n_steps with the commands set; the state (stopping early at ground contact)."""
         if self._terrain_fn is not None and self._state is not None:
             # the ground under the aircraft, once per guidance step
             g_m = self._ground_m(self._state.x_m, self._state.y_m)
@@ -329,7 +414,7 @@ class JSBSimPlant:
         # along the same normal: where the cheap geodetic height (0.2 us) is over 30 ft above
         # that terrain, h-agl cannot be <= 0 and is read only after the last step, for the state.
         safe_ft = self._terrain_set_ft + _AGL_SURELY_CLEAR_FT
-        for _ in range(int(n_steps) - 1):
+        for _ in range(n_steps - 1):
             run()
             if geod_alt() <= safe_ft and hagl() <= 0.0:
                 self._crashed = True  # the ground contact of a foam wing is not modelled

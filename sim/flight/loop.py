@@ -37,6 +37,7 @@ from planner.curves.trajectory import Trajectory
 from planner.curves.trochoid import crab_heading
 from planner.geometry.obstacles import ObstacleField
 from sim.flight.autopilot.autopilot import Autopilot, AutopilotParams
+from sim.flight.autopilot.inner_loops import attitude_loop_properties
 from sim.flight.autopilot.path_manager import PathPoint
 from sim.flight.plant import AircraftState, Controls, Plant
 from sim.log.flightlog import FLOAT_COLUMNS, INT_COLUMNS, FlightLog
@@ -60,7 +61,18 @@ class Guidance(Protocol):
     @property
     def pitch_cmd_rad(self) -> float: ...
 
-    def controls(self, dt_s: float, state: AircraftState) -> Controls: ...
+    def guide(self, dt_s: float, state: AircraftState) -> None:
+        """A guidance step: the commands `attitude_commands` then gives, and the path point."""
+
+    def attitude_commands(
+        self, dt_s: float, state: AircraftState
+    ) -> tuple[float, float, float, float]:
+        """(bank_cmd_rad, pitch_cmd_rad, throttle_norm, airspeed_mps) for the attitude loops."""
+        ...
+
+    def hold(self, dt_s: float, state: AircraftState) -> Controls:
+        """The harness's inner loops on `attitude_commands`: the surfaces."""
+        ...
 
 
 FlightStatus = Literal["completed", "landed", "crashed", "stalled", "timed_out", "interrupted"]
@@ -232,17 +244,55 @@ def default_timeout_s(planned_length_m: float, airspeed_mps: float) -> float:
     return TIMEOUT_LENGTHS * planned_length_m / airspeed_mps + TIMEOUT_MARGIN_S
 
 
+def _start(plant: Plant, trajectory: Trajectory, params: AutopilotParams) -> AircraftState:
+    """The plant reset as the aircraft arrives in steady flight: at the trajectory's start,
+    crabbed into the wind along the path, at the cruise airspeed."""
+    p0 = trajectory.primitives[0]
+    v = params.cruise_airspeed_mps
+    wind = getattr(plant, "wind_enu_mps", (0.0, 0.0))
+    z = float(trajectory.altitude_at(0.0))
+    return plant.reset(p0.x0_m, p0.y0_m, z, start_heading_rad(p0.yaw0_rad, v, wind), v)
+
+
+def _step_counts(
+    dt_s: float,
+    guidance_rate_hz: float,
+    log_rate_hz: float,
+    timeout_s: float | None,
+    length_m: float,
+    params: AutopilotParams,
+) -> tuple[int, int, float]:
+    """`fly`'s arguments checked: plant steps per guidance step, guidance steps per log row,
+    the timeout (`default_timeout_s` for None)."""
+    if guidance_rate_hz <= 0.0 or log_rate_hz <= 0.0:
+        raise ValueError("guidance_rate_hz and log_rate_hz must be positive")
+    if log_rate_hz > guidance_rate_hz:
+        raise ValueError("log_rate_hz must not exceed guidance_rate_hz")
+    if dt_s <= 0.0:
+        raise ValueError("plant.dt_s must be positive")
+    n_sub = round(1.0 / (guidance_rate_hz * dt_s))
+    if n_sub < 1:
+        raise ValueError("guidance_rate_hz is faster than the plant rate 1/plant.dt_s")
+    if timeout_s is not None and timeout_s <= 0.0:
+        raise ValueError("timeout_s must be positive")
+    if timeout_s is None:
+        timeout_s = default_timeout_s(length_m, params.cruise_airspeed_mps)
+    log_every = max(1, round(guidance_rate_hz / log_rate_hz))
+    return n_sub, log_every, timeout_s
+
+
 def fly(
     trajectory: Trajectory,
     plant: Plant,
     params: AutopilotParams,
     *,
-    guidance_rate_hz: float = 40.0,
+    guidance_rate_hz: float = 20.0,
     log_rate_hz: float = 20.0,
     timeout_s: float | None = None,
     progress: Callable[[float, float], None] | None = None,
     obstacles: ObstacleField | None = None,
     autopilot: Guidance | None = None,
+    attitude_in_plant: bool = True,
 ) -> FlightResult:
     """Fly `trajectory` on `plant` and return the log and how the flight ended.
 
@@ -254,29 +304,27 @@ def fly(
 
     `progress(t_s, along_track_m)` is called at every log sample (it may raise
     KeyboardInterrupt to stop the flight). `alt_err_m` in the log is z - alt_cmd (+ above).
+    `attitude_in_plant`: a plant that can fly the inner attitude loops itself
+    (`use_attitude_loops`, JSBSim's X8 at its FDM rate) does, with `params.inner`'s gains,
+    between guidance steps; False (or another plant): the harness's loops
+    (`sim.flight.autopilot.inner_loops`) run at the guidance rate and the surfaces are held.
     `obstacles` (with their clearances) are what a forced landing must keep clear of. The
     autopilot's events (a sensor declared faulty, a motor failure) are in the log's
     ``meta["events"]``.
     """
-    if guidance_rate_hz <= 0.0 or log_rate_hz <= 0.0:
-        raise ValueError("guidance_rate_hz and log_rate_hz must be positive")
-    if log_rate_hz > guidance_rate_hz:
-        raise ValueError("log_rate_hz must not exceed guidance_rate_hz")
-    if plant.dt_s <= 0.0:
-        raise ValueError("plant.dt_s must be positive")
-    n_sub = round(1.0 / (guidance_rate_hz * plant.dt_s))
-    if n_sub < 1:
-        raise ValueError("guidance_rate_hz is faster than the plant rate 1/plant.dt_s")
-    if timeout_s is not None and timeout_s <= 0.0:
-        raise ValueError("timeout_s must be positive")
-    if timeout_s is None:
-        timeout_s = default_timeout_s(trajectory.length_m, params.cruise_airspeed_mps)
+    n_sub, log_every, timeout_s = _step_counts(
+        plant.dt_s, guidance_rate_hz, log_rate_hz, timeout_s, trajectory.length_m, params
+    )
     dt_g = n_sub * plant.dt_s
-    log_every = max(1, round(guidance_rate_hz / log_rate_hz))
     ap: Guidance = Autopilot(params, trajectory, obstacles) if autopilot is None else autopilot
+    in_plant = attitude_in_plant and hasattr(plant, "use_attitude_loops")
+    if hasattr(plant, "use_attitude_loops"):
+        gains = attitude_loop_properties(params.inner) if in_plant else None
+        plant.use_attitude_loops(gains)  # type: ignore[attr-defined]
     rec = LogRecorder(min(int(timeout_s / (dt_g * log_every)) + 2, 1 << 16))  # to the timeout
     meta = {
         "guidance_rate_hz": 1.0 / dt_g,
+        "attitude_loops": "plant" if in_plant else "harness",
         "log_rate_hz": 1.0 / (dt_g * log_every),
         "plant_dt_s": plant.dt_s,
         "trajectory_length_m": trajectory.length_m,
@@ -284,42 +332,41 @@ def fly(
     }
     status: FlightStatus = "timed_out"
     reason = f"flight time reached timeout_s = {timeout_s:.1f} s"
-    p0 = trajectory.primitives[0]
     sense = getattr(plant, "sense", None)
     try:
-        # Start as the aircraft arrives in steady flight: crabbed into the wind along the path.
-        state = plant.reset(
-            p0.x0_m,
-            p0.y0_m,
-            float(trajectory.altitude_at(0.0)),
-            start_heading_rad(
-                p0.yaw0_rad,
-                params.cruise_airspeed_mps,
-                getattr(plant, "wind_enu_mps", (0.0, 0.0)),
-            ),
-            params.cruise_airspeed_mps,
-        )
+        state = _start(plant, trajectory, params)
         t0_s = state.t_s
         ap.t0_s = t0_s
         low_speed_s = 0.0
         k = 0
         # the per-step calls, looked up once
-        guide, step, stall_mps = ap.controls, plant.step, params.stall_airspeed_mps
+        guide, hold, step = ap.guide, ap.hold, plant.step
+        attitude, step_attitude = ap.attitude_commands, getattr(plant, "step_attitude", None)
+        stall_mps = params.stall_airspeed_mps
+        demand = (0.0, 0.0, 0.0, 0.0)
+        controls = None
         while True:
             t_s = state.t_s - t0_s
-            controls = guide(dt_g, state if sense is None else sense(state))
+            seen = state if sense is None else sense(state)
+            guide(dt_g, seen)
+            if in_plant:
+                demand = attitude(dt_g, seen)
+            else:
+                controls = hold(dt_g, seen)
             end = _end_condition(state, ap, plant, params, t_s, low_speed_s, timeout_s)
             ended = end is not None
             if ended:
                 status, reason = end
             if ended or k % log_every == 0:
-                rec.add(round(t_s * 1e9), state, ap, controls)
+                # with the loops in the plant: the surfaces they last set, the throttle sent now
+                sent = controls if controls is not None else plant.surfaces(demand[2])  # type: ignore[attr-defined]
+                rec.add(round(t_s * 1e9), state, ap, sent)
                 pause_at("flight-row")
                 if progress is not None:
                     progress(t_s, ap.point.s_m)
             if ended:
                 break
-            state = step(controls, n_sub)
+            state = step_attitude(*demand, n_sub) if in_plant else step(controls, n_sub)
             if state.airspeed_mps < stall_mps:
                 low_speed_s += dt_g
             else:

@@ -74,7 +74,7 @@ class SimSpec:
     planned trajectory."""
 
     rate_hz: int = 120
-    guidance_rate_hz: int = 40
+    guidance_rate_hz: int = 20
     timeout_s: float | None = None
 
     def timeout_for_s(self, planned_length_m: float, airspeed_mps: float) -> float:

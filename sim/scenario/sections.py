@@ -312,7 +312,7 @@ def read_sim(ctx: Ctx, top: StrictMap) -> SimSpec:
     """`sim:`: the simulation and guidance rates (the second divides the first), the timeout."""
     s = top.mapping("sim", SIM_KEYS)
     rate = s.integer("rate_hz", 120, ge=100)
-    guidance = s.integer("guidance_rate_hz", 40, ge=GUIDANCE_MIN_HZ)
+    guidance = s.integer("guidance_rate_hz", 20, ge=GUIDANCE_MIN_HZ)
     if guidance > rate or rate % guidance:
         raise ctx.error(
             s.line_of("guidance_rate_hz"),

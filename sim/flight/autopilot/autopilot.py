@@ -291,18 +291,35 @@ class Autopilot:
             tecs=self.tecs.output(),
         )
 
-    def controls(self, dt_s: float, state: AircraftState) -> Controls:
-        """One guidance step to control surfaces, without the detail records of `update` (the
-        flight loop's per-step call; the path point is left in `self.point`)."""
+    def guide(self, dt_s: float, state: AircraftState) -> None:
+        """One guidance step (path, L1, TECS): the commands `attitude_commands` gives are left in
+        the controllers, the path point in `self.point`."""
         self._guidance(dt_s, state)
-        return self.inner.controls(
-            dt_s,
+
+    def attitude_commands(
+        self, dt_s: float, state: AircraftState
+    ) -> tuple[float, float, float, float]:
+        """What the attitude loops fly on: (bank_cmd_rad, pitch_cmd_rad, throttle_norm,
+        airspeed_mps), the last guidance step's (the airspeed: the monitor's, for the turn
+        compensation). Run in the plant when it flies them (`sim.flight.jsbsim_plant`), else by
+        `hold`."""
+        return (
             self.l1.bank_cmd_rad,
             self.tecs.pitch_cmd_rad,
             self.tecs.throttle_norm,
-            state,
             self.airspeed_used_mps,
         )
+
+    def hold(self, dt_s: float, state: AircraftState) -> Controls:
+        """The inner loops (`sim.flight.autopilot.inner_loops`) on `attitude_commands`."""
+        bank, pitch, throttle, airspeed = self.attitude_commands(dt_s, state)
+        return self.inner.controls(dt_s, bank, pitch, throttle, state, airspeed)
+
+    def controls(self, dt_s: float, state: AircraftState) -> Controls:
+        """One guidance step to control surfaces, without the detail records of `update`:
+        `guide`, then `hold`."""
+        self._guidance(dt_s, state)
+        return self.hold(dt_s, state)
 
     def update(self, dt_s: float, state: AircraftState) -> AutopilotOutput:
         """One guidance step: attitude commands, then the inner loops to control surfaces."""

@@ -207,3 +207,27 @@ class InnerLoops:
         rud = -1.0 if rud < -1.0 else 1.0 if rud > 1.0 else rud
         self.q_cmd_radps = q_cmd
         return ail, elev, rud
+
+
+def attitude_loop_properties(params: InnerLoopParams) -> dict[str, float]:
+    """The gains of `params` as the JSBSim properties of the X8's AttitudeLoops channel
+    (aircraft/x8/x8.xml), which runs these same laws at the FDM rate when the plant flies the
+    attitude itself (`sim.flight.jsbsim_plant.JSBSimPlant.use_attitude_loops`)."""
+    rp, pp, yp = params.roll, params.pitch, params.yaw
+    return {
+        "ap/roll-kp-per-rad": rp.kp_per_rad,
+        "ap/roll-ki-per-rad-s": rp.ki_per_rad_s,
+        "ap/roll-kd-per-radps": rp.kd_per_radps,
+        "ap/roll-i-max-norm": rp.i_max_norm,
+        "ap/pitch-tau-s": pp.tau_theta_s,
+        "ap/pitch-q-max-radps": pp.q_max_radps,
+        "ap/pitch-kff-per-radps": pp.kff_per_radps,
+        "ap/pitch-kq-per-radps": pp.kq_per_radps,
+        "ap/pitch-ki-per-rad": pp.ki_per_rad,
+        "ap/pitch-i-max-norm": pp.i_max_norm,
+        "ap/elevator-trim-norm": pp.elevator_trim_norm,
+        "ap/turn-compensation": pp.turn_compensation,
+        "ap/airspeed-min-mps": pp.airspeed_min_mps,
+        "ap/yaw-kr-per-radps": yp.kr_per_radps,
+        "ap/yaw-washout-tau-s": yp.washout_tau_s,
+    }

@@ -153,8 +153,9 @@ class MissionAutopilot:
             finished=ex.finished,
         )
 
-    def controls(self, dt_s: float, state: AircraftState) -> Controls:
-        """One guidance step: navigation when due, TECS, the roll shaping, the inner loops."""
+    def guide(self, dt_s: float, state: AircraftState) -> None:
+        """One guidance step: navigation when due (every 1 / nav_rate_hz), TECS, the path point.
+        The camera, the roll shaping and the attitude loops follow (`attitude_commands`)."""
         t = state.t_s
         if not self.started:
             self.executor.start(t, state.x_m, state.y_m, state.z_m)
@@ -167,9 +168,6 @@ class MissionAutopilot:
             self.next_nav_t_s += self.nav_dt_s
             if self.next_nav_t_s <= t:
                 self.next_nav_t_s = t + self.nav_dt_s
-        self.executor.camera.update(t, state.x_m, state.y_m, state.roll_rad)
-        tau = self.nav_params.rll2srv_tconst_s
-        self.bank_cmd_rad += (self.nav_roll_rad - self.bank_cmd_rad) * min(1.0, dt_s / tau)
         vg = math.hypot(state.vx_mps, state.vy_mps)
         self.tecs.command(
             dt_s,
@@ -182,11 +180,29 @@ class MissionAutopilot:
             self.airspeed_cmd_mps,
         )
         self.point = self._path_point()
-        return self.inner.controls(
-            dt_s,
+
+    def attitude_commands(
+        self, dt_s: float, state: AircraftState
+    ) -> tuple[float, float, float, float]:
+        """One attitude step's demands: the camera's trigger, the roll demand shaped as
+        ArduPlane's roll controller shapes it (over dt_s), TECS's pitch and throttle; (bank_cmd_rad,
+        pitch_cmd_rad, throttle_norm, airspeed_mps)."""
+        self.executor.camera.update(state.t_s, state.x_m, state.y_m, state.roll_rad)
+        tau = self.nav_params.rll2srv_tconst_s
+        self.bank_cmd_rad += (self.nav_roll_rad - self.bank_cmd_rad) * min(1.0, dt_s / tau)
+        return (
             self.bank_cmd_rad,
             self.tecs.pitch_cmd_rad,
             self.tecs.throttle_norm,
-            state,
             state.airspeed_mps,
         )
+
+    def hold(self, dt_s: float, state: AircraftState) -> Controls:
+        """The inner loops on `attitude_commands`."""
+        bank, pitch, throttle, airspeed = self.attitude_commands(dt_s, state)
+        return self.inner.controls(dt_s, bank, pitch, throttle, state, airspeed)
+
+    def controls(self, dt_s: float, state: AircraftState) -> Controls:
+        """One step of both: `guide`, then `hold`."""
+        self.guide(dt_s, state)
+        return self.hold(dt_s, state)

@@ -44,7 +44,7 @@ def _fly(traj: Trajectory, wind=(0.0, 0.0), turbulence=None, params=None) -> Fli
     plant.set_wind(*wind)
     if turbulence is not None:
         plant.set_turbulence(*turbulence)
-    return fly(traj, plant, params or params_for(AF), guidance_rate_hz=60.0, log_rate_hz=20.0)
+    return fly(traj, plant, params or params_for(AF), guidance_rate_hz=20.0, log_rate_hz=20.0)
 
 
 def _figures(res: FlightResult, traj: Trajectory) -> dict[str, float]:
