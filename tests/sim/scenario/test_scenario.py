@@ -209,7 +209,7 @@ def test_demo_is_the_thesis_table_5_1_mission(aircraft_root: Path) -> None:
     assert scn.camera.swath_m(20.0) == pytest.approx(m.swath_m, rel=1e-12)
     assert (scn.trigger_interval_s, scn.trigger_distance_m) == (0.5, None)
     assert scn.wind == WindSpec(0.0, math.radians(270.0), "none")
-    assert scn.sim == SimSpec(120, 40, None)
+    assert scn.sim == SimSpec(120, 20, None)
     assert scn.origin == GeoOrigin()
     assert scn.origin.lat_deg == pytest.approx(50.0771)
     assert (scn.name, scn.seed, scn.aircraft_model) == ("demo", 1, "x8")
