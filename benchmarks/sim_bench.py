@@ -178,12 +178,19 @@ def reset_cost(_sim_s: float) -> dict:
 
 
 def speed_worker(sim_s: float) -> dict:
-    return {
-        "bare": bare_stepping(sim_s),
+    """Bare stepping is timed first and again last, the faster kept: the first measurement of
+    a fresh process runs on a cold cache and clock, which made bare JSBSim look up to 30 %
+    slower than the same stepping later in the process (and the closed loop's fraction of it
+    that much larger)."""
+    first = bare_stepping(sim_s)
+    out = {
         "plant": plant_per_step(sim_s),
         "loop": closed_loop_and_log(sim_s),
         "reset": reset_cost(sim_s),
     }
+    last = bare_stepping(sim_s)
+    out["bare"] = min(first, last, key=lambda b: b["time_s"])
+    return out
 
 
 def run_worker(figures: float) -> dict:
