@@ -14,8 +14,8 @@ the range of closed loop / bare within single worker runs.
 - `JSBSimPlant.step` per 1/120 s: the controls written and the state read every step;
 - the closed loop: `sim.flight.loop.fly` on the demo scenario's plan (scenarios/demo.yaml) with
   `params_for(airframe)`, JSBSim at 120 Hz, guidance at the scenario's `sim.guidance_rate_hz`
-  (the default: 40 Hz, 60 Hz before issue 22's change; each tree flies its own), log at 20 Hz,
-  flown for --sim-s
+  (each tree flies its own default: 20 Hz with the attitude loops inside JSBSim since issue 22,
+  60 Hz with them in Python before), log at 20 Hz, flown for --sim-s
   simulated seconds (the whole tour with --sim-s 720). Target: >= 0.45 of bare;
 - the MCAP log of that flight (`sim.pipeline.write_flight_log`, as `run` and a sweep's runs
   write it: plan.json written first, not timed, its text attached, no GeoJSON/KML map files;
@@ -33,7 +33,7 @@ the range of closed loop / bare within single worker runs.
 - the 5.5 comparison (sim.studies.reference_comparison, 2400 flights) on two workers, from a
   sample: every --sweep-every-th variant of both sweeps (2 variants x 3 methods x 2 sweeps = 12
   runs at 200), fresh folders, scaled to 2400 runs. Target: < 45 min. --sweep-every 0 skips it;
-- --rates 60,40: the whole demo tour at each guidance rate, speed and tracking (not a target:
+- --rates 20,40: the whole demo tour at each guidance rate, speed and tracking (not a target:
   the data for choosing a slower guidance, which changes the flown numbers).
 
 Last, every target of every tree in one table: the figure, the target, and figure / target.

@@ -22,6 +22,15 @@ then folded into the elevator command, so `trim_controls()` holds the whole trim
 The propeller-motor pair is made stiff enough for JSBSim's 0.5 s steady-state march (see
 aircraft/x8/engine/x8_prop14.xml); the trim is still checked for failure and NaN.
 
+Attitude loops (issue 22): `use_attitude_loops(gains)` makes JSBSim fly the autopilot's inner
+loops itself, at its own rate, in the X8's AttitudeLoops channel (aircraft/x8/x8.xml: the laws
+of `sim.flight.autopilot.inner_loops`, with the gains of
+`sim.flight.autopilot.inner_loops.attitude_loop_properties`); `step_attitude(bank, pitch,
+throttle, airspeed, n)` then holds those demands over n steps, and `surfaces()` reads what the
+loops commanded. JSBSim integrates the motion first and runs its flight control on the new
+state, so a step's surfaces are the loops' on the state that step ends in; they act in the
+next step. The channel is off during the trim and switched on after it, its integrators zeroed.
+
 Wind: `set_wind(east, north, up)` is the velocity of the air (it moves TOWARD east/north),
 which is what JSBSim's `atmosphere/wind-*-fps` hold. Turbulence: JSBSim's Milspec (Dryden,
 MIL-F-8785C) model seeded by `simulation/randomseed`; below 1000 ft its intensity is set by the

@@ -1,10 +1,15 @@
 """The closed flight loop: fly a planned trajectory on a plant under the autopilot, and log it.
 
-Guidance (path manager, L1 after Park, Deyst and How 2004 eq. (1), TECS after Lambregts 1983,
-inner loops; see `sim.flight.autopilot`) runs at `guidance_rate_hz`; the plant runs at its own
-`dt_s`
-and is stepped `round(1 / (guidance_rate_hz dt_s))` steps per guidance step with the controls
-held. The log is sampled every `round(guidance_rate_hz / log_rate_hz)` guidance steps.
+Guidance (path manager, L1 after Park, Deyst and How 2004 eq. (1), TECS after Lambregts 1983;
+see `sim.flight.autopilot`) runs at `guidance_rate_hz` (20 Hz by default); the plant runs at its
+own `dt_s` and is stepped `round(1 / (guidance_rate_hz dt_s))` steps per guidance step. The
+inner attitude loops run where the plant lets them (issue 22): a plant that flies them itself
+(`use_attitude_loops`: JSBSim's X8, its AttitudeLoops channel in aircraft/x8/x8.xml, at the
+FDM's 120 Hz) gets the bank, pitch, throttle and airspeed demands (`attitude_commands`) held
+over the guidance step; otherwise (the point mass, or `attitude_in_plant=False`) the harness's
+loops (`sim.flight.autopilot.inner_loops`, the same laws) turn them into surfaces at the
+guidance rate and the surfaces are held. The log is sampled every
+`round(guidance_rate_hz / log_rate_hz)` guidance steps.
 
 End conditions, checked each guidance step in this order:
 - "completed": the path manager has walked past the end of the last primitive (a closed tour
@@ -20,8 +25,8 @@ End conditions, checked each guidance step in this order:
   flight; what was flown is returned, never lost.
 
 Sensors: a plant that offers `sense(state)` (`sim.flight.faults.FaultyPlant`) gives the autopilot
-the
-measured state (noise, bias); the log and the end conditions keep the true state.
+the measured state (noise, bias; not the attitude, which the loops in the plant read true as
+the harness's do); the log and the end conditions keep the true state.
 """
 
 from __future__ import annotations

@@ -4,9 +4,10 @@ modeling of the Skywalker X8 Fixed-Wing Unmanned Aerial Vehicle", ICUAS 2018), a
 
 The laws are those of `sim.flight.autopilot` (Park, Deyst and How 2004 eq. (1) with curvature
 feed-forward; Lambregts 1983 TECS; PX4-style inner loops); only the numbers are here. Each was
-chosen on the JSBSim model (`sim.flight.jsbsim_plant`, 120 Hz, guidance 60 Hz; flown at 40 Hz
-since issue 22 with the tracking unchanged, scenarios/README.md); the reasons and the measured
-figures are in docs/autopilot.md ("Tuned on the JSBSim X8"). In short:
+chosen on the JSBSim model (`sim.flight.jsbsim_plant`, 120 Hz, guidance 60 Hz; since issue 22
+the inner loops fly inside JSBSim at 120 Hz under a 20 Hz guidance, the tracking unchanged,
+docs/autopilot.md); the reasons and the measured figures are in docs/autopilot.md ("Tuned on
+the JSBSim X8"). In short:
 
 - The X8's inertia has a large cross product (Jxz 0.93 kg m^2 against Jx 1.23, Jz 0.88): an
   aileron roll yaws the aircraft about as much as it rolls it and the inertial coupling
