@@ -5,7 +5,7 @@
 # The turns are continuous-curvature (planner.turns, default auto): each turn leaves and joins
 # its pass through a clothoid, so the aircraft is level at the field's edge and needs no
 # run-in (run_in_m: 0; with Dubins turns the demo needed 15 m on both ends of every pass, and
-# the thesis's own pattern, swath_m: 30 and Dubins turns, is 11 573.9 m and misses about 1.8 %
+# the thesis's own pattern, swath_m: 30 and Dubins turns, is 11 573.9 m and misses about 1.2 %
 # of the field with the camera banked at the edges).
 name: demo
 seed: 1
