@@ -1,6 +1,6 @@
 """The MCAP container of a flight log: a chunked, indexed MCAP file written from record blocks.
 
-`McapFile` writes the MCAP file itself (https://mcap.dev/spec: chunked, zstd level 1, CRCs,
+`McapFile` writes the MCAP file itself (https://mcap.dev/spec: chunked, zstd level -1, CRCs,
 Message Index per chunk, full summary with Chunk / Attachment / Metadata indexes and
 Statistics, the layout `mcap.writer.Writer` produces) because that writer's per-message Python
 call was most of the cost of logging a flight (issue 6: logging must cost well under 20 % of the
@@ -38,7 +38,7 @@ class McapFile:
     every finished chunk readable.
     """
 
-    def __init__(self, f: Any, *, library: str, chunk_size: int, zstd_level: int = 1) -> None:
+    def __init__(self, f: Any, *, library: str, chunk_size: int, zstd_level: int = -1) -> None:
         self._f = f
         self._chunk_size = int(chunk_size)
         self._zstd = zstandard.ZstdCompressor(level=zstd_level)

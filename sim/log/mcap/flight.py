@@ -3,7 +3,8 @@
 The flown track, attitude and controller telemetry of a simulated coverage flight (the thesis's
 evaluation flights, 000_1dbc527427ca7ccc ch. 5) are written in MCAP, every channel in protobuf
 encoding with one of Foxglove's well-known `foxglove.*` schemas (from
-`foxglove-schemas-protobuf`), so Foxglove shows the file with no extension.
+`foxglove-schemas-protobuf`, stored in `sim.log.mcap.schema_store`: writing imports no
+protobuf), so Foxglove shows the file with no extension.
 
 Channels (log time = UTC: the flight's `start_time_ns`, from the scenario's `start_time`,
 plus the FlightLog's `t_ns`, so Foxglove shows the date and time of day): `/tf`, `/pose`,
@@ -54,17 +55,11 @@ from __future__ import annotations
 import datetime as dt
 import json
 import os
-import secrets
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
-from foxglove_schemas_protobuf.GeoJSON_pb2 import GeoJSON
-from foxglove_schemas_protobuf.LocationFix_pb2 import LocationFix
-from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
-from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 
 from planner.mission import Obstacle
 from sim.geo.geodesy import DEFAULT_ORIGIN, Origin, check_origin
@@ -85,16 +80,21 @@ from sim.log.mcap.scene import (
     static_entities,
     triangulate_polygon,
 )
-from sim.log.mcap.telemetry import (
-    FORMAT,
-    TELEMETRY_SCHEMA,
-    descriptor_set,
-    telemetry_descriptor_set,
-)
-from sim.log.mcap.wire import encode_rows, single_record
+from sim.log.mcap.schema_store import FIELDS, SCHEMAS
+from sim.log.mcap.telemetry import FORMAT, TELEMETRY_SCHEMA
+from sim.log.mcap.wire import encode_rows, pb_string, single_record
 from sim.log.provenance import git_revision, software_version
 
 _MAX_T_NS = 2**53  # flight_time_ns is a double: exact below this (104 days)
+# Each topic's schema (its FileDescriptorSet stored in sim.log.mcap.schema_store), in order.
+CHANNEL_SCHEMAS: dict[str, str] = {
+    "/tf": "foxglove.FrameTransform",
+    "/pose": "foxglove.PoseInFrame",
+    "/gps": "foxglove.LocationFix",
+    "/telemetry": TELEMETRY_SCHEMA,
+    "/scene": "foxglove.SceneUpdate",
+    "/geojson": "foxglove.GeoJSON",
+}
 
 
 # --------------------------------------------------------------------------- helpers
@@ -236,7 +236,7 @@ class FlightMcapWriter:
 
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.partial_path = self.path.with_name(
-            f".{self.path.name}.{os.getpid()}.{secrets.token_hex(4)}.partial"
+            f".{self.path.name}.{os.getpid()}.{os.urandom(4).hex()}.partial"
         )
         self._f = open(self.partial_path, "wb")
         try:
@@ -244,20 +244,8 @@ class FlightMcapWriter:
                 self._f, library=f"skysweep {software_version()}", chunk_size=chunk_size
             )
             self._ch: dict[str, int] = {}
-            for topic, cls in (
-                ("/tf", FrameTransform),
-                ("/pose", PoseInFrame),
-                ("/gps", LocationFix),
-                ("/telemetry", None),
-                ("/scene", SceneUpdate),
-                ("/geojson", GeoJSON),
-            ):
-                if cls is None:
-                    name, data = TELEMETRY_SCHEMA, telemetry_descriptor_set()
-                else:
-                    name = cls.DESCRIPTOR.full_name
-                    data = descriptor_set(cls)
-                sid = self._m.add_schema(name, "protobuf", data)
+            for topic, name in CHANNEL_SCHEMAS.items():
+                sid = self._m.add_schema(name, "protobuf", SCHEMAS[name])
                 self._ch[topic] = self._m.add_channel(topic, "protobuf", sid)
             if scenario_text is not None:
                 self._m.add_attachment(
@@ -435,7 +423,7 @@ class FlightMcapWriter:
         text = _collection_json(
             self._geojson or _EMPTY_COLLECTION, self._geojson_more if final else ()
         )
-        msg = GeoJSON(geojson=text).SerializeToString()
+        msg = pb_string(FIELDS["foxglove.GeoJSON"]["geojson"], text)
         self._m.add_block(single_record(self._ch["/geojson"], self._t0_utc_ns(), int(final), msg))
 
     def _write_scene(self, *, final: bool) -> None:

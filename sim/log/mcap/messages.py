@@ -13,7 +13,8 @@ evaluation flights, 000_1dbc527427ca7ccc ch. 5) go, one message per log row and 
 Every message's timestamp, and its MCAP log time, is UTC: the flight's start time plus `t_ns`.
 
 Each has a fixed layout, so it is encoded from a byte `Template` (`sim.log.mcap.wire`) rather
-than built as a protobuf object: `TF_TEMPLATE`, `POSE_TEMPLATE`, `FIX_TEMPLATE`,
+than built as a protobuf object (their field numbers from `sim.log.mcap.schema_store`: no
+protobuf import): `TF_TEMPLATE`, `POSE_TEMPLATE`, `FIX_TEMPLATE`,
 `TELEMETRY_TEMPLATE` (its values: `sim.log.mcap.telemetry.TELEMETRY_FIELDS`, in order).
 
 Frames. World is ENU (x east, y north, z up). The aircraft frame is FLU (x forward, y left wing,
@@ -32,17 +33,13 @@ diag(1, -1, -1) (FRD -> FLU); tests pin that.
 from __future__ import annotations
 
 import numpy as np
-from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
-from foxglove_schemas_protobuf.LocationFix_pb2 import LocationFix
-from foxglove_schemas_protobuf.Pose_pb2 import Pose
-from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
 
 from sim.log.flightlog import FLOAT_COLUMNS, INT_COLUMNS
+from sim.log.mcap.schema_store import FIELDS
 from sim.log.mcap.telemetry import TIMESTAMP_FIELD, field_numbers
 from sim.log.mcap.wire import (
     Template,
     double_field,
-    field_number,
     message_field,
     quaternion_field,
     string_field,
@@ -92,39 +89,43 @@ def quaternion_matrix(q_xyzw: np.ndarray) -> np.ndarray:
 
 # --------------------------------------------------------------------------- message templates
 
+_FRAMETRANSFORM = FIELDS["foxglove.FrameTransform"]
+_POSEINFRAME = FIELDS["foxglove.PoseInFrame"]
+_POSE = FIELDS["foxglove.Pose"]
+_LOCATIONFIX = FIELDS["foxglove.LocationFix"]
 # foxglove.FrameTransform: parent, child, translation (x, y, z), rotation (x, y, z, w)
 TF_TEMPLATE = Template.of(
     [
-        *string_field(field_number(FrameTransform, "parent_frame_id"), WORLD_FRAME),
-        *string_field(field_number(FrameTransform, "child_frame_id"), AIRCRAFT_FRAME),
-        *vector3_field(field_number(FrameTransform, "translation")),
-        *quaternion_field(field_number(FrameTransform, "rotation")),
+        *string_field(_FRAMETRANSFORM["parent_frame_id"], WORLD_FRAME),
+        *string_field(_FRAMETRANSFORM["child_frame_id"], AIRCRAFT_FRAME),
+        *vector3_field(_FRAMETRANSFORM["translation"]),
+        *quaternion_field(_FRAMETRANSFORM["rotation"]),
     ],
-    field_number(FrameTransform, "timestamp"),
+    _FRAMETRANSFORM["timestamp"],
 )
 # foxglove.PoseInFrame: frame, pose {position (x, y, z), orientation (x, y, z, w)}
 POSE_TEMPLATE = Template.of(
     [
-        *string_field(field_number(PoseInFrame, "frame_id"), WORLD_FRAME),
+        *string_field(_POSEINFRAME["frame_id"], WORLD_FRAME),
         *message_field(
-            field_number(PoseInFrame, "pose"),
+            _POSEINFRAME["pose"],
             [
-                *vector3_field(field_number(Pose, "position")),
-                *quaternion_field(field_number(Pose, "orientation")),
+                *vector3_field(_POSE["position"]),
+                *quaternion_field(_POSE["orientation"]),
             ],
         ),
     ],
-    field_number(PoseInFrame, "timestamp"),
+    _POSEINFRAME["timestamp"],
 )
 # foxglove.LocationFix: frame, latitude, longitude, altitude (covariance type UNKNOWN = 0)
 FIX_TEMPLATE = Template.of(
     [
-        *string_field(field_number(LocationFix, "frame_id"), AIRCRAFT_FRAME),
-        *double_field(field_number(LocationFix, "latitude")),
-        *double_field(field_number(LocationFix, "longitude")),
-        *double_field(field_number(LocationFix, "altitude")),
+        *string_field(_LOCATIONFIX["frame_id"], AIRCRAFT_FRAME),
+        *double_field(_LOCATIONFIX["latitude"]),
+        *double_field(_LOCATIONFIX["longitude"]),
+        *double_field(_LOCATIONFIX["altitude"]),
     ],
-    field_number(LocationFix, "timestamp"),
+    _LOCATIONFIX["timestamp"],
 )
 # skysweep.Telemetry: the TELEMETRY_FIELDS doubles, in order
 TELEMETRY_TEMPLATE = Template.of(

@@ -34,7 +34,8 @@ from mcap.reader import NonSeekingReader, make_reader
 
 from sim.log.flightlog import FlightLog
 from sim.log.mcap.messages import TELEMETRY_COLUMNS, TELEMETRY_TEMPLATE
-from sim.log.mcap.telemetry import FORMAT, TELEMETRY_FIELDS, TELEMETRY_SCHEMA, telemetry_class
+from sim.log.mcap.schemas import telemetry_class
+from sim.log.mcap.telemetry import FORMAT, TELEMETRY_FIELDS, TELEMETRY_SCHEMA
 
 FORMAT_V1 = "skysweep.flightlog/1"
 LEGACY_TELEMETRY_SCHEMA = "foxglove.JointStates"

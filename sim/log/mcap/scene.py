@@ -9,61 +9,84 @@ strip) and covering segments (line list), the flown track (line strip), the came
 of the usable frames (translucent triangles and outlines), and a small aircraft model locked to
 the `aircraft` frame. `sim.log.mcap.flight` writes its static part when the file is opened and
 the whole scene again (same ids, same time) when it is closed, once the track and footprints
-are known. Points are merged into the Line/TriangleList primitives from their wire encoding
-(`sim.log.mcap.wire`), without one Python object per point.
+are known. Every message is written here in protobuf's own wire format, without the protobuf
+runtime (`sim.log.mcap.wire`'s canonical fields; field numbers from `sim.log.mcap.schema_store`),
+the points of a primitive in bulk, without one Python object per point; the tests check the
+bytes are what protobuf writes for the message they decode to.
 """
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 import shapely
-from foxglove_schemas_protobuf.Color_pb2 import Color
-from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
-from foxglove_schemas_protobuf.Point3_pb2 import Point3
-from foxglove_schemas_protobuf.Pose_pb2 import Pose
-from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
-from foxglove_schemas_protobuf.SceneEntity_pb2 import SceneEntity
-from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
-from foxglove_schemas_protobuf.TextPrimitive_pb2 import TextPrimitive
-from foxglove_schemas_protobuf.TriangleListPrimitive_pb2 import TriangleListPrimitive
-from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
-from google.protobuf.timestamp_pb2 import Timestamp
 from shapely.geometry import Polygon
 
 from planner.mission import Obstacle
 from sim.log.mcap.messages import AIRCRAFT_FRAME, WORLD_FRAME
-from sim.log.mcap.wire import (
-    Template,
-    double_field,
-    field_key,
-    field_number,
-    message_field,
-    varint,
-)
+from sim.log.mcap.schema_store import FIELDS, LINE_TYPES
+from sim.log.mcap.wire import pb_double, pb_message, pb_points, pb_string, pb_varint
 
 _GROUND_LIFT_M = 0.05  # draw ground-level lines just above z = 0 so they do not flicker
+_ENTITY = FIELDS["foxglove.SceneEntity"]
+_LINE = FIELDS["foxglove.LinePrimitive"]
+_TRIANGLES = FIELDS["foxglove.TriangleListPrimitive"]
+_TEXT = FIELDS["foxglove.TextPrimitive"]
+_POSE = FIELDS["foxglove.Pose"]
+_VEC = FIELDS["foxglove.Vector3"]
+_QUAT = FIELDS["foxglove.Quaternion"]
+_POINT = FIELDS["foxglove.Point3"]
+_COLOR = FIELDS["foxglove.Color"]
+_STAMP = FIELDS["google.protobuf.Timestamp"]
+_POINT_FIELDS = (_POINT["x"], _POINT["y"], _POINT["z"])
 
 
-def _stamp(t_ns: int) -> Timestamp:
-    return Timestamp(seconds=t_ns // 1_000_000_000, nanos=t_ns % 1_000_000_000)
+def _stamp(t_ns: int) -> bytes:
+    """A google.protobuf.Timestamp's fields."""
+    return pb_varint(_STAMP["seconds"], t_ns // 1_000_000_000) + pb_varint(
+        _STAMP["nanos"], t_ns % 1_000_000_000
+    )
 
 
-def _color(r: float, g: float, b: float, a: float = 1.0) -> Color:
-    return Color(r=r, g=g, b=b, a=a)
+def _color(r: float, g: float, b: float, a: float = 1.0) -> bytes:
+    return b"".join(pb_double(_COLOR[k], v) for k, v in zip("rgba", (r, g, b, a), strict=True))
 
 
-def _prim(cls: Any, *, points: np.ndarray, **kw: Any) -> Any:
-    """A Line/TriangleList primitive with (N, 3) `points`, merged in from their wire encoding
-    (the same message as `points=[Point3(...), ...]`, without N Python objects)."""
-    prim = cls(**kw)
-    xyz = np.asarray(points, dtype=float).reshape(-1, 3)
-    tpl = point3_template(field_number(cls, "points"))
-    prim.MergeFromString(tpl.fill(xyz).tobytes())
-    return prim
+def _identity_pose(position_xyz: Sequence[float] | None = None) -> bytes:
+    """A foxglove.Pose's fields: the identity orientation, at `position_xyz` when given."""
+    pos = b""
+    if position_xyz is not None:
+        vec = b"".join(
+            pb_double(_VEC[k], float(v)) for k, v in zip("xyz", position_xyz, strict=True)
+        )
+        pos = pb_message(_POSE["position"], vec)
+    return pos + pb_message(_POSE["orientation"], pb_double(_QUAT["w"], 1.0))
+
+
+def _line(kind: str, thickness: float, points: np.ndarray, color: bytes) -> bytes:
+    """A foxglove.LinePrimitive's fields (scale-invariant thickness, in pixels)."""
+    return b"".join(
+        [
+            pb_varint(_LINE["type"], LINE_TYPES[kind]),
+            pb_double(_LINE["thickness"], thickness),
+            pb_varint(_LINE["scale_invariant"], True),
+            pb_points(_LINE["points"], points, _POINT_FIELDS),
+            pb_message(_LINE["color"], color),
+        ]
+    )
+
+
+def _triangles(points: np.ndarray, color: bytes) -> bytes:
+    """A foxglove.TriangleListPrimitive's fields: identity pose, the (3T, 3) vertices."""
+    return b"".join(
+        [
+            pb_message(_TRIANGLES["pose"], _identity_pose()),
+            pb_points(_TRIANGLES["points"], points, _POINT_FIELDS),
+            pb_message(_TRIANGLES["color"], color),
+        ]
+    )
 
 
 def triangulate_polygon(polygon_xy: Sequence[Sequence[float]]) -> np.ndarray:
@@ -103,52 +126,58 @@ def _aircraft_model() -> np.ndarray:
     )
 
 
-@functools.lru_cache(maxsize=4)
-def point3_template(field_no: int) -> Template:
-    """One foxglove.Point3 {x, y, z} as field `field_no` of its parent."""
-    return Template.of(
-        message_field(field_no, [p for n in "xyz" for p in double_field(field_number(Point3, n))]),
-        ts_field=None,
-    )
-
-
 # --------------------------------------------------------------------------- scene
 
 
-def _entity(stamp: Timestamp, eid: str, frame: str = WORLD_FRAME, **kw: Any) -> SceneEntity:
-    return SceneEntity(timestamp=stamp, frame_id=frame, id=eid, **kw)
+def _entity(
+    stamp: bytes,
+    eid: str,
+    frame: str = WORLD_FRAME,
+    *,
+    frame_locked: bool = False,
+    lines: Sequence[bytes] = (),
+    triangles: Sequence[bytes] = (),
+    texts: Sequence[bytes] = (),
+) -> bytes:
+    """A serialized foxglove.SceneEntity of these primitives' fields."""
+    return b"".join(
+        [
+            pb_message(_ENTITY["timestamp"], stamp),
+            pb_string(_ENTITY["frame_id"], frame),
+            pb_string(_ENTITY["id"], eid),
+            pb_varint(_ENTITY["frame_locked"], frame_locked),
+            *(pb_message(_ENTITY["lines"], x) for x in lines),
+            *(pb_message(_ENTITY["triangles"], x) for x in triangles),
+            *(pb_message(_ENTITY["texts"], x) for x in texts),
+        ]
+    )
 
 
-def _ground_loop(ring_xy: np.ndarray, color: Color) -> LinePrimitive:
+def _ground_loop(ring_xy: np.ndarray, color: bytes) -> bytes:
     """A closed line just above the ground along an (N, 2) ring."""
     r = np.asarray(ring_xy, dtype=float)
-    return _prim(
-        LinePrimitive,
-        type=LinePrimitive.LINE_LOOP,
-        thickness=3.0,
-        scale_invariant=True,
-        points=np.column_stack([r, np.full(len(r), _GROUND_LIFT_M)]),
-        color=color,
+    return _line("LINE_LOOP", 3.0, np.column_stack([r, np.full(len(r), _GROUND_LIFT_M)]), color)
+
+
+def _label(xyz: Sequence[float], text: str, color: bytes) -> bytes:
+    """A foxglove.TextPrimitive's fields: a billboard label at `xyz`."""
+    return b"".join(
+        [
+            pb_message(_TEXT["pose"], _identity_pose([float(v) for v in xyz])),
+            pb_varint(_TEXT["billboard"], True),
+            pb_double(_TEXT["font_size"], 14.0),
+            pb_varint(_TEXT["scale_invariant"], True),
+            pb_message(_TEXT["color"], color),
+            pb_string(_TEXT["text"], text),
+        ]
     )
 
 
-def _label(xyz: Sequence[float], text: str, color: Color) -> TextPrimitive:
-    x, y, z = (float(v) for v in xyz)
-    return TextPrimitive(
-        pose=Pose(position=Vector3(x=x, y=y, z=z), orientation=Quaternion(w=1.0)),
-        billboard=True,
-        font_size=14.0,
-        scale_invariant=True,
-        color=color,
-        text=text,
-    )
-
-
-def _field_entity(stamp: Timestamp, field_xy: np.ndarray) -> SceneEntity:
+def _field_entity(stamp: bytes, field_xy: np.ndarray) -> bytes:
     return _entity(stamp, "field", lines=[_ground_loop(field_xy, _color(0.1, 0.8, 0.2))])
 
 
-def _keep_out_entity(stamp: Timestamp, i: int, ring_xy: np.ndarray, name: str) -> SceneEntity:
+def _keep_out_entity(stamp: bytes, i: int, ring_xy: np.ndarray, name: str) -> bytes:
     cx, cy = np.asarray(ring_xy, dtype=float).mean(axis=0)
     return _entity(
         stamp,
@@ -158,7 +187,7 @@ def _keep_out_entity(stamp: Timestamp, i: int, ring_xy: np.ndarray, name: str) -
     )
 
 
-def _obstacle_entity(stamp: Timestamp, i: int, ob: Obstacle) -> SceneEntity:
+def _obstacle_entity(stamp: bytes, i: int, ob: Obstacle) -> bytes:
     tris = prism_triangles(ob.polygon_xy, ob.height_m).reshape(-1, 3)
     c = np.asarray(ob.polygon_xy, dtype=float).mean(axis=0)
     label = _label(
@@ -169,63 +198,32 @@ def _obstacle_entity(stamp: Timestamp, i: int, ob: Obstacle) -> SceneEntity:
     return _entity(
         stamp,
         f"obstacle/{i}",
-        triangles=[
-            _prim(
-                TriangleListPrimitive,
-                pose=Pose(orientation=Quaternion(w=1.0)),
-                points=tris,
-                color=_color(0.85, 0.2, 0.15, 0.7),
-            )
-        ],
+        triangles=[_triangles(tris, _color(0.85, 0.2, 0.15, 0.7))],
         texts=[label],
     )
 
 
-def _plan_entities(stamp: Timestamp, plan_doc: Mapping[str, Any]) -> list[SceneEntity]:
+def _plan_entities(stamp: bytes, plan_doc: Mapping[str, Any]) -> list[bytes]:
     """The planned trajectory and covering segments: one entity, or none if both are empty."""
-    traj = np.asarray(plan_doc.get("trajectory") or [], dtype=float).reshape(-1, 3)
+    traj = plan_doc.get("trajectory")  # lists, or an array (`sim.pipeline.write_flight_log`)
+    traj = np.asarray([] if traj is None else traj, dtype=float).reshape(-1, 3)
     lines = []
     if len(traj) >= 2:
-        lines.append(
-            _prim(
-                LinePrimitive,
-                type=LinePrimitive.LINE_STRIP,
-                thickness=2.0,
-                scale_invariant=True,
-                points=traj,
-                color=_color(0.2, 0.5, 1.0, 0.9),
-            )
-        )
+        lines.append(_line("LINE_STRIP", 2.0, traj, _color(0.2, 0.5, 1.0, 0.9)))
     segs = plan_doc.get("segments") or []
     if segs:
         ends = np.array([[s["start"], s["end"]] for s in segs], dtype=float).reshape(-1, 3)
-        lines.append(
-            _prim(
-                LinePrimitive,
-                type=LinePrimitive.LINE_LIST,
-                thickness=4.0,
-                scale_invariant=True,
-                points=ends,
-                color=_color(1.0, 0.85, 0.1, 0.9),
-            )
-        )
+        lines.append(_line("LINE_LIST", 4.0, ends, _color(1.0, 0.85, 0.1, 0.9)))
     return [_entity(stamp, "plan", lines=lines)] if lines else []
 
 
-def _track_entity(stamp: Timestamp, track_xyz: np.ndarray) -> SceneEntity:
+def _track_entity(stamp: bytes, track_xyz: np.ndarray) -> bytes:
     ok = np.all(np.isfinite(track_xyz), axis=1)
-    line = _prim(
-        LinePrimitive,
-        type=LinePrimitive.LINE_STRIP,
-        thickness=2.0,
-        scale_invariant=True,
-        points=track_xyz[ok],
-        color=_color(1.0, 0.4, 0.9),
-    )
+    line = _line("LINE_STRIP", 2.0, track_xyz[ok], _color(1.0, 0.4, 0.9))
     return _entity(stamp, "flown_track", lines=[line])
 
 
-def _footprints_entity(stamp: Timestamp, footprints_xy: np.ndarray) -> SceneEntity:
+def _footprints_entity(stamp: bytes, footprints_xy: np.ndarray) -> bytes:
     fp = np.asarray(footprints_xy, dtype=float)
     if fp.ndim != 3 or fp.shape[1:] != (4, 2):
         raise ValueError(f"footprints_xy must have shape (K, 4, 2), got {fp.shape}")
@@ -235,41 +233,18 @@ def _footprints_entity(stamp: Timestamp, footprints_xy: np.ndarray) -> SceneEnti
     return _entity(
         stamp,
         "footprints",
-        triangles=[
-            _prim(
-                TriangleListPrimitive,
-                pose=Pose(orientation=Quaternion(w=1.0)),
-                points=tris,
-                color=_color(0.3, 0.9, 1.0, 0.12),
-            )
-        ],
-        lines=[
-            _prim(
-                LinePrimitive,
-                type=LinePrimitive.LINE_LIST,
-                thickness=1.0,
-                scale_invariant=True,
-                points=edges,
-                color=_color(0.3, 0.9, 1.0, 0.5),
-            )
-        ],
+        triangles=[_triangles(tris, _color(0.3, 0.9, 1.0, 0.12))],
+        lines=[_line("LINE_LIST", 1.0, edges, _color(0.3, 0.9, 1.0, 0.5))],
     )
 
 
-def _aircraft_entity(stamp: Timestamp) -> SceneEntity:
+def _aircraft_entity(stamp: bytes) -> bytes:
     return _entity(
         stamp,
         "aircraft_model",
         frame=AIRCRAFT_FRAME,
         frame_locked=True,
-        triangles=[
-            _prim(
-                TriangleListPrimitive,
-                pose=Pose(orientation=Quaternion(w=1.0)),
-                points=_aircraft_model().reshape(-1, 3),
-                color=_color(1.0, 0.6, 0.0),
-            )
-        ],
+        triangles=[_triangles(_aircraft_model().reshape(-1, 3), _color(1.0, 0.6, 0.0))],
     )
 
 
@@ -285,7 +260,7 @@ def static_entities(
     flight: field, keep-out zones (ring (N, 2), name), obstacles, plan; a part whose input is
     None (or too short to draw) is left out."""
     stamp = _stamp(t_ns)
-    ents: list[SceneEntity] = []
+    ents: list[bytes] = []
     if field_xy is not None and len(field_xy) >= 3:
         ents.append(_field_entity(stamp, field_xy))
     for i, (ring, name) in enumerate(keep_out):
@@ -294,7 +269,7 @@ def static_entities(
         ents.append(_obstacle_entity(stamp, i, ob))
     if plan_doc is not None:
         ents += _plan_entities(stamp, plan_doc)
-    return [e.SerializeToString() for e in ents]
+    return ents
 
 
 def flight_entities(
@@ -303,18 +278,18 @@ def flight_entities(
     """The serialized entities that follow the static ones: the flown track and the
     footprints (when given and long enough to draw), and the aircraft model, always there."""
     stamp = _stamp(t_ns)
-    ents: list[SceneEntity] = []
+    ents: list[bytes] = []
     if track_xyz is not None and len(track_xyz) >= 2:
         ents.append(_track_entity(stamp, track_xyz))
     if footprints_xy is not None and len(footprints_xy) > 0:
         ents.append(_footprints_entity(stamp, footprints_xy))
     ents.append(_aircraft_entity(stamp))
-    return [e.SerializeToString() for e in ents]
+    return ents
 
 
 def scene_update_bytes(entities: Sequence[bytes]) -> bytes:
-    """The serialized foxglove.SceneUpdate of these serialized entities, in order: each one
-    the `entities` field's key, its length, its bytes (what SerializeToString writes for the
-    message holding them), so an entity encoded once is sent again without encoding."""
-    key = field_key(field_number(SceneUpdate, "entities"), 2)
-    return b"".join(key + varint(len(e)) + e for e in entities)
+    """The serialized foxglove.SceneUpdate of these serialized entities, in order (what
+    SerializeToString writes for the message holding them), so an entity encoded once is sent
+    again without encoding."""
+    key = FIELDS["foxglove.SceneUpdate"]["entities"]
+    return b"".join(pb_message(key, e) for e in entities)

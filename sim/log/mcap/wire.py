@@ -15,10 +15,8 @@ of the flight's wall time).
 
 from __future__ import annotations
 
-import functools
 import struct
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -27,6 +25,7 @@ from sim.log.mcap.records import MESSAGE
 
 _WIRE_VARINT, _WIRE_I64, _WIRE_LEN = 0, 1, 2
 _DOUBLE = object()  # placeholder for an 8-byte little-endian double in a template
+_ZERO8 = bytes(8)
 
 
 def varint(v: int) -> bytes:
@@ -65,13 +64,21 @@ def message_field(field_no: int, parts: list[Any]) -> list[Any]:
     return [field_key(field_no, _WIRE_LEN) + varint(_size(parts)), *parts]
 
 
-@dataclass(frozen=True)
 class Template:
-    """A fixed message layout: `data` with zeros where the doubles go, their byte offsets."""
+    """A fixed message layout: `data` with zeros where the doubles go, their byte offsets
+    `slots`, and `ts_key`, the key byte of the Timestamp field appended after the fixed part
+    (0: none). (A plain class: a frozen dataclass costs ~0.8 ms to define, paid at every
+    process's first flight log, issue 22.)"""
 
-    data: bytes
-    slots: tuple[int, ...]
-    ts_key: int  # key byte of the Timestamp field appended after the fixed part (0: none)
+    __slots__ = ("const_index", "data", "slot_index", "slots", "ts_key")
+
+    def __init__(self, data: bytes, slots: tuple[int, ...], ts_key: int) -> None:
+        self.data, self.slots, self.ts_key = data, slots, ts_key
+        # (S * 8,) byte offsets of the doubles, in slot order; those of the constant bytes
+        self.slot_index = (np.asarray(slots, dtype=np.int64)[:, None] + np.arange(8)).ravel()
+        keep = np.ones(len(data), dtype=bool)
+        keep[self.slot_index] = False
+        self.const_index = np.flatnonzero(keep)
 
     @classmethod
     def of(cls, parts: list[Any], ts_field: int | None) -> Template:
@@ -85,18 +92,6 @@ class Template:
         key = field_key(ts_field, _WIRE_LEN) if ts_field is not None else b"\0"
         assert len(key) == 1
         return cls(bytes(data), tuple(slots), key[0])
-
-    @functools.cached_property
-    def slot_index(self) -> np.ndarray:
-        """(S * 8,) byte offsets of the doubles, in slot order."""
-        return (np.asarray(self.slots)[:, None] + np.arange(8)).ravel()
-
-    @functools.cached_property
-    def const_index(self) -> np.ndarray:
-        """Byte offsets of the constant bytes."""
-        keep = np.ones(len(self.data), dtype=bool)
-        keep[self.slot_index] = False
-        return np.flatnonzero(keep)
 
     def fill(self, values: np.ndarray) -> np.ndarray:
         """(N, len(data)) uint8: the template with the (N, S) doubles written in."""
@@ -120,9 +115,54 @@ def quaternion_field(field_no: int) -> list[Any]:
     )
 
 
-def field_number(cls: Any, name: str) -> int:
-    """The field number of `name` in the protobuf message class `cls`."""
-    return cls.DESCRIPTOR.fields_by_name[name].number
+# --------------------------------------------------------------------------- canonical fields
+# What protobuf's SerializeToString writes for a proto3 message (implicit presence): a scalar
+# field only when it is not its zero (a double: not all-zero bits, so -0.0 is written), a
+# sub-message field whenever it is set (an empty one too), the fields in field-number order.
+# The /scene and /geojson messages are built from these, with no protobuf runtime.
+
+
+def pb_double(field_no: int, v: float) -> bytes:
+    b = struct.pack("<d", v)
+    return b"" if b == _ZERO8 else field_key(field_no, _WIRE_I64) + b
+
+
+def pb_varint(field_no: int, v: int) -> bytes:
+    """A bool, enum or non-negative integer field."""
+    return field_key(field_no, _WIRE_VARINT) + varint(int(v)) if v else b""
+
+
+def pb_string(field_no: int, s: str) -> bytes:
+    b = s.encode("utf-8")
+    return field_key(field_no, _WIRE_LEN) + varint(len(b)) + b if b else b""
+
+
+def pb_message(field_no: int, body: bytes) -> bytes:
+    """A set sub-message field (written even when empty)."""
+    return field_key(field_no, _WIRE_LEN) + varint(len(body)) + body
+
+
+def pb_points(field_no: int, xyz: np.ndarray, fields: Sequence[int] = (1, 2, 3)) -> bytes:
+    """A repeated {x, y, z} double message field (foxglove.Point3) of the (N, 3) points, as
+    protobuf writes it (each zero coordinate left out), in bulk: one row of bytes a point."""
+    p = np.ascontiguousarray(np.asarray(xyz, dtype="<f8").reshape(-1, 3))
+    n = p.shape[0]
+    if n == 0:
+        return b""
+    key = field_key(field_no, _WIRE_LEN)
+    if len(key) != 1 or any(len(field_key(k, _WIRE_I64)) != 1 for k in fields):
+        raise ValueError("pb_points: field numbers must have one-byte keys")
+    raw = p.view(np.uint8).reshape(n, 3, 8)
+    present = raw.any(axis=2)  # (n, 3): not all-zero bits
+    rows = np.empty((n, 2 + 27), dtype=np.uint8)
+    rows[:, 0] = key[0]
+    rows[:, 1] = 9 * present.sum(axis=1)
+    coords = rows[:, 2:].reshape(n, 3, 9)
+    coords[:, :, 0] = [field_key(k, _WIRE_I64)[0] for k in fields]
+    coords[:, :, 1:] = raw
+    mask = np.ones((n, 2 + 27), dtype=bool)
+    mask[:, 2:] = np.repeat(present, 9, axis=1)
+    return rows[mask].tobytes()
 
 
 def varint_columns(v: np.ndarray, width: int) -> tuple[np.ndarray, np.ndarray]:
@@ -143,64 +183,77 @@ _MSG_FIXED = _MSG_HEADER.itemsize - 9  # channel id .. publish time, counted in 
 _OP_MESSAGE = MESSAGE
 
 
-@dataclass(frozen=True)
 class RecordBlock:
     """Message records of consecutive log rows: `blob` holds, row after row, one record per
-    channel of `channels`; `row_end[i]` is the end offset of row i in `blob`; `offsets[k][i]` the
-    offset of row i's record on channel k."""
+    channel of `channels`; `t_ns[i]` is row i's log time, `row_end[i]` the end offset of row i
+    in `blob`; `offsets[k][i]` the offset of row i's record on channel k."""
 
-    blob: bytes
-    t_ns: np.ndarray
-    row_end: np.ndarray
-    channels: tuple[int, ...]
-    offsets: tuple[np.ndarray, ...]
+    __slots__ = ("blob", "channels", "offsets", "row_end", "t_ns")
+
+    def __init__(
+        self,
+        blob: bytes,
+        t_ns: np.ndarray,
+        row_end: np.ndarray,
+        channels: tuple[int, ...],
+        offsets: tuple[np.ndarray, ...],
+    ) -> None:
+        self.blob, self.t_ns, self.row_end = blob, t_ns, row_end
+        self.channels, self.offsets = channels, offsets
 
 
 def encode_rows(
     t_ns: np.ndarray, seq: np.ndarray, messages: Sequence[tuple[int, Template, np.ndarray]]
 ) -> RecordBlock:
-    """MCAP Message records for N rows: per row one message per (channel, template, values)."""
+    """MCAP Message records for N rows: per row one message per (channel, template, values).
+
+    A row's bytes differ in length only by its timestamp's two varints, so the rows are
+    written group by group of equal varint lengths (a handful: the nanoseconds take 1 to 5
+    bytes), each piece a column slice of one (N, longest row) array, and the blob is the runs
+    of consecutive rows of one length, each copied once: no per-byte mask."""
     n = t_ns.shape[0]
     t = t_ns.astype(np.uint64)
     sec, sec_len = varint_columns(t // np.uint64(1_000_000_000), 5)
     nsec, nsec_len = varint_columns(t % np.uint64(1_000_000_000), 5)
-    sec = np.concatenate([np.full((n, 1), 0x08, np.uint8), sec], axis=1)  # seconds = 1, varint
-    nsec = np.concatenate([np.full((n, 1), 0x10, np.uint8), nsec], axis=1)  # nanos = 2, varint
-    sec_len, nsec_len = sec_len + 1, nsec_len + 1
-    ts_len = sec_len + nsec_len
+    ts_len = sec_len + nsec_len + 2  # seconds = 1 and nanos = 2: a key byte and a varint each
+    fixed = [9 + _MSG_FIXED + len(tpl.data) + 2 for _, tpl, _ in messages]
+    rec_len = np.array(fixed)[None, :] + ts_len[:, None]  # (N, channels)
+    row_len = rec_len.sum(axis=1)
+    out = np.zeros((n, int(row_len.max())), dtype=np.uint8)
     hdr = np.zeros(n, dtype=_MSG_HEADER)
     hdr["op"] = _OP_MESSAGE
     hdr["seq"] = seq.astype(np.int64) & 0xFFFFFFFF
     hdr["log"] = t
     hdr["pub"] = t
-    pieces: list[np.ndarray] = []
-    lens: list[np.ndarray | int] = []
-    rec_len: list[np.ndarray] = []
-    for ch, tpl, values in messages:
-        h = hdr.copy()
-        h["ch"] = ch
-        data_len = len(tpl.data) + 2 + ts_len
-        h["len"] = _MSG_FIXED + data_len
-        ts_head = np.empty((n, 2), dtype=np.uint8)
-        ts_head[:, 0] = tpl.ts_key
-        ts_head[:, 1] = ts_len
-        pieces += [h.view(np.uint8).reshape(n, -1), tpl.fill(values), ts_head, sec, nsec]
-        lens += [_MSG_HEADER.itemsize, len(tpl.data), 2, sec_len, nsec_len]
-        rec_len.append(9 + _MSG_FIXED + data_len)
-    big = np.concatenate(pieces, axis=1)
-    mask = np.concatenate(
-        [
-            np.ones(p.shape, dtype=bool)
-            if isinstance(k, int)
-            else np.arange(p.shape[1]) < k[:, None]
-            for p, k in zip(pieces, lens, strict=True)
-        ],
-        axis=1,
-    )
-    blob = big[mask].tobytes()
-    rl = np.stack(rec_len, axis=1).astype(np.int64)  # (N, channels)
-    row_end = np.cumsum(rl.sum(axis=1))
-    starts = row_end[:, None] - np.cumsum(rl[:, ::-1], axis=1)[:, ::-1]
+    filled = [tpl.fill(values) for _, tpl, values in messages]
+    key = sec_len * 8 + nsec_len  # the group: both varint lengths
+    for k in np.unique(key):
+        rows = np.flatnonzero(key == k)
+        m, ls, ln = len(rows), int(sec_len[rows[0]]), int(nsec_len[rows[0]])
+        ts = np.empty((m, ls + ln + 2), dtype=np.uint8)
+        ts[:, 0] = 0x08  # seconds = 1, varint
+        ts[:, 1 : 1 + ls] = sec[rows, :ls]
+        ts[:, 1 + ls] = 0x10  # nanos = 2, varint
+        ts[:, 2 + ls :] = nsec[rows, :ln]
+        h = hdr[rows]
+        pieces = []
+        for (ch, tpl, _), body, size in zip(messages, filled, fixed, strict=True):
+            h["ch"] = ch
+            h["len"] = size - 9 + ts.shape[1]
+            head = np.array([tpl.ts_key, ts.shape[1]], dtype=np.uint8)
+            pieces += [
+                h.view(np.uint8).reshape(m, -1).copy(),
+                body[rows],
+                np.tile(head, (m, 1)),
+                ts,
+            ]
+        dense = np.concatenate(pieces, axis=1)
+        out[rows, : dense.shape[1]] = dense
+    cuts = np.flatnonzero(np.diff(row_len)) + 1
+    bounds = zip([0, *cuts.tolist()], [*cuts.tolist(), n], strict=True)
+    blob = b"".join(out[a:b, : row_len[a]].tobytes() for a, b in bounds)
+    row_end = np.cumsum(row_len)
+    starts = row_end[:, None] - np.cumsum(rec_len[:, ::-1], axis=1)[:, ::-1]
     return RecordBlock(
         blob,
         t_ns.astype(np.int64),

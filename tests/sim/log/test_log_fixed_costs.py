@@ -1,7 +1,7 @@
 """What a flight log costs besides its rows (issue 22): the git revision read from the
 repository's files, the version a constant, plan.json's text attached as it is, the MCAP
-records written by sim.log.mcap.records as mcap writes them, and no mcap package, pyproj or
-importlib.metadata imported to write a log."""
+records written by sim.log.mcap.records as mcap writes them, and no mcap package, protobuf,
+pyproj or importlib.metadata imported to write a log."""
 
 from __future__ import annotations
 
@@ -114,7 +114,7 @@ print(" ".join(sorted(set(sys.modules) - before)))
 """
 
 
-def test_a_flight_log_imports_neither_pyproj_nor_importlib_metadata(tmp_path):
+def test_a_flight_log_imports_no_protobuf_pyproj_or_importlib_metadata(tmp_path):
     scn = ROOT / "scenarios" / "regression" / "calm.yaml"
     out = subprocess.run(
         [sys.executable, "-c", CHILD, str(scn), str(tmp_path / "f.mcap")],
@@ -125,9 +125,13 @@ def test_a_flight_log_imports_neither_pyproj_nor_importlib_metadata(tmp_path):
     )
     imported = set(out.stdout.split())
     # the writer's stack is imported here (the check sees imports), but not the mcap package
-    # (sim.log.mcap.records writes its records), pyproj or importlib.metadata
-    assert {"sim.log.mcap.flight", "zstandard"} <= imported
-    assert not imported & {"mcap", "pyproj", "importlib.metadata"}, sorted(imported)
+    # (sim.log.mcap.records writes its records), protobuf or Foxglove's schema modules
+    # (sim.log.mcap.schema_store, sim.log.mcap.wire), pyproj, importlib.metadata, html or secrets
+    assert {"sim.log.mcap.flight", "sim.log.mcap.schema_store", "zstandard"} <= imported
+    unwanted = {"mcap", "pyproj", "importlib.metadata", "html", "secrets"}
+    tops = {m.split(".")[0] for m in imported}
+    assert not imported & unwanted, sorted(imported & unwanted)
+    assert not tops & {"google", "foxglove_schemas_protobuf"}, sorted(imported)
     assert (tmp_path / "f.geojson").exists()  # write_flight_log's default: the map files too
 
 

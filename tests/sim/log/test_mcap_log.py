@@ -347,7 +347,8 @@ def test_hand_encoded_messages_parse_as_the_protobuf_ones(tmp_path):
     from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
     from google.protobuf.timestamp_pb2 import Timestamp
 
-    from sim.log.mcap.telemetry import TELEMETRY_FIELDS, telemetry_class
+    from sim.log.mcap.schemas import telemetry_class
+    from sim.log.mcap.telemetry import TELEMETRY_FIELDS
 
     Telemetry = telemetry_class()
     # log times from 1970 (start_time_ns=0): varint edge cases: 0, 1-byte/2-byte boundaries,
@@ -485,7 +486,8 @@ def test_reads_canonical_protobuf_telemetry(tmp_path):
     """A /telemetry written by protobuf itself (zeros left out, timestamp first) reads back."""
     from mcap.writer import Writer
 
-    from sim.log.mcap.telemetry import TELEMETRY_FIELDS, telemetry_class, telemetry_descriptor_set
+    from sim.log.mcap.schemas import telemetry_class, telemetry_descriptor_set
+    from sim.log.mcap.telemetry import TELEMETRY_FIELDS
 
     Telemetry = telemetry_class()
     log = make_log(30)
@@ -589,7 +591,7 @@ def test_every_channel_decodes_and_the_bulk_parts_are_what_protobuf_and_json_wri
     from mcap_protobuf.decoder import DecoderFactory
     from mcap_protobuf.schema import build_file_descriptor_set
 
-    from sim.log.mcap.telemetry import telemetry_descriptor_set
+    from sim.log.mcap.schemas import telemetry_descriptor_set
 
     log = make_log(120)
     doc = {
