@@ -64,7 +64,13 @@ def _same_plan(folder: Path, scn, doc: dict, attached: dict | None):
 
 def cmd_figures(args: argparse.Namespace) -> int:
     from sim.attached_scenario import evaluation_scenario
-    from sim.gis_export import flight_map_geojson, gap_features, scenario_gis_scene, write_map_files
+    from sim.gis_export import (
+        flight_map_geojson,
+        gap_features,
+        map_plan_doc,
+        scenario_gis_scene,
+        write_map_files,
+    )
     from sim.log.load import load_flight_log
     from sim.log.plan_io import read_plan_json
     from sim.pipeline import Flight, clean_metrics, evaluate_run
@@ -101,7 +107,7 @@ def cmd_figures(args: argparse.Namespace) -> int:
     )
     origin = scn.origin_lat_lon_alt
     gaps = [] if run.flown is None else gap_features(run.flown.gaps, origin)
-    feats = flight_map_geojson(scenario_gis_scene(scn), doc, origin)
+    feats = flight_map_geojson(scenario_gis_scene(scn), map_plan_doc(doc), origin)  # as the log
     write_map_files(log_path, f"{scn.name}: {log_path.stem}", log, feats, gaps, origin)
     print(
         f"wrote {folder}/plan.png, top_view.png, altitude.png, errors.png, report.md, "

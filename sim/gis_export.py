@@ -25,14 +25,14 @@ altitude of their top `top_amsl_m` and the planner's clearances `clearance_h_m` 
 
 from __future__ import annotations
 
-import html
+import itertools
 import json
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
+import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
 
@@ -46,8 +46,9 @@ XY = Sequence[Sequence[float]]
 TRACK_STEP = 10  # the map files' flown track keeps one log row in this many (2 Hz at 20 Hz)
 
 
-@dataclass(frozen=True)
-class Zone:
+# The map's records are NamedTuples, not frozen dataclasses: a frozen dataclass costs ~0.8 ms to
+# define, paid at every process's first flight log (issue 22), a NamedTuple a quarter of that.
+class Zone(NamedTuple):
     """A hole or obstacle footprint (ENU metres) with its name, kind ("hole", "keep-out zone",
     "barn", "obstacle") and height above the ground (0: none)."""
 
@@ -57,8 +58,7 @@ class Zone:
     height_m: float = 0.0
 
 
-@dataclass(frozen=True)
-class GisScene:
+class GisScene(NamedTuple):
     """What the map shows besides the plan: the field, its holes (barns and keep-out zones
     included), the obstacles around it, the planner's clearances and the terrain."""
 
@@ -70,8 +70,7 @@ class GisScene:
     terrain: Terrain | None = None
 
 
-@dataclass(frozen=True)
-class GisTrack:
+class GisTrack(NamedTuple):
     """The planned path's waypoints (lat, lon, z above the datum), home (lat, lon, AMSL alt)
     and the datum's AMSL altitude (the origin's)."""
 
@@ -113,9 +112,10 @@ def scenario_gis_scene(scn: Scenario) -> GisScene:
 
 
 def escape(text: str) -> str:
-    """XML character data: &, < and > escaped (xml.sax.saxutils.escape, whose import brings
-    urllib and http; html.escape without quotes is the same replacement)."""
-    return html.escape(text, quote=False)
+    """XML character data: &, < and > escaped, & first (what xml.sax.saxutils.escape and
+    html.escape(quote=False) do; their imports, urllib and http or html.entities, cost a
+    few ms at every process's first flight log)."""
+    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
 
 
 def round_half_even(values: np.ndarray, ndigits: int) -> np.ndarray:
@@ -182,15 +182,16 @@ def scene_features(scene: GisScene, origin: Origin) -> list[dict[str, Any]]:
 
 def segment_lines(plan_doc: Mapping[str, Any], origin: Origin) -> list[list[list[float]]]:
     """The covering segments as [[lon, lat, AMSL alt], [..]] pairs."""
-    out = []
-    for s in plan_doc.get("segments") or []:
-        a, b = s["start"], s["end"]
-        la, lo, _ = enu_to_geodetic_formulas([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], origin)
-        alt = (origin[2] + float(a[2]), origin[2] + float(b[2]))
-        out.append(
-            [[round(float(lo[i]), 9), round(float(la[i]), 9), round(alt[i], 3)] for i in (0, 1)]
-        )
-    return out
+    segs = plan_doc.get("segments") or []
+    if not segs:
+        return []
+    ends = np.array([[s["start"], s["end"]] for s in segs], dtype=float).reshape(-1, 3)
+    la, lo, _ = enu_to_geodetic_formulas(ends[:, 0], ends[:, 1], ends[:, 2], origin)
+    pts = [
+        [round(float(x), 9), round(float(y), 9), round(origin[2] + float(z), 3)]
+        for x, y, z in zip(lo, la, ends[:, 2], strict=True)
+    ]
+    return [pts[i : i + 2] for i in range(0, len(pts), 2)]
 
 
 def geojson_dict(
@@ -290,8 +291,52 @@ def _segments_features(plan_doc: Mapping[str, Any], origin: Origin) -> list[dict
     return [feature(geom, kind="covering segments", name="covering segments", count=len(segs))]
 
 
-def _planned_xyz(plan_doc: Mapping[str, Any]) -> np.ndarray:
-    return np.asarray(plan_doc.get("trajectory") or [], dtype=float).reshape(-1, 3)
+# A flight log's planned path (/scene, /geojson, the map files: `sim.pipeline.write_flight_log`):
+# the plan's trajectory (a point a metre) simplified to within a few centimetres
+# (`map_path_xyz`), so that every log does not encode, convert and write 12 000 positions for
+# the demo's 12 km (issue 22): 1 519 remain.
+MAP_PATH_TOLERANCE_M = 0.02
+
+
+def map_path_xyz(xyz: np.ndarray, tolerance_m: float = MAP_PATH_TOLERANCE_M) -> np.ndarray:
+    """The vertices of a 3-D polyline (n, 3) kept by Douglas-Peucker (GEOS's, through shapely)
+    run twice: on the ground track (x, y) and on the vertical profile (distance along the track,
+    z), each within `tolerance_m`; the union of both, in order, ends included. A dropped vertex
+    lies within 2 `tolerance_m` of the result horizontally and vertically (the chord between
+    two kept vertices is a sub-chord of a chord each run kept within its tolerance)."""
+    p = np.asarray(xyz, dtype=float).reshape(-1, 3)
+    if len(p) <= 2:
+        return p
+    idx = np.arange(len(p), dtype=float)
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p[:, :2], axis=0).T))])
+    keep = np.zeros(len(p), dtype=bool)
+    keep[[0, -1]] = True
+    for a, b in ((p[:, 0], p[:, 1]), (s, p[:, 2])):
+        line = shapely.linestrings(np.column_stack([a, b, idx]))
+        kept = shapely.get_coordinates(
+            shapely.simplify(line, tolerance_m, preserve_topology=False), include_z=True
+        )
+        keep[kept[:, 2].astype(np.int64)] = True  # GEOS keeps the z of the vertices it keeps
+    return p[keep]
+
+
+def planned_xyz(plan_doc: Mapping[str, Any]) -> np.ndarray:
+    """The plan document's trajectory as an (n, 3) array (its lists, or an array already)."""
+    traj = plan_doc.get("trajectory")
+    if isinstance(traj, list) and traj:
+        # [x, y, z] lists (a plan document's, checked when read: sim.log.plan_strict): read
+        # flat, twice as fast as np.asarray; any other shape goes to np.asarray, which says so
+        flat = np.fromiter(itertools.chain.from_iterable(traj), dtype=float)
+        if flat.size == 3 * len(traj) and len(traj[0]) == 3:
+            return flat.reshape(-1, 3)
+    return np.asarray([] if traj is None else traj, dtype=float).reshape(-1, 3)
+
+
+def map_plan_doc(plan_doc: Mapping[str, Any]) -> dict[str, Any]:
+    """The plan document as a flight log draws it (/scene, /geojson, the map files): its
+    trajectory an array simplified by `map_path_xyz` (a dozenth of the positions, within
+    2 `MAP_PATH_TOLERANCE_M`); the log attaches plan.json itself, every point in it."""
+    return {**plan_doc, "trajectory": map_path_xyz(planned_xyz(plan_doc))}
 
 
 def flight_map_geojson(
@@ -302,7 +347,7 @@ def flight_map_geojson(
     origin = check_origin(origin)
     feats = scene_features(scene, origin)
     if plan_doc is not None:
-        traj = _planned_xyz(plan_doc)
+        traj = planned_xyz(plan_doc)
         if len(traj) >= 2:
             feats.append(path_feature(traj, origin, "planned path", "planned track"))
         feats += _segments_features(plan_doc, origin)
@@ -317,7 +362,7 @@ def flight_map_features_json(
     origin = check_origin(origin)
     texts = [compact_json(f) for f in scene_features(scene, origin)]
     if plan_doc is not None:
-        traj = _planned_xyz(plan_doc)
+        traj = planned_xyz(plan_doc)
         if len(traj) >= 2:
             texts.append(path_feature_json(traj, origin, "planned path", "planned track"))
         texts += [compact_json(f) for f in _segments_features(plan_doc, origin)]

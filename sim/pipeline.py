@@ -286,7 +286,8 @@ def write_flight_log(
     """The flight as MCAP (Foxglove schemas; lossless FlightLog; written atomically): the one
     writer of `fly`, `run` and `run --mode mission`, so the same flight gives the same file.
     Log times start at the scenario's `start_time` (UTC); /geojson holds the field, holes,
-    obstacles and plan (`sim.gis_export.flight_map_geojson`). With `flown`, the flight's
+    obstacles and plan (`sim.gis_export.flight_map_geojson`), its path simplified to within
+    centimetres, as in /scene (`sim.gis_export.map_plan_doc`). With `flown`, the flight's
     evaluated coverage (`run`), the final /scene adds the camera footprints and /geojson a
     second message with the coverage gaps; without (`fly`, which does not evaluate), the file
     is the same less those two messages. Beside it go `LAYOUT_NAME`, the Foxglove layout of
@@ -301,20 +302,25 @@ def write_flight_log(
         flight_map_features_json,
         flight_map_geojson,
         gap_features,
+        map_plan_doc,
         scenario_gis_scene,
         write_map_files,
     )
     from sim.log.mcap.flight import write_flight_mcap
     from sim.log.mcap.layout import foxglove_layout
+    from sim.log.plan_io import plan_doc_json
 
     origin = scn.origin_lat_lon_alt
     barns = [h for h in scn.mission.holes if not h.keep_out and h.height_m > 0]  # all_obstacles
     scene = scenario_gis_scene(scn)
     gaps = [] if flown is None else gap_features(flown.gaps, origin)
+    drawn = None if plan_doc is None else map_plan_doc(plan_doc)
+    if plan_doc is not None and plan_json is None:
+        plan_json = plan_doc_json(plan_doc)  # the writer attaches plan.json's text
     write_flight_mcap(
         path,
         log,
-        plan_doc=plan_doc,
+        plan_doc=drawn,
         plan_json=plan_json,
         field_xy=scn.mission.field_xy,
         obstacles=all_obstacles(scn),
@@ -324,13 +330,14 @@ def write_flight_log(
         metadata=software_metadata(scn),
         origin=origin,
         start_time_ns=scn.start_time_ns,
-        geojson=flight_map_features_json(scene, plan_doc, origin),
+        geojson=flight_map_features_json(scene, drawn, origin),
         geojson_after=gaps,
     )
     layout = foxglove_layout(origin[:2], scn.mission.field_xy)
-    write_text(path.with_name(LAYOUT_NAME), json.dumps(layout, indent=2) + "\n")
+    # compact: json's C encoder (indented JSON is written by its Python one, ~1.5 ms a log)
+    write_text(path.with_name(LAYOUT_NAME), json.dumps(layout, separators=(",", ":")) + "\n")
     if map_files:
-        doc = flight_map_geojson(scene, plan_doc, origin)
+        doc = flight_map_geojson(scene, drawn, origin)
         write_map_files(path, f"{scn.name}: {path.stem}", log, doc, gaps, origin)
 
 

@@ -251,9 +251,14 @@ def write_plan_doc(doc: Mapping[str, Any], path: str | os.PathLike) -> str:
     does: for a caller that keeps the document (the flight log attaches it); returns its
     compact JSON, the file's text less the newline (what the log attaches: not encoded
     twice)."""
-    text = json.dumps(doc, separators=(",", ":"))
+    text = plan_doc_json(doc)
     write_text(path, text + "\n")
     return text
+
+
+def plan_doc_json(doc: Mapping[str, Any]) -> str:
+    """A plan document's compact JSON: plan.json's text less its newline."""
+    return json.dumps(doc, separators=(",", ":"))
 
 
 def read_plan_json(path: str | os.PathLike) -> dict[str, Any]:
