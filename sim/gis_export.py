@@ -555,7 +555,9 @@ def write_map_files(
     atomically): the features of `doc` (`flight_map_geojson`), the coverage `gaps` and the
     flown track of the FlightLog `log` (`TRACK_STEP` rows apart, and the last)."""
     n = len(log)
-    rows = np.unique(np.append(np.arange(0, n, TRACK_STEP), n - 1)) if n else []
+    rows = np.arange(0, n, TRACK_STEP)
+    if n and rows[-1] != n - 1:
+        rows = np.append(rows, n - 1)  # and the last (np.unique would import numpy.ma, 13 ms)
     xyz = np.column_stack([log.x_m, log.y_m, log.z_m])[rows]
     feats = [*doc["features"], *gaps]
     if len(xyz) >= 2:

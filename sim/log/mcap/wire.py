@@ -227,7 +227,7 @@ def encode_rows(
     hdr["pub"] = t
     filled = [tpl.fill(values) for _, tpl, values in messages]
     key = sec_len * 8 + nsec_len  # the group: both varint lengths
-    for k in np.unique(key):
+    for k in np.flatnonzero(np.bincount(key)):  # (np.unique imports numpy.ma: 13 ms, once)
         rows = np.flatnonzero(key == k)
         m, ls, ln = len(rows), int(sec_len[rows[0]]), int(nsec_len[rows[0]])
         ts = np.empty((m, ls + ln + 2), dtype=np.uint8)

@@ -128,7 +128,7 @@ def test_a_flight_log_imports_no_protobuf_pyproj_or_importlib_metadata(tmp_path)
     # (sim.log.mcap.records writes its records), protobuf or Foxglove's schema modules
     # (sim.log.mcap.schema_store, sim.log.mcap.wire), pyproj, importlib.metadata, html or secrets
     assert {"sim.log.mcap.flight", "sim.log.mcap.schema_store", "zstandard"} <= imported
-    unwanted = {"mcap", "pyproj", "importlib.metadata", "html", "secrets"}
+    unwanted = {"mcap", "pyproj", "importlib.metadata", "html", "secrets", "numpy.ma"}
     tops = {m.split(".")[0] for m in imported}
     assert not imported & unwanted, sorted(imported & unwanted)
     assert not tops & {"google", "foxglove_schemas_protobuf"}, sorted(imported)
