@@ -89,30 +89,67 @@ def project_onto_primitive(
 
 
 class _Geom:
-    """One primitive as plain floats (the per-step maths stays in Python scalars, no numpy)."""
+    """One primitive as plain floats (the per-step maths stays in Python scalars, no numpy).
 
-    __slots__ = ("c0", "cx", "cy", "k", "length", "s0", "sig", "x0", "y0", "yaw0")
+    The poses of an arc or a clothoid are remembered for the last two distances asked
+    (`pose`): a guidance step projects from the along-track position whose pose the step
+    before computed (`PathManager.update`), with at most the L1 reference point's pose asked
+    in between. A pose is a function of s alone, so a remembered one is the same numbers."""
+
+    __slots__ = (
+        "c0",
+        "cx",
+        "cy",
+        "k",
+        "length",
+        "line",
+        "memo",
+        "s0",
+        "sig",
+        "x0",
+        "y0",
+        "yaw0",
+    )
 
     def __init__(self, prim: Primitive) -> None:
         self.x0, self.y0, self.yaw0 = float(prim.x0_m), float(prim.y0_m), float(prim.yaw0_rad)
         self.c0, self.s0 = math.cos(self.yaw0), math.sin(self.yaw0)
         self.length, self.k = float(prim.length_m), float(prim.curvature_1pm)
         self.sig = float(prim.sharpness_1pm2)
+        self.line = abs(self.k) < _K_EPS and self.sig == 0.0
         if abs(self.k) < _K_EPS or self.sig != 0.0:
             self.cx = self.cy = 0.0
         else:
             self.cx, self.cy = self.x0 - self.s0 / self.k, self.y0 + self.c0 / self.k
+        # (s, pose) of the last two distances, newest first (s = 0 is not remembered: its two
+        # signed zeros compare equal)
+        nothing = (math.nan, (0.0, 0.0, 0.0))
+        self.memo = (nothing, nothing)
 
     def pose(self, s_m: float) -> tuple[float, float, float]:
         """(x, y, yaw) at distance s from the start: `Primitive.pose_at` in scalars."""
         k = self.k
+        if self.line:
+            return self.x0 + s_m * self.c0, self.y0 + s_m * self.s0, self.yaw0 + k * s_m
+        new, old = self.memo
+        if s_m == new[0]:
+            return new[1]
+        if s_m == old[0]:
+            self.memo = old, new
+            return old[1]
         if self.sig != 0.0:
             dx, dy = clothoid_xy_scalar(self.yaw0, k, self.sig, s_m)
-            return self.x0 + dx, self.y0 + dy, self.yaw0 + s_m * (k + 0.5 * self.sig * s_m)
-        yaw = self.yaw0 + k * s_m
-        if abs(k) < _K_EPS:
-            return self.x0 + s_m * self.c0, self.y0 + s_m * self.s0, yaw
-        return self.x0 + (math.sin(yaw) - self.s0) / k, self.y0 - (math.cos(yaw) - self.c0) / k, yaw
+            pose = self.x0 + dx, self.y0 + dy, self.yaw0 + s_m * (k + 0.5 * self.sig * s_m)
+        else:
+            yaw = self.yaw0 + k * s_m
+            pose = (
+                self.x0 + (math.sin(yaw) - self.s0) / k,
+                self.y0 - (math.cos(yaw) - self.c0) / k,
+                yaw,
+            )
+        if s_m != 0.0:
+            self.memo = (s_m, pose), new
+        return pose
 
     def project(self, x_m: float, y_m: float, s_guess_m: float) -> tuple[float, float]:
         """`project_onto_primitive` in scalars."""
@@ -167,6 +204,7 @@ class PathManager:
             raise ValueError("trajectory length_m must be positive")
         self.trajectory = trajectory
         self._geom = [_Geom(p) for p in trajectory.primitives]
+        self._last = len(self._geom) - 1
         self._s_start = [float(v) for v in trajectory.s_start_m]
         self._length = float(trajectory.length_m)
         self._closed = bool(trajectory.closed)
@@ -207,7 +245,7 @@ class PathManager:
 
     def _index_at(self, s_m: float) -> int:
         i = bisect_right(self._s_start, s_m) - 1
-        last = len(self._geom) - 1
+        last = self._last
         return 0 if i < 0 else i if i < last else last
 
     def update(self, x_m: float, y_m: float) -> PathPoint:
@@ -225,7 +263,8 @@ class PathManager:
             s_loc, xt = geom[self.index].project(x_m, y_m, 0.0)
         self.s_local_m = s_loc
         g = geom[self.index]
-        s_clip = min(max(s_loc, 0.0), g.length)
+        s_clip = 0.0 if 0.0 > s_loc else s_loc  # min(max(s_loc, 0.0), g.length)
+        s_clip = g.length if g.length < s_clip else s_clip
         s = self._s_start[self.index] + s_clip
         xp, yp, yawp = g.pose(s_clip)
         length = self._length
@@ -235,19 +274,17 @@ class PathManager:
         # built as `PathPoint(...)` would, without the frozen dataclass's per-field __setattr__
         pt = _new(PathPoint)
         pt.__dict__.update(
-            {
-                "index": self.index,
-                "s_m": s,
-                "s_local_m": s_loc,
-                "xtrack_m": xt,
-                "x_path_m": xp,
-                "y_path_m": yp,
-                "yaw_path_rad": (yawp + math.pi) % _TAU - math.pi,  # wrap_pi
-                "curvature_1pm": g.k + g.sig * s_clip,
-                "alt_cmd_m": z,
-                "gamma_cmd_rad": gm,
-                "finished": self.finished,
-            }
+            index=self.index,
+            s_m=s,
+            s_local_m=s_loc,
+            xtrack_m=xt,
+            x_path_m=xp,
+            y_path_m=yp,
+            yaw_path_rad=(yawp + math.pi) % _TAU - math.pi,  # wrap_pi
+            curvature_1pm=g.k + g.sig * s_clip,
+            alt_cmd_m=z,
+            gamma_cmd_rad=gm,
+            finished=self.finished,
         )
         return pt
 
@@ -298,6 +335,9 @@ class PathManager:
         profile is piecewise linear, so its curvature sits in its knots: this is its mean over
         the window); wrapping and ends as `profile_at` (its gamma alone)."""
         h = half_window_m
+        gamma = self._gamma
+        if len(gamma) == 1:  # one segment: both reads are its gamma (no bisection needed)
+            return (gamma[0] - gamma[0]) / (2.0 * h)
         return (self._gamma_at(self._wrapped(s_m + h)) - self._gamma_at(self._wrapped(s_m - h))) / (
             2.0 * h
         )
