@@ -128,6 +128,23 @@ class L1Controller:
         self.params = params
         self.reset()
 
+    @property
+    def params(self) -> L1Params:
+        """The parameters."""
+        return self._params
+
+    @params.setter
+    def params(self, params: L1Params) -> None:
+        self._params = params
+        # what `command` needs of them alone, computed once (the same numbers it computed
+        # per step): damping x period (the first factor of L1), the gain K = 4 damping^2, the
+        # acceleration of the bank limit
+        self._consts = (
+            params.damping * params.period_s,
+            4.0 * params.damping * params.damping,
+            G_MPS2 * math.tan(params.bank_max_rad),
+        )
+
     def reset(self, bank_rad: float = 0.0) -> None:
         self.accel_i_mps2 = 0.0
         self.bank_cmd_rad = bank_rad
@@ -139,7 +156,7 @@ class L1Controller:
         self.l1_m = self.eta_rad = 0.0
 
     def l1_distance_m(self, groundspeed_mps: float) -> float:
-        p = self.params
+        p = self._params
         vg_min = p.groundspeed_min_mps
         vg = vg_min if vg_min > groundspeed_mps else groundspeed_mps  # max(vg, vg_min)
         l1 = p.damping * p.period_s * vg / math.pi
@@ -153,7 +170,7 @@ class L1Controller:
         return math.sqrt(0.0 if 0.0 > d2 else d2)
 
     def ff_lead_m(self, groundspeed_mps: float) -> float:
-        return self.params.ff_lead_s * (0.0 if 0.0 > groundspeed_mps else groundspeed_mps)
+        return self._params.ff_lead_s * (0.0 if 0.0 > groundspeed_mps else groundspeed_mps)
 
     def update(self, dt_s: float, inp: L1Input) -> L1Output:
         """One guidance step from a record; `command` with the record's fields."""
@@ -207,12 +224,13 @@ class L1Controller:
             raise ValueError("dt_s must be positive")
         # Written out with conditional expressions for min/max/_wrap (the same numbers: min(a, b)
         # is `b if b < a else a`, max(a, b) `b if b > a else a`): this runs every guidance step.
-        p = self.params
+        p = self._params
+        damping_period, k_l1, a_lim = self._consts
         pi, tau = math.pi, _TAU
         vg = math.hypot(vx_mps, vy_mps)
         vg_min = p.groundspeed_min_mps
         vg = vg_min if vg_min > vg else vg
-        l1 = p.damping * p.period_s * vg / pi  # l1_distance_m(vg), vg already floored
+        l1 = damping_period * vg / pi  # l1_distance_m(vg), vg already floored
         l1 = p.l1_min_m if p.l1_min_m > l1 else l1
         course = math.atan2(vy_mps, vx_mps)
         eta = (math.atan2(y_ref_m - y_m, x_ref_m - x_m) - course + pi) % tau - pi
@@ -226,7 +244,6 @@ class L1Controller:
         # beyond 90 deg: full-rate turn toward path
         e = e if e < _HALF_PI else _HALF_PI
         e = e if e > -_HALF_PI else -_HALF_PI
-        k_l1 = 4.0 * p.damping * p.damping
         a_l1 = k_l1 * vg * vg / l1 * math.sin(e)
         a_ff = p.ff_gain * vg * vg * curvature_ff_1pm
         # Measured ground-track lateral acceleration (+ left): V_g times the course rate.
@@ -236,7 +253,6 @@ class L1Controller:
             self.accel_model_mps2 += f * (self._accel_cmd_prev_mps2 - self.accel_model_mps2)
         self._course_prev_rad = course
         a_total_pre = a_l1 + a_ff + self.accel_i_mps2
-        a_lim = G_MPS2 * math.tan(p.bank_max_rad)
         bank_max = p.bank_max_rad
         saturated = abs(a_total_pre) >= a_lim or abs(self.bank_cmd_rad) >= bank_max
         if abs(xtrack_m) < p.xtrack_i_band_m:

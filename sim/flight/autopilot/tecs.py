@@ -152,6 +152,24 @@ class TECS:
         self.params = params
         self.reset()
 
+    @property
+    def params(self) -> TECSParams:
+        """The parameters (replaceable: the glide sets its own)."""
+        return self._params
+
+    @params.setter
+    def params(self, params: TECSParams) -> None:
+        self._params = params
+        # what `command` needs of them alone, computed once (the same numbers it computed
+        # per step): sin of the climb and dive limits, the STE rate range, g times the
+        # throttle lead (the product's first factor)
+        self._consts = (
+            math.sin(params.climb_max_rad),
+            math.sin(params.dive_max_rad),
+            G_MPS2 * (params.climb_rate_full_throttle_mps + params.sink_rate_idle_mps),
+            G_MPS2 * params.throttle_lead_s,
+        )
+
     def reset(self) -> None:
         self.throttle_i_norm = 0.0
         self.pitch_i_rad = 0.0
@@ -167,7 +185,7 @@ class TECS:
     def _throttle_ff_min(self, ste_rate_dem: float, airspeed_mps: float) -> tuple[float, float]:
         """The throttle feed-forward of this energy-rate demand, and the throttle's floor:
         throttle_min_norm, or the map's most-drag throttle where that is higher."""
-        p = self.params
+        p = self._params
         if p.throttle_map is not None:
             ff, floor = p.throttle_map.throttle_and_floor(ste_rate_dem / G_MPS2, airspeed_mps)
             return ff, floor if floor > p.throttle_min_norm else p.throttle_min_norm
@@ -187,14 +205,14 @@ class TECS:
         """Measured airspeed rate: filtered difference."""
         if self._v_prev_mps is not None:
             raw = (airspeed_mps - self._v_prev_mps) / dt_s
-            a = dt_s / (self.params.airspeed_rate_tau_s + dt_s)
+            a = dt_s / (self._params.airspeed_rate_tau_s + dt_s)
             self.airspeed_rate_mps2 += a * (raw - self.airspeed_rate_mps2)
         self._v_prev_mps = airspeed_mps
 
     def _speed_weight(self, airspeed_mps: float) -> float:
         """speed_weight, blended to speed_weight_at_floor as far as the last step's unclipped
         throttle was below its floor, and back over the last 1 m/s below overspeed_mps."""
-        p = self.params
+        p = self._params
         w_floor = p.speed_weight_at_floor
         if w_floor is None:
             return p.speed_weight
@@ -250,7 +268,8 @@ class TECS:
             raise ValueError("dt_s must be positive")
         # min/max written as conditional expressions, with the same results (min(a, b) is
         # `b if b < a else a`, max(a, b) `b if b > a else a`): this runs every guidance step.
-        p = self.params
+        p = self._params
+        sin_climb, sin_dive, ste_range, g_lead = self._consts
         v = 1.0 if 1.0 > airspeed_mps else airspeed_mps
         self._filter_airspeed_rate(dt_s, airspeed_mps)
         # Demands.
@@ -264,9 +283,9 @@ class TECS:
         under = (p.underspeed_mps - airspeed_mps) / p.underspeed_band_mps
         under = 0.0 if 0.0 > under else under
         under = 1.0 if 1.0 < under else under
-        hdot_max = (1.0 - under) * v * math.sin(p.climb_max_rad)
+        hdot_max = (1.0 - under) * v * sin_climb
         hdot_dem = hdot_dem if hdot_dem < hdot_max else hdot_max
-        hdot_min = -v * math.sin(p.dive_max_rad)
+        hdot_min = -v * sin_dive
         hdot_dem = hdot_dem if hdot_dem > hdot_min else hdot_min
         vdot_dem = (airspeed_cmd_mps - airspeed_mps) / p.speed_time_const_s
         vdot_max = p.speed_rate_max_mps2
@@ -276,7 +295,7 @@ class TECS:
         spe_rate_dem, spe_rate = G_MPS2 * hdot_dem, G_MPS2 * alt_rate_mps
         ske_rate_dem, ske_rate = v * vdot_dem, v * self.airspeed_rate_mps2
         ste_rate_dem = spe_rate_dem + ske_rate_dem
-        thr_dem = ste_rate_dem + G_MPS2 * p.throttle_lead_s * hdot_rate_ff
+        thr_dem = ste_rate_dem + g_lead * hdot_rate_ff
         ste_err = ste_rate_dem - (spe_rate + ske_rate)
         weight = self._speed_weight(airspeed_mps)
         weight += under * (2.0 - weight)
@@ -288,7 +307,6 @@ class TECS:
         seb_rate_dem = w_spe * spe_rate_dem - w_ske * ske_rate_dem
         seb_err = seb_rate_dem - (w_spe * spe_rate - w_ske * ske_rate)
         # Throttle.
-        ste_range = G_MPS2 * (p.climb_rate_full_throttle_mps + p.sink_rate_idle_mps)
         thr_ff, thr_min = self._throttle_ff_min(thr_dem, v)
         thr_unc = thr_ff + p.throttle_damping * ste_err / ste_range + self.throttle_i_norm
         thr_max = p.throttle_max_norm
