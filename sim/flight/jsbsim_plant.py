@@ -47,7 +47,7 @@ from typing import Literal
 
 import jsbsim
 
-from sim.flight.plant import AircraftState, Controls, controls_of, state_of
+from sim.flight.plant import AircraftState, Controls, controls_of, new_state
 from sim.geo.geodesy import DEFAULT_ORIGIN, LocalFrame
 from sim.paths import AIRCRAFT_ROOT
 
@@ -406,8 +406,8 @@ class JSBSimPlant:
     def surfaces(self, throttle_norm: float | None = None) -> Controls:
         """The surface commands of the last step (the attitude loops' own when they fly) and
         its throttle, or `throttle_norm` as given."""
-        ail, ele, rud, thr = (g() for g in self._surface_getters)
-        return controls_of(ail, ele, rud, thr if throttle_norm is None else throttle_norm)
+        ail, ele, rud, thr = self._surface_getters
+        return controls_of(ail(), ele(), rud(), thr() if throttle_norm is None else throttle_norm)
 
     def _advance(self, n_steps: int) -> AircraftState:
         """Run n_steps with the commands set; the state (stopping early at ground contact)."""
@@ -445,7 +445,8 @@ class JSBSimPlant:
     def _read_state(self, h_agl_ft: float | None = None) -> AircraftState:
         """The state now; `h_agl_ft`: position/h-agl-ft if already read since the last run."""
         # One bound getter per property, cached at construction: no name lookups per step, and
-        # the state built without the frozen dataclass's per-field __setattr__ (`state_of`).
+        # the state built without the frozen dataclass's per-field __setattr__ (`new_state`:
+        # its fields filled in the order of `STATE_FIELDS`, all of them).
         (gt, glat, glon, gh, gve, gvn, gvd, gphi, gtheta, gpsi, gp, gq, gr, gvt, galpha, gbeta) = (
             self._state_getters
         )
@@ -453,28 +454,27 @@ class JSBSimPlant:
         x, y = self._enu_xy(lat, lon)
         agl = (gh() if h_agl_ft is None else h_agl_ft) * FT_M
         z = agl + self._terrain() * FT_M
-        st = state_of(
-            {
-                "t_s": gt() - self._t0_s,
-                "x_m": x,
-                "y_m": y,
-                "z_m": z,
-                "vx_mps": gve() * FT_M,
-                "vy_mps": gvn() * FT_M,
-                "vz_mps": -gvd() * FT_M,
-                "roll_rad": gphi(),
-                "pitch_rad": gtheta(),
-                "yaw_rad": math.remainder(_HALF_PI - gpsi(), _TWO_PI),
-                "p_radps": gp(),
-                "q_radps": gq(),
-                "r_radps": gr(),
-                "airspeed_mps": gvt() * FT_M,
-                "alpha_rad": galpha(),
-                "beta_rad": gbeta(),
-                "lat_deg": lat,
-                "lon_deg": lon,
-                "alt_agl_m": agl,
-            }
+        st = new_state()
+        st.__dict__.update(
+            t_s=gt() - self._t0_s,
+            x_m=x,
+            y_m=y,
+            z_m=z,
+            vx_mps=gve() * FT_M,
+            vy_mps=gvn() * FT_M,
+            vz_mps=-gvd() * FT_M,
+            roll_rad=gphi(),
+            pitch_rad=gtheta(),
+            yaw_rad=math.remainder(_HALF_PI - gpsi(), _TWO_PI),
+            p_radps=gp(),
+            q_radps=gq(),
+            r_radps=gr(),
+            airspeed_mps=gvt() * FT_M,
+            alpha_rad=galpha(),
+            beta_rad=gbeta(),
+            lat_deg=lat,
+            lon_deg=lon,
+            alt_agl_m=agl,
         )
         self._state = st
         return st

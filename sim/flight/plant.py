@@ -51,14 +51,13 @@ STATE_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(AircraftState))
 _new = object.__new__
 
 
-def state_of(values: dict[str, float]) -> AircraftState:
-    """An `AircraftState` from a dict holding every field (`STATE_FIELDS`), equal to the one its
-    constructor builds, in a third of the time: a frozen dataclass's `__init__` sets each of
-    the 19 fields through `object.__setattr__`, a cost paid at every plant step. The values
-    are copied into the instance's `__dict__`, which is where that constructor puts them."""
-    st = _new(AircraftState)
-    st.__dict__.update(values)
-    return st
+def new_state() -> AircraftState:
+    """An empty `AircraftState` whose fields the caller sets at once, in `STATE_FIELDS` order,
+    with ``st.__dict__.update(t_s=..., ..., alt_agl_m=...)`` (every field): equal to the one
+    the constructor builds, in a third of the time (a frozen dataclass's `__init__` sets each
+    of the 19 fields through `object.__setattr__`, a cost paid at every plant step; the
+    values go into the instance's `__dict__`, which is where that constructor puts them)."""
+    return _new(AircraftState)
 
 
 def controls_of(
