@@ -423,6 +423,7 @@ class JSBSimPlant:
         # along the same normal: where the cheap geodetic height (0.2 us) is over 30 ft above
         # that terrain, h-agl cannot be <= 0 and is read only after the last step, for the state.
         safe_ft = self._terrain_set_ft + _AGL_SURELY_CLEAR_FT
+        h_ft = None  # h-agl after the last step, when read
         for _ in range(n_steps - 1):
             run()
             if geod_alt() <= safe_ft and hagl() <= 0.0:
@@ -433,11 +434,7 @@ class JSBSimPlant:
             h_ft = hagl()
             if h_ft <= 0.0:
                 self._crashed = True
-            return self._state_after_step(h_ft)
-        return self._state_after_step(None)
-
-    def _state_after_step(self, h_agl_ft: float | None) -> AircraftState:
-        state = self._read_state(h_agl_ft)
+        state = self._read_state(h_ft)
         if not math.isfinite(state.z_m):
             self._crashed = True
         return state

@@ -159,7 +159,7 @@ class L1Controller:
         p = self._params
         vg_min = p.groundspeed_min_mps
         vg = vg_min if vg_min > groundspeed_mps else groundspeed_mps  # max(vg, vg_min)
-        l1 = p.damping * p.period_s * vg / math.pi
+        l1 = self._consts[0] * vg / math.pi  # damping period vg / pi
         return p.l1_min_m if p.l1_min_m > l1 else l1
 
     def reference_offset_m(self, groundspeed_mps: float, xtrack_m: float) -> float:

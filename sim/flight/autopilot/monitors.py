@@ -135,7 +135,8 @@ class AirspeedMonitor:
     def _step(self, dt_s: float, vm: float, vx: float, vy: float, vz: float, yaw: float) -> None:
         if vm < 3.0:  # no usable air data (on the ground, or the sensor failed to zero)
             return
-        lam = math.exp(-dt_s / self.params.forget_s)
+        p = self.params
+        lam = math.exp(-dt_s / p.forget_s)
         sin_g = max(-1.0, min(1.0, vz / vm))
         cg = math.sqrt(1.0 - sin_g * sin_g)
         ux, uy = math.cos(yaw), math.sin(yaw)
@@ -160,9 +161,9 @@ class AirspeedMonitor:
         # Solve the 3x3 symmetric system by its adjugate, with the bias prior N(0, prior^2)
         # (not forgotten: it keeps the unobservable bias of a straight line at zero).
         a00, a01, a02, a11, a12, a22 = a
-        sigma = max(self.params.sigma_mps, math.sqrt(self._ssr / max(self._n - 3.0, 1.0)))
+        sigma = max(p.sigma_mps, math.sqrt(self._ssr / max(self._n - 3.0, 1.0)))
         self.sigma_mps = sigma
-        a00 += (sigma / self.params.prior_bias_mps) ** 2
+        a00 += (sigma / p.prior_bias_mps) ** 2
         c00 = a11 * a22 - a12 * a12
         c01 = a02 * a12 - a01 * a22
         c02 = a01 * a12 - a02 * a11
@@ -178,7 +179,7 @@ class AirspeedMonitor:
         self.bias_mps, self.wind_en_mps = b, (we, wn)
         # Effective number of samples ~ forget_s / period: the information already counts them.
         # the residuals are correlated over correlation_s, not independent per update
-        n_corr = max(self.params.correlation_s / self.params.update_period_s, 1.0)
+        n_corr = max(p.correlation_s / p.update_period_s, 1.0)
         self.bias_std_mps = sigma * math.sqrt(max(c00 / det, 0.0) * n_corr)
 
 

@@ -153,12 +153,12 @@ class _Geom:
 
     def project(self, x_m: float, y_m: float, s_guess_m: float) -> tuple[float, float]:
         """`project_onto_primitive` in scalars."""
-        k = self.k
-        if self.sig != 0.0:
-            return self._project_clothoid(x_m, y_m, s_guess_m)
-        if abs(k) < _K_EPS:
+        if self.line:
             dx, dy = x_m - self.x0, y_m - self.y0
             return dx * self.c0 + dy * self.s0, self.c0 * dy - self.s0 * dx
+        if self.sig != 0.0:
+            return self._project_clothoid(x_m, y_m, s_guess_m)
+        k = self.k
         dx, dy = x_m - self.cx, y_m - self.cy
         xg, yg, _ = self.pose(s_guess_m)
         th_guess = math.atan2(yg - self.cy, xg - self.cx)
@@ -251,7 +251,7 @@ class PathManager:
     def update(self, x_m: float, y_m: float) -> PathPoint:
         """Project the aircraft, advance past finished primitives, return the path there."""
         geom = self._geom
-        last = len(geom) - 1
+        last = self._last
         s_loc, xt = geom[self.index].project(x_m, y_m, self.s_local_m)
         # Advance through primitives whose end the projection has passed (current -> next only,
         # repeated for primitives shorter than one guidance step).
