@@ -192,3 +192,20 @@ def test_invalid_params_raise():
         L1Params(bank_max_rad=2.0)
     with pytest.raises(ValueError, match="dt_s"):
         L1Controller(L1Params()).update(0.0, _inp())
+
+
+def test_new_parameters_take_effect_whole():
+    """Parameters set on a running L1 controller act at once and in full: from then on it
+    commands bit for bit what one made with them does (the gain, L1's factor and the bank
+    limit `command` keeps of them follow)."""
+    a = L1Params()
+    b = replace(a, damping=0.7, period_s=4.0, bank_max_rad=math.radians(30.0))
+    old, new, fresh = L1Controller(a), L1Controller(a), L1Controller(b)
+    new.params = b
+    for i in range(40):
+        y = 12.0 - 0.3 * i
+        args = (0.05, 10.0 * i, y, 17.0, 0.0, -y, 0.0, 10.0 * i, 0.0, 10.0 * i + 20.0, 0.0, 0.0)
+        got, ref, was = new.command(*args), fresh.command(*args), old.command(*args)
+        assert got == ref, i
+        assert new.l1_distance_m(17.0) == fresh.l1_distance_m(17.0)
+    assert got != was

@@ -188,3 +188,41 @@ def test_profile_reads_are_the_interpolated_knots_and_their_slopes(closed):
     pt = pm.update(65.0, 0.0)
     assert (pt.alt_cmd_m, pt.gamma_cmd_rad) == pm.profile_at(65.0)
     assert pt.alt_cmd_m == pytest.approx(60.0) and pt.gamma_cmd_rad == pytest.approx(slopes[1])
+
+
+def _ramped_turn():
+    """A line, a clothoid into a 40 m arc, the arc, the clothoid out, a line."""
+    k, ramp = 1.0 / 40.0, 30.0
+    sig = k / ramp
+    specs = [(50.0, 0.0, 0.0), (ramp, 0.0, sig), (40.0, k, 0.0), (ramp, k, -sig), (50.0, 0.0, 0.0)]
+    prims, x, y, yaw = [], 0.0, 0.0, 0.3
+    for i, (length, k0, s) in enumerate(specs):
+        p = Primitive(x, y, yaw, length, k0, "maneuver", i, sharpness_1pm2=s)
+        prims.append(p)
+        x, y, yaw = (float(v) for v in p.pose_at(length))
+    total = sum(length for length, _, _ in specs)
+    return Trajectory(tuple(prims), np.array([0.0, total]), np.array([50.0, 50.0]))
+
+
+def test_answers_do_not_depend_on_the_queries_in_between():
+    """The poses an arc or a clothoid remembers (the last two distances asked) are the poses:
+    a walker queried between its updates (pose_at, curvature_at, profile_at ahead and behind,
+    as the guidance does, and more) gives bit for bit the path points of one that is not, and
+    both give the primitive's own pose_at at the projection."""
+    traj = _ramped_turn()
+    quiet, busy = PathManager(traj), PathManager(traj)
+    smp = traj.sample_at(np.arange(400) * 0.5)
+    for j in range(400):
+        x, y, yaw = float(smp.x_m[j]), float(smp.y_m[j]), float(smp.yaw_rad[j])
+        x, y = x - 3.0 * math.sin(yaw), y + 3.0 * math.cos(yaw)  # 3 m left of the path
+        a, b = quiet.update(x, y), busy.update(x, y)
+        assert vars(a) == vars(b), j
+        for ds in (25.0, 5.0, -2.0, 0.0, 25.0):
+            busy.pose_at(b.s_m + ds)
+            busy.curvature_at(b.s_m + ds)
+        prim = traj.primitives[a.index]
+        s_clip = min(max(a.s_local_m, 0.0), prim.length_m)
+        xp, yp, _ = prim.pose_at(s_clip)
+        assert (a.x_path_m, a.y_path_m) == pytest.approx((float(xp), float(yp)), abs=1e-9)
+        assert a.xtrack_m == pytest.approx(3.0, abs=0.05)
+    assert quiet.pose_at(77.0) == busy.pose_at(77.0) == PathManager(traj).pose_at(77.0)

@@ -248,3 +248,25 @@ def test_height_first_while_the_throttle_is_at_its_floor_up_to_the_overspeed():
     assert pitch(floor_w, 25.0, **descent) == pytest.approx(pitch(base, 25.0, **descent))
     # not at the floor (level): the normal weight
     assert pitch(floor_w, 18.0) == pytest.approx(pitch(base, 18.0))
+
+
+def test_new_parameters_take_effect_whole():
+    """Parameters set on a running TECS (the glide replaces them) act at once and in full:
+    from then on it commands bit for bit what a TECS made with them does from the same state,
+    and not what it did before (the limits and gains `command` keeps of them follow)."""
+    a = TECSParams()
+    b = replace(
+        a,
+        climb_max_rad=math.radians(12.0),
+        climb_rate_full_throttle_mps=5.0,
+        sink_rate_idle_mps=3.0,
+        throttle_lead_s=0.4,
+        dive_max_rad=math.radians(10.0),
+    )
+    old, new, fresh = TECS(a), TECS(a), TECS(b)
+    new.params = b
+    for i in range(40):
+        args = (0.05, 20.0 + 0.1 * i, 0.5, 16.0, 16.5, 60.0, 0.05, 17.0, 0.002)
+        got, ref, was = new.command(*args), fresh.command(*args), old.command(*args)
+        assert got == ref, i
+    assert got != was
