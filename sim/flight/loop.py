@@ -32,6 +32,7 @@ the harness's do); the log and the end conditions keep the true state.
 from __future__ import annotations
 
 import math
+import struct
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal, Protocol
@@ -163,13 +164,16 @@ def _end_condition(
 
 
 _COLUMNS = (*INT_COLUMNS, *FLOAT_COLUMNS)
+_ROW = struct.Struct(f"{len(_COLUMNS)}d")  # one log row, native doubles as the array's
 
 
 class LogRecorder:
     """The flight log's rows, recorded during `fly` into a preallocated (capacity, 28) float
     array, in `_COLUMNS` order (t_ns and primitive too: integers are exact in a double below
-    2^53, 104 days of nanoseconds). A row is built whole as a tuple, then stored with one
-    array assignment (a single C call) before the row count moves on: a KeyboardInterrupt
+    2^53, 104 days of nanoseconds). A row is written whole into the array's memory by one
+    `struct.pack_into` of its 28 doubles (a single C call, the same bytes as an array
+    assignment of those values in half its time) before the row count moves on: a
+    KeyboardInterrupt
     (Ctrl-C, or SIGTERM through the CLI's handler) is raised between bytecodes, never inside
     that call, so wherever it lands the rows counted are whole and the columns of equal
     length. (Appending column by column left a row half-written when the signal came between
@@ -191,7 +195,9 @@ class LogRecorder:
             bigger = np.empty((2 * n, len(_COLUMNS)), dtype=float)
             bigger[:n] = self._buf
             self._buf = bigger
-        self._buf[n, :] = (  # (a row index and a full slice: a third faster than [n])
+        _ROW.pack_into(
+            self._buf,  # C-contiguous: row n starts at n x 28 doubles
+            n * _ROW.size,
             t_ns,
             # in glide mode: the mission primitive flown when the glide began
             pt.index if ap.mode == "mission" else ap.mission_primitive,
