@@ -5,10 +5,13 @@ the issue printed as a ratio or a figure. Prints figures, asserts nothing.
 Every figure comes from a fresh worker process (this file with ``--worker``), so that a
 reference tree can be measured the same way in the same invocation: ``--ref REV`` exports that
 commit of the repository (``git archive``) to a temporary folder and runs the same workers on
-it, alternating with the working tree's, `--repeat` times each; each figure is the best of
+it, alternating with the working tree's, `--repeat` times each; each time is the best of
 those runs, the least disturbed by the machine's other work (it is shared: only figures of one
-invocation are comparable), and speeds are given as fractions of the best bare stepping, with
-the range of closed loop / bare within single worker runs.
+invocation are comparable), and speeds are given as fractions of the best bare stepping. The
+two ratio targets (closed loop / bare, log / flight) are the medians of the ratios within
+single worker runs, printed with their range: both times of a ratio come from one process, so
+the drift of the machine's speed between workers cancels out of it (bare stepping alone
+varies by up to 30 % from one worker to the next on this 2-core machine).
 
 - bare JSBSim: trimmed controls held, all steps in one `JSBSimPlant.step` call;
 - `JSBSimPlant.step` per 1/120 s: the controls written and the state read every step;
@@ -327,11 +330,23 @@ def loop_of_bare(sample: dict) -> float:
     return rtf(sample["loop"]) / rtf(sample["bare"])
 
 
+def log_share(sample: dict) -> float:
+    return sample["loop"]["log_s"] / sample["loop"]["time_s"]
+
+
+def median(values: list[float]) -> float:
+    v = sorted(values)
+    return 0.5 * (v[(len(v) - 1) // 2] + v[len(v) // 2])
+
+
 def print_speed(label: str, samples: list[dict], unit: str) -> dict[str, float]:
-    """Each figure the best of the worker runs (the least disturbed by the machine's other
-    work), and the range of the closed loop / bare ratio within single runs; returns the two
-    target figures (closed loop / bare, log time / flight time)."""
+    """Each time the best of the worker runs (the least disturbed by the machine's other
+    work); the two target figures (closed loop / bare, log time / flight time) the medians of
+    the ratios within single worker runs, with their range: each ratio's two times measured
+    in one process minutes apart, so the machine's drift between workers (bare stepping
+    alone varies by 30 % from one worker to the next here) cancels out of it."""
     ratios = sorted(loop_of_bare(s) for s in samples)
+    shares = sorted(log_share(s) for s in samples)
 
     def fastest(key: str) -> dict:
         return min((s[key] for s in samples), key=lambda d: d["time_s"])
@@ -341,7 +356,8 @@ def print_speed(label: str, samples: list[dict], unit: str) -> dict[str, float]:
     log = min(s["loop"]["log_s"] for s in samples) / loop["time_s"]
     print(
         f"[{label}] best of {len(samples)} worker runs (closed loop / bare within one run: "
-        f"{ratios[0]:.2f} to {ratios[-1]:.2f})"
+        f"{ratios[0]:.2f} to {ratios[-1]:.2f}, median {median(ratios):.2f}; log / flight "
+        f"{100 * shares[0]:.1f} to {100 * shares[-1]:.1f} %, median {100 * median(shares):.1f} %)"
     )
     for name, d in (
         ("bare JSBSim, one step() call", bare),
@@ -367,10 +383,11 @@ def print_speed(label: str, samples: list[dict], unit: str) -> dict[str, float]:
     reset = min(s["reset"]["ms_per_reset"] for s in samples)
     print(f"  {'reset (trim)':40s} {reset:7.1f} ms per reset")
     print(
-        f"  TARGET closed loop >= 0.45 of bare: {rtf(loop) / base:.2f}; "
-        f"TARGET MCAP log <= 10 % of the flight: {100 * log:.1f} %"
+        f"  TARGET closed loop >= 0.45 of bare (median within runs): {median(ratios):.2f}; "
+        f"TARGET MCAP log <= 10 % of the flight (median within runs): "
+        f"{100 * median(shares):.1f} %"
     )
-    return {"loop_of_bare": rtf(loop) / base, "log_share": log}
+    return {"loop_of_bare": median(ratios), "log_share": median(shares)}
 
 
 # (key, what, target, "min" (the figure must reach it) or "max" (stay below it), format)
