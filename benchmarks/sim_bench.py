@@ -103,6 +103,17 @@ def plant_per_step(sim_s: float) -> dict:
     return {"sim_s": n / RATE_HZ, "time_s": clock() - t0}
 
 
+def as_run_options(write_flight_log, plan_json: str) -> dict:
+    """The options of `write_flight_log` that write the log as `run` does (and a sweep's run,
+    `run_scenario`): plan.json written first, its text attached, no map files; a tree without
+    those options writes the log its `run` did."""
+    params = inspect.signature(write_flight_log).parameters
+    as_run: dict = {"map_files": False} if "map_files" in params else {}
+    if "plan_json" in params:
+        as_run["plan_json"] = plan_json
+    return as_run
+
+
 def closed_loop_and_log(sim_s: float) -> dict:
     """The closed loop on the demo plan, then its log written to MCAP."""
     from planner.plan import plan
@@ -127,14 +138,10 @@ def closed_loop_and_log(sim_s: float) -> dict:
     )
     fly_s = clock() - t0
     doc = plan_to_dict(p)
-    # as `run` writes it (and a sweep's run, `run_scenario`): plan.json first (not timed), its
-    # text attached, no map files; a tree without those options writes the log its `run` did
     params = inspect.signature(write_flight_log).parameters
-    as_run = {"map_files": False} if "map_files" in params else {}
     with tempfile.TemporaryDirectory() as d:
         text = write_plan_doc(doc, Path(d) / "plan.json")
-        if "plan_json" in params:
-            as_run["plan_json"] = text
+        as_run = as_run_options(write_flight_log, text)
         path = Path(d) / "flight.mcap"
         t0 = clock()
         write_flight_log(path, scn, res.log, doc, **as_run)

@@ -30,7 +30,6 @@ processes run at once (their counts do not depend on it); about 3 minutes a tree
 from __future__ import annotations
 
 import argparse
-import inspect
 import os
 import pickle
 import re
@@ -42,7 +41,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from sim_bench import DEMO, RATE_HZ, ROOT, export_tree, warm_bytecode
+from sim_bench import DEMO, RATE_HZ, ROOT, as_run_options, export_tree, warm_bytecode
 
 PLAN_VAR = "SIM_INSTRUCTIONS_PLAN"
 # one thread per numeric library, a fixed hash seed: the same instructions in every run
@@ -94,11 +93,7 @@ def work(mode: str, k: int, sim_s: float) -> None:
     from sim.pipeline import write_flight_log
 
     with tempfile.TemporaryDirectory() as d:
-        text = write_plan_doc(doc, Path(d) / "plan.json")
-        params_of = inspect.signature(write_flight_log).parameters
-        as_run = {"map_files": False} if "map_files" in params_of else {}
-        if "plan_json" in params_of:
-            as_run["plan_json"] = text
+        as_run = as_run_options(write_flight_log, write_plan_doc(doc, Path(d) / "plan.json"))
         for i in range(k):
             write_flight_log(Path(d) / f"flight{i}.mcap", scn, res.log, doc, **as_run)
 

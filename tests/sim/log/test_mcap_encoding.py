@@ -48,8 +48,7 @@ def test_the_stored_schemas_are_what_protobuf_builds():
         package, _, message = name.rpartition(".")
         last = fds.file[-1]
         assert last.package == package and message in [m.name for m in last.message_type]
-    version = schemas.store_text().split("foxglove-schemas-protobuf ", 1)[1].split(".\n", 1)[0]
-    if version == schema_store.FOXGLOVE_SCHEMAS_VERSION:
+    if schemas.installed_version() == schema_store.FOXGLOVE_SCHEMAS_VERSION:
         assert schemas.STORE_PATH.read_text(encoding="utf-8") == schemas.store_text()
         assert schema_store.SCHEMAS == live
 
