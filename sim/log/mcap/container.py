@@ -13,6 +13,7 @@ flight's wall time). The Message records come ready-made, a block of rows at a t
 from __future__ import annotations
 
 import struct
+import threading
 import zlib
 from collections.abc import Mapping
 from typing import Any
@@ -24,6 +25,28 @@ from sim.log.mcap import records as rec
 from sim.log.mcap.wire import RecordBlock
 
 MCAP0_MAGIC = b"\x89MCAP0\r\n"  # the file's first and last 8 bytes (https://mcap.dev/spec)
+
+
+_LOCAL = threading.local()
+
+
+def compressor(level: int) -> zstandard.ZstdCompressor:
+    """This thread's zstd compressor of `level`, made once: a new one allocates its tables and
+    window afresh, memory the kernel maps page by page at every log (a ZstdCompressor may be
+    reused, not shared between threads; a chunk is compressed within one `flush_chunk`)."""
+    cache = _LOCAL.__dict__.setdefault("zstd", {})
+    if level not in cache:
+        cache[level] = zstandard.ZstdCompressor(level=level)
+    return cache[level]
+
+
+def scratch(size: int) -> memoryview:
+    """`size` bytes of this thread's buffer for a chunk's records, kept from chunk to chunk and
+    log to log (a fresh megabyte at every chunk is memory the kernel maps page by page)."""
+    buf = _LOCAL.__dict__.get("scratch")
+    if buf is None or len(buf) < size:
+        buf = _LOCAL.scratch = bytearray(max(size, 1 << 20))
+    return memoryview(buf)[:size]
 
 
 class McapFile:
@@ -41,7 +64,7 @@ class McapFile:
     def __init__(self, f: Any, *, library: str, chunk_size: int, zstd_level: int = -1) -> None:
         self._f = f
         self._chunk_size = int(chunk_size)
-        self._zstd = zstandard.ZstdCompressor(level=zstd_level)
+        self._zstd = compressor(zstd_level)
         # the serialised records the summary repeats or indexes
         self._schemas: list[bytes] = []
         self._channels: list[bytes] = []
@@ -51,7 +74,7 @@ class McapFile:
         self._counts: dict[int, int] = {}
         self._t_min: int | None = None
         self._t_max = 0
-        self._pending: list[tuple[memoryview, np.ndarray, tuple[int, ...], tuple]] = []
+        self._pending: list[tuple[RecordBlock, int]] = []  # (block, its offset in the chunk)
         self._pending_len = 0
         f.write(MCAP0_MAGIC)
         self._put(rec.header("", library))
@@ -76,10 +99,13 @@ class McapFile:
         return cid
 
     def add_attachment(self, name: str, media_type: str, data: bytes) -> None:
-        r = rec.attachment(0, 0, name, media_type, data)
-        offset = self._put(r)
+        parts = rec.attachment_parts(0, 0, name, media_type, data)
+        offset = self._f.tell()
+        for part in parts:
+            self._f.write(part)
+        length = sum(len(part) for part in parts)
         self._attachment_indexes.append(
-            rec.attachment_index(offset, len(r), 0, 0, len(data), name, media_type)
+            rec.attachment_index(offset, length, 0, 0, len(data), name, media_type)
         )
 
     def add_metadata(self, name: str, data: Mapping[str, str]) -> None:
@@ -88,49 +114,46 @@ class McapFile:
         self._metadata_indexes.append(rec.metadata_index(offset, len(r), name))
 
     def add_block(self, blk: RecordBlock) -> None:
-        """Queue a block's records, finishing chunks of about `chunk_size` bytes (uncompressed,
-        split between rows) as they fill."""
-        n = blk.t_ns.shape[0]
-        mv = memoryview(blk.blob)
-        a = 0
-        while a < n:
-            base = int(blk.row_end[a - 1]) if a else 0
-            room = self._chunk_size - self._pending_len
-            b = int(np.searchsorted(blk.row_end, base + room, side="right"))
-            if b <= a:
-                if self._pending_len:
-                    self.flush_chunk()
-                    continue
-                b = a + 1  # a single row larger than a chunk gets a chunk of its own
-            end = int(blk.row_end[b - 1])
-            shift = self._pending_len - base
-            offs = tuple(o[a:b] + shift for o in blk.offsets)
-            self._pending.append((mv[base:end], blk.t_ns[a:b], blk.channels, offs))
-            self._pending_len += end - base
-            a = b
-            if self._pending_len >= self._chunk_size:
-                self.flush_chunk()
+        """Queue a block's records; the queued ones go out as a chunk first when this block
+        would take them past `chunk_size` bytes (uncompressed), and with it when it fills the
+        chunk (a block bigger than `chunk_size` makes a chunk of its own: `FlightMcapWriter`
+        encodes blocks of at most a chunk)."""
+        if self._pending_len and self._pending_len + blk.size > self._chunk_size:
+            self.flush_chunk()
+        self._pending.append((blk, self._pending_len))
+        self._pending_len += blk.size
+        if self._pending_len >= self._chunk_size:
+            self.flush_chunk()
 
     def flush_chunk(self) -> None:
-        """Write the queued records as one chunk and its message indexes."""
-        pending, self._pending, self._pending_len = self._pending, [], 0
+        """Write the queued records as one chunk and its message indexes: the blocks' parts are
+        copied once, into this thread's `scratch` buffer, and compressed from there."""
+        pending, self._pending = self._pending, []
+        size, self._pending_len = self._pending_len, 0
         if not pending:
             return
-        data = b"".join(p[0] for p in pending)
         times: dict[int, list[np.ndarray]] = {}
         offsets: dict[int, list[np.ndarray]] = {}
-        for _, t, chans, offs in pending:
-            for ch, o in zip(chans, offs, strict=True):
-                times.setdefault(ch, []).append(t)
-                offsets.setdefault(ch, []).append(o)
-        t_all = np.concatenate([p[1] for p in pending])
-        t0, t1 = int(t_all.min()), int(t_all.max())
+        data = scratch(size)
+        pos = 0
+        for blk, shift in pending:
+            for ch, o in zip(blk.channels, blk.offsets, strict=True):
+                times.setdefault(ch, []).append(blk.t_ns)
+                offsets.setdefault(ch, []).append(o + shift)
+            for part in blk.parts:
+                end = pos + len(part)
+                data[pos:end] = part
+                pos = end
         comp = self._zstd.compress(data)
+        comp_len = len(comp)
+        crc = zlib.crc32(data)
+        t0 = min(int(blk.t_ns[0]) for blk, _ in pending)  # each block's times ascend
+        t1 = max(int(blk.t_ns[-1]) for blk, _ in pending)
         kind = b"zstd"
-        body = struct.pack("<QQQI", t0, t1, len(data), zlib.crc32(data))
-        body += struct.pack("<I", len(kind)) + kind + struct.pack("<Q", len(comp))
+        body = struct.pack("<QQQI", t0, t1, size, crc)
+        body += struct.pack("<I", len(kind)) + kind + struct.pack("<Q", comp_len)
         chunk_start = self._f.tell()
-        self._f.write(struct.pack("<BQ", rec.CHUNK, len(body) + len(comp)) + body)
+        self._f.write(struct.pack("<BQ", rec.CHUNK, len(body) + comp_len) + body)
         self._f.write(comp)
         index_start = self._f.tell()
         index_offsets: dict[int, int] = {}
@@ -157,8 +180,8 @@ class McapFile:
                 message_index_offsets=index_offsets,
                 message_index_length=pos - index_start,
                 compression=kind.decode(),
-                compressed_size=len(comp),
-                uncompressed_size=len(data),
+                compressed_size=comp_len,
+                uncompressed_size=size,
             )
         )
         for ch, k in counts.items():

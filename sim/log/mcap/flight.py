@@ -35,12 +35,12 @@ once encoded in bulk). What is sent twice is encoded once: the static /scene ent
 obstacles, plan) at open, re-sent at close before the track and footprints
 (`sim.log.mcap.scene.scene_update_bytes`), and each /geojson feature, joined into the compact
 JSON of the collection (`_collection_json`, the text json.dumps gives). Measured by
-`benchmarks/mcap_bench.py`: ~8 ms per 1000 rows for a whole log, 10x the protobuf-object +
-`mcap.Writer` implementation; a 14 000-row demo flight writes in ~0.11 s.
+`benchmarks/mcap_bench.py`: ~4-6 ms per 1000 rows for a whole log, 13-17x the protobuf-object
++ `mcap.Writer` implementation in the same run; a 14 000-row demo flight writes in ~0.07 s.
 
 Incremental writing: `FlightMcapWriter` is a context manager; rows go in with `add_sample` (one
-row) or `add_rows` (a chunk); they are buffered and encoded 200 rows (10 s at 20 Hz) at a time,
-and written to the file (and flushed to the OS) a chunk of ~1 MiB (~1000 rows) at a time.
+row) or `add_rows` (a chunk); they are buffered until a chunk's worth (~1 MiB, ~1500 rows) is
+there, then encoded and written to the file (and flushed to the OS) as one chunk.
 `close()` runs on leaving the `with` block whatever happened, KeyboardInterrupt included, writes
 the buffered rows, the summary, and renames its temporary file over `path`, so an interrupted
 flight still leaves a complete, readable file (status "interrupted: ..."). The temporary file
@@ -82,7 +82,7 @@ from sim.log.mcap.scene import (
 )
 from sim.log.mcap.schema_store import FIELDS, SCHEMAS
 from sim.log.mcap.telemetry import FORMAT, TELEMETRY_SCHEMA
-from sim.log.mcap.wire import encode_rows, pb_string, single_record
+from sim.log.mcap.wire import encode_rows, max_record_size, pb_string, single_record
 from sim.log.provenance import git_revision, software_version
 
 _MAX_T_NS = 2**53  # flight_time_ns is a double: exact below this (104 days)
@@ -164,7 +164,10 @@ def _collection_json(parts: GeoJsonParts, more: Sequence[str] = ()) -> str:
     return "{" + body + "}"
 
 
-_BATCH_ROWS = 200  # rows are buffered and encoded this many at a time (10 s at 20 Hz)
+# the most bytes a log row's four records take
+_ROW_BYTES = sum(
+    max_record_size(t) for t in (TF_TEMPLATE, POSE_TEMPLATE, FIX_TEMPLATE, TELEMETRY_TEMPLATE)
+)
 
 
 class FlightMcapWriter:
@@ -175,8 +178,10 @@ class FlightMcapWriter:
         w.set_footprints(result.footprints_xy)     # optional, any time before close
         w.add_geojson_features(gap_features)       # optional, any time before close
 
-    Rows are buffered and encoded `_BATCH_ROWS` (or a bigger `add_rows` chunk) at a time, then
-    reach the file a chunk (`chunk_size` bytes, uncompressed) at a time; `close` writes all.
+    Rows are buffered until a chunk's worth (`chunk_size` bytes uncompressed, ~1500 rows, 75 s
+    at 20 Hz) is there, then encoded in one block and written as a chunk: the file gets its
+    rows a chunk at a time whatever the buffering, and a block's encoding costs a fixed ~0.3
+    ms, so it is paid once a chunk; `close` writes all.
     """
 
     def __init__(
@@ -213,6 +218,9 @@ class FlightMcapWriter:
             raise ValueError(f"log meta is not JSON-serialisable: {e}") from None
         if not (isinstance(chunk_size, int) and chunk_size > 0):
             raise ValueError(f"chunk_size must be a positive integer, got {chunk_size!r}")
+        # rows buffered, then encoded in blocks, a chunk's worth at most (a block never spans
+        # chunks)
+        self._block_rows = max(1, min(4096, chunk_size // _ROW_BYTES))
         self._plan_doc = dict(plan_doc) if plan_doc is not None else None
         self._field_xy = None if field_xy is None else np.asarray(field_xy, dtype=float)
         if self._field_xy is not None and (
@@ -293,7 +301,7 @@ class FlightMcapWriter:
         self._samples.append((t, int(prim), vals))
         self._last_t_ns = t
         self._n_buffered += 1
-        if self._n_buffered >= _BATCH_ROWS:
+        if self._n_buffered >= self._block_rows:
             self._flush_buffer()
 
     def add_log(self, log: FlightLog) -> None:
@@ -334,7 +342,7 @@ class FlightMcapWriter:
         self._blocks.append((t, table))
         self._last_t_ns = int(t[-1])
         self._n_buffered += n
-        if self._n_buffered >= _BATCH_ROWS:
+        if self._n_buffered >= self._block_rows:
             self._flush_buffer()
 
     def _start(self, t0_ns: int) -> None:
@@ -364,10 +372,11 @@ class FlightMcapWriter:
             )
 
     def _encode(self, t: np.ndarray, table: np.ndarray) -> None:
-        """Encode rows (t_ns, TELEMETRY_COLUMNS table) in blocks of at most 4096 rows."""
+        """Encode rows (t_ns, TELEMETRY_COLUMNS table) in blocks of at most a chunk's rows."""
         col = {c: j for j, c in enumerate(TELEMETRY_COLUMNS)}
-        for a in range(0, t.shape[0], 4096):
-            tb, tab = t[a : a + 4096], table[a : a + 4096]
+        k = self._block_rows
+        for a in range(0, t.shape[0], k):
+            tb, tab = t[a : a + k], table[a : a + k]
             if int(tb[-1]) >= _MAX_T_NS:
                 raise ValueError(f"t_ns must be below 2^53 ns (104 days), got {int(tb[-1])}")
             xyz = tab[:, [col["x_m"], col["y_m"], col["z_m"]]]

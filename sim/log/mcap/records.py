@@ -61,11 +61,20 @@ def channel(
     return record(CHANNEL, body + string_map(metadata))
 
 
-def attachment(log_time: int, create_time: int, name: str, media_type: str, data: bytes) -> bytes:
-    """An Attachment, its CRC the CRC-32 of the content before it."""
-    body = struct.pack("<QQ", log_time, create_time) + string(name) + string(media_type)
-    body += struct.pack("<Q", len(data)) + data
-    return record(ATTACHMENT, body + struct.pack("<I", zlib.crc32(body)))
+def attachment_parts(
+    log_time: int, create_time: int, name: str, media_type: str, data: bytes
+) -> tuple[bytes, bytes, bytes]:
+    """An Attachment as three parts, written one after the other: the record's head (opcode,
+    length, the fields before the data), `data` itself (not copied: plan.json's text is most of
+    a log's attachments), and the CRC, the CRC-32 of the content before it."""
+    head = struct.pack("<QQ", log_time, create_time) + string(name) + string(media_type)
+    head += struct.pack("<Q", len(data))
+    crc = zlib.crc32(data, zlib.crc32(head))
+    return (
+        struct.pack("<BQ", ATTACHMENT, len(head) + len(data) + 4) + head,
+        data,
+        struct.pack("<I", crc),
+    )
 
 
 def attachment_index(

@@ -70,7 +70,7 @@ class Template:
     (0: none). (A plain class: a frozen dataclass costs ~0.8 ms to define, paid at every
     process's first flight log, issue 22.)"""
 
-    __slots__ = ("const_index", "data", "slot_index", "slots", "ts_key")
+    __slots__ = ("const_index", "data", "slot_index", "slot_runs", "slots", "ts_key")
 
     def __init__(self, data: bytes, slots: tuple[int, ...], ts_key: int) -> None:
         self.data, self.slots, self.ts_key = data, slots, ts_key
@@ -79,6 +79,7 @@ class Template:
         keep = np.ones(len(data), dtype=bool)
         keep[self.slot_index] = False
         self.const_index = np.flatnonzero(keep)
+        self.slot_runs = slot_runs(slots)
 
     @classmethod
     def of(cls, parts: list[Any], ts_field: int | None) -> Template:
@@ -93,14 +94,20 @@ class Template:
         assert len(key) == 1
         return cls(bytes(data), tuple(slots), key[0])
 
-    def fill(self, values: np.ndarray) -> np.ndarray:
-        """(N, len(data)) uint8: the template with the (N, S) doubles written in."""
-        n = values.shape[0]
-        out = np.empty((n, len(self.data)), dtype=np.uint8)
-        out[:] = np.frombuffer(self.data, dtype=np.uint8)
-        v = np.ascontiguousarray(values, dtype="<f8").view(np.uint8).reshape(n, -1)
-        out[:, self.slot_index] = v
-        return out
+
+def slot_runs(slots: Sequence[int]) -> tuple[tuple[int, int, int, int], ...]:
+    """The double slots as runs of equal spacing: (first byte offset, spacing in bytes, index of
+    its first slot, number of slots), each written by one strided copy (a key byte and a double
+    make 9 bytes, 10 from field number 16 on)."""
+    runs, j = [], 0
+    while j < len(slots):
+        k = j + 1
+        step = slots[k] - slots[j] if k < len(slots) else 8
+        while k < len(slots) and slots[k] - slots[k - 1] == step:
+            k += 1
+        runs.append((slots[j], step, j, k - j))
+        j = k
+    return tuple(runs)
 
 
 def vector3_field(field_no: int) -> list[Any]:
@@ -176,96 +183,138 @@ def varint_columns(v: np.ndarray, width: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 # MCAP Message record header: opcode, record length, channel id, sequence, log/publish time
-_MSG_HEADER = np.dtype(
-    [("op", "u1"), ("len", "<u8"), ("ch", "<u2"), ("seq", "<u4"), ("log", "<u8"), ("pub", "<u8")]
-)
-_MSG_FIXED = _MSG_HEADER.itemsize - 9  # channel id .. publish time, counted in the record length
+_MSG_HEADER = struct.Struct("<BQHIQQ")
+_MSG_FIXED = _MSG_HEADER.size - 9  # channel id .. publish time, counted in the record length
+_SEQ_AT, _LOG_TIME_AT = 11, 15  # byte offsets in the header: after opcode, length, channel id
 _OP_MESSAGE = MESSAGE
 
 
 class RecordBlock:
-    """Message records of consecutive log rows: `blob` holds, row after row, one record per
-    channel of `channels`; `t_ns[i]` is row i's log time, `row_end[i]` the end offset of row i
-    in `blob`; `offsets[k][i]` the offset of row i's record on channel k."""
+    """Message records of consecutive log rows: `parts`, buffers of whole rows, hold row after
+    row one record per channel of `channels` (copied once, into the chunk: not joined here);
+    `t_ns[i]` is row i's log time, `row_end[i]` the end offset of row i in the block (`size`,
+    the last); `offsets[k][i]` the offset of row i's record on channel k."""
 
-    __slots__ = ("blob", "channels", "offsets", "row_end", "t_ns")
+    __slots__ = ("channels", "offsets", "parts", "row_end", "size", "t_ns")
 
     def __init__(
         self,
-        blob: bytes,
+        parts: Sequence[Any],
         t_ns: np.ndarray,
         row_end: np.ndarray,
         channels: tuple[int, ...],
         offsets: tuple[np.ndarray, ...],
     ) -> None:
-        self.blob, self.t_ns, self.row_end = blob, t_ns, row_end
+        self.parts, self.t_ns, self.row_end = tuple(parts), t_ns, row_end
         self.channels, self.offsets = channels, offsets
+        self.size = int(row_end[-1]) if row_end.shape[0] else 0
+
+
+def _strided(buf: np.ndarray, dtype: str, offset: int, shape: tuple, strides: tuple) -> np.ndarray:
+    """A writable view of `buf`'s bytes as `dtype` items (unaligned) at these byte strides."""
+    return np.ndarray(shape, dtype=dtype, buffer=buf, offset=offset, strides=strides)
+
+
+def _group_bytes(
+    rows: np.ndarray,
+    varint_lens: tuple[int, int],
+    t: np.ndarray,
+    seq32: np.ndarray,
+    varints: tuple[np.ndarray, np.ndarray],
+    messages: Sequence[tuple[int, Template, np.ndarray]],
+) -> np.ndarray:
+    """(m, width) bytes: the records of the `rows`, whose timestamps' seconds and nanoseconds
+    varints have the lengths `varint_lens`, so that every row has the same layout: a row of
+    constant bytes (opcodes, lengths, channel ids, the templates, the Timestamp's keys) copied
+    into each, then each varying column (sequence, times, doubles, varint bytes) written by one
+    strided copy."""
+    ls, ln = varint_lens
+    ts_size = ls + ln + 2  # seconds = 1 and nanos = 2: a key byte and a varint each
+    const, starts = bytearray(), []
+    for ch, tpl, _ in messages:
+        starts.append(len(const))
+        size = _MSG_FIXED + len(tpl.data) + 2 + ts_size
+        const += _MSG_HEADER.pack(_OP_MESSAGE, size, ch, 0, 0, 0) + tpl.data
+        const += bytes((tpl.ts_key, ts_size, 0x08, *bytes(ls), 0x10, *bytes(ln)))
+    m, width = rows.shape[0], len(const)
+    buf = np.empty((m, width), dtype=np.uint8)
+    buf[:] = np.frombuffer(bytes(const), dtype=np.uint8)
+    t_rows, seq_rows = t[rows], seq32[rows]
+    sec, nsec = varints[0][rows, :ls], varints[1][rows, :ln]
+    for (_, tpl, values), o in zip(messages, starts, strict=True):
+        _strided(buf, "<u4", o + _SEQ_AT, (m,), (width,))[:] = seq_rows
+        _strided(buf, "<u8", o + _LOG_TIME_AT, (m, 2), (width, 8))[:] = t_rows[:, None]  # log, pub
+        body = o + _MSG_HEADER.size
+        v = values[rows]
+        for first, step, j, count in tpl.slot_runs:
+            _strided(buf, "<f8", body + first, (m, count), (width, step))[:] = v[:, j : j + count]
+        ts = body + len(tpl.data) + 3  # after the Timestamp's key and length, and key 0x08
+        buf[:, ts : ts + ls] = sec
+        buf[:, ts + ls + 1 : ts + ls + 1 + ln] = nsec
+    return buf
 
 
 def encode_rows(
     t_ns: np.ndarray, seq: np.ndarray, messages: Sequence[tuple[int, Template, np.ndarray]]
 ) -> RecordBlock:
-    """MCAP Message records for N rows: per row one message per (channel, template, values).
+    """MCAP Message records for N rows: per row one message per (channel, template, values),
+    the values (N, len(template.slots)) doubles.
 
     A row's bytes differ in length only by its timestamp's two varints, so the rows are
     written group by group of equal varint lengths (a handful: the nanoseconds take 1 to 5
-    bytes), each piece a column slice of one (N, longest row) array, and the blob is the runs
-    of consecutive rows of one length, each copied once: no per-byte mask."""
+    bytes; `_group_bytes`), and the block's parts are the runs of consecutive rows of one
+    group, slices of those (not joined here: the container copies them once, into the chunk
+    it compresses)."""
     n = t_ns.shape[0]
+    vals = []
+    for ch, tpl, values in messages:
+        v = np.asarray(values, dtype=float)
+        if v.shape != (n, len(tpl.slots)):
+            raise ValueError(f"channel {ch}: values of shape {v.shape}, not {(n, len(tpl.slots))}")
+        vals.append((ch, tpl, v))
     t = t_ns.astype(np.uint64)
     sec, sec_len = varint_columns(t // np.uint64(1_000_000_000), 5)
     nsec, nsec_len = varint_columns(t % np.uint64(1_000_000_000), 5)
-    ts_len = sec_len + nsec_len + 2  # seconds = 1 and nanos = 2: a key byte and a varint each
-    fixed = [9 + _MSG_FIXED + len(tpl.data) + 2 for _, tpl, _ in messages]
-    rec_len = np.array(fixed)[None, :] + ts_len[:, None]  # (N, channels)
-    row_len = rec_len.sum(axis=1)
-    out = np.zeros((n, int(row_len.max())), dtype=np.uint8)
-    hdr = np.zeros(n, dtype=_MSG_HEADER)
-    hdr["op"] = _OP_MESSAGE
-    hdr["seq"] = seq.astype(np.int64) & 0xFFFFFFFF
-    hdr["log"] = t
-    hdr["pub"] = t
-    filled = [tpl.fill(values) for _, tpl, values in messages]
+    seq32 = (seq.astype(np.int64) & 0xFFFFFFFF).astype("<u4")
     key = sec_len * 8 + nsec_len  # the group: both varint lengths
-    for k in np.flatnonzero(np.bincount(key)):  # (np.unique imports numpy.ma: 13 ms, once)
+    rank = np.empty(n, dtype=np.int64)  # a row's index in its group
+    groups = {}
+    for k in np.flatnonzero(np.bincount(key)).tolist():  # (np.unique imports numpy.ma: 13 ms)
         rows = np.flatnonzero(key == k)
-        m, ls, ln = len(rows), int(sec_len[rows[0]]), int(nsec_len[rows[0]])
-        ts = np.empty((m, ls + ln + 2), dtype=np.uint8)
-        ts[:, 0] = 0x08  # seconds = 1, varint
-        ts[:, 1 : 1 + ls] = sec[rows, :ls]
-        ts[:, 1 + ls] = 0x10  # nanos = 2, varint
-        ts[:, 2 + ls :] = nsec[rows, :ln]
-        h = hdr[rows]
-        pieces = []
-        for (ch, tpl, _), body, size in zip(messages, filled, fixed, strict=True):
-            h["ch"] = ch
-            h["len"] = size - 9 + ts.shape[1]
-            head = np.array([tpl.ts_key, ts.shape[1]], dtype=np.uint8)
-            pieces += [
-                h.view(np.uint8).reshape(m, -1).copy(),
-                body[rows],
-                np.tile(head, (m, 1)),
-                ts,
-            ]
-        dense = np.concatenate(pieces, axis=1)
-        out[rows, : dense.shape[1]] = dense
-    cuts = np.flatnonzero(np.diff(row_len)) + 1
-    bounds = zip([0, *cuts.tolist()], [*cuts.tolist(), n], strict=True)
-    blob = b"".join(out[a:b, : row_len[a]].tobytes() for a, b in bounds)
-    row_end = np.cumsum(row_len)
+        rank[rows] = np.arange(rows.shape[0])
+        lens = (int(sec_len[rows[0]]), int(nsec_len[rows[0]]))
+        groups[k] = _group_bytes(rows, lens, t, seq32, (sec, nsec), vals)
+    # the parts: the runs of consecutive rows of one group, each a slice of its group's bytes
+    cuts = (np.flatnonzero(np.diff(key)) + 1).tolist()
+    views = {k: (memoryview(g).cast("B"), g.shape[1]) for k, g in groups.items()}
+    parts = []
+    for a, b in zip([0, *cuts], [*cuts, n], strict=True):
+        mv, width = views[int(key[a])]
+        first = int(rank[a]) * width
+        parts.append(mv[first : first + (b - a) * width])
+    ts_len = sec_len + nsec_len + 2
+    fixed = [9 + _MSG_FIXED + len(tpl.data) + 2 for _, tpl, _ in vals]
+    rec_len = np.array(fixed)[None, :] + ts_len[:, None]  # (N, channels)
+    row_end = np.cumsum(rec_len.sum(axis=1))
     starts = row_end[:, None] - np.cumsum(rec_len[:, ::-1], axis=1)[:, ::-1]
     return RecordBlock(
-        blob,
+        parts,
         t_ns.astype(np.int64),
         row_end,
-        tuple(ch for ch, _, _ in messages),
-        tuple(starts[:, k].copy() for k in range(len(messages))),
+        tuple(ch for ch, _, _ in vals),
+        tuple(starts[:, k].copy() for k in range(len(vals))),
     )
+
+
+def max_record_size(tpl: Template) -> int:
+    """The most bytes a Message record of `tpl` takes: header, fixed part, the Timestamp's key
+    and length, and its two varints at 1 + 5 bytes each."""
+    return _MSG_HEADER.size + len(tpl.data) + 2 + 12
 
 
 def single_record(ch: int, t_ns: int, seq: int, data: bytes) -> RecordBlock:
     """One Message record (channel `ch`, log and publish time `t_ns`) holding `data`."""
-    rec = struct.pack("<BQHIQQ", _OP_MESSAGE, _MSG_FIXED + len(data), ch, seq, t_ns, t_ns) + data
+    rec = _MSG_HEADER.pack(_OP_MESSAGE, _MSG_FIXED + len(data), ch, seq, t_ns, t_ns) + data
     return RecordBlock(
-        rec, np.array([t_ns], np.int64), np.array([len(rec)]), (ch,), (np.zeros(1, np.int64),)
+        (rec,), np.array([t_ns], np.int64), np.array([len(rec)]), (ch,), (np.zeros(1, np.int64),)
     )

@@ -187,7 +187,7 @@ def test_records_are_the_bytes_mcap_writes():
             m.Channel(id=4, topic="/ü", message_encoding="protobuf", schema_id=1, metadata=meta),
         ),
         (
-            r.attachment(0, 0, "scenario.yaml", "application/yaml", "ő".encode()),
+            b"".join(r.attachment_parts(0, 0, "scenario.yaml", "application/yaml", "ő".encode())),
             m.Attachment(
                 create_time=0,
                 log_time=0,

@@ -130,7 +130,8 @@ def test_bulk_records_are_the_record_by_record_ones():
             rows.append(rec)
             pos += len(rec)
         ends.append(pos)
-    assert blk.blob == b"".join(rows)
+    assert b"".join(blk.parts) == b"".join(rows)
+    assert blk.size == pos
     assert blk.row_end.tolist() == ends
     assert [o.tolist() for o in blk.offsets] == offs
     assert blk.channels == (1, 2, 3, 4)
