@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from planner.curves import dubins
@@ -63,8 +63,10 @@ def check_path(path: da.DubinsAirplanePath, start, goal, rho, climb, dive) -> No
         assert need > planar
         assert (path.case == "high") == (need > planar + 2 * math.pi * rho)
         assert path.length_2d_m >= need * (1 - 1e-12)
-        if path.at_limit:  # shortest possible: horizontal length exactly |dz| / tan(limit)
-            assert math.isclose(path.length_3d_m, abs(dz) / math.sin(limit), rel_tol=1e-9)
+        if path.at_limit:  # shortest possible: horizontal length |dz| / tan(limit), to within
+            # the lengthening's bisection tolerance, 1e-11 of it and 1e-11 m at least
+            want = abs(dz) / math.sin(limit)
+            assert math.isclose(path.length_3d_m, want, rel_tol=1e-9, abs_tol=1e-10)
     assert path.radius_m >= rho
     if path.length_2d_m > 0:
         smp = path.trajectory("maneuver", 5).sample(5.0)
@@ -81,6 +83,8 @@ angle = st.floats(0.05, 0.5, allow_nan=False)
 
 @settings(max_examples=150, deadline=None)
 @given(coord, coord, alt, yaw, coord, coord, alt, yaw, st.floats(10.0, 100.0), angle, angle)
+# start and goal in one place, 4e-252 m apart in height: lengthened by 7e-12 m, at the limit
+@example(0.0, 0.0, 3.6571904046480467e-252, 0.0, 0.0, 0.0, 0.0, 0.0, 10.0, 0.5, 0.5)
 def test_paths_reach_goal_within_limits(x0, y0, z0, h0, x1, y1, z1, h1, rho, climb, dive):
     path = da.shortest_path(x0, y0, z0, h0, x1, y1, z1, h1, rho, climb, dive)
     check_path(path, (x0, y0, z0, h0), (x1, y1, z1, h1), rho, climb, dive)
