@@ -32,7 +32,6 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
-import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
 
@@ -40,6 +39,7 @@ from planner.geometry.terrain import Terrain
 from sim.atomic import write_text
 from sim.geo.geodesy import Origin, check_origin, enu_to_geodetic_formulas
 from sim.log.fixed_json import fixed_point_positions
+from sim.log.plan_io import trajectory_from_dict
 from sim.scenario.model import Scenario
 
 XY = Sequence[Sequence[float]]
@@ -292,32 +292,24 @@ def _segments_features(plan_doc: Mapping[str, Any], origin: Origin) -> list[dict
 
 
 # A flight log's planned path (/scene, /geojson, the map files: `sim.pipeline.write_flight_log`):
-# the plan's trajectory (a point a metre) simplified to within a few centimetres
-# (`map_path_xyz`), so that every log does not encode, convert and write 12 000 positions for
-# the demo's 12 km (issue 22): 1 519 remain.
+# the plan's own primitives evaluated where a polyline through them stays within a few
+# centimetres of the path (`Trajectory.chord_s`), rather than plan.json's trajectory (a point a
+# metre), so that every log does not encode, convert and write 12 000 positions for the
+# demo's 12 km (issue 22).
 MAP_PATH_TOLERANCE_M = 0.02
 
 
-def map_path_xyz(xyz: np.ndarray, tolerance_m: float = MAP_PATH_TOLERANCE_M) -> np.ndarray:
-    """The vertices of a 3-D polyline (n, 3) kept by Douglas-Peucker (GEOS's, through shapely)
-    run twice: on the ground track (x, y) and on the vertical profile (distance along the track,
-    z), each within `tolerance_m`; the union of both, in order, ends included. A dropped vertex
-    lies within 2 `tolerance_m` of the result horizontally and vertically (the chord between
-    two kept vertices is a sub-chord of a chord each run kept within its tolerance)."""
-    p = np.asarray(xyz, dtype=float).reshape(-1, 3)
-    if len(p) <= 2:
-        return p
-    idx = np.arange(len(p), dtype=float)
-    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p[:, :2], axis=0).T))])
-    keep = np.zeros(len(p), dtype=bool)
-    keep[[0, -1]] = True
-    for a, b in ((p[:, 0], p[:, 1]), (s, p[:, 2])):
-        line = shapely.linestrings(np.column_stack([a, b, idx]))
-        kept = shapely.get_coordinates(
-            shapely.simplify(line, tolerance_m, preserve_topology=False), include_z=True
-        )
-        keep[kept[:, 2].astype(np.int64)] = True  # GEOS keeps the z of the vertices it keeps
-    return p[keep]
+def map_path_xyz(
+    plan_doc: Mapping[str, Any], tolerance_m: float = MAP_PATH_TOLERANCE_M
+) -> np.ndarray:
+    """(n, 3) points of the plan document's path, on it, the polyline through them within
+    `tolerance_m` of it (`Trajectory.chord_s` of its primitives and altitude profile); a
+    document without primitives (a hand-made one: plan.json always has them) is drawn as its
+    trajectory's points."""
+    if "primitives" not in plan_doc or "altitude_profile" not in plan_doc:
+        return planned_xyz(plan_doc)
+    traj = trajectory_from_dict(plan_doc)
+    return traj.sample_at(traj.chord_s(tolerance_m)).xyz()
 
 
 def planned_xyz(plan_doc: Mapping[str, Any]) -> np.ndarray:
@@ -334,9 +326,9 @@ def planned_xyz(plan_doc: Mapping[str, Any]) -> np.ndarray:
 
 def map_plan_doc(plan_doc: Mapping[str, Any]) -> dict[str, Any]:
     """The plan document as a flight log draws it (/scene, /geojson, the map files): its
-    trajectory an array simplified by `map_path_xyz` (a dozenth of the positions, within
-    2 `MAP_PATH_TOLERANCE_M`); the log attaches plan.json itself, every point in it."""
-    return {**plan_doc, "trajectory": map_path_xyz(planned_xyz(plan_doc))}
+    trajectory the array of `map_path_xyz` (an eighth of the positions, the path within
+    `MAP_PATH_TOLERANCE_M`); the log attaches plan.json itself, every point in it."""
+    return {**plan_doc, "trajectory": map_path_xyz(plan_doc)}
 
 
 def flight_map_geojson(

@@ -284,20 +284,20 @@ def write_flight_log(
     plan_json: str | None = None,
 ) -> None:
     """The flight as MCAP (Foxglove schemas; lossless FlightLog; written atomically): the one
-    writer of `fly`, `run` and `run --mode mission`, so the same flight gives the same file.
-    Log times start at the scenario's `start_time` (UTC); /geojson holds the field, holes,
-    obstacles and plan (`sim.gis_export.flight_map_geojson`), its path simplified to within
+    writer of `fly`, `run` and `run --mode mission`, so the same flight gives the same file. Log
+    times start at the scenario's `start_time` (UTC); /geojson holds the field, holes, obstacles
+    and plan (`sim.gis_export.flight_map_geojson`), its path drawn from its primitives to within
     centimetres, as in /scene (`sim.gis_export.map_plan_doc`). With `flown`, the flight's
     evaluated coverage (`run`), the final /scene adds the camera footprints and /geojson a
-    second message with the coverage gaps; without (`fly`, which does not evaluate), the file
-    is the same less those two messages. Beside it go `LAYOUT_NAME`, the Foxglove layout of
-    this scenario (`sim.log.mcap.layout`: the map on its origin, zoomed to its field), and the
-    same map for GIS tools as GeoJSON and KML (`path` with suffix .geojson, .kml): the features
-    of /geojson, the gaps included, and the flown track (`sim.gis_export.write_map_files`),
-    with `map_files` (the most costly part of a log, for a plan of many points: not
-    for sweeps; `run` and `fly` with --figures). `plan_json`: the compact JSON of `plan_doc`,
-    plan.json's text (`sim.log.plan_io.write_plan_doc` returns it), attached as it is rather
-    than encoded again."""
+    second message with the coverage gaps; without (`fly`, which does not evaluate), the file is
+    the same less those two messages. Beside it go `LAYOUT_NAME`, the Foxglove layout of this
+    scenario (`sim.log.mcap.layout`: the map on its origin, zoomed to its field), and the same
+    map for GIS tools as GeoJSON and KML (`path` with suffix .geojson, .kml): the features of
+    /geojson, the gaps included, and the flown track (`sim.gis_export.write_map_files`), with
+    `map_files` (the most costly part of a log, for a plan of many points: not for sweeps; `run`
+    and `fly` with --figures). `plan_json`: the compact JSON of `plan_doc`, plan.json's text
+    (`sim.log.plan_io.write_plan_doc` returns it), attached as it is rather than encoded
+    again."""
     from sim.gis_export import (
         flight_map_features_json,
         flight_map_geojson,

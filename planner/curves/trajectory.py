@@ -225,6 +225,28 @@ class Trajectory:
         pieces.append(np.array([self.length_m]))
         return np.concatenate(pieces)
 
+    def chord_s(self, tolerance_m: float) -> np.ndarray:
+        """Increasing track positions, both ends, every primitive start and altitude knot among
+        them, such that the polyline through the trajectory's points at them stays within
+        `tolerance_m` of the ground track: on a primitive whose |curvature| is at most k (at
+        one of its ends: it is linear along a clothoid), points ds = sqrt(8 tol / k) apart, as
+        a chord spanning an arc of length ds and curvature k lies at most k ds^2 / 8 from it
+        (the sagitta); a line needs only its ends. Between two of them the altitude is linear
+        in s, as the profile is between its knots. What a map draws of the path: the demo's
+        12 km in ~1 600 points for 2 cm, against 12 000 sampled a metre apart."""
+        if not (np.isfinite(tolerance_m) and tolerance_m > 0):
+            raise ValueError(f"tolerance_m must be a positive number, got {tolerance_m!r}")
+        _, _, _, k0, sharp = self._params()
+        lengths = np.diff(self.s_start_m)
+        k_max = np.maximum(np.abs(k0), np.abs(k0 + sharp * lengths))
+        n = np.maximum(1, np.ceil(lengths * np.sqrt(k_max / (8.0 * tolerance_m)))).astype(int)
+        first = np.repeat(np.cumsum(n) - n, n)
+        prim = np.repeat(np.arange(len(n)), n)
+        s = self.s_start_m[prim] + lengths[prim] * (np.arange(first.shape[0]) - first) / n[prim]
+        knots = self.alt_s_m[(self.alt_s_m > 0.0) & (self.alt_s_m < self.length_m)]
+        s = np.sort(np.concatenate([s, knots, [self.length_m]]))
+        return s[np.concatenate([[True], np.diff(s) > 0.0])]
+
     def sample(self, step_m: float) -> TrajectorySamples:
         """Samples no more than `step_m` apart, including both ends and every primitive start."""
         return self.sample_at(self.sample_s(step_m))

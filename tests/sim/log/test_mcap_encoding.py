@@ -1,6 +1,6 @@
 """The flight MCAP's protobuf written without protobuf (issue 22): the stored schemas and field
 numbers against protobuf's own, the canonical fields and bulk points against SerializeToString,
-the bulk Message records against a record-by-record encoder, and the map's simplified path."""
+the bulk Message records against a record-by-record encoder, and the map's drawn path."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from foxglove_schemas_protobuf.Point3_pb2 import Point3
 from foxglove_schemas_protobuf.TextPrimitive_pb2 import TextPrimitive
 from google.protobuf import descriptor_pb2
 
-from sim.gis_export import escape, map_path_xyz
+from sim.gis_export import MAP_PATH_TOLERANCE_M, escape, map_path_xyz, map_plan_doc
 from sim.log.mcap import schema_store, schemas
 from sim.log.mcap.messages import FIX_TEMPLATE, POSE_TEMPLATE, TELEMETRY_TEMPLATE, TF_TEMPLATE
 from sim.log.mcap.wire import (
@@ -29,6 +29,8 @@ from sim.log.mcap.wire import (
     pb_varint,
     varint,
 )
+from sim.log.plan_io import trajectory_from_dict
+from tests.sim.test_export import make_plan_doc
 
 
 def test_the_stored_field_numbers_are_the_installed_schemas():
@@ -137,37 +139,25 @@ def test_bulk_records_are_the_record_by_record_ones():
     assert blk.channels == (1, 2, 3, 4)
 
 
-def _profile(p: np.ndarray) -> np.ndarray:
-    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p[:, :2], axis=0).T))])
-    return np.column_stack([s, p[:, 2]])
-
-
-def test_the_map_path_keeps_turns_and_climbs_within_twice_its_tolerance():
-    """A pass, a 40 m turn sampled every metre, a climb of 8 m over 30 m on a straight
-    stretch, a pass back: every dropped vertex within 2 tol of the simplified path on the
-    ground and in the profile; the straight parts collapse."""
-    tol = 0.02
-    x1 = np.arange(0.0, 200.0, 1.0)
-    a = np.linspace(-math.pi / 2, math.pi / 2, 126)
-    turn = np.column_stack([200 + 40 * np.cos(a), 40 + 40 * np.sin(a)])
-    x2 = np.arange(200.0, -1.0, -1.0)
-    xy = np.vstack([np.column_stack([x1, 0 * x1]), turn, np.column_stack([x2, 80 + 0 * x2])])
-    z = np.full(len(xy), 30.0)
-    k = len(x1) + len(turn) + 50
-    z[k : k + 31] = 30 + 8 * (1 - np.cos(np.linspace(0, math.pi, 31))) / 2
-    z[k + 31 : k + 61] = 38.0
-    p = np.column_stack([xy, z])
-    m = map_path_xyz(p, tol)
-    assert len(m) < len(p) / 5
-    assert np.array_equal(m[0], p[0]) and np.array_equal(m[-1], p[-1])
-    kept = np.array([np.flatnonzero((p == q).all(axis=1))[0] for q in m])
-    assert np.all(np.diff(kept) > 0)  # original vertices, in order
-    d_xy = shapely.distance(shapely.points(p[:, :2]), shapely.linestrings(m[:, :2]))
-    prof = _profile(p)
-    d_z = shapely.distance(shapely.points(prof), shapely.linestrings(prof[kept]))
-    assert d_xy.max() <= 2 * tol and d_z.max() <= 2 * tol
-    assert m[:, 2].max() == 38.0  # the climb is there
-    assert len(map_path_xyz(np.column_stack([x1, 0 * x1, 0 * x1 + 5]), tol)) == 2
+def test_the_map_path_is_the_plans_path_within_its_tolerance():
+    """The planned path a log draws: points on the plan's own primitives (a U-turn, a quarter
+    turn, climbs inside the passes), the polyline within MAP_PATH_TOLERANCE_M of the path on
+    the ground and exact in the profile; a document without primitives drawn as its points."""
+    doc = make_plan_doc()
+    m = map_path_xyz(doc)
+    traj = trajectory_from_dict(doc)
+    dense = traj.sample(0.02)
+    line = shapely.linestrings(m[:, :2])
+    d_xy = shapely.distance(shapely.points(dense.x_m, dense.y_m), line)
+    assert d_xy.max() <= MAP_PATH_TOLERANCE_M
+    s = traj.chord_s(MAP_PATH_TOLERANCE_M)  # where the points are along the path
+    assert np.array_equal(m, traj.sample_at(s).xyz())
+    assert np.abs(np.interp(dense.s_m, s, m[:, 2]) - dense.z_m).max() < 1e-9
+    assert {30.0, 45.0} <= set(m[:, 2].tolist())  # the climbs' knots are drawn
+    assert len(m) < traj.length_m / 5  # the passes collapse to their ends
+    hand = {"trajectory": [[0.0, 0.0, 30.0], [100.0, 0.0, 30.0]], "segments": []}
+    assert map_path_xyz(hand).tolist() == hand["trajectory"]
+    assert map_plan_doc(doc)["trajectory"] is not doc["trajectory"]
 
 
 def test_xml_escape_is_htmls():
