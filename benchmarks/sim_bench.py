@@ -23,10 +23,12 @@ varies by up to 30 % from one worker to the next on this 2-core machine).
 - the MCAP log of that flight (`sim.pipeline.write_flight_log`, as `run` and a sweep's runs
   write it: plan.json written first, not timed, its text attached, no GeoJSON/KML map files;
   a reference tree without those options writes it as its own `run` did, map files and
-  all): write time against the flight's own wall time. Target: <= 10 %. Also printed: the
-  same log written again in the process (the imports of the MCAP stack and the git revision
-  paid: what each later flight of a sweep worker pays), again with the map files (`run
-  --figures`), and the rows alone (the plan's geometry, the map and the GIS files left out);
+  all): write time against the flight's own wall time. Target: <= 10 %, checked twice: for
+  the process's first log (what a lone `run` pays, the MCAP stack's imports and the first
+  touch of its memory included, ~10 ms once a process) and for the same log written again in
+  the process (what each later flight of a sweep worker pays). Also printed: again with the
+  map files (`run --figures`), and the rows alone (the plan's geometry, the map and the GIS
+  files left out);
 - `skysweep run scenarios/demo.yaml` end to end in a worker pinned to one core, timed from the
   worker's start (the interpreter started; imports included, from bytecode compiled beforehand
   as an installed package's is: with PYTHONDONTWRITEBYTECODE=1, which this machine sets, every
@@ -341,6 +343,12 @@ def log_share(sample: dict) -> float:
     return sample["loop"]["log_s"] / sample["loop"]["time_s"]
 
 
+def later_log_share(sample: dict) -> float:
+    """The same for the process's next log of that flight: what each further flight of a
+    sweep worker pays, the log's imports and first memory paid."""
+    return sample["loop"].get("log_again_s", math.nan) / sample["loop"]["time_s"]
+
+
 def median(values: list[float]) -> float:
     v = sorted(values)
     return 0.5 * (v[(len(v) - 1) // 2] + v[len(v) // 2])
@@ -354,6 +362,7 @@ def print_speed(label: str, samples: list[dict], unit: str) -> dict[str, float]:
     alone varies by 30 % from one worker to the next here) cancels out of it."""
     ratios = sorted(loop_of_bare(s) for s in samples)
     shares = sorted(log_share(s) for s in samples)
+    later = sorted(later_log_share(s) for s in samples)
 
     def fastest(key: str) -> dict:
         return min((s[key] for s in samples), key=lambda d: d["time_s"])
@@ -392,15 +401,20 @@ def print_speed(label: str, samples: list[dict], unit: str) -> dict[str, float]:
     print(
         f"  TARGET closed loop >= 0.45 of bare (median within runs): {median(ratios):.2f}; "
         f"TARGET MCAP log <= 10 % of the flight (median within runs): "
-        f"{100 * median(shares):.1f} %"
+        f"{100 * median(shares):.1f} % a process's first, {100 * median(later):.1f} % each later"
     )
-    return {"loop_of_bare": median(ratios), "log_share": median(shares)}
+    return {
+        "loop_of_bare": median(ratios),
+        "log_share": median(shares),
+        "later_log_share": median(later),
+    }
 
 
 # (key, what, target, "min" (the figure must reach it) or "max" (stay below it), format)
 TARGETS = (
     ("loop_of_bare", "closed loop / bare JSBSim", 0.45, "min", "{:.2f}"),
-    ("log_share", "MCAP log / flight time", 0.10, "max", "{:.0%}"),
+    ("log_share", "MCAP log / flight, process's first", 0.10, "max", "{:.1%}"),
+    ("later_log_share", "MCAP log / flight, each later", 0.10, "max", "{:.1%}"),
     ("run_s", "skysweep run demo.yaml [s]", 3.0, "max", "{:.2f}"),
     ("comparison_min", "5.5 comparison, 2 workers [min]", 45.0, "max", "{:.0f}"),
 )

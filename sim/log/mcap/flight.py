@@ -400,6 +400,8 @@ class FlightMcapWriter:
                 ],
             )
             self._m.add_block(blk)
+            if tb.shape[0] == k:  # a full block is a chunk: out now, its buffers freed
+                self._m.flush_chunk()
             self._track.append(xyz)
             self._n_rows += tb.shape[0]
 
