@@ -29,7 +29,7 @@ import itertools
 import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 from shapely.geometry import Polygon
@@ -46,39 +46,55 @@ XY = Sequence[Sequence[float]]
 TRACK_STEP = 10  # the map files' flown track keeps one log row in this many (2 Hz at 20 Hz)
 
 
-# The map's records are NamedTuples, not frozen dataclasses: a frozen dataclass costs ~0.8 ms to
-# define, paid at every process's first flight log (issue 22), a NamedTuple a quarter of that.
-class Zone(NamedTuple):
+# The map's records are plain classes with slots: a frozen dataclass costs ~0.8 ms to define, a
+# NamedTuple ~0.2 ms, a class a tenth of that, paid at every process's first flight log
+# (issue 22).
+class Zone:
     """A hole or obstacle footprint (ENU metres) with its name, kind ("hole", "keep-out zone",
     "barn", "obstacle") and height above the ground (0: none)."""
 
-    polygon_xy: XY
-    name: str
-    kind: str
-    height_m: float = 0.0
+    __slots__ = ("height_m", "kind", "name", "polygon_xy")
+
+    def __init__(self, polygon_xy: XY, name: str, kind: str, height_m: float = 0.0) -> None:
+        self.polygon_xy, self.name, self.kind, self.height_m = polygon_xy, name, kind, height_m
 
 
-class GisScene(NamedTuple):
+class GisScene:
     """What the map shows besides the plan: the field, its holes (barns and keep-out zones
     included), the obstacles around it, the planner's clearances and the terrain."""
 
-    field_xy: XY | None = None
-    holes: tuple[Zone, ...] = ()
-    obstacles: tuple[Zone, ...] = ()
-    clearance_h_m: float = 0.0
-    clearance_v_m: float = 0.0
-    terrain: Terrain | None = None
+    __slots__ = ("clearance_h_m", "clearance_v_m", "field_xy", "holes", "obstacles", "terrain")
+
+    def __init__(
+        self,
+        field_xy: XY | None = None,
+        holes: tuple[Zone, ...] = (),
+        obstacles: tuple[Zone, ...] = (),
+        clearance_h_m: float = 0.0,
+        clearance_v_m: float = 0.0,
+        terrain: Terrain | None = None,
+    ) -> None:
+        self.field_xy, self.holes, self.obstacles = field_xy, tuple(holes), tuple(obstacles)
+        self.clearance_h_m, self.clearance_v_m = clearance_h_m, clearance_v_m
+        self.terrain = terrain
 
 
-class GisTrack(NamedTuple):
+class GisTrack:
     """The planned path's waypoints (lat, lon, z above the datum), home (lat, lon, AMSL alt)
     and the datum's AMSL altitude (the origin's)."""
 
-    lat_deg: np.ndarray
-    lon_deg: np.ndarray
-    z_m: np.ndarray
-    home: tuple[float, float, float]
-    datum_alt_m: float
+    __slots__ = ("datum_alt_m", "home", "lat_deg", "lon_deg", "z_m")
+
+    def __init__(
+        self,
+        lat_deg: np.ndarray,
+        lon_deg: np.ndarray,
+        z_m: np.ndarray,
+        home: tuple[float, float, float],
+        datum_alt_m: float,
+    ) -> None:
+        self.lat_deg, self.lon_deg, self.z_m = lat_deg, lon_deg, z_m
+        self.home, self.datum_alt_m = home, datum_alt_m
 
 
 def scenario_gis_scene(scn: Scenario) -> GisScene:
