@@ -25,7 +25,6 @@ altitude of their top `top_amsl_m` and the planner's clearances `clearance_h_m` 
 
 from __future__ import annotations
 
-import itertools
 import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -329,14 +328,9 @@ def map_path_xyz(
 
 
 def planned_xyz(plan_doc: Mapping[str, Any]) -> np.ndarray:
-    """The plan document's trajectory as an (n, 3) array (its lists, or an array already)."""
+    """The plan document's trajectory as an (n, 3) array (its lists, or an array already: a
+    drawn document's, `map_plan_doc`; a log no longer reads plan.json's 12 000 points)."""
     traj = plan_doc.get("trajectory")
-    if isinstance(traj, list) and traj:
-        # [x, y, z] lists (a plan document's, checked when read: sim.log.plan_strict): read
-        # flat, twice as fast as np.asarray; any other shape goes to np.asarray, which says so
-        flat = np.fromiter(itertools.chain.from_iterable(traj), dtype=float)
-        if flat.size == 3 * len(traj) and len(traj[0]) == 3:
-            return flat.reshape(-1, 3)
     return np.asarray([] if traj is None else traj, dtype=float).reshape(-1, 3)
 
 

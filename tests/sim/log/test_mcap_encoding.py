@@ -157,7 +157,11 @@ def test_the_map_path_is_the_plans_path_within_its_tolerance():
     assert len(m) < traj.length_m / 5  # the passes collapse to their ends
     hand = {"trajectory": [[0.0, 0.0, 30.0], [100.0, 0.0, 30.0]], "segments": []}
     assert map_path_xyz(hand).tolist() == hand["trajectory"]
-    assert map_plan_doc(doc)["trajectory"] is not doc["trajectory"]
+    drawn = map_plan_doc(doc)
+    assert np.array_equal(drawn["trajectory"], m)
+    assert {k: v for k, v in drawn.items() if k != "trajectory"} == {
+        k: v for k, v in doc.items() if k != "trajectory"
+    }
 
 
 def test_xml_escape_is_htmls():
