@@ -63,13 +63,12 @@ def synthetic_flight(seed: int = 1) -> FlightLog:
 
 
 def reference_write(path: Path, log: FlightLog) -> None:
-    """The previous writer: four protobuf objects per row, mcap.writer.Writer.add_message each."""
+    """The previous writer: a protobuf object per row and channel (/tf, /gps, /telemetry),
+    mcap.writer.Writer.add_message each."""
     from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
     from foxglove_schemas_protobuf.JointState_pb2 import JointState
     from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
     from foxglove_schemas_protobuf.LocationFix_pb2 import LocationFix
-    from foxglove_schemas_protobuf.Pose_pb2 import Pose
-    from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
     from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
     from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
     from google.protobuf.timestamp_pb2 import Timestamp
@@ -85,7 +84,6 @@ def reference_write(path: Path, log: FlightLog) -> None:
             w.register_channel(t, "protobuf", register_schema(w, c))
             for t, c in (
                 ("/tf", FrameTransform),
-                ("/pose", PoseInFrame),
                 ("/gps", LocationFix),
                 ("/telemetry", JointStates),
             )
@@ -104,9 +102,6 @@ def reference_write(path: Path, log: FlightLog) -> None:
                     child_frame_id="aircraft",
                     translation=tr,
                     rotation=rot,
-                ),
-                PoseInFrame(
-                    timestamp=st, frame_id="world", pose=Pose(position=tr, orientation=rot)
                 ),
                 LocationFix(
                     timestamp=st,

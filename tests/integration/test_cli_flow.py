@@ -84,7 +84,7 @@ def test_mcap_uses_foxglove_schemas_and_evaluates_alone(run_dir, capsys):
     schema = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
     assert schema.pop("/telemetry") == "skysweep.Telemetry"  # named fields, units in the names
     assert all(n.startswith("foxglove.") for n in schema.values()), schema
-    assert {"/tf", "/pose", "/gps", "/scene", "/geojson"} <= set(schema)
+    assert set(schema) == {"/tf", "/gps", "/scene", "/geojson"}
     capsys.readouterr()
     assert main(["evaluate", str(run_dir / "flight.mcap"), "--scenario", SCN]) == 0
     line = capsys.readouterr().out

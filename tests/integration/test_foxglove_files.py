@@ -189,7 +189,7 @@ def test_fly_and_run_write_the_same_flight(runs):
     for name, msgs in (("fly", fly), ("run", run)):
         for _, ch, m in msgs:
             by_topic.setdefault((name, ch.topic), []).append((m.log_time, m.data))
-    for topic in ("/tf", "/pose", "/gps", "/telemetry"):
+    for topic in ("/tf", "/gps", "/telemetry"):
         assert by_topic[("fly", topic)] == by_topic[("run", topic)], topic
     # the static scene and map are the same; run adds what its evaluation found
     assert by_topic[("fly", "/scene")][0] == by_topic[("run", "/scene")][0]

@@ -4,11 +4,11 @@ A simulated coverage flight (the thesis's evaluation flights, 000_1dbc527427ca7c
 written as an MCAP file that Foxglove shows with no extension, and read back bit for bit:
 
 - `sim.log.mcap.flight`: `write_flight_mcap`, `FlightMcapWriter` (incremental, atomic); the
-  channels (/tf, /pose, /gps, /telemetry, /scene, /geojson), metadata and attachments;
+  channels (/tf, /gps, /telemetry, /scene, /geojson), metadata and attachments;
 - `sim.log.mcap.reading`: `read_flight_mcap` (the exact FlightLog, older logs too),
   `read_flight_mcap_info`;
 - `sim.log.mcap.telemetry`: the `skysweep.Telemetry` schema of /telemetry (named fields);
-- `sim.log.mcap.messages`: the per-row messages (/tf, /pose, /gps, /telemetry), the world and
+- `sim.log.mcap.messages`: the per-row messages (/tf, /gps, /telemetry), the world and
   aircraft frames, the attitude quaternion;
 - `sim.log.mcap.scene`: the /scene SceneUpdate (field, obstacles, plan, track, footprints);
 - `sim.log.mcap.wire`: the protobuf wire format and MCAP Message records, built in bulk, and

@@ -7,8 +7,8 @@ encoding with one of Foxglove's well-known `foxglove.*` schemas (from
 protobuf), so Foxglove shows the file with no extension.
 
 Channels (log time = UTC: the flight's `start_time_ns`, from the scenario's `start_time`,
-plus the FlightLog's `t_ns`, so Foxglove shows the date and time of day): `/tf`, `/pose`,
-`/gps` and `/telemetry`, one message each per log row (`sim.log.mcap.messages`); `/scene`, the
+plus the FlightLog's `t_ns`, so Foxglove shows the date and time of day): `/tf`, `/gps`
+and `/telemetry`, one message each per log row (`sim.log.mcap.messages`); `/scene`, the
 3-D scene at the first log time (`sim.log.mcap.scene`); `/geojson` (foxglove.GeoJSON, for the
 Map panel), the caller's FeatureCollection (field, holes, obstacles, planned path) at the first
 log time, and again at close with the features added after evaluation (coverage gaps) when
@@ -26,7 +26,7 @@ when known, the origin, `start_time_utc` and `start_time_ns`), `skysweep.flightl
 Attachments: `scenario.yaml` (the scenario text) and `plan.json` (the plan document as compact
 JSON: the caller's `plan_json` when it has that text, plan.json's, else encoded here).
 
-Encoding (issue 6: logging must cost well under 20 % of the flight's wall time). The four
+Encoding (issue 6: logging must cost well under 20 % of the flight's wall time). The three
 per-row messages are not built as protobuf objects: numpy writes their wire format and the MCAP
 Message records around them for a block of rows at once (`sim.log.mcap.wire`; the tests check
 the bytes against the protobuf parser), and `sim.log.mcap.container.McapFile` writes the MCAP
@@ -68,7 +68,6 @@ from sim.log.mcap.container import McapFile
 from sim.log.mcap.messages import (
     ALL_COLUMNS,
     FIX_TEMPLATE,
-    POSE_TEMPLATE,
     TELEMETRY_COLUMNS,
     TELEMETRY_TEMPLATE,
     TF_TEMPLATE,
@@ -89,7 +88,6 @@ _MAX_T_NS = 2**53  # flight_time_ns is a double: exact below this (104 days)
 # Each topic's schema (its FileDescriptorSet stored in sim.log.mcap.schema_store), in order.
 CHANNEL_SCHEMAS: dict[str, str] = {
     "/tf": "foxglove.FrameTransform",
-    "/pose": "foxglove.PoseInFrame",
     "/gps": "foxglove.LocationFix",
     "/telemetry": TELEMETRY_SCHEMA,
     "/scene": "foxglove.SceneUpdate",
@@ -164,10 +162,8 @@ def _collection_json(parts: GeoJsonParts, more: Sequence[str] = ()) -> str:
     return "{" + body + "}"
 
 
-# the most bytes a log row's four records take
-_ROW_BYTES = sum(
-    max_record_size(t) for t in (TF_TEMPLATE, POSE_TEMPLATE, FIX_TEMPLATE, TELEMETRY_TEMPLATE)
-)
+# the most bytes a log row's three records take
+_ROW_BYTES = sum(max_record_size(t) for t in (TF_TEMPLATE, FIX_TEMPLATE, TELEMETRY_TEMPLATE))
 
 
 class FlightMcapWriter:
@@ -394,7 +390,6 @@ class FlightMcapWriter:
                 seq,
                 [
                     (self._ch["/tf"], TF_TEMPLATE, pose),
-                    (self._ch["/pose"], POSE_TEMPLATE, pose),
                     (self._ch["/gps"], FIX_TEMPLATE, fix),
                     (self._ch["/telemetry"], TELEMETRY_TEMPLATE, tel),
                 ],

@@ -133,7 +133,7 @@ def _three_d(grid_m: float) -> dict[str, Any]:
             f"frame:{WORLD_FRAME}": {"visible": True},
             f"frame:{AIRCRAFT_FRAME}": {"visible": True},
         },
-        "topics": {"/scene": {"visible": True}, "/pose": {"visible": False}},
+        "topics": {"/scene": {"visible": True}},
         "layers": {
             "grid": {
                 "visible": True,

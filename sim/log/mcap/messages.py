@@ -1,10 +1,9 @@
-"""The four per-row messages of a flight MCAP, their frames, columns and attitude quaternion.
+"""The three per-row messages of a flight MCAP, their frames, columns and attitude quaternion.
 
 The flown track, attitude and controller telemetry of a simulated coverage flight (the thesis's
 evaluation flights, 000_1dbc527427ca7ccc ch. 5) go, one message per log row and channel, to:
 
 - `/tf` foxglove.FrameTransform, parent `world`, child `aircraft`;
-- `/pose` foxglove.PoseInFrame, the same pose in frame `world`;
 - `/gps` foxglove.LocationFix, latitude/longitude from the log, altitude = origin alt_m + z_m
   (ground is flat at the origin's height);
 - `/telemetry` skysweep.Telemetry (`sim.log.mcap.telemetry`): one named double field per
@@ -14,8 +13,8 @@ Every message's timestamp, and its MCAP log time, is UTC: the flight's start tim
 
 Each has a fixed layout, so it is encoded from a byte `Template` (`sim.log.mcap.wire`) rather
 than built as a protobuf object (their field numbers from `sim.log.mcap.schema_store`: no
-protobuf import): `TF_TEMPLATE`, `POSE_TEMPLATE`, `FIX_TEMPLATE`,
-`TELEMETRY_TEMPLATE` (its values: `sim.log.mcap.telemetry.TELEMETRY_FIELDS`, in order).
+protobuf import): `TF_TEMPLATE`, `FIX_TEMPLATE`, `TELEMETRY_TEMPLATE` (its values:
+`sim.log.mcap.telemetry.TELEMETRY_FIELDS`, in order).
 
 Frames. World is ENU (x east, y north, z up). The aircraft frame is FLU (x forward, y left wing,
 z up), the ROS / Foxglove body convention. The log's attitude is aviation: roll + right wing
@@ -40,7 +39,6 @@ from sim.log.mcap.telemetry import TIMESTAMP_FIELD, field_numbers
 from sim.log.mcap.wire import (
     Template,
     double_field,
-    message_field,
     quaternion_field,
     string_field,
     vector3_field,
@@ -90,8 +88,6 @@ def quaternion_matrix(q_xyzw: np.ndarray) -> np.ndarray:
 # --------------------------------------------------------------------------- message templates
 
 _FRAMETRANSFORM = FIELDS["foxglove.FrameTransform"]
-_POSEINFRAME = FIELDS["foxglove.PoseInFrame"]
-_POSE = FIELDS["foxglove.Pose"]
 _LOCATIONFIX = FIELDS["foxglove.LocationFix"]
 # foxglove.FrameTransform: parent, child, translation (x, y, z), rotation (x, y, z, w)
 TF_TEMPLATE = Template.of(
@@ -102,20 +98,6 @@ TF_TEMPLATE = Template.of(
         *quaternion_field(_FRAMETRANSFORM["rotation"]),
     ],
     _FRAMETRANSFORM["timestamp"],
-)
-# foxglove.PoseInFrame: frame, pose {position (x, y, z), orientation (x, y, z, w)}
-POSE_TEMPLATE = Template.of(
-    [
-        *string_field(_POSEINFRAME["frame_id"], WORLD_FRAME),
-        *message_field(
-            _POSEINFRAME["pose"],
-            [
-                *vector3_field(_POSE["position"]),
-                *quaternion_field(_POSE["orientation"]),
-            ],
-        ),
-    ],
-    _POSEINFRAME["timestamp"],
 )
 # foxglove.LocationFix: frame, latitude, longitude, altitude (covariance type UNKNOWN = 0)
 FIX_TEMPLATE = Template.of(

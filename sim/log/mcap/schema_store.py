@@ -24,21 +24,6 @@ SCHEMAS: dict[str, bytes] = {
         "ZV9pZBgCIAEoCRIWCg5jaGlsZF9mcmFtZV9pZBgDIAEoCRImCgt0cmFuc2xhdGlvbhgEIAEoCzIRLmZveGdsb3Zl"
         "LlZlY3RvcjMSJgoIcm90YXRpb24YBSABKAsyFC5mb3hnbG92ZS5RdWF0ZXJuaW9uYgZwcm90bzM="
     ),
-    "foxglove.PoseInFrame": _b64(
-        "CmcKGWZveGdsb3ZlL1F1YXRlcm5pb24ucHJvdG8SCGZveGdsb3ZlIjgKClF1YXRlcm5pb24SCQoBeBgBIAEoARIJ"
-        "CgF5GAIgASgBEgkKAXoYAyABKAESCQoBdxgEIAEoAWIGcHJvdG8zClYKFmZveGdsb3ZlL1ZlY3RvcjMucHJvdG8S"
-        "CGZveGdsb3ZlIioKB1ZlY3RvcjMSCQoBeBgBIAEoARIJCgF5GAIgASgBEgkKAXoYAyABKAFiBnByb3RvMwqyAQoT"
-        "Zm94Z2xvdmUvUG9zZS5wcm90bxIIZm94Z2xvdmUaGWZveGdsb3ZlL1F1YXRlcm5pb24ucHJvdG8aFmZveGdsb3Zl"
-        "L1ZlY3RvcjMucHJvdG8iVgoEUG9zZRIjCghwb3NpdGlvbhgBIAEoCzIRLmZveGdsb3ZlLlZlY3RvcjMSKQoLb3Jp"
-        "ZW50YXRpb24YAiABKAsyFC5mb3hnbG92ZS5RdWF0ZXJuaW9uYgZwcm90bzMK/wEKH2dvb2dsZS9wcm90b2J1Zi90"
-        "aW1lc3RhbXAucHJvdG8SD2dvb2dsZS5wcm90b2J1ZiI7CglUaW1lc3RhbXASGAoHc2Vjb25kcxgBIAEoA1IHc2Vj"
-        "b25kcxIUCgVuYW5vcxgCIAEoBVIFbmFub3NChQEKE2NvbS5nb29nbGUucHJvdG9idWZCDlRpbWVzdGFtcFByb3Rv"
-        "UAFaMmdvb2dsZS5nb2xhbmcub3JnL3Byb3RvYnVmL3R5cGVzL2tub3duL3RpbWVzdGFtcHBi+AEBogIDR1BCqgIe"
-        "R29vZ2xlLlByb3RvYnVmLldlbGxLbm93blR5cGVzYgZwcm90bzMK0gEKGmZveGdsb3ZlL1Bvc2VJbkZyYW1lLnBy"
-        "b3RvEghmb3hnbG92ZRoTZm94Z2xvdmUvUG9zZS5wcm90bxofZ29vZ2xlL3Byb3RvYnVmL3RpbWVzdGFtcC5wcm90"
-        "byJsCgtQb3NlSW5GcmFtZRItCgl0aW1lc3RhbXAYASABKAsyGi5nb29nbGUucHJvdG9idWYuVGltZXN0YW1wEhAK"
-        "CGZyYW1lX2lkGAIgASgJEhwKBHBvc2UYAyABKAsyDi5mb3hnbG92ZS5Qb3NlYgZwcm90bzM="
-    ),
     "foxglove.LocationFix": _b64(
         "Cl0KFGZveGdsb3ZlL0NvbG9yLnByb3RvEghmb3hnbG92ZSIzCgVDb2xvchIJCgFyGAEgASgBEgkKAWcYAiABKAES"
         "CQoBYhgDIAEoARIJCgFhGAQgASgBYgZwcm90bzMKWwobZm94Z2xvdmUvS2V5VmFsdWVQYWlyLnByb3RvEghmb3hn"
@@ -165,11 +150,6 @@ FIELDS: dict[str, dict[str, int]] = {
         "child_frame_id": 3,
         "translation": 4,
         "rotation": 5,
-    },
-    "foxglove.PoseInFrame": {
-        "timestamp": 1,
-        "frame_id": 2,
-        "pose": 3,
     },
     "foxglove.LocationFix": {
         "timestamp": 6,

@@ -2,7 +2,7 @@
 
 A flight MCAP (`sim.log.mcap.flight`) carries, in each channel's Schema record, the serialized
 FileDescriptorSet of its message (Foxglove decodes a protobuf channel from it,
-https://docs.foxglove.dev/docs/visualization/message-schemas/introduction): five of Foxglove's
+https://docs.foxglove.dev/docs/visualization/message-schemas/introduction): four of Foxglove's
 well-known schemas (`foxglove-schemas-protobuf`) and our `skysweep.Telemetry`
 (`sim.log.mcap.telemetry`, built here as a FileDescriptorProto: no .proto file, no protoc).
 
@@ -33,7 +33,6 @@ from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
 from foxglove_schemas_protobuf.LocationFix_pb2 import LocationFix
 from foxglove_schemas_protobuf.Point3_pb2 import Point3
 from foxglove_schemas_protobuf.Pose_pb2 import Pose
-from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
 from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
 from foxglove_schemas_protobuf.SceneEntity_pb2 import SceneEntity
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
@@ -49,7 +48,7 @@ from sim.log.mcap.telemetry import TELEMETRY_SCHEMA, TIMESTAMP_FIELD, field_numb
 STORE_PATH = Path(__file__).with_name("schema_store.py")
 _FILE = "skysweep/Telemetry.proto"
 # The schema of each channel the writer declares, by schema name.
-CHANNEL_CLASSES: tuple[Any, ...] = (FrameTransform, PoseInFrame, LocationFix, SceneUpdate, GeoJSON)
+CHANNEL_CLASSES: tuple[Any, ...] = (FrameTransform, LocationFix, SceneUpdate, GeoJSON)
 # The messages the writer encodes itself, whose field numbers it needs.
 ENCODED_CLASSES: tuple[Any, ...] = (
     *CHANNEL_CLASSES,

@@ -1,6 +1,6 @@
 """The protobuf wire format and MCAP Message records of a flight MCAP, built in bulk with numpy.
 
-The per-row messages (/tf, /pose, /gps, /telemetry; `sim.log.mcap.messages`) have a fixed
+The per-row messages (/tf, /gps, /telemetry; `sim.log.mcap.messages`) have a fixed
 layout: constant strings and doubles, plus a Timestamp. They are encoded here for a whole block
 of rows at once with numpy (protobuf encoding spec,
 https://protobuf.dev/programming-guides/encoding/): a fixed part (a byte `Template` with the

@@ -42,10 +42,10 @@ def test_chunks_stay_within_the_chunk_size(tmp_path):
     with open(p, "rb") as f:
         s = make_reader(f).get_summary()
     sizes = [ci.uncompressed_size for ci in s.chunk_indexes]
-    assert max(sizes) <= size and len(sizes) >= 1500 * 600 // size
-    assert sum(s.statistics.channel_message_counts.values()) == 4 * 1500 + 2
+    assert max(sizes) <= size and len(sizes) >= 1500 * 400 // size
+    assert sum(s.statistics.channel_message_counts.values()) == 3 * 1500 + 2
     assert_same_log(log, read_flight_mcap(p))
-    # a block bigger than a chunk (one row of ~700 bytes against 100) makes a chunk of its own
+    # a block bigger than a chunk (one row of ~530 bytes against 100) makes a chunk of its own
     q = tmp_path / "tiny.mcap"
     with FlightMcapWriter(q, chunk_size=100) as w:
         w.add_log(make_log(5))

@@ -19,7 +19,7 @@ from google.protobuf import descriptor_pb2
 
 from sim.gis_export import MAP_PATH_TOLERANCE_M, escape, map_path_xyz, map_plan_doc
 from sim.log.mcap import schema_store, schemas
-from sim.log.mcap.messages import FIX_TEMPLATE, POSE_TEMPLATE, TELEMETRY_TEMPLATE, TF_TEMPLATE
+from sim.log.mcap.messages import FIX_TEMPLATE, TELEMETRY_TEMPLATE, TF_TEMPLATE
 from sim.log.mcap.wire import (
     encode_rows,
     pb_double,
@@ -116,7 +116,6 @@ def test_bulk_records_are_the_record_by_record_ones():
     n = len(t)
     seq = np.arange(n) + 2**32 - 5  # wraps at 2^32
     vals = {tpl: rng.normal(size=(n, len(tpl.slots))) for tpl in (TF_TEMPLATE, TELEMETRY_TEMPLATE)}
-    vals[POSE_TEMPLATE] = vals[TF_TEMPLATE]
     vals[FIX_TEMPLATE] = rng.normal(size=(n, 3))
     msgs = [(k + 1, tpl, v) for k, (tpl, v) in enumerate(vals.items())]
     blk = encode_rows(t, seq, msgs)
@@ -136,7 +135,7 @@ def test_bulk_records_are_the_record_by_record_ones():
     assert blk.size == pos
     assert blk.row_end.tolist() == ends
     assert [o.tolist() for o in blk.offsets] == offs
-    assert blk.channels == (1, 2, 3, 4)
+    assert blk.channels == (1, 2, 3)
 
 
 def test_the_map_path_is_the_plans_path_within_its_tolerance():

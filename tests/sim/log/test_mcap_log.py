@@ -89,13 +89,12 @@ def test_channels_schemas_metadata_attachments(tmp_path):
     info = read_flight_mcap_info(p)
     assert info.topics == {
         "/tf": "foxglove.FrameTransform",
-        "/pose": "foxglove.PoseInFrame",
         "/gps": "foxglove.LocationFix",
         "/telemetry": "skysweep.Telemetry",
         "/scene": "foxglove.SceneUpdate",
         "/geojson": "foxglove.GeoJSON",
     }
-    for t in ("/tf", "/pose", "/gps", "/telemetry"):
+    for t in ("/tf", "/gps", "/telemetry"):
         assert info.message_counts[t] == 50
     assert info.message_counts["/scene"] == 2  # static part at open, full scene at close
     assert info.message_counts["/geojson"] == 0  # no GeoJSON given
@@ -126,7 +125,6 @@ def test_display_channels_carry_the_pose(tmp_path):
     write_flight_mcap(p, log, origin=(48.0, 11.0, 500.0))
     tfs = _decoded(p, "/tf")
     gps = _decoded(p, "/gps")
-    poses = _decoded(p, "/pose")
     tel = _decoded(p, "/telemetry")
     i = 13
     t, tf = tfs[i]
@@ -141,7 +139,6 @@ def test_display_channels_carry_the_pose(tmp_path):
     )
     q = attitude_quaternion(log.roll_rad[i], log.pitch_rad[i], log.yaw_rad[i])[0]
     assert [tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w] == pytest.approx(q)
-    assert poses[i][1].pose.position.x == log.x_m[i]
     fix = gps[i][1]
     assert (fix.latitude, fix.longitude) == (log.lat_deg[i], log.lon_deg[i])
     assert fix.altitude == pytest.approx(500.0 + log.z_m[i])
@@ -341,8 +338,6 @@ def _raw(path, topic):
 def test_hand_encoded_messages_parse_as_the_protobuf_ones(tmp_path):
     from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
     from foxglove_schemas_protobuf.LocationFix_pb2 import LocationFix
-    from foxglove_schemas_protobuf.Pose_pb2 import Pose
-    from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
     from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
     from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
     from google.protobuf.timestamp_pb2 import Timestamp
@@ -369,7 +364,7 @@ def test_hand_encoded_messages_parse_as_the_protobuf_ones(tmp_path):
     p = tmp_path / "f.mcap"
     write_flight_mcap(p, log, origin=(48.0, 11.0, 500.0), start_time_ns=0)
     q = attitude_quaternion(log.roll_rad, log.pitch_rad, log.yaw_rad)
-    raw = {topic: _raw(p, topic) for topic in ("/tf", "/pose", "/gps", "/telemetry")}
+    raw = {topic: _raw(p, topic) for topic in ("/tf", "/gps", "/telemetry")}
     for i, ti in enumerate(t.tolist()):
         st = Timestamp(seconds=ti // 10**9, nanos=ti % 10**9)
         tr = Vector3(x=log.x_m[i], y=log.y_m[i], z=log.z_m[i])
@@ -381,9 +376,6 @@ def test_hand_encoded_messages_parse_as_the_protobuf_ones(tmp_path):
                 child_frame_id="aircraft",
                 translation=tr,
                 rotation=rot,
-            ),
-            "/pose": PoseInFrame(
-                timestamp=st, frame_id="world", pose=Pose(position=tr, orientation=rot)
             ),
             "/gps": LocationFix(
                 timestamp=st,
@@ -441,12 +433,12 @@ def test_file_passes_the_mcap_readers_crc_and_index_checks(tmp_path):
         w.add_log(log)
     with open(p, "rb") as f:
         recs = list(NonSeekingReader(f, validate_crcs=True).iter_messages())
-    assert len(recs) == 4 * 700 + 2
+    assert len(recs) == 3 * 700 + 2
     with open(p, "rb") as f:
         r = make_reader(f)
         s = r.get_summary()
         assert s.statistics.chunk_count == len(s.chunk_indexes) > 5
-        assert s.statistics.message_count == 4 * 700 + 2
+        assert s.statistics.message_count == 3 * 700 + 2
         utc = log.t_ns + DEFAULT_START_TIME_NS
         assert s.statistics.message_start_time == utc[0]
         assert s.statistics.message_end_time == utc[-1]
@@ -479,7 +471,7 @@ def test_file_passes_the_mcap_readers_crc_and_index_checks(tmp_path):
                 op, _, cid, _, lt = struct.unpack_from("<BQHIQ", raw, o)
                 assert (op, cid, lt) == (0x05, ch, t)
                 n_entries += 1
-    assert n_entries == 4 * 700 + 2
+    assert n_entries == 3 * 700 + 2
 
 
 def test_reads_canonical_protobuf_telemetry(tmp_path):
@@ -587,7 +579,6 @@ def test_every_channel_decodes_and_the_bulk_parts_are_what_protobuf_and_json_wri
     from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
     from foxglove_schemas_protobuf.GeoJSON_pb2 import GeoJSON
     from foxglove_schemas_protobuf.LocationFix_pb2 import LocationFix
-    from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
     from mcap_protobuf.decoder import DecoderFactory
     from mcap_protobuf.schema import build_file_descriptor_set
 
@@ -619,7 +610,6 @@ def test_every_channel_decodes_and_the_bulk_parts_are_what_protobuf_and_json_wri
     )
     want_schema = {
         "/tf": build_file_descriptor_set(FrameTransform).SerializeToString(),
-        "/pose": build_file_descriptor_set(PoseInFrame).SerializeToString(),
         "/gps": build_file_descriptor_set(LocationFix).SerializeToString(),
         "/telemetry": telemetry_descriptor_set(),
         "/scene": build_file_descriptor_set(SceneUpdate).SerializeToString(),
@@ -639,7 +629,6 @@ def test_every_channel_decodes_and_the_bulk_parts_are_what_protobuf_and_json_wri
                 assert decoded.geojson == want
     assert counts == {
         "/tf": 120,
-        "/pose": 120,
         "/gps": 120,
         "/telemetry": 120,
         "/scene": 2,
