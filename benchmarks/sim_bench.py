@@ -25,10 +25,11 @@ varies by up to 30 % from one worker to the next on this 2-core machine).
   a reference tree without those options writes it as its own `run` did, map files and
   all): write time against the flight's own wall time. Target: <= 10 %, checked twice: for
   the process's first log (what a lone `run` pays, the MCAP stack's imports and the first
-  touch of its memory included, ~10 ms once a process) and for the same log written again in
-  the process (what each later flight of a sweep worker pays). Also printed: again with the
-  map files (`run --figures`), and the rows alone (the plan's geometry, the map and the GIS
-  files left out);
+  touch of its memory included, ~7 ms once a process) and for the same log written again in
+  the process (what each later flight of a sweep worker pays). Also printed: the part of the
+  first that is its imports (the modules the first log imported, imported again in a fresh
+  worker after the flight's own imports), again with the map files (`run --figures`), and
+  the rows alone (the plan's geometry, the map and the GIS files left out);
 - `skysweep run scenarios/demo.yaml` end to end in a worker pinned to one core, timed from the
   worker's start (the interpreter started; imports included, from bytecode compiled beforehand
   as an installed package's is: with PYTHONDONTWRITEBYTECODE=1, which this machine sets, every
@@ -50,6 +51,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import importlib
 import inspect
 import io
 import json
@@ -67,6 +69,7 @@ ROOT = Path(__file__).resolve().parent.parent
 DEMO = ROOT / "scenarios" / "demo.yaml"
 N_COMPARISON_RUNS = 2400  # reports/thesis/5.5.md: 400 variants x 2 settings x 3 methods
 CLOCK_VAR = "SIM_BENCH_CLOCK"
+MODULES_VAR = "SIM_BENCH_MODULES"  # the log_imports worker's modules, comma-separated
 
 
 def clock() -> float:
@@ -116,8 +119,27 @@ def as_run_options(write_flight_log, plan_json: str) -> dict:
     return as_run
 
 
+# what a process has imported when its first flight is flown and it writes the log: the modules
+# `closed_loop_and_log` (and `run`) import, not those the log's writer imports
+FLIGHT_MODULES = (
+    "planner.plan",
+    "sim.flight.autopilot.x8",
+    "sim.flight.jsbsim_plant",
+    "sim.flight.loop",
+    "sim.log.plan_io",
+    "sim.pipeline",
+    "sim.scenario",
+)
+
+
+def flight_imports() -> None:
+    for name in FLIGHT_MODULES:
+        importlib.import_module(name)
+
+
 def closed_loop_and_log(sim_s: float) -> dict:
     """The closed loop on the demo plan, then its log written to MCAP."""
+    flight_imports()
     from planner.plan import plan
     from sim.flight.autopilot.x8 import params_for
     from sim.flight.jsbsim_plant import JSBSimPlant
@@ -145,9 +167,11 @@ def closed_loop_and_log(sim_s: float) -> dict:
         text = write_plan_doc(doc, Path(d) / "plan.json")
         as_run = as_run_options(write_flight_log, text)
         path = Path(d) / "flight.mcap"
+        imported = set(sys.modules)
         t0 = clock()
         write_flight_log(path, scn, res.log, doc, **as_run)
         log_s = clock() - t0
+        log_modules = [m for m in sys.modules if m not in imported]  # in the order imported
         size = path.stat().st_size
         # the same again: what each later flight of a process (a sweep worker's) pays, the
         # imports and the git revision done
@@ -175,7 +199,20 @@ def closed_loop_and_log(sim_s: float) -> dict:
         "log_maps_s": maps_s,
         "log_rows_s": rows_s,
         "log_mb": size / 1e6,
+        "log_modules": log_modules,
     }
+
+
+def log_imports_worker(_arg: float) -> dict:
+    """The modules a process's first log imported (`closed_loop_and_log`'s `log_modules`, in
+    MODULES_VAR), imported in a fresh worker that has done the flight's imports: that part of
+    the first log's time, once a process."""
+    flight_imports()
+    names = [m for m in os.environ.get(MODULES_VAR, "").split(",") if m]
+    t0 = clock()
+    for name in names:
+        importlib.import_module(name)
+    return {"time_s": clock() - t0, "modules": len(names)}
 
 
 def reset_cost(_sim_s: float) -> dict:
@@ -278,7 +315,13 @@ def rates_worker(guidance_hz: float) -> dict:
     }
 
 
-WORKERS = {"speed": speed_worker, "run": run_worker, "sweep": sweep_worker, "rates": rates_worker}
+WORKERS = {
+    "speed": speed_worker,
+    "log_imports": log_imports_worker,
+    "run": run_worker,
+    "sweep": sweep_worker,
+    "rates": rates_worker,
+}
 
 
 # ---------------------------------------------------------------------------- driver side
@@ -305,9 +348,12 @@ def warm_bytecode(tree: Path) -> None:
     )
 
 
-def measure(tree: Path, worker: str, arg: float, clock_name: str, cold: bool = False) -> dict:
-    """One worker process on `tree`'s code, timing with `clock_name`; its JSON answer."""
-    env = worker_env(tree, clock_name, cold)
+def measure(
+    tree: Path, worker: str, arg: float, clock_name: str, cold: bool = False, **extra_env: str
+) -> dict:
+    """One worker process on `tree`'s code, timing with `clock_name` (and `extra_env` in its
+    environment); its JSON answer."""
+    env = {**worker_env(tree, clock_name, cold), **extra_env}
     out = subprocess.run(
         [sys.executable, str(Path(__file__).resolve()), "--worker", worker, str(arg)],
         env=env,
@@ -388,6 +434,11 @@ def print_speed(label: str, samples: list[dict], unit: str) -> dict[str, float]:
         f"  {'MCAP log of that flight':40s} {loop['rows']:7d} rows "
         f"{min(s['loop']['log_s'] for s in samples):7.3f} s {unit} "
         f"{loop['log_mb']:6.2f} MB  ({100 * log:.1f} % of the flight's {unit} time)"
+    )
+    imports = min(samples, key=lambda s: s["log_imports"]["time_s"])["log_imports"]
+    print(
+        f"    {'of the first: its imports (' + str(imports['modules']) + ' modules, alone)':46s} "
+        f"{imports['time_s']:7.3f} s {unit}  ({100 * imports['time_s'] / loop['time_s']:.1f} %)"
     )
     for key, what in (
         ("log_again_s", "the same log again (a process's later flights)"),
@@ -485,7 +536,12 @@ def main(argv: list[str] | None = None) -> None:
         with_figures: dict[str, list[dict]] = {k: [] for k in trees}
         for _ in range(max(1, args.repeat)):
             for label, tree in trees.items():  # alternating: the same machine state for both
-                speed[label].append(measure(tree, "speed", args.sim_s, args.clock, args.cold))
+                sample = measure(tree, "speed", args.sim_s, args.clock, args.cold)
+                modules = ",".join(sample["loop"]["log_modules"])
+                sample["log_imports"] = measure(
+                    tree, "log_imports", 0.0, args.clock, args.cold, **{MODULES_VAR: modules}
+                )
+                speed[label].append(sample)
                 runs[label].append(measure(tree, "run", 0.0, args.clock, args.cold))
                 with_figures[label].append(measure(tree, "run", 1.0, args.clock, args.cold))
         figures: dict[str, dict[str, float]] = {}
