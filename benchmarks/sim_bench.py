@@ -63,6 +63,7 @@ import tarfile
 import tempfile
 import time
 from pathlib import Path
+from statistics import median
 
 RATE_HZ = 120.0
 ROOT = Path(__file__).resolve().parent.parent
@@ -393,11 +394,6 @@ def later_log_share(sample: dict) -> float:
     """The same for the process's next log of that flight: what each further flight of a
     sweep worker pays, the log's imports and first memory paid."""
     return sample["loop"].get("log_again_s", math.nan) / sample["loop"]["time_s"]
-
-
-def median(values: list[float]) -> float:
-    v = sorted(values)
-    return 0.5 * (v[(len(v) - 1) // 2] + v[len(v) // 2])
 
 
 def print_speed(label: str, samples: list[dict], unit: str) -> dict[str, float]:

@@ -124,13 +124,10 @@ def measure_tree(label: str, tree: Path, sim_s: float) -> dict[str, int]:
             cwd=tree,
             check=True,
         )
-        jobs = {
-            (m, k): (m, k)
-            for m, k in (("bare", 1), ("bare", 2), ("fly", 1), ("fly", 2), ("log", 0))
-        }
-        jobs.update({("log", 1): ("log", 1), ("log", 2): ("log", 2)})
+        # (mode, k): the figures are differences of these
+        jobs = [("bare", 1), ("bare", 2), ("fly", 1), ("fly", 2)] + [("log", k) for k in range(3)]
         with ThreadPoolExecutor(max_workers=2) as pool:
-            futs = {key: pool.submit(count, tree, pk, m, k, sim_s) for key, (m, k) in jobs.items()}
+            futs = {(m, k): pool.submit(count, tree, pk, m, k, sim_s) for m, k in jobs}
             n = {key: f.result() for key, f in futs.items()}
     figs = {
         "bare": n[("bare", 2)] - n[("bare", 1)],

@@ -218,12 +218,20 @@ class Trajectory:
         """Track positions no more than `step_m` apart, both ends and every primitive start."""
         if step_m <= 0:
             raise ValueError("step_m must be positive")
-        pieces = []
-        for i, p in enumerate(self.primitives):
-            n = max(1, int(np.ceil(p.length_m / step_m)))
-            pieces.append(self.s_start_m[i] + np.linspace(0.0, p.length_m, n, endpoint=False))
-        pieces.append(np.array([self.length_m]))
-        return np.concatenate(pieces)
+        lengths = self._lengths()
+        return self._split_s(lengths, np.maximum(1, np.ceil(lengths / step_m)).astype(int))
+
+    def _lengths(self) -> np.ndarray:
+        return np.array([p.length_m for p in self.primitives], dtype=float)
+
+    def _split_s(self, lengths: np.ndarray, n: np.ndarray) -> np.ndarray:
+        """The track positions cutting primitive i (of length `lengths[i]`) into `n[i]` equal
+        parts, k L / n from its start for k < n, then the track's end."""
+        first = np.repeat(np.cumsum(n) - n, n)  # each position's first of its primitive
+        prim = np.repeat(np.arange(len(n)), n)
+        k = np.arange(first.shape[0]) - first
+        s = self.s_start_m[prim] + k * (lengths / n)[prim]
+        return np.concatenate([s, [self.length_m]])
 
     def chord_s(self, tolerance_m: float) -> np.ndarray:
         """Increasing track positions, both ends, every primitive start and altitude knot among
@@ -237,14 +245,11 @@ class Trajectory:
         if not (np.isfinite(tolerance_m) and tolerance_m > 0):
             raise ValueError(f"tolerance_m must be a positive number, got {tolerance_m!r}")
         _, _, _, k0, sharp = self._params()
-        lengths = np.diff(self.s_start_m)
+        lengths = self._lengths()
         k_max = np.maximum(np.abs(k0), np.abs(k0 + sharp * lengths))
         n = np.maximum(1, np.ceil(lengths * np.sqrt(k_max / (8.0 * tolerance_m)))).astype(int)
-        first = np.repeat(np.cumsum(n) - n, n)
-        prim = np.repeat(np.arange(len(n)), n)
-        s = self.s_start_m[prim] + lengths[prim] * (np.arange(first.shape[0]) - first) / n[prim]
         knots = self.alt_s_m[(self.alt_s_m > 0.0) & (self.alt_s_m < self.length_m)]
-        s = np.sort(np.concatenate([s, knots, [self.length_m]]))
+        s = np.sort(np.concatenate([self._split_s(lengths, n), knots]))
         return s[np.concatenate([[True], np.diff(s) > 0.0])]
 
     def sample(self, step_m: float) -> TrajectorySamples:

@@ -35,11 +35,11 @@ once encoded in bulk). What is sent twice is encoded once: the static /scene ent
 obstacles, plan) at open, re-sent at close before the track and footprints
 (`sim.log.mcap.scene.scene_update_bytes`), and each /geojson feature, joined into the compact
 JSON of the collection (`_collection_json`, the text json.dumps gives). Measured by
-`benchmarks/mcap_bench.py`: ~4-6 ms per 1000 rows for a whole log, 13-17x the protobuf-object
-+ `mcap.Writer` implementation in the same run; a 14 000-row demo flight writes in ~0.07 s.
+`benchmarks/mcap_bench.py`: ~2.5 ms per 1000 rows for a whole log, ~19x the protobuf-object
++ `mcap.Writer` implementation in the same run; a 14 000-row demo flight writes in ~0.03 s.
 
 Incremental writing: `FlightMcapWriter` is a context manager; rows go in with `add_sample` (one
-row) or `add_rows` (a chunk); they are buffered until a chunk's worth (~1 MiB, ~1500 rows) is
+row) or `add_rows` (a chunk); they are buffered until a chunk's worth (~1 MiB, ~2000 rows) is
 there, then encoded and written to the file (and flushed to the OS) as one chunk.
 `close()` runs on leaving the `with` block whatever happened, KeyboardInterrupt included, writes
 the buffered rows, the summary, and renames its temporary file over `path`, so an interrupted
@@ -174,7 +174,7 @@ class FlightMcapWriter:
         w.set_footprints(result.footprints_xy)     # optional, any time before close
         w.add_geojson_features(gap_features)       # optional, any time before close
 
-    Rows are buffered until a chunk's worth (`chunk_size` bytes uncompressed, ~1500 rows, 75 s
+    Rows are buffered until a chunk's worth (`chunk_size` bytes uncompressed, ~2000 rows, 100 s
     at 20 Hz) is there, then encoded in one block and written as a chunk: the file gets its
     rows a chunk at a time whatever the buffering, and a block's encoding costs a fixed ~0.3
     ms, so it is paid once a chunk; `close` writes all.
