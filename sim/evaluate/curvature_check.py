@@ -3,7 +3,9 @@
 Independent of `planner.curves.clothoid` and `planner.curves.ccturns`: positions along a
 clothoid (curvature k0 + sigma u, heading psi0 + k0 u + sigma u^2 / 2) by composite Simpson
 integration of (cos psi, sin psi) on a grid of at most `SIMPSON_STEP_M` (error of order
-L h^4 max|d^4 cos psi / du^4|, below a nanometre for the ramps of a turn).
+L h^4 max|d^4 cos psi / du^4|, below a nanometre for the ramps of a turn): a point alone
+(`clothoid_ends`) integrated from the clothoid's start, the samples along it
+(`clothoid_points`) step after step, each step's integral added to the last point's.
 
 The continuity check (for plans of continuous-curvature turns, `planner.turns: continuous`;
 plans of Dubins turns step their curvature by design and are not asked): at every joint the
@@ -67,6 +69,50 @@ def clothoid_ends(x0, y0, p0, k0, sigma, u) -> tuple[np.ndarray, np.ndarray, np.
         x[j] = x0[j] + h * (w @ np.cos(psi))
         y[j] = y0[j] + h * (w @ np.sin(psi))
     return x, y, p0 + u * (k0 + 0.5 * sigma * u)
+
+
+def clothoid_points(
+    x0: np.ndarray,
+    y0: np.ndarray,
+    p0: np.ndarray,
+    k0: np.ndarray,
+    sigma: np.ndarray,
+    length_m: np.ndarray,
+    n_steps: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(x, y) at u = j length_m / n_steps, j = 0 .. n_steps, along each clothoid (1-D arrays,
+    one entry a clothoid; n_steps >= 1): the points of every clothoid in turn, n_steps + 1 of
+    them, both ends included. Every step is integrated by Simpson's rule on 2 q panels of at
+    most `SIMPSON_STEP_M` (q the same for all steps: the one the longest step needs) and the
+    points are the running sums of the steps: the work is the clothoids' length over
+    `SIMPSON_STEP_M`, not that times the number of points (`clothoid_ends` of every point)."""
+    n = np.asarray(n_steps, dtype=np.int64)
+    if n.size == 0:
+        return np.zeros(0), np.zeros(0)
+    if np.any(n < 1):
+        raise ValueError("every clothoid needs at least one step")
+    owner = np.repeat(np.arange(n.size), n)  # the clothoid of each step
+    first = np.cumsum(n) - n  # its first step's index
+    j = np.arange(owner.size) - first[owner]
+    d = (length_m / n)[owner]  # the step's length
+    q = max(1, math.ceil(float(np.max(np.abs(d))) / (2.0 * SIMPSON_STEP_M)))
+    w = np.ones(2 * q + 1)
+    w[1:-1:2], w[2:-1:2] = 4.0, 2.0
+    u = (j[:, None] + np.linspace(0.0, 1.0, 2 * q + 1)[None, :]) * d[:, None]  # (steps, 2q+1)
+    psi = p0[owner, None] + u * (k0[owner, None] + 0.5 * sigma[owner, None] * u)
+    h = d / (2 * q) / 3.0
+    steps = np.stack([h * (np.cos(psi) @ w), h * (np.sin(psi) @ w)])  # (2, steps)
+    # running sums within each clothoid: a zero before each clothoid's first step, then the
+    # cumulative sum minus the sum before that clothoid
+    total = np.cumsum(steps, axis=1)
+    before = np.concatenate([np.zeros((2, 1)), total], axis=1)[:, first]  # (2, clothoids)
+    pts_owner = np.repeat(np.arange(n.size), n + 1)
+    at = np.arange(pts_owner.size) - (first + np.arange(n.size))[pts_owner]  # j of each point
+    step_end = first[pts_owner] + at - 1  # the cumulative sum through step j - 1
+    run = np.where(at > 0, total[:, np.maximum(step_end, 0)], 0.0) - np.where(
+        at > 0, before[:, pts_owner], 0.0
+    )
+    return x0[pts_owner] + run[0], y0[pts_owner] + run[1]
 
 
 def rate_limit_1pm2(airspeed_mps: float, roll_rate_max_rad_s: float) -> float:

@@ -52,7 +52,12 @@ from shapely.geometry import Polygon
 from planner.curves.trajectory import Trajectory
 from planner.mission import Mission, Obstacle
 from sim.errors import UserError
-from sim.evaluate.curvature_check import check_continuity, clothoid_ends, rate_limit_1pm2
+from sim.evaluate.curvature_check import (
+    check_continuity,
+    clothoid_ends,
+    clothoid_points,
+    rate_limit_1pm2,
+)
 from sim.evaluate.load_check import (
     check_load_factor,
     max_vertical_curvature_1pm,
@@ -141,7 +146,8 @@ def _ends(x0, y0, p0, k, L, sig=None) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 
 def _samples(x0, y0, p0, k, L, step_m: float, sig):
-    """Points every <= step_m along every primitive (both ends included), own formulas."""
+    """Points every <= step_m along every primitive (both ends included), own formulas: lines
+    and arcs in closed form, clothoids stepwise (`curvature_check.clothoid_points`)."""
     n = np.maximum(1, np.ceil(L / step_m).astype(np.int64))
     owner = np.repeat(np.arange(len(L)), n)
     first = np.concatenate([[0], np.cumsum(n)[:-1]])
@@ -150,8 +156,19 @@ def _samples(x0, y0, p0, k, L, step_m: float, sig):
     # the last point of the last primitive
     owner = np.concatenate([owner, [len(L) - 1]])
     u = np.concatenate([u, [L[-1]]])
-    kk, pp = k[owner], p0[owner]
-    x, y, _ = _ends(x0[owner], y0[owner], pp, kk, u, sig[owner])
+    x, y, _ = _ends(x0[owner], y0[owner], p0[owner], k[owner], u)  # clothoids: below
+    spiral = np.flatnonzero(sig != 0.0)
+    if spiral.size:
+        i = spiral
+        cx, cy = clothoid_points(x0[i], y0[i], p0[i], k[i], sig[i], L[i], n[i])
+        # each clothoid's n + 1 points but its end (the next primitive's start), in the order
+        # of the samples; the end too where the clothoid is the last primitive
+        keep = np.ones(cx.size, dtype=bool)
+        keep[np.cumsum(n[i] + 1) - 1] = False
+        on_spiral = sig[owner[:-1]] != 0.0
+        x[:-1][on_spiral], y[:-1][on_spiral] = cx[keep], cy[keep]
+        if sig[-1] != 0.0:
+            x[-1], y[-1] = cx[-1], cy[-1]
     s = np.concatenate([[0.0], np.cumsum(L)])[owner] + u
     return s, x, y
 

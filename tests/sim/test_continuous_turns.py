@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy.special
 import shapely
 from shapely.geometry import LineString
 
@@ -20,7 +21,7 @@ from planner.curves.trajectory import Primitive, Trajectory
 from planner.mission import Airframe, CameraSpec, Mission, PlannerOptions
 from planner.plan import plan
 from planner.result import PlanningError
-from sim.evaluate.curvature_check import clothoid_ends
+from sim.evaluate.curvature_check import clothoid_ends, clothoid_points
 from sim.evaluate.plan_check import check_mission_trajectory
 from sim.export_waypoints import plan_waypoints
 from sim.flight.autopilot.autopilot import Autopilot
@@ -149,6 +150,48 @@ def test_the_checks_clothoid_integration_agrees_with_the_planners() -> None:
     ex, ey, eh = p.pose_at(np.array([20.0, 7.0]))
     assert np.allclose(x, ex, atol=1e-9) and np.allclose(y, ey, atol=1e-9)
     assert np.allclose(h, eh, atol=1e-15)
+
+
+def _one(*values: float) -> tuple[np.ndarray, ...]:
+    return tuple(np.array([v]) for v in values)
+
+
+def test_the_checks_stepwise_clothoid_points_are_fresnels() -> None:
+    # from a straight line (k0 = 0): x = a C(u / a), y = a S(u / a), a = sqrt(pi / sigma)
+    sigma = 2e-3
+    a = math.sqrt(math.pi / sigma)
+    u = np.linspace(0.0, 30.0, 301)
+    s_ref, c_ref = scipy.special.fresnel(u / a)
+    x, y = clothoid_points(*_one(0.0, 0.0, 0.0, 0.0, sigma, 30.0), np.array([300]))
+    assert x.shape == y.shape == (301,)
+    assert np.max(np.abs(x - a * c_ref)) < 1e-9 and np.max(np.abs(y - a * s_ref)) < 1e-9
+    # one step of 30 m: Simpson on 300 panels of 0.05 m, the same end
+    x1, y1 = clothoid_points(*_one(0.0, 0.0, 0.0, 0.0, sigma, 30.0), np.array([1]))
+    assert x1.shape == (2,) and (x1[0], y1[0]) == (0.0, 0.0)
+    assert abs(x1[1] - a * c_ref[-1]) < 1e-9 and abs(y1[1] - a * s_ref[-1]) < 1e-9
+    # sigma = 0: the circle of curvature k0
+    x, y = clothoid_points(*_one(5.0, -2.0, 0.4, 1 / 40, 0.0, 50.0), np.array([7]))
+    uc = np.linspace(0.0, 50.0, 8)
+    assert np.allclose(x, 5.0 + 40.0 * (np.sin(0.4 + uc / 40) - math.sin(0.4)), atol=1e-9)
+    assert np.allclose(y, -2.0 - 40.0 * (np.cos(0.4 + uc / 40) - math.cos(0.4)), atol=1e-9)
+
+
+def test_the_checks_stepwise_clothoid_points_are_its_pointwise_integrals() -> None:
+    x0, y0 = np.array([3.0, -100.0, 0.5]), np.array([4.0, 20.0, 0.0])
+    p0, k0 = np.array([1.1, -2.0, 3.0]), np.array([-0.01, 0.025, 0.0])
+    sigma, length = np.array([2e-3, -1.5e-3, 4e-4]), np.array([20.0, 16.7, 0.9])
+    n = np.array([200, 167, 3])
+    x, y = clothoid_points(x0, y0, p0, k0, sigma, length, n)
+    assert x.shape == (int(np.sum(n + 1)),)
+    start = np.cumsum(n + 1) - (n + 1)
+    assert np.array_equal(x[start], x0) and np.array_equal(y[start], y0)
+    for i in range(3):
+        u = np.linspace(0.0, length[i], n[i] + 1)
+        ex, ey, _ = clothoid_ends(x0[i], y0[i], p0[i], k0[i], sigma[i], u)
+        got = slice(start[i], start[i] + n[i] + 1)
+        assert np.max(np.abs(x[got] - ex)) < 1e-10 and np.max(np.abs(y[got] - ey)) < 1e-10
+    with pytest.raises(ValueError, match="at least one step"):
+        clothoid_points(x0, y0, p0, k0, sigma, length, np.array([2, 0, 1]))
 
 
 def test_path_manager_projects_onto_a_clothoid() -> None:
