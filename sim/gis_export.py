@@ -37,7 +37,7 @@ from shapely.geometry.polygon import orient
 from planner.geometry.terrain import Terrain
 from sim.atomic import write_text
 from sim.geo.geodesy import Origin, check_origin, enu_to_geodetic_formulas
-from sim.log.fixed_json import fixed_point_positions
+from sim.log.fixed_json import fixed_point_positions, round_half_even
 from sim.log.plan_io import trajectory_from_dict
 from sim.scenario.model import Scenario
 
@@ -131,26 +131,6 @@ def escape(text: str) -> str:
     html.escape(quote=False) do; their imports, urllib and http or html.entities, cost a
     few ms at every process's first flight log)."""
     return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
-
-
-def round_half_even(values: np.ndarray, ndigits: int) -> np.ndarray:
-    """`round(float(v), ndigits)` of every value, in numpy: the same doubles.
-
-    Python's round takes the integer nearest to v 10^n (the exact product; ties to even), then
-    the double nearest to that integer / 10^n. Here the product is a double, within half an
-    ulp of the exact one, so its nearest integer is the same one unless it lies within an ulp
-    of a half; the division by the exact 10^n is correctly rounded. The few values that near a
-    half (or too large for the shortcut) go through Python's round itself."""
-    v = np.asarray(values, dtype=float)
-    scale = 10.0**ndigits
-    with np.errstate(over="ignore", invalid="ignore"):
-        y = v * scale
-        out = np.rint(y) / scale
-        near_half = np.abs(y - np.floor(y) - 0.5) <= 2.0 * np.spacing(np.abs(y))
-        safe = (np.abs(y) < 2.0**52) & ~near_half
-    for i in np.flatnonzero(~safe).tolist():
-        out[i] = round(float(v[i]), ndigits)
-    return out
 
 
 def ring_lonlat(xy: XY, origin: Origin, clockwise: bool = False) -> list[list[float]]:

@@ -1,4 +1,9 @@
-"""Long arrays of rounded numbers as JSON text, written by numpy rather than number by number.
+"""Long arrays of rounded numbers, rounded and written as JSON text by numpy rather than number by
+number.
+
+`round_half_even` rounds a whole array as Python's `round` rounds each number, to the same
+doubles: plan.json's sampled trajectory (`sim.log.plan_io`, 37 000 numbers for the demo, ~50 ms
+number by number) and the map's positions (`sim.gis_export`).
 
 A flight log's map (/geojson, `sim.gis_export.flight_map_features_json`) holds the planned path,
 one [lon, lat, alt] position a metre: 12 000 positions for the demo, whose 37 000 numbers cost
@@ -11,7 +16,7 @@ then `d` decimals, trailing zeros kept), in a few milliseconds.
 
 The text is not json.dumps's (padding, trailing zeros) but reads back as the same numbers:
 `rint(v * 10^d) / 10^d` read as the decimal it prints is the double nearest to it, which is
-the value rounded to `d` decimals (`sim.gis_export.round_half_even`'s), bit for bit; -0.0 reads
+the value rounded to `d` decimals (`round_half_even`'s), bit for bit; -0.0 reads
 back as 0.0 (tests). Values must be finite, and below 2^53 / 10^d in magnitude.
 """
 
@@ -22,6 +27,27 @@ from collections.abc import Sequence
 import numpy as np
 
 _SPACE, _MINUS, _DOT, _ZERO = 32, 45, 46, 48
+
+
+def round_half_even(values: np.ndarray, ndigits: int) -> np.ndarray:
+    """`round(float(v), ndigits)` of every value, in numpy: the same doubles.
+
+    Python's round takes the integer nearest to v 10^n (the exact product; ties to even), then
+    the double nearest to that integer / 10^n. Here the product is a double, within half an
+    ulp of the exact one, so its nearest integer is the same one unless it lies within an ulp
+    of a half; the division by the exact 10^n is correctly rounded. The few values that near a
+    half (or too large for the shortcut) go through Python's round itself."""
+    v = np.asarray(values, dtype=float)
+    scale = 10.0**ndigits
+    with np.errstate(over="ignore", invalid="ignore"):
+        y = v * scale
+        out = np.rint(y) / scale
+        near_half = np.abs(y - np.floor(y) - 0.5) <= 2.0 * np.spacing(np.abs(y))
+        safe = (np.abs(y) < 2.0**52) & ~near_half
+    flat_v, flat_out = v.reshape(-1), out.reshape(-1)  # out is its own: a view of it
+    for i in np.flatnonzero(~safe).tolist():
+        flat_out[i] = round(float(flat_v[i]), ndigits)
+    return out
 
 
 def _column(v: np.ndarray, decimals: int) -> np.ndarray:

@@ -44,6 +44,7 @@ from planner.result import CoveragePlan
 from sim.atomic import write_text
 from sim.errors import UserError
 from sim.inputs import InputFileError, read_bounded
+from sim.log.fixed_json import round_half_even
 from sim.log.plan_strict import MAX_PLAN_BYTES, PlanDocumentError, check_plan_document, loads_plan
 
 SCHEMA = "skysweep.plan/1"
@@ -52,6 +53,12 @@ SCHEMA = "skysweep.plan/1"
 def _r(x: float, nd: int = 6) -> float:
     v = round(float(x), nd)
     return 0.0 if v == 0 else v
+
+
+def _rounded(values: Any, nd: int) -> list[Any]:
+    """`_r` of every number of an array, as nested lists, rounded in bulk
+    (`sim.log.fixed_json.round_half_even`: the same doubles; + 0.0 makes -0.0 0.0)."""
+    return (round_half_even(np.asarray(values, dtype=float), nd) + 0.0).tolist()
 
 
 def _r_known(x: float, nd: int = 6) -> float | None:
@@ -151,10 +158,10 @@ def plan_to_dict(
         },
         "primitives": _primitives(traj, continuous),
         "altitude_profile": {
-            "s_m": [_r(v, 6) for v in traj.alt_s_m],
-            "z_m": [_r(v, 6) for v in traj.alt_z_m],
+            "s_m": _rounded(traj.alt_s_m, 6),
+            "z_m": _rounded(traj.alt_z_m, 6),
         },
-        "trajectory": [[_r(v, 3) for v in row] for row in samples],
+        "trajectory": _rounded(samples, 3),
     }
 
 

@@ -71,6 +71,23 @@ def test_plan_json_carries_the_clothoids_and_reads_back_exactly(cc_plan, dubins_
     assert "turns" not in ddoc and all(len(p) == 7 for p in ddoc["primitives"])
 
 
+def test_plan_json_numbers_are_pythons_round_of_each(cc_plan) -> None:
+    """plan.json's sampled trajectory and altitude profile, rounded in bulk: each number is
+    round(v, n) of its own value (-0.0 written as 0.0), in its place."""
+
+    def each(values, nd):
+        return [0.0 if round(float(v), nd) == 0 else round(float(v), nd) for v in values]
+
+    doc = plan_to_dict(cc_plan)
+    xyz = cc_plan.trajectory.sample(1.0).xyz()
+    # compared as JSON text: -0.0 == 0.0 in Python, not in the text
+    assert json.dumps(doc["trajectory"]) == json.dumps([each(row, 3) for row in xyz])
+    assert all(type(v) is float for row in doc["trajectory"] for v in row)
+    profile = cc_plan.trajectory
+    want = {"s_m": each(profile.alt_s_m, 6), "z_m": each(profile.alt_z_m, 6)}
+    assert json.dumps(doc["altitude_profile"]) == json.dumps(want)
+
+
 def test_strict_reader_refuses_bad_continuous_documents(cc_plan) -> None:
     doc = json.loads(json.dumps(plan_to_dict(cc_plan)))
     bad = copy.deepcopy(doc)

@@ -166,20 +166,3 @@ def test_obstacle_top_stands_on_the_highest_ground_under_it(planned, tmp_path):
     ]
     ground = 0.05 * (-380.0 + 1000.0)
     assert mast["properties"]["top_amsl_m"] == pytest.approx(scn.origin.alt_m + ground + 30.0)
-
-
-def test_round_half_even_gives_python_rounds_doubles_bit_for_bit():
-    """The vectorised round of the map's coordinates (lon/lat to 9 decimals, altitudes to 3)
-    is Python's round(float(v), n) exactly, ties and near-ties included."""
-    from sim.gis_export import round_half_even
-
-    rng = np.random.default_rng(7)
-    near = np.array([0.5, 1.5, 2.5, -0.5, 0.0015, 12.1234567895, -96.13058007949999, 1e300])
-    specials = np.array([0.0, -0.0, -1e-12, np.nan, np.inf, -np.inf])
-    for nd in (3, 9):
-        v = np.concatenate(
-            [rng.uniform(-s, s, 20000) for s in (1e-3, 1.0, 100.0, 180.0, 1e5)] + [near, specials]
-        )
-        got = round_half_even(v, nd)
-        want = np.array([round(float(x), nd) for x in v])
-        assert np.array_equal(got.view(np.int64), want.view(np.int64)), nd

@@ -15,9 +15,8 @@ from sim.gis_export import (
     flight_map_geojson,
     path_feature,
     path_feature_json,
-    round_half_even,
 )
-from sim.log.fixed_json import fixed_point_positions
+from sim.log.fixed_json import fixed_point_positions, round_half_even
 
 
 def _rounded(v: np.ndarray, decimals: tuple[int, ...]) -> np.ndarray:
@@ -94,3 +93,22 @@ def test_path_feature_json_skips_what_path_feature_skips():
     got = json.loads(path_feature_json(xyz, ORIGIN, "flown track", "flown track"))
     assert got == path_feature(xyz, ORIGIN, "flown track", "flown track")
     assert len(got["geometry"]["coordinates"]) == 2
+
+
+def test_round_half_even_gives_python_rounds_doubles_bit_for_bit():
+    """The vectorised round of the map's coordinates (lon/lat to 9 decimals, altitudes to 3)
+    and of plan.json's trajectory (rows of 3) is Python's round(float(v), n) exactly, ties and
+    near-ties included, in arrays of any shape."""
+    rng = np.random.default_rng(7)
+    near = np.array([0.5, 1.5, 2.5, -0.5, 0.0015, 12.1234567895, -96.13058007949999, 1e300])
+    specials = np.array([0.0, -0.0, -1e-12, np.nan, np.inf, -np.inf])
+    for nd in (3, 9):
+        v = np.concatenate(
+            [rng.uniform(-s, s, 20000) for s in (1e-3, 1.0, 100.0, 180.0, 1e5)] + [near, specials]
+        )
+        got = round_half_even(v, nd)
+        want = np.array([round(float(x), nd) for x in v])
+        assert np.array_equal(got.view(np.int64), want.view(np.int64)), nd
+        # rows: the near-ties, rounded one by one, land where they were
+        rows = round_half_even(v.reshape(-1, 2), nd)
+        assert np.array_equal(rows.view(np.int64), want.reshape(-1, 2).view(np.int64)), nd
