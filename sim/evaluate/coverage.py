@@ -19,6 +19,7 @@ multiples of r^2 and exact to a raster cell.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -33,6 +34,7 @@ from planner.mission import CameraSpec, Obstacle
 from sim.evaluate.camera import ground_footprints
 from sim.evaluate.frames import Frames, frames_from_log, frames_from_plan
 from sim.evaluate.raster import (
+    RasterGrid,
     field_polygon,
     field_raster,
     gap_polygons,
@@ -77,7 +79,9 @@ class CoverageResult:
     whose centre is inside the field: field_area_m2 = covered_area_m2 + gap_area_m2.
     gaps: the uncovered parts of the field as unions of raster cells (cell-aligned, so they may
     extend past the field's edge by up to half a cell), largest first; pieces smaller than
-    `min_gap_area_m2` are left out of `gaps` but still counted in gap_area_m2.
+    `min_gap_area_m2` are left out of `gaps` but still counted in gap_area_m2. Built at the
+    first read, from count and in_field (a union of polygons: ~0.03 s for the many gaps of a
+    reference plan, which a sweep's planned coverage never reads).
     count: (ny, nx) int32, number of usable frames that saw each cell; in_field: (ny, nx) bool.
     origin_xy: the raster's lower-left corner (ENU m); cell (j, i) spans
     [x0 + i r, x0 + (i + 1) r] x [y0 + j r, y0 + (j + 1) r].
@@ -89,7 +93,7 @@ class CoverageResult:
     covered_area_m2: float
     field_area_m2: float
     gap_area_m2: float
-    gaps: tuple[Polygon, ...]
+    min_gap_area_m2: float
     count: np.ndarray
     in_field: np.ndarray
     origin_xy: tuple[float, float]
@@ -99,6 +103,12 @@ class CoverageResult:
     footprints_xy: np.ndarray
     frames: Frames
     usable: np.ndarray
+
+    @functools.cached_property
+    def gaps(self) -> tuple[Polygon, ...]:
+        ny, nx = self.in_field.shape
+        grid = RasterGrid(self.origin_xy[0], self.origin_xy[1], self.resolution_m, nx, ny)
+        return gap_polygons(self.in_field & (self.count == 0), grid, self.min_gap_area_m2)
 
 
 def _no_usable_message(
@@ -194,13 +204,12 @@ def evaluate_frames(
     covered = in_field & (count > 0)
     n_cov = int(np.sum(covered))
     cell = r * r
-    gap = in_field & ~covered
     return CoverageResult(
         coverage=n_cov / n_field,
         covered_area_m2=n_cov * cell,
         field_area_m2=n_field * cell,
         gap_area_m2=(n_field - n_cov) * cell,
-        gaps=gap_polygons(gap, grid, settings.min_gap_area_m2),
+        min_gap_area_m2=settings.min_gap_area_m2,
         count=count,
         in_field=in_field,
         origin_xy=(grid.x0, grid.y0),

@@ -74,8 +74,14 @@ def test_straight_level_pass_covers_swath_times_length():
     np.testing.assert_array_equal(col > 0, np.abs(yc - 30.0) <= HALF_ACROSS)
     # Frames 10 m apart with a 18.65 m long footprint: every covered cell seen once or twice.
     assert set(np.unique(res.count[res.count > 0])) <= {1, 2}
-    # Two gaps (south and north strips), exactly the uncovered raster area.
-    assert len(res.gaps) == 2
+    # Two gaps (south and north strips), exactly the uncovered raster area, built at the first
+    # read only (a sweep's planned coverage never reads them), then kept.
+    assert "gaps" not in vars(res)
+    assert len(res.gaps) == 2 and vars(res)["gaps"] is res.gaps
+    south, north = sorted(res.gaps, key=lambda g: g.bounds[1])
+    assert south.bounds[1] == pytest.approx(res.origin_xy[1]) and north.bounds[3] == pytest.approx(
+        res.origin_xy[1] + res.count.shape[0] * RES
+    )
     assert sum(g.area for g in res.gaps) == pytest.approx(res.gap_area_m2)
     assert res.n_frames == 31 and res.n_usable_frames == 31
     assert res.footprints_xy.shape == (31, 4, 2)
