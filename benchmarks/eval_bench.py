@@ -3,7 +3,8 @@ their pinhole form): a lawnmower over a 500 m x 500 m field, 17 passes 30 m apar
 camera fov 74 deg across track (swath 30.1 m), frames at 2 Hz, 0.5 m raster.
 
 Prints wall times (best of 3) for evaluate_log on a synthetic flown log (50 Hz, ideal attitude
-plus seeded noise), evaluate_plan on the trajectory, and evaluate_log with two obstacles next to
+plus seeded noise) and the first read of its gaps (their polygons, built then),
+evaluate_plan on the trajectory, and evaluate_log with two obstacles next to
 the field (occlusion cost). Run: .venv/bin/python benchmarks/eval_bench.py
 """
 
@@ -86,10 +87,14 @@ def main() -> None:
     print(f"swath at {ALT_M:.0f} m: {CAMERA.swath_m(ALT_M):.2f} m, pass spacing {SPACING_M} m")
 
     t_log, res = best_of(lambda: evaluate_log(log, FIELD, CAMERA, trig, CoverageSettings(ALT_M)))
+    t0 = time.perf_counter()
+    gaps = res.gaps  # built at the first read
+    t_gaps = time.perf_counter() - t0
     print(
         f"evaluate_log   : {t_log:6.3f} s  frames {res.n_frames} usable {res.n_usable_frames} "
         f"raster {res.count.shape[1]}x{res.count.shape[0]}  coverage {100 * res.coverage:.3f} % "
-        f"gaps {len(res.gaps)} ({res.gap_area_m2:.1f} m2)"
+        f"gaps {len(gaps)} ({res.gap_area_m2:.1f} m2; their polygons at the first read "
+        f"{t_gaps:.3f} s)"
     )
     t_plan, res_p = best_of(
         lambda: evaluate_plan(traj, AIRSPEED_MPS, FIELD, CAMERA, trig, CoverageSettings(ALT_M))
