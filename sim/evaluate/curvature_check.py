@@ -44,6 +44,7 @@ RATE_REL_TOL = 0.10
 WIND_DECLARED_REL_TOL = 0.03
 _DCHI_RAD = 1e-5  # central-difference step of f(chi)
 _BLOCK = 4096
+_GRID_POINTS = 1 << 18  # Simpson points of `clothoid_points` at once (~2 MB an array)
 _BASE_M = 1.0  # spacing of the samples the Menger curvature is taken over
 
 
@@ -98,10 +99,15 @@ def clothoid_points(
     q = max(1, math.ceil(float(np.max(np.abs(d))) / (2.0 * SIMPSON_STEP_M)))
     w = np.ones(2 * q + 1)
     w[1:-1:2], w[2:-1:2] = 4.0, 2.0
-    u = (j[:, None] + np.linspace(0.0, 1.0, 2 * q + 1)[None, :]) * d[:, None]  # (steps, 2q+1)
-    psi = p0[owner, None] + u * (k0[owner, None] + 0.5 * sigma[owner, None] * u)
-    h = d / (2 * q) / 3.0
-    steps = np.stack([h * (np.cos(psi) @ w), h * (np.sin(psi) @ w)])  # (2, steps)
+    grid = np.linspace(0.0, 1.0, 2 * q + 1)
+    steps = np.empty((2, owner.size))
+    block = max(1, _GRID_POINTS // (2 * q + 1))  # steps at once: the grids stay small
+    for b in range(0, owner.size, block):
+        i, o = slice(b, b + block), owner[b : b + block]
+        u = (j[i, None] + grid[None, :]) * d[i, None]  # (steps, 2q+1)
+        psi = p0[o, None] + u * (k0[o, None] + 0.5 * sigma[o, None] * u)
+        h = d[i] / (2 * q) / 3.0
+        steps[0, i], steps[1, i] = h * (np.cos(psi) @ w), h * (np.sin(psi) @ w)
     # running sums within each clothoid: a zero before each clothoid's first step, then the
     # cumulative sum minus the sum before that clothoid
     total = np.cumsum(steps, axis=1)

@@ -186,6 +186,12 @@ def test_the_checks_stepwise_clothoid_points_are_fresnels() -> None:
     x1, y1 = clothoid_points(*_one(0.0, 0.0, 0.0, 0.0, sigma, 30.0), np.array([1]))
     assert x1.shape == (2,) and (x1[0], y1[0]) == (0.0, 0.0)
     assert abs(x1[1] - a * c_ref[-1]) < 1e-9 and abs(y1[1] - a * s_ref[-1]) < 1e-9
+    # 200 000 steps of 0.05 m, integrated a block of steps at a time: the same Fresnel points
+    x, y = clothoid_points(*_one(0.0, 0.0, 0.0, 0.0, 1e-6, 10_000.0), np.array([200_000]))
+    a6 = math.sqrt(math.pi / 1e-6)
+    at = np.array([0, 1, 87_381, 87_382, 150_000, 200_000])
+    s_ref, c_ref = scipy.special.fresnel(at * 0.05 / a6)
+    assert np.max(np.abs(x[at] - a6 * c_ref)) < 1e-8 and np.max(np.abs(y[at] - a6 * s_ref)) < 1e-8
     # sigma = 0: the circle of curvature k0
     x, y = clothoid_points(*_one(5.0, -2.0, 0.4, 1 / 40, 0.0, 50.0), np.array([7]))
     uc = np.linspace(0.0, 50.0, 8)
