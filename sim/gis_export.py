@@ -138,7 +138,7 @@ def ring_lonlat(xy: XY, origin: Origin, clockwise: bool = False) -> list[list[fl
     ring = orient(Polygon(np.asarray(xy, dtype=float)), sign=-1.0 if clockwise else 1.0)
     pts = np.asarray(ring.exterior.coords, dtype=float)
     lat, lon, _ = enu_to_geodetic_formulas(pts[:, 0], pts[:, 1], np.zeros(len(pts)), origin)
-    out = [[round(float(a), 9), round(float(b), 9)] for a, b in zip(lon, lat, strict=True)]
+    out = np.column_stack([round_half_even(lon, 9), round_half_even(lat, 9)]).tolist()
     out[-1] = list(out[0])
     return out
 

@@ -11,12 +11,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 from shapely.geometry import LinearRing, Polygon
+from shapely.geometry.polygon import orient
 
 from planner.geometry.terrain import Terrain
 from sim.cli import main
 from sim.export import export_plan
-from sim.geo.geodesy import geodetic_to_enu
-from sim.gis_export import GisScene, Zone
+from sim.geo.geodesy import enu_to_geodetic_formulas, geodetic_to_enu
+from sim.gis_export import GisScene, Zone, ring_lonlat
 from sim.log.plan_io import read_plan_json
 from sim.mission_export import export_gis
 from sim.scenario import load_scenario
@@ -166,3 +167,17 @@ def test_obstacle_top_stands_on_the_highest_ground_under_it(planned, tmp_path):
     ]
     ground = 0.05 * (-380.0 + 1000.0)
     assert mast["properties"]["top_amsl_m"] == pytest.approx(scn.origin.alt_m + ground + 30.0)
+
+
+def test_ring_lonlat_is_each_coordinate_rounded_by_python() -> None:
+    """A ring's [lon, lat] are round(v, 9) of each geodetic coordinate (rounded in bulk), the
+    ring counter-clockwise (or clockwise) and closed on its first point exactly."""
+    origin = (-33.8688, 151.2093, 20.0)
+    xy = [(0.0, 0.0), (0.0, 137.3), (251.9, 137.3), (251.9, -12.5)]  # clockwise as given
+    for clockwise in (False, True):
+        ring = ring_lonlat(xy, origin, clockwise=clockwise)
+        pts = np.asarray(orient(Polygon(xy), sign=-1.0 if clockwise else 1.0).exterior.coords)
+        lat, lon, _ = enu_to_geodetic_formulas(pts[:, 0], pts[:, 1], np.zeros(len(pts)), origin)
+        want = [[round(float(a), 9), round(float(b), 9)] for a, b in zip(lon, lat, strict=True)]
+        assert json.dumps(ring[:-1]) == json.dumps(want[:-1]) and ring[-1] == ring[0]
+        assert LinearRing(ring).is_ccw is not clockwise
