@@ -30,8 +30,12 @@ from planner.mission import CameraSpec, Obstacle
 from sim.evaluate.camera import body_to_enu, camera_to_body, ground_footprints
 from sim.evaluate.frames import Frames
 
-# Upper bound on cells tested at once (frames x padded window); bounds memory to ~100 MB.
-CELL_BUDGET = 1 << 21
+# Upper bound on cells tested at once (frames x padded window): each array of a chunk is at most
+# 2 MB (int64), so glibc keeps reusing the same heap memory from chunk to chunk; at 2^21 cells
+# every 16 MB array was a fresh mapping, its pages faulted in anew, and the terrain's ray casts
+# held ~140 MB (fields-hill: 85 000 page faults and 2.8 s an evaluation at 2^21, 17 000 and
+# 1.3-2.2 s at 2^18). The raster is the same whatever the chunks.
+CELL_BUDGET = 1 << 18
 
 
 @dataclass(frozen=True)
