@@ -89,7 +89,7 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     if args.repeat < 1:
         ap.error("--repeat must be at least 1")
-    rows = measure(ROOT if not args.json else Path.cwd(), args.repeat)
+    rows = measure(Path.cwd() if args.json else ROOT, args.repeat)  # a worker runs in its tree
     if args.json:
         print(json.dumps(rows))
         return

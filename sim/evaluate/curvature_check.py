@@ -108,16 +108,11 @@ def clothoid_points(
         psi = p0[o, None] + u * (k0[o, None] + 0.5 * sigma[o, None] * u)
         h = d[i] / (2 * q) / 3.0
         steps[0, i], steps[1, i] = h * (np.cos(psi) @ w), h * (np.sin(psi) @ w)
-    # running sums within each clothoid: a zero before each clothoid's first step, then the
-    # cumulative sum minus the sum before that clothoid
-    total = np.cumsum(steps, axis=1)
-    before = np.concatenate([np.zeros((2, 1)), total], axis=1)[:, first]  # (2, clothoids)
+    # running sums within each clothoid: a zero before each clothoid's first step (its first
+    # point), the cumulative sum, less that sum at the clothoid's first point
+    total = np.cumsum(np.insert(steps, first, 0.0, axis=1), axis=1)
     pts_owner = np.repeat(np.arange(n.size), n + 1)
-    at = np.arange(pts_owner.size) - (first + np.arange(n.size))[pts_owner]  # j of each point
-    step_end = first[pts_owner] + at - 1  # the cumulative sum through step j - 1
-    run = np.where(at > 0, total[:, np.maximum(step_end, 0)], 0.0) - np.where(
-        at > 0, before[:, pts_owner], 0.0
-    )
+    run = total - total[:, first + np.arange(n.size)][:, pts_owner]
     return x0[pts_owner] + run[0], y0[pts_owner] + run[1]
 
 

@@ -157,9 +157,8 @@ def _samples(x0, y0, p0, k, L, step_m: float, sig):
     owner = np.concatenate([owner, [len(L) - 1]])
     u = np.concatenate([u, [L[-1]]])
     x, y, _ = _ends(x0[owner], y0[owner], p0[owner], k[owner], u)  # clothoids: below
-    spiral = np.flatnonzero(sig != 0.0)
-    if spiral.size:
-        i = spiral
+    i = np.flatnonzero(sig != 0.0)  # the clothoids
+    if i.size:
         cx, cy = clothoid_points(x0[i], y0[i], p0[i], k[i], sig[i], L[i], n[i])
         # each clothoid's n + 1 points but its end (the next primitive's start), in the order
         # of the samples; the end too where the clothoid is the last primitive
