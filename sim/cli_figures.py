@@ -88,7 +88,7 @@ def cmd_figures(args: argparse.Namespace) -> int:
     try:
         log = load_flight_log(log_path)
     except ValueError as e:
-        raise UserError(f"{log_path}: {e}") from None
+        raise UserError(str(e)) from None  # its message names the file
     metrics = _metrics(folder)
     args.output_folder.take(folder, fresh=False)
     p = _same_plan(folder, scn, doc, att.plan_doc)

@@ -20,12 +20,19 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     from sim.pipeline import evaluate_flown
 
     path = Path(args.log)
+    if args.allow_truncated and args.scenario is None:
+        raise UserError(
+            f"{path}: --allow-truncated needs --scenario SCENARIO.yaml (the scenario attached to "
+            "a cut MCAP is not read)"
+        )
     scn, att = evaluation_scenario(path, args.scenario, args.force)
     o = scn.origin
     try:
-        log = load_flight_log(path, origin=(o.lat_deg, o.lon_deg, o.alt_m))
+        log = load_flight_log(
+            path, origin=(o.lat_deg, o.lon_deg, o.alt_m), allow_truncated=args.allow_truncated
+        )
     except ValueError as e:
-        raise UserError(f"{path}: {e}") from None
+        raise UserError(str(e)) from None  # its message names the file
     trigger = _stations_trigger(scn, path, att.plan_doc) if scn.trigger_mode == "passes" else None
     cov = evaluate_flown(scn, log, trigger)
     print(
@@ -127,6 +134,12 @@ def add_evaluate_and_export(sub) -> None:
         "--force",
         action="store_true",
         help="evaluate with --scenario even when the MCAP records another scenario's sha256",
+    )
+    p.add_argument(
+        "--allow-truncated",
+        action="store_true",
+        help="evaluate the complete part of a log cut short (a killed run's .mcap, a tlog or "
+        ".bin whose last record is cut); needs --scenario",
     )
     p.set_defaults(func=cmd_evaluate)
 

@@ -18,7 +18,14 @@ import tempfile
 import traceback
 from pathlib import Path
 
-__all__ = ["CRASH_LOG", "ScenarioError", "UserError", "describe_oserror", "write_crash_log"]
+__all__ = [
+    "CRASH_LOG",
+    "ScenarioError",
+    "UserError",
+    "describe_exception",
+    "describe_oserror",
+    "write_crash_log",
+]
 
 CRASH_LOG = "skysweep-internal-error.log"
 
@@ -99,6 +106,13 @@ def describe_oserror(e: OSError) -> str:
     if e.filename2 is not None:
         where = f"{where} -> {os.fsdecode(e.filename2)}"
     return _one_line(f"{where}: {cause}")
+
+
+def describe_exception(e: BaseException) -> str:
+    """One line for an exception a foreign parser raised on a file it could not read: its type,
+    and its text when it has one (``error: unpack requires a buffer of 8 bytes``)."""
+    text = _one_line(str(e))
+    return f"{type(e).__name__}: {text}" if text else type(e).__name__
 
 
 def write_crash_log(exc: BaseException, folder: Path | None) -> Path | None:

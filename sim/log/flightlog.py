@@ -151,4 +151,6 @@ class FlightLog:
         with np.load(path, allow_pickle=False) as z:
             cols = {k: z[k] for k in z.files if k != "meta_json"}
             meta = json.loads(str(z["meta_json"])) if "meta_json" in z.files else {}
+        if not isinstance(meta, dict):
+            raise ValueError("meta_json is not a JSON object")
         return cls.from_columns(cols, meta)

@@ -28,14 +28,16 @@ alt_err_m, alt_cmd_m, roll/pitch/yaw_cmd_rad, airspeed_cmd_mps, along_track_m) w
 airspeed and throttle without VFR_HUD / in .bin) with NaN, groundspeed then from the velocity.
 `meta["source"]` names the format and `meta["filled_columns"]` lists the filled columns.
 
-Every failure raises ValueError with a one-line message: unknown extension, a truncated file
-(what was read, what is missing), no position data.
+Every failure raises ValueError with a one-line message that starts with the file's path:
+unknown extension, a truncated or corrupt file (what was read, what is missing), no position
+data.
 """
 
 from __future__ import annotations
 
 import os
 import zipfile
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -90,11 +92,13 @@ def load_flight_log(
     if suffix == ".tlog":
         from sim.log.mavlink_io import read_tlog
 
-        return _from_geodetic(read_tlog(path, origin, allow_truncated=allow_truncated), "tlog")
+        return _from_geodetic(
+            read_tlog(path, origin, allow_truncated=allow_truncated), "tlog", path
+        )
     from sim.log.mavlink_io import read_dataflash
 
     return _from_geodetic(
-        read_dataflash(path, origin, allow_truncated=allow_truncated), "dataflash"
+        read_dataflash(path, origin, allow_truncated=allow_truncated), "dataflash", path
     )
 
 
@@ -102,7 +106,7 @@ def _load_npz(path: Path) -> FlightLog:
     size = path.stat().st_size
     try:
         return FlightLog.load_npz(path)
-    except (zipfile.BadZipFile, EOFError, OSError) as e:
+    except (zipfile.BadZipFile, zlib.error, EOFError, OSError) as e:
         raise ValueError(
             f"{path}: truncated or corrupt .npz: read {size} bytes, the zip directory or a "
             f"column's data is missing ({type(e).__name__}: {e})"
@@ -111,12 +115,12 @@ def _load_npz(path: Path) -> FlightLog:
         raise ValueError(f"{path}: not a FlightLog .npz ({e})") from None
 
 
-def _from_geodetic(c: dict[str, np.ndarray], source: str) -> FlightLog:
+def _from_geodetic(c: dict[str, np.ndarray], source: str, path: Path) -> FlightLog:
     """A FlightLog from the columns of read_tlog / read_dataflash, unknown columns filled."""
     t = np.asarray(c["t_ns"], dtype=np.int64)
     n = t.shape[0]
     if n == 0:
-        raise ValueError(f"{source} log has no position data")
+        raise ValueError(f"{path}: {source} log has no position data")
     nan = np.full(n, np.nan)
     cols: dict[str, np.ndarray] = {"t_ns": t - t[0], "primitive": np.full(n, -1, np.int64)}
     filled = list(UNKNOWN_COLUMNS)

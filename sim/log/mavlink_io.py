@@ -52,6 +52,7 @@ import numpy as np
 from pymavlink import mavutil, mavwp
 
 from sim.atomic import write_bytes, write_text
+from sim.errors import describe_exception
 from sim.geo.geodesy import DEFAULT_ORIGIN, Origin, check_origin, geodetic_to_enu
 from sim.log.flightlog import FlightLog
 
@@ -502,6 +503,30 @@ def _check_dataflash(path: Path, data: bytes) -> tuple[Counter[str], int | None]
     return counts, None
 
 
+def _check_gps(path: Path, g: np.ndarray) -> None:
+    """The GPS rows (TimeUS, Lat, Lng, Alt, Spd, GCrs, VZ) as a real log can hold them: a time
+    whose nanoseconds fit in 64 bits (ArduPilot's microseconds since boot), latitude and
+    longitude on the globe, finite numbers; ValueError naming the first row that is not."""
+    bad = (
+        ~np.all(np.isfinite(g), axis=1)
+        | ~(g[:, 0] < 2.0**63 / 1000.0)
+        | ~(np.abs(g[:, 1]) <= 90.0)
+        | ~(np.abs(g[:, 2]) <= 180.0)
+    )
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        row = ", ".join(
+            f"{k} {v!r}"
+            for k, v in zip(
+                ("TimeUS", "Lat", "Lng", "Alt", "Spd", "GCrs", "VZ"), g[i].tolist(), strict=True
+            )
+        )
+        raise ValueError(
+            f"{path}: corrupt DataFlash log: GPS message {i} of the 3-D fixes holds {row} "
+            "(a time beyond 2^63 ns, a position off the globe or a non-finite number)"
+        )
+
+
 def read_dataflash(
     path: str | os.PathLike, origin: Origin = DEFAULT_ORIGIN, *, allow_truncated: bool = False
 ) -> dict[str, np.ndarray]:
@@ -526,20 +551,28 @@ def read_dataflash(
         )
     if not counts.get("GPS"):
         raise ValueError(f"{path}: no position data (no GPS messages); read {seen}")
-    conn = mavutil.mavlink_connection(str(path))
     gps, att = [], []
+    # pymavlink's DFReader raises bare Exceptions on a corrupt FMT (an unknown format char),
+    # AttributeError on a field its FMT does not name: every one is a corrupt log here
     try:
-        while (m := conn.recv_match(type=["GPS", "ATT"])) is not None:
-            if m.get_type() == "GPS":
-                if getattr(m, "I", 0) == 0 and getattr(m, "Status", 3) >= 3:
-                    gps.append((m.TimeUS, m.Lat, m.Lng, m.Alt, m.Spd, m.GCrs, m.VZ))
-            else:
-                att.append((m.TimeUS, m.Roll, m.Pitch, m.Yaw))
-    finally:
-        conn.close()
+        conn = mavutil.mavlink_connection(str(path))
+        try:
+            while (m := conn.recv_match(type=["GPS", "ATT"])) is not None:
+                if m.get_type() == "GPS":
+                    if getattr(m, "I", 0) == 0 and getattr(m, "Status", 3) >= 3:
+                        gps.append((m.TimeUS, m.Lat, m.Lng, m.Alt, m.Spd, m.GCrs, m.VZ))
+                else:
+                    att.append((m.TimeUS, m.Roll, m.Pitch, m.Yaw))
+        finally:
+            conn.close()
+    except Exception as e:
+        raise ValueError(
+            f"{path}: corrupt DataFlash log ({describe_exception(e)}); read {seen}"
+        ) from None
     if not gps:
         raise ValueError(f"{path}: no position data (no GPS message with a 3-D fix); read {seen}")
     g = np.asarray(gps, dtype=float)
+    _check_gps(path, g)
     t_us = np.asarray([r[0] for r in gps], dtype=np.int64)
     lat, lon, alt = g[:, 1], g[:, 2], g[:, 3]
     z = alt - origin[2]

@@ -15,6 +15,13 @@ evaluation flights, 000_1dbc527427ca7ccc ch. 5) bit for bit from the `/telemetry
 A file cut short (a killed writer's `.partial`) is read linearly up to its last complete chunk
 when `allow_truncated` is given. `read_flight_mcap_info` returns the metadata records,
 attachments, topics and message counts.
+
+Every file is untrusted: chunk CRCs are checked (the writer records them), and whatever the mcap
+library raises on bytes it cannot parse becomes a ValueError naming the file. That is not only
+its McapError: a record cut short raises struct.error or EOFError, a corrupt length or index
+ValueError, KeyError or IndexError, a chunk the decompressor refuses zstd's or lz4's own
+errors, which derive from Exception alone. So the reading catches Exception around the
+library's calls (`_PARSE_ERRORS`), and keeps its own checks outside them.
 """
 
 from __future__ import annotations
@@ -22,6 +29,7 @@ from __future__ import annotations
 import json
 import os
 import struct
+import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,15 +37,17 @@ from pathlib import Path
 import numpy as np
 from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
 from google.protobuf.message import DecodeError
-from mcap.exceptions import McapError
 from mcap.reader import NonSeekingReader, make_reader
 
+from sim.errors import describe_exception
 from sim.log.flightlog import FlightLog
 from sim.log.mcap.messages import TELEMETRY_COLUMNS, TELEMETRY_TEMPLATE
 from sim.log.mcap.schemas import telemetry_class
 from sim.log.mcap.telemetry import FORMAT, TELEMETRY_FIELDS, TELEMETRY_SCHEMA
 
 FORMAT_V1 = "skysweep.flightlog/1"
+# what the mcap library raises on a corrupt file (module docstring): anything
+_PARSE_ERRORS = (Exception,)
 LEGACY_TELEMETRY_SCHEMA = "foxglove.JointStates"
 
 
@@ -53,23 +63,63 @@ class FlightMcapInfo:
 
 
 def read_flight_mcap_info(path: str | os.PathLike) -> FlightMcapInfo:
+    """The metadata, attachments, topics and message counts of an MCAP file (its summary and
+    the records it indexes; ValueError naming the file when it cannot be read)."""
     path = Path(path)
     try:
-        with open(path, "rb") as f:
-            reader = make_reader(f)
+        f = open(path, "rb")
+    except OSError as e:
+        raise ValueError(f"{path}: cannot open ({e})") from None
+    with f:
+        try:
+            reader = make_reader(f, validate_crcs=True)
             summary = reader.get_summary()
-            if summary is None:
-                raise ValueError(f"{path}: MCAP file has no summary (unfinished file?)")
-            metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
-            attachments = {a.name: bytes(a.data) for a in reader.iter_attachments()}
-    except (OSError, McapError) as e:
-        raise ValueError(f"{path}: not a readable MCAP file ({e})") from None
-    topics = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+            if summary is not None:
+                metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+                attachments = {a.name: bytes(a.data) for a in reader.iter_attachments()}
+                bad = _bad_attachment_crcs(f, summary.attachment_indexes)
+        except _PARSE_ERRORS as e:
+            why = describe_exception(e)
+            raise ValueError(f"{path}: not a readable MCAP file ({why})") from None
+    if summary is None:
+        raise ValueError(f"{path}: MCAP file has no summary (unfinished file?)")
+    if bad:
+        raise ValueError(f"{path}: corrupt MCAP: the CRC of attachment {bad[0]!r} does not match")
+    topics: dict[str, str] = {}
+    for c in summary.channels.values():
+        if c.schema_id != 0 and c.schema_id not in summary.schemas:
+            raise ValueError(
+                f"{path}: corrupt MCAP summary: channel {c.topic!r} names schema {c.schema_id}, "
+                "which the file does not hold"
+            )
+        topics[c.topic] = summary.schemas[c.schema_id].name if c.schema_id else ""
     counts = dict.fromkeys(topics, 0)
     if summary.statistics is not None:
         for cid, k in summary.statistics.channel_message_counts.items():
+            if cid not in summary.channels:
+                raise ValueError(
+                    f"{path}: corrupt MCAP summary: message counts of channel {cid}, which the "
+                    "file does not hold"
+                )
             counts[summary.channels[cid].topic] = int(k)
     return FlightMcapInfo(metadata, attachments, topics, counts)
+
+
+def _bad_attachment_crcs(f, indexes) -> list[str]:
+    """The names of the attachments whose record's CRC (the CRC-32 of its fields before it,
+    https://mcap.dev/spec#attachment-op0x09; 0 = not recorded) does not match its bytes: the
+    mcap library reads attachments without checking it."""
+    bad = []
+    for ix in indexes:
+        f.seek(ix.offset)
+        raw = f.read(ix.length)
+        if len(raw) != ix.length or raw[:1] != b"\x09" or len(raw) < 13:
+            bad.append(ix.name)
+            continue
+        (crc,) = struct.unpack_from("<I", raw, len(raw) - 4)
+        if crc != 0 and zlib.crc32(raw[9:-4]) != crc:
+            bad.append(ix.name)
+    return bad
 
 
 class _FormatError(Exception):
@@ -120,17 +170,54 @@ def _decode_legacy(datas: Sequence[bytes], log_times: Sequence[int]) -> np.ndarr
     return table
 
 
+def _flightlog_meta(f, path: Path) -> dict:
+    """The FlightLog's meta dict, from the file's `skysweep.flightlog` metadata record ({}
+    without one); ValueError for another format, or a meta_json that is not a JSON object."""
+    try:
+        f.seek(0)
+        records = [m for m in make_reader(f).iter_metadata() if m.name == "skysweep.flightlog"]
+    except _PARSE_ERRORS as e:
+        raise ValueError(f"{path}: corrupt MCAP metadata ({describe_exception(e)})") from None
+    if not records:
+        return {}
+    md = records[0].metadata
+    if md.get("format") not in (FORMAT, FORMAT_V1):
+        raise ValueError(f"{path}: flight log format is not {FORMAT!r}")
+    try:
+        meta = json.loads(md.get("meta_json", "{}"))
+    except ValueError as e:
+        raise ValueError(f"{path}: the flight log's meta_json is not JSON ({e})") from None
+    if not isinstance(meta, dict):
+        raise ValueError(f"{path}: the flight log's meta_json is not a JSON object")
+    return meta
+
+
 def _integers(values: np.ndarray, what: str) -> np.ndarray:
     if not np.all(np.isfinite(values)) or np.any(values != np.round(values)):
         raise _FormatError(f"{what} holds non-integer values")
     return values.astype(np.int64)
 
 
+def _collect(it, t_list: list[int], datas: list[bytes], schemas: set[str]) -> None:
+    """The /telemetry messages of a reader's iteration: their log times, data and schemas."""
+    for schema, _channel, msg in it:
+        name = None if schema is None else schema.name
+        if name not in (TELEMETRY_SCHEMA, LEGACY_TELEMETRY_SCHEMA):
+            raise _FormatError(
+                f"/telemetry is {name or 'schemaless'}, neither {TELEMETRY_SCHEMA} "
+                f"nor (older logs) {LEGACY_TELEMETRY_SCHEMA}: not a skysweep flight log"
+            )
+        schemas.add(name)
+        t_list.append(msg.log_time)
+        datas.append(msg.data)
+
+
 def read_flight_mcap(path: str | os.PathLike, *, allow_truncated: bool = False) -> FlightLog:
     """Rebuild the FlightLog exactly from the `/telemetry` channel of a flight MCAP.
 
-    A file cut short (a killed writer's `.partial`) raises ValueError unless `allow_truncated`,
-    in which case the rows up to the last complete chunk are returned.
+    A file cut short (a killed writer's `.partial`) or with a corrupt chunk raises ValueError
+    unless `allow_truncated`, in which case the rows before the first chunk that cannot be read
+    are returned.
     """
     path = Path(path)
     t_list: list[int] = []
@@ -146,30 +233,29 @@ def read_flight_mcap(path: str | os.PathLike, *, allow_truncated: bool = False) 
         try:
             summary = None
             try:
-                reader = make_reader(f)
+                reader = make_reader(f, validate_crcs=True)
                 summary = reader.get_summary()
-            except (McapError, EOFError, ValueError, struct.error) as e:
+            except _PARSE_ERRORS as e:
                 truncated = e  # no footer: read the records linearly below
             if summary is not None:
-                it = reader.iter_messages(topics=["/telemetry"], log_time_order=False)
-            else:
+                try:
+                    it = reader.iter_messages(topics=["/telemetry"], log_time_order=False)
+                    _collect(it, t_list, datas, schemas)
+                except _PARSE_ERRORS as e:
+                    # a corrupt chunk: the seeking reader keeps none of the rows before it
+                    truncated, summary = e, None
+                    t_list.clear()
+                    datas.clear()
+                    schemas.clear()
+            if summary is None:  # read the records linearly, up to the first one that fails
                 f.seek(0)
                 it = NonSeekingReader(f, validate_crcs=True).iter_messages(
                     topics=["/telemetry"], log_time_order=False
                 )
-            for schema, _channel, msg in it:
-                name = None if schema is None else schema.name
-                if name not in (TELEMETRY_SCHEMA, LEGACY_TELEMETRY_SCHEMA):
-                    raise _FormatError(
-                        f"/telemetry is {name or 'schemaless'}, neither {TELEMETRY_SCHEMA} "
-                        f"nor (older logs) {LEGACY_TELEMETRY_SCHEMA}: not a skysweep flight log"
-                    )
-                schemas.add(name)
-                t_list.append(msg.log_time)
-                datas.append(msg.data)
+                _collect(it, t_list, datas, schemas)
         except _FormatError as e:
             raise ValueError(f"{path}: {e}") from None
-        except (McapError, EOFError, OSError, ValueError, KeyError, struct.error) as e:
+        except _PARSE_ERRORS as e:
             truncated = e
         try:
             if len(schemas) > 1:
@@ -185,17 +271,17 @@ def read_flight_mcap(path: str | os.PathLike, *, allow_truncated: bool = False) 
             span = f" (t = {t0:.2f} .. {t1:.2f} s)" if t_list else ""
             raise ValueError(
                 f"{path}: truncated or corrupt MCAP: read {len(t_list)} telemetry rows{span}, "
-                f"then {type(truncated).__name__}: {truncated}; the rest of the data, the "
-                "summary and the flight metadata are missing; pass allow_truncated=True to keep "
-                "the rows read"
+                f"then {describe_exception(truncated)}; the rest of the data, the summary and "
+                "the flight metadata are missing (allowing a truncated log keeps the rows read: "
+                "allow_truncated=True, skysweep evaluate --allow-truncated)"
             )
         if truncated is None and summary is not None:
-            f.seek(0)
-            for m in make_reader(f).iter_metadata():
-                if m.name == "skysweep.flightlog":
-                    if m.metadata.get("format") not in (FORMAT, FORMAT_V1):
-                        raise ValueError(f"{path}: flight log format is not {FORMAT!r}")
-                    meta = json.loads(m.metadata.get("meta_json", "{}"))
+            meta = _flightlog_meta(f, path)
+            bad = _bad_attachment_crcs(f, summary.attachment_indexes)
+            if bad:
+                raise ValueError(
+                    f"{path}: corrupt MCAP: the CRC of attachment {bad[0]!r} does not match"
+                )
     if not t_list:
         raise ValueError(f"{path}: no /telemetry rows could be read")
     try:

@@ -96,13 +96,13 @@ def test_tlog_fills_what_it_cannot_know(tmp_path):
 _STRUCT = {"Q": "Q", "B": "B", "L": "i", "f": "f"}
 
 
-def _df_fmt(typ: int, name: str, fmt: str, columns: str) -> bytes:
+def df_fmt(typ: int, name: str, fmt: str, columns: str) -> bytes:
     length = 3 + struct.calcsize("<" + "".join(_STRUCT[c] for c in fmt))
     body = struct.pack("<BB4s16s64s", typ, length, name.encode(), fmt.encode(), columns.encode())
     return b"\xa3\x95\x80" + body
 
 
-def _df_msg(typ: int, fmt: str, *values) -> bytes:
+def df_msg(typ: int, fmt: str, *values) -> bytes:
     return b"\xa3\x95" + bytes([typ]) + struct.pack("<" + "".join(_STRUCT[c] for c in fmt), *values)
 
 
@@ -117,18 +117,18 @@ def make_bin(log: FlightLog, *, with_gps: bool = True) -> bytes:
     out += b"\xa3\x95\x80" + struct.pack(
         "<BB4s16s64s", 0x80, 89, b"FMT", b"BBnNZ", b"Type,Length,Name,Format,Columns"
     )
-    out += _df_fmt(130, "GPS", GPS_FMT, "TimeUS,Status,Lat,Lng,Alt,Spd,GCrs,VZ")
-    out += _df_fmt(131, "ATT", ATT_FMT, "TimeUS,DesRoll,Roll,DesPitch,Pitch,DesYaw,Yaw")
+    out += df_fmt(130, "GPS", GPS_FMT, "TimeUS,Status,Lat,Lng,Alt,Spd,GCrs,VZ")
+    out += df_fmt(131, "ATT", ATT_FMT, "TimeUS,DesRoll,Roll,DesPitch,Pitch,DesYaw,Yaw")
     boot_us = 5_000_000
     heading = np.degrees(np.pi / 2 - log.yaw_rad) % 360.0
     # no fix yet: dropped
-    out += _df_msg(130, GPS_FMT, boot_us - 200_000, 1, 0, 0, 0.0, 0.0, 0.0, 0.0)
+    out += df_msg(130, GPS_FMT, boot_us - 200_000, 1, 0, 0, 0.0, 0.0, 0.0, 0.0)
     for i in range(len(log)):
         tu = boot_us + int(log.t_ns[i]) // 1000
         if with_gps:
             spd = float(log.groundspeed_mps[i])
             crs = math.degrees(math.atan2(log.vx_mps[i], log.vy_mps[i])) % 360.0
-            out += _df_msg(
+            out += df_msg(
                 130,
                 GPS_FMT,
                 tu,
@@ -152,7 +152,7 @@ def make_bin(log: FlightLog, *, with_gps: bool = True) -> bytes:
             if k == 1:
                 r = 0.5 * (r + math.degrees(log.roll_rad[j]))
                 p = 0.5 * (p + math.degrees(log.pitch_rad[j]))
-            out += _df_msg(131, ATT_FMT, ta, 0.0, r, 0.0, p, 0.0, h % 360.0)
+            out += df_msg(131, ATT_FMT, ta, 0.0, r, 0.0, p, 0.0, h % 360.0)
     return bytes(out)
 
 
