@@ -1,17 +1,23 @@
 """Atomic file output: write to a temporary file in the target's folder, then rename.
 
 An interrupted or failed write (a full disk) leaves the previous file (or none), never a torn
-one, and no temporary file (mkstemp's name is unique: two runs never share one).
+one, and no temporary file (mkstemp's name is unique: two runs never share one). Only a regular
+file (or nothing) is written over: the rename would replace a device node, a FIFO or a socket
+(`-o /dev/full` made /dev/full a regular file, as root), and a folder fails only after the
+whole file is written, so both are refused before anything is written.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
+
+from sim.errors import non_regular_kind
 
 
 @contextlib.contextmanager
@@ -20,6 +26,7 @@ def atomic_open(path: str | os.PathLike, mode: str = "w") -> Iterator[IO]:
     if mode not in ("w", "wb"):
         raise ValueError(f"atomic_open writes only ('w' or 'wb'), got {mode!r}")
     path = Path(path)
+    check_target(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
@@ -44,6 +51,21 @@ def atomic_open(path: str | os.PathLike, mode: str = "w") -> Iterator[IO]:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def check_target(path: Path) -> None:
+    """OSError (naming `path`) when `path` exists and is not a regular file; a symlink counts as
+    what it points to (a dangling one as nothing: the rename replaces the link). `atomic_open`
+    checks its target; a command that writes several files checks them all before the first."""
+    try:
+        mode = os.stat(path).st_mode
+    except (FileNotFoundError, NotADirectoryError):
+        return
+    kind = non_regular_kind(mode)
+    if kind == "a folder":
+        raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), str(path))
+    if kind is not None:
+        raise OSError(errno.EINVAL, f"is {kind}, not a regular file: not written over", str(path))
 
 
 def write_text(path: str | os.PathLike, text: str) -> None:

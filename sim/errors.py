@@ -14,6 +14,7 @@ from __future__ import annotations
 import errno
 import os
 import re
+import stat
 import tempfile
 import traceback
 from pathlib import Path
@@ -24,6 +25,7 @@ __all__ = [
     "UserError",
     "describe_exception",
     "describe_oserror",
+    "non_regular_kind",
     "write_crash_log",
 ]
 
@@ -106,6 +108,26 @@ def describe_oserror(e: OSError) -> str:
     if e.filename2 is not None:
         where = f"{where} -> {os.fsdecode(e.filename2)}"
     return _one_line(f"{where}: {cause}")
+
+
+_KINDS = (
+    (stat.S_ISDIR, "a folder"),
+    (stat.S_ISFIFO, "a FIFO (named pipe)"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISSOCK, "a socket"),
+)
+
+
+def non_regular_kind(mode: int) -> str | None:
+    """What a file of this `st_mode` is when it is not a regular file ("a character device"),
+    None for a regular file: for the messages that refuse to read or write anything else."""
+    if stat.S_ISREG(mode):
+        return None
+    for test, what in _KINDS:
+        if test(mode):
+            return what
+    return "not a regular file"
 
 
 def describe_exception(e: BaseException) -> str:

@@ -13,20 +13,11 @@ more than the limit is ever held in memory. The problems are an `InputFileError`
 from __future__ import annotations
 
 import os
-import stat
 from pathlib import Path
 
-from sim.errors import UserError, describe_oserror
+from sim.errors import UserError, describe_oserror, non_regular_kind
 
 __all__ = ["InputFileError", "file_kind_problem", "read_bounded"]
-
-_KINDS = (
-    (stat.S_ISDIR, "a folder"),
-    (stat.S_ISFIFO, "a FIFO (named pipe)"),
-    (stat.S_ISCHR, "a character device"),
-    (stat.S_ISBLK, "a block device"),
-    (stat.S_ISSOCK, "a socket"),
-)
 
 
 class InputFileError(UserError):
@@ -41,23 +32,13 @@ class InputFileError(UserError):
         super().__init__(f"{path}: {problem}")
 
 
-def _not_regular(mode: int) -> str | None:
-    """What the file is when it is not a regular file (None for a regular file)."""
-    if stat.S_ISREG(mode):
-        return None
-    for test, what in _KINDS:
-        if test(mode):
-            return what
-    return "not a regular file"
-
-
 def read_bounded(path: str | os.PathLike, limit_bytes: int, what: str = "file") -> bytes:
     """The bytes of the regular file at `path`, at most `limit_bytes` of them (module doc).
 
     `what` names the input in the messages ("scenario file", "plan.json")."""
     name = os.fspath(path)
     try:
-        kind = _not_regular(os.stat(name).st_mode)
+        kind = non_regular_kind(os.stat(name).st_mode)
         if kind is not None:
             raise InputFileError(name, f"is {kind}, not a regular {what}")
         fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
@@ -65,7 +46,7 @@ def read_bounded(path: str | os.PathLike, limit_bytes: int, what: str = "file") 
         raise InputFileError(name, _cause(e)) from None
     try:
         st = os.fstat(fd)
-        kind = _not_regular(st.st_mode)
+        kind = non_regular_kind(st.st_mode)
         if kind is not None:
             raise InputFileError(name, f"is {kind}, not a regular {what}")
         if st.st_size > limit_bytes:
@@ -108,7 +89,7 @@ def file_kind_problem(path: Path, what: str = "file") -> str | None:
     """Why `path` cannot be an input `what` (not there, not a regular file), else None: the
     look before a library opens a file by its name (rasterio a GeoTIFF)."""
     try:
-        kind = _not_regular(os.stat(path).st_mode)
+        kind = non_regular_kind(os.stat(path).st_mode)
     except OSError as e:
         return _cause(e)
     return None if kind is None else f"is {kind}, not a regular {what}"

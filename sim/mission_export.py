@@ -31,6 +31,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from sim.atomic import check_target
 from sim.errors import UserError
 from sim.export import Fence, param_path, plan_origin, plan_trigger_distance_m
 from sim.flight.mission.params import ArduPlaneParams, exported_params
@@ -46,7 +47,8 @@ ORIGIN_TOLERANCE_ALT_M = 0.01
 
 def check_export_paths(plan: str | Path, output: str | Path, fmt: str) -> None:
     """No command writes over its own inputs: neither `output` nor the .param beside it is the
-    plan, and a mission is not itself named .param."""
+    plan, and a mission is not itself named .param; and neither is a folder, a device, a FIFO
+    or a socket (`sim.atomic.check_target`), checked before either is written."""
     plan_r = Path(plan).resolve()
     outs = [Path(output)]
     if fmt in ("wpl", "plan"):
@@ -56,6 +58,8 @@ def check_export_paths(plan: str | Path, output: str | Path, fmt: str) -> None:
     for out in outs:
         if out.resolve() == plan_r:
             raise UserError(f"{out}: this is the input plan; write the export elsewhere")
+    for out in outs:  # the .param is written first: a mission target refused leaves none
+        check_target(out)
 
 
 def export_origin(

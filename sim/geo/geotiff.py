@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from planner.geometry.terrain import Terrain
+from sim.atomic import check_target
 from sim.geo.geodesy import Origin
 from sim.geo.geoinput import enu_to_lonlat
 from sim.inputs import file_kind_problem
@@ -205,6 +206,7 @@ def write_geotiff(
     from affine import Affine
 
     z = np.asarray(elevation_m, dtype=np.float32)
+    check_target(Path(path))  # the rename writes over a regular file only
     tmp = Path(path).with_name(Path(path).name + ".tmp")
     with rasterio.open(
         tmp,

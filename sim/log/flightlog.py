@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sim.atomic import check_target
+
 FLOAT_COLUMNS: tuple[str, ...] = (
     "x_m",
     "y_m",
@@ -137,6 +139,7 @@ class FlightLog:
     def save_npz(self, path: str | os.PathLike) -> None:
         """Write atomically (temporary file in the same folder, then rename)."""
         path = Path(path)
+        check_target(path)  # the rename writes over a regular file only
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
         try:
             with os.fdopen(fd, "wb") as f:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import stat
 import subprocess
 import sys
 import time
@@ -267,3 +268,24 @@ def test_exported_params_are_the_verified_tuning_with_the_airframes_numbers():
     # 30 deg climbs and dives at 17 m/s: 8.5 m/s (ArduPlane's 5 m/s would cut them to 17 deg)
     assert (p.tecs_clmb_max_mps, p.tecs_sink_max_mps) == (8.5, 8.5)
     assert (p.ptch_lim_max_deg, p.ptch_lim_min_deg) == (40.0, -40.0)
+
+
+def test_cli_export_writes_over_no_fifo_nor_folder_and_leaves_no_param(demo_plan, tmp_path, capsys):
+    """The rename of an atomic write replaces whatever is at the target: -o /dev/full made the
+    device a regular file (as root). A FIFO or a folder at the mission's or the .param's name
+    is refused before either file is written, and stays what it was."""
+    fifo = tmp_path / "m.waypoints"
+    os.mkfifo(fifo)
+    rc, _, err = export(demo_plan, fifo, capsys)
+    assert one_error(rc, err) == (
+        f"skysweep: error: {fifo}: is a FIFO (named pipe), not a regular file: not written over\n"
+    )
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    (tmp_path / "n.param").mkdir()
+    rc, _, err = export(demo_plan, tmp_path / "n.waypoints", capsys)
+    assert (
+        one_error(rc, err) == f"skysweep: error: {tmp_path / 'n.param'}: is a folder, not a file\n"
+    )
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.waypoints", "n.param"]
+    rc, _, err = export(demo_plan, tmp_path / "ok.waypoints", capsys)
+    assert rc == 0 and (tmp_path / "ok.param").is_file()

@@ -62,6 +62,7 @@ from typing import Any
 import numpy as np
 
 from planner.mission import Obstacle
+from sim.atomic import check_target
 from sim.geo.geodesy import DEFAULT_ORIGIN, Origin, check_origin
 from sim.log.flightlog import DEFAULT_START_TIME_NS, FLOAT_COLUMNS, FlightLog
 from sim.log.mcap.container import McapFile
@@ -235,6 +236,7 @@ class FlightMcapWriter:
         self._last_t_ns = -1
         self._closed = False
 
+        check_target(self.path)  # the rename at close writes over a regular file only
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.partial_path = self.path.with_name(
             f".{self.path.name}.{os.getpid()}.{os.urandom(4).hex()}.partial"
