@@ -94,6 +94,7 @@ from sim.log.mavlink_io import (
 )
 from sim.log.mission_files import write_param_file
 from sim.log.plan_io import trajectory_from_dict
+from sim.scenario.bounds import RANGES
 
 Format = Literal["wpl", "plan", "geojson", "kml"]
 FORMATS: tuple[str, ...] = ("wpl", "plan", "geojson", "kml")
@@ -256,8 +257,11 @@ def build_mission(
         trigger_distance_m = plan_trigger_distance_m(plan_doc)
     if trigger_distance_m is not None:
         trigger_distance_m = float(trigger_distance_m)
-        if not (math.isfinite(trigger_distance_m) and trigger_distance_m > 0):
-            raise ValueError(f"trigger_distance_m must be positive, got {trigger_distance_m}")
+        lo, hi, _why = RANGES["trigger_distance_m"]  # the scenario's camera is held to the same
+        if not (math.isfinite(trigger_distance_m) and lo <= trigger_distance_m <= hi):
+            raise ValueError(
+                f"trigger_distance_m must be in [{lo:g}, {hi:g}] m, got {trigger_distance_m:g}"
+            )
     after = camera_items(
         wp, cams if stations is not None else None, trigger_distance_m, camera_in_turns
     )

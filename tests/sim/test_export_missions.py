@@ -289,3 +289,24 @@ def test_cli_export_writes_over_no_fifo_nor_folder_and_leaves_no_param(demo_plan
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.waypoints", "n.param"]
     rc, _, err = export(demo_plan, tmp_path / "ok.waypoints", capsys)
     assert rc == 0 and (tmp_path / "ok.param").is_file()
+
+
+def test_cli_export_holds_the_trigger_distance_to_the_scenario_camera_range(
+    demo_plan, tmp_path, capsys
+):
+    """--trigger-distance-m 1e12 exported one photo a pass without a word; the scenario's own
+    camera is held to [0.1, 10000] m (sim.scenario.bounds), and so is the export's."""
+    for bad in ("1e12", "0.01"):
+        rc, _, err = export(
+            demo_plan, tmp_path / "m.waypoints", capsys, "--trigger-distance-m", bad
+        )
+        assert f"trigger_distance_m must be in [0.1, 10000] m, got {float(bad):g}" in (
+            one_error(rc, err)
+        )
+    assert list(tmp_path.iterdir()) == []
+    rc, _, err = export(demo_plan, tmp_path / "m.waypoints", capsys, "--trigger-distance-m", "1e4")
+    assert rc == 0, err
+    assert any(
+        it.command == 206 and it.params[0] == 1e4
+        for it in read_mission_file(tmp_path / "m.waypoints").items
+    )
