@@ -6,6 +6,7 @@ OverflowError before, or was read without a word (an MCAP attachment with a wron
 
 from __future__ import annotations
 
+import random
 import struct
 import zlib
 
@@ -15,6 +16,7 @@ import pytest
 from sim.cli import main
 from sim.errors import describe_exception
 from sim.log.load import load_flight_log
+from sim.log.mavlink_io import write_tlog
 from sim.log.mcap.flight import write_flight_mcap
 from sim.log.mcap.reading import read_flight_mcap, read_flight_mcap_info
 from tests.sim.log.test_logs import GPS_FMT, ORIGIN, df_fmt, df_msg, make_bin, make_log
@@ -196,3 +198,43 @@ def test_evaluate_allow_truncated_evaluates_the_complete_part(tmp_path, capsys, 
     full = float(out.split("coverage ")[1].split(" %")[0])
     # the cut flight covers part of the field, less than the whole flight
     assert 5.0 < part < full - 5.0
+
+
+@pytest.mark.parametrize("suffix", [".mcap", ".npz", ".tlog", ".bin"])
+def test_seeded_corruptions_of_every_format_read_or_are_refused_naming_the_file(tmp_path, suffix):
+    """40 corruptions of a log of each format (cuts, and 1 to 10 random bytes overwritten, half
+    of them in the first 2 kB where the headers are; seeded): each one reads as a FlightLog or
+    raises ValueError naming the file, nothing else (the fuzz that found the cases above)."""
+    log = make_log(400)
+    src = tmp_path / f"src{suffix}"
+    if suffix == ".mcap":
+        write_flight_mcap(src, log, scenario_text=SCENARIO_TEXT, origin=ORIGIN)
+    elif suffix == ".npz":
+        log.save_npz(src)
+    elif suffix == ".tlog":
+        write_tlog(src, log, ORIGIN)
+    else:
+        src.write_bytes(make_bin(log))
+    good = src.read_bytes()
+    rng = random.Random(f"corrupt{suffix}")
+    n = len(good)
+    variants = [good[:cut] for cut in (0, 1, 7, 100, n // 2, n - 1)]
+    for _ in range(34):
+        b = bytearray(good)
+        for _ in range(rng.choice([1, 3, 10])):
+            at = rng.randrange(n) if rng.random() < 0.5 else rng.randrange(min(2000, n))
+            b[at] = rng.randrange(256)
+        variants.append(bytes(b))
+    path = tmp_path / f"x{suffix}"
+    refused = 0
+    for data in variants:
+        path.write_bytes(data)
+        try:
+            back = load_flight_log(path, origin=ORIGIN)
+        except ValueError as e:
+            assert str(e).startswith(f"{path}: "), str(e)
+            assert "\n" not in str(e)
+            refused += 1
+        else:
+            assert len(back) > 0
+    assert refused >= 6  # the cuts at least (the last byte of a .tlog frame or a .bin row too)
