@@ -9,6 +9,7 @@ from __future__ import annotations
 import random
 import struct
 import zlib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -153,7 +154,7 @@ def test_describe_exception_is_one_line():
 # ------------------------------------------------------------------------------ the CLI
 
 
-SCENARIO = "scenarios/regression/calm.yaml"
+SCENARIO = str(Path(__file__).resolve().parents[3] / "scenarios" / "regression" / "calm.yaml")
 
 
 @pytest.fixture(scope="module")
