@@ -42,6 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sim.errors import describe_exception
 from sim.geo.geodesy import DEFAULT_ORIGIN, Origin, check_origin
 from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
 
@@ -109,7 +110,7 @@ def _load_npz(path: Path) -> FlightLog:
     except (zipfile.BadZipFile, zlib.error, EOFError, OSError) as e:
         raise ValueError(
             f"{path}: truncated or corrupt .npz: read {size} bytes, the zip directory or a "
-            f"column's data is missing ({type(e).__name__}: {e})"
+            f"column's data is missing ({describe_exception(e)})"
         ) from None
     except (KeyError, ValueError) as e:
         raise ValueError(f"{path}: not a FlightLog .npz ({e})") from None

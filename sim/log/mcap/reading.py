@@ -12,9 +12,9 @@ evaluation flights, 000_1dbc527427ca7ccc ch. 5) bit for bit from the `/telemetry
 - format 1 (`FORMAT_V1`, logs written before format 2): `foxglove.JointStates` with one joint
   per column, log time = `t_ns` since the start; parsed with protobuf.
 
-A file cut short (a killed writer's `.partial`) is read linearly up to its last complete chunk
-when `allow_truncated` is given. `read_flight_mcap_info` returns the metadata records,
-attachments, topics and message counts.
+A file cut short (a killed writer's `.partial`), or with a corrupt chunk, is read linearly up to
+the first chunk that cannot be read when `allow_truncated` is given. `read_flight_mcap_info`
+returns the metadata records, attachments, topics and message counts.
 
 Every file is untrusted: chunk CRCs are checked (the writer records them), and whatever the mcap
 library raises on bytes it cannot parse becomes a ValueError naming the file. That is not only
@@ -42,13 +42,14 @@ from mcap.reader import NonSeekingReader, make_reader
 from sim.errors import describe_exception
 from sim.log.flightlog import FlightLog
 from sim.log.mcap.messages import TELEMETRY_COLUMNS, TELEMETRY_TEMPLATE
+from sim.log.mcap.records import ATTACHMENT
 from sim.log.mcap.schemas import telemetry_class
 from sim.log.mcap.telemetry import FORMAT, TELEMETRY_FIELDS, TELEMETRY_SCHEMA
 
 FORMAT_V1 = "skysweep.flightlog/1"
+LEGACY_TELEMETRY_SCHEMA = "foxglove.JointStates"
 # what the mcap library raises on a corrupt file (module docstring): anything
 _PARSE_ERRORS = (Exception,)
-LEGACY_TELEMETRY_SCHEMA = "foxglove.JointStates"
 
 
 @dataclass(frozen=True)
@@ -77,14 +78,12 @@ def read_flight_mcap_info(path: str | os.PathLike) -> FlightMcapInfo:
             if summary is not None:
                 metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
                 attachments = {a.name: bytes(a.data) for a in reader.iter_attachments()}
-                bad = _bad_attachment_crcs(f, summary.attachment_indexes)
         except _PARSE_ERRORS as e:
             why = describe_exception(e)
             raise ValueError(f"{path}: not a readable MCAP file ({why})") from None
-    if summary is None:
-        raise ValueError(f"{path}: MCAP file has no summary (unfinished file?)")
-    if bad:
-        raise ValueError(f"{path}: corrupt MCAP: the CRC of attachment {bad[0]!r} does not match")
+        if summary is None:
+            raise ValueError(f"{path}: MCAP file has no summary (unfinished file?)")
+        _check_attachment_crcs(f, summary.attachment_indexes, path)
     topics: dict[str, str] = {}
     for c in summary.channels.values():
         if c.schema_id != 0 and c.schema_id not in summary.schemas:
@@ -105,21 +104,21 @@ def read_flight_mcap_info(path: str | os.PathLike) -> FlightMcapInfo:
     return FlightMcapInfo(metadata, attachments, topics, counts)
 
 
-def _bad_attachment_crcs(f, indexes) -> list[str]:
-    """The names of the attachments whose record's CRC (the CRC-32 of its fields before it,
-    https://mcap.dev/spec#attachment-op0x09; 0 = not recorded) does not match its bytes: the
-    mcap library reads attachments without checking it."""
-    bad = []
+def _check_attachment_crcs(f, indexes, path: Path) -> None:
+    """ValueError when an attachment's record is not where its index says, or its CRC (the
+    CRC-32 of its fields before it, https://mcap.dev/spec#attachment-op0x09; 0 = not recorded)
+    does not match its bytes: the mcap library reads attachments without checking it."""
     for ix in indexes:
         f.seek(ix.offset)
         raw = f.read(ix.length)
-        if len(raw) != ix.length or raw[:1] != b"\x09" or len(raw) < 13:
-            bad.append(ix.name)
-            continue
-        (crc,) = struct.unpack_from("<I", raw, len(raw) - 4)
-        if crc != 0 and zlib.crc32(raw[9:-4]) != crc:
-            bad.append(ix.name)
-    return bad
+        ok = len(raw) == ix.length >= 13 and raw[0] == ATTACHMENT
+        if ok:
+            (crc,) = struct.unpack_from("<I", raw, len(raw) - 4)
+            ok = crc == 0 or zlib.crc32(raw[9:-4]) == crc
+        if not ok:
+            raise ValueError(
+                f"{path}: corrupt MCAP: the CRC of attachment {ix.name!r} does not match"
+            )
 
 
 class _FormatError(Exception):
@@ -170,12 +169,11 @@ def _decode_legacy(datas: Sequence[bytes], log_times: Sequence[int]) -> np.ndarr
     return table
 
 
-def _flightlog_meta(f, path: Path) -> dict:
+def _flightlog_meta(reader, path: Path) -> dict:
     """The FlightLog's meta dict, from the file's `skysweep.flightlog` metadata record ({}
     without one); ValueError for another format, or a meta_json that is not a JSON object."""
     try:
-        f.seek(0)
-        records = [m for m in make_reader(f).iter_metadata() if m.name == "skysweep.flightlog"]
+        records = [m for m in reader.iter_metadata() if m.name == "skysweep.flightlog"]
     except _PARSE_ERRORS as e:
         raise ValueError(f"{path}: corrupt MCAP metadata ({describe_exception(e)})") from None
     if not records:
@@ -276,12 +274,8 @@ def read_flight_mcap(path: str | os.PathLike, *, allow_truncated: bool = False) 
                 "allow_truncated=True, skysweep evaluate --allow-truncated)"
             )
         if truncated is None and summary is not None:
-            meta = _flightlog_meta(f, path)
-            bad = _bad_attachment_crcs(f, summary.attachment_indexes)
-            if bad:
-                raise ValueError(
-                    f"{path}: corrupt MCAP: the CRC of attachment {bad[0]!r} does not match"
-                )
+            meta = _flightlog_meta(reader, path)
+            _check_attachment_crcs(f, summary.attachment_indexes, path)
     if not t_list:
         raise ValueError(f"{path}: no /telemetry rows could be read")
     try:

@@ -6,6 +6,7 @@ OverflowError before, or was read without a word (an MCAP attachment with a wron
 
 from __future__ import annotations
 
+import io
 import random
 import struct
 import zlib
@@ -13,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from mcap.reader import make_reader
 
 from sim.cli import main
 from sim.errors import describe_exception
@@ -25,16 +27,12 @@ from tests.sim.log.test_logs import GPS_FMT, ORIGIN, df_fmt, df_msg, make_bin, m
 SCENARIO_TEXT = "name: corrupt-logs\n# " + "x" * 400 + "\n"
 
 
-def _records(data: bytes) -> list[tuple[int, int, int]]:
-    """(start, end, opcode) of the top-level MCAP records after the magic, up to the footer."""
-    out, pos = [], 8
-    while pos < len(data) - 8:
-        op, length = data[pos], struct.unpack_from("<Q", data, pos + 1)[0]
-        out.append((pos, pos + 9 + length, op))
-        if op == 0x02:  # footer
-            break
-        pos += 9 + length
-    return out
+def _chunks(data: bytes) -> list[tuple[int, int]]:
+    """(start, end) of each Chunk record, from the file's own Chunk Indexes."""
+    summary = make_reader(io.BytesIO(data)).get_summary()
+    return [
+        (c.chunk_start_offset, c.chunk_start_offset + c.chunk_length) for c in summary.chunk_indexes
+    ]
 
 
 @pytest.fixture
@@ -62,7 +60,7 @@ def test_an_mcap_cut_to_a_few_bytes_is_not_readable(tmp_path, mcap_bytes):
 def test_a_corrupt_chunk_is_refused(tmp_path, mcap_bytes):
     """A byte flipped in the compressed rows: zstd or the chunk's CRC (checked now) refuses
     it, and the rows before the chunk are kept only when asked."""
-    chunks = [(a, b) for a, b, op in _records(mcap_bytes) if op == 0x06]
+    chunks = _chunks(mcap_bytes)
     assert len(chunks) >= 2  # 3000 rows: the corrupt chunk is not the first
     a, b = chunks[1]
     data = bytearray(mcap_bytes)
@@ -78,7 +76,7 @@ def test_a_corrupt_chunk_is_refused(tmp_path, mcap_bytes):
 
 def test_a_chunk_whose_crc_does_not_match_is_refused(tmp_path, mcap_bytes):
     """The rows decompress, but not to what the writer recorded: only the CRC tells."""
-    a, _b, _ = next(r for r in _records(mcap_bytes) if r[2] == 0x06)
+    a, _b = _chunks(mcap_bytes)[0]
     data = bytearray(mcap_bytes)
     crc_at = a + 9 + 8 + 8 + 8  # opcode, length; start, end, uncompressed size; then the CRC
     (crc,) = struct.unpack_from("<I", data, crc_at)
