@@ -15,13 +15,11 @@ from __future__ import annotations
 import datetime as dt
 import json
 import os
-import tempfile
 from dataclasses import dataclass, field, fields
-from pathlib import Path
 
 import numpy as np
 
-from sim.atomic import check_target
+from sim.atomic import atomic_open
 
 FLOAT_COLUMNS: tuple[str, ...] = (
     "x_m",
@@ -137,17 +135,11 @@ class FlightLog:
         return cls(**kw, meta=dict(meta or {}))
 
     def save_npz(self, path: str | os.PathLike) -> None:
-        """Write atomically (temporary file in the same folder, then rename)."""
-        path = Path(path)
-        check_target(path)  # the rename writes over a regular file only
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as f:
-                np.savez_compressed(f, meta_json=np.array(json.dumps(self.meta)), **self.columns())
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        """Write atomically (`sim.atomic.atomic_open`: a temporary sibling, flushed to disk,
+        renamed over `path`; the usual permissions; a failed write leaves no file and names
+        `path`)."""
+        with atomic_open(path, "wb") as f:
+            np.savez_compressed(f, meta_json=np.array(json.dumps(self.meta)), **self.columns())
 
     @classmethod
     def load_npz(cls, path: str | os.PathLike) -> FlightLog:

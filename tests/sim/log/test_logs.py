@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import errno
 import math
+import os
 import struct
 
 import numpy as np
@@ -52,6 +54,32 @@ def test_npz_and_mcap_are_exact(tmp_path):
         back = load_flight_log(tmp_path / name, origin=ORIGIN)
         same(log, back)
         assert back.meta == {"seed": 7}
+
+
+def test_npz_is_written_as_every_other_output(tmp_path, monkeypatch):
+    """save_npz goes through sim.atomic.atomic_open: the usual permissions (not mkstemp's
+    0600), a folder made for it, and a write that fails at the disk (full) names the file,
+    keeps the one it was to replace and leaves no temporary beside it."""
+    old = os.umask(0o022)
+    try:
+        make_log(50).save_npz(tmp_path / "new" / "f.npz")
+    finally:
+        os.umask(old)
+    path = tmp_path / "new" / "f.npz"
+    assert path.stat().st_mode & 0o777 == 0o644
+    before = path.read_bytes()
+
+    def full(fd: int) -> None:
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(os, "fsync", full)
+    with pytest.raises(OSError) as e:
+        make_log(80).save_npz(path)
+    assert e.value.errno == errno.ENOSPC and e.value.filename == str(path)
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in path.parent.iterdir()) == ["f.npz"]
+    monkeypatch.undo()
+    same(make_log(50), load_flight_log(path))
 
 
 def test_truncated_npz_and_mcap(tmp_path):
