@@ -12,9 +12,11 @@ naming the file and the item (``runs/demo/plan.json: primitive 12: x0_m is NaN``
   (plans of continuous-curvature turns, ``"turns": "continuous"``, add ``sharpness_1pm2``,
   the curvature's change per metre, as an eighth item) with a known `kind` (`KINDS`), an
   integer `index` >= -1, a length in [0, `MAX_LENGTH_M`], a start within `MAX_COORD_M` of the
-  origin and, in still air, a curvature (at both ends) within the plan's own
-  ``1 / turn_radius_m`` (in a planning wind the ground track of a turn is tighter than the
-  air's: the independent check measures it, `sim.evaluate.plan_check`);
+  origin, a clothoid's heading sweep (|k0| L + |sharpness| L^2 / 2) within
+  `MAX_CLOTHOID_SWEEP_RAD` (its positions are integrated in panels of a radian: an edited
+  sharpness of 1e6 would take hours) and, in still air, a curvature (at both ends) within the
+  plan's own ``1 / turn_radius_m`` (in a planning wind the ground track of a turn is tighter
+  than the air's: the independent check measures it, `sim.evaluate.plan_check`);
 - a gap between consecutive primitives: the end of one (the constant-curvature end pose of
   `planner.curves.trajectory.Primitive.end_pose`, a clothoid's by
   `planner.curves.clothoid.clothoid_xy`) more than `CONTINUITY_TOL_M` from the start
@@ -23,7 +25,11 @@ naming the file and the item (``runs/demo/plan.json: primitive 12: x0_m is NaN``
 - an altitude profile whose knots `s_m` decrease, do not start at 0 or end at the primitives'
   total length (within `CONTINUITY_TOL_M` and 1e-6 of it), or whose altitudes `z_m` leave
   [-`MAX_ABS_ALT_M`, `MAX_ABS_ALT_M`];
-- trajectory samples that are not [x, y, z] within the same bounds.
+- trajectory samples that are not [x, y, z] within the same bounds;
+- the items besides the track that commands read, where present: `turn_radius_m` not a
+  positive number, `wind_enu_mps` not [east, north] m/s within `MAX_WIND_MPS`, `closed` not a
+  boolean, a covering segment (`segments`: the map's and the scene's yellow lines) without
+  its `start` and `end` as [x, y, z] within the bounds above.
 
 What remains is the flyability of the plan against the scenario's limits and obstacles, the
 independent check's job (`sim.plan_trust` runs it on a document that passed this one).
@@ -44,12 +50,14 @@ __all__ = [
     "CONTINUITY_TOL_M",
     "KINDS",
     "MAX_ABS_ALT_M",
+    "MAX_CLOTHOID_SWEEP_RAD",
     "MAX_COORD_M",
     "MAX_LENGTH_M",
     "MAX_PLAN_BYTES",
     "MAX_PRIMITIVES",
     "MAX_PROFILE_KNOTS",
     "MAX_TRAJECTORY_SAMPLES",
+    "MAX_WIND_MPS",
     "PlanDocumentError",
     "check_plan_document",
     "loads_plan",
@@ -65,6 +73,8 @@ MAX_TRAJECTORY_SAMPLES = 5_000_000
 MAX_COORD_M = 1_000_000.0  # 1,000 km from the origin: far beyond any field the loader accepts
 MAX_LENGTH_M = 10_000_000.0
 MAX_ABS_ALT_M = 20_000.0
+MAX_CLOTHOID_SWEEP_RAD = 100.0  # a continuous turn's ramps sweep a few radians (the demo: 0.6)
+MAX_WIND_MPS = 100.0  # a plan's planning wind: the loader takes at most 65 % of the cruise airspeed
 CONTINUITY_TOL_M = 0.01
 _CURVATURE_REL_TOL = 1e-6
 _BIG_LISTS = ("primitives", "altitude_profile", "trajectory")
@@ -124,14 +134,64 @@ def check_plan_document(doc: Any) -> None:
     if turns not in TURNS:
         raise PlanDocumentError(f"turns: {turns!r} is not one of {', '.join(TURNS)}")
     table = _primitive_table(prims, 8 if turns == "continuous" else 7)
-    radius = doc.get("turn_radius_m")
-    wind = doc.get("wind_enu_mps") or (0.0, 0.0)
-    still = isinstance(wind, list | tuple) and all(v == 0 for v in wind)
-    if still and isinstance(radius, (int, float)) and radius > 0:
-        _check_curvature(table, float(radius))
+    radius, wind = _check_radius_wind(doc)
+    if radius is not None and wind == (0.0, 0.0):  # still air
+        _check_curvature(table, radius)
     total_m = _check_continuity(table)
     _check_profile(doc.get("altitude_profile"), total_m)
     _check_samples(doc.get("trajectory"))
+    closed = doc.get("closed", False)
+    if not isinstance(closed, bool):
+        raise PlanDocumentError(f"closed: {closed!r} is not true or false")
+    _check_segments(doc.get("segments"))
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _check_radius_wind(doc: dict) -> tuple[float | None, tuple[float, float]]:
+    """The plan's turn radius (None: it records none) and planning wind (still air when it
+    records none), each refused when it is there and is not what commands can use."""
+    radius = doc.get("turn_radius_m")
+    if radius is not None and not (_is_number(radius) and radius > 0):
+        raise PlanDocumentError(f"turn_radius_m: {radius!r} is not a positive number")
+    wind = doc.get("wind_enu_mps")
+    if wind is None:
+        return (None if radius is None else float(radius)), (0.0, 0.0)
+    if not (isinstance(wind, list) and len(wind) == 2 and all(_is_number(v) for v in wind)):
+        raise PlanDocumentError(f"wind_enu_mps: {wind!r} is not [east, north] in m/s")
+    east, north = float(wind[0]), float(wind[1])
+    if math.hypot(east, north) > MAX_WIND_MPS:
+        raise PlanDocumentError(
+            f"wind_enu_mps: {math.hypot(east, north):g} m/s is more than {MAX_WIND_MPS:g} m/s"
+        )
+    return (None if radius is None else float(radius)), (east, north)
+
+
+def _check_segments(segs: Any) -> None:
+    """The covering segments, where the plan lists them: objects with `start` and `end` points
+    [x, y, z] within `MAX_COORD_M` and `MAX_ABS_ALT_M` (their other items are not read)."""
+    if segs is None:
+        return
+    if not isinstance(segs, list):
+        raise PlanDocumentError("segments: not a list of {start, end} objects")
+    if len(segs) > MAX_PRIMITIVES:
+        raise PlanDocumentError(
+            f"segments: {len(segs)} of them, more than the limit of {MAX_PRIMITIVES}"
+        )
+    for i, seg in enumerate(segs):
+        if not isinstance(seg, dict):
+            raise PlanDocumentError(f"segments[{i}]: not an object with start and end")
+        for end in ("start", "end"):
+            p = seg.get(end)
+            if not (isinstance(p, list) and len(p) == 3 and all(_is_number(v) for v in p)):
+                raise PlanDocumentError(f"segments[{i}].{end}: {p!r} is not [x, y, z] in m")
+            if max(abs(p[0]), abs(p[1])) > MAX_COORD_M or abs(p[2]) > MAX_ABS_ALT_M:
+                raise PlanDocumentError(
+                    f"segments[{i}].{end}: {p} m is more than {MAX_COORD_M:g} m from the "
+                    f"origin or outside +-{MAX_ABS_ALT_M:g} m"
+                )
 
 
 def _primitive_table(prims: list, n_fields: int = 7) -> np.ndarray:
@@ -171,12 +231,19 @@ def _primitive_table(prims: list, n_fields: int = 7) -> np.ndarray:
                 f"primitive {i}: starts at ({x0:g}, {y0:g}) m, more than {MAX_COORD_M:g} m "
                 "from the origin"
             )
+        sweep = abs(float(p[4])) * length + 0.5 * abs(sharp) * length * length
+        if sharp != 0.0 and not sweep <= MAX_CLOTHOID_SWEEP_RAD:
+            raise PlanDocumentError(
+                f"primitive {i}: a clothoid whose heading turns {sweep:g} rad, more than the "
+                f"limit of {MAX_CLOTHOID_SWEEP_RAD:g} rad"
+            )
         rows.append([*(float(v) for v in p[:5]), sharp])
     return np.array(rows, dtype=float)
 
 
 def _check_curvature(a: np.ndarray, radius_m: float) -> None:
-    k = np.maximum(np.abs(a[:, 4]), np.abs(a[:, 4] + a[:, 5] * a[:, 3]))  # both ends
+    with np.errstate(over="ignore"):  # an absurd curvature overflows to inf: refused below
+        k = np.maximum(np.abs(a[:, 4]), np.abs(a[:, 4] + a[:, 5] * a[:, 3]))  # both ends
     over = k > (1.0 + _CURVATURE_REL_TOL) / radius_m
     if np.any(over):
         i = int(np.flatnonzero(over)[0])
@@ -189,17 +256,27 @@ def _check_curvature(a: np.ndarray, radius_m: float) -> None:
 def _check_continuity(a: np.ndarray) -> float:
     """Each primitive starts where the previous one ends; the total length."""
     x0, y0, p0, length, k, sig = a.T
-    p1 = p0 + k * length
-    straight = np.abs(k) < 1e-12
-    ks = np.where(straight, 1.0, k)
-    x1 = np.where(straight, x0 + length * np.cos(p0), x0 + (np.sin(p1) - np.sin(p0)) / ks)
-    y1 = np.where(straight, y0 + length * np.sin(p0), y0 - (np.cos(p1) - np.cos(p0)) / ks)
-    spiral = np.flatnonzero(sig != 0.0)
-    if spiral.size:
-        i = spiral
-        dx, dy = clothoid_xy(p0[i], k[i], sig[i], length[i])
-        x1[i], y1[i] = x0[i] + dx, y0[i] + dy
-    gap = np.hypot(x0[1:] - x1[:-1], y0[1:] - y1[:-1])
+    # an absurd curvature (in a wind, where it is not bounded above) overflows the end heading:
+    # the end is then not finite, and the track not continuous
+    with np.errstate(over="ignore", invalid="ignore"):
+        p1 = p0 + k * length
+        straight = np.abs(k) < 1e-12
+        ks = np.where(straight, 1.0, k)
+        x1 = np.where(straight, x0 + length * np.cos(p0), x0 + (np.sin(p1) - np.sin(p0)) / ks)
+        y1 = np.where(straight, y0 + length * np.sin(p0), y0 - (np.cos(p1) - np.cos(p0)) / ks)
+        spiral = np.flatnonzero(sig != 0.0)
+        if spiral.size:  # each sweeps at most MAX_CLOTHOID_SWEEP_RAD (`_primitive_table`)
+            i = spiral
+            dx, dy = clothoid_xy(p0[i], k[i], sig[i], length[i])
+            x1[i], y1[i] = x0[i] + dx, y0[i] + dy
+        gap = np.hypot(x0[1:] - x1[:-1], y0[1:] - y1[:-1])
+    lost = np.flatnonzero(~(np.isfinite(x1[:-1]) & np.isfinite(y1[:-1])))
+    if lost.size:
+        i = int(lost[0])
+        raise PlanDocumentError(
+            f"primitive {i}: its end is not a finite point (curvature_1pm {k[i]:g} over "
+            f"{length[i]:g} m)"
+        )
     if gap.size and float(gap.max()) > CONTINUITY_TOL_M:
         i = int(np.argmax(gap))
         raise PlanDocumentError(

@@ -104,6 +104,110 @@ def test_a_plan_flown_in_still_air_keeps_its_own_turn_radius(planned) -> None:
         check_plan_document(doc)
 
 
+# the items besides the track that export (the map's segments), fly and evaluate (the wind,
+# `closed`) read: each edit made an internal error (exit 4) before, or was used as it was
+ITEM_EDITS = {
+    "segment_without_end": (
+        lambda d: d["segments"][1].pop("end"),
+        "segments[1].end: None is not [x, y, z] in m",
+    ),
+    "segment_a_number": (
+        lambda d: d["segments"].__setitem__(0, 7),
+        "segments[0]: not an object with start and end",
+    ),
+    "segment_start_text": (
+        lambda d: d["segments"][2].__setitem__("start", "here"),
+        "segments[2].start: 'here' is not [x, y, z] in m",
+    ),
+    "segment_far_away": (
+        lambda d: d["segments"][0].__setitem__("end", [2e6, 0.0, 20.0]),
+        "segments[0].end: [2000000.0, 0.0, 20.0] m is more than 1e+06 m from the origin or "
+        "outside +-20000 m",
+    ),
+    "segments_an_object": (
+        lambda d: d.__setitem__("segments", {"start": [0, 0, 0]}),
+        "segments: not a list of {start, end} objects",
+    ),
+    "wind_text": (
+        lambda d: d.__setitem__("wind_enu_mps", "calm"),
+        "wind_enu_mps: 'calm' is not [east, north] in m/s",
+    ),
+    "wind_1e6": (
+        lambda d: d.__setitem__("wind_enu_mps", [1e6, 0.0]),
+        "wind_enu_mps: 1e+06 m/s is more than 100 m/s",
+    ),
+    "closed_a_number": (lambda d: d.__setitem__("closed", 1), "closed: 1 is not true or false"),
+    "radius_text": (
+        lambda d: d.__setitem__("turn_radius_m", "40"),
+        "turn_radius_m: '40' is not a positive number",
+    ),
+}
+
+
+@pytest.mark.parametrize("how", sorted(ITEM_EDITS))
+def test_export_refuses_a_plan_whose_other_items_are_not_what_it_reads(
+    how, planned, tmp_path, capsys
+) -> None:
+    _, plan = planned
+    doc = json.loads(plan.read_text())
+    edit, message = ITEM_EDITS[how]
+    edit(doc)
+    bad = tmp_path / "plan.json"
+    bad.write_text(json.dumps(doc))
+    out = tmp_path / "map.kml"
+    rc = main(["export", str(bad), "--format", "kml", "-o", str(out)])
+    assert _error(rc, capsys.readouterr().err) == f"{bad}: {message}"
+    assert not out.exists()
+
+
+def _continuous_in_wind(doc: dict) -> dict:
+    """`doc` as a plan of continuous turns (every primitive with its sharpness: 0 where a
+    plan of Dubins turns has none) planned in a wind, where the curvature is not held to the
+    plan's turn radius."""
+    if doc.get("turns") != "continuous":
+        doc["turns"] = "continuous"
+        for p in doc["primitives"]:
+            p.append(0.0)
+    doc["wind_enu_mps"] = [3.0, 0.0]
+    return doc
+
+
+def test_a_clothoid_that_turns_without_end_is_refused_before_it_is_integrated(planned) -> None:
+    """A clothoid's positions are integrated in panels of a radian of heading: one sharpness
+    edited to 1e6 made the strict reading integrate 1e8 panels (hours; 1e3 took 17 s)."""
+    _, plan = planned
+    doc = _continuous_in_wind(json.loads(plan.read_text()))
+    line = next(i for i, p in enumerate(doc["primitives"]) if p[4] == 0.0 and p[3] > 20.0)
+    length = doc["primitives"][line][3]
+    doc["primitives"][line][7] = 2.0 * 101.0 / length**2  # a sweep of 101 rad: just over
+    with pytest.raises(
+        PlanDocumentError, match=rf"primitive {line}: a clothoid whose heading turns 101 rad, "
+    ):
+        check_plan_document(doc)
+    doc["primitives"][line][7] = 1e300
+    sweep = f"{0.5 * 1e300 * length**2:g}".replace("+", r"\+")
+    with pytest.raises(PlanDocumentError, match=rf"primitive {line}: .* turns {sweep} rad"):
+        check_plan_document(doc)
+    doc["primitives"][line][7] = 2.0 * 99.0 / length**2  # within the limit: integrated, and
+    with pytest.raises(PlanDocumentError, match="the track is not continuous"):  # off the track
+        check_plan_document(doc)
+
+
+def test_a_curvature_that_overflows_in_a_wind_ends_the_track_nowhere(planned) -> None:
+    """In a wind the curvature is not held to the turn radius; 1e308 over a 500 m primitive
+    overflows its end heading, whose NaN end passed the continuity check (NaN > tol is false)."""
+    _, plan = planned
+    doc = _continuous_in_wind(json.loads(plan.read_text()))
+    doc["primitives"][0][4] = 1e308
+    length = doc["primitives"][0][3]
+    with pytest.raises(
+        PlanDocumentError,
+        match=rf"primitive 0: its end is not a finite point \(curvature_1pm 1e\+308 over "
+        rf"{length:g} m\)",
+    ):
+        check_plan_document(doc)
+
+
 def test_a_structurally_sound_plan_that_climbs_too_steeply_fails_the_check(
     planned, tmp_path, capsys
 ) -> None:
