@@ -16,9 +16,12 @@ from typing import Any
 
 from sim.atomic import atomic_open
 from sim.errors import UserError
+from sim.inputs import read_bounded
 from sim.studies.sweep.model import RunSpec
 
-__all__ = ["Journal", "flat_row", "read_results", "write_csv"]
+__all__ = ["MAX_RESULTS_BYTES", "Journal", "flat_row", "read_results", "row_problem", "write_csv"]
+
+MAX_RESULTS_BYTES = 1 << 30  # a GiB: two million runs of the 5.5 comparison's rows
 
 
 class Journal:
@@ -47,11 +50,13 @@ def read_results(path: str | os.PathLike, *, repair: bool = False) -> list[dict]
 
     A torn last line (no newline: the sweep was killed while writing it) is ignored; with
     `repair` the file is also truncated to its last complete line, so appending goes on from
-    there. A complete line that is not a result row is a `UserError`."""
+    there. A complete line that is not a result row (`row_problem`) is a `UserError` naming the
+    file, the line and what is wrong; so is a file that is not a regular one, or over
+    `MAX_RESULTS_BYTES` (`sim.inputs.read_bounded`: a FIFO there does not block)."""
     p = Path(path)
     if not p.exists():
         return []
-    data = p.read_bytes()
+    data = read_bounded(p, MAX_RESULTS_BYTES, "results.jsonl")
     end = data.rfind(b"\n") + 1
     rows: dict[str, dict] = {}
     for n, raw in enumerate(data[:end].split(b"\n")[:-1], start=1):
@@ -61,12 +66,9 @@ def read_results(path: str | os.PathLike, *, repair: bool = False) -> list[dict]
             row = json.loads(raw)
         except ValueError:
             row = None
-        if not (
-            isinstance(row, dict)
-            and isinstance(row.get("run_id"), str)
-            and row.get("status") in ("ok", "failed")
-        ):
-            raise UserError(f"{p}:{n}: not a result row; fix or delete the line")
+        problem = row_problem(row)
+        if problem:
+            raise UserError(f"{p}:{n}: not a result row ({problem}); fix or delete the line")
         rows[row["run_id"]] = row
     if repair and end < len(data):
         with open(p, "r+b") as f:
@@ -74,6 +76,26 @@ def read_results(path: str | os.PathLike, *, repair: bool = False) -> list[dict]
             f.flush()
             os.fsync(f.fileno())
     return list(rows.values())
+
+
+def row_problem(row: Any) -> str | None:
+    """What keeps `row` (a line of ``results.jsonl``, read as JSON) from being a result row as
+    `Journal` writes them, None for one: an object with a string `run_id`, a `status` "ok" or
+    "failed", and, where present, a string `fingerprint` and `error` and an object `result`
+    (what the run's work returned, its keys the CSV's columns)."""
+    if not isinstance(row, dict):
+        return "not a JSON object"
+    if not isinstance(row.get("run_id"), str):
+        return "run_id is not a string"
+    if row.get("status") not in ("ok", "failed"):
+        return f"status {row.get('status')!r} is not ok or failed"
+    for key in ("fingerprint", "error"):
+        if row.get(key) is not None and not isinstance(row[key], str):
+            return f"{key} {row[key]!r} is not a string"
+    result = row.get("result")
+    if result is not None and not isinstance(result, dict):
+        return f"result {result!r} is not an object"
+    return None
 
 
 def flat_row(run: RunSpec, row: dict) -> dict:

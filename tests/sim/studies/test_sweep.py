@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from sim.errors import ScenarioError
+from sim.errors import ScenarioError, UserError
 from sim.studies.sweep import (
     RunSpec,
     builtin_handlers,
@@ -386,6 +386,43 @@ def test_a_torn_last_line_is_ignored_and_rewritten(tmp_path: Path) -> None:
     jsonl.write_bytes(b"garbage\n" + text)
     with pytest.raises(Exception, match=r"results.jsonl:1: not a result row"):
         run_sweep(spec, workers=0, progress=False)
+
+
+# lines of results.jsonl that are JSON but not result rows: a sweep resuming from one used its
+# `result` as the CSV row's columns (an internal error for a string or a number)
+BAD_ROWS = {
+    "a list": ([1, 2], "not a JSON object"),
+    "no status": ({"run_id": "a"}, "status None is not ok or failed"),
+    "result text": ({"run_id": "a", "status": "ok", "result": "x"}, "result 'x' is not an object"),
+    "result number": ({"run_id": "a", "status": "ok", "result": 1e308}, "result 1e+308 is not"),
+    "fingerprint number": (
+        {"run_id": "a", "status": "ok", "fingerprint": -1},
+        "fingerprint -1 is not a string",
+    ),
+    "error object": ({"run_id": "a", "status": "failed", "error": {}}, "error {} is not a string"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_ROWS))
+def test_a_results_line_that_is_not_a_result_row_is_named(tmp_path: Path, name: str) -> None:
+    row, problem = BAD_ROWS[name]
+    jsonl = tmp_path / "results.jsonl"
+    good = {"run_id": "b", "status": "ok", "fingerprint": "f", "error": "", "result": {"x": 1}}
+    jsonl.write_text(json.dumps(good) + "\n" + json.dumps(row) + "\n")
+    with pytest.raises(UserError) as e:
+        read_results(jsonl)
+    assert str(e.value).startswith(f"{jsonl}:2: not a result row ({problem}")
+    assert str(e.value).endswith("; fix or delete the line")
+    jsonl.write_text(json.dumps(good) + "\n")
+    assert read_results(jsonl) == [good]
+
+
+def test_a_results_file_that_is_a_fifo_is_refused_without_blocking(tmp_path: Path) -> None:
+    """Reading it whole blocked until something wrote to the pipe and closed it."""
+    jsonl = tmp_path / "results.jsonl"
+    os.mkfifo(jsonl)
+    with pytest.raises(UserError, match=r"results.jsonl: is a FIFO \(named pipe\), not a regular"):
+        read_results(jsonl)
 
 
 def test_a_changed_base_reruns_the_runs_it_changes(tmp_path: Path) -> None:
