@@ -38,6 +38,9 @@ def _metrics(folder: Path) -> dict:
         raise UserError(f"{path}: not a readable metrics.json ({e})") from None
     if not isinstance(doc, dict):
         raise UserError(f"{path}: not a readable metrics.json (not a JSON object)")
+    for key in ("planned", "flown"):  # the report's table; `flown.status` its flight status
+        if key in doc and not isinstance(doc[key], dict):
+            raise UserError(f"{path}: not a readable metrics.json ({key} is not an object)")
     doc.pop("timings_s", None)  # as run's report.md: written before its timings are known
     return doc
 

@@ -78,6 +78,27 @@ def test_figures_of_a_folder_that_does_not_hold_the_run_are_refused(run_dir, tmp
     assert not (moved / "top_view.png").exists()
 
 
+@pytest.mark.parametrize("section", ["planned", "flown"])
+def test_figures_refuse_a_metrics_json_whose_tables_are_not_objects(
+    run_dir, tmp_path, capsys, section
+):
+    """The report's planned and flown tables come from metrics.json: a number there was an
+    internal error (exit 4), and nothing is drawn."""
+    moved = tmp_path / "moved"
+    shutil.copytree(run_dir, moved)
+    metrics = json.loads((moved / "metrics.json").read_text())
+    metrics[section] = 7
+    (moved / "metrics.json").write_text(json.dumps(metrics))
+    capsys.readouterr()
+    assert main(["figures", str(moved)]) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        f"skysweep: error: {moved / 'metrics.json'}: not a readable metrics.json "
+        f"({section} is not an object)\n"
+    )
+    assert not (moved / "top_view.png").exists()
+
+
 def test_mcap_uses_foxglove_schemas_and_evaluates_alone(run_dir, capsys):
     with open(run_dir / "flight.mcap", "rb") as f:
         summary = make_reader(f).get_summary()
