@@ -49,10 +49,10 @@ STALE = (
 
 
 def lock_holder(lock_path: Path) -> str:
-    """The pid written in a lock file, or "unknown"."""
+    """The pid written in a lock file, or "unknown" (unreadable, not UTF-8, or no pid)."""
     try:
         text = lock_path.read_text(encoding="utf-8").strip()
-    except OSError:
+    except (OSError, UnicodeDecodeError):
         return "unknown"
     return text if text.isdigit() else "unknown"
 

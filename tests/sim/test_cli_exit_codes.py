@@ -220,6 +220,22 @@ def test_a_second_run_into_a_locked_folder_is_refused_naming_the_holder(tmp_path
         assert (out / LOCK_NAME).read_text() == "4242\n"  # the holder's lock is untouched
 
 
+def test_a_held_lock_file_that_is_not_utf8_names_no_holder(tmp_path: Path, capsys) -> None:
+    """The holder's pid is read from its lock file for the message: bytes that are not UTF-8
+    there (not ours: edited or planted) were an internal error (UnicodeDecodeError)."""
+    out = tmp_path / "out"
+    out.mkdir()
+    with open(out / LOCK_NAME, "wb") as f:
+        fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        f.write(b"\xff\xfe42\n")
+        f.flush()
+        assert main(["plan", str(DEMO), "-o", str(out)]) == 2
+        assert _err_line(capsys) == (
+            f"skysweep: error: {out}: another skysweep run (pid unknown) is writing into this "
+            "folder; wait for it or choose another -o"
+        )
+
+
 def test_an_earlier_runs_results_are_removed_when_a_run_starts(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
 ) -> None:
