@@ -17,6 +17,9 @@ naming the file and the item (``runs/demo/plan.json: primitive 12: x0_m is NaN``
   sharpness of 1e6 would take hours) and, in still air, a curvature (at both ends) within the
   plan's own ``1 / turn_radius_m`` (in a planning wind the ground track of a turn is tighter
   than the air's: the independent check measures it, `sim.evaluate.plan_check`);
+- a track (the primitives' total length) longer than `MAX_TRACK_M`: the independent check
+  samples it every 0.1 m and the exports chord its turns on a 0.1 m grid, so one length edited
+  to 9,900 km took 13-15 GB of memory and a minute before the plan was refused;
 - a gap between consecutive primitives: the end of one (the constant-curvature end pose of
   `planner.curves.trajectory.Primitive.end_pose`, a clothoid's by
   `planner.curves.clothoid.clothoid_xy`) more than `CONTINUITY_TOL_M` from the start
@@ -56,6 +59,7 @@ __all__ = [
     "MAX_PLAN_BYTES",
     "MAX_PRIMITIVES",
     "MAX_PROFILE_KNOTS",
+    "MAX_TRACK_M",
     "MAX_TRAJECTORY_SAMPLES",
     "MAX_WIND_MPS",
     "PlanDocumentError",
@@ -72,6 +76,7 @@ MAX_PROFILE_KNOTS = 5_000_000
 MAX_TRAJECTORY_SAMPLES = 5_000_000
 MAX_COORD_M = 1_000_000.0  # 1,000 km from the origin: far beyond any field the loader accepts
 MAX_LENGTH_M = 10_000_000.0
+MAX_TRACK_M = 2_000_000.0  # 2,000 km: more than any fixed-wing survey aircraft flies on a tour
 MAX_ABS_ALT_M = 20_000.0
 MAX_CLOTHOID_SWEEP_RAD = 100.0  # a continuous turn's ramps sweep a few radians (the demo: 0.6)
 MAX_WIND_MPS = 100.0  # a plan's planning wind: the loader takes at most 65 % of the cruise airspeed
@@ -138,6 +143,11 @@ def check_plan_document(doc: Any) -> None:
     if radius is not None and wind == (0.0, 0.0):  # still air
         _check_curvature(table, radius)
     total_m = _check_continuity(table)
+    if total_m > MAX_TRACK_M:
+        raise PlanDocumentError(
+            f"primitives: a track of {total_m / 1000.0:.6g} km, more than the limit of "
+            f"{MAX_TRACK_M / 1000.0:g} km (longer than any survey flight)"
+        )
     _check_profile(doc.get("altitude_profile"), total_m)
     _check_samples(doc.get("trajectory"))
     closed = doc.get("closed", False)

@@ -208,6 +208,30 @@ def test_a_curvature_that_overflows_in_a_wind_ends_the_track_nowhere(planned) ->
         check_plan_document(doc)
 
 
+def test_a_track_longer_than_any_survey_flight_is_refused_before_it_is_sampled(planned):
+    """The last primitive made 2,100 km long (the altitude profile ending there too): the
+    track stays continuous, and its samples every 0.1 m in the independent check (13 GB for
+    9,900 km, before the plan was refused) are never made."""
+    _, plan = planned
+    doc = json.loads(plan.read_text())
+    last = doc["primitives"][-1]
+    if len(last) == 8:
+        last[7] = 0.0  # an arc or a line, not a clothoid (whose sweep is bounded first)
+    last[3] = 2.1e6
+    total = sum(p[3] for p in doc["primitives"])
+    doc["altitude_profile"]["s_m"][-1] = total
+    doc.pop("trajectory")
+    with pytest.raises(PlanDocumentError) as e:
+        check_plan_document(doc)
+    assert str(e.value) == (
+        f"primitives: a track of {total / 1000:.6g} km, more than the limit of 2000 km (longer "
+        "than any survey flight)"
+    )
+    last[3] = 1.9e6  # within the limit: read
+    doc["altitude_profile"]["s_m"][-1] = sum(p[3] for p in doc["primitives"])
+    check_plan_document(doc)
+
+
 def test_a_structurally_sound_plan_that_climbs_too_steeply_fails_the_check(
     planned, tmp_path, capsys
 ) -> None:
