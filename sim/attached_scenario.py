@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from sim.errors import ScenarioError, UserError
+from sim.inputs import file_kind_problem
 from sim.log.plan_io import parse_plan_json
 from sim.pipeline import scenario_digest
 from sim.scenario import Scenario, load_scenario, parse_scenario
@@ -44,7 +45,8 @@ def read_attached(log_path: Path, strict: bool = False) -> Attached:
     log, or for a missing or unreadable file (`load_flight_log` says why later), which
     `strict` refuses at once instead."""
     if strict and not log_path.is_file():
-        raise UserError(f"{log_path}: no such flight log file")
+        problem = file_kind_problem(log_path, "flight log") if log_path.exists() else None
+        raise UserError(f"{log_path}: {problem or 'no such flight log file'}")
     if log_path.suffix.lower() != ".mcap" or not log_path.is_file():
         return Attached()
     from sim.log.mcap.reading import read_flight_mcap_info

@@ -44,6 +44,7 @@ import numpy as np
 
 from sim.errors import describe_exception
 from sim.geo.geodesy import DEFAULT_ORIGIN, Origin, check_origin
+from sim.inputs import file_kind_problem
 from sim.log.flightlog import FLOAT_COLUMNS, FlightLog
 
 SUFFIXES: tuple[str, ...] = (".npz", ".mcap", ".tlog", ".bin")
@@ -82,8 +83,9 @@ def load_flight_log(
             f"{path}: unknown flight log format {path.suffix or '(no extension)'!r}, expected "
             f"one of {', '.join(SUFFIXES)}"
         )
-    if not path.is_file():
-        raise ValueError(f"{path}: no such flight log file")
+    if not path.is_file():  # a FIFO or a device is named as what it is, and not opened
+        problem = file_kind_problem(path, "flight log") if path.exists() else None
+        raise ValueError(f"{path}: {problem or 'no such flight log file'}")
     if suffix == ".npz":
         return _load_npz(path)
     if suffix == ".mcap":

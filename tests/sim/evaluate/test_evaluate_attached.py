@@ -2,6 +2,7 @@
 needed, a --scenario of another sha256 refused (exit 2, one line naming both) unless --force,
 an attached scenario's relative files found next to its recorded path."""
 
+import os
 import shutil
 from pathlib import Path
 
@@ -98,6 +99,23 @@ def test_attached_scenario_files_are_read_next_to_its_recorded_path(tmp_path, ca
     rc, out, err = evaluate(capsys, str(bare))
     assert rc == 2 and out == "" and err.count("\n") == 1
     assert "fields-pond-barn.geojson" in err and "--scenario" in err
+
+
+def test_a_log_that_is_a_fifo_or_a_folder_is_named_as_what_it_is(tmp_path, capsys):
+    """Not "no such flight log file" (it is there), and a FIFO is not opened (it would block);
+    with and without --scenario."""
+    scn_path = write_scenario(tmp_path)
+    fifo, folder = tmp_path / "pipe.tlog", tmp_path / "dir.mcap"
+    os.mkfifo(fifo)
+    folder.mkdir()
+    for extra in ((), ("--scenario", str(scn_path))):
+        rc, out, err = evaluate(capsys, str(fifo), *extra)
+        assert (rc, out) == (2, "")
+        assert err == f"skysweep: error: {fifo}: is a FIFO (named pipe), not a regular flight log\n"
+        rc, _, err = evaluate(capsys, str(folder), *extra)
+        assert err == f"skysweep: error: {folder}: is a folder, not a regular flight log\n"
+        rc, _, err = evaluate(capsys, str(tmp_path / "gone.mcap"), *extra)
+        assert err == f"skysweep: error: {tmp_path / 'gone.mcap'}: no such flight log file\n"
 
 
 def test_a_missing_or_broken_log_is_named_without_a_scenario(tmp_path, capsys):
