@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
+import os
 import sys
 from collections.abc import Sequence
 from typing import Any
@@ -16,7 +17,9 @@ from sim.studies.sweep.model import SweepHandlers
 from sim.studies.sweep.parse import load_sweep
 from sim.studies.sweep.run import run_sweep
 
-__all__ = ["main_sweep"]
+__all__ = ["WORKERS_PER_CORE", "main_sweep"]
+
+WORKERS_PER_CORE = 4  # --workers at most this many per core (100000 forked a process each)
 
 
 def _build_parser():
@@ -35,7 +38,8 @@ def _build_parser():
         type=int,
         default=None,
         metavar="N",
-        help="local worker processes (default: one per core; 0: run in this process)",
+        help="local worker processes (default: one per core, no more than the runs; 0: run "
+        f"in this process; at most {WORKERS_PER_CORE} per core)",
     )
     where.add_argument(
         "--scheduler",
@@ -75,6 +79,13 @@ def main_sweep(argv: Sequence[str] | None = None, handlers: SweepHandlers | None
     try:
         if args.workers is not None and args.workers < 0:
             raise UserError(f"--workers must be >= 0, got {args.workers}")
+        cores = os.cpu_count() or 1
+        if args.workers is not None and args.workers > WORKERS_PER_CORE * cores:
+            raise UserError(
+                f"--workers {args.workers} is more than {WORKERS_PER_CORE} per core "
+                f"({WORKERS_PER_CORE * cores} on this machine of {cores}): the runs are "
+                "CPU-bound, and each worker holds a simulator"
+            )
         spec = load_sweep(args.sweep, output=args.output, handlers=handlers)
         executor, limit = None, None
         if args.scheduler:

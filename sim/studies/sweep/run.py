@@ -231,6 +231,8 @@ def run_sweep(
     n = 0
     if owned:
         n = (os.cpu_count() or 1) if workers is None else workers
+        if n > 0:
+            n = min(n, max(1, len(todo)))  # no more processes than runs to do
         executor = make_pool(n)
         limit = max_in_flight or max(1, 2 * n)
     else:

@@ -486,6 +486,49 @@ def test_main_sweep_exit_codes(tmp_path: Path, capsys: pytest.CaptureFixture[str
     assert "run the same command to resume" in capsys.readouterr().err
 
 
+def test_workers_beyond_four_a_core_are_refused_before_any_process_starts(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """--workers 100000 forked a process for each (the machine's load went to 340)."""
+    import sim.studies.sweep.run as sweep_run
+
+    started: list[int] = []
+    monkeypatch.setattr(sweep_run, "make_pool", lambda n: started.append(n))
+    cores = os.cpu_count() or 1
+    path = _write(tmp_path, SWEEP)
+    assert main_sweep([str(path), "--workers", str(4 * cores + 1), "-o", str(tmp_path / "o")]) == 2
+    assert capsys.readouterr().err == (
+        f"skysweep: error: --workers {4 * cores + 1} is more than 4 per core ({4 * cores} on "
+        f"this machine of {cores}): the runs are CPU-bound, and each worker holds a simulator\n"
+    )
+    assert started == [] and not (tmp_path / "o").exists()
+
+
+def test_a_pool_has_no_more_workers_than_runs_to_do(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import sim.studies.sweep.run as sweep_run
+
+    started: list[int] = []
+    in_process = sweep_run.make_pool(0)
+
+    def pool(n: int):
+        started.append(n)
+        return in_process
+
+    monkeypatch.setattr(sweep_run, "make_pool", pool)
+    spec = _spec(tmp_path, "out")  # 6 runs
+    assert run_sweep(spec, workers=16, progress=False).n_ran == 6
+    assert started == [6]
+    jsonl = spec.output_dir / "results.jsonl"
+    jsonl.write_text("".join(jsonl.read_text().splitlines(keepends=True)[:2]))
+    res = run_sweep(spec, workers=16, progress=False)  # 2 done: 4 to do
+    assert started == [6, 4] and (res.n_skipped, res.n_ran) == (2, 4)
+    run_sweep(spec, workers=3, progress=False)  # none to do: one
+    run_sweep(spec, workers=0, progress=False)
+    assert started == [6, 4, 1, 0]
+
+
 def test_plan_mode_plans(tmp_path: Path) -> None:
     pytest.importorskip("planner.curves.dubins")
     sweep = "base: base.yaml\nparameters:\n  aircraft.turn_radius_m: [40, 80]\n"
