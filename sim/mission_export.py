@@ -27,6 +27,7 @@ Every refusal is a one-line `UserError` (exit 2).
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -41,6 +42,7 @@ from sim.pipeline import all_obstacles, trigger_of
 from sim.scenario.model import Scenario
 
 FENCE_MARGIN_M = 20.0  # the inclusion fence: the field and the track grown by this much
+MAX_FENCE_MARGIN_M = 10_000.0  # --fence-margin-m: 1e12 drew an inclusion fence round the globe
 ORIGIN_TOLERANCE_DEG = 1e-7  # about 1 cm
 ORIGIN_TOLERANCE_ALT_M = 0.01
 
@@ -123,7 +125,15 @@ def export_camera(
 
 
 def export_fence(scn: Scenario | None, margin_m: float) -> tuple[Fence, list[str]]:
-    """The .plan geofence's inputs, and a note when the scenario is missing."""
+    """The .plan geofence's inputs, and a note when the scenario is missing; `margin_m`
+    (--fence-margin-m) in (0, `MAX_FENCE_MARGIN_M`], else UserError."""
+    if not (math.isfinite(margin_m) and margin_m > 0.0):
+        raise UserError(f"--fence-margin-m: must be a positive number of metres, got {margin_m:g}")
+    if margin_m > MAX_FENCE_MARGIN_M:
+        raise UserError(
+            f"--fence-margin-m: at most {MAX_FENCE_MARGIN_M:g} m, got {margin_m:g} (a geofence "
+            "more than 10 km beyond the field and the track keeps the aircraft near neither)"
+        )
     if scn is None:
         note = (
             f"no --scenario: the geofence is the planned track grown by {margin_m:g} m, without "

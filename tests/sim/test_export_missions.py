@@ -291,6 +291,30 @@ def test_cli_export_writes_over_no_fifo_nor_folder_and_leaves_no_param(demo_plan
     assert rc == 0 and (tmp_path / "ok.param").is_file()
 
 
+def test_cli_export_refuses_a_fence_margin_that_fences_nothing(demo_plan, tmp_path, capsys):
+    """--fence-margin-m 1e12 wrote an inclusion fence whose corners went round the globe
+    (latitudes of +-40 deg, longitudes all round); NaN and 0 said "must be positive" from deep
+    inside the fence code, after the mission was built."""
+    out = tmp_path / "m.plan"
+    rc, _, err = export(demo_plan, out, capsys, "--fence-margin-m", "1e12")
+    assert one_error(rc, err) == (
+        "skysweep: error: --fence-margin-m: at most 10000 m, got 1e+12 (a geofence more than "
+        "10 km beyond the field and the track keeps the aircraft near neither)\n"
+    )
+    for bad in ("0", "-5", "nan"):
+        rc, _, err = export(demo_plan, out, capsys, "--fence-margin-m", bad)
+        assert one_error(rc, err) == (
+            f"skysweep: error: --fence-margin-m: must be a positive number of metres, got "
+            f"{float(bad):g}\n"
+        )
+    assert list(tmp_path.iterdir()) == []
+    rc, _, err = export(demo_plan, out, capsys, "--fence-margin-m", "1e4")
+    assert rc == 0, err
+    fence = json.loads(out.read_text())["geoFence"]["polygons"][0]["polygon"]
+    lat = [p[0] for p in fence]
+    assert max(lat) - min(lat) < 0.3  # 10 km round a field at 50 deg N: a fifth of a degree
+
+
 def test_cli_export_holds_the_trigger_distance_to_the_scenario_camera_range(
     demo_plan, tmp_path, capsys
 ):
