@@ -183,6 +183,20 @@ TAMPERED: dict[str, str] = {
     "negative_length": "primitive 1: length_m -5 is outside [0, 1e+07]",
     "altitude_1e308": "altitude_profile.z_m[0]: 1e+308 m is outside +-20000 m",
     "index_float": "primitive 0: index 1.5 is not an integer >= -1",
+    # the items besides the track (export's map drew the segments unchecked: exit 4)
+    "segment_without_end": "segments[1].end: None is not [x, y, z] in m",
+    "segment_a_number": "segments[0]: not an object with start and end",
+    "segment_start_text": "segments[2].start: 'here' is not [x, y, z] in m",
+    "segment_far_away": "segments[0].end: [2000000.0, 0.0, 20.0] m is more than 1e+06 m from "
+    "the origin or outside +-20000 m",
+    "segments_an_object": "segments: not a list of {start, end} objects",
+    "wind_text": "wind_enu_mps: 'calm' is not [east, north] in m/s",
+    "wind_1e6": "wind_enu_mps: 1e+06 m/s is more than 100 m/s",
+    "closed_a_number": "closed: 1 is not true or false",
+    "radius_text": "turn_radius_m: '40' is not a positive number",
+    # a sharpness of 1e6 in a plan made in a wind: integrated a radian at a time, for hours
+    "clothoid_1e6_in_wind": "primitive 0: a clothoid whose heading turns 5e+07 rad, more than "
+    "the limit of 100 rad",
 }
 
 
@@ -205,6 +219,27 @@ def tampered_plan_text(doc: dict, how: str) -> str:
         d["altitude_profile"]["z_m"][0] = 1e308
     elif how == "index_float":
         p[0][6] = 1.5
+    elif how == "segment_without_end":
+        d["segments"][1].pop("end")
+    elif how == "segment_a_number":
+        d["segments"][0] = 7
+    elif how == "segment_start_text":
+        d["segments"][2]["start"] = "here"
+    elif how == "segment_far_away":
+        d["segments"][0]["end"] = [2e6, 0.0, 20.0]
+    elif how == "segments_an_object":
+        d["segments"] = {"start": [0, 0, 0]}
+    elif how == "wind_text":
+        d["wind_enu_mps"] = "calm"
+    elif how == "wind_1e6":
+        d["wind_enu_mps"] = [1e6, 0.0]
+    elif how == "closed_a_number":
+        d["closed"] = 1
+    elif how == "radius_text":
+        d["turn_radius_m"] = "40"
+    elif how == "clothoid_1e6_in_wind":  # a continuous plan (8 items a primitive)
+        d["wind_enu_mps"] = [3.0, 0.0]
+        p[0][3], p[0][4], p[0][7] = 10.0, 0.0, 1e6  # a sweep of 1e6 x 10^2 / 2 rad
     text = json.dumps(d)
     if how == "overflow_literal":  # 1e999 reads as inf in Python's json
         text = text.replace('"cost_m": ', '"cost_m": 1e999, "x": ', 1)
@@ -236,11 +271,16 @@ def _cli(args: list[str], env: dict[str, str] | None = None) -> tuple[int, str, 
     return r.returncode, r.stderr, time.monotonic() - t0
 
 
-def _handled(got: tuple[int, str, float], code: int, expected: str | None) -> str:
-    """Why a case was not handled ("" when it was)."""
+def _handled(
+    got: tuple[int, str, float], code: int, expected: str | None, last_line: bool = False
+) -> str:
+    """Why a case was not handled ("" when it was); `last_line`: the error is the last of
+    stderr's lines (`sweep` announces itself first)."""
     rc, err, wall = got
     if rc != code:
         return f"exit {rc}, not {code}: {err.strip()[-160:]}"
+    if last_line:
+        err = err.splitlines(keepends=True)[-1] if err else err
     if err.count("\n") != 1 or "Traceback" in err:
         return f"not one line: {err[-160:]!r}"
     if expected is not None and err != expected:
@@ -306,7 +346,9 @@ def _plans(d: Path) -> list[ClassRow]:
     return [
         _row(
             "tampered plan.json (NaN, Infinity, 1e999, unknown kind, a primitive moved 10 km, "
-            "negative length, altitude 1e308, fractional index), `skysweep export`",
+            "negative length, altitude 1e308, fractional index; segments without ends or far "
+            "away, a wind of text or 1e6 m/s, `closed` a number, the radius text, a clothoid "
+            "turning 5e7 rad in a wind), `skysweep export`",
             "strict reading of every plan read (`sim.log.plan_strict`, `sim.plan_trust`)",
             [tampered(h) for h in sorted(TAMPERED)],
         ),
@@ -338,11 +380,59 @@ def _files(d: Path) -> ClassRow:
         base.write_text(text)
         args = ["check", str(folder), "--baseline", str(base), "-o", str(d / f"c{i}"), "-q"]
         cases.append(lambda args=args: _handled(_cli(args), 2, None))
+    # the results a sweep resumes from, and the metrics a run's figures are drawn with
+    (d / "base.yaml").write_text(ABSURD_BASE)
+    sweep = d / "sw.yaml"
+    sweep.write_text("base: base.yaml\nmode: plan\nparameters:\n  seed: [1, 2]\n")
+    (d / "text-result").mkdir()
+    (d / "text-result" / "results.jsonl").write_text(
+        '{"run_id": "a", "status": "ok", "result": "x"}\n'
+    )
+    (d / "fifo-results").mkdir()
+    os.mkfifo(d / "fifo-results" / "results.jsonl")
+    for name in ("text-result", "fifo-results"):
+        args = ["sweep", str(sweep), "--workers", "0", "-q", "-o", str(d / name)]
+        cases.append(lambda args=args: _handled(_cli(args), 2, None, last_line=True))
+    run = d / "run"
+    if _cli(["run", str(d / "base.yaml"), "-o", str(run), "-q"])[0] == 0:
+        metrics = json.loads((run / "metrics.json").read_text())
+        metrics["flown"] = 7
+        (run / "metrics.json").write_text(json.dumps(metrics))
+        cases.append(lambda: _handled(_cli(["figures", str(run)]), 2, None))
+    else:
+        cases.append(lambda: "the scenario did not run")
     return _row(
         "non-regular or malformed inputs (a FIFO scenario, /dev/zero, a FIFO plan.json, two "
-        "malformed regression baselines)",
+        "malformed regression baselines, a FIFO results.jsonl and one whose row's result is "
+        "text, a metrics.json whose flown table is a number)",
         "regular files of bounded size, read with the bound applied (`sim.inputs`); the "
-        "baseline checked entry by entry (`sim.regression`)",
+        "baseline checked entry by entry (`sim.regression`), the rows of results.jsonl row by "
+        "row (`sim.studies.sweep.results`), metrics.json's tables (`sim.cli_figures`)",
+        cases,
+    )
+
+
+def _options(d: Path) -> ClassRow:
+    (d / "base.yaml").write_text(ABSURD_BASE)
+    sweep = d / "sw.yaml"
+    sweep.write_text("base: base.yaml\nmode: plan\nparameters:\n  seed: [1, 2]\n")
+    plan = d / "planned" / "plan.json"
+    cases = [
+        lambda: _handled(
+            _cli(["sweep", str(sweep), "--workers", "100000", "-q", "-o", str(d / "w")]), 2, None
+        )
+    ]
+    if _cli(["plan", str(d / "base.yaml"), "-o", str(plan.parent)])[0] == 0:
+        args = ["export", str(plan), "--format", "plan", "-o", str(d / "m.plan"),
+                "--fence-margin-m", "1e12"]  # fmt: skip
+        cases.append(lambda: _handled(_cli(args), 2, None))
+    else:
+        cases.append(lambda: "the scenario did not plan")
+    return _row(
+        "absurd options: `sweep --workers 100000` (it forked a process for each), "
+        "`export --fence-margin-m 1e12` (a geofence round the globe)",
+        "each option held to its range before any work (`sim.studies.sweep.command`, "
+        "`sim.mission_export`)",
         cases,
     )
 
@@ -401,7 +491,7 @@ def run_second_round() -> list[ClassRow]:
     """Every class of the second round, run through the real CLI (module doc)."""
     with tempfile.TemporaryDirectory(prefix="skysweep-round2-") as tmp:
         d = Path(tmp)
-        parts = [d / p for p in ("absurd", "plans", "files", "sweeps", "signals")]
+        parts = [d / p for p in ("absurd", "plans", "files", "sweeps", "signals", "options")]
         for p in parts:
             p.mkdir()
         return [
@@ -410,4 +500,5 @@ def run_second_round() -> list[ClassRow]:
             _files(parts[2]),
             _sweeps(parts[3]),
             _signals(parts[4]),
+            _options(parts[5]),
         ]

@@ -104,62 +104,6 @@ def test_a_plan_flown_in_still_air_keeps_its_own_turn_radius(planned) -> None:
         check_plan_document(doc)
 
 
-# the items besides the track that export (the map's segments), fly and evaluate (the wind,
-# `closed`) read: each edit made an internal error (exit 4) before, or was used as it was
-ITEM_EDITS = {
-    "segment_without_end": (
-        lambda d: d["segments"][1].pop("end"),
-        "segments[1].end: None is not [x, y, z] in m",
-    ),
-    "segment_a_number": (
-        lambda d: d["segments"].__setitem__(0, 7),
-        "segments[0]: not an object with start and end",
-    ),
-    "segment_start_text": (
-        lambda d: d["segments"][2].__setitem__("start", "here"),
-        "segments[2].start: 'here' is not [x, y, z] in m",
-    ),
-    "segment_far_away": (
-        lambda d: d["segments"][0].__setitem__("end", [2e6, 0.0, 20.0]),
-        "segments[0].end: [2000000.0, 0.0, 20.0] m is more than 1e+06 m from the origin or "
-        "outside +-20000 m",
-    ),
-    "segments_an_object": (
-        lambda d: d.__setitem__("segments", {"start": [0, 0, 0]}),
-        "segments: not a list of {start, end} objects",
-    ),
-    "wind_text": (
-        lambda d: d.__setitem__("wind_enu_mps", "calm"),
-        "wind_enu_mps: 'calm' is not [east, north] in m/s",
-    ),
-    "wind_1e6": (
-        lambda d: d.__setitem__("wind_enu_mps", [1e6, 0.0]),
-        "wind_enu_mps: 1e+06 m/s is more than 100 m/s",
-    ),
-    "closed_a_number": (lambda d: d.__setitem__("closed", 1), "closed: 1 is not true or false"),
-    "radius_text": (
-        lambda d: d.__setitem__("turn_radius_m", "40"),
-        "turn_radius_m: '40' is not a positive number",
-    ),
-}
-
-
-@pytest.mark.parametrize("how", sorted(ITEM_EDITS))
-def test_export_refuses_a_plan_whose_other_items_are_not_what_it_reads(
-    how, planned, tmp_path, capsys
-) -> None:
-    _, plan = planned
-    doc = json.loads(plan.read_text())
-    edit, message = ITEM_EDITS[how]
-    edit(doc)
-    bad = tmp_path / "plan.json"
-    bad.write_text(json.dumps(doc))
-    out = tmp_path / "map.kml"
-    rc = main(["export", str(bad), "--format", "kml", "-o", str(out)])
-    assert _error(rc, capsys.readouterr().err) == f"{bad}: {message}"
-    assert not out.exists()
-
-
 def _continuous_in_wind(doc: dict) -> dict:
     """`doc` as a plan of continuous turns (every primitive with its sharpness: 0 where a
     plan of Dubins turns has none) planned in a wind, where the curvature is not held to the
