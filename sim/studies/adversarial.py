@@ -381,9 +381,7 @@ def _files(d: Path) -> ClassRow:
         args = ["check", str(folder), "--baseline", str(base), "-o", str(d / f"c{i}"), "-q"]
         cases.append(lambda args=args: _handled(_cli(args), 2, None))
     # the results a sweep resumes from, and the metrics a run's figures are drawn with
-    (d / "base.yaml").write_text(ABSURD_BASE)
-    sweep = d / "sw.yaml"
-    sweep.write_text("base: base.yaml\nmode: plan\nparameters:\n  seed: [1, 2]\n")
+    sweep = _two_run_sweep(d)
     (d / "text-result").mkdir()
     (d / "text-result" / "results.jsonl").write_text(
         '{"run_id": "a", "status": "ok", "result": "x"}\n'
@@ -412,10 +410,16 @@ def _files(d: Path) -> ClassRow:
     )
 
 
-def _options(d: Path) -> ClassRow:
+def _two_run_sweep(d: Path) -> Path:
+    """A sweep file in `d` planning ABSURD_BASE (written beside it) with two seeds."""
     (d / "base.yaml").write_text(ABSURD_BASE)
     sweep = d / "sw.yaml"
     sweep.write_text("base: base.yaml\nmode: plan\nparameters:\n  seed: [1, 2]\n")
+    return sweep
+
+
+def _options(d: Path) -> ClassRow:
+    sweep = _two_run_sweep(d)
     plan = d / "planned" / "plan.json"
     cases = [
         lambda: _handled(
