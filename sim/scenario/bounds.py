@@ -55,6 +55,13 @@ RANGES: dict[str, tuple[float | None, float | None, str]] = {
     "trigger_interval_s": (0.05, 3_600.0, "a camera fires at most 20 times a second"),
     "trigger_distance_m": (0.1, 10_000.0, "photos at least 10 cm apart"),
     "swath_m": (0.1, 10_000.0, "a swath between 10 cm and 10 km"),
+    "rate_hz": (
+        None,
+        1_000,
+        "JSBSim flies the aircraft at 120 Hz: the demo's flight takes 10 s at 1 kHz, weeks at "
+        "1 GHz",
+    ),
+    "timeout_s": (None, 86_400.0, "no survey flight lasts a day"),
 }
 
 

@@ -311,7 +311,7 @@ within the check's tolerances, 4 JSBSim steps per guidance step at 120 Hz)."""
 def read_sim(ctx: Ctx, top: StrictMap) -> SimSpec:
     """`sim:`: the simulation and guidance rates (the second divides the first), the timeout."""
     s = top.mapping("sim", SIM_KEYS)
-    rate = s.integer("rate_hz", 120, ge=100)
+    rate = s.integer("rate_hz", 120, ge=100, **bounds_of("rate_hz"))
     guidance = s.integer("guidance_rate_hz", 20, ge=GUIDANCE_MIN_HZ)
     if guidance > rate or rate % guidance:
         raise ctx.error(
@@ -319,7 +319,7 @@ def read_sim(ctx: Ctx, top: StrictMap) -> SimSpec:
             s.sub("guidance_rate_hz"),
             f"{guidance} Hz must divide sim.rate_hz ({rate} Hz)",
         )
-    timeout = s.number("timeout_s", None, unit="s", gt=0.0)
+    timeout = s.number("timeout_s", None, unit="s", gt=0.0, **bounds_of("timeout_s"))
     return SimSpec(rate_hz=rate, guidance_rate_hz=guidance, timeout_s=timeout)
 
 

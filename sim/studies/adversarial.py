@@ -148,6 +148,17 @@ ABSURD_CASES: dict[str, tuple[str, str, str]] = {
         "2: aircraft.cruise_airspeed_mps: must be at most 100 m/s, got 1e+308 (a survey "
         "aircraft flies below 100 m/s)",
     ),
+    "rate_1ghz": (
+        "runs: 1}\n",
+        "runs: 1}\nsim: {rate_hz: 1000000000}\n",
+        "8: sim.rate_hz: must be at most 1000, got 1e+09 (JSBSim flies the aircraft at 120 Hz: "
+        "the demo's flight takes 10 s at 1 kHz, weeks at 1 GHz)",
+    ),
+    "timeout_1e12": (
+        "runs: 1}\n",
+        "runs: 1}\nsim: {timeout_s: 1e12}\n",
+        "8: sim.timeout_s: must be at most 86400 s, got 1e+12 (no survey flight lasts a day)",
+    ),
 }
 
 # A scenario that reads its field from field.geojson (FIELD_FEATURE), so that a plan can go
@@ -307,7 +318,8 @@ def _absurd(d: Path) -> ClassRow:
 
     return _row(
         "absurd but well-formed numbers (1e308 radius, 1 mm swath, 1e-9 m step, 1 mm raster, "
-        "1 us trigger, runs 1e9, penalty_k 1e308, wind 12 and 16.99 m/s, ...), `skysweep run`",
+        "1 us trigger, runs 1e9, penalty_k 1e308, wind 12 and 16.99 m/s, a 1 GHz simulation, a "
+        "1e12 s timeout, ...), `skysweep run`",
         "physical ranges with their reasons at load time (`sim.scenario.bounds`)",
         [case(n) for n in sorted(ABSURD_CASES)],
     )
