@@ -13,11 +13,11 @@ import contextlib
 import errno
 import os
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import IO
 
-from sim.errors import non_regular_kind
+from sim.errors import UserError, non_regular_kind
 
 
 @contextlib.contextmanager
@@ -76,3 +76,16 @@ def write_text(path: str | os.PathLike, text: str) -> None:
 def write_bytes(path: str | os.PathLike, data: bytes) -> None:
     with atomic_open(path, "wb") as f:
         f.write(data)
+
+
+def check_not_inputs(
+    outputs: Sequence[Path], inputs: Sequence[tuple[Path, str]], instead: str
+) -> None:
+    """UserError when one of `outputs` is (resolves to) one of `inputs` ((path, what it is)),
+    before anything is written: no command writes over, or removes, one of its own inputs.
+    `instead` ends the message ("write the export elsewhere")."""
+    given = {Path(path).resolve(): what for path, what in inputs}
+    for out in outputs:
+        what = given.get(Path(out).resolve())
+        if what is not None:
+            raise UserError(f"{out}: this is {what}, an input; {instead}")

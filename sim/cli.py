@@ -74,7 +74,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
     scn = load_scenario(args.scenario)
     out = Path(args.output)
-    args.output_folder.take(out)
+    args.output_folder.take(out, inputs=scn.files_read())
     t0 = time.perf_counter()
     p = make_plan(scn)
     dt = time.perf_counter() - t0
@@ -107,7 +107,7 @@ def _cmd_fly_mission(args: argparse.Namespace) -> int:
     params = Path(args.params) if args.params else None
     items, nav, warnings = read_mission_items(mission, scn, params)
     warn(warnings)
-    args.output_folder.take(out)
+    args.output_folder.take(out, inputs=scn.files_read())
     flight, ap = fly_mission(scn, items, nav, progress=_progress_wanted(args))
     out.mkdir(parents=True, exist_ok=True)
     _write_flight_logs(args, scn, flight, out, None)
@@ -153,7 +153,7 @@ def _cmd_fly(args: argparse.Namespace) -> int:
 
     scn = load_scenario(args.scenario)
     out = Path(args.output)
-    args.output_folder.take(out)
+    args.output_folder.take(out, inputs=scn.files_read())
     plan_path = out / "plan.json"
     traj = None
     reused = reusable_plan(plan_path, scn)
@@ -285,7 +285,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         raise UserError("--learn-flights: the learning flights are mission mode's (--mode mission)")
     scn = load_scenario(args.scenario)
     out = Path(args.output)
-    args.output_folder.take(out)
+    args.output_folder.take(out, inputs=scn.files_read())
     if getattr(args, "mode", "harness") == "mission":
         from sim.mission_mode import run_mission_mode
 

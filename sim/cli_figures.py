@@ -93,7 +93,7 @@ def cmd_figures(args: argparse.Namespace) -> int:
     except ValueError as e:
         raise UserError(str(e)) from None  # its message names the file
     metrics = _metrics(folder)
-    args.output_folder.take(folder, fresh=False)
+    args.output_folder.take(folder, fresh=False, inputs=scn.files_read())
     p = _same_plan(folder, scn, doc, att.plan_doc)
     status = str(metrics.get("flown", {}).get("status") or log.meta.get("status") or "unknown")
     run = evaluate_run(scn, p, Flight(log, status, "", 0.0))

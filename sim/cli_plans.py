@@ -67,10 +67,11 @@ def cmd_export(args: argparse.Namespace) -> int:
     from sim.plan_trust import checked_trajectory, require_current
     from sim.scenario import load_scenario
 
-    mx.check_export_paths(args.plan, args.output, args.format)
+    mx.check_export_paths(args.plan, args.output, args.format, args.scenario)
     doc = read_plan_json(args.plan)
     scn = load_scenario(args.scenario) if args.scenario else None
     if scn is not None:
+        mx.check_export_inputs(args.output, args.format, scn)
         require_current(doc, scn, args.plan, args.force)
     checked_trajectory(doc, scn, args.plan)
     origin = mx.export_origin(args.plan, doc, scn, args.scenario)

@@ -32,7 +32,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from sim.atomic import check_target
+from sim.atomic import check_not_inputs, check_target
 from sim.errors import UserError
 from sim.export import Fence, param_path, plan_origin, plan_trigger_distance_m
 from sim.flight.mission.params import ArduPlaneParams, exported_params
@@ -47,19 +47,40 @@ ORIGIN_TOLERANCE_DEG = 1e-7  # about 1 cm
 ORIGIN_TOLERANCE_ALT_M = 0.01
 
 
-def check_export_paths(plan: str | Path, output: str | Path, fmt: str) -> None:
-    """No command writes over its own inputs: neither `output` nor the .param beside it is the
-    plan, and a mission is not itself named .param; and neither is a folder, a device, a FIFO
-    or a socket (`sim.atomic.check_target`), checked before either is written."""
-    plan_r = Path(plan).resolve()
+def export_outputs(output: str | Path, fmt: str) -> list[Path]:
+    """The files an export writes: `output`, and for a mission (wpl, plan) the .param beside
+    it (`sim.export.param_path`)."""
     outs = [Path(output)]
     if fmt in ("wpl", "plan"):
         outs.append(param_path(output))
-        if outs[1].resolve() == outs[0].resolve():
-            raise UserError(f"{output}: a mission file cannot end in .param (its parameters do)")
+    return outs
+
+
+EXPORT_ELSEWHERE = "write the export elsewhere"
+
+
+def check_export_inputs(output: str | Path, fmt: str, scn: Scenario) -> None:
+    """The files an export writes are none of those the loaded scenario was read from."""
+    check_not_inputs(export_outputs(output, fmt), scn.files_read(), EXPORT_ELSEWHERE)
+
+
+def check_export_paths(
+    plan: str | Path, output: str | Path, fmt: str, scenario: str | Path | None = None
+) -> None:
+    """No command writes over its own inputs: neither `output` nor the .param beside it is the
+    plan or the `scenario` file (`sim.atomic.check_not_inputs`; the files the scenario reads
+    are checked once it is loaded, `check_export_inputs`), and a mission is not itself named
+    .param; and neither is a folder, a device, a FIFO or a socket (`sim.atomic.check_target`),
+    checked before either is written."""
+    outs = export_outputs(output, fmt)
+    if len(outs) == 2 and outs[1].resolve() == outs[0].resolve():
+        raise UserError(f"{output}: a mission file cannot end in .param (its parameters do)")
+    plan_r = Path(plan).resolve()
     for out in outs:
         if out.resolve() == plan_r:
             raise UserError(f"{out}: this is the input plan; write the export elsewhere")
+    if scenario is not None:
+        check_not_inputs(outs, [(Path(scenario), "the scenario")], EXPORT_ELSEWHERE)
     for out in outs:  # the .param is written first: a mission target refused leaves none
         check_target(out)
 

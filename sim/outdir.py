@@ -3,7 +3,9 @@
 No paper or equation: this is plumbing. `OutputFolder.take(path)` is called by a command once
 its input has loaded (bad input leaves no folder behind) and before it writes anything:
 
-- `path` must be a folder or absent (an existing file there is refused, exit 2);
+- `path` must be a folder or absent (an existing file there is refused, exit 2), and none of
+  the files a command writes there or removes (`OUTPUT_NAMES`) may be one of its inputs (the
+  scenario, the files it reads): those are refused before anything is touched;
 - the folder is locked: ``fcntl.flock`` on ``path/.skysweep.lock``, non-blocking, the file
   holding the pid of the run that holds it; a second run into the same folder is refused
   (`UserError`, exit 2) with that pid. The lock file is removed when the run ends (an
@@ -20,12 +22,14 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import IO
 
+from sim.atomic import check_not_inputs
 from sim.errors import UserError
 
-__all__ = ["LOCK_NAME", "STALE", "OutputFolder"]
+__all__ = ["LOCK_NAME", "OUTPUT_NAMES", "STALE", "OutputFolder"]
 
 LOCK_NAME = ".skysweep.lock"
 # what a plan, fly or run rewrites, and what describes a flight of an earlier plan (the report's
@@ -46,6 +50,8 @@ STALE = (
     "flight.kml",
     "harness.kml",
 )
+# every file a plan, fly or run writes into its folder, or removes from it (STALE)
+OUTPUT_NAMES = (*STALE, "plan.json", "plan.png", "mission.plan", "mission.param")
 
 
 def lock_holder(lock_path: Path) -> str:
@@ -130,11 +136,19 @@ class OutputFolder:
             with contextlib.suppress(OSError):
                 self.folder.rmdir()
 
-    def take(self, folder: Path, *, fresh: bool = True) -> None:
+    def take(
+        self, folder: Path, *, fresh: bool = True, inputs: Sequence[tuple[Path, str]] = ()
+    ) -> None:
         """Create and lock `folder`, and remove the earlier run's results (module docstring),
-        unless not `fresh` (`skysweep figures`, which draws from them)."""
+        unless not `fresh` (`skysweep figures`, which draws from them). `inputs` ((path, what
+        it is): the scenario and the files it reads, `Scenario.files_read`) must not be among
+        the files a command writes there or removes (`OUTPUT_NAMES`): a field drawn as
+        flight.geojson in the output folder was deleted as an earlier run's map."""
         if self.lock is not None:
             raise RuntimeError("an output folder is already taken")
+        check_not_inputs(
+            [folder / name for name in OUTPUT_NAMES], inputs, "choose another output folder"
+        )
         if folder.is_symlink() and not folder.exists():
             raise UserError(
                 f"{folder}: the output folder is a dangling symlink (to {os.readlink(folder)}: "

@@ -154,6 +154,16 @@ class Scenario:
         o = self.origin
         return (o.lat_deg, o.lon_deg, o.alt_m)
 
+    def files_read(self) -> list[tuple[Path, str]]:
+        """The files this scenario was read from, with what each is: its own file, and those
+        it names (a field's GeoJSON, a terrain GeoTIFF: `inputs`, named relative to the
+        scenario's folder); none for a scenario parsed from text."""
+        if self.path is None:
+            return []
+        folder = Path(self.path).parent
+        named = [(folder / name, f"a file the scenario reads ({name})") for name, _ in self.inputs]
+        return [(Path(self.path), "the scenario"), *named]
+
     @property
     def inputs_record(self) -> dict:
         """plan.json's ``inputs``: the hash of the text and every file read

@@ -14,6 +14,7 @@ import errno
 import fcntl
 import os
 import re
+import shutil
 import subprocess
 import tempfile
 from pathlib import Path
@@ -234,6 +235,56 @@ def test_a_held_lock_file_that_is_not_utf8_names_no_holder(tmp_path: Path, capsy
             f"skysweep: error: {out}: another skysweep run (pid unknown) is writing into this "
             "folder; wait for it or choose another -o"
         )
+
+
+def _field_named(folder: Path, name: str) -> Path:
+    """fields-pond-barn.yaml in `folder`, its field read from `folder / name`."""
+    folder.mkdir(parents=True, exist_ok=True)
+    shutil.copy(REPO / "scenarios" / "fields-pond-barn.geojson", folder / name)
+    text = (REPO / "scenarios" / "fields-pond-barn.yaml").read_text()
+    (folder / "s.yaml").write_text(text.replace("fields-pond-barn.geojson", name))
+    return folder / "s.yaml"
+
+
+@pytest.mark.parametrize("command", ["plan", "fly", "run"])
+def test_a_run_never_removes_or_writes_a_file_its_scenario_reads(
+    tmp_path: Path, capsys, command: str
+) -> None:
+    """A field drawn as flight.geojson beside the scenario, the output folder that folder:
+    `run` deleted it as an earlier run's map (and `run --figures` would have written its own
+    map there). Refused before the folder is touched."""
+    scn = _field_named(tmp_path, "flight.geojson")
+    before = (tmp_path / "flight.geojson").read_bytes()
+    assert main([command, str(scn), "-o", str(tmp_path)]) == 2
+    assert _err_line(capsys) == (
+        f"skysweep: error: {tmp_path / 'flight.geojson'}: this is a file the scenario reads "
+        "(flight.geojson), an input; choose another output folder"
+    )
+    assert (tmp_path / "flight.geojson").read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["flight.geojson", "s.yaml"]
+    # the scenario itself named as an output
+    (tmp_path / "report.md").write_text(DEMO.read_text())
+    assert main([command, str(tmp_path / "report.md"), "-o", str(tmp_path)]) == 2
+    assert "report.md: this is the scenario, an input;" in _err_line(capsys)
+
+
+def test_export_never_writes_over_its_scenario_or_a_file_it_reads(tmp_path: Path, capsys) -> None:
+    scn = _field_named(tmp_path, "field.geojson")
+    assert main(["plan", str(scn), "-o", str(tmp_path / "out")]) == 0
+    capsys.readouterr()
+    plan = tmp_path / "out" / "plan.json"
+    kept = {p: p.read_bytes() for p in (scn, tmp_path / "field.geojson")}
+    for target, what in (
+        (scn, "the scenario"),
+        (tmp_path / "field.geojson", "a file the scenario reads (field.geojson)"),
+    ):
+        rc = main(["export", str(plan), "--format", "geojson", "-o", str(target),
+                   "--scenario", str(scn)])  # fmt: skip
+        assert rc == 2
+        assert _err_line(capsys) == (
+            f"skysweep: error: {target}: this is {what}, an input; write the export elsewhere"
+        )
+    assert {p: p.read_bytes() for p in kept} == kept
 
 
 def test_an_earlier_runs_results_are_removed_when_a_run_starts(
