@@ -10,8 +10,10 @@ YAML changing. Every refusal is exit 2 with one line naming the file and the ite
 
 from __future__ import annotations
 
+import copy
 import json
 import os
+import random
 import threading
 from pathlib import Path
 
@@ -331,3 +333,65 @@ def test_evaluate_reads_the_plan_attached_to_an_mcap_as_strictly(
     monkeypatch.setattr(mcap_flight, "read_flight_mcap_info", lambda path: info)
     rc = main(["evaluate", str(log)])
     assert _error(rc, capsys.readouterr().err) == f"{log}[plan.json]: {TAMPERED['nan']}"
+
+
+# a seeded random edit of one or two items of a real plan.json (any item, any of these values,
+# or a number scaled), through `export` to each format: the strict reading and the exports take
+# it (exit 0) or refuse it in one line (exit 2), never an internal error. Before the strict
+# reading of the items besides the track, 9 in 400 such edits were internal errors (exit 4).
+ODD_VALUES = (None, True, -1, 0, 1e308, -1e308, 2**63, 3.5, "x", "", [], {}, [1], [[1, 2, 3]], 1e20)
+
+
+def _paths(o, rng, pre=()):
+    """Paths of the items of a JSON document (a few of each long list)."""
+    if isinstance(o, dict):
+        for k, v in o.items():
+            yield (*pre, k)
+            yield from _paths(v, rng, (*pre, k))
+    elif isinstance(o, list):
+        n = len(o)
+        for i in sorted({0, n // 2, n - 1, rng.randrange(n)} if n > 4 else set(range(n))):
+            yield (*pre, i)
+            yield from _paths(o[i], rng, (*pre, i))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_edits_of_a_plan_are_exported_or_refused_in_one_line(
+    planned, tmp_path, capsys, seed
+):
+    _, plan = planned
+    src = json.loads(plan.read_text())
+    rng = random.Random(seed)
+    paths = list(_paths(src, rng))
+    # the track's items (primitives, profile, samples) are most of the paths; the others, which
+    # more commands read without the track's checks, get half the edits
+    track = ("primitives", "altitude_profile", "trajectory")
+    others = [p for p in paths if p[0] not in track]
+    outcomes = []
+    for i in range(20):
+        doc = copy.deepcopy(src)
+        for _ in range(rng.choice((1, 2))):
+            *parents, last = rng.choice(others if rng.random() < 0.5 else paths)
+            try:
+                node = doc
+                for k in parents:
+                    node = node[k]
+                v = node[last]
+                if isinstance(v, float) and rng.random() < 0.5:
+                    node[last] = v * rng.choice((-1.0, 10.0, 1e6, 0.0))
+                else:
+                    node[last] = rng.choice(ODD_VALUES)
+            except (KeyError, IndexError, TypeError):
+                pass  # an earlier edit changed the shape above this item
+        bad = tmp_path / f"plan{i}.json"
+        bad.write_text(json.dumps(doc))
+        fmt = ("geojson", "kml", "wpl", "plan")[i % 4]
+        out = tmp_path / f"out{i}.{fmt}"
+        rc = main(["export", str(bad), "--format", fmt, "-o", str(out)])
+        err = capsys.readouterr().err
+        assert rc in (0, 2), err
+        if rc == 2:
+            _error(rc, err)
+            assert not out.exists()
+        outcomes.append(rc)
+    assert 2 in outcomes  # the edits do reach the checks
