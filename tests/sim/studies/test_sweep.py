@@ -8,6 +8,7 @@ import concurrent.futures as cf
 import json
 import multiprocessing
 import os
+import random
 import signal
 import subprocess
 import sys
@@ -415,6 +416,44 @@ def test_a_results_line_that_is_not_a_result_row_is_named(tmp_path: Path, name: 
     assert str(e.value).endswith("; fix or delete the line")
     jsonl.write_text(json.dumps(good) + "\n")
     assert read_results(jsonl) == [good]
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_random_edits_of_results_jsonl_resume_or_are_refused_naming_the_line(
+    tmp_path: Path, seed: int
+) -> None:
+    """A finished sweep's results.jsonl with one or two items of its rows replaced by odd
+    values, resumed: the sweep runs again what it must (exit 0's outcome) or refuses the file
+    with a UserError naming its line, never another exception (a text `result` was exit 4)."""
+    spec = _spec(tmp_path, "out")
+    run_sweep(spec, workers=0, progress=False)
+    jsonl = spec.output_dir / "results.jsonl"
+    rows = [json.loads(line) for line in jsonl.read_text().splitlines()]
+    rng = random.Random(seed)
+    odd = (None, True, -1, 1e308, "x", "", [], {}, [1], {"a": 1}, "ok", "failed")
+    keys = ("run_id", "fingerprint", "status", "error", "result", "elapsed_s", "host", "pid")
+    refused = 0
+    for _ in range(25):
+        edited = [dict(r) for r in rows]
+        for _ in range(rng.choice((1, 2))):
+            row = rng.choice(edited)
+            key = rng.choice(keys)
+            if rng.random() < 0.2:
+                row.pop(key, None)
+            elif key == "result" and rng.random() < 0.5 and isinstance(row.get("result"), dict):
+                row["result"] = {**row["result"], "swath_m": rng.choice(odd)}
+            else:
+                row[key] = rng.choice(odd)
+        jsonl.write_text("".join(json.dumps(r) + "\n" for r in edited))
+        try:
+            res = run_sweep(spec, workers=0, progress=False)
+        except UserError as e:
+            assert str(e).startswith(f"{jsonl}:") and "not a result row (" in str(e), e
+            refused += 1
+            continue
+        assert res.n_skipped + res.n_ran == 6
+        jsonl.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    assert refused  # the edits do reach the check
 
 
 def test_a_results_file_that_is_a_fifo_is_refused_without_blocking(tmp_path: Path) -> None:
