@@ -282,16 +282,11 @@ def _cli(args: list[str], env: dict[str, str] | None = None) -> tuple[int, str, 
     return r.returncode, r.stderr, time.monotonic() - t0
 
 
-def _handled(
-    got: tuple[int, str, float], code: int, expected: str | None, last_line: bool = False
-) -> str:
-    """Why a case was not handled ("" when it was); `last_line`: the error is the last of
-    stderr's lines (`sweep` announces itself first)."""
+def _handled(got: tuple[int, str, float], code: int, expected: str | None) -> str:
+    """Why a case was not handled ("" when it was)."""
     rc, err, wall = got
     if rc != code:
         return f"exit {rc}, not {code}: {err.strip()[-160:]}"
-    if last_line:
-        err = err.splitlines(keepends=True)[-1] if err else err
     if err.count("\n") != 1 or "Traceback" in err:
         return f"not one line: {err[-160:]!r}"
     if expected is not None and err != expected:
@@ -402,7 +397,7 @@ def _files(d: Path) -> ClassRow:
     os.mkfifo(d / "fifo-results" / "results.jsonl")
     for name in ("text-result", "fifo-results"):
         args = ["sweep", str(sweep), "--workers", "0", "-q", "-o", str(d / name)]
-        cases.append(lambda args=args: _handled(_cli(args), 2, None, last_line=True))
+        cases.append(lambda args=args: _handled(_cli(args), 2, None))
     run = d / "run"
     if _cli(["run", str(d / "base.yaml"), "-o", str(run), "-q"])[0] == 0:
         metrics = json.loads((run / "metrics.json").read_text())

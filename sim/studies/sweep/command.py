@@ -13,8 +13,9 @@ from collections.abc import Sequence
 from typing import Any
 
 from sim.errors import UserError
-from sim.studies.sweep.model import SweepHandlers
+from sim.studies.sweep.model import RESULTS_JSONL, SweepHandlers
 from sim.studies.sweep.parse import load_sweep
+from sim.studies.sweep.results import read_results
 from sim.studies.sweep.run import run_sweep
 
 __all__ = ["WORKERS_PER_CORE", "main_sweep"]
@@ -87,6 +88,7 @@ def main_sweep(argv: Sequence[str] | None = None, handlers: SweepHandlers | None
                 "CPU-bound, and each worker holds a simulator"
             )
         spec = load_sweep(args.sweep, output=args.output, handlers=handlers)
+        read_results(spec.output_dir / RESULTS_JSONL)  # a bad line: its one-line error first
         executor, limit = None, None
         if args.scheduler:
             client, executor, limit = _dask_executor(args.scheduler)

@@ -456,6 +456,21 @@ def test_random_edits_of_results_jsonl_resume_or_are_refused_naming_the_line(
     assert refused  # the edits do reach the check
 
 
+def test_a_bad_results_line_is_the_one_line_of_a_resumed_sweep(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The sweep announced itself on stderr before it read results.jsonl: two lines."""
+    path = _write(tmp_path, SWEEP)
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "results.jsonl").write_text('{"run_id": "a", "status": "ok", "result": 3}\n')
+    assert main_sweep([str(path), "--workers", "0", "-q", "-o", str(out)]) == 2
+    assert capsys.readouterr().err == (
+        f"skysweep: error: {out / 'results.jsonl'}:1: not a result row (result 3 is not an "
+        "object); fix or delete the line\n"
+    )
+
+
 def test_a_results_file_that_is_a_fifo_is_refused_without_blocking(tmp_path: Path) -> None:
     """Reading it whole blocked until something wrote to the pipe and closed it."""
     jsonl = tmp_path / "results.jsonl"
