@@ -43,6 +43,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping
+from reprlib import repr as short  # a long list or text cut short in a message
 from typing import Any
 
 import numpy as np
@@ -152,7 +153,7 @@ def check_plan_document(doc: Any) -> None:
     _check_samples(doc.get("trajectory"))
     closed = doc.get("closed", False)
     if not isinstance(closed, bool):
-        raise PlanDocumentError(f"closed: {closed!r} is not true or false")
+        raise PlanDocumentError(f"closed: {short(closed)} is not true or false")
     _check_segments(doc.get("segments"))
 
 
@@ -165,12 +166,12 @@ def _check_radius_wind(doc: dict) -> tuple[float | None, tuple[float, float]]:
     records none), each refused when it is there and is not what commands can use."""
     radius = doc.get("turn_radius_m")
     if radius is not None and not (_is_number(radius) and radius > 0):
-        raise PlanDocumentError(f"turn_radius_m: {radius!r} is not a positive number")
+        raise PlanDocumentError(f"turn_radius_m: {short(radius)} is not a positive number")
     wind = doc.get("wind_enu_mps")
     if wind is None:
         return (None if radius is None else float(radius)), (0.0, 0.0)
     if not (isinstance(wind, list) and len(wind) == 2 and all(_is_number(v) for v in wind)):
-        raise PlanDocumentError(f"wind_enu_mps: {wind!r} is not [east, north] in m/s")
+        raise PlanDocumentError(f"wind_enu_mps: {short(wind)} is not [east, north] in m/s")
     east, north = float(wind[0]), float(wind[1])
     if math.hypot(east, north) > MAX_WIND_MPS:
         raise PlanDocumentError(
@@ -196,7 +197,7 @@ def _check_segments(segs: Any) -> None:
         for end in ("start", "end"):
             p = seg.get(end)
             if not (isinstance(p, list) and len(p) == 3 and all(_is_number(v) for v in p)):
-                raise PlanDocumentError(f"segments[{i}].{end}: {p!r} is not [x, y, z] in m")
+                raise PlanDocumentError(f"segments[{i}].{end}: {short(p)} is not [x, y, z] in m")
             if max(abs(p[0]), abs(p[1])) > MAX_COORD_M or abs(p[2]) > MAX_ABS_ALT_M:
                 raise PlanDocumentError(
                     f"segments[{i}].{end}: {p} m is more than {MAX_COORD_M:g} m from the "

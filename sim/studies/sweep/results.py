@@ -12,6 +12,7 @@ import json
 import os
 from collections.abc import Sequence
 from pathlib import Path
+from reprlib import repr as short  # a long value cut short in a message
 from typing import Any
 
 from sim.atomic import atomic_open
@@ -21,7 +22,7 @@ from sim.studies.sweep.model import RunSpec
 
 __all__ = ["MAX_RESULTS_BYTES", "Journal", "flat_row", "read_results", "row_problem", "write_csv"]
 
-MAX_RESULTS_BYTES = 1 << 30  # a GiB: two million runs of the 5.5 comparison's rows
+MAX_RESULTS_BYTES = 1 << 30  # a GiB: a million rows of a kilobyte
 
 
 class Journal:
@@ -88,13 +89,13 @@ def row_problem(row: Any) -> str | None:
     if not isinstance(row.get("run_id"), str):
         return "run_id is not a string"
     if row.get("status") not in ("ok", "failed"):
-        return f"status {row.get('status')!r} is not ok or failed"
+        return f"status {short(row.get('status'))} is not ok or failed"
     for key in ("fingerprint", "error"):
         if row.get(key) is not None and not isinstance(row[key], str):
-            return f"{key} {row[key]!r} is not a string"
+            return f"{key} {short(row[key])} is not a string"
     result = row.get("result")
     if result is not None and not isinstance(result, dict):
-        return f"result {result!r} is not an object"
+        return f"result {short(result)} is not an object"
     return None
 
 
