@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from sim.errors import ScenarioError, UserError
-from sim.inputs import file_kind_problem
+from sim.log.load import log_file_problem
 from sim.log.plan_io import parse_plan_json
 from sim.pipeline import scenario_digest
 from sim.scenario import Scenario, load_scenario, parse_scenario
@@ -44,9 +44,9 @@ def read_attached(log_path: Path, strict: bool = False) -> Attached:
     """The scenario and plan attached to an MCAP flight log; an empty `Attached` for any other
     log, or for a missing or unreadable file (`load_flight_log` says why later), which
     `strict` refuses at once instead."""
-    if strict and not log_path.is_file():
-        problem = file_kind_problem(log_path, "flight log") if log_path.exists() else None
-        raise UserError(f"{log_path}: {problem or 'no such flight log file'}")
+    problem = log_file_problem(log_path) if strict else None
+    if problem is not None:
+        raise UserError(f"{log_path}: {problem}")
     if log_path.suffix.lower() != ".mcap" or not log_path.is_file():
         return Attached()
     from sim.log.mcap.reading import read_flight_mcap_info

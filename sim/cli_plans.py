@@ -67,7 +67,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     from sim.plan_trust import checked_trajectory, require_current
     from sim.scenario import load_scenario
 
-    mx.check_export_paths(args.plan, args.output, args.format, args.scenario)
+    mx.check_export_paths(args.plan, args.output, args.format)
     doc = read_plan_json(args.plan)
     scn = load_scenario(args.scenario) if args.scenario else None
     if scn is not None:

@@ -60,18 +60,16 @@ EXPORT_ELSEWHERE = "write the export elsewhere"
 
 
 def check_export_inputs(output: str | Path, fmt: str, scn: Scenario) -> None:
-    """The files an export writes are none of those the loaded scenario was read from."""
+    """The files an export writes are none of those the loaded scenario was read from (its own
+    file too): checked before anything is written."""
     check_not_inputs(export_outputs(output, fmt), scn.files_read(), EXPORT_ELSEWHERE)
 
 
-def check_export_paths(
-    plan: str | Path, output: str | Path, fmt: str, scenario: str | Path | None = None
-) -> None:
+def check_export_paths(plan: str | Path, output: str | Path, fmt: str) -> None:
     """No command writes over its own inputs: neither `output` nor the .param beside it is the
-    plan or the `scenario` file (`sim.atomic.check_not_inputs`; the files the scenario reads
-    are checked once it is loaded, `check_export_inputs`), and a mission is not itself named
-    .param; and neither is a folder, a device, a FIFO or a socket (`sim.atomic.check_target`),
-    checked before either is written."""
+    plan (the scenario and the files it reads: `check_export_inputs`, once it is loaded), and
+    a mission is not itself named .param; and neither is a folder, a device, a FIFO or a
+    socket (`sim.atomic.check_target`), checked before either is written."""
     outs = export_outputs(output, fmt)
     if len(outs) == 2 and outs[1].resolve() == outs[0].resolve():
         raise UserError(f"{output}: a mission file cannot end in .param (its parameters do)")
@@ -79,8 +77,6 @@ def check_export_paths(
     for out in outs:
         if out.resolve() == plan_r:
             raise UserError(f"{out}: this is the input plan; write the export elsewhere")
-    if scenario is not None:
-        check_not_inputs(outs, [(Path(scenario), "the scenario")], EXPORT_ELSEWHERE)
     for out in outs:  # the .param is written first: a mission target refused leaves none
         check_target(out)
 

@@ -63,6 +63,17 @@ UNKNOWN_COLUMNS: tuple[str, ...] = (
 )
 
 
+def log_file_problem(path: Path) -> str | None:
+    """Why `path` is no flight log to open ("no such flight log file", or a FIFO, a device, a
+    folder named as what it is: `sim.inputs.file_kind_problem`, which opens nothing), None for
+    a regular file."""
+    if path.is_file():
+        return None
+    if not path.exists():
+        return "no such flight log file"
+    return file_kind_problem(path, "flight log")
+
+
 def load_flight_log(
     path: str | os.PathLike,
     *,
@@ -83,9 +94,9 @@ def load_flight_log(
             f"{path}: unknown flight log format {path.suffix or '(no extension)'!r}, expected "
             f"one of {', '.join(SUFFIXES)}"
         )
-    if not path.is_file():  # a FIFO or a device is named as what it is, and not opened
-        problem = file_kind_problem(path, "flight log") if path.exists() else None
-        raise ValueError(f"{path}: {problem or 'no such flight log file'}")
+    problem = log_file_problem(path)
+    if problem is not None:
+        raise ValueError(f"{path}: {problem}")
     if suffix == ".npz":
         return _load_npz(path)
     if suffix == ".mcap":

@@ -132,10 +132,7 @@ def check_plan_document(doc: Any) -> None:
     prims = doc.get("primitives")
     if not isinstance(prims, list) or not prims:
         raise PlanDocumentError("primitives: missing or empty")
-    if len(prims) > MAX_PRIMITIVES:
-        raise PlanDocumentError(
-            f"primitives: {len(prims)} of them, more than the limit of {MAX_PRIMITIVES}"
-        )
+    _at_most(prims, "primitives", "of them", MAX_PRIMITIVES)
     turns = doc.get("turns", "dubins")
     if turns not in TURNS:
         raise PlanDocumentError(f"turns: {turns!r} is not one of {', '.join(TURNS)}")
@@ -155,6 +152,13 @@ def check_plan_document(doc: Any) -> None:
     if not isinstance(closed, bool):
         raise PlanDocumentError(f"closed: {short(closed)} is not true or false")
     _check_segments(doc.get("segments"))
+
+
+def _at_most(items: list, where: str, unit: str, limit: int) -> None:
+    """Refuse a list of more than `limit` items ("trajectory: 6000000 samples, more than the
+    limit of 5000000")."""
+    if len(items) > limit:
+        raise PlanDocumentError(f"{where}: {len(items)} {unit}, more than the limit of {limit}")
 
 
 def _is_number(v: Any) -> bool:
@@ -187,10 +191,7 @@ def _check_segments(segs: Any) -> None:
         return
     if not isinstance(segs, list):
         raise PlanDocumentError("segments: not a list of {start, end} objects")
-    if len(segs) > MAX_PRIMITIVES:
-        raise PlanDocumentError(
-            f"segments: {len(segs)} of them, more than the limit of {MAX_PRIMITIVES}"
-        )
+    _at_most(segs, "segments", "of them", MAX_PRIMITIVES)
     for i, seg in enumerate(segs):
         if not isinstance(seg, dict):
             raise PlanDocumentError(f"segments[{i}]: not an object with start and end")
@@ -305,11 +306,7 @@ def _check_profile(prof: Any, total_m: float) -> None:
         v = prof.get(key)
         if not isinstance(v, list) or not v:
             raise PlanDocumentError(f"altitude_profile.{key}: missing or empty")
-        if len(v) > MAX_PROFILE_KNOTS:
-            raise PlanDocumentError(
-                f"altitude_profile.{key}: {len(v)} knots, more than the limit of "
-                f"{MAX_PROFILE_KNOTS}"
-            )
+        _at_most(v, f"altitude_profile.{key}", "knots", MAX_PROFILE_KNOTS)
         arrays[key] = _numbers(v, f"altitude_profile.{key}")
     s, z = arrays["s_m"], arrays["z_m"]
     if s.size != z.size:
@@ -340,10 +337,7 @@ def _check_samples(samples: Any) -> None:
         return
     if not isinstance(samples, list):
         raise PlanDocumentError("trajectory: not a list of [x, y, z] samples")
-    if len(samples) > MAX_TRAJECTORY_SAMPLES:
-        raise PlanDocumentError(
-            f"trajectory: {len(samples)} samples, more than the limit of {MAX_TRAJECTORY_SAMPLES}"
-        )
+    _at_most(samples, "trajectory", "samples", MAX_TRAJECTORY_SAMPLES)
     if not samples:
         return
     try:

@@ -13,9 +13,8 @@ from collections.abc import Sequence
 from typing import Any
 
 from sim.errors import UserError
-from sim.studies.sweep.model import RESULTS_JSONL, SweepHandlers
+from sim.studies.sweep.model import SweepHandlers
 from sim.studies.sweep.parse import load_sweep
-from sim.studies.sweep.results import read_results
 from sim.studies.sweep.run import run_sweep
 
 __all__ = ["WORKERS_PER_CORE", "main_sweep"]
@@ -88,14 +87,11 @@ def main_sweep(argv: Sequence[str] | None = None, handlers: SweepHandlers | None
                 "CPU-bound, and each worker holds a simulator"
             )
         spec = load_sweep(args.sweep, output=args.output, handlers=handlers)
-        read_results(spec.output_dir / RESULTS_JSONL)  # a bad line: its one-line error first
         executor, limit = None, None
         if args.scheduler:
             client, executor, limit = _dask_executor(args.scheduler)
-        print(
-            f"sweep {args.sweep}: {len(spec.runs)} runs, mode {spec.mode}, "
-            f"output {spec.output_dir}",
-            file=sys.stderr,
+        header = (
+            f"sweep {args.sweep}: {len(spec.runs)} runs, mode {spec.mode}, output {spec.output_dir}"
         )
         res = run_sweep(
             spec,
@@ -104,6 +100,7 @@ def main_sweep(argv: Sequence[str] | None = None, handlers: SweepHandlers | None
             workers=args.workers,
             max_in_flight=limit,
             retry_failed=args.retry_failed,
+            on_start=lambda: print(header, file=sys.stderr),
         )
     except UserError as e:
         print(f"skysweep: error: {e}", file=sys.stderr)

@@ -198,6 +198,7 @@ def run_sweep(
     retry_failed: bool = False,
     figures: Figures | None = None,
     on_row: Callable[[dict], None] | None = None,
+    on_start: Callable[[], None] | None = None,
 ) -> SweepResult:
     """Run every run of `spec` not already in ``results.jsonl``; write the results files.
 
@@ -208,7 +209,9 @@ def run_sweep(
     (default: twice the workers; unbounded for a given executor). `retry_failed` reruns the
     runs whose row says failed. `figures(rows, outdir)` (default: the sweep's ``figures:``
     hook in ``spec.handlers``, else none) is called when every run has a row. `on_row(flat_row)`
-    is called in this process after each row is saved.
+    is called in this process after each row is saved; `on_start()` once ``results.jsonl`` is
+    read and found sound (`skysweep sweep` announces itself there, so that a bad line's error
+    is the only line), before any run.
 
     A KeyboardInterrupt (Ctrl-C, or raised by `work` or `on_row`) cancels the pending runs,
     leaves ``results.jsonl`` valid with every finished run, and is re-raised; a rerun resumes.
@@ -224,6 +227,8 @@ def run_sweep(
     outdir.mkdir(parents=True, exist_ok=True)
     jsonl = outdir / RESULTS_JSONL
     done = _done_rows(spec, jsonl, retry_failed)
+    if on_start is not None:
+        on_start()
     todo = [run for run in spec.runs if run.run_id not in done]
     n_skipped = len(done)
 
