@@ -64,20 +64,29 @@ def make_plan(scn: Scenario) -> CoveragePlan:
     """Plan the scenario and check the plan independently (`sim.evaluate.plan_check`) before use.
 
     A plan that fails the check raises `sim.evaluate.plan_check.PlanCheckError` (a `UserError`: one
-    line,
-    exit 2), so it is never written or flown. Plans of the reference methods
+    line, exit 2), so it is never written or flown. Plans of the reference methods
     (`planner.method: reference | reference_loops`, thesis 5.5) are not checked: they are flown
     to be compared as they are, and the sharp corners fail continuity and curvature by design.
+    A tour longer than a plan.json may hold (`sim.log.plan_strict.MAX_TRACK_M`, which `fly` and
+    `export` would refuse on reading it back) is refused here, before the check samples it.
     """
     from sim.evaluate.plan_check import require_valid
+    from sim.log import plan_strict
 
     pause_at("planning")
+    where = str(scn.path or scn.name)
     try:
         p = plan(scn.mission)
     except PlanningError as e:
-        raise UserError(f"{scn.path or scn.name}: cannot plan: {e}") from None
+        raise UserError(f"{where}: cannot plan: {e}") from None
+    length_m = p.trajectory.length_m
+    if not length_m <= plan_strict.MAX_TRACK_M:
+        raise UserError(
+            f"{where}: the planned tour is {length_m / 1000.0:.6g} km, more than the "
+            f"{plan_strict.MAX_TRACK_M / 1000.0:g} km a plan may hold; split the field"
+        )
     if scn.mission.options.method == "thesis":
-        require_valid(p, str(scn.path or scn.name))
+        require_valid(p, where)
     return p
 
 

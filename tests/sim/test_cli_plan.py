@@ -65,3 +65,21 @@ def test_plan_json_is_valid_json_with_rounded_numbers(tmp_path):
     assert all(len(p) == 3 for p in doc["trajectory"])
     # the demo flies the X8: its 60 m pull-up radius and the camera's 2 m band are recorded
     assert doc["pull_up_radius_m"] == 60.0 and doc["coverage_band_m"] == 2.0
+
+
+def test_tour_longer_than_a_plan_may_hold_is_refused_before_writing(tmp_path, capsys, monkeypatch):
+    """`fly` and `export` refuse a plan.json whose track exceeds plan_strict.MAX_TRACK_M; `plan`
+    refuses to write one (the demo's 12.3 km tour against a limit lowered to 10 km)."""
+    from sim.log import plan_strict
+
+    monkeypatch.setattr(plan_strict, "MAX_TRACK_M", 10_000.0)
+    out = tmp_path / "out"
+    assert main(["plan", DEMO, "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "Traceback" not in err
+    assert err.startswith("skysweep: error: scenarios/demo.yaml: the planned tour is 12.3")
+    assert "more than the 10 km a plan may hold" in err
+    assert not (out / "plan.json").exists()
+    monkeypatch.setattr(plan_strict, "MAX_TRACK_M", 12_400.0)  # the demo's tour fits
+    assert main(["plan", DEMO, "-o", str(out)]) == 0
+    assert (out / "plan.json").exists()
