@@ -63,15 +63,13 @@ def plan_json_extras(scn: Scenario) -> dict[str, Any]:
 def make_plan(scn: Scenario) -> CoveragePlan:
     """Plan the scenario and check the plan independently (`sim.evaluate.plan_check`) before use.
 
-    A plan that fails the check raises `sim.evaluate.plan_check.PlanCheckError` (a `UserError`: one
-    line, exit 2), so it is never written or flown. Plans of the reference methods
-    (`planner.method: reference | reference_loops`, thesis 5.5) are not checked: they are flown
-    to be compared as they are, and the sharp corners fail continuity and curvature by design.
-    A tour longer than a plan.json may hold (`sim.log.plan_strict.MAX_TRACK_M`, which `fly` and
-    `export` would refuse on reading it back) is refused here, before the check samples it.
-    """
+    A plan that fails the check raises `PlanCheckError` (a `UserError`: one line, exit 2), so it
+    is never written or flown; nor is a tour longer than a plan.json may hold (refused first:
+    `sim.log.plan_strict.track_length_problem`). Plans of the reference methods (`planner.method:
+    reference | reference_loops`, thesis 5.5) are not checked: they are flown to be compared as
+    they are, and the sharp corners fail continuity and curvature by design."""
     from sim.evaluate.plan_check import require_valid
-    from sim.log import plan_strict
+    from sim.log.plan_strict import track_length_problem
 
     pause_at("planning")
     where = str(scn.path or scn.name)
@@ -79,12 +77,8 @@ def make_plan(scn: Scenario) -> CoveragePlan:
         p = plan(scn.mission)
     except PlanningError as e:
         raise UserError(f"{where}: cannot plan: {e}") from None
-    length_m = p.trajectory.length_m
-    if not length_m <= plan_strict.MAX_TRACK_M:
-        raise UserError(
-            f"{where}: the planned tour is {length_m / 1000.0:.6g} km, more than the "
-            f"{plan_strict.MAX_TRACK_M / 1000.0:g} km a plan may hold; split the field"
-        )
+    if problem := track_length_problem(p.trajectory.length_m):
+        raise UserError(f"{where}: the planned tour is {problem}: split the field")
     if scn.mission.options.method == "thesis":
         require_valid(p, where)
     return p

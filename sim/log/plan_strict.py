@@ -66,6 +66,7 @@ __all__ = [
     "PlanDocumentError",
     "check_plan_document",
     "loads_plan",
+    "track_length_problem",
 ]
 
 KINDS = ("cover", "maneuver")
@@ -141,17 +142,25 @@ def check_plan_document(doc: Any) -> None:
     if radius is not None and wind == (0.0, 0.0):  # still air
         _check_curvature(table, radius)
     total_m = _check_continuity(table)
-    if total_m > MAX_TRACK_M:
-        raise PlanDocumentError(
-            f"primitives: a track of {total_m / 1000.0:.6g} km, more than the limit of "
-            f"{MAX_TRACK_M / 1000.0:g} km (longer than any survey flight)"
-        )
+    if problem := track_length_problem(total_m):
+        raise PlanDocumentError(f"primitives: {problem}")
     _check_profile(doc.get("altitude_profile"), total_m)
     _check_samples(doc.get("trajectory"))
     closed = doc.get("closed", False)
     if not isinstance(closed, bool):
         raise PlanDocumentError(f"closed: {short(closed)} is not true or false")
     _check_segments(doc.get("segments"))
+
+
+def track_length_problem(length_m: float) -> str | None:
+    """Why a track of `length_m` is more than a plan.json may hold (`MAX_TRACK_M`), or None:
+    `fly` and `export` refuse such a plan on reading it, `plan` and `run` before writing it."""
+    if length_m <= MAX_TRACK_M:
+        return None
+    return (
+        f"a track of {length_m / 1000.0:.6g} km, more than the limit of "
+        f"{MAX_TRACK_M / 1000.0:g} km (longer than any survey flight)"
+    )
 
 
 def _at_most(items: list, where: str, unit: str, limit: int) -> None:

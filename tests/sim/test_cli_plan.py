@@ -77,8 +77,9 @@ def test_tour_longer_than_a_plan_may_hold_is_refused_before_writing(tmp_path, ca
     assert main(["plan", DEMO, "-o", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "Traceback" not in err
-    assert err.startswith("skysweep: error: scenarios/demo.yaml: the planned tour is 12.3")
-    assert "more than the 10 km a plan may hold" in err
+    assert err.startswith("skysweep: error: scenarios/demo.yaml: the planned tour is a track of")
+    assert "track of 12.3" in err
+    assert "more than the limit of 10 km" in err
     assert not (out / "plan.json").exists()
     monkeypatch.setattr(plan_strict, "MAX_TRACK_M", 12_400.0)  # the demo's tour fits
     assert main(["plan", DEMO, "-o", str(out)]) == 0
