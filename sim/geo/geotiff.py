@@ -28,7 +28,15 @@ from sim.geo.geodesy import Origin
 from sim.geo.geoinput import enu_to_lonlat
 from sim.inputs import file_kind_problem
 
-__all__ = ["load_geotiff", "write_geotiff"]
+__all__ = [
+    "MAX_GRID_NODES",
+    "finest_step_m",
+    "grid_extent",
+    "grid_shape",
+    "load_geotiff",
+    "step_problem",
+    "write_geotiff",
+]
 
 MAX_GRID_NODES = 4_000_000
 # The raster file a scenario may give: its size on disk and its pixels (read whole, as float64).
@@ -64,6 +72,49 @@ def _sample(band: np.ndarray, col: np.ndarray, row: np.ndarray) -> np.ndarray:
     )
 
 
+def grid_extent(field_xy: np.ndarray, margin_m: float) -> tuple[float, float, float, float]:
+    """(x0, y0, x1, y1) m: the field's bounding box grown by `margin_m`, the terrain grid's."""
+    field = np.asarray(field_xy, dtype=float)
+    (x0, y0), (x1, y1) = field.min(axis=0) - margin_m, field.max(axis=0) + margin_m
+    return float(x0), float(y0), float(x1), float(y1)
+
+
+def grid_shape(width_m: float, height_m: float, step_m: float) -> tuple[int, int]:
+    """(nx, ny): the nodes of a grid `step_m` apart covering width_m x height_m, both edges."""
+    return math.ceil(width_m / step_m) + 1, math.ceil(height_m / step_m) + 1
+
+
+def finest_step_m(width_m: float, height_m: float) -> float:
+    """A grid step over width_m x height_m whose grid has at most `MAX_GRID_NODES` nodes (1 %
+    above the step of exactly that many cells, for the edge nodes)."""
+    return math.sqrt(width_m * height_m / MAX_GRID_NODES) * 1.01
+
+
+def step_problem(field_xy: np.ndarray, margin_m: float, step_m: float) -> str | None:
+    """Why a grid `step_m` apart over the field and its margin cannot be made (more than
+    `MAX_GRID_NODES` nodes: ~160 bytes each while resampled), naming the finest step, to the
+    centimetre, that can; None when it can."""
+    x0, y0, x1, y1 = grid_extent(field_xy, margin_m)
+    w, h = x1 - x0, y1 - y0
+    cells = (w / step_m, h / step_m)  # inf for a step of 1e-320
+    if max(cells) < 1e9:
+        nx, ny = grid_shape(w, h, step_m)
+        if nx * ny <= MAX_GRID_NODES:
+            return None
+        nodes = float(nx * ny)
+    else:
+        nodes = (cells[0] + 1.0) * (cells[1] + 1.0)
+    finest = math.ceil(finest_step_m(w, h) * 100.0) / 100.0
+    while math.prod(grid_shape(w, h, finest)) > MAX_GRID_NODES:
+        finest += 0.01
+    count = f"{nodes:.3g}" if math.isfinite(nodes) else "more than 1e308"
+    return (
+        f"a terrain grid {step_m:.4g} m apart over the {w:.0f} m x {h:.0f} m of the field and "
+        f"its turns is {count} nodes, more than the limit of {MAX_GRID_NODES}: the finest "
+        f"step here is {finest:.2f} m"
+    )
+
+
 def load_geotiff(
     path: Path,
     origin: Origin,
@@ -74,8 +125,9 @@ def load_geotiff(
     """The terrain over the field's bounding box plus `margin_m`, heights z = elevation - alt.
 
     `origin` is (lat_deg, lon_deg, alt_m). `step_m`: grid spacing (default: the raster's pixel
-    size in metres, at least 1 m). ValueError (one line) if the raster cannot be read, has no
-    CRS, or does not cover the field with valid data.
+    size in metres, at least 1 m, coarsened to `MAX_GRID_NODES`; a `step_m` given whose grid
+    has more nodes is a ValueError, `step_problem`). ValueError (one line) if the raster cannot
+    be read, has no CRS, or does not cover the field with valid data.
     """
     import rasterio
     from rasterio.errors import RasterioIOError
@@ -103,20 +155,21 @@ def load_geotiff(
         datum = vertical_datum(Path(path), crs.to_wkt())
         geographic = bool(crs.is_geographic)
         res = ds.res
+    x0, y0, x1, y1 = grid_extent(field_xy, margin_m)
     field = np.asarray(field_xy, dtype=float)
-    x0, y0 = field.min(axis=0) - margin_m
-    x1, y1 = field.max(axis=0) + margin_m
-    if step_m is None:
+    if step_m is not None:
+        problem = step_problem(field_xy, margin_m, step_m)
+        if problem:
+            raise ValueError(problem)
+    else:  # the raster's pixel size, coarsened to the node limit
         px = min(res)
         if geographic:
             px = px * math.pi / 180.0 * 6_371_000.0 * math.cos(math.radians(origin[0]))
         step_m = max(1.0, float(px))
-    nx = math.ceil((x1 - x0) / step_m) + 1
-    ny = math.ceil((y1 - y0) / step_m) + 1
-    if nx * ny > MAX_GRID_NODES:
-        step_m = math.sqrt((x1 - x0) * (y1 - y0) / MAX_GRID_NODES) * 1.01
-        nx = math.ceil((x1 - x0) / step_m) + 1
-        ny = math.ceil((y1 - y0) / step_m) + 1
+        nx, ny = grid_shape(x1 - x0, y1 - y0, step_m)
+        if nx * ny > MAX_GRID_NODES:
+            step_m = finest_step_m(x1 - x0, y1 - y0)
+    nx, ny = grid_shape(x1 - x0, y1 - y0, step_m)
     gx, gy = np.meshgrid(x0 + step_m * np.arange(nx), y0 + step_m * np.arange(ny))
 
     def to_pixels(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -404,10 +404,12 @@ def read_terrain(ctx: Ctx, top: StrictMap, geo: GeoInput, field_xy, airframe: Ai
     if not t.has("file"):
         raise t.missing("file")
     step = t.number("step_m", None, unit="m", gt=0.0)
-    path = geo.file(ctx, t, "file")
-    from sim.geo.geotiff import load_geotiff
+    from sim.geo.geotiff import load_geotiff, step_problem
 
     margin = 4.0 * airframe.turn_radius_m + 2.0 * options.run_in_m + 50.0
+    if step is not None and (problem := step_problem(np.asarray(field_xy), margin, step)):
+        raise ctx.error(t.line_of("step_m"), t.sub("step_m"), problem)
+    path = geo.file(ctx, t, "file")
     o = (geo.origin.lat_deg, geo.origin.lon_deg, geo.origin.alt_m)
     try:
         terrain = load_geotiff(path, o, np.asarray(field_xy), margin, step)

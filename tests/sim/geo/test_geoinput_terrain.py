@@ -325,3 +325,35 @@ def test_the_vertical_datum_is_the_rasters_own(tmp_path: Path):
     field = np.array([[0, 0], [500, 0], [500, 500], [0, 500]], dtype=float)
     t = load_geotiff(tif, ORIGIN, field, margin_m=200.0)
     assert t.vertical_datum.startswith("not stated by the raster")
+
+
+@pytest.mark.parametrize("step", ["0.01", "1e-300", "5e-324"])
+def test_terrain_step_finer_than_the_grid_limit_is_refused_at_its_line(tmp_path: Path, step):
+    """A terrain.step_m whose grid would have more than MAX_GRID_NODES nodes was coarsened
+    without a word (0.001 m took 650 MB); it is refused at its own line, naming the finest
+    step that works, before the raster is read."""
+    from sim.geo.geotiff import MAX_GRID_NODES, grid_shape
+
+    tif = tmp_path / "dem.tif"
+    _write_slope_and_hill(tif)
+    text = HEAD + (
+        "area:\n  polygon: [[0, 0], [500, 0], [500, 500], [0, 500]]\n"
+        f"terrain:\n  file: dem.tif\n  step_m: {step}\n"
+        f"origin: {{lat_deg: {ORIGIN[0]}, lon_deg: {ORIGIN[1]}, alt_m: 300}}\n"
+    )
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(text, source=str(tmp_path / "s.yaml"), base_dir=tmp_path)
+    msg = str(info.value)
+    line = text.splitlines().index(f"  step_m: {step}") + 1
+    assert "\n" not in msg and f"s.yaml:{line}:" in msg and "terrain.step_m" in msg, msg
+    assert f"more than the limit of {MAX_GRID_NODES}" in msg, msg
+    finest = float(msg.rsplit("the finest step here is ", 1)[1].split()[0])
+    side = float(msg.split(" m apart over the ", 1)[1].split(" m x ")[0])
+    assert side > 500.0  # the field and the margin of its turns
+    assert finest == pytest.approx(side / math.sqrt(MAX_GRID_NODES), abs=0.02)
+    assert math.prod(grid_shape(side, side, finest)) <= MAX_GRID_NODES
+    assert math.prod(grid_shape(side, side, finest - 0.01)) > MAX_GRID_NODES
+    # that step is accepted, and the grid is the one asked for
+    ok = text.replace(f"  step_m: {step}", f"  step_m: {finest}")
+    terrain = parse_scenario(ok, source=str(tmp_path / "s.yaml"), base_dir=tmp_path).mission.terrain
+    assert terrain.dx_m == finest
