@@ -257,3 +257,20 @@ def test_a_storm_of_sigterms_exits_130(tmp_path: Path) -> None:
     _, err = proc.communicate(timeout=300)
     assert (proc.returncode, err) == (130, "skysweep: interrupted\n")
     assert parse_output_folder(out) == []
+
+
+def test_the_reports_interruptions_pause_at_points_the_code_has() -> None:
+    """reports/reliability.md part 4 signals processes at pause points: each must be one that
+    a `pause_at` call names (a misspelt point would never pause: the process would finish, and
+    the report's row fail), and not `import-figures`, where the process waits in the import
+    for a release the report does not send."""
+    import re
+
+    from sim.studies.reliability import INTERRUPTIONS
+
+    calls = set()
+    for f in (REPO / "sim").rglob("*.py"):
+        calls |= set(re.findall(r'pause_at\("([a-z-]+)"\)', f.read_text(encoding="utf-8")))
+    assert {"planning", "plot-plan", "flight-row", "sweep-row-saved"} <= calls
+    points = {point.partition("#")[0] for _, _, point, _, _ in INTERRUPTIONS}
+    assert points <= calls - {"import-figures"}, points - calls
