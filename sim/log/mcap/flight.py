@@ -160,6 +160,9 @@ def _collection_json(parts: GeoJsonParts, more: Sequence[str] = ()) -> str:
     return "{" + body + "}"
 
 
+# the /telemetry table's first columns, before TELEMETRY_COLUMNS: the row's time in s and in ns
+# (as doubles), filled when the rows are buffered so that the table is the message's values
+_TIMES = 2
 # the most bytes a log row's three records take
 _ROW_BYTES = sum(max_record_size(t) for t in (TF_TEMPLATE, FIX_TEMPLATE, TELEMETRY_TEMPLATE))
 
@@ -327,9 +330,11 @@ class FlightMcapWriter:
         ]
         if bad:
             raise ValueError(f"flight log columns of unequal length: {', '.join(bad)}")
-        table = np.empty((n, len(TELEMETRY_COLUMNS)), dtype=float)
-        table[:, 0] = prim
-        for j, a in enumerate(floats, start=1):
+        table = np.empty((n, _TIMES + len(TELEMETRY_COLUMNS)), dtype=float)
+        table[:, 0] = t * 1e-9
+        table[:, 1] = t
+        table[:, _TIMES] = prim
+        for j, a in enumerate(floats, start=_TIMES + 1):
             table[:, j] = a
         if self._t0_ns is None:
             self._start(int(t[0]))
@@ -350,9 +355,11 @@ class FlightMcapWriter:
             return
         rows, self._samples = self._samples, []
         t = np.array([r[0] for r in rows], dtype=np.int64)
-        table = np.empty((len(rows), len(TELEMETRY_COLUMNS)), dtype=float)
-        table[:, 0] = [r[1] for r in rows]
-        table[:, 1:] = [r[2] for r in rows]
+        table = np.empty((len(rows), _TIMES + len(TELEMETRY_COLUMNS)), dtype=float)
+        table[:, 0] = t * 1e-9
+        table[:, 1] = t
+        table[:, _TIMES] = [r[1] for r in rows]
+        table[:, _TIMES + 1 :] = [r[2] for r in rows]
         self._blocks.append((t, table))
 
     def _flush_buffer(self) -> None:
@@ -367,8 +374,9 @@ class FlightMcapWriter:
             )
 
     def _encode(self, t: np.ndarray, table: np.ndarray) -> None:
-        """Encode rows (t_ns, TELEMETRY_COLUMNS table) in blocks of at most a chunk's rows."""
-        col = {c: j for j, c in enumerate(TELEMETRY_COLUMNS)}
+        """Encode rows (t_ns, and the /telemetry table: the time in s and ns, then the
+        TELEMETRY_COLUMNS) in blocks of at most a chunk's rows."""
+        col = {c: j for j, c in enumerate(TELEMETRY_COLUMNS, start=_TIMES)}
         k = self._block_rows
         for a in range(0, t.shape[0], k):
             tb, tab = t[a : a + k], table[a : a + k]
@@ -383,14 +391,13 @@ class FlightMcapWriter:
                 [tab[:, col["lat_deg"]], tab[:, col["lon_deg"]], self.origin[2] + xyz[:, 2]]
             )
             seq = self._n_rows + np.arange(tb.shape[0])
-            tel = np.column_stack([tb * 1e-9, tb.astype(float), tab])
             blk = encode_rows(
                 tb + self.start_time_ns,
                 seq,
                 [
                     (self._ch["/tf"], TF_TEMPLATE, pose),
                     (self._ch["/gps"], FIX_TEMPLATE, fix),
-                    (self._ch["/telemetry"], TELEMETRY_TEMPLATE, tel),
+                    (self._ch["/telemetry"], TELEMETRY_TEMPLATE, tab),
                 ],
             )
             self._m.add_block(blk)
