@@ -95,15 +95,18 @@ def max_load_factor(
     `wind_enu_mps`: the air's velocity, None in still air. `with_pull_ups` False leaves the
     pull-up term out (gamma' = 0): a profile with sharp corners (the thesis's, no pull-up
     radius) has an unbounded one at every corner, and only its turns can be checked."""
-    dx, dy, ds = np.diff(x_m), np.diff(y_m), np.diff(s_m)
+    # (each array is let go once used: a 150 km tour's samples are 12 MB an array)
+    ds = np.diff(s_m)
     if ds.size < 3:
         return 1.0, float(x_m[0]), float(y_m[0])
-    chi = np.arctan2(dy, dx)
+    psi = np.arctan2(np.diff(y_m), np.diff(x_m))  # the ground course, chi
     if wind_enu_mps is None:
-        psi, d_sig = chi, ds
+        d_sig = ds
     else:
-        vg, psi = wind_triangle(chi, airspeed_mps, *wind_enu_mps)
+        vg, psi = wind_triangle(psi, airspeed_mps, *wind_enu_mps)
         d_sig = ds * airspeed_mps / np.maximum(vg, 1e-9)
+        del vg
+    del ds
     sig = np.concatenate([[0.0], np.cumsum(d_sig)])
     grid = flight_path_on_grid(sig, z_m)
     if grid is None:
@@ -112,9 +115,11 @@ def max_load_factor(
     if not with_pull_ups:
         gamma_rate = np.zeros_like(gamma_rate)
     # air heading at the grid's interval midpoints, its rate at the interior grid points
-    sig_mid = 0.5 * (sig[1:] + sig[:-1])
     keep = d_sig > 1e-9
-    psi_u = np.interp(0.5 * (u[1:] + u[:-1]), sig_mid[keep], np.unwrap(psi[keep]))
+    del d_sig
+    sig_mid = (0.5 * (sig[1:] + sig[:-1]))[keep]
+    psi = psi[keep]
+    psi_u = np.interp(0.5 * (u[1:] + u[:-1]), sig_mid, np.unwrap(psi))
     psi_rate = np.diff(psi_u) / GRID_M
     g = 0.5 * (gamma[1:] + gamma[:-1])
     v2 = airspeed_mps * airspeed_mps

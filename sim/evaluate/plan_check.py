@@ -76,6 +76,7 @@ __all__ = [
 ]
 
 DEFAULT_STEP_M = 0.1
+SAMPLE_BLOCK = 1 << 18  # points sampled (and their Menger curvature) at a time: ~2 MB an array
 POSITION_TOL_M = 1e-6
 HEADING_TOL_RAD = 1e-6
 # With a planning wind the trochoids are fitted with chained arcs whose course kinks by < 0.02
@@ -147,16 +148,24 @@ def _ends(x0, y0, p0, k, L, sig=None) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 def _samples(x0, y0, p0, k, L, step_m: float, sig):
     """Points every <= step_m along every primitive (both ends included), own formulas: lines
-    and arcs in closed form, clothoids stepwise (`curvature_check.clothoid_points`)."""
+    and arcs in closed form, `SAMPLE_BLOCK` points at a time (the temporaries stay small on any
+    tour), then clothoids stepwise (`curvature_check.clothoid_points`: all, its sums span them)."""
     n = np.maximum(1, np.ceil(L / step_m).astype(np.int64))
-    owner = np.repeat(np.arange(len(L)), n)
-    first = np.concatenate([[0], np.cumsum(n)[:-1]])
-    j = np.arange(owner.size) - first[owner]
-    u = j * (L[owner] / n[owner])
-    # the last point of the last primitive
-    owner = np.concatenate([owner, [len(L) - 1]])
-    u = np.concatenate([u, [L[-1]]])
-    x, y, _ = _ends(x0[owner], y0[owner], p0[owner], k[owner], u)  # clothoids: below
+    first = np.concatenate([[0], np.cumsum(n)])  # each primitive's first point; then the end
+    s0 = np.concatenate([[0.0], np.cumsum(L)])
+    blocks, a = [], 0
+    while a < len(L):
+        j = int(np.searchsorted(first, first[a] + SAMPLE_BLOCK, "right")) - 1
+        b = min(max(a + 1, j), len(L))  # whole primitives, one at least
+        owner = np.repeat(np.arange(a, b), n[a:b])
+        u = (np.arange(owner.size) - (first[owner] - first[a])) * (L[owner] / n[owner])
+        if b == len(L):  # the last point of the last primitive
+            owner, u = np.concatenate([owner, [b - 1]]), np.concatenate([u, [L[-1]]])
+        bx, by, _ = _ends(x0[owner], y0[owner], p0[owner], k[owner], u)  # clothoids: below
+        blocks.append((s0[owner] + u, bx, by))
+        a = b
+    s, x, y = (c[0] if len(c) == 1 else np.concatenate(c) for c in zip(*blocks, strict=True))
+    del blocks  # the pieces, once joined
     i = np.flatnonzero(sig != 0.0)  # the clothoids
     if i.size:
         cx, cy = clothoid_points(x0[i], y0[i], p0[i], k[i], sig[i], L[i], n[i])
@@ -164,28 +173,26 @@ def _samples(x0, y0, p0, k, L, step_m: float, sig):
         # of the samples; the end too where the clothoid is the last primitive
         keep = np.ones(cx.size, dtype=bool)
         keep[np.cumsum(n[i] + 1) - 1] = False
-        on_spiral = sig[owner[:-1]] != 0.0
+        on_spiral = np.repeat(sig != 0.0, n)
         x[:-1][on_spiral], y[:-1][on_spiral] = cx[keep], cy[keep]
         if sig[-1] != 0.0:
             x[-1], y[-1] = cx[-1], cy[-1]
-    s = np.concatenate([[0.0], np.cumsum(L)])[owner] + u
     return s, x, y
 
 
 def _menger(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Curvature of the circle through each three consecutive points, 4 A / (a b c)."""
-    if x.size < 3:
-        return np.zeros(0)
-    ax, ay = x[1:-1] - x[:-2], y[1:-1] - y[:-2]
-    bx, by = x[2:] - x[1:-1], y[2:] - y[1:-1]
-    cross = ax * by - ay * bx  # twice the signed area
-    a = np.hypot(ax, ay)
-    b = np.hypot(bx, by)
-    c = np.hypot(x[2:] - x[:-2], y[2:] - y[:-2])
-    den = a * b * c
-    with np.errstate(divide="ignore", invalid="ignore"):
-        out = np.where(den > 1e-12, 2.0 * np.abs(cross) / den, 0.0)
-    return out
+    """Curvature of the circle through each three consecutive points, 4 A / (a b c), computed
+    `SAMPLE_BLOCK` points at a time."""
+    out = []
+    for a in range(0, max(x.size - 2, 0), SAMPLE_BLOCK):
+        xs, ys = x[a : a + SAMPLE_BLOCK + 2], y[a : a + SAMPLE_BLOCK + 2]
+        ax, ay = xs[1:-1] - xs[:-2], ys[1:-1] - ys[:-2]
+        bx, by = xs[2:] - xs[1:-1], ys[2:] - ys[1:-1]
+        cross = ax * by - ay * bx  # twice the signed area
+        den = np.hypot(ax, ay) * np.hypot(bx, by) * np.hypot(xs[2:] - xs[:-2], ys[2:] - ys[:-2])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out.append(np.where(den > 1e-12, 2.0 * np.abs(cross) / den, 0.0))
+    return np.zeros(0) if not out else out[0] if len(out) == 1 else np.concatenate(out)
 
 
 def _obstacle_margins(
@@ -412,7 +419,8 @@ def _check_curvature(
         )
     s, x, y = _samples(x0, y0, p0, k, L, step_m, sig)
     keep = np.concatenate([[True], np.diff(s) > 1e-9])
-    s, x, y = s[keep], x[keep], y[keep]
+    if not keep.all():  # zero-length primitives: their points once (no copies otherwise)
+        s, x, y = s[keep], x[keep], y[keep]
     mk = _menger(x, y)
     max_mk = float(mk.max()) if mk.size else 0.0
     # Menger curvature of points on a chain of arcs never exceeds the largest arc curvature;

@@ -273,3 +273,44 @@ def test_a_wind_plan_is_checked_air_relative():
     # and a wind plan whose turns were made tighter still fails in the air frame
     tight = dataclasses.replace(m, airframe=dataclasses.replace(m.airframe, turn_radius_m=60.0))
     assert not check_plan(dataclasses.replace(p, mission=tight)).ok
+
+
+@pytest.mark.parametrize("block", [7, 498, 499, 500, 997])
+def test_checking_in_blocks_changes_no_figure_and_no_word(good: CoveragePlan, monkeypatch, block):
+    """The check samples and measures the path SAMPLE_BLOCK points at a time, so that its
+    memory does not grow with every temporary a long tour needs: blocks of any size give the
+    same PlanCheck, figure for figure and problem for problem (Dubins over obstacles; turns of
+    continuous curvature in a wind; a broken plan's problems, positions and all; a kink seen by
+    one triple of samples only, 499 to 501, on each side of a block's edge)."""
+    import sim.evaluate.plan_check as pc
+
+    a = Primitive(0.0, 0.0, 0.0, 50.0, 0.0, "cover", 0)
+    b = Primitive(50.0, 0.0, 0.3, 50.0, 0.0, "cover", 1)  # a kink at sample 500
+    kinked = Trajectory((a, b), np.array([0, 100.0]), np.full(2, 20.0))
+    limits = {"turn_radius_m": 40.0, "max_climb_rad": 0.5, "max_dive_rad": 0.5}
+    kink = check_trajectory(kinked, **limits)
+    assert any("sampled path bends" in q for q in kink.problems)
+
+    windy = plan(
+        dataclasses.replace(
+            _mission(),
+            options=PlannerOptions(
+                direction=0.0,
+                runs=1,
+                turns="continuous",
+                headlands="never",
+                wind_enu_mps=(3.0, -4.0),
+            ),
+        )
+    )
+    prims = list(good.trajectory.primitives)
+    prims[5] = dataclasses.replace(prims[5], curvature_1pm=prims[5].curvature_1pm * 1.5)
+    broken = _with(good, dataclasses.replace(good.trajectory, primitives=tuple(prims)))
+    plans = (good, windy, broken)
+    whole = [check_plan(p) for p in plans]
+    assert sum(q.sharpness_1pm2 != 0.0 for q in windy.trajectory.primitives) > 10
+    assert whole[2].problems and whole[0].ok and whole[1].ok, whole[1].problems
+    assert max(r.n_samples for r in whole) > 10 * block
+    monkeypatch.setattr(pc, "SAMPLE_BLOCK", block)
+    assert [check_plan(p) for p in plans] == whole
+    assert check_trajectory(kinked, **limits) == kink
