@@ -8,7 +8,10 @@ For every scenario under scenarios/ and scenarios/regression/ whose plan the che
 how many primitives are clothoids, the CPU time of planning (once) and of the check (best of
 --repeat), and the check as a share of the plan. A continuous-turn plan's clothoids dominated
 the check before it integrated their samples step by step (`curvature_check.clothoid_points`):
-~0.24 s for the demo, a quarter of its plan. With `--ref REV` the same table for commit REV,
+~0.24 s for the demo, a quarter of its plan. Also the check's peak memory (tracemalloc, numpy's
+arrays included, in a run of its own after the timed ones), and the same for a long tour: the
+demo's field widened to a 2 km square (a 148 km tour, 1.5 M samples; 207 MB before the check
+sampled and measured curvature in blocks). With `--ref REV` the same table for commit REV,
 in a process of its own, after this tree's (the two orders are not interleaved: the plans are
 the same, so each table's ratios are what compares).
 
@@ -19,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import subprocess
 import sys
@@ -31,37 +35,63 @@ from sim_bench import ROOT, export_tree, warm_bytecode
 SCENARIO_GLOBS = ("scenarios/*.yaml", "scenarios/regression/*.yaml")
 
 
+def peak_mb(fn) -> float:
+    """The peak of the memory traced (numpy's arrays included) while `fn()` runs, in MB."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        fn()
+        return tracemalloc.get_traced_memory()[1] / 1e6
+    finally:
+        tracemalloc.stop()
+
+
+def long_tour(root: Path, into: Path) -> Path:
+    """The demo scenario with its 500 m square field widened to 2 km (a 148 km tour)."""
+    text = (root / "scenarios" / "demo.yaml").read_text(encoding="utf-8")
+    square = "[[0, 0], [500, 0], [500, 500], [0, 500]]"
+    if square not in text:
+        raise SystemExit("scenarios/demo.yaml no longer has the 500 m square this widens")
+    path = into / "demo-2km.yaml"
+    path.write_text(text.replace(square, "[[0, 0], [2000, 0], [2000, 2000], [0, 2000]]"))
+    return path
+
+
 def measure(root: Path, repeat: int) -> list[dict]:
     """The table's rows, for the tree this process imports from, on `root`'s scenarios."""
     from planner.plan import plan
     from sim.evaluate.plan_check import check_plan
     from sim.scenario import load_scenario
 
+    with tempfile.TemporaryDirectory() as d:
+        paths = [p for pattern in SCENARIO_GLOBS for p in sorted(root.glob(pattern))]
+        scenarios = [(str(p.relative_to(root)), load_scenario(p)) for p in paths]
+        scenarios.append(("demo, field a 2 km square", load_scenario(long_tour(root, Path(d)))))
     rows = []
-    for pattern in SCENARIO_GLOBS:
-        for path in sorted(root.glob(pattern)):
-            scn = load_scenario(path)
-            if scn.mission.options.method != "thesis":
-                continue
+    for name, scn in scenarios:
+        if scn.mission.options.method != "thesis":
+            continue
+        t0 = time.process_time()
+        p = plan(scn.mission)
+        plan_s = time.process_time() - t0
+        best = float("inf")
+        for _ in range(repeat):
             t0 = time.process_time()
-            p = plan(scn.mission)
-            plan_s = time.process_time() - t0
-            best = float("inf")
-            for _ in range(repeat):
-                t0 = time.process_time()
-                res = check_plan(p)
-                best = min(best, time.process_time() - t0)
-            rows.append(
-                {
-                    "scenario": str(path.relative_to(root)),
-                    "turns": p.mission.options.turns,
-                    "samples": res.n_samples,
-                    "clothoids": sum(q.sharpness_1pm2 != 0.0 for q in p.trajectory.primitives),
-                    "plan_s": plan_s,
-                    "check_s": best,
-                    "ok": res.ok,
-                }
-            )
+            res = check_plan(p)
+            best = min(best, time.process_time() - t0)
+        rows.append(
+            {
+                "scenario": name,
+                "turns": p.mission.options.turns,
+                "samples": res.n_samples,
+                "clothoids": sum(q.sharpness_1pm2 != 0.0 for q in p.trajectory.primitives),
+                "plan_s": plan_s,
+                "check_s": best,
+                "peak_mb": peak_mb(lambda p=p: check_plan(p)),
+                "ok": res.ok,
+            }
+        )
     return rows
 
 
@@ -69,13 +99,14 @@ def print_table(label: str, rows: list[dict]) -> None:
     print(f"[{label}]")
     print(
         f"  {'scenario':38s} {'turns':10s} {'samples':>8s} {'clothoids':>9s} "
-        f"{'plan [s]':>8s} {'check [ms]':>10s} {'check/plan':>10s}"
+        f"{'plan [s]':>8s} {'check [ms]':>10s} {'check/plan':>10s} {'peak [MB]':>9s}"
     )
     for r in rows:
         print(
             f"  {r['scenario']:38s} {r['turns']:10s} {r['samples']:8d} {r['clothoids']:9d} "
             f"{r['plan_s']:8.2f} {1e3 * r['check_s']:10.1f} "
-            f"{100 * r['check_s'] / r['plan_s']:9.1f} %" + ("" if r["ok"] else "  (FAILED)")
+            f"{100 * r['check_s'] / r['plan_s']:9.1f} % {r.get('peak_mb', math.nan):9.1f}"
+            + ("" if r["ok"] else "  (FAILED)")
         )
     check, plan = sum(r["check_s"] for r in rows), sum(r["plan_s"] for r in rows)
     print(f"  all {len(rows)}: check {check:.2f} s, plan {plan:.2f} s: {100 * check / plan:.1f} %")
