@@ -180,9 +180,10 @@ def _check_radius_wind(doc: dict) -> tuple[float | None, tuple[float, float]]:
     radius = doc.get("turn_radius_m")
     if radius is not None and not (_is_number(radius) and radius > 0):
         raise PlanDocumentError(f"turn_radius_m: {short(radius)} is not a positive number")
+    radius = None if radius is None else float(radius)
     wind = doc.get("wind_enu_mps")
     if wind is None:
-        return (None if radius is None else float(radius)), (0.0, 0.0)
+        return radius, (0.0, 0.0)
     if not (isinstance(wind, list) and len(wind) == 2 and all(_is_number(v) for v in wind)):
         raise PlanDocumentError(f"wind_enu_mps: {short(wind)} is not [east, north] in m/s")
     east, north = float(wind[0]), float(wind[1])
@@ -190,7 +191,7 @@ def _check_radius_wind(doc: dict) -> tuple[float | None, tuple[float, float]]:
         raise PlanDocumentError(
             f"wind_enu_mps: {math.hypot(east, north):g} m/s is more than {MAX_WIND_MPS:g} m/s"
         )
-    return (None if radius is None else float(radius)), (east, north)
+    return radius, (east, north)
 
 
 def _check_segments(segs: Any) -> None:

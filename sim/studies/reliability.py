@@ -163,6 +163,7 @@ class InterruptRow:
     command: str
     signal: str
     point: str  # the pause point the signal was sent at (`sim.testhooks`)
+    moment: str  # what the process is doing there ("100 s into the flight")
     exit_code: int
     files: tuple[str, ...]
     problems: tuple[str, ...]
@@ -200,7 +201,7 @@ def run_interruptions() -> list[InterruptRow]:
         "SWEEP": str(REPO / "scenarios" / "sweeps" / "turn_radius.yaml"),
     }
     rows = []
-    for name, template, point, sig, _ in INTERRUPTIONS:
+    for name, template, point, sig, moment in INTERRUPTIONS:
         args = [names.get(a, a) for a in template]
         with tempfile.TemporaryDirectory() as tmp:
             out = Path(tmp) / "out"
@@ -235,6 +236,7 @@ def run_interruptions() -> list[InterruptRow]:
                 command=name,
                 signal=signal.Signals(sig).name,
                 point=point,
+                moment=moment,
                 exit_code=rc,
                 files=files,
                 problems=probs,
@@ -293,7 +295,8 @@ def _files_summary(files: tuple[str, ...], rows_saved: int | None = None) -> str
     with the next run when the signal came is the machine's: its files are whole or absent)."""
     if rows_saved is not None:
         top = [f for f in files if "/" not in f]
-        return f"{', '.join(top)} ({rows_saved} row saved), the runs' folders"
+        rows = f"{rows_saved} row{'' if rows_saved == 1 else 's'} saved"
+        return f"{', '.join(top)} ({rows}), the runs' folders"
     if not files:
         return "none"
     if len(files) > 6:
@@ -355,10 +358,9 @@ def reliability_markdown(
         "| command | signal at | exit | files left | problems | last line |",
         "|---|---|---:|---|---|---|",
     ]
-    where = {(c[0], c[2], c[3].name): c[4] for c in INTERRUPTIONS}
     for r in interrupts:
         probs = "none" if not r.problems else "**" + "; ".join(r.problems)[:200] + "**"
-        at = f"{r.signal} at `{r.point}` ({where.get((r.command, r.point, r.signal), '')})"
+        at = f"{r.signal} at `{r.point}` ({r.moment})"
         lines.append(
             f"| {r.command} | {at} | {r.exit_code} | "
             f"{_files_summary(r.files, r.rows_saved)} | {probs} | "
