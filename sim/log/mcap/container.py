@@ -126,24 +126,30 @@ class McapFile:
             self.flush_chunk()
 
     def flush_chunk(self) -> None:
-        """Write the queued records as one chunk and its message indexes: the blocks' parts are
-        copied once, into this thread's `scratch` buffer, and compressed from there."""
+        """Write the queued records as one chunk and its message indexes: a lone block of one
+        part (a chunk's worth of rows, `FlightMcapWriter`'s) is compressed where it is, the
+        parts of several copied once, into this thread's `scratch` buffer, and compressed from
+        there."""
         pending, self._pending = self._pending, []
         size, self._pending_len = self._pending_len, 0
         if not pending:
             return
         times: dict[int, list[np.ndarray]] = {}
         offsets: dict[int, list[np.ndarray]] = {}
-        data = scratch(size)
-        pos = 0
         for blk, shift in pending:
             for ch, o in zip(blk.channels, blk.offsets, strict=True):
                 times.setdefault(ch, []).append(blk.t_ns)
                 offsets.setdefault(ch, []).append(o + shift)
-            for part in blk.parts:
-                end = pos + len(part)
-                data[pos:end] = part
-                pos = end
+        if len(pending) == 1 and len(pending[0][0].parts) == 1:
+            data = memoryview(pending[0][0].parts[0]).cast("B")
+        else:
+            data = scratch(size)
+            pos = 0
+            for blk, _ in pending:
+                for part in blk.parts:
+                    end = pos + len(part)
+                    data[pos:end] = part
+                    pos = end
         comp = self._zstd.compress(data)
         comp_len = len(comp)
         crc = zlib.crc32(data)

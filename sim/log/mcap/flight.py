@@ -82,7 +82,7 @@ from sim.log.mcap.scene import (
 )
 from sim.log.mcap.schema_store import FIELDS, SCHEMAS
 from sim.log.mcap.telemetry import FORMAT, TELEMETRY_SCHEMA
-from sim.log.mcap.wire import encode_rows, max_record_size, pb_string, single_record
+from sim.log.mcap.wire import encode_rows, pb_string, record_size, single_record
 from sim.log.provenance import git_revision, software_version
 
 _MAX_T_NS = 2**53  # flight_time_ns is a double: exact below this (104 days)
@@ -163,8 +163,8 @@ def _collection_json(parts: GeoJsonParts, more: Sequence[str] = ()) -> str:
 # the /telemetry table's first columns, before TELEMETRY_COLUMNS: the row's time in s and in ns
 # (as doubles), filled when the rows are buffered so that the table is the message's values
 _TIMES = 2
-# the most bytes a log row's three records take
-_ROW_BYTES = sum(max_record_size(t) for t in (TF_TEMPLATE, FIX_TEMPLATE, TELEMETRY_TEMPLATE))
+# the bytes of a log row's three records
+_ROW_BYTES = sum(record_size(t) for t in (TF_TEMPLATE, FIX_TEMPLATE, TELEMETRY_TEMPLATE))
 
 
 class FlightMcapWriter:

@@ -5,12 +5,13 @@ layout: constant strings and doubles, plus a Timestamp. They are encoded here fo
 of rows at once with numpy (protobuf encoding spec,
 https://protobuf.dev/programming-guides/encoding/): a fixed part (a byte `Template` with the
 doubles written in at known offsets) followed by the `timestamp` field, whose two varints are
-the only variable-length bytes. Every field is written, zeros included (valid protobuf, parsed
-like the canonical form); the timestamp goes last (fields may come in any order), which keeps
-the fixed part at fixed offsets for the fast reader. `encode_rows` then puts the MCAP Message
-records (https://mcap.dev/spec, opcode 0x05) around them, one per row and channel, as one
-`RecordBlock` for `sim.log.mcap.container.McapFile` (issue 6: logging must cost well under 20 %
-of the flight's wall time).
+written 5 bytes long whatever their value (redundant continuation bytes, `padded_varint_columns`),
+so that every message of a channel has the same length. Every field is written, zeros included
+(valid protobuf, parsed like the canonical form); the timestamp goes last (fields may come in
+any order), which keeps the fixed part at fixed offsets for the fast reader. `encode_rows` then
+puts the MCAP Message records (https://mcap.dev/spec, opcode 0x05) around them, one per row and
+channel, as one `RecordBlock` of rows of equal width for `sim.log.mcap.container.McapFile`
+(issue 6: logging must cost well under 20 % of the flight's wall time; issue 22: under 10 %).
 """
 
 from __future__ import annotations
@@ -172,14 +173,20 @@ def pb_points(field_no: int, xyz: np.ndarray, fields: Sequence[int] = (1, 2, 3))
     return rows[mask].tobytes()
 
 
-def varint_columns(v: np.ndarray, width: int) -> tuple[np.ndarray, np.ndarray]:
-    """Varints of non-negative integers (< 2^(7 width)): (N, width) bytes and (N,) lengths."""
+def padded_varint_columns(v: np.ndarray, width: int) -> np.ndarray:
+    """(N, width) bytes: each non-negative integer (< 2^(7 width)) as a varint of exactly
+    `width` bytes, the continuation bit set on all but the last, so a value that needs fewer
+    bytes carries redundant ones (0 as 80 80 80 80 00 at width 5). Protobuf parsers read such a
+    varint as the value itself (the encoding spec's varints are 7-bit groups, least significant
+    first, until a byte without the continuation bit: nothing asks for the fewest bytes,
+    https://github.com/protocolbuffers/protobuf/issues/1530); Perfetto's protozero writes its
+    nested messages' lengths so (`proto_utils::WriteRedundantVarInt`), to reserve their bytes
+    before it knows them."""
     v = np.asarray(v, dtype=np.uint64)
     groups = v[:, None] >> (np.uint64(7) * np.arange(width, dtype=np.uint64))
-    lens = np.maximum(np.count_nonzero(groups, axis=1), 1)
-    cont = np.arange(width) < (lens - 1)[:, None]
-    out = (groups & np.uint64(0x7F)).astype(np.uint8) | (cont * np.uint8(0x80)).astype(np.uint8)
-    return out, lens
+    out = (groups & np.uint64(0x7F)).astype(np.uint8)
+    out[:, :-1] |= np.uint8(0x80)
+    return out
 
 
 # MCAP Message record header: opcode, record length, channel id, sequence, log/publish time
@@ -191,7 +198,8 @@ _OP_MESSAGE = MESSAGE
 
 class RecordBlock:
     """Message records of consecutive log rows: `parts`, buffers of whole rows, hold row after
-    row one record per channel of `channels` (copied once, into the chunk: not joined here);
+    row one record per channel of `channels` (not joined here: the container compresses a lone
+    part as it is and copies several once, into the chunk);
     `t_ns[i]` is row i's log time, `row_end[i]` the end offset of row i in the block (`size`,
     the last); `offsets[k][i]` the offset of row i's record on channel k."""
 
@@ -215,43 +223,10 @@ def _strided(buf: np.ndarray, dtype: str, offset: int, shape: tuple, strides: tu
     return np.ndarray(shape, dtype=dtype, buffer=buf, offset=offset, strides=strides)
 
 
-def _group_bytes(
-    rows: np.ndarray,
-    varint_lens: tuple[int, int],
-    t: np.ndarray,
-    seq32: np.ndarray,
-    varints: tuple[np.ndarray, np.ndarray],
-    messages: Sequence[tuple[int, Template, np.ndarray]],
-) -> np.ndarray:
-    """(m, width) bytes: the records of the `rows`, whose timestamps' seconds and nanoseconds
-    varints have the lengths `varint_lens`, so that every row has the same layout: a row of
-    constant bytes (opcodes, lengths, channel ids, the templates, the Timestamp's keys) copied
-    into each, then each varying column (sequence, times, doubles, varint bytes) written by one
-    strided copy."""
-    ls, ln = varint_lens
-    ts_size = ls + ln + 2  # seconds = 1 and nanos = 2: a key byte and a varint each
-    const, starts = bytearray(), []
-    for ch, tpl, _ in messages:
-        starts.append(len(const))
-        size = _MSG_FIXED + len(tpl.data) + 2 + ts_size
-        const += _MSG_HEADER.pack(_OP_MESSAGE, size, ch, 0, 0, 0) + tpl.data
-        const += bytes((tpl.ts_key, ts_size, 0x08, *bytes(ls), 0x10, *bytes(ln)))
-    m, width = rows.shape[0], len(const)
-    buf = np.empty((m, width), dtype=np.uint8)
-    buf[:] = np.frombuffer(bytes(const), dtype=np.uint8)
-    t_rows, seq_rows = t[rows], seq32[rows]
-    sec, nsec = varints[0][rows, :ls], varints[1][rows, :ln]
-    for (_, tpl, values), o in zip(messages, starts, strict=True):
-        _strided(buf, "<u4", o + _SEQ_AT, (m,), (width,))[:] = seq_rows
-        _strided(buf, "<u8", o + _LOG_TIME_AT, (m, 2), (width, 8))[:] = t_rows[:, None]  # log, pub
-        body = o + _MSG_HEADER.size
-        v = values[rows]
-        for first, step, j, count in tpl.slot_runs:
-            _strided(buf, "<f8", body + first, (m, count), (width, step))[:] = v[:, j : j + count]
-        ts = body + len(tpl.data) + 3  # after the Timestamp's key and length, and key 0x08
-        buf[:, ts : ts + ls] = sec
-        buf[:, ts + ls + 1 : ts + ls + 1 + ln] = nsec
-    return buf
+# a Timestamp's seconds and nanoseconds, each a varint of 5 bytes (`padded_varint_columns`):
+# 35 bits hold the seconds of every uint64 of nanoseconds (< 1.9e10 s), and the nanoseconds
+_TS_VARINT = 5
+_TS_SIZE = 2 + 2 * _TS_VARINT  # the two keys (seconds = 1, nanos = 2) and their varints
 
 
 def encode_rows(
@@ -260,11 +235,13 @@ def encode_rows(
     """MCAP Message records for N rows: per row one message per (channel, template, values),
     the values (N, len(template.slots)) doubles.
 
-    A row's bytes differ in length only by its timestamp's two varints, so the rows are
-    written group by group of equal varint lengths (a handful: the nanoseconds take 1 to 5
-    bytes; `_group_bytes`), and the block's parts are the runs of consecutive rows of one
-    group, slices of those (not joined here: the container copies them once, into the chunk
-    it compresses)."""
+    Every record of a channel has the same bytes but its sequence number, times and doubles:
+    the Timestamp's two varints take 5 bytes each whatever their value
+    (`padded_varint_columns`), so the rows are one (N, width) array of bytes: a row of
+    constant bytes (opcodes, lengths, channel ids, the templates, the Timestamp's keys) copied
+    into each, then each varying column (sequence, times, doubles, varint bytes) written by one
+    strided copy. That array is the block's one part, which the container compresses as it is
+    when the block makes a chunk alone."""
     n = t_ns.shape[0]
     vals = []
     for ch, tpl, values in messages:
@@ -273,43 +250,41 @@ def encode_rows(
             raise ValueError(f"channel {ch}: values of shape {v.shape}, not {(n, len(tpl.slots))}")
         vals.append((ch, tpl, v))
     t = t_ns.astype(np.uint64)
-    sec, sec_len = varint_columns(t // np.uint64(1_000_000_000), 5)
-    nsec, nsec_len = varint_columns(t % np.uint64(1_000_000_000), 5)
+    sec = padded_varint_columns(t // np.uint64(1_000_000_000), _TS_VARINT)
+    nsec = padded_varint_columns(t % np.uint64(1_000_000_000), _TS_VARINT)
     seq32 = (seq.astype(np.int64) & 0xFFFFFFFF).astype("<u4")
-    key = sec_len * 8 + nsec_len  # the group: both varint lengths
-    rank = np.empty(n, dtype=np.int64)  # a row's index in its group
-    groups = {}
-    for k in np.flatnonzero(np.bincount(key)).tolist():  # (np.unique imports numpy.ma: 13 ms)
-        rows = np.flatnonzero(key == k)
-        rank[rows] = np.arange(rows.shape[0])
-        lens = (int(sec_len[rows[0]]), int(nsec_len[rows[0]]))
-        groups[k] = _group_bytes(rows, lens, t, seq32, (sec, nsec), vals)
-    # the parts: the runs of consecutive rows of one group, each a slice of its group's bytes
-    cuts = (np.flatnonzero(np.diff(key)) + 1).tolist()
-    views = {k: (memoryview(g).cast("B"), g.shape[1]) for k, g in groups.items()}
-    parts = []
-    for a, b in zip([0, *cuts], [*cuts, n], strict=True):
-        mv, width = views[int(key[a])]
-        first = int(rank[a]) * width
-        parts.append(mv[first : first + (b - a) * width])
-    ts_len = sec_len + nsec_len + 2
-    fixed = [9 + _MSG_FIXED + len(tpl.data) + 2 for _, tpl, _ in vals]
-    rec_len = np.array(fixed)[None, :] + ts_len[:, None]  # (N, channels)
-    row_end = np.cumsum(rec_len.sum(axis=1))
-    starts = row_end[:, None] - np.cumsum(rec_len[:, ::-1], axis=1)[:, ::-1]
+    const, starts = bytearray(), []
+    for ch, tpl, _ in vals:
+        starts.append(len(const))
+        size = _MSG_FIXED + len(tpl.data) + 2 + _TS_SIZE
+        const += _MSG_HEADER.pack(_OP_MESSAGE, size, ch, 0, 0, 0) + tpl.data
+        const += bytes((tpl.ts_key, _TS_SIZE, 0x08, *bytes(_TS_VARINT), 0x10, *bytes(_TS_VARINT)))
+    width = len(const)
+    buf = np.empty((n, width), dtype=np.uint8)
+    buf[:] = np.frombuffer(bytes(const), dtype=np.uint8)
+    for (_, tpl, v), o in zip(vals, starts, strict=True):
+        _strided(buf, "<u4", o + _SEQ_AT, (n,), (width,))[:] = seq32
+        _strided(buf, "<u8", o + _LOG_TIME_AT, (n, 2), (width, 8))[:] = t[:, None]  # log, pub
+        body = o + _MSG_HEADER.size
+        for first, step, j, count in tpl.slot_runs:
+            _strided(buf, "<f8", body + first, (n, count), (width, step))[:] = v[:, j : j + count]
+        ts = body + len(tpl.data) + 3  # after the Timestamp's key and length, and key 0x08
+        buf[:, ts : ts + _TS_VARINT] = sec
+        buf[:, ts + _TS_VARINT + 1 : ts + 2 * _TS_VARINT + 1] = nsec
+    row_start = np.arange(n, dtype=np.int64) * width
     return RecordBlock(
-        parts,
+        (memoryview(buf).cast("B"),),
         t_ns.astype(np.int64),
-        row_end,
+        row_start + width,
         tuple(ch for ch, _, _ in vals),
-        tuple(starts[:, k].copy() for k in range(len(vals))),
+        tuple(row_start + o for o in starts),
     )
 
 
-def max_record_size(tpl: Template) -> int:
-    """The most bytes a Message record of `tpl` takes: header, fixed part, the Timestamp's key
-    and length, and its two varints at 1 + 5 bytes each."""
-    return _MSG_HEADER.size + len(tpl.data) + 2 + 12
+def record_size(tpl: Template) -> int:
+    """The bytes of every Message record of `tpl` that `encode_rows` writes: header, fixed
+    part, the Timestamp's key and length, and its two varints of 1 + 5 bytes each."""
+    return _MSG_HEADER.size + len(tpl.data) + 2 + _TS_SIZE
 
 
 def single_record(ch: int, t_ns: int, seq: int, data: bytes) -> RecordBlock:

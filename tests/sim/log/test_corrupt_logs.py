@@ -61,8 +61,9 @@ def test_a_corrupt_chunk_is_refused(tmp_path, mcap_bytes):
     """A byte flipped in the compressed rows: zstd or the chunk's CRC (checked now) refuses
     it, and the rows before the chunk are kept only when asked."""
     chunks = _chunks(mcap_bytes)
-    assert len(chunks) >= 2  # 3000 rows: the corrupt chunk is not the first
-    a, b = chunks[1]
+    # 3000 rows: the scene's chunk, a chunk's worth of rows, the rest; the last one corrupt
+    assert len(chunks) == 3
+    a, b = chunks[-1]
     data = bytearray(mcap_bytes)
     data[(a + b) // 2] ^= 0x10
     path = _write(tmp_path, "flip.mcap", bytes(data))
@@ -75,8 +76,9 @@ def test_a_corrupt_chunk_is_refused(tmp_path, mcap_bytes):
 
 
 def test_a_chunk_whose_crc_does_not_match_is_refused(tmp_path, mcap_bytes):
-    """The rows decompress, but not to what the writer recorded: only the CRC tells."""
-    a, _b = _chunks(mcap_bytes)[0]
+    """The rows decompress, but not to what the writer recorded: only the CRC tells (of the
+    first chunk of rows; the one before holds the scene)."""
+    a, _b = _chunks(mcap_bytes)[1]
     data = bytearray(mcap_bytes)
     crc_at = a + 9 + 8 + 8 + 8  # opcode, length; start, end, uncompressed size; then the CRC
     (crc,) = struct.unpack_from("<I", data, crc_at)

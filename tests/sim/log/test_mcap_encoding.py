@@ -92,17 +92,23 @@ def test_bulk_points_leave_out_zero_coordinates_as_protobuf_does():
     assert LinePrimitive.FromString(got).points[1].z == 0.0  # -0.0 written, read back
 
 
+def _varint5(v: int) -> bytes:
+    """A varint of exactly 5 bytes (redundant continuation bytes for a smaller value)."""
+    return bytes((v >> 7 * k) & 0x7F | (0x80 if k < 4 else 0) for k in range(5))
+
+
 def _record(ch: int, t_ns: int, seq: int, data: bytes, ts_key: int) -> bytes:
-    """One Message record the slow way: the message, its timestamp, the record around it."""
+    """One Message record the slow way: the message, its timestamp (both varints 5 bytes
+    long), the record around it."""
     sec, nsec = divmod(t_ns, 1_000_000_000)
-    ts = b"\x08" + varint(sec) + b"\x10" + varint(nsec)
+    ts = b"\x08" + _varint5(sec) + b"\x10" + _varint5(nsec)
     body = data + bytes([ts_key]) + varint(len(ts)) + ts
     return struct.pack("<BQHIQQ", 5, 2 + 4 + 8 + 8 + len(body), ch, seq, t_ns, t_ns) + body
 
 
 def test_bulk_records_are_the_record_by_record_ones():
-    """Timestamps whose seconds (below 2^62 ns) and nanoseconds take 1 to 5 varint bytes, in
-    runs and alone."""
+    """Timestamps whose seconds (below 2^62 ns) and nanoseconds would take 1 to 5 varint bytes,
+    in runs and alone: every record of a channel is as long as the others."""
     rng = np.random.default_rng(7)
     t = np.sort(
         np.concatenate(

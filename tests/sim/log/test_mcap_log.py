@@ -405,16 +405,38 @@ def test_hand_encoded_messages_parse_as_the_protobuf_ones(tmp_path):
         write_flight_mcap(p, FlightLog.from_columns({**cols, "t_ns": t + 1}))
 
 
-def test_varint_columns_match_the_scalar_encoder():
-    from sim.log.mcap.wire import varint, varint_columns
+def test_padded_varints_are_the_values_in_five_bytes_that_protobuf_reads_back():
+    """A Timestamp's varints, 5 bytes whatever the value: the bytes worked out by hand (7-bit
+    groups, least significant first, the continuation bit on all but the last), and protobuf
+    parses them to the values, which it writes back in the fewest bytes."""
+    from google.protobuf.timestamp_pb2 import Timestamp
 
+    from sim.log.mcap.wire import padded_varint_columns, varint
+
+    v = np.array([0, 1, 127, 128, 300, 2**28, 999_999_999, 2**35 - 1], dtype=np.uint64)
+    got = [bytes(row).hex(" ") for row in padded_varint_columns(v, 5)]
+    assert got == [
+        "80 80 80 80 00",
+        "81 80 80 80 00",
+        "ff 80 80 80 00",
+        "80 81 80 80 00",
+        "ac 82 80 80 00",  # 300 = 0b10_0101100: 0x2c, then 0x02
+        "80 80 80 80 01",
+        "ff 93 eb dc 03",  # 999999999 = 0x3b9ac9ff
+        "ff ff ff ff 7f",
+    ]
     rng = np.random.default_rng(0)
-    v = np.concatenate(
-        [[0, 1, 127, 128, 2**14 - 1, 2**14, 2**35 - 1], rng.integers(0, 2**35, 200)]
-    ).astype(np.uint64)
-    b, n = varint_columns(v, 5)
-    for k, x in enumerate(v.tolist()):
-        assert bytes(b[k, : n[k]]) == varint(x)
+    sec = rng.integers(0, 2**35, 100).astype(np.uint64)
+    nsec = rng.integers(0, 10**9, 100).astype(np.uint64)
+    sec[:3], nsec[:3] = [0, 1, 2**35 - 1], [0, 999_999_999, 1]
+    s5, n5 = padded_varint_columns(sec, 5), padded_varint_columns(nsec, 5)
+    for k in range(100):
+        ts = Timestamp.FromString(b"\x08" + bytes(s5[k]) + b"\x10" + bytes(n5[k]))
+        assert (ts.seconds, ts.nanos) == (int(sec[k]), int(nsec[k]))
+        canonical = (b"\x08" + varint(ts.seconds) if ts.seconds else b"") + (
+            b"\x10" + varint(ts.nanos) if ts.nanos else b""
+        )
+        assert ts.SerializeToString() == canonical
 
 
 def test_file_passes_the_mcap_readers_crc_and_index_checks(tmp_path):
