@@ -40,12 +40,21 @@ def compressor(level: int) -> zstandard.ZstdCompressor:
     return cache[level]
 
 
+SCRATCH_MIN = 1 << 20  # the chunk buffer's least size, in bytes
+
+
 def scratch(size: int) -> memoryview:
     """`size` bytes of this thread's buffer for a chunk's records, kept from chunk to chunk and
-    log to log (a fresh megabyte at every chunk is memory the kernel maps page by page)."""
+    log to log (a fresh buffer at every chunk is memory the kernel maps page by page). It is
+    not zeroed (numpy's empty), so the kernel maps only the pages a chunk writes: the chunks
+    that come here are those of several blocks (the scene's, a log's last), a few hundred KiB
+    (a full chunk of rows is compressed where it was encoded). At least `SCRATCH_MIN`, grown to
+    the largest chunk asked for: sized to the chunk, the later logs of a process took ~380 page
+    faults each, 0 with a MiB (the demo's 120 s flight, `getrusage`; the memory the allocator
+    hands back and takes again differs)."""
     buf = _LOCAL.__dict__.get("scratch")
-    if buf is None or len(buf) < size:
-        buf = _LOCAL.scratch = bytearray(max(size, 1 << 20))
+    if buf is None or buf.shape[0] < size:
+        buf = _LOCAL.scratch = np.empty(max(size, SCRATCH_MIN), dtype=np.uint8)
     return memoryview(buf)[:size]
 
 
