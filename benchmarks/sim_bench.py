@@ -30,6 +30,9 @@ varies by up to 30 % from one worker to the next on this 2-core machine).
   first that is its imports (the modules the first log imported, imported again in a fresh
   worker after the flight's own imports), again with the map files (`run --figures`), and
   the rows alone (the plan's geometry, the map and the GIS files left out);
+- the MCAP log against the flight in `skysweep run scenarios/demo.yaml` (the whole 711 s
+  flight, a lone run's first log, the flown coverage in it: `run`'s own wall timings `log` and
+  `fly` in metrics.json, median over the run workers; 9 % before issue 22). Target: <= 10 %;
 - `skysweep run scenarios/demo.yaml` end to end in a worker pinned to one core, timed from the
   worker's start (the interpreter started; imports included, from bytecode compiled beforehand
   as an installed package's is: with PYTHONDONTWRITEBYTECODE=1, which this machine sets, every
@@ -462,6 +465,7 @@ TARGETS = (
     ("loop_of_bare", "closed loop / bare JSBSim", 0.45, "min", "{:.2f}"),
     ("log_share", "MCAP log / flight, process's first", 0.10, "max", "{:.1%}"),
     ("later_log_share", "MCAP log / flight, each later", 0.10, "max", "{:.1%}"),
+    ("run_log_share", "MCAP log / flight in run demo.yaml", 0.10, "max", "{:.1%}"),
     ("run_s", "skysweep run demo.yaml [s]", 3.0, "max", "{:.2f}"),
     ("comparison_min", "5.5 comparison, 2 workers [min]", 45.0, "max", "{:.0f}"),
 )
@@ -551,6 +555,19 @@ def main(argv: list[str] | None = None) -> None:
                 f"{args.clock} (exit {r['rc']}; its own wall timings: {parts}; the rest is "
                 "imports and files)"
             )
+            shares = [
+                d["timings_s"]["log"] / d["timings_s"]["fly"]
+                for d in runs[label]
+                if d["timings_s"].get("fly") and "log" in d["timings_s"]
+            ]
+            if shares:
+                figures[label]["run_log_share"] = median(shares)
+                print(
+                    f"  TARGET MCAP log <= 10 % of the flight in that run (its whole flight, the "
+                    f"process's first log, the coverage in it; its own wall timings, median of "
+                    f"{len(shares)}): {100 * median(shares):.1f} % ({100 * min(shares):.1f} to "
+                    f"{100 * max(shares):.1f} %)"
+                )
             f = min(with_figures[label], key=lambda d: d["time_s"])
             if f["rc"] != 2:
                 print(f"  skysweep run demo.yaml --figures: {f['time_s']:.2f} s {args.clock}")
