@@ -126,7 +126,9 @@ class McapFile:
         """Queue a block's records; the queued ones go out as a chunk first when this block
         would take them past `chunk_size` bytes (uncompressed), and with it when it fills the
         chunk (a block bigger than `chunk_size` makes a chunk of its own: `FlightMcapWriter`
-        encodes blocks of at most a chunk)."""
+        encodes blocks of at most a chunk); a block of no rows adds nothing."""
+        if not blk.t_ns.shape[0]:
+            return
         if self._pending_len and self._pending_len + blk.size > self._chunk_size:
             self.flush_chunk()
         self._pending.append((blk, self._pending_len))

@@ -249,6 +249,9 @@ def encode_rows(
         if v.shape != (n, len(tpl.slots)):
             raise ValueError(f"channel {ch}: values of shape {v.shape}, not {(n, len(tpl.slots))}")
         vals.append((ch, tpl, v))
+    if n == 0:
+        none = np.zeros(0, dtype=np.int64)
+        return RecordBlock((), none, none, tuple(ch for ch, _, _ in vals), (none,) * len(vals))
     t = t_ns.astype(np.uint64)
     sec = padded_varint_columns(t // np.uint64(1_000_000_000), _TS_VARINT)
     nsec = padded_varint_columns(t % np.uint64(1_000_000_000), _TS_VARINT)

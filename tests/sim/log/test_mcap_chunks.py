@@ -114,3 +114,28 @@ def test_logs_written_at_once_are_the_logs_written_alone(tmp_path):
     for t in threads:
         t.join()
     assert not errors, errors
+
+
+def test_a_block_of_no_rows_adds_nothing():
+    """`encode_rows` of no rows is an empty block, and the container writes no chunk for it:
+    the file holds the three rows of the other block, in one chunk."""
+    import io
+
+    import numpy as np
+
+    from sim.log.mcap.container import McapFile
+    from sim.log.mcap.wire import encode_rows
+
+    f = io.BytesIO()
+    m = McapFile(f, library="test", chunk_size=1 << 20)
+    ch = m.add_channel("/gps", "protobuf", m.add_schema("s", "protobuf", b""))
+    t = np.array([0, 50_000_000, 100_000_000], dtype=np.int64)
+    empty = encode_rows(t[:0], t[:0], [(ch, FIX_TEMPLATE, np.zeros((0, 3)))])
+    m.add_block(empty)
+    m.add_block(encode_rows(t, np.arange(3), [(ch, FIX_TEMPLATE, np.ones((3, 3)))]))
+    m.add_block(empty)
+    m.finish()
+    f.seek(0)
+    reader = make_reader(f)
+    assert reader.get_summary().statistics.chunk_count == 1
+    assert [msg.log_time for _, _, msg in reader.iter_messages()] == t.tolist()

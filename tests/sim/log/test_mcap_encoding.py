@@ -142,6 +142,8 @@ def test_bulk_records_are_the_record_by_record_ones():
     assert blk.row_end.tolist() == ends
     assert [o.tolist() for o in blk.offsets] == offs
     assert blk.channels == (1, 2, 3)
+    none = encode_rows(t[:0], seq[:0], [(ch, tpl, v[:0]) for ch, tpl, v in msgs])
+    assert (none.size, none.parts, none.channels) == (0, (), (1, 2, 3))
 
 
 def test_the_map_path_is_the_plans_path_within_its_tolerance():
