@@ -16,16 +16,18 @@ A file cut short (a killed writer's `.partial`), or with a corrupt chunk, is rea
 the first chunk that cannot be read when `allow_truncated` is given. `read_flight_mcap_info`
 returns the metadata records, attachments, topics and message counts.
 
-Every file is untrusted: chunk CRCs are checked (the writer records them), and whatever the mcap
-library raises on bytes it cannot parse becomes a ValueError naming the file. That is not only
-its McapError: a record cut short raises struct.error or EOFError, a corrupt length or index
-ValueError, KeyError or IndexError, a chunk the decompressor refuses zstd's or lz4's own
+Every file is untrusted: chunk CRCs are checked (the writer records them), those of the chunks
+without /telemetry rows too (the scene's, which the rows' reading never opens), and whatever
+the mcap library raises on bytes it cannot parse becomes a ValueError naming the file. That is
+not only its McapError: a record cut short raises struct.error or EOFError, a corrupt length or
+index ValueError, KeyError or IndexError, a chunk the decompressor refuses zstd's or lz4's own
 errors, which derive from Exception alone. So the reading catches Exception around the
 library's calls (`_PARSE_ERRORS`), and keeps its own checks outside them.
 """
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import struct
@@ -37,7 +39,10 @@ from pathlib import Path
 import numpy as np
 from foxglove_schemas_protobuf.JointStates_pb2 import JointStates
 from google.protobuf.message import DecodeError
+from mcap.data_stream import ReadDataStream
 from mcap.reader import NonSeekingReader, make_reader
+from mcap.records import Chunk
+from mcap.stream_reader import get_chunk_data_stream
 
 from sim.errors import describe_exception
 from sim.log.flightlog import FlightLog
@@ -119,6 +124,27 @@ def _check_attachment_crcs(f, indexes, path: Path) -> None:
             raise ValueError(
                 f"{path}: corrupt MCAP: the CRC of attachment {ix.name!r} does not match"
             )
+
+
+def _check_other_chunks(f, summary, path: Path) -> None:
+    """ValueError when a chunk that holds no /telemetry message (the scene's: the rows' reading
+    never opens it) does not decompress, or not to its CRC: every chunk of the file is checked,
+    not only those the FlightLog comes from."""
+    ids = {cid for cid, ch in summary.channels.items() if ch.topic == "/telemetry"}
+    for ix in summary.chunk_indexes:
+        if ids & set(ix.message_index_offsets):
+            continue
+        try:
+            f.seek(ix.chunk_start_offset)
+            stream = ReadDataStream(io.BytesIO(f.read(ix.chunk_length)))
+            stream.read1()  # the opcode and the length, which the index has given
+            stream.read8()
+            get_chunk_data_stream(Chunk.read(stream), validate_crc=True)
+        except _PARSE_ERRORS as e:
+            raise ValueError(
+                f"{path}: corrupt MCAP: the chunk at byte {ix.chunk_start_offset} (no /telemetry "
+                f"rows) cannot be read: {describe_exception(e)}"
+            ) from None
 
 
 class _FormatError(Exception):
@@ -276,6 +302,7 @@ def read_flight_mcap(path: str | os.PathLike, *, allow_truncated: bool = False) 
         if truncated is None and summary is not None:
             meta = _flightlog_meta(reader, path)
             _check_attachment_crcs(f, summary.attachment_indexes, path)
+            _check_other_chunks(f, summary, path)
     if not t_list:
         raise ValueError(f"{path}: no /telemetry rows could be read")
     try:

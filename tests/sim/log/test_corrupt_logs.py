@@ -88,6 +88,23 @@ def test_a_chunk_whose_crc_does_not_match_is_refused(tmp_path, mcap_bytes):
         read_flight_mcap(path)
 
 
+@pytest.mark.parametrize("where", ["crc", "data"])
+def test_a_corrupt_chunk_without_rows_is_refused_too(tmp_path, mcap_bytes, where):
+    """The scene's chunk holds no /telemetry row, so reading the rows never opens it: its CRC
+    (or a byte of its compressed data) is checked all the same, and the file refused."""
+    a, b = _chunks(mcap_bytes)[0]
+    data = bytearray(mcap_bytes)
+    if where == "crc":
+        crc_at = a + 9 + 8 + 8 + 8
+        (crc,) = struct.unpack_from("<I", data, crc_at)
+        struct.pack_into("<I", data, crc_at, crc ^ 1)
+    else:
+        data[b - 20] ^= 0x10
+    path = _write(tmp_path, f"{where}.mcap", bytes(data))
+    with pytest.raises(ValueError, match=rf"{where}\.mcap: corrupt MCAP: the chunk at byte {a} "):
+        read_flight_mcap(path)
+
+
 def test_an_attachment_whose_crc_does_not_match_is_refused(tmp_path, mcap_bytes):
     """The mcap library reads attachments without their CRC: a flipped letter of the scenario
     was read as the scenario."""
