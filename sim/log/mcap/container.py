@@ -152,7 +152,7 @@ class McapFile:
                 times.setdefault(ch, []).append(blk.t_ns)
                 offsets.setdefault(ch, []).append(o + shift)
         if len(pending) == 1 and len(pending[0][0].parts) == 1:
-            data = memoryview(pending[0][0].parts[0]).cast("B")
+            data = pending[0][0].parts[0]
         else:
             data = scratch(size)
             pos = 0

@@ -163,6 +163,18 @@ def _collection_json(parts: GeoJsonParts, more: Sequence[str] = ()) -> str:
 # the /telemetry table's first columns, before TELEMETRY_COLUMNS: the row's time in s and in ns
 # (as doubles), filled when the rows are buffered so that the table is the message's values
 _TIMES = 2
+
+
+def _telemetry_table(t_ns: np.ndarray, primitive: Any) -> np.ndarray:
+    """The /telemetry table of rows at `t_ns`: their time in s and ns and their `primitive`
+    filled, the float columns (from column `_TIMES` + 1 on) left for the caller."""
+    table = np.empty((t_ns.shape[0], _TIMES + len(TELEMETRY_COLUMNS)), dtype=float)
+    table[:, 0] = t_ns * 1e-9
+    table[:, 1] = t_ns
+    table[:, _TIMES] = primitive
+    return table
+
+
 # the bytes of a log row's three records
 _ROW_BYTES = sum(record_size(t) for t in (TF_TEMPLATE, FIX_TEMPLATE, TELEMETRY_TEMPLATE))
 
@@ -330,10 +342,7 @@ class FlightMcapWriter:
         ]
         if bad:
             raise ValueError(f"flight log columns of unequal length: {', '.join(bad)}")
-        table = np.empty((n, _TIMES + len(TELEMETRY_COLUMNS)), dtype=float)
-        table[:, 0] = t * 1e-9
-        table[:, 1] = t
-        table[:, _TIMES] = prim
+        table = _telemetry_table(t, prim)
         for j, a in enumerate(floats, start=_TIMES + 1):
             table[:, j] = a
         if self._t0_ns is None:
@@ -355,10 +364,7 @@ class FlightMcapWriter:
             return
         rows, self._samples = self._samples, []
         t = np.array([r[0] for r in rows], dtype=np.int64)
-        table = np.empty((len(rows), _TIMES + len(TELEMETRY_COLUMNS)), dtype=float)
-        table[:, 0] = t * 1e-9
-        table[:, 1] = t
-        table[:, _TIMES] = [r[1] for r in rows]
+        table = _telemetry_table(t, [r[1] for r in rows])
         table[:, _TIMES + 1 :] = [r[2] for r in rows]
         self._blocks.append((t, table))
 

@@ -259,7 +259,7 @@ def encode_rows(
     const, starts = bytearray(), []
     for ch, tpl, _ in vals:
         starts.append(len(const))
-        size = _MSG_FIXED + len(tpl.data) + 2 + _TS_SIZE
+        size = record_size(tpl) - (_MSG_HEADER.size - _MSG_FIXED)  # after opcode and length
         const += _MSG_HEADER.pack(_OP_MESSAGE, size, ch, 0, 0, 0) + tpl.data
         const += bytes((tpl.ts_key, _TS_SIZE, 0x08, *bytes(_TS_VARINT), 0x10, *bytes(_TS_VARINT)))
     width = len(const)
